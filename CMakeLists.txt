@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.18)
+project(sieve VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(SIEVE_WERROR "Treat warnings as errors" OFF)
+option(SIEVE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SIEVE_BENCH "Build the benchmarks" ON)
+option(SIEVE_TESTS "Build the tests" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+include(cmake/SieveDependencies.cmake)
+include(cmake/SieveWarnings.cmake)
+
+if(SIEVE_SANITIZE)
+  # design.md §9: Eigen buffers allocated inside Debian's PCL are freed by our code; without these the
+  # sanitizer build crashes in Eigen's handmade_aligned_free. -O1 keeps the run time bearable.
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+add_subdirectory(apps)
+
+if(SIEVE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SIEVE_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(cmake/SieveInstall.cmake)

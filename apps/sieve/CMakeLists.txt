@@ -1,0 +1,12 @@
+# The `sieve` CLI: parsing only, no algorithms (they live in src/).
+add_executable(sieve
+  main.cpp
+  cli.cpp
+  cmd_info.cpp
+  cmd_convert.cpp
+)
+target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
+target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")
+# CLI11 costs ~15 s per translation unit (design.md §9): compile it once.
+target_precompile_headers(sieve PRIVATE <CLI/CLI.hpp>)
+sieve_warnings(sieve)

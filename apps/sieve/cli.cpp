@@ -1,0 +1,157 @@
+#include "cli.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <filesystem>
+
+#include "core/errors.h"
+#include "core/log.h"
+
+namespace sieve::cli {
+
+CommandSpec infoCommand();
+CommandSpec convertCommand();
+
+std::vector<CommandSpec> allCommands() { return {infoCommand(), convertCommand()}; }
+
+void addReadOptions(CLI::App& app, io::ReadOptions& options) {
+  app.add_option("--bin-layout", options.binLayout, "Layout of input .bin files: xyzi (KITTI), xyzir (5th float = ring), xyzie (5th = elongation)")
+      ->check(CLI::IsMember({"xyzi", "xyzir", "xyzie"}))
+      ->capture_default_str();
+  app.add_option("--columns", options.xyzColumns,
+                 "Names of the columns of ASCII inputs in order, e.g. x,y,z,intensity,skip,classification")
+      ->delimiter(',');
+}
+
+void addWriteOptions(CLI::App& app, io::WriteOptions& options) {
+  app.add_option("--output-bin-layout", options.binLayout, "Layout of output .bin files: xyzi, xyzir or xyzie")
+      ->check(CLI::IsMember({"xyzi", "xyzir", "xyzie"}))
+      ->capture_default_str();
+  app.add_option("--pcd-encoding", options.pcdEncoding, "PCD output encoding: ascii, binary or binary_compressed")
+      ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
+      ->capture_default_str();
+  app.add_option("--ply-encoding", options.plyEncoding, "PLY output encoding: binary, binary-big-endian or ascii")
+      ->check(CLI::IsMember({"binary", "binary-big-endian", "ascii"}))
+      ->capture_default_str();
+  app.add_option("--las-point-format", options.lasPointFormat,
+                 "LAS output point format 0-3 or 6-8 (-1: 6, or 7 with RGB, 8 with NIR)")
+      ->check(CLI::IsMember({-1, 0, 1, 2, 3, 6, 7, 8}))
+      ->capture_default_str();
+  app.add_option("--xyz-delimiter", options.xyzDelimiter, "Column delimiter of ASCII outputs")->capture_default_str();
+}
+
+namespace {
+
+CLI::Option* findLongOption(CLI::App& app, const std::string& key) {
+  for (CLI::Option* option : app.get_options())
+    for (const auto& name : option->get_lnames())
+      if (name == key) return option;
+  return nullptr;
+}
+
+// True when some subcommand (at any depth) or the root has --key.
+bool anyCommandHas(CLI::App& app, const std::string& key) {
+  if (findLongOption(app, key)) return true;
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    if (anyCommandHas(*sub, key)) return true;
+  return false;
+}
+
+CLI::App* commandByPath(CLI::App& root, const std::string& dotted) {
+  CLI::App* app = &root;
+  std::size_t start = 0;
+  while (start <= dotted.size()) {
+    std::size_t dot = dotted.find('.', start);
+    std::string part = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    CLI::App* next = nullptr;
+    for (CLI::App* sub : app->get_subcommands([](CLI::App*) { return true; }))
+      if (sub->get_name() == part) next = sub;
+    if (!next) return nullptr;
+    app = next;
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return app;
+}
+
+// Sets an option that the command line left unset. Returns false when it was already set.
+void setIfUnset(CLI::Option& option, const ConfigValue& value, const std::string& origin, const std::string& key) {
+  if (option.count() > 0) return;
+  try {
+    option.clear();
+    for (const auto& item : value.items) option.add_result(item);
+    option.run_callback();
+  } catch (const CLI::Error& e) {
+    throw UsageError(origin + ": key '" + key + "': " + e.what());
+  }
+}
+
+}  // namespace
+
+void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& commandPath, const ConfigFile* config,
+                        const SensorModel* preset) {
+  std::vector<std::pair<std::string, const ConfigValue*>> fromConfig;
+  if (config) {
+    // Every key of the file is checked, not only those this command uses, so a typo never goes unnoticed.
+    for (const auto& [key, value] : config->topLevel) {
+      if (key == "config") throw UsageError(config->path + ": key 'config' cannot be set in a config file");
+      if (!anyCommandHas(root, key)) throw UsageError(config->path + ": unknown key '" + key + "'");
+    }
+    for (const auto& [table, keys] : config->tables) {
+      CLI::App* target = commandByPath(root, table);
+      if (!target) throw UsageError(config->path + ": unknown table [" + table + "] (no such command)");
+      for (const auto& [key, value] : keys)
+        if (!findLongOption(*target, key) && !findLongOption(root, key))
+          throw UsageError(config->path + ": unknown key '" + key + "' in [" + table + "]");
+    }
+    // The command's own table wins over top-level keys.
+    auto table = config->tables.find(commandPath);
+    if (table != config->tables.end())
+      for (const auto& [key, value] : table->second) fromConfig.emplace_back(key, &value);
+    for (const auto& [key, value] : config->topLevel) fromConfig.emplace_back(key, &value);
+  }
+  for (const auto& [key, value] : fromConfig) {
+    CLI::Option* option = findLongOption(command, key);
+    if (!option) option = findLongOption(root, key);
+    if (option) setIfUnset(*option, *value, config->path, key);
+  }
+  if (preset) {
+    auto table = preset->methodTables.find(commandPath);
+    if (table != preset->methodTables.end())
+      for (const auto& [key, value] : table->second) {
+        CLI::Option* option = findLongOption(command, key);
+        if (!option)
+          throw UsageError(preset->sourcePath + ": unknown key '" + key + "' in [" + commandPath + "]");
+        setIfUnset(*option, value, preset->sourcePath, key);
+      }
+  }
+}
+
+std::vector<std::string> expandInputs(const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  for (const auto& input : inputs) {
+    std::error_code ec;
+    if (!fs::is_directory(input, ec)) {
+      files.push_back(input);
+      continue;
+    }
+    std::vector<std::string> found;
+    for (const auto& entry : fs::directory_iterator(input, ec)) {
+      if (!entry.is_regular_file(ec)) continue;
+      std::string path = entry.path().string();
+      if (io::formatFromPath(path) == io::CloudFormat::Unknown) {
+        if (entry.path().extension() != ".label")
+          logWarning(path + ": not a scan file, skipped");
+        continue;
+      }
+      found.push_back(path);
+    }
+    std::sort(found.begin(), found.end());
+    if (found.empty()) throw InputError(input, "folder holds no scan files");
+    files.insert(files.end(), found.begin(), found.end());
+  }
+  return files;
+}
+
+}  // namespace sieve::cli

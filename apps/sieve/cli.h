@@ -1,0 +1,63 @@
+// The command-line layer shared by every subcommand: global options, config files and sensor presets
+// (design.md §7), and the option groups several commands share. Only parsing lives in apps/; the work is in
+// src/.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/timing.h"
+#include "io/cloud_io.h"
+
+namespace CLI {
+class App;
+}
+
+namespace sieve::cli {
+
+struct GlobalOptions {
+  std::string configFile;
+  std::string sensor;  // NAME or FILE, empty = detect
+  bool verbose = false;
+  bool quiet = false;
+  bool timing = false;
+};
+
+// What a running command may use: the global options, the preset chosen with --sensor (if any) and the
+// timing record printed by --timing.
+struct Context {
+  GlobalOptions global;
+  std::optional<SensorModel> sensor;
+  RunTiming timing;
+};
+
+// A subcommand registers its options on `app` and returns the function that runs it (exit status).
+using CommandRunner = std::function<int(Context&)>;
+using CommandSetup = std::function<CommandRunner(CLI::App& app)>;
+
+struct CommandSpec {
+  std::string name;
+  std::string description;
+  CommandSetup setup;
+};
+
+// Every subcommand, in the order `sieve --help` lists them.
+std::vector<CommandSpec> allCommands();
+
+// Option groups shared by commands that read or write scans.
+void addReadOptions(CLI::App& app, io::ReadOptions& options);
+void addWriteOptions(CLI::App& app, io::WriteOptions& options);
+
+// Applies config-file keys (then preset method keys) to the options of the selected subcommand that were not
+// given on the command line. Throws UsageError naming an unknown key.
+void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& commandPath, const ConfigFile* config,
+                        const SensorModel* preset);
+
+// Expands folders into their scan files (sorted; non-scan files are skipped with a warning).
+std::vector<std::string> expandInputs(const std::vector<std::string>& inputs);
+
+}  // namespace sieve::cli

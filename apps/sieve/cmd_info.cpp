@@ -1,0 +1,140 @@
+// sieve info FILE...: what a scan holds — points, fields, bounds, invalid points, organisation, sensor.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+
+#include "cli.h"
+#include "core/errors.h"
+#include "core/log.h"
+#include "core/timing.h"
+#include "range/scan_structure.h"
+
+namespace sieve::cli {
+
+namespace {
+
+struct InfoOptions {
+  std::vector<std::string> inputs;
+  io::ReadOptions read;
+  bool json = false;
+};
+
+struct Bounds {
+  double min[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, max[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+};
+
+Bounds boundsOf(const PointCloud& cloud) {
+  Bounds b;
+  for (const auto& p : cloud.points) {
+    if (!isFinitePoint(p)) continue;
+    const double v[3] = {cloud.origin[0] + p.x, cloud.origin[1] + p.y, cloud.origin[2] + p.z};
+    for (int a = 0; a < 3; ++a) {
+      b.min[a] = std::min(b.min[a], v[a]);
+      b.max[a] = std::max(b.max[a], v[a]);
+    }
+  }
+  return b;
+}
+
+std::string number(double v, int decimals = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string describe(const std::string& path, const PointCloud& cloud, const ScanStructure& s, bool json) {
+  const PointCounts counts = countPoints(cloud);
+  const Bounds b = boundsOf(cloud);
+  const bool haveBounds = counts.total > counts.nonFinite;
+  const auto fields = listAttributes(cloud);
+  const io::CloudFormat format = io::formatFromPath(path);
+  std::string out;
+  if (json) {
+    out += "{\"file\": \"" + jsonEscape(path) + "\", \"format\": \"" + io::formatName(format) + "\"";
+    out += ", \"points\": " + std::to_string(counts.total) + ", \"valid\": " + std::to_string(counts.valid) +
+           ", \"non_finite\": " + std::to_string(counts.nonFinite) + ", \"padding\": " + std::to_string(counts.padding);
+    out += ", \"fields\": [{\"name\": \"x\", \"type\": \"float32\"}, {\"name\": \"y\", \"type\": \"float32\"}, {\"name\": \"z\", \"type\": \"float32\"}";
+    for (const auto& f : fields) out += std::string(", {\"name\": \"") + jsonEscape(f.name) + "\", \"type\": \"" + scalarTypeName(f.type) + "\"}";
+    out += "]";
+    if (haveBounds) {
+      out += ", \"bounds\": {\"min\": [" + number(b.min[0]) + ", " + number(b.min[1]) + ", " + number(b.min[2]) + "], \"max\": [" +
+             number(b.max[0]) + ", " + number(b.max[1]) + ", " + number(b.max[2]) + "]}";
+    }
+    out += ", \"origin\": [" + number(cloud.origin[0]) + ", " + number(cloud.origin[1]) + ", " + number(cloud.origin[2]) + "]";
+    out += ", \"organised\": " + std::string(cloud.isOrganised() ? "true" : "false");
+    if (cloud.isOrganised()) out += ", \"width\": " + std::to_string(cloud.width) + ", \"height\": " + std::to_string(cloud.height);
+    out += ", \"rings\": " + std::to_string(s.rings) + ", \"columns\": " + std::to_string(s.columns) + ", \"ring_source\": \"" +
+           ringSourceName(s.source) + "\", \"azimuth_step_deg\": " + number(s.azimuthStepDeg, 4) + ", \"sensor\": " +
+           (s.sensor.empty() ? std::string("null") : "\"" + s.sensor + "\"") + ", \"beam_fit\": " + number(s.elevationFit, 3);
+    if (cloud.metadata.lasPointFormat >= 0) {
+      out += ", \"las_point_format\": " + std::to_string(cloud.metadata.lasPointFormat) + ", \"las_scale\": [" +
+             number(cloud.metadata.scale[0], 6) + ", " + number(cloud.metadata.scale[1], 6) + ", " + number(cloud.metadata.scale[2], 6) +
+             "], \"vlrs\": " + std::to_string(cloud.metadata.vlrs.size());
+    }
+    return out + "}";
+  }
+  out += path + "\n";
+  out += "  format:       " + std::string(io::formatName(format));
+  if (cloud.metadata.lasPointFormat >= 0)
+    out += " (point format " + std::to_string(cloud.metadata.lasPointFormat) + ", scale " + number(cloud.metadata.scale[0], 6) +
+           ", " + std::to_string(cloud.metadata.vlrs.size()) + " VLRs kept)";
+  out += "\n  points:       " + std::to_string(counts.total) + " (valid " + std::to_string(counts.valid) + ", non-finite " +
+         std::to_string(counts.nonFinite) + ", padding (0,0,0) " + std::to_string(counts.padding) + ")\n";
+  out += "  fields:       x y z:float32";
+  for (const auto& f : fields) out += std::string(" ") + f.name + ":" + scalarTypeName(f.type);
+  out += "\n";
+  if (haveBounds)
+    out += "  bounds:       x [" + number(b.min[0]) + ", " + number(b.max[0]) + "]  y [" + number(b.min[1]) + ", " + number(b.max[1]) +
+           "]  z [" + number(b.min[2]) + ", " + number(b.max[2]) + "]\n";
+  if (cloud.origin != std::array<double, 3>{0, 0, 0})
+    out += "  origin:       " + number(cloud.origin[0]) + " " + number(cloud.origin[1]) + " " + number(cloud.origin[2]) + "\n";
+  out += "  organisation: ";
+  if (s.rings > 0 && s.columns > 0)
+    out += std::to_string(s.rings) + " rings x " + std::to_string(s.columns) + " columns (" + ringSourceName(s.source) + ")";
+  else if (s.rings > 0)
+    out += std::to_string(s.rings) + " rings (" + std::string(ringSourceName(s.source)) + ")";
+  else
+    out += "unorganised (no ring structure)";
+  if (s.azimuthStepDeg > 0) out += ", azimuth step " + number(s.azimuthStepDeg, 4) + " deg";
+  out += "\n  sensor:       " + (s.sensor.empty() ? std::string("none detected") : s.sensor + " (beam fit " + number(s.elevationFit, 2) + ")") + "\n";
+  return out;
+}
+
+}  // namespace
+
+CommandSpec infoCommand() {
+  return {"info", "Describe scans: points, fields, bounds, invalid points, organisation, sensor",
+          [](CLI::App& app) -> CommandRunner {
+            auto options = std::make_shared<InfoOptions>();
+            app.add_option("inputs", options->inputs, "Scan files or folders")->required();
+            addReadOptions(app, options->read);
+            app.add_flag("--json", options->json, "One JSON object per file, one per line");
+            return [options](Context& context) {
+              std::vector<SensorModel> presets;
+              if (context.sensor) presets.push_back(*context.sensor);
+              else presets = loadAllSensorPresets();
+              const auto files = expandInputs(options->inputs);
+              Progress progress("info", files.size());
+              std::size_t done = 0;
+              for (const auto& file : files) {
+                PointCloud cloud;
+                {
+                  ScopedStage stage(context.timing, "read");
+                  cloud = io::readCloud(file, options->read);
+                }
+                context.timing.points += cloud.size();
+                ScanStructure structure;
+                {
+                  ScopedStage stage(context.timing, "analyse");
+                  structure = analyseScanStructure(cloud, presets);
+                }
+                std::string text = describe(file, cloud, structure, options->json);
+                std::printf("%s%s", text.c_str(), options->json ? "\n" : "");
+                progress.update(++done);
+              }
+              return 0;
+            };
+          }};
+}
+
+}  // namespace sieve::cli

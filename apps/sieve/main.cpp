@@ -1,0 +1,104 @@
+// sieve: LiDAR logs to labelled 3D maps. Exit status (design.md §7): 0 success, 2 bad usage or unusable input,
+// 1 internal error.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+
+#include "cli.h"
+#include "core/errors.h"
+#include "core/log.h"
+
+namespace {
+
+// The selected command and the dotted path of its config table ("ground", "evaluate.ground").
+CLI::App* selectedCommand(CLI::App& root, std::string& path) {
+  CLI::App* app = &root;
+  path.clear();
+  while (true) {
+    auto subs = app->get_subcommands();
+    if (subs.empty()) break;
+    app = subs.front();
+    path += (path.empty() ? "" : ".") + app->get_name();
+  }
+  return app == &root ? nullptr : app;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace sieve;
+  const auto start = std::chrono::steady_clock::now();
+  cli::Context context;
+  CLI::App root{"Sieve: raw LiDAR scans and logs to ground, objects and labelled 3D maps.", "sieve"};
+  root.set_version_flag("--version", "sieve " SIEVE_VERSION);
+  root.require_subcommand(1);
+  root.fallthrough();
+  root.add_option("--config", context.global.configFile, "TOML config file (keys = long option names)");
+  root.add_option("--sensor", context.global.sensor, "Sensor preset NAME (in configs/) or a preset FILE");
+  root.add_flag("-v,--verbose", context.global.verbose, "More messages");
+  root.add_flag("-q,--quiet", context.global.quiet, "Only errors");
+  root.add_flag("--timing", context.global.timing, "Print stage timings as JSON, the last line of stderr");
+
+  std::vector<std::pair<CLI::App*, cli::CommandRunner>> runners;
+  for (auto& spec : cli::allCommands()) {
+    CLI::App* sub = root.add_subcommand(spec.name, spec.description);
+    runners.emplace_back(sub, spec.setup(*sub));
+  }
+
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return root.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return root.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return root.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "sieve: %s\n", e.what());
+    std::fprintf(stderr, "Run with --help for more information.\n");
+    return 2;
+  }
+
+  try {
+    setVerbosity(context.global.quiet ? Verbosity::Quiet : context.global.verbose ? Verbosity::Verbose : Verbosity::Normal);
+    std::string commandPath;
+    CLI::App* command = selectedCommand(root, commandPath);
+    if (!command) throw UsageError("no command given");
+    std::optional<ConfigFile> config;
+    if (!context.global.configFile.empty()) config = loadConfigFile(context.global.configFile);
+    // A config file may name the sensor too (below the command line).
+    if (context.global.sensor.empty() && config) {
+      auto pick = [&](const ConfigTable& table) {
+        auto it = table.find("sensor");
+        if (it != table.end() && !it->second.items.empty()) context.global.sensor = it->second.items[0];
+      };
+      auto table = config->tables.find(commandPath);
+      if (table != config->tables.end()) pick(table->second);
+      if (context.global.sensor.empty()) pick(config->topLevel);
+    }
+    if (!context.global.sensor.empty()) context.sensor = loadSensorPreset(context.global.sensor);
+    cli::applyConfiguration(root, *command, commandPath, config ? &*config : nullptr,
+                            context.sensor ? &*context.sensor : nullptr);
+    context.timing.command = commandPath;
+    int status = 1;
+    for (auto& [app, run] : runners)
+      if (app == command || command->get_parent() == app) status = run(context);
+    if (context.global.timing) {
+      context.timing.totalSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "%s\n", context.timing.toJson().c_str());
+    }
+    return status;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "sieve: %s\n", e.what());
+    return 2;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "sieve: %s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "sieve: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sieve: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,1 @@
+# Benchmarks (Google Benchmark) arrive with the stages they measure.

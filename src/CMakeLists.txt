@@ -1,0 +1,32 @@
+# libsieve: one library, one folder per stage (docs/architecture.md).
+add_library(sieve_lib
+  core/atomic_file.cpp
+  core/classes.cpp
+  core/config.cpp
+  core/log.cpp
+  core/point_cloud.cpp
+  core/timing.cpp
+  io/binary.cpp
+  io/cloud_io.cpp
+  io/kitti_bin.cpp
+  io/las.cpp
+  io/lzf.cpp
+  io/pcd.cpp
+  io/ply.cpp
+  io/poses.cpp
+  io/text.cpp
+  io/xyz.cpp
+  range/scan_structure.cpp
+)
+add_library(sieve::sieve ALIAS sieve_lib)
+set_target_properties(sieve_lib PROPERTIES OUTPUT_NAME sieve)
+target_include_directories(sieve_lib PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sieve>)
+target_link_libraries(sieve_lib PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPLUSPLUS Threads::Threads)
+include(GNUInstallDirs)
+target_compile_definitions(sieve_lib PRIVATE
+  SIEVE_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+  SIEVE_INSTALL_CONFIG_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sieve/configs"
+  SIEVE_VERSION="${PROJECT_VERSION}")
+sieve_warnings(sieve_lib)

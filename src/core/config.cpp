@@ -1,0 +1,201 @@
+#include "config.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+#include <unistd.h>
+
+#include "errors.h"
+
+namespace sieve {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string scalarToString(const toml::node& node) {
+  if (auto s = node.as_string()) return s->get();
+  if (auto i = node.as_integer()) return std::to_string(i->get());
+  if (auto f = node.as_floating_point()) {
+    std::ostringstream out;
+    out.precision(17);
+    out << f->get();
+    return out.str();
+  }
+  if (auto b = node.as_boolean()) return b->get() ? "true" : "false";
+  return {};
+}
+
+ConfigValue toValue(const toml::node& node, const std::string& file, const std::string& key) {
+  ConfigValue value;
+  if (auto array = node.as_array()) {
+    value.isArray = true;
+    for (const auto& item : *array) {
+      if (item.is_array() || item.is_table()) throw InputError(file, "key '" + key + "': nested arrays are not supported");
+      value.items.push_back(scalarToString(item));
+    }
+  } else {
+    value.items.push_back(scalarToString(node));
+  }
+  return value;
+}
+
+void collect(const toml::table& table, const std::string& prefix, ConfigFile& out) {
+  for (const auto& [key, node] : table) {
+    std::string name(key.str());
+    if (auto sub = node.as_table()) {
+      collect(*sub, prefix.empty() ? name : prefix + "." + name, out);
+      continue;
+    }
+    ConfigValue value = toValue(node, out.path, name);
+    if (prefix.empty())
+      out.topLevel[name] = value;
+    else
+      out.tables[prefix][name] = value;
+  }
+}
+
+double toDouble(const ConfigValue& v, const std::string& file, const std::string& key) {
+  if (v.isArray || v.items.size() != 1) throw InputError(file, "key '" + key + "' must be a number");
+  char* end = nullptr;
+  double d = std::strtod(v.items[0].c_str(), &end);
+  if (end == v.items[0].c_str() || *end != '\0') throw InputError(file, "key '" + key + "' must be a number");
+  return d;
+}
+
+std::vector<double> toDoubles(const ConfigValue& v, const std::string& file, const std::string& key) {
+  std::vector<double> out;
+  for (const auto& item : v.items) out.push_back(toDouble(ConfigValue{{item}, false}, file, key));
+  return out;
+}
+
+std::array<double, 3> toTriple(const ConfigValue& v, const std::string& file, const std::string& key) {
+  auto values = toDoubles(v, file, key);
+  if (values.size() != 3) throw InputError(file, "key '" + key + "' must be an array of 3 numbers");
+  return {values[0], values[1], values[2]};
+}
+
+SensorModel parseSensor(const ConfigFile& config) {
+  const std::string& file = config.path;
+  auto it = config.tables.find("sensor");
+  if (it == config.tables.end()) throw InputError(file, "a sensor preset needs a [sensor] table");
+  if (!config.topLevel.empty())
+    throw InputError(file, "unknown key '" + config.topLevel.begin()->first + "' outside the [sensor] table");
+  SensorModel model;
+  model.sourcePath = file;
+  model.name = fs::path(file).stem().string();
+  bool hasMinBox = false, hasMaxBox = false;
+  for (const auto& [key, value] : it->second) {
+    auto text = [&] {
+      if (value.isArray || value.items.size() != 1) throw InputError(file, "key '" + key + "' must be a string");
+      return value.items[0];
+    };
+    if (key == "name") model.name = text();
+    else if (key == "description") model.description = text();
+    else if (key == "kind") model.kind = text();
+    else if (key == "point-order") model.pointOrder = text();
+    else if (key == "rings") model.rings = int(toDouble(value, file, key));
+    else if (key == "elevation-deg") model.elevationDeg = toDoubles(value, file, key);
+    else if (key == "azimuth-direction") {
+      std::string d = text();
+      if (d != "clockwise" && d != "counter-clockwise")
+        throw InputError(file, "azimuth-direction must be 'clockwise' or 'counter-clockwise'");
+      model.azimuthClockwise = d == "clockwise";
+    } else if (key == "min-range") model.minRange = toDouble(value, file, key);
+    else if (key == "max-range") model.maxRange = toDouble(value, file, key);
+    else if (key == "range-noise-sigma") model.rangeNoiseSigma = toDouble(value, file, key);
+    else if (key == "mounting-height") model.mountingHeight = toDouble(value, file, key);
+    else if (key == "extrinsic-translation") model.extrinsicTranslation = toTriple(value, file, key);
+    else if (key == "extrinsic-rpy-deg") model.extrinsicRpyDeg = toTriple(value, file, key);
+    else if (key == "self-hit-box-min") { model.selfHitMin = toTriple(value, file, key); hasMinBox = true; }
+    else if (key == "self-hit-box-max") { model.selfHitMax = toTriple(value, file, key); hasMaxBox = true; }
+    else throw InputError(file, "unknown key '" + key + "' in [sensor]");
+  }
+  model.hasSelfHitBox = hasMinBox && hasMaxBox;
+  if (hasMinBox != hasMaxBox) throw InputError(file, "self-hit-box-min and self-hit-box-max go together");
+  if (model.kind != "spinning" && model.kind != "terrestrial" && model.kind != "airborne")
+    throw InputError(file, "kind must be spinning, terrestrial or airborne");
+  if (model.rings < 0 || model.rings > 1024) throw InputError(file, "rings must be between 0 and 1024");
+  if (model.elevationDeg.size() != std::size_t(model.rings))
+    throw InputError(file, "elevation-deg has " + std::to_string(model.elevationDeg.size()) + " angles for " +
+                               std::to_string(model.rings) + " rings");
+  if (!std::is_sorted(model.elevationDeg.begin(), model.elevationDeg.end()))
+    throw InputError(file, "elevation-deg must be ascending (ring 0 = lowest beam)");
+  if (!(model.minRange >= 0 && model.maxRange > model.minRange))
+    throw InputError(file, "need 0 <= min-range < max-range");
+  for (const auto& [table, values] : config.tables)
+    if (table != "sensor") model.methodTables[table] = values;
+  return model;
+}
+
+}  // namespace
+
+ConfigFile loadConfigFile(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path, "no such file");
+  if (fs::is_directory(path, ec)) throw InputError(path, "is a folder, not a file");
+  ConfigFile config;
+  config.path = path;
+  try {
+    toml::table table = toml::parse_file(path);
+    collect(table, "", config);
+  } catch (const toml::parse_error& e) {
+    throw InputError(path, "line " + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  return config;
+}
+
+std::vector<std::string> presetFolders() {
+  std::vector<std::string> folders;
+  if (const char* env = std::getenv("SIEVE_CONFIG_DIR")) folders.emplace_back(env);
+#ifdef SIEVE_SOURCE_CONFIG_DIR
+  folders.emplace_back(SIEVE_SOURCE_CONFIG_DIR);
+#endif
+#ifdef SIEVE_INSTALL_CONFIG_DIR
+  folders.emplace_back(SIEVE_INSTALL_CONFIG_DIR);
+#endif
+  std::error_code ec;
+  fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) folders.push_back((self.parent_path().parent_path() / "share/sieve/configs").string());
+  return folders;
+}
+
+SensorModel loadSensorPreset(const std::string& nameOrPath) {
+  std::error_code ec;
+  bool looksLikePath = nameOrPath.find('/') != std::string::npos ||
+                       (nameOrPath.size() > 5 && nameOrPath.substr(nameOrPath.size() - 5) == ".toml");
+  if (looksLikePath) return parseSensor(loadConfigFile(nameOrPath));
+  for (const auto& folder : presetFolders()) {
+    fs::path candidate = fs::path(folder) / (nameOrPath + ".toml");
+    if (fs::is_regular_file(candidate, ec)) return parseSensor(loadConfigFile(candidate.string()));
+  }
+  std::string known;
+  for (const auto& model : loadAllSensorPresets()) known += (known.empty() ? "" : ", ") + model.name;
+  throw UsageError("unknown sensor '" + nameOrPath + "' (known: " + known + ")");
+}
+
+std::vector<SensorModel> loadAllSensorPresets() {
+  std::vector<SensorModel> models;
+  std::set<std::string> seen;
+  std::error_code ec;
+  for (const auto& folder : presetFolders()) {
+    if (!fs::is_directory(folder, ec)) continue;
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(folder, ec))
+      if (entry.path().extension() == ".toml") files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& file : files) {
+      ConfigFile config = loadConfigFile(file.string());
+      if (!config.tables.count("sensor")) continue;  // method presets live beside the sensor presets
+      SensorModel model = parseSensor(config);
+      if (seen.insert(model.name).second) models.push_back(std::move(model));
+    }
+  }
+  std::sort(models.begin(), models.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  return models;
+}
+
+}  // namespace sieve

@@ -1,0 +1,60 @@
+// TOML files read into plain string tables, so no TOML header leaks beyond config.cpp.
+// Command configs (design.md §7): keys are long option names, at top level or in a table named after the
+// subcommand ("[ground]", "[evaluate.ground]"). Sensor presets: a [sensor] table plus method tables.
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sieve {
+
+// A scalar is one item; an array is several. Numbers and booleans are given as TOML prints them.
+struct ConfigValue {
+  std::vector<std::string> items;
+  bool isArray = false;
+};
+
+using ConfigTable = std::map<std::string, ConfigValue>;
+
+struct ConfigFile {
+  std::string path;
+  ConfigTable topLevel;
+  std::map<std::string, ConfigTable> tables;  // dotted names for nested tables
+};
+
+// Throws InputError naming the file (and line) when it is missing or not valid TOML.
+ConfigFile loadConfigFile(const std::string& path);
+
+// The sensor model of design.md §1.
+struct SensorModel {
+  std::string name;         // preset name, e.g. "hdl32e"
+  std::string description;  // "Velodyne HDL-32E"
+  std::string kind = "spinning";    // spinning | terrestrial | airborne
+  std::string pointOrder = "any";   // firing (ring field) | kitti (ring by ring) | organised | any
+  int rings = 0;                    // 0 for scanners without beams
+  std::vector<double> elevationDeg;  // one per ring, ascending: ring 0 = lowest beam
+  bool azimuthClockwise = false;     // azimuth advances clockwise along a ring in stored order
+  double minRange = 0.0;             // m
+  double maxRange = 1000.0;          // m
+  double rangeNoiseSigma = 0.02;     // m, 1 sigma
+  double mountingHeight = 0.0;       // m, sensor above the ground plane at rest
+  std::array<double, 3> extrinsicTranslation{0, 0, 0};  // m, sensor origin in the base frame
+  std::array<double, 3> extrinsicRpyDeg{0, 0, 0};       // deg, sensor-to-base roll, pitch, yaw
+  bool hasSelfHitBox = false;
+  std::array<double, 3> selfHitMin{0, 0, 0}, selfHitMax{0, 0, 0};  // m, base frame
+  std::string sourcePath;                     // file it was read from
+  std::map<std::string, ConfigTable> methodTables;  // [ground], [segment], ... parameters of later stages
+};
+
+// NAME (searched in the preset folders) or a path to a .toml file. Throws UsageError for an unknown name and
+// InputError for a bad file (unknown keys in [sensor] are errors naming the key).
+SensorModel loadSensorPreset(const std::string& nameOrPath);
+// Every preset found in the preset folders, sorted by name (duplicates: the first folder wins).
+std::vector<SensorModel> loadAllSensorPresets();
+// Where presets are looked for, in order: $SIEVE_CONFIG_DIR, the source tree's configs/, the installed
+// share/sieve/configs, and share/sieve/configs beside the running binary.
+std::vector<std::string> presetFolders();
+
+}  // namespace sieve

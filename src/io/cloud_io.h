@@ -1,0 +1,62 @@
+// Reading and writing scans in every supported format, chosen by extension (design.md §7 "Inputs").
+// Readers never trust a header count before checking it against the file size, keep NaN/Inf points in place
+// (counted by countPoints), and throw InputError naming the file and the problem. Writers go through
+// AtomicFile, so a failure leaves no partial file.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "../core/point_cloud.h"
+
+namespace sieve::io {
+
+enum class CloudFormat { KittiBin, Pcd, Ply, Las, Xyz, Pcap, Unknown };
+
+// By extension (case-insensitive): .bin .pcd .ply .las/.laz .xyz/.txt/.csv/.asc/.pts .pcap/.pcapng.
+CloudFormat formatFromPath(const std::string& path);
+const char* formatName(CloudFormat format);
+
+struct ReadOptions {
+  std::string binLayout = "xyzi";  // bin-layout: xyzi (KITTI) | xyzir (5th float ring) | xyzie (5th float elongation, Waymo)
+  std::vector<std::string> xyzColumns;   // columns: names of the ASCII columns in order ("skip" ignores one)
+};
+
+struct WriteOptions {
+  std::string binLayout = "xyzi";
+  std::string pcdEncoding = "binary";    // pcd-encoding: ascii | binary | binary_compressed
+  std::string plyEncoding = "binary";    // ply-encoding: binary (little endian) | binary-big-endian | ascii
+  int lasPointFormat = -1;               // las-point-format: 0-3, 6-8; -1 = 6 (7 with RGB, 8 with NIR)
+  char xyzDelimiter = ' ';               // xyz-delimiter
+};
+
+PointCloud readCloud(const std::string& path, const ReadOptions& options = {});
+void writeCloud(const PointCloud& cloud, const std::string& path, const WriteOptions& options = {});
+
+// Format-level entry points (readCloud/writeCloud dispatch to these).
+PointCloud readKittiBin(const std::string& path, const std::string& layout);
+void writeKittiBin(const PointCloud& cloud, const std::string& path, const std::string& layout);
+PointCloud readPcd(const std::string& path);
+void writePcd(const PointCloud& cloud, const std::string& path, const std::string& encoding);
+PointCloud readPly(const std::string& path);
+void writePly(const PointCloud& cloud, const std::string& path, const std::string& encoding);
+PointCloud readLas(const std::string& path);
+void writeLas(const PointCloud& cloud, const std::string& path, int pointFormat);
+PointCloud readXyz(const std::string& path, const std::vector<std::string>& columns);
+void writeXyz(const PointCloud& cloud, const std::string& path, char delimiter);
+
+// SemanticKITTI .label: one uint32 per point, lower 16 bits class id, upper 16 bits instance id.
+// Throws InputError when the file does not hold exactly expectedPoints labels (expectedPoints < 0: any).
+std::vector<std::uint32_t> readSemanticKittiLabels(const std::string& path, long long expectedPoints = -1);
+void writeSemanticKittiLabels(const std::string& path, const std::vector<std::uint32_t>& labels);
+// Our classification/segment in that layout: class via the class table, instance = segment (low 16 bits).
+std::vector<std::uint32_t> semanticKittiLabelsFromCloud(const PointCloud& cloud);
+// Fills cloud.classification (ASPRS via the class table) and cloud.segment (instance) from labels.
+void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t>& labels);
+
+// The origin a reader chooses for double-precision coordinates: whole metres near the data when any axis is
+// beyond 1 km from zero (float32 keeps ~0.1 mm there), else zero.
+std::array<double, 3> chooseOrigin(double x, double y, double z);
+
+}  // namespace sieve::io

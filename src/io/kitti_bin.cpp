@@ -1,0 +1,123 @@
+// KITTI Velodyne .bin (float32 x y z intensity per point) and its 5-float variant with ring (nuScenes), and
+// SemanticKITTI .label files.
+#include <cmath>
+#include <cstring>
+
+#include "../core/atomic_file.h"
+#include "../core/classes.h"
+#include "../core/errors.h"
+#include "../core/log.h"
+#include "cloud_io.h"
+
+namespace sieve::io {
+
+namespace {
+std::size_t floatsPerPoint(const std::string& layout) {
+  if (layout == "xyzi") return 4;
+  if (layout == "xyzir" || layout == "xyzie") return 5;
+  throw UsageError("bin-layout must be xyzi, xyzir or xyzie, not '" + layout + "'");
+}
+}  // namespace
+
+PointCloud readKittiBin(const std::string& path, const std::string& layout) {
+  const std::size_t stride = floatsPerPoint(layout);
+  std::string data = readWholeFile(path);
+  if (data.size() % (stride * 4) != 0) {
+    std::string hint = stride == 4 && data.size() % 20 == 0 ? " (5 floats per point fit: try --bin-layout xyzir or xyzie)" : "";
+    throw InputError(path, std::to_string(data.size()) + " bytes is not a whole number of " + std::to_string(stride) +
+                               "-float points (bin-layout " + layout + ")" + hint);
+  }
+  const std::size_t n = data.size() / (stride * 4);
+  PointCloud cloud;
+  cloud.points.resize(n);
+  cloud.intensity.resize(n);
+  const bool withRing = layout == "xyzir", withElongation = layout == "xyzie";
+  if (withRing) cloud.ring.resize(n);
+  if (withElongation) cloud.extras.push_back({"elongation", ScalarType::Float32, std::vector<double>(n, 0.0)});
+  std::size_t badRings = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    float v[5];
+    std::memcpy(v, data.data() + i * stride * 4, stride * 4);
+    cloud.points[i] = {v[0], v[1], v[2]};
+    cloud.intensity[i] = v[3];
+    if (withElongation) cloud.extras[0].values[i] = v[4];
+    if (withRing) {
+      if (!(v[4] >= 0 && v[4] < 65536 && v[4] == std::floor(v[4]))) {
+        ++badRings;
+        cloud.ring[i] = 0;
+      } else {
+        cloud.ring[i] = static_cast<std::uint16_t>(v[4]);
+      }
+    }
+  }
+  if (badRings > n / 100 + 1)
+    throw InputError(path, std::to_string(badRings) +
+                               " points have no valid ring in the 5th float: is this really bin-layout xyzir?");
+  return cloud;
+}
+
+void writeKittiBin(const PointCloud& cloud, const std::string& path, const std::string& layout) {
+  const std::size_t stride = floatsPerPoint(layout);
+  const ExtraField* elongation = layout == "xyzie" ? cloud.findExtra("elongation") : nullptr;
+  const bool shifted = cloud.origin != std::array<double, 3>{0, 0, 0};
+  if (shifted) logWarning(path + ": .bin has no origin; coordinates are written as float32 world coordinates");
+  std::string out;
+  out.resize(cloud.size() * stride * 4);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.points[i];
+    float fifth = 0.0f;
+    if (layout == "xyzir" && !cloud.ring.empty()) fifth = float(cloud.ring[i]);
+    if (elongation) fifth = float(elongation->values[i]);
+    float v[5] = {p.x, p.y, p.z, cloud.intensity.empty() ? 0.0f : cloud.intensity[i], fifth};
+    if (shifted) {
+      v[0] = float(cloud.origin[0] + p.x);
+      v[1] = float(cloud.origin[1] + p.y);
+      v[2] = float(cloud.origin[2] + p.z);
+    }
+    std::memcpy(out.data() + i * stride * 4, v, stride * 4);
+  }
+  AtomicFile file(path);
+  file.write(out);
+  file.commit();
+}
+
+std::vector<std::uint32_t> readSemanticKittiLabels(const std::string& path, long long expectedPoints) {
+  std::string data = readWholeFile(path);
+  if (data.size() % 4 != 0)
+    throw InputError(path, std::to_string(data.size()) + " bytes is not a whole number of uint32 labels");
+  const std::size_t n = data.size() / 4;
+  if (expectedPoints >= 0 && n != std::size_t(expectedPoints))
+    throw InputError(path, "holds " + std::to_string(n) + " labels for " + std::to_string(expectedPoints) + " points");
+  std::vector<std::uint32_t> labels(n);
+  if (n) std::memcpy(labels.data(), data.data(), data.size());
+  return labels;
+}
+
+void writeSemanticKittiLabels(const std::string& path, const std::vector<std::uint32_t>& labels) {
+  AtomicFile file(path);
+  file.write(labels.data(), labels.size() * 4);
+  file.commit();
+}
+
+std::vector<std::uint32_t> semanticKittiLabelsFromCloud(const PointCloud& cloud) {
+  std::vector<std::uint32_t> labels(cloud.size(), 0);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    std::uint32_t cls = cloud.classification.empty() ? 0 : semanticKittiFromAsprs(cloud.classification[i]);
+    std::uint32_t instance = cloud.segment.empty() ? 0 : (cloud.segment[i] & 0xFFFFu);
+    labels[i] = cls | (instance << 16);
+  }
+  return labels;
+}
+
+void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t>& labels) {
+  if (labels.size() != cloud.size())
+    throw std::logic_error("applySemanticKittiLabels: label count differs from point count");
+  cloud.classification.resize(cloud.size());
+  cloud.segment.resize(cloud.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    cloud.classification[i] = asprsFromSemanticKitti(std::uint16_t(labels[i] & 0xFFFFu));
+    cloud.segment[i] = labels[i] >> 16;
+  }
+}
+
+}  // namespace sieve::io

@@ -1,0 +1,298 @@
+// PLY (ascii, binary little/big endian) with arbitrary scalar vertex properties; other elements and list
+// properties are skipped. Writer: our output contract (design.md §7) — x y z float, then every attribute with
+// its type, and "comment origin X Y Z" when the origin is not zero.
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "../core/atomic_file.h"
+#include "../core/errors.h"
+#include "binary.h"
+#include "cloud_io.h"
+#include "text.h"
+
+namespace sieve::io {
+
+namespace {
+
+bool plyType(const std::string& name, ScalarType& type) {
+  static const std::pair<const char*, ScalarType> kTypes[] = {
+      {"char", ScalarType::Int8},    {"int8", ScalarType::Int8},       {"uchar", ScalarType::UInt8},
+      {"uint8", ScalarType::UInt8},  {"short", ScalarType::Int16},     {"int16", ScalarType::Int16},
+      {"ushort", ScalarType::UInt16}, {"uint16", ScalarType::UInt16},  {"int", ScalarType::Int32},
+      {"int32", ScalarType::Int32},  {"uint", ScalarType::UInt32},     {"uint32", ScalarType::UInt32},
+      {"float", ScalarType::Float32}, {"float32", ScalarType::Float32}, {"double", ScalarType::Float64},
+      {"float64", ScalarType::Float64}};
+  for (const auto& [n, t] : kTypes)
+    if (name == n) {
+      type = t;
+      return true;
+    }
+  return false;
+}
+
+const char* plyTypeName(ScalarType type) {
+  switch (type) {
+    case ScalarType::Int8: return "char";
+    case ScalarType::UInt8: return "uchar";
+    case ScalarType::Int16: return "short";
+    case ScalarType::UInt16: return "ushort";
+    case ScalarType::Int32: return "int";
+    case ScalarType::UInt32: return "uint";
+    case ScalarType::Float32: return "float";
+    default: return "double";  // PLY has no 64-bit integers
+  }
+}
+
+ScalarType plyStorable(ScalarType type) {
+  return (type == ScalarType::Int64 || type == ScalarType::UInt64) ? ScalarType::Float64 : type;
+}
+
+struct PlyProperty {
+  std::string name;
+  ScalarType type = ScalarType::Float32;
+  bool isList = false;
+  ScalarType countType = ScalarType::UInt8;
+};
+
+struct PlyElement {
+  std::string name;
+  std::size_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+enum class PlyEncoding { Ascii, Little, Big };
+
+}  // namespace
+
+PointCloud readPly(const std::string& path) {
+  const std::string data = readWholeFile(path);
+  if (data.compare(0, 3, "ply") != 0 || data.size() < 4 || (data[3] != '\n' && data[3] != '\r'))
+    throw InputError(path, "not a PLY file (no 'ply' magic line)");
+  std::size_t headerEnd = data.find("end_header");
+  if (headerEnd == std::string::npos) throw InputError(path, "PLY header has no end_header");
+  std::size_t bodyStart = data.find('\n', headerEnd);
+  if (bodyStart == std::string::npos) throw InputError(path, "truncated after end_header");
+  ++bodyStart;
+
+  PointCloud cloud;
+  PlyEncoding encoding = PlyEncoding::Ascii;
+  bool haveFormat = false;
+  std::vector<PlyElement> elements;
+  std::istringstream header(data.substr(0, headerEnd));
+  std::string line;
+  int lineNumber = 0;
+  std::uint32_t organisedWidth = 0, organisedHeight = 0;
+  while (std::getline(header, line)) {
+    ++lineNumber;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    auto bad = [&](const std::string& why) {
+      throw InputError(path, "PLY header line " + std::to_string(lineNumber) + ": " + why);
+    };
+    if (keyword.empty() || keyword == "ply" || keyword == "obj_info") continue;
+    if (keyword == "comment") {
+      std::string what;
+      words >> what;
+      if (what == "origin") {
+        double x, y, z;
+        if (!(words >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+          bad("bad 'comment origin' line");
+        cloud.origin = {x, y, z};
+      } else if (what == "organised") {
+        if (!(words >> organisedWidth >> organisedHeight)) bad("bad 'comment organised' line");
+      }
+    } else if (keyword == "format") {
+      std::string kind, version;
+      words >> kind >> version;
+      if (kind == "ascii") encoding = PlyEncoding::Ascii;
+      else if (kind == "binary_little_endian") encoding = PlyEncoding::Little;
+      else if (kind == "binary_big_endian") encoding = PlyEncoding::Big;
+      else bad("unknown format '" + kind + "'");
+      haveFormat = true;
+    } else if (keyword == "element") {
+      PlyElement element;
+      std::string count;
+      words >> element.name >> count;
+      if (!parseUnsigned(count, element.count)) bad("bad element count '" + count + "'");
+      elements.push_back(element);
+    } else if (keyword == "property") {
+      if (elements.empty()) bad("property before any element");
+      PlyProperty property;
+      std::string type;
+      words >> type;
+      if (type == "list") {
+        std::string countType, itemType;
+        words >> countType >> itemType >> property.name;
+        property.isList = true;
+        if (!plyType(countType, property.countType) || !plyType(itemType, property.type))
+          bad("unknown list type '" + countType + " " + itemType + "'");
+        if (!isIntegerType(property.countType)) bad("list count type must be an integer");
+      } else {
+        words >> property.name;
+        if (!plyType(type, property.type)) bad("unknown property type '" + type + "'");
+      }
+      if (property.name.empty()) bad("property without a name");
+      elements.back().properties.push_back(property);
+    } else {
+      bad("unknown keyword '" + keyword + "'");
+    }
+  }
+  if (!haveFormat) throw InputError(path, "PLY header has no format line");
+
+  ByteReader reader(data, path, encoding == PlyEncoding::Big);
+  reader.seek(bodyStart, "PLY body");
+  TextCursor text(data, bodyStart, path);
+  const bool swap = encoding == PlyEncoding::Big;
+
+  bool haveVertices = false;
+  for (const PlyElement& element : elements) {
+    const bool isVertex = element.name == "vertex" && !haveVertices;
+    std::size_t minRecord = 0;
+    for (const auto& p : element.properties) minRecord += p.isList ? scalarSize(p.countType) : scalarSize(p.type);
+    // Check the count against the bytes left before allocating anything for it.
+    const std::size_t remaining = data.size() - (encoding == PlyEncoding::Ascii ? text.position() : reader.position());
+    const std::size_t perItem = encoding == PlyEncoding::Ascii ? 2 * std::max<std::size_t>(1, element.properties.size()) - 1 : minRecord;
+    if (element.count > 0 && perItem > 0 && element.count > (remaining + 1) / perItem)
+      throw InputError(path, "header says " + std::to_string(element.count) + " " + element.name +
+                                 " elements but the file is too short for them");
+    if (!isVertex) {
+      for (std::size_t i = 0; i < element.count; ++i) {
+        if (encoding == PlyEncoding::Ascii) {
+          text.skipLine();
+          continue;
+        }
+        for (const auto& p : element.properties) {
+          if (p.isList) {
+            double count = decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
+            if (count < 0) throw InputError(path, "negative PLY list length");
+            std::size_t bytes = std::size_t(count) * scalarSize(p.type);
+            reader.skip(bytes, "PLY list");
+          } else {
+            reader.skip(scalarSize(p.type), "PLY element");
+          }
+        }
+      }
+      continue;
+    }
+    haveVertices = true;
+    int xi = -1, yi = -1, zi = -1;
+    for (std::size_t k = 0; k < element.properties.size(); ++k) {
+      const auto& name = element.properties[k].name;
+      if (element.properties[k].isList) continue;
+      if (name == "x") xi = int(k);
+      if (name == "y") yi = int(k);
+      if (name == "z") zi = int(k);
+    }
+    if (xi < 0 || yi < 0 || zi < 0) throw InputError(path, "PLY vertex element has no x, y and z properties");
+    const bool doubleCoordinates = element.properties[xi].type == ScalarType::Float64 ||
+                                   element.properties[yi].type == ScalarType::Float64;
+    const std::size_t n = element.count;
+    cloud.points.resize(n);
+    std::vector<int> setterOf(element.properties.size(), -1);
+    std::vector<FieldSetter> setters;
+    for (std::size_t k = 0; k < element.properties.size(); ++k) {
+      const auto& p = element.properties[k];
+      if (p.isList || int(k) == xi || int(k) == yi || int(k) == zi) continue;
+      setterOf[k] = int(setters.size());
+      setters.emplace_back(cloud, p.name, p.type, n);
+    }
+    const bool originFromComment = cloud.origin != std::array<double, 3>{0, 0, 0};
+    std::vector<double> values(element.properties.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (encoding == PlyEncoding::Ascii) {
+        for (std::size_t k = 0; k < element.properties.size(); ++k) {
+          const auto& p = element.properties[k];
+          if (p.isList) {
+            std::size_t count = 0;
+            if (!parseUnsigned(text.token("PLY list length"), count)) throw InputError(path, "bad PLY list length");
+            for (std::size_t c = 0; c < count; ++c) text.token("PLY list item");
+            continue;
+          }
+          values[k] = text.number("PLY vertex value");
+        }
+        text.skipLine();
+      } else {
+        for (std::size_t k = 0; k < element.properties.size(); ++k) {
+          const auto& p = element.properties[k];
+          if (p.isList) {
+            double count = decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
+            if (count < 0) throw InputError(path, "negative PLY list length");
+            reader.skip(std::size_t(count) * scalarSize(p.type), "PLY list");
+            continue;
+          }
+          values[k] = decodeScalar(reader.pointer(scalarSize(p.type), "PLY vertex data"), p.type, swap);
+        }
+      }
+      if (i == 0 && doubleCoordinates && !originFromComment) cloud.origin = chooseOrigin(values[xi], values[yi], values[zi]);
+      cloud.points[i] = {float(values[xi] - (originFromComment ? 0 : cloud.origin[0])),
+                         float(values[yi] - (originFromComment ? 0 : cloud.origin[1])),
+                         float(values[zi] - (originFromComment ? 0 : cloud.origin[2]))};
+      for (std::size_t k = 0; k < element.properties.size(); ++k)
+        if (setterOf[k] >= 0) setters[setterOf[k]].set(i, values[k]);
+    }
+  }
+  if (!haveVertices) throw InputError(path, "PLY file has no vertex element");
+  if (organisedHeight > 1 && std::size_t(organisedWidth) * organisedHeight == cloud.size()) {
+    cloud.width = organisedWidth;
+    cloud.height = organisedHeight;
+  }
+  return cloud;
+}
+
+void writePly(const PointCloud& cloud, const std::string& path, const std::string& encodingName) {
+  PlyEncoding encoding;
+  if (encodingName == "binary" || encodingName == "binary-little-endian") encoding = PlyEncoding::Little;
+  else if (encodingName == "binary-big-endian") encoding = PlyEncoding::Big;
+  else if (encodingName == "ascii") encoding = PlyEncoding::Ascii;
+  else throw UsageError("ply-encoding must be binary, binary-big-endian or ascii, not '" + encodingName + "'");
+
+  const auto fields = listAttributes(cloud);
+  std::string out = "ply\nformat ";
+  out += encoding == PlyEncoding::Ascii ? "ascii" : encoding == PlyEncoding::Little ? "binary_little_endian" : "binary_big_endian";
+  out += " 1.0\ncomment written by sieve\n";
+  if (cloud.origin != std::array<double, 3>{0, 0, 0}) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "comment origin %.17g %.17g %.17g\n", cloud.origin[0], cloud.origin[1], cloud.origin[2]);
+    out += buf;
+  }
+  if (cloud.isOrganised())
+    out += "comment organised " + std::to_string(cloud.width) + " " + std::to_string(cloud.height) + "\n";
+  out += "element vertex " + std::to_string(cloud.size()) + "\n";
+  out += "property float x\nproperty float y\nproperty float z\n";
+  for (const auto& f : fields) out += std::string("property ") + plyTypeName(f.type) + " " + f.name + "\n";
+  out += "end_header\n";
+
+  const bool swap = encoding == PlyEncoding::Big;
+  std::size_t record = 12;
+  for (const auto& f : fields) record += scalarSize(plyStorable(f.type));
+  out.reserve(out.size() + cloud.size() * (encoding == PlyEncoding::Ascii ? record * 3 : record));
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.points[i];
+    if (encoding == PlyEncoding::Ascii) {
+      appendFloat(out, p.x);
+      out += ' ';
+      appendFloat(out, p.y);
+      out += ' ';
+      appendFloat(out, p.z);
+      for (const auto& f : fields) {
+        out += ' ';
+        appendValue(out, f.get(i), f.type);
+      }
+      out += '\n';
+    } else {
+      encodeScalar(out, p.x, ScalarType::Float32, swap);
+      encodeScalar(out, p.y, ScalarType::Float32, swap);
+      encodeScalar(out, p.z, ScalarType::Float32, swap);
+      for (const auto& f : fields) encodeScalar(out, f.get(i), plyStorable(f.type), swap);
+    }
+  }
+  AtomicFile file(path);
+  file.write(out);
+  file.commit();
+}
+
+}  // namespace sieve::io

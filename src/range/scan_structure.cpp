@@ -1,0 +1,209 @@
+#include "scan_structure.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace sieve {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Transform from the cloud's (base) frame into the sensor frame: the inverse of the preset extrinsic.
+Eigen::Isometry3d baseToSensor(const SensorModel& sensor) {
+  const double d = kPi / 180.0;
+  Eigen::Matrix3d r = (Eigen::AngleAxisd(sensor.extrinsicRpyDeg[2] * d, Eigen::Vector3d::UnitZ()) *
+                       Eigen::AngleAxisd(sensor.extrinsicRpyDeg[1] * d, Eigen::Vector3d::UnitY()) *
+                       Eigen::AngleAxisd(sensor.extrinsicRpyDeg[0] * d, Eigen::Vector3d::UnitX()))
+                          .toRotationMatrix();
+  Eigen::Isometry3d sensorToBase = Eigen::Isometry3d::Identity();
+  sensorToBase.linear() = r;
+  sensorToBase.translation() = Eigen::Vector3d(sensor.extrinsicTranslation[0], sensor.extrinsicTranslation[1],
+                                               sensor.extrinsicTranslation[2]);
+  return sensorToBase.inverse();
+}
+
+// Median azimuth step between consecutive points of the same ring, in degrees.
+double measureAzimuthStep(const PointCloud& cloud, const std::vector<std::uint16_t>& ring) {
+  std::vector<double> steps;
+  std::map<std::uint16_t, double> lastAzimuth;
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 20000);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.points[i];
+    if (!isValidPoint(p)) continue;
+    double az = std::atan2(p.y, p.x);
+    auto it = lastAzimuth.find(ring[i]);
+    if (it != lastAzimuth.end() && i % stride == 0) {
+      double step = std::abs(az - it->second);
+      if (step > kPi) step = 2 * kPi - step;
+      if (step > 1e-6 && step < 0.05) steps.push_back(step * 180.0 / kPi);
+    }
+    lastAzimuth[ring[i]] = az;
+  }
+  return median(steps);
+}
+
+}  // namespace
+
+const char* ringSourceName(RingSource source) {
+  switch (source) {
+    case RingSource::None: return "none";
+    case RingSource::Organised: return "organised";
+    case RingSource::RingField: return "ring field";
+    case RingSource::KittiOrder: return "KITTI point order";
+    case RingSource::Elevation: return "elevation angles";
+  }
+  return "none";
+}
+
+std::vector<std::uint16_t> kittiOrderRings(const PointCloud& cloud, int expectedRings) {
+  // A line needs this many valid points before a wrap counts, so jitter around azimuth 0 at a line's start
+  // does not split it.
+  constexpr std::size_t kMinLinePoints = 64;
+  std::vector<std::uint32_t> line(cloud.size(), 0);
+  std::uint32_t current = 0;
+  std::size_t pointsInLine = 0;
+  double previous = 0;
+  bool havePrevious = false;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.points[i];
+    if (isValidPoint(p)) {
+      double az = std::atan2(p.y, p.x);
+      if (havePrevious && previous < 0 && az >= 0 && az - previous < kPi / 2 && pointsInLine >= kMinLinePoints) {
+        ++current;
+        pointsInLine = 0;
+      }
+      previous = az;
+      havePrevious = true;
+      ++pointsInLine;
+    }
+    line[i] = current;
+  }
+  const int lines = int(current) + 1;
+  if (cloud.empty() || (expectedRings > 0 && lines != expectedRings) || lines > 65535) return {};
+  std::vector<std::uint16_t> ring(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) ring[i] = std::uint16_t(lines - 1 - int(line[i]));
+  return ring;
+}
+
+double elevationFit(const PointCloud& cloud, const SensorModel& sensor) {
+  const auto& beams = sensor.elevationDeg;
+  if (sensor.rings <= 0 || beams.size() < 2) return 0;
+  const Eigen::Isometry3d toSensor = baseToSensor(sensor);
+  // A point fits when it lies within a quarter of the local beam gap of a beam. Points spread evenly in
+  // elevation would fit half the time, so the same count around the midpoints between beams is subtracted:
+  // a real scan of this sensor scores near 1, anything else near 0.
+  std::size_t valid = 0;
+  long long score = 0;
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 50000);
+  for (std::size_t i = 0; i < cloud.size(); i += stride) {
+    const auto& p = cloud.points[i];
+    if (!isValidPoint(p)) continue;
+    Eigen::Vector3d q = toSensor * Eigen::Vector3d(p.x, p.y, p.z);
+    const double horizontal = std::hypot(q.x(), q.y());
+    // Close returns are often the vehicle itself, and there the offsets of the beam origins from the sensor
+    // centre bend the apparent elevations.
+    constexpr double kMinHorizontalRange = 3.0;  // m
+    if (horizontal < kMinHorizontalRange) continue;
+    const double elevation = std::atan2(q.z(), horizontal) * 180.0 / kPi;
+    ++valid;
+    std::size_t k = std::size_t(std::lower_bound(beams.begin(), beams.end(), elevation) - beams.begin());
+    if (k == beams.size() || (k > 0 && elevation - beams[k - 1] < beams[k] - elevation)) k = k == 0 ? 0 : k - 1;
+    const double gapBelow = k > 0 ? beams[k] - beams[k - 1] : beams[k + 1] - beams[k];
+    const double gapAbove = k + 1 < beams.size() ? beams[k + 1] - beams[k] : gapBelow;
+    const double offset = elevation - beams[k];
+    const double gap = offset < 0 ? gapBelow : gapAbove;
+    const double distance = std::abs(offset);
+    if (distance > gap) continue;  // outside the sensor's field of view
+    if (distance <= 0.25 * gap) ++score;
+    else --score;  // the nearest beam is at most half a gap away: this is the band around the midpoint
+  }
+  return valid ? std::max(0.0, double(score) / double(valid)) : 0;
+}
+
+std::vector<std::uint16_t> elevationRings(const PointCloud& cloud, const SensorModel& sensor) {
+  const auto& beams = sensor.elevationDeg;
+  std::vector<std::uint16_t> ring(cloud.size(), 0);
+  if (beams.empty()) return ring;
+  const Eigen::Isometry3d toSensor = baseToSensor(sensor);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.points[i];
+    if (!isValidPoint(p)) continue;
+    Eigen::Vector3d q = toSensor * Eigen::Vector3d(p.x, p.y, p.z);
+    const double elevation = std::atan2(q.z(), std::hypot(q.x(), q.y())) * 180.0 / kPi;
+    std::size_t k = std::size_t(std::lower_bound(beams.begin(), beams.end(), elevation) - beams.begin());
+    if (k == beams.size() || (k > 0 && elevation - beams[k - 1] < beams[k] - elevation)) k = k == 0 ? 0 : k - 1;
+    ring[i] = std::uint16_t(k);
+  }
+  return ring;
+}
+
+ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<SensorModel>& presets) {
+  ScanStructure s;
+  std::vector<std::uint16_t> ring;
+  if (cloud.isOrganised()) {
+    s.source = RingSource::Organised;
+    s.rings = int(cloud.height);
+    s.columns = int(cloud.width);
+  } else if (!cloud.ring.empty()) {
+    s.source = RingSource::RingField;
+    ring = cloud.ring;
+  } else {
+    for (const auto& preset : presets)
+      if (preset.pointOrder == "kitti") {
+        ring = kittiOrderRings(cloud, preset.rings);
+        if (!ring.empty()) {
+          s.source = RingSource::KittiOrder;
+          break;
+        }
+      }
+  }
+  // The sensor first when the point order told nothing: then its beams give the rings.
+  auto pickSensor = [&] {
+    double bestFit = 0;
+    for (const auto& preset : presets) {
+      if (preset.rings <= 0) continue;
+      if (s.rings > 0 && preset.rings != s.rings) continue;
+      double fitValue = elevationFit(cloud, preset);
+      // A ring count that matches is strong evidence by itself (organised clouds may sit in another frame).
+      if (s.rings > 0) fitValue = std::max(fitValue, 0.5);
+      if (fitValue > bestFit) {
+        bestFit = fitValue;
+        s.sensor = preset.name;
+      }
+    }
+    // A score below 0.5 is no fit.
+    if (bestFit < 0.5) s.sensor.clear();
+    s.elevationFit = s.sensor.empty() ? 0 : bestFit;
+  };
+  if (s.source == RingSource::None) {
+    pickSensor();
+    for (const auto& preset : presets)
+      if (!s.sensor.empty() && preset.name == s.sensor) {
+        s.source = RingSource::Elevation;
+        ring = elevationRings(cloud, preset);
+      }
+  }
+  if (!ring.empty()) {
+    std::map<std::uint16_t, int> perRing;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (isValidPoint(cloud.points[i])) ++perRing[ring[i]];
+    std::vector<double> counts;
+    for (const auto& [r, c] : perRing) counts.push_back(c);
+    s.rings = perRing.empty() ? 0 : int(perRing.rbegin()->first) + 1;
+    s.columns = int(median(counts));
+    s.azimuthStepDeg = measureAzimuthStep(cloud, ring);
+  }
+  if (s.source != RingSource::Elevation) pickSensor();
+  return s;
+}
+
+}  // namespace sieve

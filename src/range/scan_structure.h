@@ -1,0 +1,42 @@
+// How a spinning-LiDAR scan is organised into rings x columns (design.md §2), and which sensor preset fits it.
+// Three cases, in order: an organised cloud (width x height), a ring field, KITTI point order (rings stored
+// one after another, each starting near azimuth 0); otherwise each point's elevation against a preset's beams.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "../core/config.h"
+#include "../core/point_cloud.h"
+
+namespace sieve {
+
+enum class RingSource { None, Organised, RingField, KittiOrder, Elevation };
+const char* ringSourceName(RingSource source);
+
+struct ScanStructure {
+  RingSource source = RingSource::None;
+  int rings = 0;
+  int columns = 0;                // typical points per ring (median over rings)
+  double azimuthStepDeg = 0;      // median step between consecutive points of a ring, 0 when unknown
+  std::string sensor;             // best-fitting preset name, empty when none fits
+  double elevationFit = 0;        // elevationFit() of the detected sensor
+};
+
+// Ring index per point for KITTI-ordered clouds (top beam first, each ring from azimuth ~0 counter-clockwise):
+// a ring ends where the azimuth crosses from negative to positive near 0. ring = lines - 1 - line index.
+// Returns an empty vector when the line count differs from expectedRings (0 = accept any count).
+std::vector<std::uint16_t> kittiOrderRings(const PointCloud& cloud, int expectedRings);
+
+// Ring per point by the nearest beam elevation of the sensor (in its frame); invalid points get 0.
+std::vector<std::uint16_t> elevationRings(const PointCloud& cloud, const SensorModel& sensor);
+
+// How well the points' elevations (in the sensor frame, after undoing the preset extrinsic) sit on the
+// preset's beams: the fraction within a quarter gap of a beam minus the fraction near the midpoints between
+// beams. About 1 for a scan of that sensor, about 0 for a cloud with no ring structure.
+double elevationFit(const PointCloud& cloud, const SensorModel& sensor);
+
+ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<SensorModel>& presets);
+
+}  // namespace sieve
