@@ -19,7 +19,7 @@ add_library(sieve_lib
   range/scan_structure.cpp
 )
 add_library(sieve::sieve ALIAS sieve_lib)
-set_target_properties(sieve_lib PROPERTIES OUTPUT_NAME sieve)
+set_target_properties(sieve_lib PROPERTIES OUTPUT_NAME sieve EXPORT_NAME sieve)
 target_include_directories(sieve_lib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sieve>)

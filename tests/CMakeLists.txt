@@ -1,8 +1,35 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+add_library(sieve_test_support STATIC support/test_support.cpp)
+target_link_libraries(sieve_test_support PUBLIC sieve_lib GTest::gtest)
+target_include_directories(sieve_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(sieve_test_support PUBLIC SIEVE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+sieve_warnings(sieve_test_support)
+
+# Unit tests, mirroring src/.
 add_executable(sieve_tests
-  core/point_cloud_test.cpp
+  core/core_test.cpp
+  io/bad_input_test.cpp
+  io/format_details_test.cpp
+  io/real_data_test.cpp
+  io/roundtrip_test.cpp
+  range/scan_structure_test.cpp
 )
-target_link_libraries(sieve_tests PRIVATE sieve_lib GTest::gtest GTest::gtest_main)
+target_link_libraries(sieve_tests PRIVATE sieve_test_support GTest::gtest_main)
 sieve_warnings(sieve_tests)
 gtest_discover_tests(sieve_tests DISCOVERY_MODE PRE_TEST)
+
+# End-to-end tests: the real binary on real files.
+add_executable(sieve_e2e_tests e2e/cli_test.cpp)
+target_link_libraries(sieve_e2e_tests PRIVATE sieve_test_support GTest::gtest_main)
+target_compile_definitions(sieve_e2e_tests PRIVATE SIEVE_BINARY="$<TARGET_FILE:sieve>")
+add_dependencies(sieve_e2e_tests sieve)
+sieve_warnings(sieve_e2e_tests)
+gtest_discover_tests(sieve_e2e_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS e2e)
+
+# The installed package works for a consumer: install to a scratch prefix, configure and build a tiny project.
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(install_and_consume PROPERTIES LABELS "install;no-sanitizer" TIMEOUT 600)

@@ -321,7 +321,7 @@ PointCloud readLas(const std::string& path) {
   // Standard attributes that are zero throughout carry nothing (the writer writes zero for them): drop them
   // to keep memory near the size of the points.
   const std::vector<std::string> droppable = {kNumberOfReturns, kScanDirection, kEdgeOfFlightLine, kClassificationFlags,
-                                              kScannerChannel, kScanAngle, kUserData, kPointSourceId};
+                                              kScannerChannel, kScanAngle, kUserData, kPointSourceId, kGpsTime};
   std::vector<ExtraField> kept;
   for (auto& field : cloud.extras) {
     bool drop = std::find(droppable.begin(), droppable.end(), field.name) != droppable.end() &&

@@ -133,7 +133,11 @@ PointCloud readXyz(const std::string& path, const std::vector<std::string>& colu
     FieldSetter setter(cloud, attributeNames[k], ScalarType::Float64, cloud.size());
     for (std::size_t i = 0; i < cloud.size(); ++i) setter.set(i, attributeValues[k][i]);
   }
-  if (!inData && !headerNames.empty() && data.find_first_not_of(" \t\r\n") != std::string::npos)
+  // A header naming x, y and z with no rows is an empty cloud; any other text without numbers is not ours.
+  const bool namesXyz = std::count(headerNames.begin(), headerNames.end(), "x") == 1 &&
+                        std::count(headerNames.begin(), headerNames.end(), "y") == 1 &&
+                        std::count(headerNames.begin(), headerNames.end(), "z") == 1;
+  if (!inData && !namesXyz && data.find_first_not_of(" \t\r\n") != std::string::npos)
     throw InputError(path, "no numeric data (is this really an ASCII point file?)");
   cloud.metadata.asciiDecimals = decimals;
   return cloud;

@@ -1,0 +1,122 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/classes.h"
+#include "core/config.h"
+#include "core/errors.h"
+#include "core/point_cloud.h"
+#include "core/timing.h"
+#include "support/test_support.h"
+
+namespace sieve {
+namespace {
+
+TEST(PointCloud, CountsInvalidAndPadding) {
+  PointCloud cloud;
+  cloud.points = {{1, 2, 3}, {0, 0, 0}, {NAN, 0, 1}, {INFINITY, 0, 0}};
+  auto counts = countPoints(cloud);
+  EXPECT_EQ(counts.valid, 1u);
+  EXPECT_EQ(counts.padding, 1u);
+  EXPECT_EQ(counts.nonFinite, 2u);
+}
+
+TEST(PointCloud, FieldSetterMapsAliasesAndKeepsSecondClaimAsExtra) {
+  PointCloud cloud;
+  cloud.points.resize(2);
+  FieldSetter a(cloud, "reflectance", ScalarType::Float32, 2);
+  FieldSetter b(cloud, "intensity", ScalarType::UInt8, 2);
+  a.set(1, 0.5);
+  b.set(1, 200);
+  EXPECT_EQ(cloud.intensity[1], 0.5f);
+  ASSERT_NE(cloud.findExtra("intensity"), nullptr);
+  EXPECT_EQ(cloud.findExtra("intensity")->values[1], 200.0);
+  EXPECT_EQ(canonicalFieldName("channel"), "ring");
+  EXPECT_EQ(canonicalFieldName("label"), "label");
+}
+
+TEST(PointCloud, InconsistentAttributeIsCaught) {
+  PointCloud cloud;
+  cloud.points.resize(3);
+  cloud.intensity.resize(2);
+  EXPECT_THROW(cloud.checkConsistent(), std::logic_error);
+}
+
+TEST(Classes, TableOfDesign) {
+  EXPECT_EQ(asprsFromSemanticKitti(40), 2);
+  EXPECT_EQ(asprsFromSemanticKitti(72), 2);
+  EXPECT_EQ(asprsFromSemanticKitti(70), 5);
+  EXPECT_EQ(asprsFromSemanticKitti(51), 6);
+  EXPECT_EQ(asprsFromSemanticKitti(18), 64);
+  EXPECT_EQ(asprsFromSemanticKitti(81), 65);
+  EXPECT_EQ(asprsFromSemanticKitti(31), 66);
+  EXPECT_EQ(asprsFromSemanticKitti(1), 7);
+  EXPECT_EQ(asprsFromSemanticKitti(0), 0);
+  EXPECT_EQ(className(64), "car");
+  EXPECT_EQ(classCodeFromName("pole"), 65);
+  EXPECT_FALSE(classCodeFromName("spaceship").has_value());
+  for (std::uint8_t c : {2, 5, 6, 7, 64, 65, 66, 67}) EXPECT_EQ(asprsFromSemanticKitti(semanticKittiFromAsprs(c)), c);
+}
+
+TEST(AtomicFile, UncommittedWriteLeavesNothing) {
+  test::ScratchDir dir;
+  {
+    AtomicFile file(dir.path("out.bin"));
+    file.write("partial");
+  }
+  EXPECT_TRUE(dir.entries().empty());
+  {
+    AtomicFile file(dir.path("out.bin"));
+    file.write("whole");
+    file.commit();
+  }
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"out.bin"});
+  EXPECT_EQ(test::readBytes(dir.path("out.bin")), "whole");
+  EXPECT_THROW(AtomicFile(dir.path("no/such/folder/x.ply")), InputError);
+}
+
+TEST(Timing, JsonHasTheContractKeys) {
+  RunTiming t;
+  t.command = "ground";
+  t.addStage("read", 0.5);
+  t.addStage("read", 0.25);
+  t.points = 10;
+  t.frameMilliseconds = {3, 1, 2};
+  t.totalSeconds = 1;
+  EXPECT_EQ(t.toJson(), "{\"command\": \"ground\", \"stages\": {\"read\": 0.750000}, \"total_s\": 1.000000, \"points\": 10, "
+                        "\"frames\": 3, \"median_ms_per_frame\": 2.0000}");
+}
+
+TEST(Config, PresetsLoadWithConsistentBeams) {
+  auto presets = loadAllSensorPresets();
+  std::vector<std::string> names;
+  for (const auto& p : presets) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"hdl32e", "hdl64e", "ouster128", "tls", "vlp16"}));
+  for (const auto& p : presets) {
+    EXPECT_EQ(int(p.elevationDeg.size()), p.rings) << p.name;
+    EXPECT_TRUE(std::is_sorted(p.elevationDeg.begin(), p.elevationDeg.end())) << p.name;
+  }
+  SensorModel hdl32 = loadSensorPreset("hdl32e");
+  EXPECT_NEAR(hdl32.elevationDeg.front(), -30.67, 0.01);
+  EXPECT_NEAR(hdl32.elevationDeg.back(), 10.67, 0.01);
+  EXPECT_THROW(loadSensorPreset("no-such-sensor"), UsageError);
+}
+
+TEST(Config, BadPresetsNameTheProblem) {
+  test::ScratchDir dir;
+  test::writeBytes(dir.path("s.toml"), "[sensor]\nrings = 2\nelevation-deg = [1.0, 0.0]\n");
+  EXPECT_THROW(loadSensorPreset(dir.path("s.toml")), InputError);
+  test::writeBytes(dir.path("t.toml"), "[sensor]\nrings = 1\nelevation-deg = [0.0]\nbeam-count = 3\n");
+  try {
+    loadSensorPreset(dir.path("t.toml"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key 'beam-count'"), std::string::npos) << e.what();
+  }
+  test::writeBytes(dir.path("u.toml"), "[sensor\nrings = 1\n");
+  EXPECT_THROW(loadConfigFile(dir.path("u.toml")), InputError);
+}
+
+}  // namespace
+}  // namespace sieve

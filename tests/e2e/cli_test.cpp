@@ -1,0 +1,202 @@
+// End-to-end: the real `sieve` binary on real and generated files. Exit codes, messages, outputs, config
+// precedence and determinism as design.md §7 states them.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sys/wait.h>
+
+#include "io/cloud_io.h"
+#include "support/test_support.h"
+
+namespace sieve {
+namespace {
+
+struct RunResult {
+  int status = -1;
+  std::string out, err;
+};
+
+RunResult runSieve(const std::string& args) {
+  test::ScratchDir scratch;
+  const std::string errFile = scratch.path("stderr.txt");
+  const std::string command = std::string(SIEVE_BINARY) + " " + args + " 2>" + errFile;
+  RunResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return result;
+  char buf[4096];
+  std::size_t got;
+  while ((got = fread(buf, 1, sizeof buf, pipe)) > 0) result.out.append(buf, got);
+  int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.err = test::readBytes(errFile);
+  return result;
+}
+
+std::string lastLine(const std::string& text) {
+  std::string t = text;
+  while (!t.empty() && t.back() == '\n') t.pop_back();
+  auto nl = t.rfind('\n');
+  return nl == std::string::npos ? t : t.substr(nl + 1);
+}
+
+TEST(Cli, VersionHelpAndBadUsage) {
+  auto v = runSieve("--version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_NE(v.out.find("sieve 0."), std::string::npos);
+  auto h = runSieve("--help");
+  EXPECT_EQ(h.status, 0);
+  EXPECT_NE(h.out.find("info"), std::string::npos);
+  EXPECT_NE(h.out.find("convert"), std::string::npos);
+  EXPECT_EQ(runSieve("convert --help").status, 0);
+  EXPECT_EQ(runSieve("info --no-such-flag x.bin").status, 2);
+  EXPECT_EQ(runSieve("").status, 2);
+  EXPECT_EQ(runSieve("frobnicate").status, 2);
+}
+
+TEST(Cli, InfoReportsEveryRealFile) {
+  SIEVE_REQUIRE_DATA("kitti00/000000.bin");
+  const std::string d = test::dataDir();
+  struct Expect {
+    std::string file, points, extra;
+  };
+  const std::vector<Expect> cases = {
+      {"kitti00/000000.bin", "124668", "\"sensor\": \"hdl64e\""},
+      {"registration_pair/251370668.pcd", "69088", "\"sensor\": \"hdl32e\""},
+      {"registration_pair/251371071.pcd", "", "\"sensor\": \"hdl32e\""},
+      {"velodyne_vlp16/reference_1673400472138016708.pcd", "14831", "\"sensor\": \"vlp16\""},
+      {"ouster128/000000.pcd", "240000", "\"width\": 1875, \"height\": 128"},
+      {"als/Megaplot.las", "81590", "\"las_point_format\": 1"},
+      {"tls/pine_plot.las", "114024", "\"sensor\": null"},
+      {"objects/0_Pedestrian_0.bin", "377", "\"fields\""},
+  };
+  for (const auto& c : cases) {
+    auto r = runSieve("info --json " + d + "/" + c.file);
+    ASSERT_EQ(r.status, 0) << c.file << ": " << r.err;
+    if (!c.points.empty()) {
+      EXPECT_NE(r.out.find("\"points\": " + c.points + ","), std::string::npos) << r.out;
+    }
+    EXPECT_NE(r.out.find(c.extra), std::string::npos) << r.out;
+  }
+  auto nuscenes = runSieve("info --json --bin-layout xyzir " + d + "/nuscenes_hdl32e/nuscenes_lidar_top.bin");
+  EXPECT_NE(nuscenes.out.find("\"rings\": 32, \"columns\": 1084"), std::string::npos) << nuscenes.out;
+  auto car = runSieve("info " + d + "/objects/0_Car_0.bin");
+  EXPECT_EQ(car.status, 2);
+  EXPECT_NE(car.err.find("try --bin-layout xyzir or xyzie"), std::string::npos) << car.err;
+}
+
+TEST(Cli, ConvertChainThroughEveryFormatIsLossless) {
+  test::ScratchDir dir;
+  PointCloud cloud = test::makeTestCloud(2000, 21, false);
+  // LAS stores coordinates at 1 mm: start from millimetre coordinates so every step is exact.
+  for (auto& p : cloud.points) {
+    p.x = float(std::round(p.x * 1000.0) / 1000.0);
+    p.y = float(std::round(p.y * 1000.0) / 1000.0);
+    p.z = float(std::round(p.z * 1000.0) / 1000.0);
+  }
+  io::writeCloud(cloud, dir.path("a.ply"));
+  const std::vector<std::string> chain = {"a.ply", "b.pcd", "c.las", "d.xyz", "e.ply", "f.pcd"};
+  for (std::size_t k = 1; k < chain.size(); ++k) {
+    auto r = runSieve("convert " + dir.path(chain[k - 1]) + " " + dir.path(chain[k]) + " --pcd-encoding binary_compressed");
+    ASSERT_EQ(r.status, 0) << chain[k] << ": " << r.err;
+  }
+  PointCloud back = io::readCloud(dir.path("f.pcd"));
+  ASSERT_EQ(back.size(), cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    EXPECT_NEAR(back.points[i].x, cloud.points[i].x, 1e-6);
+    EXPECT_NEAR(back.points[i].y, cloud.points[i].y, 1e-6);
+  }
+  for (const char* name : {"intensity", "ring", "time", "return", "classification", "segment", "reflectivity", "range_m"})
+    test::expectSameAttribute(cloud, back, name);
+}
+
+TEST(Cli, ConvertIsDeterministic) {
+  test::ScratchDir dir;
+  io::writeCloud(test::makeTestCloud(500, 4), dir.path("in.ply"));
+  for (const char* ext : {".las", ".pcd", ".ply", ".xyz", ".bin"}) {
+    ASSERT_EQ(runSieve("convert " + dir.path("in.ply") + " " + dir.path(std::string("x1") + ext)).status, 0);
+    ASSERT_EQ(runSieve("convert " + dir.path("in.ply") + " " + dir.path(std::string("x2") + ext)).status, 0);
+    EXPECT_EQ(test::readBytes(dir.path(std::string("x1") + ext)), test::readBytes(dir.path(std::string("x2") + ext))) << ext;
+  }
+}
+
+TEST(Cli, BadInputExitsTwoWithOneLineAndNoOutput) {
+  test::ScratchDir dir;
+  auto missing = runSieve("convert " + dir.path("missing.bin") + " " + dir.path("out.ply"));
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;
+  EXPECT_NE(missing.err.find(dir.path("missing.bin")), std::string::npos);
+  test::writeBytes(dir.path("bad.pcd"), "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\n"
+                                        "POINTS 10\nDATA binary\n" + std::string(50, '\1'));
+  auto truncated = runSieve("convert " + dir.path("bad.pcd") + " " + dir.path("out.ply"));
+  EXPECT_EQ(truncated.status, 2);
+  EXPECT_NE(truncated.err.find("bad.pcd"), std::string::npos);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"bad.pcd"}));  // no out.ply, no temp file
+  io::writeCloud(test::makeTestCloud(10, 1), dir.path("ok.ply"));
+  EXPECT_EQ(runSieve("convert " + dir.path("ok.ply") + " " + dir.path("out.unknown")).status, 2);
+  EXPECT_EQ(runSieve("convert " + dir.path("ok.ply") + " " + dir.path("no/such/dir/out.ply")).status, 2);
+  // A cloud of zero points is valid: zero-point output, exit 0.
+  test::writeBytes(dir.path("zero.bin"), "");
+  EXPECT_EQ(runSieve("convert " + dir.path("zero.bin") + " " + dir.path("zero.ply")).status, 0);
+  EXPECT_EQ(io::readCloud(dir.path("zero.ply")).size(), 0u);
+}
+
+TEST(Cli, ConfigPrecedenceAndUnknownKeys) {
+  test::ScratchDir dir;
+  // 4 points of 5 floats = 80 bytes = 5 points of 4 floats: the layout in force shows in the count.
+  PointCloud cloud = test::makeTestCloud(4, 2, false);
+  io::writeKittiBin(cloud, dir.path("s.bin"), "xyzir");
+  auto points = [](const RunResult& r) {
+    auto at = r.out.find("\"points\": ");
+    return at == std::string::npos ? -1 : std::stoi(r.out.substr(at + 10));
+  };
+  const std::string file = dir.path("s.bin");
+  EXPECT_EQ(points(runSieve("info --json " + file)), 5);  // built-in default xyzi
+  // Sensor preset < config file < command line.
+  test::writeBytes(dir.path("preset.toml"), "[sensor]\nname = \"custom\"\nrings = 2\nelevation-deg = [-1.0, 1.0]\n[info]\nbin-layout = \"xyzir\"\n");
+  EXPECT_EQ(points(runSieve("--sensor " + dir.path("preset.toml") + " info --json " + file)), 4);
+  test::writeBytes(dir.path("config.toml"), "[info]\nbin-layout = \"xyzi\"\n");
+  EXPECT_EQ(points(runSieve("--sensor " + dir.path("preset.toml") + " --config " + dir.path("config.toml") + " info --json " + file)), 5);
+  test::writeBytes(dir.path("top.toml"), "bin-layout = \"xyzir\"\n");
+  EXPECT_EQ(points(runSieve("--config " + dir.path("top.toml") + " info --json " + file)), 4);
+  EXPECT_EQ(points(runSieve("--config " + dir.path("top.toml") + " info --json --bin-layout xyzi " + file)), 5);
+  // Unknown keys are errors naming the key, in any table.
+  test::writeBytes(dir.path("typo.toml"), "[info]\nbin-layuot = \"xyzir\"\n");
+  auto typo = runSieve("--config " + dir.path("typo.toml") + " info " + file);
+  EXPECT_EQ(typo.status, 2);
+  EXPECT_NE(typo.err.find("unknown key 'bin-layuot'"), std::string::npos) << typo.err;
+  test::writeBytes(dir.path("table.toml"), "[nosuchcommand]\nx = 1\n");
+  EXPECT_EQ(runSieve("--config " + dir.path("table.toml") + " info " + file).status, 2);
+  test::writeBytes(dir.path("value.toml"), "[info]\nbin-layout = \"xyzq\"\n");
+  EXPECT_EQ(runSieve("--config " + dir.path("value.toml") + " info " + file).status, 2);
+  EXPECT_EQ(runSieve("--config " + dir.path("missing.toml") + " info " + file).status, 2);
+  EXPECT_EQ(runSieve("--sensor nosuchsensor info " + file).status, 2);
+}
+
+TEST(Cli, TimingIsTheLastLineOfStderr) {
+  test::ScratchDir dir;
+  io::writeCloud(test::makeTestCloud(100, 9), dir.path("t.ply"));
+  auto r = runSieve("--timing info " + dir.path("t.ply"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string line = lastLine(r.err);
+  EXPECT_EQ(line.rfind("{\"command\": \"info\", \"stages\": {\"read\": ", 0), 0u) << line;
+  EXPECT_NE(line.find("\"points\": 100"), std::string::npos) << line;
+  // Also after the subcommand.
+  EXPECT_EQ(lastLine(runSieve("info " + dir.path("t.ply") + " --timing").err).rfind("{\"command\"", 0), 0u);
+}
+
+TEST(Cli, FoldersAreExpandedAndNonScanFilesSkipped) {
+  test::ScratchDir dir;
+  std::filesystem::create_directory(dir.path("scans"));
+  io::writeCloud(test::makeTestCloud(10, 1), dir.path("scans/000001.ply"));
+  io::writeCloud(test::makeTestCloud(20, 2), dir.path("scans/000000.ply"));
+  test::writeBytes(dir.path("scans/notes.md"), "hello");
+  auto r = runSieve("info --json " + dir.path("scans"));
+  ASSERT_EQ(r.status, 0);
+  EXPECT_LT(r.out.find("000000.ply"), r.out.find("000001.ply"));
+  EXPECT_NE(r.err.find("notes.md: not a scan file, skipped"), std::string::npos) << r.err;
+  EXPECT_EQ(runSieve("-q info " + dir.path("scans")).err, "");
+}
+
+}  // namespace
+}  // namespace sieve

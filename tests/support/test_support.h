@@ -1,0 +1,44 @@
+// Helpers shared by the tests: where the real data is, scratch folders, synthetic clouds, comparisons.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "core/point_cloud.h"
+
+namespace sieve::test {
+
+// ../shared/data beside the project root, or $SIEVE_DATA_DIR. Empty when absent.
+std::string dataDir();
+// Skips the current test with a message when a real data file is absent.
+#define SIEVE_REQUIRE_DATA(relative)                                                          \
+  std::string dataFile = ::sieve::test::dataDir().empty() ? "" : ::sieve::test::dataDir() + "/" + (relative); \
+  if (dataFile.empty() || !std::filesystem::exists(dataFile)) GTEST_SKIP() << "real data absent: " << (relative)
+
+// A fresh empty folder for this test, removed when the object dies.
+class ScratchDir {
+ public:
+  ScratchDir();
+  ~ScratchDir();
+  std::string path(const std::string& name) const { return (root_ / name).string(); }
+  const std::filesystem::path& root() const { return root_; }
+  // Names of the entries in the folder (to prove no temp/partial file was left).
+  std::vector<std::string> entries() const;
+
+ private:
+  std::filesystem::path root_;
+};
+
+// A deterministic cloud with every core attribute and two extras, some NaN and padding points.
+PointCloud makeTestCloud(std::size_t n, unsigned seed, bool withInvalid = true);
+
+void writeBytes(const std::string& path, const std::string& bytes);
+std::string readBytes(const std::string& path);
+
+// Compares points (bitwise, NaN == NaN) and the listed attributes exactly.
+void expectSamePoints(const PointCloud& a, const PointCloud& b);
+void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::string& name);
+
+}  // namespace sieve::test
