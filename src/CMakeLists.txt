@@ -17,6 +17,10 @@ add_library(sieve_lib
   io/text.cpp
   io/xyz.cpp
   range/scan_structure.cpp
+  sim/lidar_sim.cpp
+  sim/ray_caster.cpp
+  sim/scene.cpp
+  sim/simulate.cpp
 )
 add_library(sieve::sieve ALIAS sieve_lib)
 set_target_properties(sieve_lib PROPERTIES OUTPUT_NAME sieve EXPORT_NAME sieve)

@@ -112,7 +112,10 @@ SensorModel parseSensor(const ConfigFile& config) {
     else if (key == "extrinsic-rpy-deg") model.extrinsicRpyDeg = toTriple(value, file, key);
     else if (key == "self-hit-box-min") { model.selfHitMin = toTriple(value, file, key); hasMinBox = true; }
     else if (key == "self-hit-box-max") { model.selfHitMax = toTriple(value, file, key); hasMaxBox = true; }
-    else throw InputError(file, "unknown key '" + key + "' in [sensor]");
+    else if (key == "simulation-rates-hz") model.simulationRatesHz = toDoubles(value, file, key);
+    else if (key == "simulation-columns") {
+      for (double c : toDoubles(value, file, key)) model.simulationColumns.push_back(int(c));
+    } else throw InputError(file, "unknown key '" + key + "' in [sensor]");
   }
   model.hasSelfHitBox = hasMinBox && hasMaxBox;
   if (hasMinBox != hasMaxBox) throw InputError(file, "self-hit-box-min and self-hit-box-max go together");
@@ -126,6 +129,10 @@ SensorModel parseSensor(const ConfigFile& config) {
     throw InputError(file, "elevation-deg must be ascending (ring 0 = lowest beam)");
   if (!(model.minRange >= 0 && model.maxRange > model.minRange))
     throw InputError(file, "need 0 <= min-range < max-range");
+  if (model.simulationRatesHz.size() != model.simulationColumns.size())
+    throw InputError(file, "simulation-rates-hz and simulation-columns need one entry each");
+  for (int c : model.simulationColumns)
+    if (c < 16 || c > 100000) throw InputError(file, "simulation-columns must be between 16 and 100000");
   for (const auto& [table, values] : config.tables)
     if (table != "sensor") model.methodTables[table] = values;
   return model;

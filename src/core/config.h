@@ -44,6 +44,10 @@ struct SensorModel {
   std::array<double, 3> extrinsicRpyDeg{0, 0, 0};       // deg, sensor-to-base roll, pitch, yaw
   bool hasSelfHitBox = false;
   std::array<double, 3> selfHitMin{0, 0, 0}, selfHitMax{0, 0, 0};  // m, base frame
+  // Simulation only: azimuth columns per revolution at given rotation rates (columns come from the data when
+  // scans are read; real sensors' firing cycles do not scale exactly with the rate).
+  std::vector<double> simulationRatesHz;
+  std::vector<int> simulationColumns;
   std::string sourcePath;                     // file it was read from
   std::map<std::string, ConfigTable> methodTables;  // [ground], [segment], ... parameters of later stages
 };

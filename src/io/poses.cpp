@@ -97,7 +97,8 @@ void writePoses(const std::string& path, const PoseSequence& seq, PoseFormat for
   std::string out;
   auto number = [&](double v, bool last) {
     char buf[40];
-    std::snprintf(buf, sizeof buf, "%.9g", v);
+    // Round-off below 1e-12 (sin of a zero angle, a product of identities) prints as 0.
+    std::snprintf(buf, sizeof buf, "%.9g", std::abs(v) < 1e-12 ? 0.0 : v);
     out += buf;
     out += last ? '\n' : ' ';
   };

@@ -1,0 +1,123 @@
+#include "simulate.h"
+
+#include <Eigen/Geometry>
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "../core/atomic_file.h"
+#include "../core/errors.h"
+#include "../core/log.h"
+#include "../io/cloud_io.h"
+#include "../io/poses.h"
+
+namespace sieve::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string frameName(int frame) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%06d", frame);
+  return buf;
+}
+
+}  // namespace
+
+SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir) {
+  if (options.frames < 1 || options.frames > 100000) throw UsageError("frames must be between 1 and 100000");
+  if (!(options.rateHz >= 1 && options.rateHz <= 50)) throw UsageError("rate must be between 1 and 50 Hz");
+  if (options.format != "bin" && options.format != "pcd" && options.format != "ply" && options.format != "las")
+    throw UsageError("format must be bin, pcd, ply or las");
+  const std::string kind = options.sensor.kind;
+  SpinningOptions spinning;
+  spinning.sensor = options.sensor;
+  spinning.rateHz = options.rateHz;
+  spinning.columns = options.columns > 0 ? options.columns : columnsForRate(options.sensor, options.rateHz);
+  spinning.order = options.order == "auto" ? (options.sensor.pointOrder == "kitti" ? "kitti" : options.sensor.pointOrder == "organised" ? "organised" : "firing")
+                                           : options.order;
+  spinning.reverseAlternateLines = options.reverseAlternateLines;
+  spinning.selfHits = options.selfHits;
+  spinning.dropout = options.dropout;
+  if (spinning.reverseAlternateLines && spinning.order != "ring") throw UsageError("reverse-alternate-lines needs point-order ring");
+  if (spinning.order == "organised" && options.format == "bin") throw UsageError("organised output needs format pcd or ply");
+  if (kind == "spinning" && options.sensor.rings <= 0) throw UsageError("sensor '" + options.sensor.name + "' has no beams");
+  const int frames = kind == "spinning" ? options.frames : 1;
+
+  SceneOptions sceneOptions = options.scene;
+  sceneOptions.duration = kind == "spinning" ? (frames + 1) / options.rateHz : 1.0;
+  sceneOptions.mountingHeight = kind == "airborne" ? 1.0 : options.sensor.mountingHeight;
+  if (kind != "spinning") sceneOptions.speed = 0;  // one static station or flight over a still scene
+  const Scene scene = generateScene(sceneOptions);
+  const RayCaster caster(scene);
+
+  std::error_code ec;
+  fs::create_directories(fs::path(outputDir) / "scans", ec);
+  fs::create_directories(fs::path(outputDir) / "labels", ec);
+  if (ec || !fs::is_directory(fs::path(outputDir) / "scans")) throw InputError(outputDir, "cannot create the output folder");
+
+  io::WriteOptions write;
+  const bool withRing = kind == "spinning" && spinning.order != "kitti";
+  write.binLayout = withRing ? "xyzir" : "xyzi";
+  write.pcdEncoding = "binary_compressed";
+  std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>> referencePoses(static_cast<std::size_t>(frames));
+  std::vector<std::size_t> pointCounts(std::size_t(frames), 0);
+  std::atomic<int> next{0};
+  std::mutex errorLock;
+  std::string error;
+  Progress progress("simulate", std::size_t(frames));
+  std::atomic<int> done{0};
+  auto worker = [&] {
+    for (int frame = next++; frame < frames; frame = next++) {
+      try {
+        SimulatedScan scan;
+        if (kind == "spinning") scan = simulateSpinningScan(scene, caster, spinning, frame, options.scene.seed);
+        else if (kind == "terrestrial") scan = simulateTerrestrialScan(scene, caster, options.terrestrial, options.scene.seed);
+        else scan = simulateAirborneScan(scene, caster, options.airborne, options.scene.seed);
+        // LAS users expect the truth in the classification field too (and the instance as segment).
+        if (options.format == "las") io::applySemanticKittiLabels(scan.cloud, scan.labels);
+        const std::string name = frameName(frame);
+        io::writeCloud(scan.cloud, (fs::path(outputDir) / "scans" / (name + "." + options.format)).string(), write);
+        io::writeSemanticKittiLabels((fs::path(outputDir) / "labels" / (name + ".label")).string(), scan.labels);
+        referencePoses[std::size_t(frame)] = scan.referencePose;
+        pointCounts[std::size_t(frame)] = scan.cloud.size();
+        progress.update(std::size_t(++done));
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(errorLock);
+        if (error.empty()) error = e.what();
+        next = frames;
+      }
+    }
+  };
+  const int threadCount = std::max(1, std::min(options.threads, frames));
+  std::vector<std::thread> threads;
+  for (int k = 1; k < threadCount; ++k) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  progress.finish();
+  if (!error.empty()) throw InputError(outputDir, error);
+
+  // Poses: sensor frame of scan i at its reference time into the map frame = the sensor frame of scan 0.
+  io::PoseSequence poses;
+  const Eigen::Matrix4d worldToMap = kind == "airborne" ? Eigen::Matrix4d::Identity() : Eigen::Matrix4d(referencePoses[0].inverse());
+  for (int frame = 0; frame < frames; ++frame) {
+    poses.poses.push_back(kind == "airborne" ? Eigen::Matrix4d::Identity() : Eigen::Matrix4d(worldToMap * referencePoses[std::size_t(frame)]));
+    poses.timestamps.push_back(frame / options.rateHz);
+  }
+  io::writePoses((fs::path(outputDir) / "poses.txt").string(), poses, io::PoseFormat::Kitti);
+  AtomicFile description((fs::path(outputDir) / "scene.toml").string());
+  description.write(options.sceneDescription);
+  description.commit();
+
+  SimulationSummary summary;
+  summary.frames = frames;
+  summary.primitives = scene.primitives.size();
+  for (std::size_t n : pointCounts) summary.points += n;
+  for (const auto& entry : fs::recursive_directory_iterator(outputDir, ec))
+    if (entry.is_regular_file(ec)) summary.bytes += std::size_t(entry.file_size(ec));
+  return summary;
+}
+
+}  // namespace sieve::sim

@@ -1,0 +1,40 @@
+// `sieve simulate`: a scene, a sensor, a drive; writes scans, SemanticKITTI labels, ground-truth poses and the
+// scene description (issue 3).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "lidar_sim.h"
+#include "scene.h"
+
+namespace sieve::sim {
+
+struct SimulationOptions {
+  SceneOptions scene;
+  SensorModel sensor;
+  int frames = 10;
+  double rateHz = 10.0;
+  std::string format = "bin";      // bin | pcd | ply | las
+  std::string order = "auto";      // auto | firing | ring | kitti | organised
+  bool reverseAlternateLines = false;
+  bool selfHits = true;
+  double dropout = 0.002;
+  int columns = 0;                 // 0: from the preset and the rate
+  TerrestrialOptions terrestrial;
+  AirborneOptions airborne;
+  int threads = 2;
+  std::string sceneDescription;    // written as DIR/scene.toml (the CLI writes its own options there)
+};
+
+struct SimulationSummary {
+  int frames = 0;
+  std::size_t points = 0;
+  std::size_t primitives = 0;
+  std::size_t bytes = 0;
+};
+
+// Throws UsageError for impossible options, InputError when the output folder cannot be written.
+SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir);
+
+}  // namespace sieve::sim
