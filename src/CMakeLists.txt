@@ -6,6 +6,8 @@ add_library(sieve_lib
   core/log.cpp
   core/point_cloud.cpp
   core/timing.cpp
+  eval/evaluate.cpp
+  eval/metrics.cpp
   io/binary.cpp
   io/cloud_io.cpp
   io/kitti_bin.cpp

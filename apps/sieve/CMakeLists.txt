@@ -5,6 +5,7 @@ add_executable(sieve
   cmd_info.cpp
   cmd_convert.cpp
   cmd_simulate.cpp
+  cmd_evaluate.cpp
 )
 target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
 target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")

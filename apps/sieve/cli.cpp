@@ -12,8 +12,9 @@ namespace sieve::cli {
 CommandSpec infoCommand();
 CommandSpec convertCommand();
 CommandSpec simulateCommand();
+CommandSpec evaluateCommand();
 
-std::vector<CommandSpec> allCommands() { return {infoCommand(), convertCommand(), simulateCommand()}; }
+std::vector<CommandSpec> allCommands() { return {infoCommand(), convertCommand(), simulateCommand(), evaluateCommand()}; }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {
   app.add_option("--bin-layout", options.binLayout, "Layout of input .bin files: xyzi (KITTI), xyzir (5th float = ring), xyzie (5th = elongation)")

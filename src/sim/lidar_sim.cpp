@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 namespace sieve::sim {
 
@@ -143,21 +144,39 @@ SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caste
   const Eigen::Vector3d origin = scan.referencePose.topRightCorner<3, 1>();
   const int columns = int(std::lround(360.0 / options.azimuthStepDeg));
   const int rows = int(std::lround((options.maxElevationDeg - options.minElevationDeg) / options.elevationStepDeg)) + 1;
-  PointCloud& cloud = scan.cloud;
-  for (int c = 0; c < columns; ++c) {
-    const double azimuth = c * options.azimuthStepDeg * kDeg;
-    for (int row = 0; row < rows; ++row) {
-      const double e = (options.minElevationDeg + row * options.elevationStepDeg) * kDeg;
-      const Eigen::Vector3d dir(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth), std::sin(e));
-      const std::uint64_t key = mixBits(seed ^ mixBits(std::uint64_t(c) * 100003ULL + std::uint64_t(row)));
-      RayHit hit = caster.cast(origin, rotation * dir, options.maxRange, key);
-      if (!hit.hit || hit.range < 0.5) continue;
-      const double range = hit.range + options.rangeNoiseSigma * gaussian(key ^ 0x9E3779B97F4A7C15ULL);
-      const Eigen::Vector3d p = range * dir;
-      cloud.points.push_back({float(p.x()), float(p.y()), float(p.z())});
-      cloud.intensity.push_back(intensityOf(hit, rotation * dir, key ^ 0x632BE59BD9B4E019ULL));
-      scan.labels.push_back(label(hit.semanticId, hit.instanceId));
+  // Columns are cast in parallel into a grid, then emitted in scan order, so the output does not depend on
+  // the thread count.
+  std::vector<Return> grid(std::size_t(columns) * rows);
+  auto castColumns = [&](int first, int last) {
+    for (int c = first; c < last; ++c) {
+      const double azimuth = c * options.azimuthStepDeg * kDeg;
+      for (int row = 0; row < rows; ++row) {
+        const double e = (options.minElevationDeg + row * options.elevationStepDeg) * kDeg;
+        const Eigen::Vector3d dir(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth), std::sin(e));
+        const std::uint64_t key = mixBits(seed ^ mixBits(std::uint64_t(c) * 100003ULL + std::uint64_t(row)));
+        RayHit hit = caster.cast(origin, rotation * dir, options.maxRange, key);
+        if (!hit.hit || hit.range < 0.5) continue;
+        const double range = hit.range + options.rangeNoiseSigma * gaussian(key ^ 0x9E3779B97F4A7C15ULL);
+        const Eigen::Vector3d p = range * dir;
+        Return& r = grid[std::size_t(c) * rows + row];
+        r.valid = true;
+        r.point = {float(p.x()), float(p.y()), float(p.z())};
+        r.intensity = intensityOf(hit, rotation * dir, key ^ 0x632BE59BD9B4E019ULL);
+        r.label = label(hit.semanticId, hit.instanceId);
+      }
     }
+  };
+  const int threads = std::max(1, options.threads);
+  std::vector<std::thread> workers;
+  for (int k = 1; k < threads; ++k) workers.emplace_back(castColumns, columns * k / threads, columns * (k + 1) / threads);
+  castColumns(0, columns / threads);
+  for (auto& w : workers) w.join();
+  PointCloud& cloud = scan.cloud;
+  for (const Return& r : grid) {
+    if (!r.valid) continue;
+    cloud.points.push_back(r.point);
+    cloud.intensity.push_back(r.intensity);
+    scan.labels.push_back(r.label);
   }
   return scan;
 }

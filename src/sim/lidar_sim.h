@@ -30,6 +30,7 @@ struct TerrestrialOptions {
   double minElevationDeg = -50, maxElevationDeg = 80;
   double maxRange = 300;
   double rangeNoiseSigma = 0.005;
+  int threads = 2;
 };
 
 struct AirborneOptions {

@@ -516,11 +516,26 @@ Scene generateScene(const SceneOptions& options) {
         }
       }
   }
+  // Nodes beyond the band take their path coordinates from a coarser search (every 5 m of the path), so the
+  // terrain stays continuous where the band ends.
+  std::vector<const PathSample*> coarse;
+  for (std::size_t k = 0; k < path.size(); k += 10) coarse.push_back(&path[k]);
   for (int j = 0; j < t.ny; ++j)
     for (int i = 0; i < t.nx; ++i) {
       const std::size_t k = std::size_t(j) * t.nx + i;
       const double x = t.originX + i * t.cell, y = t.originY + j * t.cell;
-      const double a = across[k] > 1e3f ? 0.0 : along[k], c = across[k] > 1e3f ? 100.0 : across[k];
+      if (across[k] > 1e3f) {
+        double bestDistance = 1e300;
+        for (const PathSample* q : coarse) {
+          const Eigen::Vector2d d = Eigen::Vector2d(x, y) - q->position;
+          if (d.squaredNorm() < bestDistance) {
+            bestDistance = d.squaredNorm();
+            across[k] = float(d.dot(q->left));
+            along[k] = float(q->arc + d.dot(q->tangent));
+          }
+        }
+      }
+      const double a = along[k], c = across[k];
       t.heights[k] = float(baseHeight(options.kind, x, y, a, c, phases));
       const double offset = std::abs(c);
       if (options.kind == "urban") t.groundClass[k] = offset < 4.0 ? kRoad : offset < 7.0 ? kSidewalk : kTerrain;

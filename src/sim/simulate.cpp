@@ -45,6 +45,8 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
   if (spinning.order == "organised" && options.format == "bin") throw UsageError("organised output needs format pcd or ply");
   if (kind == "spinning" && options.sensor.rings <= 0) throw UsageError("sensor '" + options.sensor.name + "' has no beams");
   const int frames = kind == "spinning" ? options.frames : 1;
+  TerrestrialOptions terrestrial = options.terrestrial;
+  terrestrial.threads = options.threads;
 
   SceneOptions sceneOptions = options.scene;
   sceneOptions.duration = kind == "spinning" ? (frames + 1) / options.rateHz : 1.0;
@@ -74,7 +76,7 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
       try {
         SimulatedScan scan;
         if (kind == "spinning") scan = simulateSpinningScan(scene, caster, spinning, frame, options.scene.seed);
-        else if (kind == "terrestrial") scan = simulateTerrestrialScan(scene, caster, options.terrestrial, options.scene.seed);
+        else if (kind == "terrestrial") scan = simulateTerrestrialScan(scene, caster, terrestrial, options.scene.seed);
         else scan = simulateAirborneScan(scene, caster, options.airborne, options.scene.seed);
         // LAS users expect the truth in the classification field too (and the instance as segment).
         if (options.format == "las") io::applySemanticKittiLabels(scan.cloud, scan.labels);
