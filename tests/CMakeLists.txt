@@ -10,18 +10,20 @@ sieve_warnings(sieve_test_support)
 # Unit tests, mirroring src/.
 add_executable(sieve_tests
   core/core_test.cpp
+  eval/metrics_test.cpp
   io/bad_input_test.cpp
   io/format_details_test.cpp
   io/real_data_test.cpp
   io/roundtrip_test.cpp
   range/scan_structure_test.cpp
+  sim/simulator_test.cpp
 )
 target_link_libraries(sieve_tests PRIVATE sieve_test_support GTest::gtest_main)
 sieve_warnings(sieve_tests)
 gtest_discover_tests(sieve_tests DISCOVERY_MODE PRE_TEST)
 
 # End-to-end tests: the real binary on real files.
-add_executable(sieve_e2e_tests e2e/cli_test.cpp)
+add_executable(sieve_e2e_tests e2e/cli_test.cpp e2e/simulate_evaluate_test.cpp)
 target_link_libraries(sieve_e2e_tests PRIVATE sieve_test_support GTest::gtest_main)
 target_compile_definitions(sieve_e2e_tests PRIVATE SIEVE_BINARY="$<TARGET_FILE:sieve>")
 add_dependencies(sieve_e2e_tests sieve)
