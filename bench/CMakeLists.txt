@@ -1,1 +1,16 @@
-# Benchmarks (Google Benchmark) arrive with the stages they measure.
+# Benchmarks (Google Benchmark), each side by side with a peer where one exists. Run them with `make bench`.
+find_package(benchmark REQUIRED)
+find_package(PCL 1.10 QUIET COMPONENTS common io)
+
+add_executable(bench_io bench_io.cpp)
+target_link_libraries(bench_io PRIVATE sieve_lib benchmark::benchmark)
+if(PCL_FOUND)
+  # The peer: PCL's own PCD reader/writer on the same cloud.
+  target_compile_definitions(bench_io PRIVATE SIEVE_WITH_PCL)
+  target_include_directories(bench_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(bench_io PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
+endif()
+target_compile_definitions(bench_io PRIVATE SIEVE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE sieve_lib benchmark::benchmark)

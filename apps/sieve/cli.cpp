@@ -14,10 +14,14 @@ CommandSpec convertCommand();
 CommandSpec simulateCommand();
 CommandSpec evaluateCommand();
 
-std::vector<CommandSpec> allCommands() { return {infoCommand(), convertCommand(), simulateCommand(), evaluateCommand()}; }
+std::vector<CommandSpec> allCommands() {
+  return {infoCommand(), convertCommand(), simulateCommand(), evaluateCommand()};
+}
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {
-  app.add_option("--bin-layout", options.binLayout, "Layout of input .bin files: xyzi (KITTI), xyzir (5th float = ring), xyzie (5th = elongation)")
+  app.add_option(
+         "--bin-layout", options.binLayout,
+         "Layout of input .bin files: xyzi (KITTI), xyzir (5th float = ring), xyzie (5th = elongation)")
       ->check(CLI::IsMember({"xyzi", "xyzir", "xyzie"}))
       ->capture_default_str();
   app.add_option("--columns", options.xyzColumns,
@@ -26,20 +30,24 @@ void addReadOptions(CLI::App& app, io::ReadOptions& options) {
 }
 
 void addWriteOptions(CLI::App& app, io::WriteOptions& options) {
-  app.add_option("--output-bin-layout", options.binLayout, "Layout of output .bin files: xyzi, xyzir or xyzie")
+  app.add_option("--output-bin-layout", options.binLayout,
+                 "Layout of output .bin files: xyzi, xyzir or xyzie")
       ->check(CLI::IsMember({"xyzi", "xyzir", "xyzie"}))
       ->capture_default_str();
-  app.add_option("--pcd-encoding", options.pcdEncoding, "PCD output encoding: ascii, binary or binary_compressed")
+  app.add_option("--pcd-encoding", options.pcdEncoding,
+                 "PCD output encoding: ascii, binary or binary_compressed")
       ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
       ->capture_default_str();
-  app.add_option("--ply-encoding", options.plyEncoding, "PLY output encoding: binary, binary-big-endian or ascii")
+  app.add_option("--ply-encoding", options.plyEncoding,
+                 "PLY output encoding: binary, binary-big-endian or ascii")
       ->check(CLI::IsMember({"binary", "binary-big-endian", "ascii"}))
       ->capture_default_str();
   app.add_option("--las-point-format", options.lasPointFormat,
                  "LAS output point format 0-3 or 6-8 (-1: 6, or 7 with RGB, 8 with NIR)")
       ->check(CLI::IsMember({-1, 0, 1, 2, 3, 6, 7, 8}))
       ->capture_default_str();
-  app.add_option("--xyz-delimiter", options.xyzDelimiter, "Column delimiter of ASCII outputs")->capture_default_str();
+  app.add_option("--xyz-delimiter", options.xyzDelimiter, "Column delimiter of ASCII outputs")
+      ->capture_default_str();
 }
 
 namespace {
@@ -77,7 +85,8 @@ CLI::App* commandByPath(CLI::App& root, const std::string& dotted) {
 }
 
 // Sets an option that the command line left unset. Returns false when it was already set.
-void setIfUnset(CLI::Option& option, const ConfigValue& value, const std::string& origin, const std::string& key) {
+void setIfUnset(CLI::Option& option, const ConfigValue& value, const std::string& origin,
+                const std::string& key) {
   if (option.count() > 0) return;
   try {
     option.clear();
@@ -90,8 +99,8 @@ void setIfUnset(CLI::Option& option, const ConfigValue& value, const std::string
 
 }  // namespace
 
-void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& commandPath, const ConfigFile* config,
-                        const SensorModel* preset) {
+void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& commandPath,
+                        const ConfigFile* config, const SensorModel* preset) {
   std::vector<std::pair<std::string, const ConfigValue*>> fromConfig;
   if (config) {
     // Every key of the file is checked, not only those this command uses, so a typo never goes unnoticed.
@@ -143,8 +152,7 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& inputs) {
       if (!entry.is_regular_file(ec)) continue;
       std::string path = entry.path().string();
       if (io::formatFromPath(path) == io::CloudFormat::Unknown) {
-        if (entry.path().extension() != ".label")
-          logWarning(path + ": not a scan file, skipped");
+        if (entry.path().extension() != ".label") logWarning(path + ": not a scan file, skipped");
         continue;
       }
       found.push_back(path);

@@ -54,8 +54,8 @@ void addWriteOptions(CLI::App& app, io::WriteOptions& options);
 
 // Applies config-file keys (then preset method keys) to the options of the selected subcommand that were not
 // given on the command line. Throws UsageError naming an unknown key.
-void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& commandPath, const ConfigFile* config,
-                        const SensorModel* preset);
+void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& commandPath,
+                        const ConfigFile* config, const SensorModel* preset);
 
 // Expands folders into their scan files (sorted; non-scan files are skipped with a warning).
 std::vector<std::string> expandInputs(const std::vector<std::string>& inputs);

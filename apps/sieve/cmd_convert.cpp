@@ -20,9 +20,12 @@ CommandSpec convertCommand() {
           [](CLI::App& app) -> CommandRunner {
             auto options = std::make_shared<ConvertOptions>();
             app.add_option("input", options->input, "Input scan")->required();
-            app.add_option("output", options->output, "Output scan; the format follows the extension")->required();
-            app.add_option("--labels", options->labels, "SemanticKITTI .label file for the input (classes and instances)");
-            app.add_option("--output-labels", options->outputLabels, "Also write classification/segment as a .label file");
+            app.add_option("output", options->output, "Output scan; the format follows the extension")
+                ->required();
+            app.add_option("--labels", options->labels,
+                           "SemanticKITTI .label file for the input (classes and instances)");
+            app.add_option("--output-labels", options->outputLabels,
+                           "Also write classification/segment as a .label file");
             addReadOptions(app, options->read);
             addWriteOptions(app, options->write);
             return [options](Context& context) {
@@ -31,12 +34,14 @@ CommandSpec convertCommand() {
                 ScopedStage stage(context.timing, "read");
                 cloud = io::readCloud(options->input, options->read);
                 if (!options->labels.empty())
-                  io::applySemanticKittiLabels(cloud, io::readSemanticKittiLabels(options->labels, (long long)cloud.size()));
+                  io::applySemanticKittiLabels(
+                      cloud, io::readSemanticKittiLabels(options->labels, (long long)cloud.size()));
               }
               context.timing.points = cloud.size();
               ScopedStage stage(context.timing, "write");
               if (io::formatFromPath(options->output) == io::CloudFormat::Unknown)
-                throw UsageError(options->output + ": unknown output type (expected .bin .pcd .ply .las .xyz .txt .csv)");
+                throw UsageError(options->output +
+                                 ": unknown output type (expected .bin .pcd .ply .las .xyz .txt .csv)");
               io::writeCloud(cloud, options->output, options->write);
               if (!options->outputLabels.empty())
                 io::writeSemanticKittiLabels(options->outputLabels, io::semanticKittiLabelsFromCloud(cloud));

@@ -52,23 +52,34 @@ std::string describe(const std::string& path, const PointCloud& cloud, const Sca
   if (json) {
     out += "{\"file\": \"" + jsonEscape(path) + "\", \"format\": \"" + io::formatName(format) + "\"";
     out += ", \"points\": " + std::to_string(counts.total) + ", \"valid\": " + std::to_string(counts.valid) +
-           ", \"non_finite\": " + std::to_string(counts.nonFinite) + ", \"padding\": " + std::to_string(counts.padding);
-    out += ", \"fields\": [{\"name\": \"x\", \"type\": \"float32\"}, {\"name\": \"y\", \"type\": \"float32\"}, {\"name\": \"z\", \"type\": \"float32\"}";
-    for (const auto& f : fields) out += std::string(", {\"name\": \"") + jsonEscape(f.name) + "\", \"type\": \"" + scalarTypeName(f.type) + "\"}";
+           ", \"non_finite\": " + std::to_string(counts.nonFinite) +
+           ", \"padding\": " + std::to_string(counts.padding);
+    out +=
+        ", \"fields\": [{\"name\": \"x\", \"type\": \"float32\"}, {\"name\": \"y\", \"type\": \"float32\"}, "
+        "{\"name\": \"z\", \"type\": \"float32\"}";
+    for (const auto& f : fields)
+      out += std::string(", {\"name\": \"") + jsonEscape(f.name) + "\", \"type\": \"" +
+             scalarTypeName(f.type) + "\"}";
     out += "]";
     if (haveBounds) {
-      out += ", \"bounds\": {\"min\": [" + number(b.min[0]) + ", " + number(b.min[1]) + ", " + number(b.min[2]) + "], \"max\": [" +
-             number(b.max[0]) + ", " + number(b.max[1]) + ", " + number(b.max[2]) + "]}";
+      out += ", \"bounds\": {\"min\": [" + number(b.min[0]) + ", " + number(b.min[1]) + ", " +
+             number(b.min[2]) + "], \"max\": [" + number(b.max[0]) + ", " + number(b.max[1]) + ", " +
+             number(b.max[2]) + "]}";
     }
-    out += ", \"origin\": [" + number(cloud.origin[0]) + ", " + number(cloud.origin[1]) + ", " + number(cloud.origin[2]) + "]";
+    out += ", \"origin\": [" + number(cloud.origin[0]) + ", " + number(cloud.origin[1]) + ", " +
+           number(cloud.origin[2]) + "]";
     out += ", \"organised\": " + std::string(cloud.isOrganised() ? "true" : "false");
-    if (cloud.isOrganised()) out += ", \"width\": " + std::to_string(cloud.width) + ", \"height\": " + std::to_string(cloud.height);
-    out += ", \"rings\": " + std::to_string(s.rings) + ", \"columns\": " + std::to_string(s.columns) + ", \"ring_source\": \"" +
-           ringSourceName(s.source) + "\", \"azimuth_step_deg\": " + number(s.azimuthStepDeg, 4) + ", \"sensor\": " +
-           (s.sensor.empty() ? std::string("null") : "\"" + s.sensor + "\"") + ", \"beam_fit\": " + number(s.elevationFit, 3);
+    if (cloud.isOrganised())
+      out += ", \"width\": " + std::to_string(cloud.width) + ", \"height\": " + std::to_string(cloud.height);
+    out += ", \"rings\": " + std::to_string(s.rings) + ", \"columns\": " + std::to_string(s.columns) +
+           ", \"ring_source\": \"" + ringSourceName(s.source) +
+           "\", \"azimuth_step_deg\": " + number(s.azimuthStepDeg, 4) +
+           ", \"sensor\": " + (s.sensor.empty() ? std::string("null") : "\"" + s.sensor + "\"") +
+           ", \"beam_fit\": " + number(s.elevationFit, 3);
     if (cloud.metadata.lasPointFormat >= 0) {
-      out += ", \"las_point_format\": " + std::to_string(cloud.metadata.lasPointFormat) + ", \"las_scale\": [" +
-             number(cloud.metadata.scale[0], 6) + ", " + number(cloud.metadata.scale[1], 6) + ", " + number(cloud.metadata.scale[2], 6) +
+      out += ", \"las_point_format\": " + std::to_string(cloud.metadata.lasPointFormat) +
+             ", \"las_scale\": [" + number(cloud.metadata.scale[0], 6) + ", " +
+             number(cloud.metadata.scale[1], 6) + ", " + number(cloud.metadata.scale[2], 6) +
              "], \"vlrs\": " + std::to_string(cloud.metadata.vlrs.size());
     }
     return out + "}";
@@ -76,27 +87,34 @@ std::string describe(const std::string& path, const PointCloud& cloud, const Sca
   out += path + "\n";
   out += "  format:       " + std::string(io::formatName(format));
   if (cloud.metadata.lasPointFormat >= 0)
-    out += " (point format " + std::to_string(cloud.metadata.lasPointFormat) + ", scale " + number(cloud.metadata.scale[0], 6) +
-           ", " + std::to_string(cloud.metadata.vlrs.size()) + " VLRs kept)";
-  out += "\n  points:       " + std::to_string(counts.total) + " (valid " + std::to_string(counts.valid) + ", non-finite " +
-         std::to_string(counts.nonFinite) + ", padding (0,0,0) " + std::to_string(counts.padding) + ")\n";
+    out += " (point format " + std::to_string(cloud.metadata.lasPointFormat) + ", scale " +
+           number(cloud.metadata.scale[0], 6) + ", " + std::to_string(cloud.metadata.vlrs.size()) +
+           " VLRs kept)";
+  out += "\n  points:       " + std::to_string(counts.total) + " (valid " + std::to_string(counts.valid) +
+         ", non-finite " + std::to_string(counts.nonFinite) + ", padding (0,0,0) " +
+         std::to_string(counts.padding) + ")\n";
   out += "  fields:       x y z:float32";
   for (const auto& f : fields) out += std::string(" ") + f.name + ":" + scalarTypeName(f.type);
   out += "\n";
   if (haveBounds)
-    out += "  bounds:       x [" + number(b.min[0]) + ", " + number(b.max[0]) + "]  y [" + number(b.min[1]) + ", " + number(b.max[1]) +
-           "]  z [" + number(b.min[2]) + ", " + number(b.max[2]) + "]\n";
+    out += "  bounds:       x [" + number(b.min[0]) + ", " + number(b.max[0]) + "]  y [" + number(b.min[1]) +
+           ", " + number(b.max[1]) + "]  z [" + number(b.min[2]) + ", " + number(b.max[2]) + "]\n";
   if (cloud.origin != std::array<double, 3>{0, 0, 0})
-    out += "  origin:       " + number(cloud.origin[0]) + " " + number(cloud.origin[1]) + " " + number(cloud.origin[2]) + "\n";
+    out += "  origin:       " + number(cloud.origin[0]) + " " + number(cloud.origin[1]) + " " +
+           number(cloud.origin[2]) + "\n";
   out += "  organisation: ";
   if (s.rings > 0 && s.columns > 0)
-    out += std::to_string(s.rings) + " rings x " + std::to_string(s.columns) + " columns (" + ringSourceName(s.source) + ")";
+    out += std::to_string(s.rings) + " rings x " + std::to_string(s.columns) + " columns (" +
+           ringSourceName(s.source) + ")";
   else if (s.rings > 0)
     out += std::to_string(s.rings) + " rings (" + std::string(ringSourceName(s.source)) + ")";
   else
     out += "unorganised (no ring structure)";
   if (s.azimuthStepDeg > 0) out += ", azimuth step " + number(s.azimuthStepDeg, 4) + " deg";
-  out += "\n  sensor:       " + (s.sensor.empty() ? std::string("none detected") : s.sensor + " (beam fit " + number(s.elevationFit, 2) + ")") + "\n";
+  out += "\n  sensor:       " +
+         (s.sensor.empty() ? std::string("none detected")
+                           : s.sensor + " (beam fit " + number(s.elevationFit, 2) + ")") +
+         "\n";
   return out;
 }
 
@@ -111,8 +129,10 @@ CommandSpec infoCommand() {
             app.add_flag("--json", options->json, "One JSON object per file, one per line");
             return [options](Context& context) {
               std::vector<SensorModel> presets;
-              if (context.sensor) presets.push_back(*context.sensor);
-              else presets = loadAllSensorPresets();
+              if (context.sensor)
+                presets.push_back(*context.sensor);
+              else
+                presets = loadAllSensorPresets();
               const auto files = expandInputs(options->inputs);
               Progress progress("info", files.size());
               std::size_t done = 0;

@@ -10,7 +10,7 @@ namespace sieve {
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);  // throws InputError when the folder cannot be written
-  ~AtomicFile();                           // removes the temporary file unless commit() succeeded
+  ~AtomicFile();                          // removes the temporary file unless commit() succeeded
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 

@@ -42,22 +42,57 @@ std::optional<std::uint8_t> classCodeFromName(const std::string& name) {
 
 std::uint8_t asprsFromSemanticKitti(std::uint16_t id) {
   switch (id) {
-    case 0: return code(PointClass::NeverClassified);
-    case 1: return code(PointClass::Noise);
-    case 40: case 44: case 48: case 49: case 60: case 72: return code(PointClass::Ground);
-    case 70: case 71: return code(PointClass::Tree);
-    case 50: case 51: case 52: return code(PointClass::Wall);
-    case 10: case 13: case 18: case 20: return code(PointClass::Car);
-    case 80: case 81: return code(PointClass::Pole);
-    case 30: case 31: case 32: return code(PointClass::Pedestrian);
-    case 11: case 15: case 99: return code(PointClass::OtherObject);
-    default: break;
+    case 0:
+      return code(PointClass::NeverClassified);
+    case 1:
+      return code(PointClass::Noise);
+    case 40:
+    case 44:
+    case 48:
+    case 49:
+    case 60:
+    case 72:
+      return code(PointClass::Ground);
+    case 70:
+    case 71:
+      return code(PointClass::Tree);
+    case 50:
+    case 51:
+    case 52:
+      return code(PointClass::Wall);
+    case 10:
+    case 13:
+    case 18:
+    case 20:
+      return code(PointClass::Car);
+    case 80:
+    case 81:
+      return code(PointClass::Pole);
+    case 30:
+    case 31:
+    case 32:
+      return code(PointClass::Pedestrian);
+    case 11:
+    case 15:
+    case 99:
+      return code(PointClass::OtherObject);
+    default:
+      break;
   }
   // SemanticKITTI's moving-object ids (252-259) mirror the static ones.
   switch (id) {
-    case 252: case 256: case 257: case 258: case 259: return code(PointClass::Car);
-    case 253: case 254: case 255: return code(PointClass::Pedestrian);
-    default: return code(PointClass::Unclassified);
+    case 252:
+    case 256:
+    case 257:
+    case 258:
+    case 259:
+      return code(PointClass::Car);
+    case 253:
+    case 254:
+    case 255:
+      return code(PointClass::Pedestrian);
+    default:
+      return code(PointClass::Unclassified);
   }
 }
 

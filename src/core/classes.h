@@ -1,5 +1,5 @@
-// The class table of design.md §1: Sieve classes, their ASPRS codes, and the SemanticKITTI ids mapped to them.
-// Every reader, writer and evaluator uses this one table.
+// The class table of design.md §1: Sieve classes, their ASPRS codes, and the SemanticKITTI ids mapped to
+// them. Every reader, writer and evaluator uses this one table.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +22,9 @@ enum class PointClass : std::uint8_t {
   OtherObject = 67,
 };
 
-constexpr std::uint8_t code(PointClass c) { return static_cast<std::uint8_t>(c); }
+constexpr std::uint8_t code(PointClass c) {
+  return static_cast<std::uint8_t>(c);
+}
 
 // "ground", "car", ... for a code; "class_<n>" for codes outside the table.
 std::string className(std::uint8_t asprsCode);

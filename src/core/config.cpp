@@ -1,12 +1,12 @@
 #include "config.h"
 
+#include <toml++/toml.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
-#include <unistd.h>
 
 #include "errors.h"
 
@@ -34,7 +34,8 @@ ConfigValue toValue(const toml::node& node, const std::string& file, const std::
   if (auto array = node.as_array()) {
     value.isArray = true;
     for (const auto& item : *array) {
-      if (item.is_array() || item.is_table()) throw InputError(file, "key '" + key + "': nested arrays are not supported");
+      if (item.is_array() || item.is_table())
+        throw InputError(file, "key '" + key + "': nested arrays are not supported");
       value.items.push_back(scalarToString(item));
     }
   } else {
@@ -90,32 +91,51 @@ SensorModel parseSensor(const ConfigFile& config) {
   bool hasMinBox = false, hasMaxBox = false;
   for (const auto& [key, value] : it->second) {
     auto text = [&] {
-      if (value.isArray || value.items.size() != 1) throw InputError(file, "key '" + key + "' must be a string");
+      if (value.isArray || value.items.size() != 1)
+        throw InputError(file, "key '" + key + "' must be a string");
       return value.items[0];
     };
-    if (key == "name") model.name = text();
-    else if (key == "description") model.description = text();
-    else if (key == "kind") model.kind = text();
-    else if (key == "point-order") model.pointOrder = text();
-    else if (key == "rings") model.rings = int(toDouble(value, file, key));
-    else if (key == "elevation-deg") model.elevationDeg = toDoubles(value, file, key);
+    if (key == "name")
+      model.name = text();
+    else if (key == "description")
+      model.description = text();
+    else if (key == "kind")
+      model.kind = text();
+    else if (key == "point-order")
+      model.pointOrder = text();
+    else if (key == "rings")
+      model.rings = int(toDouble(value, file, key));
+    else if (key == "elevation-deg")
+      model.elevationDeg = toDoubles(value, file, key);
     else if (key == "azimuth-direction") {
       std::string d = text();
       if (d != "clockwise" && d != "counter-clockwise")
         throw InputError(file, "azimuth-direction must be 'clockwise' or 'counter-clockwise'");
       model.azimuthClockwise = d == "clockwise";
-    } else if (key == "min-range") model.minRange = toDouble(value, file, key);
-    else if (key == "max-range") model.maxRange = toDouble(value, file, key);
-    else if (key == "range-noise-sigma") model.rangeNoiseSigma = toDouble(value, file, key);
-    else if (key == "mounting-height") model.mountingHeight = toDouble(value, file, key);
-    else if (key == "extrinsic-translation") model.extrinsicTranslation = toTriple(value, file, key);
-    else if (key == "extrinsic-rpy-deg") model.extrinsicRpyDeg = toTriple(value, file, key);
-    else if (key == "self-hit-box-min") { model.selfHitMin = toTriple(value, file, key); hasMinBox = true; }
-    else if (key == "self-hit-box-max") { model.selfHitMax = toTriple(value, file, key); hasMaxBox = true; }
-    else if (key == "simulation-rates-hz") model.simulationRatesHz = toDoubles(value, file, key);
+    } else if (key == "min-range")
+      model.minRange = toDouble(value, file, key);
+    else if (key == "max-range")
+      model.maxRange = toDouble(value, file, key);
+    else if (key == "range-noise-sigma")
+      model.rangeNoiseSigma = toDouble(value, file, key);
+    else if (key == "mounting-height")
+      model.mountingHeight = toDouble(value, file, key);
+    else if (key == "extrinsic-translation")
+      model.extrinsicTranslation = toTriple(value, file, key);
+    else if (key == "extrinsic-rpy-deg")
+      model.extrinsicRpyDeg = toTriple(value, file, key);
+    else if (key == "self-hit-box-min") {
+      model.selfHitMin = toTriple(value, file, key);
+      hasMinBox = true;
+    } else if (key == "self-hit-box-max") {
+      model.selfHitMax = toTriple(value, file, key);
+      hasMaxBox = true;
+    } else if (key == "simulation-rates-hz")
+      model.simulationRatesHz = toDoubles(value, file, key);
     else if (key == "simulation-columns") {
       for (double c : toDoubles(value, file, key)) model.simulationColumns.push_back(int(c));
-    } else throw InputError(file, "unknown key '" + key + "' in [sensor]");
+    } else
+      throw InputError(file, "unknown key '" + key + "' in [sensor]");
   }
   model.hasSelfHitBox = hasMinBox && hasMaxBox;
   if (hasMinBox != hasMaxBox) throw InputError(file, "self-hit-box-min and self-hit-box-max go together");
@@ -150,7 +170,8 @@ ConfigFile loadConfigFile(const std::string& path) {
     toml::table table = toml::parse_file(path);
     collect(table, "", config);
   } catch (const toml::parse_error& e) {
-    throw InputError(path, "line " + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+    throw InputError(path,
+                     "line " + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
   }
   return config;
 }

@@ -29,11 +29,11 @@ ConfigFile loadConfigFile(const std::string& path);
 
 // The sensor model of design.md §1.
 struct SensorModel {
-  std::string name;         // preset name, e.g. "hdl32e"
-  std::string description;  // "Velodyne HDL-32E"
-  std::string kind = "spinning";    // spinning | terrestrial | airborne
-  std::string pointOrder = "any";   // firing (ring field) | kitti (ring by ring) | organised | any
-  int rings = 0;                    // 0 for scanners without beams
+  std::string name;                  // preset name, e.g. "hdl32e"
+  std::string description;           // "Velodyne HDL-32E"
+  std::string kind = "spinning";     // spinning | terrestrial | airborne
+  std::string pointOrder = "any";    // firing (ring field) | kitti (ring by ring) | organised | any
+  int rings = 0;                     // 0 for scanners without beams
   std::vector<double> elevationDeg;  // one per ring, ascending: ring 0 = lowest beam
   bool azimuthClockwise = false;     // azimuth advances clockwise along a ring in stored order
   double minRange = 0.0;             // m
@@ -48,7 +48,7 @@ struct SensorModel {
   // scans are read; real sensors' firing cycles do not scale exactly with the rate).
   std::vector<double> simulationRatesHz;
   std::vector<int> simulationColumns;
-  std::string sourcePath;                     // file it was read from
+  std::string sourcePath;                           // file it was read from
   std::map<std::string, ConfigTable> methodTables;  // [ground], [segment], ... parameters of later stages
 };
 

@@ -10,7 +10,8 @@ namespace sieve {
 // file and the problem on one line.
 class InputError : public std::runtime_error {
  public:
-  InputError(const std::string& file, const std::string& problem) : std::runtime_error(file + ": " + problem) {}
+  InputError(const std::string& file, const std::string& problem)
+      : std::runtime_error(file + ": " + problem) {}
 };
 
 // Bad usage: an option value out of range, an unknown config key, an unsupported combination.

@@ -1,7 +1,7 @@
 #include "log.h"
 
-#include <cstdio>
 #include <unistd.h>
+#include <cstdio>
 
 namespace sieve {
 
@@ -9,8 +9,12 @@ namespace {
 Verbosity gVerbosity = Verbosity::Normal;
 }
 
-void setVerbosity(Verbosity level) { gVerbosity = level; }
-Verbosity verbosity() { return gVerbosity; }
+void setVerbosity(Verbosity level) {
+  gVerbosity = level;
+}
+Verbosity verbosity() {
+  return gVerbosity;
+}
 
 void logWarning(const std::string& message) {
   if (gVerbosity >= Verbosity::Normal) std::fprintf(stderr, "warning: %s\n", message.c_str());
@@ -23,10 +27,15 @@ void logDebug(const std::string& message) {
 }
 
 Progress::Progress(std::string label, std::size_t total)
-    : label_(std::move(label)), total_(total), start_(Clock::now()), lastPrint_(start_),
+    : label_(std::move(label)),
+      total_(total),
+      start_(Clock::now()),
+      lastPrint_(start_),
       terminal_(::isatty(2) == 1) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 void Progress::update(std::size_t done) {
   if (gVerbosity == Verbosity::Quiet || finished_) return;
@@ -42,8 +51,8 @@ void Progress::update(std::size_t done) {
     std::string bar(std::size_t(filled), '#');
     bar.resize(kWidth, '.');
     double eta = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
-    std::fprintf(stderr, "\r%s [%s] %3.0f%% %zu/%zu  %.0fs left ", label_.c_str(), bar.c_str(), fraction * 100,
-                 done, total_, eta);
+    std::fprintf(stderr, "\r%s [%s] %3.0f%% %zu/%zu  %.0fs left ", label_.c_str(), bar.c_str(),
+                 fraction * 100, done, total_, eta);
   } else {
     if (shown_ && sinceLast < 5.0) return;
     std::fprintf(stderr, "%s: %zu/%zu (%.0f%%) after %.1fs\n", label_.c_str(), done, total_, fraction * 100,

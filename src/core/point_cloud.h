@@ -13,7 +13,18 @@
 
 namespace sieve {
 
-enum class ScalarType : std::uint8_t { Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float32, Float64 };
+enum class ScalarType : std::uint8_t {
+  Int8,
+  UInt8,
+  Int16,
+  UInt16,
+  Int32,
+  UInt32,
+  Int64,
+  UInt64,
+  Float32,
+  Float64
+};
 
 std::size_t scalarSize(ScalarType type);
 const char* scalarTypeName(ScalarType type);  // "uint16", "float32", ...
@@ -23,10 +34,16 @@ struct Point3f {
   float x = 0, y = 0, z = 0;
 };
 
-inline bool isFinitePoint(const Point3f& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+inline bool isFinitePoint(const Point3f& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
 // A no-return placeholder as spinning sensors and organised clouds write it.
-inline bool isPaddingPoint(const Point3f& p) { return p.x == 0.0f && p.y == 0.0f && p.z == 0.0f; }
-inline bool isValidPoint(const Point3f& p) { return isFinitePoint(p) && !isPaddingPoint(p); }
+inline bool isPaddingPoint(const Point3f& p) {
+  return p.x == 0.0f && p.y == 0.0f && p.z == 0.0f;
+}
+inline bool isValidPoint(const Point3f& p) {
+  return isFinitePoint(p) && !isPaddingPoint(p);
+}
 
 // An attribute with no dedicated member: kept with its name and file type so conversions lose nothing.
 // Values are stored as double, which holds every type exactly except 64-bit integers beyond 2^53.
@@ -51,20 +68,20 @@ struct CloudMetadata {
   std::array<double, 3> offset{0, 0, 0};
   std::uint16_t lasGlobalEncoding = 0;
   std::uint16_t lasFileSourceId = 0;
-  int lasPointFormat = -1;                  // the format read, -1 when not from LAS
-  std::vector<VariableLengthRecord> vlrs;   // coordinate reference and other records, without extra-bytes ones
-  int asciiDecimals = -1;                   // decimal places of x y z in an ASCII source, -1 unknown
+  int lasPointFormat = -1;                 // the format read, -1 when not from LAS
+  std::vector<VariableLengthRecord> vlrs;  // coordinate reference and other records, without extra-bytes ones
+  int asciiDecimals = -1;                  // decimal places of x y z in an ASCII source, -1 unknown
 };
 
 struct PointCloud {
   std::array<double, 3> origin{0, 0, 0};
   std::vector<Point3f> points;
-  std::vector<float> intensity;          // raw sensor units
-  std::vector<std::uint16_t> ring;       // elevation-sorted beam index, 0 = lowest
-  std::vector<double> time;              // seconds relative to the scan's reference time
-  std::vector<std::uint8_t> returnNumber;  // "return": 1 = first/strongest
+  std::vector<float> intensity;              // raw sensor units
+  std::vector<std::uint16_t> ring;           // elevation-sorted beam index, 0 = lowest
+  std::vector<double> time;                  // seconds relative to the scan's reference time
+  std::vector<std::uint8_t> returnNumber;    // "return": 1 = first/strongest
   std::vector<std::uint8_t> classification;  // ASPRS-style class codes (core/classes.h)
-  std::vector<std::uint32_t> segment;    // object id, 0 = none
+  std::vector<std::uint32_t> segment;        // object id, 0 = none
   std::vector<ExtraField> extras;
   // Organised clouds: width x height == size() and height > 1; 0 when unorganised.
   std::uint32_t width = 0, height = 0;
@@ -88,8 +105,8 @@ struct PointCounts {
 };
 PointCounts countPoints(const PointCloud& cloud);
 
-// A uniform view of every attribute of a cloud (core and extra), in a stable order, so writers and `info` treat
-// all fields alike. x y z are not included.
+// A uniform view of every attribute of a cloud (core and extra), in a stable order, so writers and `info`
+// treat all fields alike. x y z are not included.
 struct FieldView {
   std::string name;
   ScalarType type;

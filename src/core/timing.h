@@ -26,7 +26,8 @@ class ScopedStage {
   ScopedStage(RunTiming& timing, std::string stage)
       : timing_(timing), stage_(std::move(stage)), start_(std::chrono::steady_clock::now()) {}
   ~ScopedStage() {
-    timing_.addStage(stage_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+    timing_.addStage(stage_,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
   }
 
  private:

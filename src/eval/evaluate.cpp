@@ -21,7 +21,9 @@ struct Pair {
   std::string name, predicted, truth;
 };
 
-bool isCloudFile(const fs::path& p) { return io::formatFromPath(p.string()) != io::CloudFormat::Unknown; }
+bool isCloudFile(const fs::path& p) {
+  return io::formatFromPath(p.string()) != io::CloudFormat::Unknown;
+}
 
 // Single files pair directly; folders pair by file stem (000123.ply with 000123.label or 000123.las ...).
 std::vector<Pair> pairFiles(const std::string& predicted, const std::string& truth, std::size_t& skipped) {
@@ -29,7 +31,8 @@ std::vector<Pair> pairFiles(const std::string& predicted, const std::string& tru
   const bool predDir = fs::is_directory(predicted, ec), truthDir = fs::is_directory(truth, ec);
   if (!fs::exists(predicted, ec)) throw InputError(predicted, "no such file or folder");
   if (!fs::exists(truth, ec)) throw InputError(truth, "no such file or folder");
-  if (predDir != truthDir) throw InputError(truth, "prediction and truth must both be files or both be folders");
+  if (predDir != truthDir)
+    throw InputError(truth, "prediction and truth must both be files or both be folders");
   if (!predDir) return {{fs::path(predicted).stem().string(), predicted, truth}};
   std::map<std::string, std::string> truthByStem;
   for (const auto& e : fs::directory_iterator(truth, ec))
@@ -51,7 +54,8 @@ std::vector<Pair> pairFiles(const std::string& predicted, const std::string& tru
     }
     pairs.push_back({p.stem().string(), p.string(), t->second});
   }
-  if (pairs.empty()) throw InputError(predicted, "no prediction has a truth file of the same name in " + truth);
+  if (pairs.empty())
+    throw InputError(predicted, "no prediction has a truth file of the same name in " + truth);
   return pairs;
 }
 
@@ -62,11 +66,13 @@ std::string fixed(double v, int decimals = 4) {
 }
 
 std::string confusionJson(const BinaryConfusion& c) {
-  return "{\"precision\": " + fixed(c.precision(), 6) + ", \"recall\": " + fixed(c.recall(), 6) + ", \"f1\": " + fixed(c.f1(), 6) +
-         ", \"iou\": " + fixed(c.iou(), 6) + ", \"accuracy\": " + fixed(c.accuracy(), 6) + ", \"total_error\": " + fixed(c.totalError(), 6) +
-         ", \"kappa\": " + fixed(c.kappa(), 6) + ", \"tp\": " + std::to_string(c.truePositive) + ", \"fp\": " + std::to_string(c.falsePositive) +
-         ", \"fn\": " + std::to_string(c.falseNegative) + ", \"tn\": " + std::to_string(c.trueNegative) + ", \"not_scored\": " +
-         std::to_string(c.notScored) + "}";
+  return "{\"precision\": " + fixed(c.precision(), 6) + ", \"recall\": " + fixed(c.recall(), 6) +
+         ", \"f1\": " + fixed(c.f1(), 6) + ", \"iou\": " + fixed(c.iou(), 6) +
+         ", \"accuracy\": " + fixed(c.accuracy(), 6) + ", \"total_error\": " + fixed(c.totalError(), 6) +
+         ", \"kappa\": " + fixed(c.kappa(), 6) + ", \"tp\": " + std::to_string(c.truePositive) +
+         ", \"fp\": " + std::to_string(c.falsePositive) + ", \"fn\": " + std::to_string(c.falseNegative) +
+         ", \"tn\": " + std::to_string(c.trueNegative) + ", \"not_scored\": " + std::to_string(c.notScored) +
+         "}";
 }
 
 struct Means {
@@ -90,14 +96,16 @@ Means macroMeans(const GroundReport& r) {
 
 PointCloud readPrediction(const std::string& path, const char* field) {
   PointCloud cloud = io::readCloud(path);
-  const bool has = std::string(field) == "classification" ? !cloud.classification.empty() : !cloud.segment.empty();
+  const bool has =
+      std::string(field) == "classification" ? !cloud.classification.empty() : !cloud.segment.empty();
   if (!has) throw InputError(path, std::string("prediction has no ") + field + " field");
   return cloud;
 }
 
 }  // namespace
 
-GroundReport evaluateGround(const std::string& predicted, const std::string& truth, const std::string& protocolName) {
+GroundReport evaluateGround(const std::string& predicted, const std::string& truth,
+                            const std::string& protocolName) {
   GroundReport report;
   auto pairs = pairFiles(predicted, truth, report.skipped);
   for (const auto& pair : pairs) {
@@ -107,7 +115,8 @@ GroundReport evaluateGround(const std::string& predicted, const std::string& tru
     GroundProtocol protocol;
     if (protocolName == "auto") {
       const fs::path parent = fs::path(pair.truth).parent_path();
-      const bool simulated = fs::exists(parent / "scene.toml") || fs::exists(parent.parent_path() / "scene.toml");
+      const bool simulated =
+          fs::exists(parent / "scene.toml") || fs::exists(parent.parent_path() / "scene.toml");
       protocol = (!labelTruth || simulated) ? GroundProtocol::Exact : GroundProtocol::PatchworkPlusPlus;
     } else {
       try {
@@ -124,11 +133,13 @@ GroundReport evaluateGround(const std::string& predicted, const std::string& tru
       PointCloud t = io::readCloud(pair.truth);
       if (t.classification.empty()) throw InputError(pair.truth, "truth has no classification field");
       if (t.size() != prediction.size())
-        throw InputError(pair.truth, "truth has " + std::to_string(t.size()) + " points, prediction " + std::to_string(prediction.size()));
+        throw InputError(pair.truth, "truth has " + std::to_string(t.size()) + " points, prediction " +
+                                         std::to_string(prediction.size()));
       truthPerPoint = groundTruthFromClasses(t.classification);
     }
     std::vector<bool> predictedGround(prediction.size());
-    for (std::size_t i = 0; i < prediction.size(); ++i) predictedGround[i] = prediction.classification[i] == code(PointClass::Ground);
+    for (std::size_t i = 0; i < prediction.size(); ++i)
+      predictedGround[i] = prediction.classification[i] == code(PointClass::Ground);
     FrameGround frame{pair.name, scoreGround(predictedGround, truthPerPoint)};
     report.micro += frame.confusion;
     report.frames.push_back(frame);
@@ -137,22 +148,26 @@ GroundReport evaluateGround(const std::string& predicted, const std::string& tru
 }
 
 std::string toText(const GroundReport& r) {
-  std::string out = "ground, protocol " + std::string(groundProtocolName(r.protocol)) + ", " + std::to_string(r.frames.size()) + " frame(s)\n";
+  std::string out = "ground, protocol " + std::string(groundProtocolName(r.protocol)) + ", " +
+                    std::to_string(r.frames.size()) + " frame(s)\n";
   out += "  frame            precision  recall     F1         IoU        accuracy   total err  kappa\n";
-  auto row = [](const std::string& name, double p, double rc, double f, double i, double a, double t, double k) {
+  auto row = [](const std::string& name, double p, double rc, double f, double i, double a, double t,
+                double k) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "  %-16s %-10.4f %-10.4f %-10.4f %-10.4f %-10.4f %-10.4f %-10.4f\n", name.substr(0, 16).c_str(), p, rc, f, i, a, t, k);
+    std::snprintf(buf, sizeof buf, "  %-16s %-10.4f %-10.4f %-10.4f %-10.4f %-10.4f %-10.4f %-10.4f\n",
+                  name.substr(0, 16).c_str(), p, rc, f, i, a, t, k);
     return std::string(buf);
   };
   if (r.frames.size() <= 50)
     for (const auto& f : r.frames)
-      out += row(f.name, f.confusion.precision(), f.confusion.recall(), f.confusion.f1(), f.confusion.iou(), f.confusion.accuracy(),
-                 f.confusion.totalError(), f.confusion.kappa());
+      out += row(f.name, f.confusion.precision(), f.confusion.recall(), f.confusion.f1(), f.confusion.iou(),
+                 f.confusion.accuracy(), f.confusion.totalError(), f.confusion.kappa());
   if (r.frames.size() > 1) {
     const Means m = macroMeans(r);
     out += row("macro mean", m.precision, m.recall, m.f1, m.iou, m.accuracy, m.totalError, m.kappa);
     const auto& c = r.micro;
-    out += row("micro (pooled)", c.precision(), c.recall(), c.f1(), c.iou(), c.accuracy(), c.totalError(), c.kappa());
+    out += row("micro (pooled)", c.precision(), c.recall(), c.f1(), c.iou(), c.accuracy(), c.totalError(),
+               c.kappa());
   }
   return out;
 }
@@ -160,38 +175,48 @@ std::string toText(const GroundReport& r) {
 std::string toJson(const GroundReport& r) {
   std::string out = "{\"protocol\": \"" + std::string(groundProtocolName(r.protocol)) + "\", \"frames\": [";
   for (std::size_t k = 0; k < r.frames.size(); ++k)
-    out += (k ? ", " : "") + std::string("{\"name\": \"") + jsonEscape(r.frames[k].name) + "\", \"metrics\": " + confusionJson(r.frames[k].confusion) + "}";
+    out += (k ? ", " : "") + std::string("{\"name\": \"") + jsonEscape(r.frames[k].name) +
+           "\", \"metrics\": " + confusionJson(r.frames[k].confusion) + "}";
   const Means m = macroMeans(r);
-  out += "], \"micro\": " + confusionJson(r.micro) + ", \"macro\": {\"precision\": " + fixed(m.precision, 6) + ", \"recall\": " +
-         fixed(m.recall, 6) + ", \"f1\": " + fixed(m.f1, 6) + ", \"iou\": " + fixed(m.iou, 6) + ", \"accuracy\": " + fixed(m.accuracy, 6) +
-         ", \"total_error\": " + fixed(m.totalError, 6) + ", \"kappa\": " + fixed(m.kappa, 6) + "}, \"skipped\": " + std::to_string(r.skipped) + "}";
+  out += "], \"micro\": " + confusionJson(r.micro) + ", \"macro\": {\"precision\": " + fixed(m.precision, 6) +
+         ", \"recall\": " + fixed(m.recall, 6) + ", \"f1\": " + fixed(m.f1, 6) +
+         ", \"iou\": " + fixed(m.iou, 6) + ", \"accuracy\": " + fixed(m.accuracy, 6) +
+         ", \"total_error\": " + fixed(m.totalError, 6) + ", \"kappa\": " + fixed(m.kappa, 6) +
+         "}, \"skipped\": " + std::to_string(r.skipped) + "}";
   return out;
 }
 
 PoseErrors evaluatePoseFiles(const std::string& predicted, const std::string& truth) {
   const io::PoseSequence p = io::readPoses(predicted), t = io::readPoses(truth);
   if (p.poses.size() != t.poses.size())
-    throw InputError(predicted, "holds " + std::to_string(p.poses.size()) + " poses, the truth " + std::to_string(t.poses.size()));
+    throw InputError(predicted, "holds " + std::to_string(p.poses.size()) + " poses, the truth " +
+                                    std::to_string(t.poses.size()));
   if (t.poses.empty()) throw InputError(truth, "holds no poses");
   return evaluatePoses(p, t);
 }
 
 std::string toText(const PoseErrors& e) {
   std::string out = "poses: " + std::to_string(e.frames) + " frames over " + fixed(e.pathLength, 2) + " m\n";
-  out += "  ATE (RMSE after rigid alignment): " + fixed(e.ateRmse, 4) + " m (max " + fixed(e.ateMax, 4) + " m)\n";
+  out += "  ATE (RMSE after rigid alignment): " + fixed(e.ateRmse, 4) + " m (max " + fixed(e.ateMax, 4) +
+         " m)\n";
   for (const auto& r : e.relative)
-    out += "  over " + fixed(r.segmentLength, 0) + " m: translation " + fixed(r.translationPercent, 3) + " %, rotation " +
-           fixed(r.rotationDegPerMeter, 5) + " deg/m (" + std::to_string(r.pairs) + " pairs)\n";
+    out += "  over " + fixed(r.segmentLength, 0) + " m: translation " + fixed(r.translationPercent, 3) +
+           " %, rotation " + fixed(r.rotationDegPerMeter, 5) + " deg/m (" + std::to_string(r.pairs) +
+           " pairs)\n";
   return out;
 }
 
 std::string toJson(const PoseErrors& e) {
-  std::string out = "{\"frames\": " + std::to_string(e.frames) + ", \"path_length_m\": " + fixed(e.pathLength, 4) + ", \"ate_rmse_m\": " +
-                    fixed(e.ateRmse, 6) + ", \"ate_max_m\": " + fixed(e.ateMax, 6) + ", \"relative\": [";
+  std::string out = "{\"frames\": " + std::to_string(e.frames) +
+                    ", \"path_length_m\": " + fixed(e.pathLength, 4) +
+                    ", \"ate_rmse_m\": " + fixed(e.ateRmse, 6) + ", \"ate_max_m\": " + fixed(e.ateMax, 6) +
+                    ", \"relative\": [";
   for (std::size_t k = 0; k < e.relative.size(); ++k) {
     const auto& r = e.relative[k];
-    out += (k ? ", " : "") + std::string("{\"length_m\": ") + fixed(r.segmentLength, 1) + ", \"pairs\": " + std::to_string(r.pairs) +
-           ", \"translation_percent\": " + fixed(r.translationPercent, 6) + ", \"rotation_deg_per_m\": " + fixed(r.rotationDegPerMeter, 8) + "}";
+    out += (k ? ", " : "") + std::string("{\"length_m\": ") + fixed(r.segmentLength, 1) +
+           ", \"pairs\": " + std::to_string(r.pairs) +
+           ", \"translation_percent\": " + fixed(r.translationPercent, 6) +
+           ", \"rotation_deg_per_m\": " + fixed(r.rotationDegPerMeter, 8) + "}";
   }
   return out + "]}";
 }
@@ -200,7 +225,8 @@ SegmentReport evaluateSegmentFiles(const std::string& predicted, const std::stri
   SegmentReport report;
   for (const auto& pair : pairFiles(predicted, truth, report.skipped)) {
     PointCloud prediction = readPrediction(pair.predicted, "segment");
-    if (fs::path(pair.truth).extension() != ".label") throw InputError(pair.truth, "segment truth must be a SemanticKITTI .label file");
+    if (fs::path(pair.truth).extension() != ".label")
+      throw InputError(pair.truth, "segment truth must be a SemanticKITTI .label file");
     auto labels = io::readSemanticKittiLabels(pair.truth, (long long)prediction.size());
     report.frames.push_back({pair.name, evaluateSegments(labels, prediction.segment)});
   }
@@ -228,10 +254,11 @@ std::string toText(const SegmentReport& r) {
     iou += f.scores.meanIou;
   }
   const double n = std::max<double>(1, double(r.frames.size()));
-  std::string out = "segments: " + std::to_string(r.frames.size()) + " frame(s), mean ARI " + fixed(ari / n) + ", mean instance IoU " +
-                    fixed(iou / n) + "\n";
+  std::string out = "segments: " + std::to_string(r.frames.size()) + " frame(s), mean ARI " + fixed(ari / n) +
+                    ", mean instance IoU " + fixed(iou / n) + "\n";
   for (const auto& [name, v] : iouByClass(r))
-    out += "  " + name + ": mean IoU " + fixed(v.first / double(v.second)) + " over " + std::to_string(v.second) + " instances\n";
+    out += "  " + name + ": mean IoU " + fixed(v.first / double(v.second)) + " over " +
+           std::to_string(v.second) + " instances\n";
   return out;
 }
 
@@ -242,12 +269,14 @@ std::string toJson(const SegmentReport& r) {
     const auto& s = r.frames[k].scores;
     ari += s.adjustedRandIndex;
     iou += s.meanIou;
-    out += (k ? ", " : "") + std::string("{\"name\": \"") + jsonEscape(r.frames[k].name) + "\", \"ari\": " + fixed(s.adjustedRandIndex, 6) +
-           ", \"mean_iou\": " + fixed(s.meanIou, 6) + ", \"truth_instances\": " + std::to_string(s.truthInstances) +
+    out += (k ? ", " : "") + std::string("{\"name\": \"") + jsonEscape(r.frames[k].name) +
+           "\", \"ari\": " + fixed(s.adjustedRandIndex, 6) + ", \"mean_iou\": " + fixed(s.meanIou, 6) +
+           ", \"truth_instances\": " + std::to_string(s.truthInstances) +
            ", \"predicted_segments\": " + std::to_string(s.predictedSegments) + "}";
   }
   const double n = std::max<double>(1, double(r.frames.size()));
-  out += "], \"mean_ari\": " + fixed(ari / n, 6) + ", \"mean_iou\": " + fixed(iou / n, 6) + ", \"iou_by_class\": {";
+  out += "], \"mean_ari\": " + fixed(ari / n, 6) + ", \"mean_iou\": " + fixed(iou / n, 6) +
+         ", \"iou_by_class\": {";
   bool first = true;
   for (const auto& [name, v] : iouByClass(r)) {
     out += (first ? "" : ", ") + std::string("\"") + name + "\": " + fixed(v.first / double(v.second), 6);

@@ -1,5 +1,5 @@
-// `sieve evaluate ground|poses|segments`: pairs predictions with truth (single files or folders matched by file
-// name), scores them with metrics.h, and reports as text or JSON.
+// `sieve evaluate ground|poses|segments`: pairs predictions with truth (single files or folders matched by
+// file name), scores them with metrics.h, and reports as text or JSON.
 #pragma once
 
 #include <string>
@@ -21,10 +21,11 @@ struct GroundReport {
   std::size_t skipped = 0;
 };
 
-// protocol: exact | patchworkpp | patchwork | auto (exact for simulated truth — a scene.toml beside the truth —
-// and for ASPRS-classified truth; patchworkpp for other SemanticKITTI labels).
-// Truth: .label files, or clouds with a classification field. Throws InputError for unusable inputs.
-GroundReport evaluateGround(const std::string& predicted, const std::string& truth, const std::string& protocol);
+// protocol: exact | patchworkpp | patchwork | auto (exact for simulated truth — a scene.toml beside the truth
+// — and for ASPRS-classified truth; patchworkpp for other SemanticKITTI labels). Truth: .label files, or
+// clouds with a classification field. Throws InputError for unusable inputs.
+GroundReport evaluateGround(const std::string& predicted, const std::string& truth,
+                            const std::string& protocol);
 std::string toText(const GroundReport& report);
 std::string toJson(const GroundReport& report);
 

@@ -20,29 +20,37 @@ GroundProtocol groundProtocolFromName(const std::string& name) {
 
 const char* groundProtocolName(GroundProtocol protocol) {
   switch (protocol) {
-    case GroundProtocol::Exact: return "exact";
-    case GroundProtocol::PatchworkPlusPlus: return "patchworkpp";
-    case GroundProtocol::Patchwork: return "patchwork";
+    case GroundProtocol::Exact:
+      return "exact";
+    case GroundProtocol::PatchworkPlusPlus:
+      return "patchworkpp";
+    case GroundProtocol::Patchwork:
+      return "patchwork";
   }
   return "exact";
 }
 
-std::vector<GroundTruth> groundTruthFromLabels(const std::vector<std::uint32_t>& labels, GroundProtocol protocol,
-                                               const std::vector<Point3f>* points) {
+std::vector<GroundTruth> groundTruthFromLabels(const std::vector<std::uint32_t>& labels,
+                                               GroundProtocol protocol, const std::vector<Point3f>* points) {
   if (protocol == GroundProtocol::Patchwork && (!points || points->size() != labels.size()))
     throw std::invalid_argument("the patchwork protocol needs the points");
   std::vector<GroundTruth> truth(labels.size());
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const std::uint16_t id = std::uint16_t(labels[i] & 0xFFFFu);
     GroundTruth t;
-    if (id == 0) t = GroundTruth::NotScored;
-    else if (isGroundSemanticKitti(id)) t = GroundTruth::Ground;
-    else t = GroundTruth::NonGround;
+    if (id == 0)
+      t = GroundTruth::NotScored;
+    else if (isGroundSemanticKitti(id))
+      t = GroundTruth::Ground;
+    else
+      t = GroundTruth::NonGround;
     if (protocol != GroundProtocol::Exact) {
       if (id == 1) t = GroundTruth::NotScored;
       if (id == 70) {
-        if (protocol == GroundProtocol::PatchworkPlusPlus) t = GroundTruth::NotScored;
-        else t = (*points)[i].z < -1.3f ? GroundTruth::Ground : GroundTruth::NonGround;
+        if (protocol == GroundProtocol::PatchworkPlusPlus)
+          t = GroundTruth::NotScored;
+        else
+          t = (*points)[i].z < -1.3f ? GroundTruth::Ground : GroundTruth::NonGround;
       }
     }
     truth[i] = t;
@@ -53,7 +61,9 @@ std::vector<GroundTruth> groundTruthFromLabels(const std::vector<std::uint32_t>&
 std::vector<GroundTruth> groundTruthFromClasses(const std::vector<std::uint8_t>& classes) {
   std::vector<GroundTruth> truth(classes.size());
   for (std::size_t i = 0; i < classes.size(); ++i)
-    truth[i] = classes[i] == 0 ? GroundTruth::NotScored : classes[i] == code(PointClass::Ground) ? GroundTruth::Ground : GroundTruth::NonGround;
+    truth[i] = classes[i] == 0                          ? GroundTruth::NotScored
+               : classes[i] == code(PointClass::Ground) ? GroundTruth::Ground
+                                                        : GroundTruth::NonGround;
   return truth;
 }
 
@@ -67,34 +77,54 @@ BinaryConfusion& BinaryConfusion::operator+=(const BinaryConfusion& o) {
 }
 
 namespace {
-double ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
+double ratio(double a, double b) {
+  return b > 0 ? a / b : 0.0;
+}
 }  // namespace
 
-double BinaryConfusion::precision() const { return ratio(double(truePositive), double(truePositive + falsePositive)); }
-double BinaryConfusion::recall() const { return ratio(double(truePositive), double(truePositive + falseNegative)); }
+double BinaryConfusion::precision() const {
+  return ratio(double(truePositive), double(truePositive + falsePositive));
+}
+double BinaryConfusion::recall() const {
+  return ratio(double(truePositive), double(truePositive + falseNegative));
+}
 double BinaryConfusion::f1() const {
   return ratio(2.0 * double(truePositive), double(2 * truePositive + falsePositive + falseNegative));
 }
-double BinaryConfusion::iou() const { return ratio(double(truePositive), double(truePositive + falsePositive + falseNegative)); }
-double BinaryConfusion::accuracy() const { return ratio(double(truePositive + trueNegative), double(scored())); }
-double BinaryConfusion::totalError() const { return ratio(double(falsePositive + falseNegative), double(scored())); }
+double BinaryConfusion::iou() const {
+  return ratio(double(truePositive), double(truePositive + falsePositive + falseNegative));
+}
+double BinaryConfusion::accuracy() const {
+  return ratio(double(truePositive + trueNegative), double(scored()));
+}
+double BinaryConfusion::totalError() const {
+  return ratio(double(falsePositive + falseNegative), double(scored()));
+}
 double BinaryConfusion::kappa() const {
   const double n = double(scored());
   if (n == 0) return 0;
   const double observed = accuracy();
-  const double predictedYes = double(truePositive + falsePositive) / n, actualYes = double(truePositive + falseNegative) / n;
+  const double predictedYes = double(truePositive + falsePositive) / n,
+               actualYes = double(truePositive + falseNegative) / n;
   const double expected = predictedYes * actualYes + (1 - predictedYes) * (1 - actualYes);
   return expected < 1 ? (observed - expected) / (1 - expected) : 1.0;
 }
 
 BinaryConfusion scoreGround(const std::vector<bool>& predicted, const std::vector<GroundTruth>& truth) {
-  if (predicted.size() != truth.size()) throw std::invalid_argument("prediction and truth differ in point count");
+  if (predicted.size() != truth.size())
+    throw std::invalid_argument("prediction and truth differ in point count");
   BinaryConfusion c;
   for (std::size_t i = 0; i < truth.size(); ++i) {
     switch (truth[i]) {
-      case GroundTruth::NotScored: ++c.notScored; break;
-      case GroundTruth::Ground: ++(predicted[i] ? c.truePositive : c.falseNegative); break;
-      case GroundTruth::NonGround: ++(predicted[i] ? c.falsePositive : c.trueNegative); break;
+      case GroundTruth::NotScored:
+        ++c.notScored;
+        break;
+      case GroundTruth::Ground:
+        ++(predicted[i] ? c.truePositive : c.falseNegative);
+        break;
+      case GroundTruth::NonGround:
+        ++(predicted[i] ? c.falsePositive : c.trueNegative);
+        break;
     }
   }
   return c;
@@ -103,8 +133,8 @@ BinaryConfusion scoreGround(const std::vector<bool>& predicted, const std::vecto
 PoseErrors evaluatePoses(const io::PoseSequence& predicted, const io::PoseSequence& truth) {
   const std::size_t n = truth.poses.size();
   if (n == 0 || predicted.poses.size() != n)
-    throw std::invalid_argument("pose files hold " + std::to_string(predicted.poses.size()) + " and " + std::to_string(n) +
-                                " poses: they must match and not be empty");
+    throw std::invalid_argument("pose files hold " + std::to_string(predicted.poses.size()) + " and " +
+                                std::to_string(n) + " poses: they must match and not be empty");
   PoseErrors errors;
   errors.frames = n;
   // ATE: positions aligned by the rigid transform that best maps predicted onto truth (Umeyama, no scale).
@@ -117,7 +147,8 @@ PoseErrors evaluatePoses(const io::PoseSequence& predicted, const io::PoseSequen
   if (n < 3) align.topRightCorner<3, 1>() = q.rowwise().mean() - p.rowwise().mean();
   double sum = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d aligned = align.topLeftCorner<3, 3>() * p.col(long(i)) + align.topRightCorner<3, 1>();
+    const Eigen::Vector3d aligned =
+        align.topLeftCorner<3, 3>() * p.col(long(i)) + align.topRightCorner<3, 1>();
     const double e = (aligned - q.col(long(i))).norm();
     sum += e * e;
     errors.ateMax = std::max(errors.ateMax, e);
@@ -126,7 +157,8 @@ PoseErrors evaluatePoses(const io::PoseSequence& predicted, const io::PoseSequen
   // Relative errors over path segments (KITTI odometry metric).
   std::vector<double> distance(n, 0.0);
   for (std::size_t i = 1; i < n; ++i)
-    distance[i] = distance[i - 1] + (truth.poses[i].topRightCorner<3, 1>() - truth.poses[i - 1].topRightCorner<3, 1>()).norm();
+    distance[i] = distance[i - 1] +
+                  (truth.poses[i].topRightCorner<3, 1>() - truth.poses[i - 1].topRightCorner<3, 1>()).norm();
   errors.pathLength = distance.back();
   std::vector<double> lengths = {1, 5, 10};
   if (errors.pathLength >= 100)
@@ -180,8 +212,10 @@ double adjustedRandIndex(const std::vector<std::uint64_t>& a, const std::vector<
   return (index - expected) / (maximum - expected);
 }
 
-SegmentScores evaluateSegments(const std::vector<std::uint32_t>& labels, const std::vector<std::uint32_t>& segments) {
-  if (labels.size() != segments.size()) throw std::invalid_argument("labels and segments differ in point count");
+SegmentScores evaluateSegments(const std::vector<std::uint32_t>& labels,
+                               const std::vector<std::uint32_t>& segments) {
+  if (labels.size() != segments.size())
+    throw std::invalid_argument("labels and segments differ in point count");
   SegmentScores scores;
   std::unordered_map<std::uint32_t, std::size_t> instanceSize, segmentSize;
   std::unordered_map<std::uint64_t, std::size_t> overlap;  // instance << 32 | segment
@@ -198,7 +232,8 @@ SegmentScores evaluateSegments(const std::vector<std::uint32_t>& labels, const s
     // An unsegmented point is a cluster of its own.
     predictedIds.push_back(segments[i] != 0 ? segments[i] : (std::uint64_t(1) << 40) + i);
   }
-  std::unordered_map<std::uint32_t, std::pair<std::size_t, std::uint32_t>> best;  // instance -> (overlap, segment)
+  std::unordered_map<std::uint32_t, std::pair<std::size_t, std::uint32_t>>
+      best;  // instance -> (overlap, segment)
   for (const auto& [key, count] : overlap) {
     const std::uint32_t instance = std::uint32_t(key >> 32), segment = std::uint32_t(key & 0xFFFFFFFFu);
     auto& b = best[instance];

@@ -22,10 +22,11 @@ const char* groundProtocolName(GroundProtocol protocol);
 enum class GroundTruth : std::uint8_t { NotScored, Ground, NonGround };
 
 // From SemanticKITTI labels (lower 16 bits) under a protocol (data/README.md, design.md §7):
-//   exact: ground ids {40 44 48 49 60 72} are ground, 0 is not scored, everything else (vegetation included) is not ground;
-//   patchworkpp: as exact, but 70 (vegetation) and 1 (outlier) are not scored;
-//   patchwork: as patchworkpp, but vegetation below z = -1.3 m (sensor frame) counts as ground, other vegetation not.
-std::vector<GroundTruth> groundTruthFromLabels(const std::vector<std::uint32_t>& labels, GroundProtocol protocol,
+//   exact: ground ids {40 44 48 49 60 72} are ground, 0 is not scored, everything else (vegetation included)
+//   is not ground; patchworkpp: as exact, but 70 (vegetation) and 1 (outlier) are not scored; patchwork: as
+//   patchworkpp, but vegetation below z = -1.3 m (sensor frame) counts as ground, other vegetation not.
+std::vector<GroundTruth> groundTruthFromLabels(const std::vector<std::uint32_t>& labels,
+                                               GroundProtocol protocol,
                                                const std::vector<Point3f>* points = nullptr);
 // From ASPRS classification: 2 ground, 0 not scored, the rest not ground.
 std::vector<GroundTruth> groundTruthFromClasses(const std::vector<std::uint8_t>& classes);
@@ -49,7 +50,7 @@ BinaryConfusion scoreGround(const std::vector<bool>& predictedGround, const std:
 // ---- Poses ----
 
 struct RelativeError {
-  double segmentLength = 0;     // m
+  double segmentLength = 0;  // m
   std::size_t pairs = 0;
   double translationPercent = 0;  // mean |translation error| / length * 100
   double rotationDegPerMeter = 0;
@@ -72,7 +73,7 @@ struct InstanceScore {
   std::uint32_t instance = 0;
   std::uint16_t semanticId = 0;  // the instance's majority class
   std::size_t points = 0;
-  double iou = 0;                // with the predicted segment overlapping it most
+  double iou = 0;  // with the predicted segment overlapping it most
 };
 
 struct SegmentScores {
@@ -82,9 +83,10 @@ struct SegmentScores {
   std::size_t predictedSegments = 0, truthInstances = 0;
 };
 
-// labels: SemanticKITTI truth (class | instance << 16); segments: predicted ids (0 = none). Points whose truth
-// instance is 0 (ground, stuff, no return) are left out.
-SegmentScores evaluateSegments(const std::vector<std::uint32_t>& labels, const std::vector<std::uint32_t>& segments);
+// labels: SemanticKITTI truth (class | instance << 16); segments: predicted ids (0 = none). Points whose
+// truth instance is 0 (ground, stuff, no return) are left out.
+SegmentScores evaluateSegments(const std::vector<std::uint32_t>& labels,
+                               const std::vector<std::uint32_t>& segments);
 // ARI of two labelings of the same items.
 double adjustedRandIndex(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b);
 

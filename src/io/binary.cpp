@@ -34,32 +34,62 @@ void store(std::string& out, double value, bool swap) {
 
 double decodeScalar(const unsigned char* p, ScalarType type, bool swap) {
   switch (type) {
-    case ScalarType::Int8: return load<std::int8_t>(p, swap);
-    case ScalarType::UInt8: return load<std::uint8_t>(p, swap);
-    case ScalarType::Int16: return load<std::int16_t>(p, swap);
-    case ScalarType::UInt16: return load<std::uint16_t>(p, swap);
-    case ScalarType::Int32: return load<std::int32_t>(p, swap);
-    case ScalarType::UInt32: return load<std::uint32_t>(p, swap);
-    case ScalarType::Int64: return load<std::int64_t>(p, swap);
-    case ScalarType::UInt64: return load<std::uint64_t>(p, swap);
-    case ScalarType::Float32: return load<float>(p, swap);
-    case ScalarType::Float64: return load<double>(p, swap);
+    case ScalarType::Int8:
+      return load<std::int8_t>(p, swap);
+    case ScalarType::UInt8:
+      return load<std::uint8_t>(p, swap);
+    case ScalarType::Int16:
+      return load<std::int16_t>(p, swap);
+    case ScalarType::UInt16:
+      return load<std::uint16_t>(p, swap);
+    case ScalarType::Int32:
+      return load<std::int32_t>(p, swap);
+    case ScalarType::UInt32:
+      return load<std::uint32_t>(p, swap);
+    case ScalarType::Int64:
+      return load<std::int64_t>(p, swap);
+    case ScalarType::UInt64:
+      return load<std::uint64_t>(p, swap);
+    case ScalarType::Float32:
+      return load<float>(p, swap);
+    case ScalarType::Float64:
+      return load<double>(p, swap);
   }
   return 0;
 }
 
 void encodeScalar(std::string& out, double value, ScalarType type, bool swap) {
   switch (type) {
-    case ScalarType::Int8: store<std::int8_t>(out, value, swap); break;
-    case ScalarType::UInt8: store<std::uint8_t>(out, value, swap); break;
-    case ScalarType::Int16: store<std::int16_t>(out, value, swap); break;
-    case ScalarType::UInt16: store<std::uint16_t>(out, value, swap); break;
-    case ScalarType::Int32: store<std::int32_t>(out, value, swap); break;
-    case ScalarType::UInt32: store<std::uint32_t>(out, value, swap); break;
-    case ScalarType::Int64: store<std::int64_t>(out, value, swap); break;
-    case ScalarType::UInt64: store<std::uint64_t>(out, value, swap); break;
-    case ScalarType::Float32: store<float>(out, value, swap); break;
-    case ScalarType::Float64: store<double>(out, value, swap); break;
+    case ScalarType::Int8:
+      store<std::int8_t>(out, value, swap);
+      break;
+    case ScalarType::UInt8:
+      store<std::uint8_t>(out, value, swap);
+      break;
+    case ScalarType::Int16:
+      store<std::int16_t>(out, value, swap);
+      break;
+    case ScalarType::UInt16:
+      store<std::uint16_t>(out, value, swap);
+      break;
+    case ScalarType::Int32:
+      store<std::int32_t>(out, value, swap);
+      break;
+    case ScalarType::UInt32:
+      store<std::uint32_t>(out, value, swap);
+      break;
+    case ScalarType::Int64:
+      store<std::int64_t>(out, value, swap);
+      break;
+    case ScalarType::UInt64:
+      store<std::uint64_t>(out, value, swap);
+      break;
+    case ScalarType::Float32:
+      store<float>(out, value, swap);
+      break;
+    case ScalarType::Float64:
+      store<double>(out, value, swap);
+      break;
   }
 }
 

@@ -23,7 +23,9 @@ T byteSwapped(T value) {
 class ByteReader {
  public:
   ByteReader(const std::string& data, std::string file, bool bigEndian = false)
-      : data_(reinterpret_cast<const unsigned char*>(data.data())), size_(data.size()), file_(std::move(file)),
+      : data_(reinterpret_cast<const unsigned char*>(data.data())),
+        size_(data.size()),
+        file_(std::move(file)),
         bigEndian_(bigEndian) {}
   ByteReader(const unsigned char* data, std::size_t size, std::string file, bool bigEndian = false)
       : data_(data), size_(size), file_(std::move(file)), bigEndian_(bigEndian) {}
@@ -60,7 +62,9 @@ class ByteReader {
     pos_ += bytes;
     return p;
   }
-  [[noreturn]] void fail(const char* what) const { throw InputError(file_, std::string("truncated ") + what); }
+  [[noreturn]] void fail(const char* what) const {
+    throw InputError(file_, std::string("truncated ") + what);
+  }
 
  private:
   const unsigned char* data_;

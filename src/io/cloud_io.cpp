@@ -16,20 +16,28 @@ CloudFormat formatFromPath(const std::string& path) {
   if (ext == ".pcd") return CloudFormat::Pcd;
   if (ext == ".ply") return CloudFormat::Ply;
   if (ext == ".las" || ext == ".laz") return CloudFormat::Las;
-  if (ext == ".xyz" || ext == ".txt" || ext == ".csv" || ext == ".asc" || ext == ".pts") return CloudFormat::Xyz;
+  if (ext == ".xyz" || ext == ".txt" || ext == ".csv" || ext == ".asc" || ext == ".pts")
+    return CloudFormat::Xyz;
   if (ext == ".pcap" || ext == ".pcapng") return CloudFormat::Pcap;
   return CloudFormat::Unknown;
 }
 
 const char* formatName(CloudFormat format) {
   switch (format) {
-    case CloudFormat::KittiBin: return "KITTI bin";
-    case CloudFormat::Pcd: return "PCD";
-    case CloudFormat::Ply: return "PLY";
-    case CloudFormat::Las: return "LAS";
-    case CloudFormat::Xyz: return "ASCII XYZ";
-    case CloudFormat::Pcap: return "pcap";
-    case CloudFormat::Unknown: break;
+    case CloudFormat::KittiBin:
+      return "KITTI bin";
+    case CloudFormat::Pcd:
+      return "PCD";
+    case CloudFormat::Ply:
+      return "PLY";
+    case CloudFormat::Las:
+      return "LAS";
+    case CloudFormat::Xyz:
+      return "ASCII XYZ";
+    case CloudFormat::Pcap:
+      return "pcap";
+    case CloudFormat::Unknown:
+      break;
   }
   return "unknown";
 }
@@ -37,11 +45,21 @@ const char* formatName(CloudFormat format) {
 PointCloud readCloud(const std::string& path, const ReadOptions& options) {
   PointCloud cloud;
   switch (formatFromPath(path)) {
-    case CloudFormat::KittiBin: cloud = readKittiBin(path, options.binLayout); break;
-    case CloudFormat::Pcd: cloud = readPcd(path); break;
-    case CloudFormat::Ply: cloud = readPly(path); break;
-    case CloudFormat::Las: cloud = readLas(path); break;
-    case CloudFormat::Xyz: cloud = readXyz(path, options.xyzColumns); break;
+    case CloudFormat::KittiBin:
+      cloud = readKittiBin(path, options.binLayout);
+      break;
+    case CloudFormat::Pcd:
+      cloud = readPcd(path);
+      break;
+    case CloudFormat::Ply:
+      cloud = readPly(path);
+      break;
+    case CloudFormat::Las:
+      cloud = readLas(path);
+      break;
+    case CloudFormat::Xyz:
+      cloud = readXyz(path, options.xyzColumns);
+      break;
     case CloudFormat::Pcap:
       throw InputError(path, "pcap captures are read frame by frame; this command does not take them yet");
     case CloudFormat::Unknown:
@@ -54,13 +72,25 @@ PointCloud readCloud(const std::string& path, const ReadOptions& options) {
 void writeCloud(const PointCloud& cloud, const std::string& path, const WriteOptions& options) {
   cloud.checkConsistent();
   switch (formatFromPath(path)) {
-    case CloudFormat::KittiBin: writeKittiBin(cloud, path, options.binLayout); return;
-    case CloudFormat::Pcd: writePcd(cloud, path, options.pcdEncoding); return;
-    case CloudFormat::Ply: writePly(cloud, path, options.plyEncoding); return;
-    case CloudFormat::Las: writeLas(cloud, path, options.lasPointFormat); return;
-    case CloudFormat::Xyz: writeXyz(cloud, path, options.xyzDelimiter); return;
-    case CloudFormat::Pcap: throw UsageError(path + ": cannot write pcap captures");
-    case CloudFormat::Unknown: break;
+    case CloudFormat::KittiBin:
+      writeKittiBin(cloud, path, options.binLayout);
+      return;
+    case CloudFormat::Pcd:
+      writePcd(cloud, path, options.pcdEncoding);
+      return;
+    case CloudFormat::Ply:
+      writePly(cloud, path, options.plyEncoding);
+      return;
+    case CloudFormat::Las:
+      writeLas(cloud, path, options.lasPointFormat);
+      return;
+    case CloudFormat::Xyz:
+      writeXyz(cloud, path, options.xyzDelimiter);
+      return;
+    case CloudFormat::Pcap:
+      throw UsageError(path + ": cannot write pcap captures");
+    case CloudFormat::Unknown:
+      break;
   }
   throw UsageError(path + ": unknown output type (expected .bin .pcd .ply .las .xyz .txt .csv)");
 }
@@ -68,7 +98,8 @@ void writeCloud(const PointCloud& cloud, const std::string& path, const WriteOpt
 std::array<double, 3> chooseOrigin(double x, double y, double z) {
   constexpr double kFarFromZero = 1000.0;  // m
   if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z))) return {0, 0, 0};
-  if (std::abs(x) <= kFarFromZero && std::abs(y) <= kFarFromZero && std::abs(z) <= kFarFromZero) return {0, 0, 0};
+  if (std::abs(x) <= kFarFromZero && std::abs(y) <= kFarFromZero && std::abs(z) <= kFarFromZero)
+    return {0, 0, 0};
   return {std::round(x), std::round(y), std::round(z)};
 }
 

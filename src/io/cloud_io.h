@@ -19,16 +19,17 @@ CloudFormat formatFromPath(const std::string& path);
 const char* formatName(CloudFormat format);
 
 struct ReadOptions {
-  std::string binLayout = "xyzi";  // bin-layout: xyzi (KITTI) | xyzir (5th float ring) | xyzie (5th float elongation, Waymo)
-  std::vector<std::string> xyzColumns;   // columns: names of the ASCII columns in order ("skip" ignores one)
+  std::string binLayout =
+      "xyzi";  // bin-layout: xyzi (KITTI) | xyzir (5th float ring) | xyzie (5th float elongation, Waymo)
+  std::vector<std::string> xyzColumns;  // columns: names of the ASCII columns in order ("skip" ignores one)
 };
 
 struct WriteOptions {
   std::string binLayout = "xyzi";
-  std::string pcdEncoding = "binary";    // pcd-encoding: ascii | binary | binary_compressed
-  std::string plyEncoding = "binary";    // ply-encoding: binary (little endian) | binary-big-endian | ascii
-  int lasPointFormat = -1;               // las-point-format: 0-3, 6-8; -1 = 6 (7 with RGB, 8 with NIR)
-  char xyzDelimiter = ' ';               // xyz-delimiter
+  std::string pcdEncoding = "binary";  // pcd-encoding: ascii | binary | binary_compressed
+  std::string plyEncoding = "binary";  // ply-encoding: binary (little endian) | binary-big-endian | ascii
+  int lasPointFormat = -1;             // las-point-format: 0-3, 6-8; -1 = 6 (7 with RGB, 8 with NIR)
+  char xyzDelimiter = ' ';             // xyz-delimiter
 };
 
 PointCloud readCloud(const std::string& path, const ReadOptions& options = {});

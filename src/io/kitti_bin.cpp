@@ -23,9 +23,11 @@ PointCloud readKittiBin(const std::string& path, const std::string& layout) {
   const std::size_t stride = floatsPerPoint(layout);
   std::string data = readWholeFile(path);
   if (data.size() % (stride * 4) != 0) {
-    std::string hint = stride == 4 && data.size() % 20 == 0 ? " (5 floats per point fit: try --bin-layout xyzir or xyzie)" : "";
-    throw InputError(path, std::to_string(data.size()) + " bytes is not a whole number of " + std::to_string(stride) +
-                               "-float points (bin-layout " + layout + ")" + hint);
+    std::string hint = stride == 4 && data.size() % 20 == 0
+                           ? " (5 floats per point fit: try --bin-layout xyzir or xyzie)"
+                           : "";
+    throw InputError(path, std::to_string(data.size()) + " bytes is not a whole number of " +
+                               std::to_string(stride) + "-float points (bin-layout " + layout + ")" + hint);
   }
   const std::size_t n = data.size() / (stride * 4);
   PointCloud cloud;
@@ -33,7 +35,8 @@ PointCloud readKittiBin(const std::string& path, const std::string& layout) {
   cloud.intensity.resize(n);
   const bool withRing = layout == "xyzir", withElongation = layout == "xyzie";
   if (withRing) cloud.ring.resize(n);
-  if (withElongation) cloud.extras.push_back({"elongation", ScalarType::Float32, std::vector<double>(n, 0.0)});
+  if (withElongation)
+    cloud.extras.push_back({"elongation", ScalarType::Float32, std::vector<double>(n, 0.0)});
   std::size_t badRings = 0;
   for (std::size_t i = 0; i < n; ++i) {
     float v[5];
@@ -51,8 +54,9 @@ PointCloud readKittiBin(const std::string& path, const std::string& layout) {
     }
   }
   if (badRings > n / 100 + 1)
-    throw InputError(path, std::to_string(badRings) +
-                               " points have no valid ring in the 5th float: is this really bin-layout xyzir?");
+    throw InputError(path,
+                     std::to_string(badRings) +
+                         " points have no valid ring in the 5th float: is this really bin-layout xyzir?");
   return cloud;
 }
 
@@ -60,7 +64,8 @@ void writeKittiBin(const PointCloud& cloud, const std::string& path, const std::
   const std::size_t stride = floatsPerPoint(layout);
   const ExtraField* elongation = layout == "xyzie" ? cloud.findExtra("elongation") : nullptr;
   const bool shifted = cloud.origin != std::array<double, 3>{0, 0, 0};
-  if (shifted) logWarning(path + ": .bin has no origin; coordinates are written as float32 world coordinates");
+  if (shifted)
+    logWarning(path + ": .bin has no origin; coordinates are written as float32 world coordinates");
   std::string out;
   out.resize(cloud.size() * stride * 4);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -87,7 +92,8 @@ std::vector<std::uint32_t> readSemanticKittiLabels(const std::string& path, long
     throw InputError(path, std::to_string(data.size()) + " bytes is not a whole number of uint32 labels");
   const std::size_t n = data.size() / 4;
   if (expectedPoints >= 0 && n != std::size_t(expectedPoints))
-    throw InputError(path, "holds " + std::to_string(n) + " labels for " + std::to_string(expectedPoints) + " points");
+    throw InputError(
+        path, "holds " + std::to_string(n) + " labels for " + std::to_string(expectedPoints) + " points");
   std::vector<std::uint32_t> labels(n);
   if (n) std::memcpy(labels.data(), data.data(), data.size());
   return labels;

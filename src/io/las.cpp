@@ -23,41 +23,65 @@ constexpr std::size_t kExtraBytesDescriptorSize = 192;
 
 std::size_t standardRecordSize(int format) {
   switch (format) {
-    case 0: return 20;
-    case 1: return 28;
-    case 2: return 26;
-    case 3: return 34;
-    case 6: return 30;
-    case 7: return 36;
-    case 8: return 38;
-    default: return 0;
+    case 0:
+      return 20;
+    case 1:
+      return 28;
+    case 2:
+      return 26;
+    case 3:
+      return 34;
+    case 6:
+      return 30;
+    case 7:
+      return 36;
+    case 8:
+      return 38;
+    default:
+      return 0;
   }
 }
-bool hasGpsTime(int f) { return f == 1 || f == 3 || f >= 6; }
-bool hasRgb(int f) { return f == 2 || f == 3 || f == 7 || f == 8; }
-bool hasNir(int f) { return f == 8; }
+bool hasGpsTime(int f) {
+  return f == 1 || f == 3 || f >= 6;
+}
+bool hasRgb(int f) {
+  return f == 2 || f == 3 || f == 7 || f == 8;
+}
+bool hasNir(int f) {
+  return f == 8;
+}
 
 // LAS extra-bytes data types 1..10 (design: one scalar each).
 bool extraBytesType(int dataType, ScalarType& type) {
-  static const ScalarType kTypes[] = {ScalarType::UInt8,  ScalarType::Int8,  ScalarType::UInt16, ScalarType::Int16,
-                                      ScalarType::UInt32, ScalarType::Int32, ScalarType::UInt64, ScalarType::Int64,
-                                      ScalarType::Float32, ScalarType::Float64};
+  static const ScalarType kTypes[] = {
+      ScalarType::UInt8, ScalarType::Int8,   ScalarType::UInt16, ScalarType::Int16,   ScalarType::UInt32,
+      ScalarType::Int32, ScalarType::UInt64, ScalarType::Int64,  ScalarType::Float32, ScalarType::Float64};
   if (dataType < 1 || dataType > 10) return false;
   type = kTypes[dataType - 1];
   return true;
 }
 int extraBytesCode(ScalarType type) {
   switch (type) {
-    case ScalarType::UInt8: return 1;
-    case ScalarType::Int8: return 2;
-    case ScalarType::UInt16: return 3;
-    case ScalarType::Int16: return 4;
-    case ScalarType::UInt32: return 5;
-    case ScalarType::Int32: return 6;
-    case ScalarType::UInt64: return 7;
-    case ScalarType::Int64: return 8;
-    case ScalarType::Float32: return 9;
-    case ScalarType::Float64: return 10;
+    case ScalarType::UInt8:
+      return 1;
+    case ScalarType::Int8:
+      return 2;
+    case ScalarType::UInt16:
+      return 3;
+    case ScalarType::Int16:
+      return 4;
+    case ScalarType::UInt32:
+      return 5;
+    case ScalarType::Int32:
+      return 6;
+    case ScalarType::UInt64:
+      return 7;
+    case ScalarType::Int64:
+      return 8;
+    case ScalarType::Float32:
+      return 9;
+    case ScalarType::Float64:
+      return 10;
   }
   return 10;
 }
@@ -85,7 +109,8 @@ const char* const kGpsTime = "gps_time";
 
 PointCloud readLas(const std::string& path) {
   const std::string data = readWholeFile(path);
-  if (data.size() < 4 || data.compare(0, 4, "LASF") != 0) throw InputError(path, "not a LAS file (no LASF signature)");
+  if (data.size() < 4 || data.compare(0, 4, "LASF") != 0)
+    throw InputError(path, "not a LAS file (no LASF signature)");
   ByteReader r(data, path);
   r.seek(4, "header");
   PointCloud cloud;
@@ -93,7 +118,8 @@ PointCloud readLas(const std::string& path) {
   cloud.metadata.lasGlobalEncoding = r.read<std::uint16_t>("header");
   r.skip(16, "header");
   const int major = r.read<std::uint8_t>("header"), minor = r.read<std::uint8_t>("header");
-  if (major != 1 || minor > 4) throw InputError(path, "unsupported LAS version " + std::to_string(major) + "." + std::to_string(minor));
+  if (major != 1 || minor > 4)
+    throw InputError(path, "unsupported LAS version " + std::to_string(major) + "." + std::to_string(minor));
   r.skip(64 + 4, "header");
   const std::size_t headerSize = r.read<std::uint16_t>("header");
   const std::size_t pointOffset = r.read<std::uint32_t>("header");
@@ -115,15 +141,18 @@ PointCloud readLas(const std::string& path) {
     std::uint64_t count64 = r.read<std::uint64_t>("LAS 1.4 header");
     if (count == 0 || count64 != 0) count = count64;
   }
-  if ((rawFormat & 0xC0) != 0) throw InputError(path, "compressed LAZ is not supported (decompress it to .las first)");
+  if ((rawFormat & 0xC0) != 0)
+    throw InputError(path, "compressed LAZ is not supported (decompress it to .las first)");
   const int format = rawFormat;
   if (standardRecordSize(format) == 0)
     throw InputError(path, "LAS point format " + std::to_string(format) + " is not supported (0-3, 6-8 are)");
   if (recordLength < standardRecordSize(format))
-    throw InputError(path, "point record length " + std::to_string(recordLength) + " is shorter than format " +
-                               std::to_string(format) + " needs");
-  if (headerSize < 227 || headerSize > data.size()) throw InputError(path, "bad LAS header size " + std::to_string(headerSize));
-  if (pointOffset < headerSize || pointOffset > data.size()) throw InputError(path, "bad offset to point data");
+    throw InputError(path, "point record length " + std::to_string(recordLength) +
+                               " is shorter than format " + std::to_string(format) + " needs");
+  if (headerSize < 227 || headerSize > data.size())
+    throw InputError(path, "bad LAS header size " + std::to_string(headerSize));
+  if (pointOffset < headerSize || pointOffset > data.size())
+    throw InputError(path, "bad offset to point data");
   for (double s : scale)
     if (!(s > 0) || !std::isfinite(s)) throw InputError(path, "LAS scale factors must be positive");
   for (double o : offset)
@@ -142,20 +171,29 @@ PointCloud readLas(const std::string& path) {
       const std::uint8_t* desc = payload.data() + d * kExtraBytesDescriptorSize;
       int dataType = desc[2];
       int options = desc[3];
-      std::string name(reinterpret_cast<const char*>(desc + 4), strnlen(reinterpret_cast<const char*>(desc + 4), 32));
+      std::string name(reinterpret_cast<const char*>(desc + 4),
+                       strnlen(reinterpret_cast<const char*>(desc + 4), 32));
       if (name.empty()) name = "extra_" + std::to_string(d);
       if (dataType == 0) {  // undocumented bytes: `options` of them
-        for (int b = 0; b < options; ++b) extraSlots.push_back({name + "_" + std::to_string(b), ScalarType::UInt8, at++});
+        for (int b = 0; b < options; ++b)
+          extraSlots.push_back({name + "_" + std::to_string(b), ScalarType::UInt8, at++});
         continue;
       }
       ScalarType base;
       int elements = (dataType - 1) / 10 + 1;  // 11-30: deprecated 2- and 3-element arrays
       if (dataType > 30 || !extraBytesType((dataType - 1) % 10 + 1, base))
-        throw InputError(path, "extra bytes '" + name + "' has unknown data type " + std::to_string(dataType));
+        throw InputError(path,
+                         "extra bytes '" + name + "' has unknown data type " + std::to_string(dataType));
       for (int e = 0; e < elements; ++e) {
         ExtraBytesSlot slot{elements == 1 ? name : name + "_" + std::to_string(e), base, at};
-        if (options & 8) { std::memcpy(&slot.scale, desc + 112 + 8 * e, 8); slot.scaled = true; }
-        if (options & 16) { std::memcpy(&slot.offsetValue, desc + 136 + 8 * e, 8); slot.scaled = true; }
+        if (options & 8) {
+          std::memcpy(&slot.scale, desc + 112 + 8 * e, 8);
+          slot.scaled = true;
+        }
+        if (options & 16) {
+          std::memcpy(&slot.offsetValue, desc + 136 + 8 * e, 8);
+          slot.scaled = true;
+        }
         extraSlots.push_back(slot);
         at += scalarSize(base);
       }
@@ -172,8 +210,10 @@ PointCloud readLas(const std::string& path) {
     vlr.description = r.readString(32, "VLR");
     const unsigned char* payload = r.pointer(length, "VLR data");
     vlr.data.assign(payload, payload + length);
-    if (vlr.userId == "LASF_Spec" && vlr.recordId == 4) parseExtraBytes(vlr.data);
-    else cloud.metadata.vlrs.push_back(std::move(vlr));
+    if (vlr.userId == "LASF_Spec" && vlr.recordId == 4)
+      parseExtraBytes(vlr.data);
+    else
+      cloud.metadata.vlrs.push_back(std::move(vlr));
   }
   if (evlrCount > 0 && evlrStart >= pointOffset + count * recordLength && evlrStart < data.size()) {
     r.seek(std::size_t(evlrStart), "EVLRs");
@@ -189,15 +229,19 @@ PointCloud readLas(const std::string& path) {
       // Waveform data packets are large and meaningless without waveform point formats.
       if (vlr.userId == "LASF_Spec" && vlr.recordId >= 100 && vlr.recordId < 356) continue;
       vlr.data.assign(payload, payload + length);
-      if (vlr.userId == "LASF_Spec" && vlr.recordId == 4) parseExtraBytes(vlr.data);
-      else cloud.metadata.vlrs.push_back(std::move(vlr));
+      if (vlr.userId == "LASF_Spec" && vlr.recordId == 4)
+        parseExtraBytes(vlr.data);
+      else
+        cloud.metadata.vlrs.push_back(std::move(vlr));
     }
   }
   // Bytes past the described extra bytes are kept as plain uint8 values.
   std::size_t described = 0;
   for (const auto& s : extraSlots) described = std::max(described, s.offset + scalarSize(s.type));
-  if (described > extraBytes) throw InputError(path, "extra bytes VLR describes more bytes than each record has");
-  for (std::size_t b = described; b < extraBytes; ++b) extraSlots.push_back({"extra_byte_" + std::to_string(b), ScalarType::UInt8, b});
+  if (described > extraBytes)
+    throw InputError(path, "extra bytes VLR describes more bytes than each record has");
+  for (std::size_t b = described; b < extraBytes; ++b)
+    extraSlots.push_back({"extra_byte_" + std::to_string(b), ScalarType::UInt8, b});
 
   cloud.metadata.hasQuantization = true;
   cloud.metadata.scale = {scale[0], scale[1], scale[2]};
@@ -212,8 +256,10 @@ PointCloud readLas(const std::string& path) {
   };
   // The origin: whole metres at the centre of the header bounds (when they make sense), else the first point.
   if (n > 0) {
-    double cx = 0.5 * (bounds[0] + bounds[1]), cy = 0.5 * (bounds[2] + bounds[3]), cz = 0.5 * (bounds[4] + bounds[5]);
-    double fx = readInt(0, 0) * scale[0] + offset[0], fy = readInt(0, 4) * scale[1] + offset[1], fz = readInt(0, 8) * scale[2] + offset[2];
+    double cx = 0.5 * (bounds[0] + bounds[1]), cy = 0.5 * (bounds[2] + bounds[3]),
+           cz = 0.5 * (bounds[4] + bounds[5]);
+    double fx = readInt(0, 0) * scale[0] + offset[0], fy = readInt(0, 4) * scale[1] + offset[1],
+           fz = readInt(0, 8) * scale[2] + offset[2];
     bool boundsSensible = bounds[0] >= bounds[1] && bounds[2] >= bounds[3] && std::isfinite(cx + cy + cz) &&
                           std::abs(fx - cx) < 1e6 && std::abs(fy - cy) < 1e6;
     cloud.origin = boundsSensible ? chooseOrigin(cx, cy, cz) : chooseOrigin(fx, fy, fz);
@@ -242,7 +288,8 @@ PointCloud readLas(const std::string& path) {
   const int nirIndex = hasNir(format) ? addExtra("nir", ScalarType::UInt16) : -1;
   // Extra bytes named ring, time or segment fill the core attributes (our own LAS output round-trips).
   std::vector<FieldSetter> setters;
-  for (const auto& slot : extraSlots) setters.emplace_back(cloud, slot.name, slot.scaled ? ScalarType::Float64 : slot.type, n);
+  for (const auto& slot : extraSlots)
+    setters.emplace_back(cloud, slot.name, slot.scaled ? ScalarType::Float64 : slot.type, n);
   auto column = [&](int index) { return index >= 0 ? cloud.extras[index].values.data() : nullptr; };
   double* numberOfReturns = column(numberOfReturnsIndex);
   double* scanDirection = column(scanDirectionIndex);
@@ -253,9 +300,11 @@ PointCloud readLas(const std::string& path) {
   double* userData = column(userDataIndex);
   double* sourceId = column(sourceIdIndex);
   double* gps = column(gpsIndex);
-  double *red = column(redIndex), *green = column(greenIndex), *blue = column(blueIndex), *nir = column(nirIndex);
+  double *red = column(redIndex), *green = column(greenIndex), *blue = column(blueIndex),
+         *nir = column(nirIndex);
 
-  const double dx = offset[0] - cloud.origin[0], dy = offset[1] - cloud.origin[1], dz = offset[2] - cloud.origin[2];
+  const double dx = offset[0] - cloud.origin[0], dy = offset[1] - cloud.origin[1],
+               dz = offset[2] - cloud.origin[2];
   const std::size_t extraStart = standardRecordSize(format);
   for (std::size_t i = 0; i < n; ++i) {
     const unsigned char* p = base + i * recordLength;
@@ -320,8 +369,9 @@ PointCloud readLas(const std::string& path) {
   }
   // Standard attributes that are zero throughout carry nothing (the writer writes zero for them): drop them
   // to keep memory near the size of the points.
-  const std::vector<std::string> droppable = {kNumberOfReturns, kScanDirection, kEdgeOfFlightLine, kClassificationFlags,
-                                              kScannerChannel, kScanAngle, kUserData, kPointSourceId, kGpsTime};
+  const std::vector<std::string> droppable = {
+      kNumberOfReturns, kScanDirection, kEdgeOfFlightLine, kClassificationFlags, kScannerChannel, kScanAngle,
+      kUserData,        kPointSourceId, kGpsTime};
   std::vector<ExtraField> kept;
   for (auto& field : cloud.extras) {
     bool drop = std::find(droppable.begin(), droppable.end(), field.name) != droppable.end() &&
@@ -356,19 +406,24 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
     throw UsageError("las-point-format must be 0, 1, 2, 3, 6, 7 or 8, not " + std::to_string(format));
   const bool legacy = format < 6;
   const std::size_t n = cloud.size();
-  if (legacy && n > std::numeric_limits<std::uint32_t>::max()) throw UsageError(path + ": too many points for LAS 1.2; use a point format of 6 or more");
+  if (legacy && n > std::numeric_limits<std::uint32_t>::max())
+    throw UsageError(path + ": too many points for LAS 1.2; use a point format of 6 or more");
 
   // Standard attributes the chosen format holds; every other attribute goes to extra bytes.
-  std::vector<std::string> standard = {kNumberOfReturns, kScanDirection, kEdgeOfFlightLine, kClassificationFlags,
-                                       kScanAngle, kUserData, kPointSourceId};
+  std::vector<std::string> standard = {kNumberOfReturns,     kScanDirection, kEdgeOfFlightLine,
+                                       kClassificationFlags, kScanAngle,     kUserData,
+                                       kPointSourceId};
   if (!legacy) standard.push_back(kScannerChannel);
   if (hasGpsTime(format)) standard.push_back(kGpsTime);
   if (hasRgb(format)) standard.insert(standard.end(), {"red", "green", "blue"});
   if (hasNir(format)) standard.push_back("nir");
-  auto isStandard = [&](const std::string& name) { return std::find(standard.begin(), standard.end(), name) != standard.end(); };
+  auto isStandard = [&](const std::string& name) {
+    return std::find(standard.begin(), standard.end(), name) != standard.end();
+  };
   std::vector<FieldView> extraFields;
   for (const auto& view : listAttributes(cloud))
-    if (view.name != "intensity" && view.name != "return" && view.name != "classification" && !isStandard(view.name))
+    if (view.name != "intensity" && view.name != "return" && view.name != "classification" &&
+        !isStandard(view.name))
       extraFields.push_back(view);
   std::size_t extraSize = 0;
   for (const auto& f : extraFields) extraSize += scalarSize(f.type);
@@ -385,7 +440,8 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
   std::size_t skippedInvalid = 0;
   for (const auto& p : cloud.points) skippedInvalid += !isFinitePoint(p);
   if (skippedInvalid)
-    logWarning(path + ": " + std::to_string(skippedInvalid) + " points with NaN/Inf coordinates cannot be stored in LAS and are left out");
+    logWarning(path + ": " + std::to_string(skippedInvalid) +
+               " points with NaN/Inf coordinates cannot be stored in LAS and are left out");
   const std::size_t written = n - skippedInvalid;
 
   std::string points;
@@ -413,7 +469,8 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
     const Point3f& p = cloud.points[i];
     if (!isFinitePoint(p)) continue;
     std::fill(record.begin(), record.end(), '\0');
-    const double world[3] = {cloud.origin[0] + double(p.x), cloud.origin[1] + double(p.y), cloud.origin[2] + double(p.z)};
+    const double world[3] = {cloud.origin[0] + double(p.x), cloud.origin[1] + double(p.y),
+                             cloud.origin[2] + double(p.z)};
     for (int a = 0; a < 3; ++a) {
       double q = std::nearbyint((world[a] - offset[a]) / scale[a]);
       if (q < std::numeric_limits<std::int32_t>::min() || q > std::numeric_limits<std::int32_t>::max())
@@ -423,7 +480,8 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
       minB[a] = std::min(minB[a], stored);
       maxB[a] = std::max(maxB[a], stored);
     }
-    putAt<std::uint16_t>(record, 12, std::uint16_t(cloud.intensity.empty() ? 0 : toU(cloud.intensity[i], 65535)));
+    putAt<std::uint16_t>(record, 12,
+                         std::uint16_t(cloud.intensity.empty() ? 0 : toU(cloud.intensity[i], 65535)));
     unsigned ret = cloud.returnNumber.empty() ? 1 : cloud.returnNumber[i];
     unsigned cls = cloud.classification.empty() ? 0 : cloud.classification[i];
     if (legacy) {
@@ -432,10 +490,11 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
         cls = 1;  // codes >= 32 exist only in formats 6-10 (design.md §1)
         ++clampedClasses;
       }
-      record[14] = char((ret & 7) | (toU(get(numberOfReturns, i), 7) << 3) | (toU(get(scanDirection, i), 1) << 6) |
-                        (toU(get(edge, i), 1) << 7));
+      record[14] = char((ret & 7) | (toU(get(numberOfReturns, i), 7) << 3) |
+                        (toU(get(scanDirection, i), 1) << 6) | (toU(get(edge, i), 1) << 7));
       record[15] = char(cls | (toU(get(flags, i), 7) << 5));
-      record[16] = char(static_cast<std::int8_t>(std::clamp(std::nearbyint(get(scanAngle, i)), -128.0, 127.0)));
+      record[16] =
+          char(static_cast<std::int8_t>(std::clamp(std::nearbyint(get(scanAngle, i)), -128.0, 127.0)));
       record[17] = char(toU(get(userData, i), 255));
       putAt<std::uint16_t>(record, 18, std::uint16_t(toU(get(sourceId, i), 65535)));
       if (hasGpsTime(format)) putAt<double>(record, 20, get(gps, i));
@@ -448,11 +507,12 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
     } else {
       ret = std::min(ret, 15u);
       record[14] = char((ret & 15) | (toU(get(numberOfReturns, i), 15) << 4));
-      record[15] = char(toU(get(flags, i), 15) | (toU(get(channel, i), 3) << 4) | (toU(get(scanDirection, i), 1) << 6) |
-                        (toU(get(edge, i), 1) << 7));
+      record[15] = char(toU(get(flags, i), 15) | (toU(get(channel, i), 3) << 4) |
+                        (toU(get(scanDirection, i), 1) << 6) | (toU(get(edge, i), 1) << 7));
       record[16] = char(cls);
       record[17] = char(toU(get(userData, i), 255));
-      putAt<std::int16_t>(record, 18, std::int16_t(std::clamp(std::nearbyint(get(scanAngle, i) / 0.006), -30000.0, 30000.0)));
+      putAt<std::int16_t>(
+          record, 18, std::int16_t(std::clamp(std::nearbyint(get(scanAngle, i) / 0.006), -30000.0, 30000.0)));
       putAt<std::uint16_t>(record, 20, std::uint16_t(toU(get(sourceId, i), 65535)));
       putAt<double>(record, 22, get(gps, i));
       if (hasRgb(format)) {
@@ -469,15 +529,20 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
     points += record;
   }
   if (clampedClasses)
-    logWarning(path + ": " + std::to_string(clampedClasses) + " points have class codes >= 32, written as 1 in legacy point format " +
+    logWarning(path + ": " + std::to_string(clampedClasses) +
+               " points have class codes >= 32, written as 1 in legacy point format " +
                std::to_string(format));
 
   // VLRs: the kept ones, then our extra-bytes description. Records too long for a VLR become EVLRs (1.4).
   std::vector<VariableLengthRecord> vlrs, evlrs;
   for (const auto& vlr : cloud.metadata.vlrs) {
-    if (vlr.data.size() <= 65535) vlrs.push_back(vlr);
-    else if (!legacy) evlrs.push_back(vlr);
-    else logWarning(path + ": record " + vlr.userId + "/" + std::to_string(vlr.recordId) + " is too long for LAS 1.2 and is left out");
+    if (vlr.data.size() <= 65535)
+      vlrs.push_back(vlr);
+    else if (!legacy)
+      evlrs.push_back(vlr);
+    else
+      logWarning(path + ": record " + vlr.userId + "/" + std::to_string(vlr.recordId) +
+                 " is too long for LAS 1.2 and is left out");
   }
   if (!extraFields.empty()) {
     VariableLengthRecord eb;
@@ -522,7 +587,8 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
   putAt<std::uint16_t>(out, 105, std::uint16_t(recordLength));
   const bool legacyCounts = legacy;  // format 6+ in 1.4 must leave the legacy counts at 0
   putAt<std::uint32_t>(out, 107, legacyCounts ? std::uint32_t(written) : 0u);
-  for (int k = 0; k < 5; ++k) putAt<std::uint32_t>(out, 111 + 4 * k, legacyCounts ? std::uint32_t(byReturn[k]) : 0u);
+  for (int k = 0; k < 5; ++k)
+    putAt<std::uint32_t>(out, 111 + 4 * k, legacyCounts ? std::uint32_t(byReturn[k]) : 0u);
   for (int a = 0; a < 3; ++a) {
     putAt<double>(out, 131 + 8 * a, scale[a]);
     putAt<double>(out, 155 + 8 * a, offset[a]);

@@ -7,7 +7,8 @@
 namespace sieve::io {
 
 // Returns false when the stream is corrupt or does not decode to exactly outputSize bytes.
-bool lzfDecompress(const unsigned char* input, std::size_t inputSize, unsigned char* output, std::size_t outputSize);
+bool lzfDecompress(const unsigned char* input, std::size_t inputSize, unsigned char* output,
+                   std::size_t outputSize);
 std::string lzfCompress(const unsigned char* input, std::size_t size);
 
 }  // namespace sieve::io

@@ -28,23 +28,36 @@ struct PcdField {
 bool pcdScalar(char type, std::size_t size, ScalarType& out) {
   switch (type) {
     case 'I':
-      if (size == 1) out = ScalarType::Int8;
-      else if (size == 2) out = ScalarType::Int16;
-      else if (size == 4) out = ScalarType::Int32;
-      else if (size == 8) out = ScalarType::Int64;
-      else return false;
+      if (size == 1)
+        out = ScalarType::Int8;
+      else if (size == 2)
+        out = ScalarType::Int16;
+      else if (size == 4)
+        out = ScalarType::Int32;
+      else if (size == 8)
+        out = ScalarType::Int64;
+      else
+        return false;
       return true;
     case 'U':
-      if (size == 1) out = ScalarType::UInt8;
-      else if (size == 2) out = ScalarType::UInt16;
-      else if (size == 4) out = ScalarType::UInt32;
-      else if (size == 8) out = ScalarType::UInt64;
-      else return false;
+      if (size == 1)
+        out = ScalarType::UInt8;
+      else if (size == 2)
+        out = ScalarType::UInt16;
+      else if (size == 4)
+        out = ScalarType::UInt32;
+      else if (size == 8)
+        out = ScalarType::UInt64;
+      else
+        return false;
       return true;
     case 'F':
-      if (size == 4) out = ScalarType::Float32;
-      else if (size == 8) out = ScalarType::Float64;
-      else return false;
+      if (size == 4)
+        out = ScalarType::Float32;
+      else if (size == 8)
+        out = ScalarType::Float64;
+      else
+        return false;
       return true;
   }
   return false;
@@ -52,11 +65,14 @@ bool pcdScalar(char type, std::size_t size, ScalarType& out) {
 
 void pcdTypeOf(ScalarType t, char& type, std::size_t& size) {
   size = scalarSize(t);
-  const bool isSigned = t == ScalarType::Int8 || t == ScalarType::Int16 || t == ScalarType::Int32 || t == ScalarType::Int64;
+  const bool isSigned =
+      t == ScalarType::Int8 || t == ScalarType::Int16 || t == ScalarType::Int32 || t == ScalarType::Int64;
   type = !isIntegerType(t) ? 'F' : isSigned ? 'I' : 'U';
 }
 
-bool isPackedColour(const std::string& name) { return name == "rgb" || name == "rgba"; }
+bool isPackedColour(const std::string& name) {
+  return name == "rgb" || name == "rgba";
+}
 
 }  // namespace
 
@@ -92,7 +108,9 @@ PointCloud readPcd(const std::string& path) {
       fields.clear();
       for (const auto& v : values) fields.push_back({v});
     } else if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
-      if (values.size() != fields.size()) bad(key + " has " + std::to_string(values.size()) + " entries for " + std::to_string(fields.size()) + " fields");
+      if (values.size() != fields.size())
+        bad(key + " has " + std::to_string(values.size()) + " entries for " + std::to_string(fields.size()) +
+            " fields");
       for (std::size_t k = 0; k < fields.size(); ++k) {
         if (key == "TYPE") {
           if (values[k].size() != 1) bad("bad TYPE '" + values[k] + "'");
@@ -127,14 +145,16 @@ PointCloud readPcd(const std::string& path) {
   if (!haveWidth) throw InputError(path, "PCD header has no WIDTH");
   if (!havePoints) points = width * height;
   if (width > 0 && height > 0 && points != width * height)
-    throw InputError(path, "PCD header counts disagree: POINTS " + std::to_string(points) + " but WIDTH x HEIGHT = " +
-                               std::to_string(width) + " x " + std::to_string(height));
+    throw InputError(path, "PCD header counts disagree: POINTS " + std::to_string(points) +
+                               " but WIDTH x HEIGHT = " + std::to_string(width) + " x " +
+                               std::to_string(height));
   std::size_t recordSize = 0;
   int xi = -1, yi = -1, zi = -1;
   for (std::size_t k = 0; k < fields.size(); ++k) {
     auto& f = fields[k];
     if (!pcdScalar(f.type, f.size, f.scalar))
-      throw InputError(path, "unknown PCD field type " + std::string(1, f.type) + std::to_string(f.size) + " for '" + f.name + "'");
+      throw InputError(path, "unknown PCD field type " + std::string(1, f.type) + std::to_string(f.size) +
+                                 " for '" + f.name + "'");
     f.offset = recordSize;
     recordSize += f.size * f.count;
     if (f.count == 1 && f.name == "x") xi = int(k);
@@ -150,8 +170,9 @@ PointCloud readPcd(const std::string& path) {
   const unsigned char* records = nullptr;
   if (encoding == "binary") {
     if (points > available / recordSize)
-      throw InputError(path, "header says " + std::to_string(points) + " points of " + std::to_string(recordSize) +
-                                 " bytes but only " + std::to_string(available) + " bytes follow");
+      throw InputError(path, "header says " + std::to_string(points) + " points of " +
+                                 std::to_string(recordSize) + " bytes but only " + std::to_string(available) +
+                                 " bytes follow");
     records = reinterpret_cast<const unsigned char*>(data.data() + body);
   } else if (encoding == "binary_compressed") {
     ByteReader reader(data, path);
@@ -159,15 +180,18 @@ PointCloud readPcd(const std::string& path) {
     std::uint32_t compressedSize = reader.read<std::uint32_t>("compressed size");
     std::uint32_t rawSize = reader.read<std::uint32_t>("uncompressed size");
     if (compressedSize > reader.remaining()) throw InputError(path, "truncated compressed data");
-    if (points != 0 && recordSize > std::numeric_limits<std::size_t>::max() / points) throw InputError(path, "PCD POINTS too large");
+    if (points != 0 && recordSize > std::numeric_limits<std::size_t>::max() / points)
+      throw InputError(path, "PCD POINTS too large");
     if (std::size_t(rawSize) != points * recordSize)
-      throw InputError(path, "compressed data decodes to " + std::to_string(rawSize) + " bytes, header needs " +
-                                 std::to_string(points * recordSize));
+      throw InputError(path, "compressed data decodes to " + std::to_string(rawSize) +
+                                 " bytes, header needs " + std::to_string(points * recordSize));
     // LZF expands at most ~88x; a larger claim is a lie, caught before allocating for it.
-    if (rawSize > std::size_t(compressedSize) * 100 + 1024) throw InputError(path, "compressed size is implausibly small");
+    if (rawSize > std::size_t(compressedSize) * 100 + 1024)
+      throw InputError(path, "compressed size is implausibly small");
     std::string fieldMajor(rawSize, '\0');
     const auto* in = reinterpret_cast<const unsigned char*>(data.data() + reader.position());
-    if (rawSize && !lzfDecompress(in, compressedSize, reinterpret_cast<unsigned char*>(fieldMajor.data()), rawSize))
+    if (rawSize &&
+        !lzfDecompress(in, compressedSize, reinterpret_cast<unsigned char*>(fieldMajor.data()), rawSize))
       throw InputError(path, "corrupt LZF data");
     // Field-major -> row-major.
     decompressed.assign(rawSize, '\0');
@@ -182,7 +206,9 @@ PointCloud readPcd(const std::string& path) {
   } else if (encoding == "ascii") {
     std::size_t tokens = 0;
     for (const auto& f : fields) tokens += f.count;
-    if (points > (available + 1) / (2 * tokens)) throw InputError(path, "header says " + std::to_string(points) + " points but the file is too short for them");
+    if (points > (available + 1) / (2 * tokens))
+      throw InputError(
+          path, "header says " + std::to_string(points) + " points but the file is too short for them");
   } else {
     throw InputError(path, "unknown PCD DATA encoding '" + encoding + "'");
   }
@@ -190,7 +216,13 @@ PointCloud readPcd(const std::string& path) {
   PointCloud cloud;
   cloud.points.resize(points);
   // One setter per scalar (fields with COUNT > 1 become name_0, name_1, ...; PCL's "_" padding is dropped).
-  struct Slot { int setter; std::size_t offset; ScalarType type; bool coordinate; int axis; };
+  struct Slot {
+    int setter;
+    std::size_t offset;
+    ScalarType type;
+    bool coordinate;
+    int axis;
+  };
   std::vector<Slot> slots;
   std::vector<FieldSetter> setters;
   const bool doubleCoordinates = fields[xi].scalar == ScalarType::Float64;
@@ -218,14 +250,19 @@ PointCloud readPcd(const std::string& path) {
     double xyz[3] = {0, 0, 0};
     for (const auto& slot : slots) {
       double v;
-      if (records) v = decodeScalar(records + i * recordSize + slot.offset, slot.type, false);
-      else v = text.number("PCD point data");
-      if (slot.coordinate) xyz[slot.axis] = v;
-      else if (slot.setter >= 0) setters[slot.setter].set(i, v);
+      if (records)
+        v = decodeScalar(records + i * recordSize + slot.offset, slot.type, false);
+      else
+        v = text.number("PCD point data");
+      if (slot.coordinate)
+        xyz[slot.axis] = v;
+      else if (slot.setter >= 0)
+        setters[slot.setter].set(i, v);
     }
     if (!records) text.skipLine();
     if (i == 0 && doubleCoordinates) cloud.origin = chooseOrigin(xyz[0], xyz[1], xyz[2]);
-    cloud.points[i] = {float(xyz[0] - cloud.origin[0]), float(xyz[1] - cloud.origin[1]), float(xyz[2] - cloud.origin[2])};
+    cloud.points[i] = {float(xyz[0] - cloud.origin[0]), float(xyz[1] - cloud.origin[1]),
+                       float(xyz[2] - cloud.origin[2])};
   }
   if (height > 1) {
     cloud.width = std::uint32_t(width);
@@ -241,8 +278,14 @@ void writePcd(const PointCloud& cloud, const std::string& path, const std::strin
   const bool shifted = cloud.origin != std::array<double, 3>{0, 0, 0};
   // PCD has no origin: shifted clouds are written with double coordinates so nothing is lost.
   const ScalarType coordType = shifted ? ScalarType::Float64 : ScalarType::Float32;
-  struct Column { std::string name; ScalarType type; const FieldView* view; int axis; };
-  std::vector<Column> columns = {{"x", coordType, nullptr, 0}, {"y", coordType, nullptr, 1}, {"z", coordType, nullptr, 2}};
+  struct Column {
+    std::string name;
+    ScalarType type;
+    const FieldView* view;
+    int axis;
+  };
+  std::vector<Column> columns = {
+      {"x", coordType, nullptr, 0}, {"y", coordType, nullptr, 1}, {"z", coordType, nullptr, 2}};
   for (const auto& a : attributes) columns.push_back({a.name, a.type, &a, -1});
 
   std::string out = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
@@ -290,7 +333,8 @@ void writePcd(const PointCloud& cloud, const std::string& path, const std::strin
     fieldMajor.reserve(recordSize * cloud.size());
     for (const auto& c : columns)
       for (std::size_t i = 0; i < cloud.size(); ++i) encodeScalar(fieldMajor, value(c, i), c.type, false);
-    std::string compressed = lzfCompress(reinterpret_cast<const unsigned char*>(fieldMajor.data()), fieldMajor.size());
+    std::string compressed =
+        lzfCompress(reinterpret_cast<const unsigned char*>(fieldMajor.data()), fieldMajor.size());
     appendLittle<std::uint32_t>(out, std::uint32_t(compressed.size()));
     appendLittle<std::uint32_t>(out, std::uint32_t(fieldMajor.size()));
     out += compressed;

@@ -18,11 +18,11 @@ namespace {
 
 bool plyType(const std::string& name, ScalarType& type) {
   static const std::pair<const char*, ScalarType> kTypes[] = {
-      {"char", ScalarType::Int8},    {"int8", ScalarType::Int8},       {"uchar", ScalarType::UInt8},
-      {"uint8", ScalarType::UInt8},  {"short", ScalarType::Int16},     {"int16", ScalarType::Int16},
-      {"ushort", ScalarType::UInt16}, {"uint16", ScalarType::UInt16},  {"int", ScalarType::Int32},
-      {"int32", ScalarType::Int32},  {"uint", ScalarType::UInt32},     {"uint32", ScalarType::UInt32},
-      {"float", ScalarType::Float32}, {"float32", ScalarType::Float32}, {"double", ScalarType::Float64},
+      {"char", ScalarType::Int8},      {"int8", ScalarType::Int8},       {"uchar", ScalarType::UInt8},
+      {"uint8", ScalarType::UInt8},    {"short", ScalarType::Int16},     {"int16", ScalarType::Int16},
+      {"ushort", ScalarType::UInt16},  {"uint16", ScalarType::UInt16},   {"int", ScalarType::Int32},
+      {"int32", ScalarType::Int32},    {"uint", ScalarType::UInt32},     {"uint32", ScalarType::UInt32},
+      {"float", ScalarType::Float32},  {"float32", ScalarType::Float32}, {"double", ScalarType::Float64},
       {"float64", ScalarType::Float64}};
   for (const auto& [n, t] : kTypes)
     if (name == n) {
@@ -34,14 +34,22 @@ bool plyType(const std::string& name, ScalarType& type) {
 
 const char* plyTypeName(ScalarType type) {
   switch (type) {
-    case ScalarType::Int8: return "char";
-    case ScalarType::UInt8: return "uchar";
-    case ScalarType::Int16: return "short";
-    case ScalarType::UInt16: return "ushort";
-    case ScalarType::Int32: return "int";
-    case ScalarType::UInt32: return "uint";
-    case ScalarType::Float32: return "float";
-    default: return "double";  // PLY has no 64-bit integers
+    case ScalarType::Int8:
+      return "char";
+    case ScalarType::UInt8:
+      return "uchar";
+    case ScalarType::Int16:
+      return "short";
+    case ScalarType::UInt16:
+      return "ushort";
+    case ScalarType::Int32:
+      return "int";
+    case ScalarType::UInt32:
+      return "uint";
+    case ScalarType::Float32:
+      return "float";
+    default:
+      return "double";  // PLY has no 64-bit integers
   }
 }
 
@@ -108,10 +116,14 @@ PointCloud readPly(const std::string& path) {
     } else if (keyword == "format") {
       std::string kind, version;
       words >> kind >> version;
-      if (kind == "ascii") encoding = PlyEncoding::Ascii;
-      else if (kind == "binary_little_endian") encoding = PlyEncoding::Little;
-      else if (kind == "binary_big_endian") encoding = PlyEncoding::Big;
-      else bad("unknown format '" + kind + "'");
+      if (kind == "ascii")
+        encoding = PlyEncoding::Ascii;
+      else if (kind == "binary_little_endian")
+        encoding = PlyEncoding::Little;
+      else if (kind == "binary_big_endian")
+        encoding = PlyEncoding::Big;
+      else
+        bad("unknown format '" + kind + "'");
       haveFormat = true;
     } else if (keyword == "element") {
       PlyElement element;
@@ -152,10 +164,14 @@ PointCloud readPly(const std::string& path) {
   for (const PlyElement& element : elements) {
     const bool isVertex = element.name == "vertex" && !haveVertices;
     std::size_t minRecord = 0;
-    for (const auto& p : element.properties) minRecord += p.isList ? scalarSize(p.countType) : scalarSize(p.type);
+    for (const auto& p : element.properties)
+      minRecord += p.isList ? scalarSize(p.countType) : scalarSize(p.type);
     // Check the count against the bytes left before allocating anything for it.
-    const std::size_t remaining = data.size() - (encoding == PlyEncoding::Ascii ? text.position() : reader.position());
-    const std::size_t perItem = encoding == PlyEncoding::Ascii ? 2 * std::max<std::size_t>(1, element.properties.size()) - 1 : minRecord;
+    const std::size_t remaining =
+        data.size() - (encoding == PlyEncoding::Ascii ? text.position() : reader.position());
+    const std::size_t perItem = encoding == PlyEncoding::Ascii
+                                    ? 2 * std::max<std::size_t>(1, element.properties.size()) - 1
+                                    : minRecord;
     if (element.count > 0 && perItem > 0 && element.count > (remaining + 1) / perItem)
       throw InputError(path, "header says " + std::to_string(element.count) + " " + element.name +
                                  " elements but the file is too short for them");
@@ -167,7 +183,8 @@ PointCloud readPly(const std::string& path) {
         }
         for (const auto& p : element.properties) {
           if (p.isList) {
-            double count = decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
+            double count =
+                decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
             if (count < 0) throw InputError(path, "negative PLY list length");
             std::size_t bytes = std::size_t(count) * scalarSize(p.type);
             reader.skip(bytes, "PLY list");
@@ -208,7 +225,8 @@ PointCloud readPly(const std::string& path) {
           const auto& p = element.properties[k];
           if (p.isList) {
             std::size_t count = 0;
-            if (!parseUnsigned(text.token("PLY list length"), count)) throw InputError(path, "bad PLY list length");
+            if (!parseUnsigned(text.token("PLY list length"), count))
+              throw InputError(path, "bad PLY list length");
             for (std::size_t c = 0; c < count; ++c) text.token("PLY list item");
             continue;
           }
@@ -219,7 +237,8 @@ PointCloud readPly(const std::string& path) {
         for (std::size_t k = 0; k < element.properties.size(); ++k) {
           const auto& p = element.properties[k];
           if (p.isList) {
-            double count = decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
+            double count =
+                decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
             if (count < 0) throw InputError(path, "negative PLY list length");
             reader.skip(std::size_t(count) * scalarSize(p.type), "PLY list");
             continue;
@@ -227,7 +246,8 @@ PointCloud readPly(const std::string& path) {
           values[k] = decodeScalar(reader.pointer(scalarSize(p.type), "PLY vertex data"), p.type, swap);
         }
       }
-      if (i == 0 && doubleCoordinates && !originFromComment) cloud.origin = chooseOrigin(values[xi], values[yi], values[zi]);
+      if (i == 0 && doubleCoordinates && !originFromComment)
+        cloud.origin = chooseOrigin(values[xi], values[yi], values[zi]);
       cloud.points[i] = {float(values[xi] - (originFromComment ? 0 : cloud.origin[0])),
                          float(values[yi] - (originFromComment ? 0 : cloud.origin[1])),
                          float(values[zi] - (originFromComment ? 0 : cloud.origin[2]))};
@@ -245,18 +265,25 @@ PointCloud readPly(const std::string& path) {
 
 void writePly(const PointCloud& cloud, const std::string& path, const std::string& encodingName) {
   PlyEncoding encoding;
-  if (encodingName == "binary" || encodingName == "binary-little-endian") encoding = PlyEncoding::Little;
-  else if (encodingName == "binary-big-endian") encoding = PlyEncoding::Big;
-  else if (encodingName == "ascii") encoding = PlyEncoding::Ascii;
-  else throw UsageError("ply-encoding must be binary, binary-big-endian or ascii, not '" + encodingName + "'");
+  if (encodingName == "binary" || encodingName == "binary-little-endian")
+    encoding = PlyEncoding::Little;
+  else if (encodingName == "binary-big-endian")
+    encoding = PlyEncoding::Big;
+  else if (encodingName == "ascii")
+    encoding = PlyEncoding::Ascii;
+  else
+    throw UsageError("ply-encoding must be binary, binary-big-endian or ascii, not '" + encodingName + "'");
 
   const auto fields = listAttributes(cloud);
   std::string out = "ply\nformat ";
-  out += encoding == PlyEncoding::Ascii ? "ascii" : encoding == PlyEncoding::Little ? "binary_little_endian" : "binary_big_endian";
+  out += encoding == PlyEncoding::Ascii    ? "ascii"
+         : encoding == PlyEncoding::Little ? "binary_little_endian"
+                                           : "binary_big_endian";
   out += " 1.0\ncomment written by sieve\n";
   if (cloud.origin != std::array<double, 3>{0, 0, 0}) {
     char buf[128];
-    std::snprintf(buf, sizeof buf, "comment origin %.17g %.17g %.17g\n", cloud.origin[0], cloud.origin[1], cloud.origin[2]);
+    std::snprintf(buf, sizeof buf, "comment origin %.17g %.17g %.17g\n", cloud.origin[0], cloud.origin[1],
+                  cloud.origin[2]);
     out += buf;
   }
   if (cloud.isOrganised())

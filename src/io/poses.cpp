@@ -31,7 +31,8 @@ std::vector<std::vector<double>> numberLines(const std::string& path) {
       while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i])) && line[i] != ',') ++i;
       double v;
       if (!parseDouble(std::string_view(line).substr(start, i - start), v) || !std::isfinite(v))
-        throw InputError(path, "line " + std::to_string(lineNumber) + ": bad number '" + line.substr(start, std::min<std::size_t>(i - start, 40)) + "'");
+        throw InputError(path, "line " + std::to_string(lineNumber) + ": bad number '" +
+                                   line.substr(start, std::min<std::size_t>(i - start, 40)) + "'");
       values.push_back(v);
     }
     if (!values.empty()) lines.push_back(std::move(values));
@@ -55,18 +56,25 @@ PoseSequence readPoses(const std::string& path, PoseFormat* detected) {
     return out;
   }
   PoseFormat format;
-  if (lines[0].size() == 12) format = PoseFormat::Kitti;
-  else if (lines[0].size() == 8) format = PoseFormat::Tum;
-  else if (lines[0].size() == 4 && lines.size() == 4) format = PoseFormat::Matrix4x4;
-  else throw InputError(path, "not a pose file: first line has " + std::to_string(lines[0].size()) + " numbers (KITTI 12, TUM 8, matrix 4x4)");
+  if (lines[0].size() == 12)
+    format = PoseFormat::Kitti;
+  else if (lines[0].size() == 8)
+    format = PoseFormat::Tum;
+  else if (lines[0].size() == 4 && lines.size() == 4)
+    format = PoseFormat::Matrix4x4;
+  else
+    throw InputError(path, "not a pose file: first line has " + std::to_string(lines[0].size()) +
+                               " numbers (KITTI 12, TUM 8, matrix 4x4)");
   if (detected) *detected = format;
   if (format == PoseFormat::Matrix4x4) {
     Eigen::Matrix4d m;
     for (int r = 0; r < 4; ++r) {
-      if (lines[r].size() != 4) throw InputError(path, "line " + std::to_string(r + 1) + ": a 4x4 matrix row needs 4 numbers");
+      if (lines[r].size() != 4)
+        throw InputError(path, "line " + std::to_string(r + 1) + ": a 4x4 matrix row needs 4 numbers");
       for (int c = 0; c < 4; ++c) m(r, c) = lines[r][c];
     }
-    if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) throw InputError(path, "last matrix row must be 0 0 0 1");
+    if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
+      throw InputError(path, "last matrix row must be 0 0 0 1");
     checkRotation(m, path, 0);
     out.poses.push_back(m);
     return out;
@@ -74,7 +82,8 @@ PoseSequence readPoses(const std::string& path, PoseFormat* detected) {
   const std::size_t expected = format == PoseFormat::Kitti ? 12 : 8;
   for (std::size_t k = 0; k < lines.size(); ++k) {
     if (lines[k].size() != expected)
-      throw InputError(path, "pose " + std::to_string(k) + " has " + std::to_string(lines[k].size()) + " numbers, expected " + std::to_string(expected));
+      throw InputError(path, "pose " + std::to_string(k) + " has " + std::to_string(lines[k].size()) +
+                                 " numbers, expected " + std::to_string(expected));
     Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
     if (format == PoseFormat::Kitti) {
       for (int r = 0; r < 3; ++r)
@@ -82,7 +91,8 @@ PoseSequence readPoses(const std::string& path, PoseFormat* detected) {
     } else {
       const auto& v = lines[k];
       Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-      if (std::abs(q.norm() - 1.0) > 1e-3) throw InputError(path, "pose " + std::to_string(k) + ": quaternion is not unit length");
+      if (std::abs(q.norm() - 1.0) > 1e-3)
+        throw InputError(path, "pose " + std::to_string(k) + ": quaternion is not unit length");
       m.topLeftCorner<3, 3>() = q.normalized().toRotationMatrix();
       m.topRightCorner<3, 1>() = Eigen::Vector3d(v[1], v[2], v[3]);
       out.timestamps.push_back(v[0]);

@@ -38,7 +38,8 @@ std::string_view TextCursor::token(const char* what) {
 double TextCursor::number(const char* what) {
   std::string_view t = token(what);
   double v;
-  if (!parseDouble(t, v)) throw InputError(file_, std::string("bad number '") + std::string(t.substr(0, 40)) + "' in " + what);
+  if (!parseDouble(t, v))
+    throw InputError(file_, std::string("bad number '") + std::string(t.substr(0, 40)) + "' in " + what);
   return v;
 }
 

@@ -19,9 +19,9 @@ class TextCursor {
   TextCursor(const std::string& data, std::size_t start, std::string file)
       : data_(data), pos_(start), file_(std::move(file)) {}
   std::size_t position() const { return pos_; }
-  std::string_view token(const char* what);   // next token on any line; throws InputError at the end
-  double number(const char* what);            // next token as a number
-  void skipLine();                            // to the start of the next line
+  std::string_view token(const char* what);  // next token on any line; throws InputError at the end
+  double number(const char* what);           // next token as a number
+  void skipLine();                           // to the start of the next line
 
  private:
   const std::string& data_;

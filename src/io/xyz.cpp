@@ -18,10 +18,14 @@ std::vector<std::string_view> splitFields(std::string_view line) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && (std::isspace(static_cast<unsigned char>(line[i])) || line[i] == ',' || line[i] == ';')) ++i;
+    while (i < line.size() &&
+           (std::isspace(static_cast<unsigned char>(line[i])) || line[i] == ',' || line[i] == ';'))
+      ++i;
     if (i >= line.size()) break;
     std::size_t start = i;
-    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i])) && line[i] != ',' && line[i] != ';') ++i;
+    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i])) && line[i] != ',' &&
+           line[i] != ';')
+      ++i;
     out.push_back(line.substr(start, i - start));
   }
   return out;
@@ -72,7 +76,9 @@ PointCloud readXyz(const std::string& path, const std::vector<std::string>& colu
       if (!parseDouble(fields[0], first)) {
         // A header line; remember its words as possible column names.
         std::string_view text = line;
-        while (!text.empty() && (text[0] == '#' || text[0] == '/' || std::isspace(static_cast<unsigned char>(text[0])))) text.remove_prefix(1);
+        while (!text.empty() &&
+               (text[0] == '#' || text[0] == '/' || std::isspace(static_cast<unsigned char>(text[0]))))
+          text.remove_prefix(1);
         headerNames.clear();
         for (auto w : splitFields(text)) headerNames.push_back(lowerCase(w));
         if (lineNumber > 100) throw InputError(path, "no numeric data in the first 100 lines");
@@ -80,19 +86,24 @@ PointCloud readXyz(const std::string& path, const std::vector<std::string>& colu
       }
       inData = true;
       columnCount = fields.size();
-      if (columnCount < 3) throw InputError(path, "line " + std::to_string(lineNumber) + ": need at least x y z");
+      if (columnCount < 3)
+        throw InputError(path, "line " + std::to_string(lineNumber) + ": need at least x y z");
       if (names.empty()) {
-        if (headerNames.size() == columnCount && std::count(headerNames.begin(), headerNames.end(), "x") == 1 &&
-            std::count(headerNames.begin(), headerNames.end(), "y") == 1 && std::count(headerNames.begin(), headerNames.end(), "z") == 1) {
+        if (headerNames.size() == columnCount &&
+            std::count(headerNames.begin(), headerNames.end(), "x") == 1 &&
+            std::count(headerNames.begin(), headerNames.end(), "y") == 1 &&
+            std::count(headerNames.begin(), headerNames.end(), "z") == 1) {
           names = headerNames;
         } else {
           names = {"x", "y", "z"};
           if (columnCount > 3) names.push_back("intensity");
-          for (std::size_t c = names.size(); c < columnCount; ++c) names.push_back("column_" + std::to_string(c + 1));
+          for (std::size_t c = names.size(); c < columnCount; ++c)
+            names.push_back("column_" + std::to_string(c + 1));
         }
       }
       if (names.size() != columnCount)
-        throw InputError(path, "columns names " + std::to_string(names.size()) + " columns but the data has " + std::to_string(columnCount));
+        throw InputError(path, "columns names " + std::to_string(names.size()) +
+                                   " columns but the data has " + std::to_string(columnCount));
       int axes[3] = {-1, -1, -1};
       role.assign(columnCount, -1);
       for (std::size_t c = 0; c < columnCount; ++c) {
@@ -108,15 +119,17 @@ PointCloud readXyz(const std::string& path, const std::vector<std::string>& colu
           attributeValues.emplace_back();
         }
       }
-      if (axes[0] < 0 || axes[1] < 0 || axes[2] < 0) throw InputError(path, "columns must include x, y and z");
+      if (axes[0] < 0 || axes[1] < 0 || axes[2] < 0)
+        throw InputError(path, "columns must include x, y and z");
       values.resize(columnCount);
     }
     if (fields.size() != columnCount)
-      throw InputError(path, "line " + std::to_string(lineNumber) + ": " + std::to_string(fields.size()) + " columns, expected " +
-                                 std::to_string(columnCount));
+      throw InputError(path, "line " + std::to_string(lineNumber) + ": " + std::to_string(fields.size()) +
+                                 " columns, expected " + std::to_string(columnCount));
     for (std::size_t c = 0; c < columnCount; ++c)
       if (!parseDouble(fields[c], values[c]))
-        throw InputError(path, "line " + std::to_string(lineNumber) + ": bad number '" + std::string(fields[c].substr(0, 40)) + "'");
+        throw InputError(path, "line " + std::to_string(lineNumber) + ": bad number '" +
+                                   std::string(fields[c].substr(0, 40)) + "'");
     double xyz[3] = {0, 0, 0};
     for (std::size_t c = 0; c < columnCount; ++c)
       if (role[c] >= 0 && role[c] < 3) {
@@ -124,7 +137,8 @@ PointCloud readXyz(const std::string& path, const std::vector<std::string>& colu
         decimals = std::max(decimals, decimalsOf(fields[c]));
       }
     if (cloud.points.empty()) cloud.origin = chooseOrigin(xyz[0], xyz[1], xyz[2]);
-    cloud.points.push_back({float(xyz[0] - cloud.origin[0]), float(xyz[1] - cloud.origin[1]), float(xyz[2] - cloud.origin[2])});
+    cloud.points.push_back(
+        {float(xyz[0] - cloud.origin[0]), float(xyz[1] - cloud.origin[1]), float(xyz[2] - cloud.origin[2])});
     for (std::size_t c = 0; c < columnCount; ++c)
       if (role[c] >= 3) attributeValues[std::size_t(role[c] - 3)].push_back(values[c]);
   }

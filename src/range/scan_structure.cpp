@@ -55,11 +55,16 @@ double measureAzimuthStep(const PointCloud& cloud, const std::vector<std::uint16
 
 const char* ringSourceName(RingSource source) {
   switch (source) {
-    case RingSource::None: return "none";
-    case RingSource::Organised: return "organised";
-    case RingSource::RingField: return "ring field";
-    case RingSource::KittiOrder: return "KITTI point order";
-    case RingSource::Elevation: return "elevation angles";
+    case RingSource::None:
+      return "none";
+    case RingSource::Organised:
+      return "organised";
+    case RingSource::RingField:
+      return "ring field";
+    case RingSource::KittiOrder:
+      return "KITTI point order";
+    case RingSource::Elevation:
+      return "elevation angles";
   }
   return "none";
 }
@@ -77,7 +82,8 @@ std::vector<std::uint16_t> kittiOrderRings(const PointCloud& cloud, int expected
     const auto& p = cloud.points[i];
     if (isValidPoint(p)) {
       double az = std::atan2(p.y, p.x);
-      if (havePrevious && previous < 0 && az >= 0 && az - previous < kPi / 2 && pointsInLine >= kMinLinePoints) {
+      if (havePrevious && previous < 0 && az >= 0 && az - previous < kPi / 2 &&
+          pointsInLine >= kMinLinePoints) {
         ++current;
         pointsInLine = 0;
       }
@@ -116,15 +122,18 @@ double elevationFit(const PointCloud& cloud, const SensorModel& sensor) {
     const double elevation = std::atan2(q.z(), horizontal) * 180.0 / kPi;
     ++valid;
     std::size_t k = std::size_t(std::lower_bound(beams.begin(), beams.end(), elevation) - beams.begin());
-    if (k == beams.size() || (k > 0 && elevation - beams[k - 1] < beams[k] - elevation)) k = k == 0 ? 0 : k - 1;
+    if (k == beams.size() || (k > 0 && elevation - beams[k - 1] < beams[k] - elevation))
+      k = k == 0 ? 0 : k - 1;
     const double gapBelow = k > 0 ? beams[k] - beams[k - 1] : beams[k + 1] - beams[k];
     const double gapAbove = k + 1 < beams.size() ? beams[k + 1] - beams[k] : gapBelow;
     const double offset = elevation - beams[k];
     const double gap = offset < 0 ? gapBelow : gapAbove;
     const double distance = std::abs(offset);
     if (distance > gap) continue;  // outside the sensor's field of view
-    if (distance <= 0.25 * gap) ++score;
-    else --score;  // the nearest beam is at most half a gap away: this is the band around the midpoint
+    if (distance <= 0.25 * gap)
+      ++score;
+    else
+      --score;  // the nearest beam is at most half a gap away: this is the band around the midpoint
   }
   return valid ? std::max(0.0, double(score) / double(valid)) : 0;
 }
@@ -140,7 +149,8 @@ std::vector<std::uint16_t> elevationRings(const PointCloud& cloud, const SensorM
     Eigen::Vector3d q = toSensor * Eigen::Vector3d(p.x, p.y, p.z);
     const double elevation = std::atan2(q.z(), std::hypot(q.x(), q.y())) * 180.0 / kPi;
     std::size_t k = std::size_t(std::lower_bound(beams.begin(), beams.end(), elevation) - beams.begin());
-    if (k == beams.size() || (k > 0 && elevation - beams[k - 1] < beams[k] - elevation)) k = k == 0 ? 0 : k - 1;
+    if (k == beams.size() || (k > 0 && elevation - beams[k - 1] < beams[k] - elevation))
+      k = k == 0 ? 0 : k - 1;
     ring[i] = std::uint16_t(k);
   }
   return ring;

@@ -1,6 +1,7 @@
-// How a spinning-LiDAR scan is organised into rings x columns (design.md §2), and which sensor preset fits it.
-// Three cases, in order: an organised cloud (width x height), a ring field, KITTI point order (rings stored
-// one after another, each starting near azimuth 0); otherwise each point's elevation against a preset's beams.
+// How a spinning-LiDAR scan is organised into rings x columns (design.md §2), and which sensor preset fits
+// it. Three cases, in order: an organised cloud (width x height), a ring field, KITTI point order (rings
+// stored one after another, each starting near azimuth 0); otherwise each point's elevation against a
+// preset's beams.
 #pragma once
 
 #include <cstdint>
@@ -18,15 +19,16 @@ const char* ringSourceName(RingSource source);
 struct ScanStructure {
   RingSource source = RingSource::None;
   int rings = 0;
-  int columns = 0;                // typical points per ring (median over rings)
-  double azimuthStepDeg = 0;      // median step between consecutive points of a ring, 0 when unknown
-  std::string sensor;             // best-fitting preset name, empty when none fits
-  double elevationFit = 0;        // elevationFit() of the detected sensor
+  int columns = 0;            // typical points per ring (median over rings)
+  double azimuthStepDeg = 0;  // median step between consecutive points of a ring, 0 when unknown
+  std::string sensor;         // best-fitting preset name, empty when none fits
+  double elevationFit = 0;    // elevationFit() of the detected sensor
 };
 
-// Ring index per point for KITTI-ordered clouds (top beam first, each ring from azimuth ~0 counter-clockwise):
-// a ring ends where the azimuth crosses from negative to positive near 0. ring = lines - 1 - line index.
-// Returns an empty vector when the line count differs from expectedRings (0 = accept any count).
+// Ring index per point for KITTI-ordered clouds (top beam first, each ring from azimuth ~0
+// counter-clockwise): a ring ends where the azimuth crosses from negative to positive near 0. ring = lines -
+// 1 - line index. Returns an empty vector when the line count differs from expectedRings (0 = accept any
+// count).
 std::vector<std::uint16_t> kittiOrderRings(const PointCloud& cloud, int expectedRings);
 
 // Ring per point by the nearest beam elevation of the sensor (in its frame); invalid points get 0.

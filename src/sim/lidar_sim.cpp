@@ -12,7 +12,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-std::uint32_t label(std::uint16_t semantic, std::uint32_t instance) { return std::uint32_t(semantic) | (instance << 16); }
+std::uint32_t label(std::uint16_t semantic, std::uint32_t instance) {
+  return std::uint32_t(semantic) | (instance << 16);
+}
 
 // Intensity in raw units 0..255: material reflectivity times the cosine of the incidence angle, with a little
 // noise, as a real return's would be.
@@ -37,12 +39,13 @@ int columnsForRate(const SensorModel& sensor, double rateHz) {
   const auto& columns = sensor.simulationColumns;
   for (std::size_t k = 0; k < rates.size() && k < columns.size(); ++k)
     if (std::abs(rates[k] - rateHz) < 1e-9) return columns[k];
-  if (!rates.empty() && !columns.empty()) return std::max(16, int(std::lround(columns[0] * rates[0] / rateHz)));
+  if (!rates.empty() && !columns.empty())
+    return std::max(16, int(std::lround(columns[0] * rates[0] / rateHz)));
   return std::max(16, int(std::lround(3600.0 / rateHz)));
 }
 
-SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster, const SpinningOptions& options, int frame,
-                                   std::uint64_t seed) {
+SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
+                                   const SpinningOptions& options, int frame, std::uint64_t seed) {
   const SensorModel& sensor = options.sensor;
   const int rings = sensor.rings, columns = options.columns;
   const double period = 1.0 / options.rateHz;
@@ -70,8 +73,10 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster, 
     const Eigen::Vector3d origin = pose.topRightCorner<3, 1>();
     for (int k = 0; k < rings; ++k) {
       const double e = sensor.elevationDeg[std::size_t(k)] * kDeg;
-      const Eigen::Vector3d dir(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth), std::sin(e));
-      const std::uint64_t key = mixBits(seed ^ mixBits(std::uint64_t(frame) * 1000003ULL + std::uint64_t(c) * 4099ULL + std::uint64_t(k)));
+      const Eigen::Vector3d dir(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth),
+                                std::sin(e));
+      const std::uint64_t key = mixBits(
+          seed ^ mixBits(std::uint64_t(frame) * 1000003ULL + std::uint64_t(c) * 4099ULL + std::uint64_t(k)));
       Return& r = grid[std::size_t(k) * columns + c];
       r.time = time;
       if (uniform01(key ^ 0xD1B54A32D192ED03ULL) < options.dropout) continue;
@@ -90,7 +95,8 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster, 
       }
       if (!hit.hit) continue;
       const double range = hit.range + sensor.rangeNoiseSigma * gaussian(key ^ 0x9E3779B97F4A7C15ULL);
-      // The hardware returns from 0.3 m on; the preset's min-range is a processing cut, so self-hits do appear.
+      // The hardware returns from 0.3 m on; the preset's min-range is a processing cut, so self-hits do
+      // appear.
       constexpr double kHardwareMinRange = 0.3;  // m
       if (range < kHardwareMinRange || range > sensor.maxRange) continue;
       const Eigen::Vector3d p = range * dir;
@@ -136,14 +142,15 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster, 
   return scan;
 }
 
-SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caster, const TerrestrialOptions& options,
-                                      std::uint64_t seed) {
+SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caster,
+                                      const TerrestrialOptions& options, std::uint64_t seed) {
   SimulatedScan scan;
   scan.referencePose = scene.sensorPose(0.0);
   const Eigen::Matrix3d rotation = scan.referencePose.topLeftCorner<3, 3>();
   const Eigen::Vector3d origin = scan.referencePose.topRightCorner<3, 1>();
   const int columns = int(std::lround(360.0 / options.azimuthStepDeg));
-  const int rows = int(std::lround((options.maxElevationDeg - options.minElevationDeg) / options.elevationStepDeg)) + 1;
+  const int rows =
+      int(std::lround((options.maxElevationDeg - options.minElevationDeg) / options.elevationStepDeg)) + 1;
   // Columns are cast in parallel into a grid, then emitted in scan order, so the output does not depend on
   // the thread count.
   std::vector<Return> grid(std::size_t(columns) * rows);
@@ -152,7 +159,8 @@ SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caste
       const double azimuth = c * options.azimuthStepDeg * kDeg;
       for (int row = 0; row < rows; ++row) {
         const double e = (options.minElevationDeg + row * options.elevationStepDeg) * kDeg;
-        const Eigen::Vector3d dir(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth), std::sin(e));
+        const Eigen::Vector3d dir(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth),
+                                  std::sin(e));
         const std::uint64_t key = mixBits(seed ^ mixBits(std::uint64_t(c) * 100003ULL + std::uint64_t(row)));
         RayHit hit = caster.cast(origin, rotation * dir, options.maxRange, key);
         if (!hit.hit || hit.range < 0.5) continue;
@@ -168,7 +176,8 @@ SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caste
   };
   const int threads = std::max(1, options.threads);
   std::vector<std::thread> workers;
-  for (int k = 1; k < threads; ++k) workers.emplace_back(castColumns, columns * k / threads, columns * (k + 1) / threads);
+  for (int k = 1; k < threads; ++k)
+    workers.emplace_back(castColumns, columns * k / threads, columns * (k + 1) / threads);
   castColumns(0, columns / threads);
   for (auto& w : workers) w.join();
   PointCloud& cloud = scan.cloud;
@@ -181,7 +190,8 @@ SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caste
   return scan;
 }
 
-SimulatedScan simulateAirborneScan(const Scene& scene, const RayCaster& caster, const AirborneOptions& options, std::uint64_t seed) {
+SimulatedScan simulateAirborneScan(const Scene& scene, const RayCaster& caster,
+                                   const AirborneOptions& options, std::uint64_t seed) {
   SimulatedScan scan;
   const HeightField& t = scene.terrain;
   // Fly lines along x over the inner part of the scene, spaced so that neighbouring strips overlap a little.

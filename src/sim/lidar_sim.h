@@ -17,11 +17,12 @@ namespace sieve::sim {
 struct SpinningOptions {
   SensorModel sensor;
   double rateHz = 10.0;
-  int columns = 0;                     // azimuth steps per revolution
-  std::string order = "firing";        // firing | ring | kitti | organised
-  bool reverseAlternateLines = false;  // ring order only: odd lines stored in reversed azimuth order ([A]'s quirk)
-  bool selfHits = true;                // rays that hit the robot's body (the preset's self-hit box) return
-  double dropout = 0.002;              // fraction of rays with no return, besides misses
+  int columns = 0;               // azimuth steps per revolution
+  std::string order = "firing";  // firing | ring | kitti | organised
+  bool reverseAlternateLines =
+      false;               // ring order only: odd lines stored in reversed azimuth order ([A]'s quirk)
+  bool selfHits = true;    // rays that hit the robot's body (the preset's self-hit box) return
+  double dropout = 0.002;  // fraction of rays with no return, besides misses
 };
 
 struct TerrestrialOptions {
@@ -34,26 +35,27 @@ struct TerrestrialOptions {
 };
 
 struct AirborneOptions {
-  double altitude = 400;        // m above the highest terrain
-  double density = 4.0;         // points per m^2
-  double scanAngleDeg = 20;     // half angle across track
+  double altitude = 400;     // m above the highest terrain
+  double density = 4.0;      // points per m^2
+  double scanAngleDeg = 20;  // half angle across track
   double rangeNoiseSigma = 0.03;
 };
 
 struct SimulatedScan {
-  PointCloud cloud;                    // sensor frame at each point's own firing time (raw, not deskewed)
-  std::vector<std::uint32_t> labels;   // SemanticKITTI layout: class | instance << 16
-  double referenceTime = 0;            // s, time of the scan's first point
+  PointCloud cloud;                   // sensor frame at each point's own firing time (raw, not deskewed)
+  std::vector<std::uint32_t> labels;  // SemanticKITTI layout: class | instance << 16
+  double referenceTime = 0;           // s, time of the scan's first point
   Eigen::Matrix4d referencePose = Eigen::Matrix4d::Identity();  // sensor to world at referenceTime
 };
 
 // Columns for a rotation rate: the preset's simulation table, else scaled from its first entry.
 int columnsForRate(const SensorModel& sensor, double rateHz);
 
-SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster, const SpinningOptions& options, int frame,
-                                   std::uint64_t seed);
-SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caster, const TerrestrialOptions& options,
-                                      std::uint64_t seed);
-SimulatedScan simulateAirborneScan(const Scene& scene, const RayCaster& caster, const AirborneOptions& options, std::uint64_t seed);
+SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
+                                   const SpinningOptions& options, int frame, std::uint64_t seed);
+SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caster,
+                                      const TerrestrialOptions& options, std::uint64_t seed);
+SimulatedScan simulateAirborneScan(const Scene& scene, const RayCaster& caster,
+                                   const AirborneOptions& options, std::uint64_t seed);
 
 }  // namespace sieve::sim

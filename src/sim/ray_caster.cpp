@@ -14,14 +14,18 @@ bool firstRoot(double a, double b, double c, double& t) {
   if (disc < 0 || a == 0) return false;
   const double s = std::sqrt(disc);
   const double t0 = (-b - s) / (2 * a), t1 = (-b + s) / (2 * a);
-  if (t0 > kEpsilon) t = t0;
-  else if (t1 > kEpsilon) t = t1;
-  else return false;
+  if (t0 > kEpsilon)
+    t = t0;
+  else if (t1 > kEpsilon)
+    t = t1;
+  else
+    return false;
   return true;
 }
 }  // namespace
 
-bool intersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& t, Eigen::Vector3d& normal) {
+bool intersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& t,
+                        Eigen::Vector3d& normal) {
   const Eigen::Vector3d lo = p.rotation.transpose() * (o - p.center);
   const Eigen::Vector3d ld = p.rotation.transpose() * d;
   switch (p.shape) {
@@ -35,14 +39,25 @@ bool intersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eige
         }
         double a = (-p.halfSize[k] - lo[k]) / ld[k], b = (p.halfSize[k] - lo[k]) / ld[k];
         if (a > b) std::swap(a, b);
-        if (a > tNear) { tNear = a; axisNear = k; }
-        if (b < tFar) { tFar = b; axisFar = k; }
+        if (a > tNear) {
+          tNear = a;
+          axisNear = k;
+        }
+        if (b < tFar) {
+          tFar = b;
+          axisFar = k;
+        }
         if (tNear > tFar) return false;
       }
       int axis;
-      if (tNear > kEpsilon) { t = tNear; axis = axisNear; }
-      else if (tFar > kEpsilon) { t = tFar; axis = axisFar; }
-      else return false;
+      if (tNear > kEpsilon) {
+        t = tNear;
+        axis = axisNear;
+      } else if (tFar > kEpsilon) {
+        t = tFar;
+        axis = axisFar;
+      } else
+        return false;
       Eigen::Vector3d n = Eigen::Vector3d::Zero();
       n[axis] = (lo[axis] + t * ld[axis]) > 0 ? 1.0 : -1.0;
       normal = p.rotation * n;
@@ -60,7 +75,8 @@ bool intersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eige
       double best = std::numeric_limits<double>::infinity();
       Eigen::Vector3d bestNormal = Eigen::Vector3d::UnitZ();
       double tc;
-      if (firstRoot(ld.x() * ld.x() + ld.y() * ld.y(), 2 * (lo.x() * ld.x() + lo.y() * ld.y()), lo.x() * lo.x() + lo.y() * lo.y() - r * r, tc)) {
+      if (firstRoot(ld.x() * ld.x() + ld.y() * ld.y(), 2 * (lo.x() * ld.x() + lo.y() * ld.y()),
+                    lo.x() * lo.x() + lo.y() * lo.y() - r * r, tc)) {
         // The first root may be outside the length while the second is inside: try both.
         const double a = ld.x() * ld.x() + ld.y() * ld.y(), b = 2 * (lo.x() * ld.x() + lo.y() * ld.y()),
                      c = lo.x() * lo.x() + lo.y() * lo.y() - r * r;
@@ -134,7 +150,8 @@ RayCaster::RayCaster(const Scene& scene, double gridCell) : scene_(scene), cell_
   }
 }
 
-bool RayCaster::terrainHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t0, double t1, double& t) const {
+bool RayCaster::terrainHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t0, double t1,
+                           double& t) const {
   const HeightField& h = scene_.terrain;
   const double horizontal = std::hypot(d.x(), d.y());
   // f(t) = ray height above the surface. It can fall by at most (maxSlope * horizontal - d.z) per metre, so a
@@ -159,7 +176,8 @@ bool RayCaster::terrainHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
   return false;
 }
 
-RayHit RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double maxRange, std::uint64_t rayKey) const {
+RayHit RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double maxRange,
+                       std::uint64_t rayKey) const {
   RayHit result;
   double best = maxRange;
   // The part of the ray within the scene's height band.
@@ -182,8 +200,10 @@ RayHit RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
     const double inf = std::numeric_limits<double>::infinity();
     const double dtx = std::abs(d.x()) > 1e-15 ? cell_ / std::abs(d.x()) : inf;
     const double dty = std::abs(d.y()) > 1e-15 ? cell_ / std::abs(d.y()) : inf;
-    double nextX = std::abs(d.x()) > 1e-15 ? t0 + ((d.x() > 0 ? (i + 1) * cell_ : i * cell_) - px) / d.x() : inf;
-    double nextY = std::abs(d.y()) > 1e-15 ? t0 + ((d.y() > 0 ? (j + 1) * cell_ : j * cell_) - py) / d.y() : inf;
+    double nextX =
+        std::abs(d.x()) > 1e-15 ? t0 + ((d.x() > 0 ? (i + 1) * cell_ : i * cell_) - px) / d.x() : inf;
+    double nextY =
+        std::abs(d.y()) > 1e-15 ? t0 + ((d.y() > 0 ? (j + 1) * cell_ : j * cell_) - py) / d.y() : inf;
     double cellEntry = t0;
     std::uint32_t tested[64];
     int testedCount = 0;
@@ -211,7 +231,8 @@ RayHit RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
             result.reflectivity = p.reflectivity;
           }
         }
-      } else if ((i < 0 && stepI < 0) || (j < 0 && stepJ < 0) || (i >= gridNx_ && stepI > 0) || (j >= gridNy_ && stepJ > 0)) {
+      } else if ((i < 0 && stepI < 0) || (j < 0 && stepJ < 0) || (i >= gridNx_ && stepI > 0) ||
+                 (j >= gridNy_ && stepJ > 0)) {
         break;  // left the grid for good
       }
       if (nextX < nextY) {

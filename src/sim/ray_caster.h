@@ -24,7 +24,8 @@ class RayCaster {
  public:
   explicit RayCaster(const Scene& scene, double gridCell = 4.0);
   // `rayKey` decides, deterministically, whether the ray passes through porous primitives.
-  RayHit cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double maxRange, std::uint64_t rayKey) const;
+  RayHit cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double maxRange,
+              std::uint64_t rayKey) const;
 
  private:
   bool terrainHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t0, double t1, double& t) const;
@@ -33,12 +34,14 @@ class RayCaster {
   double cell_;
   double gridX0_ = 0, gridY0_ = 0;
   int gridNx_ = 0, gridNy_ = 0;
-  std::vector<std::uint32_t> cellStart_;  // CSR: primitives of cell k are cellItems_[cellStart_[k] .. cellStart_[k+1])
+  std::vector<std::uint32_t>
+      cellStart_;  // CSR: primitives of cell k are cellItems_[cellStart_[k] .. cellStart_[k+1])
   std::vector<std::uint32_t> cellItems_;
   double zLow_ = 0, zHigh_ = 0;
 };
 
 // Intersection of a ray with one primitive: the first t > 1e-9, and the outward normal there.
-bool intersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& t, Eigen::Vector3d& normal);
+bool intersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& t,
+                        Eigen::Vector3d& normal);
 
 }  // namespace sieve::sim

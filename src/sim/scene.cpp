@@ -17,8 +17,17 @@ constexpr double kPi = 3.14159265358979323846;
 
 // SemanticKITTI ids used by the simulator.
 enum SemanticId : std::uint16_t {
-  kRoad = 40, kSidewalk = 48, kTerrain = 72, kCar = 10, kPole = 80, kTrunk = 71, kVegetation = 70,
-  kBuilding = 50, kPerson = 30, kFence = 51, kOtherObject = 99
+  kRoad = 40,
+  kSidewalk = 48,
+  kTerrain = 72,
+  kCar = 10,
+  kPole = 80,
+  kTrunk = 71,
+  kVegetation = 70,
+  kBuilding = 50,
+  kPerson = 30,
+  kFence = 51,
+  kOtherObject = 99
 };
 
 class Random {
@@ -58,9 +67,12 @@ PlanarPath makePath(const SceneOptions& o) {
     path.position.push_back(p);
     path.yaw.push_back(yaw);
     double yawRate = 0;
-    if (o.trajectory == "turn") yawRate = o.speed / 25.0;  // a 25 m radius turn
-    else if (o.trajectory == "s-curve") yawRate = 0.35 * std::sin(2 * kPi * t / 6.0);
-    else if (o.trajectory != "straight") throw std::invalid_argument("trajectory must be straight, turn or s-curve");
+    if (o.trajectory == "turn")
+      yawRate = o.speed / 25.0;  // a 25 m radius turn
+    else if (o.trajectory == "s-curve")
+      yawRate = 0.35 * std::sin(2 * kPi * t / 6.0);
+    else if (o.trajectory != "straight")
+      throw std::invalid_argument("trajectory must be straight, turn or s-curve");
     yaw += yawRate * path.step;
     p += o.speed * path.step * Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
   }
@@ -134,7 +146,9 @@ double baseHeight(const std::string& kind, double x, double y, double along, dou
   throw std::invalid_argument("scene kind must be urban, park, rural or forest-hills");
 }
 
-Eigen::Matrix3d yawRotation(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d yawRotation(double yaw) {
+  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
 // Rotation whose z axis is the terrain normal and whose x axis follows `yaw` as closely as it can.
 Eigen::Matrix3d alignedToTerrain(const Eigen::Vector3d& normal, double yaw) {
@@ -154,8 +168,9 @@ class SceneBuilder {
 
   std::uint32_t newInstance() { return ++scene_.instanceCount; }
 
-  Primitive& add(Shape shape, const Eigen::Vector3d& center, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& half,
-                 std::uint16_t semantic, std::uint32_t instance, float reflectivity, float porosity = 0.0f) {
+  Primitive& add(Shape shape, const Eigen::Vector3d& center, const Eigen::Matrix3d& rotation,
+                 const Eigen::Vector3d& half, std::uint16_t semantic, std::uint32_t instance,
+                 float reflectivity, float porosity = 0.0f) {
     Primitive p;
     p.shape = shape;
     p.center = center;
@@ -175,7 +190,8 @@ class SceneBuilder {
     return scene_.terrain.contains(p.x(), p.y()) ? scene_.terrain.height(p.x(), p.y()) : 0.0;
   }
   Eigen::Vector3d normal(const Eigen::Vector2d& p) const {
-    return scene_.terrain.contains(p.x(), p.y()) ? scene_.terrain.normal(p.x(), p.y()) : Eigen::Vector3d::UnitZ();
+    return scene_.terrain.contains(p.x(), p.y()) ? scene_.terrain.normal(p.x(), p.y())
+                                                 : Eigen::Vector3d::UnitZ();
   }
 
   void car(const Eigen::Vector2d& at, double yaw) {
@@ -186,10 +202,13 @@ class SceneBuilder {
     // The car sits on its wheels and tilts with the terrain (a car on a slope stays a car).
     const Eigen::Matrix3d r = alignedToTerrain(normal(at), yaw);
     const Eigen::Vector3d base(at.x(), at.y(), ground(at));
-    auto local = [&](double x, double y, double z) { return Eigen::Vector3d(base + r * Eigen::Vector3d(x, y, z)); };
-    add(Shape::Box, local(0, 0, wheelGap + bodyHeight / 2), r, {length / 2, width / 2, bodyHeight / 2}, kCar, id, paint);
-    add(Shape::Box, local(-0.1 * length, 0, wheelGap + bodyHeight + 0.27), r, {0.27 * length, 0.45 * width, 0.27}, kCar, id,
-        0.1f);
+    auto local = [&](double x, double y, double z) {
+      return Eigen::Vector3d(base + r * Eigen::Vector3d(x, y, z));
+    };
+    add(Shape::Box, local(0, 0, wheelGap + bodyHeight / 2), r, {length / 2, width / 2, bodyHeight / 2}, kCar,
+        id, paint);
+    add(Shape::Box, local(-0.1 * length, 0, wheelGap + bodyHeight + 0.27), r,
+        {0.27 * length, 0.45 * width, 0.27}, kCar, id, 0.1f);
     const double wheelRadius = 0.32;
     for (int sx : {-1, 1})
       for (int sy : {-1, 1}) {
@@ -198,9 +217,10 @@ class SceneBuilder {
         wheelAxis.col(1) = -r.col(2);
         wheelAxis.col(2) = r.col(1);
         const double wheelWidth = 0.22;
-        const double wheelBase = sy > 0 ? width / 2 - wheelWidth : -width / 2;  // the cylinder grows along +y from its base
-        add(Shape::Cylinder, local(sx * 0.33 * length, wheelBase, wheelRadius), wheelAxis, {wheelRadius, wheelRadius, wheelWidth},
-            kCar, id, 0.05f);
+        const double wheelBase =
+            sy > 0 ? width / 2 - wheelWidth : -width / 2;  // the cylinder grows along +y from its base
+        add(Shape::Cylinder, local(sx * 0.33 * length, wheelBase, wheelRadius), wheelAxis,
+            {wheelRadius, wheelRadius, wheelWidth}, kCar, id, 0.05f);
       }
   }
 
@@ -213,30 +233,34 @@ class SceneBuilder {
 
   void tree(const Eigen::Vector2d& at, double scale = 1.0) {
     const std::uint32_t id = newInstance();
-    const double canopyBottom = random_.uniform(2.0, 4.0) * scale, canopyRadius = random_.uniform(1.8, 3.2) * scale;
-    const double canopyHalfHeight = random_.uniform(1.2, 2.4) * scale, trunkRadius = random_.uniform(0.1, 0.25) * std::sqrt(scale);
+    const double canopyBottom = random_.uniform(2.0, 4.0) * scale,
+                 canopyRadius = random_.uniform(1.8, 3.2) * scale;
+    const double canopyHalfHeight = random_.uniform(1.2, 2.4) * scale,
+                 trunkRadius = random_.uniform(0.1, 0.25) * std::sqrt(scale);
     const double z0 = ground(at);
     add(Shape::Cylinder, Eigen::Vector3d(at.x(), at.y(), z0 - 0.3), Eigen::Matrix3d::Identity(),
         {trunkRadius, trunkRadius, canopyBottom + canopyHalfHeight + 0.3}, kTrunk, id, 0.35f);
-    add(Shape::Ellipsoid, Eigen::Vector3d(at.x(), at.y(), z0 + canopyBottom + canopyHalfHeight), yawRotation(random_.uniform(0, kPi)),
-        {canopyRadius, canopyRadius * random_.uniform(0.8, 1.0), canopyHalfHeight}, kVegetation, id, 0.45f, 0.55f);
+    add(Shape::Ellipsoid, Eigen::Vector3d(at.x(), at.y(), z0 + canopyBottom + canopyHalfHeight),
+        yawRotation(random_.uniform(0, kPi)),
+        {canopyRadius, canopyRadius * random_.uniform(0.8, 1.0), canopyHalfHeight}, kVegetation, id, 0.45f,
+        0.55f);
   }
 
   void bush(const Eigen::Vector2d& at) {
     const std::uint32_t id = newInstance();
     const double r = random_.uniform(0.4, 1.0), h = random_.uniform(0.3, 0.7);
-    Primitive& p = add(Shape::Ellipsoid, Eigen::Vector3d(at.x(), at.y(), ground(at) + 0.6 * h), yawRotation(random_.uniform(0, kPi)),
-                       {r, r * 0.8, h}, kVegetation, id, 0.4f, 0.3f);
+    Primitive& p = add(Shape::Ellipsoid, Eigen::Vector3d(at.x(), at.y(), ground(at) + 0.6 * h),
+                       yawRotation(random_.uniform(0, kPi)), {r, r * 0.8, h}, kVegetation, id, 0.4f, 0.3f);
     p.asprsClass = code(PointClass::LowVegetation);
   }
 
   void pedestrian(const Eigen::Vector2d& at) {
     const std::uint32_t id = newInstance();
     const double height = random_.uniform(1.55, 1.9), z0 = ground(at);
-    add(Shape::Cylinder, Eigen::Vector3d(at.x(), at.y(), z0), Eigen::Matrix3d::Identity(), {0.2, 0.2, height - 0.25}, kPerson, id,
-        0.3f);
-    add(Shape::Ellipsoid, Eigen::Vector3d(at.x(), at.y(), z0 + height - 0.12), Eigen::Matrix3d::Identity(), {0.11, 0.11, 0.13},
-        kPerson, id, 0.3f);
+    add(Shape::Cylinder, Eigen::Vector3d(at.x(), at.y(), z0), Eigen::Matrix3d::Identity(),
+        {0.2, 0.2, height - 0.25}, kPerson, id, 0.3f);
+    add(Shape::Ellipsoid, Eigen::Vector3d(at.x(), at.y(), z0 + height - 0.12), Eigen::Matrix3d::Identity(),
+        {0.11, 0.11, 0.13}, kPerson, id, 0.3f);
   }
 
   // A building: a facade with window gaps and a solid block behind it.
@@ -256,27 +280,29 @@ class SceneBuilder {
     // Piers between windows (full height), and sills/lintels between them in each bay.
     for (int b = 0; b <= bays; ++b) {
       double u = -width / 2 + b * bayWidth;
-      add(Shape::Box, at(u, thickness / 2, height / 2), r, {(bayWidth - windowW) / 4, thickness / 2, height / 2}, kBuilding, id, 0.35f);
+      add(Shape::Box, at(u, thickness / 2, height / 2), r,
+          {(bayWidth - windowW) / 4, thickness / 2, height / 2}, kBuilding, id, 0.35f);
     }
     for (int b = 0; b < bays; ++b) {
       double u = -width / 2 + (b + 0.5) * bayWidth;
       for (int s = 0; s < storeys; ++s) {
         double bottom = s * storey, sill = bottom + 0.5 + 0.5, top = bottom + storey;
         double lintel = sill + windowH;
-        add(Shape::Box, at(u, thickness / 2, (bottom + sill) / 2 + 0.25), r, {windowW / 2 + 0.01, thickness / 2, (sill - bottom) / 2 + 0.25},
-            kBuilding, id, 0.35f);
-        add(Shape::Box, at(u, thickness / 2, (lintel + top) / 2), r, {windowW / 2 + 0.01, thickness / 2, (top - lintel) / 2}, kBuilding, id,
-            0.35f);
+        add(Shape::Box, at(u, thickness / 2, (bottom + sill) / 2 + 0.25), r,
+            {windowW / 2 + 0.01, thickness / 2, (sill - bottom) / 2 + 0.25}, kBuilding, id, 0.35f);
+        add(Shape::Box, at(u, thickness / 2, (lintel + top) / 2), r,
+            {windowW / 2 + 0.01, thickness / 2, (top - lintel) / 2}, kBuilding, id, 0.35f);
       }
     }
     // The rooms behind the windows.
-    add(Shape::Box, at(0, thickness + 1.2 + depth / 2, height / 2), r, {width / 2, depth / 2, height / 2}, kBuilding, id, 0.3f);
+    add(Shape::Box, at(0, thickness + 1.2 + depth / 2, height / 2), r, {width / 2, depth / 2, height / 2},
+        kBuilding, id, 0.3f);
   }
 
   void wall(const Eigen::Vector2d& centre, double yaw, double length, double height) {
     const std::uint32_t id = newInstance();
-    add(Shape::Box, Eigen::Vector3d(centre.x(), centre.y(), ground(centre) + height / 2 - 0.3), yawRotation(yaw),
-        {length / 2, 0.125, height / 2 + 0.3}, kBuilding, id, 0.4f);
+    add(Shape::Box, Eigen::Vector3d(centre.x(), centre.y(), ground(centre) + height / 2 - 0.3),
+        yawRotation(yaw), {length / 2, 0.125, height / 2 + 0.3}, kBuilding, id, 0.4f);
   }
 
   // Two posts and a thin rope between them at `height` above the ground.
@@ -284,8 +310,8 @@ class SceneBuilder {
     const std::uint32_t id = newInstance();
     const double za = ground(a) + height, zb = ground(b) + height;
     for (const auto& [p, z] : {std::pair{a, za}, std::pair{b, zb}})
-      add(Shape::Cylinder, Eigen::Vector3d(p.x(), p.y(), z - height - 0.3), Eigen::Matrix3d::Identity(), {0.06, 0.06, height + 0.4},
-          kFence, id, 0.4f);
+      add(Shape::Cylinder, Eigen::Vector3d(p.x(), p.y(), z - height - 0.3), Eigen::Matrix3d::Identity(),
+          {0.06, 0.06, height + 0.4}, kFence, id, 0.4f);
     Eigen::Vector3d pa(a.x(), a.y(), za), pb(b.x(), b.y(), zb);
     Eigen::Vector3d axis = (pb - pa).normalized();
     Eigen::Matrix3d r;
@@ -297,10 +323,10 @@ class SceneBuilder {
 
   void bench(const Eigen::Vector2d& at, double yaw) {
     const std::uint32_t id = newInstance();
-    add(Shape::Box, Eigen::Vector3d(at.x(), at.y(), ground(at) + 0.45), alignedToTerrain(normal(at), yaw), {0.9, 0.25, 0.05}, kOtherObject,
-        id, 0.3f);
-    add(Shape::Box, Eigen::Vector3d(at.x(), at.y(), ground(at) + 0.2), alignedToTerrain(normal(at), yaw), {0.8, 0.2, 0.2}, kOtherObject,
-        id, 0.3f);
+    add(Shape::Box, Eigen::Vector3d(at.x(), at.y(), ground(at) + 0.45), alignedToTerrain(normal(at), yaw),
+        {0.9, 0.25, 0.05}, kOtherObject, id, 0.3f);
+    add(Shape::Box, Eigen::Vector3d(at.x(), at.y(), ground(at) + 0.2), alignedToTerrain(normal(at), yaw),
+        {0.8, 0.2, 0.2}, kOtherObject, id, 0.3f);
   }
 
   void fence(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -309,14 +335,14 @@ class SceneBuilder {
     const Eigen::Vector2d dir = (b - a) / length;
     for (double s = 0; s <= length; s += 3.0) {
       Eigen::Vector2d p = a + s * dir;
-      add(Shape::Box, Eigen::Vector3d(p.x(), p.y(), ground(p) + 0.5), yawRotation(std::atan2(dir.y(), dir.x())), {0.06, 0.06, 0.8},
-          kFence, id, 0.35f);
+      add(Shape::Box, Eigen::Vector3d(p.x(), p.y(), ground(p) + 0.5),
+          yawRotation(std::atan2(dir.y(), dir.x())), {0.06, 0.06, 0.8}, kFence, id, 0.35f);
     }
     for (double h : {0.5, 1.1}) {
       for (double s = 0; s + 3.0 <= length + 1e-9; s += 3.0) {
         Eigen::Vector2d p = a + (s + 1.5) * dir;
-        add(Shape::Box, Eigen::Vector3d(p.x(), p.y(), ground(p) + h), yawRotation(std::atan2(dir.y(), dir.x())), {1.5, 0.03, 0.05},
-            kFence, id, 0.35f);
+        add(Shape::Box, Eigen::Vector3d(p.x(), p.y(), ground(p) + h),
+            yawRotation(std::atan2(dir.y(), dir.x())), {1.5, 0.03, 0.05}, kFence, id, 0.35f);
       }
     }
   }
@@ -325,8 +351,8 @@ class SceneBuilder {
     Eigen::Vector2d centre = s.position + side * (inner + width / 2) * s.left;
     const double yaw = std::atan2(s.tangent.y(), s.tangent.x());
     const Eigen::Matrix3d r = alignedToTerrain(normal(centre), yaw);
-    add(Shape::Box, Eigen::Vector3d(centre.x(), centre.y(), ground(centre) + (curb - 0.2) / 2), r, {0.26, width / 2, (curb + 0.2) / 2},
-        kSidewalk, 0, 0.25f);
+    add(Shape::Box, Eigen::Vector3d(centre.x(), centre.y(), ground(centre) + (curb - 0.2) / 2), r,
+        {0.26, width / 2, (curb + 0.2) / 2}, kSidewalk, 0, 0.25f);
   }
 
  private:
@@ -341,7 +367,8 @@ bool clearOfPath(const std::vector<PathSample>& path, const Eigen::Vector2d& p, 
   return true;
 }
 
-void layoutUrban(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& path, double startArc, double endArc) {
+void layoutUrban(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& path, double startArc,
+                 double endArc) {
   const double curb = rnd.uniform(0.10, 0.15);
   for (const auto& s : path) {
     // Sidewalks are slabs every 0.5 m; a gap now and then is a driveway.
@@ -356,7 +383,9 @@ void layoutUrban(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& pa
   for (double side : {-1.0, 1.0}) {
     for (double arc = startArc + rnd.uniform(0, 8); arc < endArc; arc += rnd.uniform(7, 14)) {
       auto s = sampleAt(arc);
-      if (rnd.uniform() < 0.65) b.car(s.position + side * 2.7 * s.left, std::atan2(s.tangent.y(), s.tangent.x()) + (side < 0 ? kPi : 0));
+      if (rnd.uniform() < 0.65)
+        b.car(s.position + side * 2.7 * s.left,
+              std::atan2(s.tangent.y(), s.tangent.x()) + (side < 0 ? kPi : 0));
     }
     for (double arc = startArc + rnd.uniform(0, 6); arc < endArc; arc += rnd.uniform(13, 19)) {
       auto s = sampleAt(arc);
@@ -373,8 +402,10 @@ void layoutUrban(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& pa
     for (double arc = startArc; arc < endArc;) {
       const double width = rnd.uniform(10, 22);
       auto s = sampleAt(arc + width / 2);
-      const double yaw = std::atan2(s.tangent.y(), s.tangent.x()) + (side < 0 ? kPi : 0.0);  // local y away from the street
-      b.building(s.position + side * rnd.uniform(9.0, 10.5) * s.left, yaw, width, rnd.uniform(6, 18), rnd.uniform(8, 15));
+      const double yaw =
+          std::atan2(s.tangent.y(), s.tangent.x()) + (side < 0 ? kPi : 0.0);  // local y away from the street
+      b.building(s.position + side * rnd.uniform(9.0, 10.5) * s.left, yaw, width, rnd.uniform(6, 18),
+                 rnd.uniform(8, 15));
       arc += width + rnd.uniform(3, 8);
     }
   }
@@ -383,8 +414,9 @@ void layoutUrban(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& pa
   b.rope(s.position - 8.0 * s.left, s.position + 8.0 * s.left, rnd.uniform(4.5, 6.0));
 }
 
-void scatter(Random& rnd, const std::vector<PathSample>& path, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
-             int count, double clearance, const std::function<void(const Eigen::Vector2d&)>& place) {
+void scatter(Random& rnd, const std::vector<PathSample>& path, const Eigen::Vector2d& lo,
+             const Eigen::Vector2d& hi, int count, double clearance,
+             const std::function<void(const Eigen::Vector2d&)>& place) {
   for (int k = 0, tries = 0; k < count && tries < count * 20; ++tries) {
     Eigen::Vector2d p(rnd.uniform(lo.x(), hi.x()), rnd.uniform(lo.y(), hi.y()));
     if (!clearOfPath(path, p, clearance)) continue;
@@ -402,7 +434,9 @@ std::uint64_t mixBits(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-double uniform01(std::uint64_t key) { return double(mixBits(key) >> 11) * (1.0 / 9007199254740992.0); }
+double uniform01(std::uint64_t key) {
+  return double(mixBits(key) >> 11) * (1.0 / 9007199254740992.0);
+}
 
 double gaussian(std::uint64_t key) {
   const double u1 = std::max(uniform01(key), 1e-300), u2 = uniform01(key ^ 0xA5A5A5A5A5A5A5A5ULL);
@@ -415,17 +449,20 @@ void Primitive::updateBounds() {
     // Base disc and top disc along the axis.
     const Eigen::Vector3d axis = rotation.col(2) * halfSize.z();
     Eigen::Vector3d radial;
-    for (int k = 0; k < 3; ++k) radial[k] = halfSize.x() * std::sqrt(std::max(0.0, 1 - rotation(k, 2) * rotation(k, 2)));
+    for (int k = 0; k < 3; ++k)
+      radial[k] = halfSize.x() * std::sqrt(std::max(0.0, 1 - rotation(k, 2) * rotation(k, 2)));
     boundsMin = center.cwiseMin(center + axis) - radial;
     boundsMax = center.cwiseMax(center + axis) + radial;
     return;
   }
-  for (int k = 0; k < 3; ++k) extent[k] = std::abs(rotation(k, 0)) * halfSize.x() + std::abs(rotation(k, 1)) * halfSize.y() +
-                                          std::abs(rotation(k, 2)) * halfSize.z();
+  for (int k = 0; k < 3; ++k)
+    extent[k] = std::abs(rotation(k, 0)) * halfSize.x() + std::abs(rotation(k, 1)) * halfSize.y() +
+                std::abs(rotation(k, 2)) * halfSize.z();
   if (shape == Shape::Ellipsoid)
     for (int k = 0; k < 3; ++k)
-      extent[k] = std::sqrt(std::pow(rotation(k, 0) * halfSize.x(), 2) + std::pow(rotation(k, 1) * halfSize.y(), 2) +
-                            std::pow(rotation(k, 2) * halfSize.z(), 2));
+      extent[k] =
+          std::sqrt(std::pow(rotation(k, 0) * halfSize.x(), 2) + std::pow(rotation(k, 1) * halfSize.y(), 2) +
+                    std::pow(rotation(k, 2) * halfSize.z(), 2));
   boundsMin = center - extent;
   boundsMax = center + extent;
 }
@@ -446,8 +483,10 @@ double HeightField::height(double x, double y) const {
 
 Eigen::Vector3d HeightField::normal(double x, double y) const {
   const double h = 0.5 * cell;
-  const double dx = (height(std::min(x + h, originX + (nx - 1) * cell), y) - height(std::max(x - h, originX), y)) / (2 * h);
-  const double dy = (height(x, std::min(y + h, originY + (ny - 1) * cell)) - height(x, std::max(y - h, originY))) / (2 * h);
+  const double dx =
+      (height(std::min(x + h, originX + (nx - 1) * cell), y) - height(std::max(x - h, originX), y)) / (2 * h);
+  const double dy =
+      (height(x, std::min(y + h, originY + (ny - 1) * cell)) - height(x, std::max(y - h, originY))) / (2 * h);
   return Eigen::Vector3d(-dx, -dy, 1).normalized();
 }
 
@@ -464,7 +503,8 @@ Eigen::Matrix4d Scene::sensorPose(double t) const {
   const double f = u - double(i);
   const Eigen::Matrix4d& a = trajectory[i].sensorToWorld;
   const Eigen::Matrix4d& b = trajectory[i + 1].sensorToWorld;
-  Eigen::Quaterniond qa(Eigen::Matrix3d(a.topLeftCorner<3, 3>())), qb(Eigen::Matrix3d(b.topLeftCorner<3, 3>()));
+  Eigen::Quaterniond qa(Eigen::Matrix3d(a.topLeftCorner<3, 3>())),
+      qb(Eigen::Matrix3d(b.topLeftCorner<3, 3>()));
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   m.topLeftCorner<3, 3>() = qa.slerp(f, qb).toRotationMatrix();
   m.topRightCorner<3, 1>() = (1 - f) * a.topRightCorner<3, 1>() + f * b.topRightCorner<3, 1>();
@@ -475,7 +515,8 @@ Scene generateScene(const SceneOptions& options) {
   Scene scene;
   scene.options = options;
   Random rnd(options.seed);
-  const double phases[4] = {rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi)};
+  const double phases[4] = {rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi),
+                            rnd.uniform(0, 2 * kPi)};
   const PlanarPath planar = makePath(options);
   const double margin = options.extent;
   const auto path = samplePath(planar, 40.0, 40.0);
@@ -495,15 +536,19 @@ Scene generateScene(const SceneOptions& options) {
   t.originY = lo.y();
   t.nx = int(std::ceil((hi.x() - lo.x()) / t.cell)) + 1;
   t.ny = int(std::ceil((hi.y() - lo.y()) / t.cell)) + 1;
-  if (double(t.nx) * t.ny > 5e7) throw std::invalid_argument("scene too large for the terrain grid; use a coarser terrain cell");
+  if (double(t.nx) * t.ny > 5e7)
+    throw std::invalid_argument("scene too large for the terrain grid; use a coarser terrain cell");
   t.heights.assign(std::size_t(t.nx) * t.ny, 0.0f);
   t.groundClass.assign(t.heights.size(), kTerrain);
-  // Path coordinates (arc, signed offset) of nodes within 40 m of the drive; far nodes take the nearest end's.
+  // Path coordinates (arc, signed offset) of nodes within 40 m of the drive; far nodes take the nearest
+  // end's.
   std::vector<float> along(t.heights.size(), 0.0f), across(t.heights.size(), 1e4f);
   const double band = 40.0;
   for (const auto& s : path) {
-    const int i0 = std::max(0, int((s.position.x() - band - t.originX) / t.cell)), i1 = std::min(t.nx - 1, int((s.position.x() + band - t.originX) / t.cell) + 1);
-    const int j0 = std::max(0, int((s.position.y() - band - t.originY) / t.cell)), j1 = std::min(t.ny - 1, int((s.position.y() + band - t.originY) / t.cell) + 1);
+    const int i0 = std::max(0, int((s.position.x() - band - t.originX) / t.cell)),
+              i1 = std::min(t.nx - 1, int((s.position.x() + band - t.originX) / t.cell) + 1);
+    const int j0 = std::max(0, int((s.position.y() - band - t.originY) / t.cell)),
+              j1 = std::min(t.ny - 1, int((s.position.y() + band - t.originY) / t.cell) + 1);
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const Eigen::Vector2d p(t.originX + i * t.cell, t.originY + j * t.cell);
@@ -538,19 +583,27 @@ Scene generateScene(const SceneOptions& options) {
       const double a = along[k], c = across[k];
       t.heights[k] = float(baseHeight(options.kind, x, y, a, c, phases));
       const double offset = std::abs(c);
-      if (options.kind == "urban") t.groundClass[k] = offset < 4.0 ? kRoad : offset < 7.0 ? kSidewalk : kTerrain;
-      else if (options.kind == "rural") t.groundClass[k] = offset < 3.0 ? kRoad : kTerrain;
-      else if (options.kind == "park") t.groundClass[k] = offset < 1.5 ? kSidewalk : kTerrain;
+      if (options.kind == "urban")
+        t.groundClass[k] = offset < 4.0 ? kRoad : offset < 7.0 ? kSidewalk : kTerrain;
+      else if (options.kind == "rural")
+        t.groundClass[k] = offset < 3.0 ? kRoad : kTerrain;
+      else if (options.kind == "park")
+        t.groundClass[k] = offset < 1.5 ? kSidewalk : kTerrain;
     }
   t.minZ = *std::min_element(t.heights.begin(), t.heights.end());
   t.maxZ = *std::max_element(t.heights.begin(), t.heights.end());
-  // Slope bound of the bilinear surface: within a cell |dz/dx| is at most the larger x-difference of its rows.
+  // Slope bound of the bilinear surface: within a cell |dz/dx| is at most the larger x-difference of its
+  // rows.
   double maxSlope = 0;
   for (int j = 0; j + 1 < t.ny; ++j)
     for (int i = 0; i + 1 < t.nx; ++i) {
       const std::size_t k = std::size_t(j) * t.nx + i;
-      const double sx = std::max(std::abs(t.heights[k + 1] - t.heights[k]), std::abs(t.heights[k + t.nx + 1] - t.heights[k + t.nx])) / t.cell;
-      const double sy = std::max(std::abs(t.heights[k + t.nx] - t.heights[k]), std::abs(t.heights[k + t.nx + 1] - t.heights[k + 1])) / t.cell;
+      const double sx = std::max(std::abs(t.heights[k + 1] - t.heights[k]),
+                                 std::abs(t.heights[k + t.nx + 1] - t.heights[k + t.nx])) /
+                        t.cell;
+      const double sy = std::max(std::abs(t.heights[k + t.nx] - t.heights[k]),
+                                 std::abs(t.heights[k + t.nx + 1] - t.heights[k + 1])) /
+                        t.cell;
       maxSlope = std::max(maxSlope, std::hypot(sx, sy));
     }
   t.maxSlope = maxSlope;
@@ -561,33 +614,44 @@ Scene generateScene(const SceneOptions& options) {
   if (options.kind == "urban") {
     layoutUrban(b, rnd, path, startArc, endArc);
   } else if (options.kind == "park") {
-    scatter(rnd, path, areaLo, areaHi, int(18 * areaScale), 2.8, [&](const Eigen::Vector2d& p) { b.tree(p); });
-    scatter(rnd, path, areaLo, areaHi, int(25 * areaScale), 1.8, [&](const Eigen::Vector2d& p) { b.bush(p); });
-    scatter(rnd, path, areaLo, areaHi, int(3 * areaScale), 2.0, [&](const Eigen::Vector2d& p) { b.pedestrian(p); });
-    scatter(rnd, path, areaLo, areaHi, int(2 * areaScale), 2.5, [&](const Eigen::Vector2d& p) { b.bench(p, rnd.uniform(0, kPi)); });
+    scatter(rnd, path, areaLo, areaHi, int(18 * areaScale), 2.8,
+            [&](const Eigen::Vector2d& p) { b.tree(p); });
+    scatter(rnd, path, areaLo, areaHi, int(25 * areaScale), 1.8,
+            [&](const Eigen::Vector2d& p) { b.bush(p); });
+    scatter(rnd, path, areaLo, areaHi, int(3 * areaScale), 2.0,
+            [&](const Eigen::Vector2d& p) { b.pedestrian(p); });
+    scatter(rnd, path, areaLo, areaHi, int(2 * areaScale), 2.5,
+            [&](const Eigen::Vector2d& p) { b.bench(p, rnd.uniform(0, kPi)); });
     // Trees right beside the path, their canopies over it; a rope across the path above the robot; a wall.
     for (double arc = startArc + 5; arc < endArc; arc += rnd.uniform(9, 15)) {
-      const auto& s = *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
+      const auto& s =
+          *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
       b.tree(s.position + (rnd.uniform() < 0.5 ? -1 : 1) * rnd.uniform(3.0, 4.0) * s.left);
     }
-    const auto& r = *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= 0.5 * endArc; });
+    const auto& r =
+        *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= 0.5 * endArc; });
     b.rope(r.position - 3.0 * r.left, r.position + 3.0 * r.left, 2.4);
-    const auto& w = *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= 0.3 * endArc; });
+    const auto& w =
+        *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= 0.3 * endArc; });
     b.wall(w.position - 6.0 * w.left, std::atan2(w.tangent.y(), w.tangent.x()), 12.0, 2.0);
   } else if (options.kind == "rural") {
-    scatter(rnd, path, areaLo, areaHi, int(2 * areaScale), 6.0, [&](const Eigen::Vector2d& p) { b.tree(p, 1.3); });
+    scatter(rnd, path, areaLo, areaHi, int(2 * areaScale), 6.0,
+            [&](const Eigen::Vector2d& p) { b.tree(p, 1.3); });
     for (double side : {-1.0, 1.0}) {
       const auto& s0 = path.front();
       const auto& s1 = path.back();
       b.fence(s0.position + side * 8.0 * s0.left, s1.position + side * 8.0 * s1.left);
     }
     for (double arc = startArc + rnd.uniform(0, 20); arc < endArc; arc += rnd.uniform(25, 60)) {
-      const auto& s = *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
+      const auto& s =
+          *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
       b.car(s.position + 6.0 * s.left, std::atan2(s.tangent.y(), s.tangent.x()));
     }
   } else if (options.kind == "forest-hills") {
-    scatter(rnd, path, areaLo, areaHi, int(160 * areaScale), 0.0, [&](const Eigen::Vector2d& p) { b.tree(p, rnd.uniform(2.0, 4.0)); });
-    scatter(rnd, path, areaLo, areaHi, int(120 * areaScale), 0.0, [&](const Eigen::Vector2d& p) { b.bush(p); });
+    scatter(rnd, path, areaLo, areaHi, int(160 * areaScale), 0.0,
+            [&](const Eigen::Vector2d& p) { b.tree(p, rnd.uniform(2.0, 4.0)); });
+    scatter(rnd, path, areaLo, areaHi, int(120 * areaScale), 0.0,
+            [&](const Eigen::Vector2d& p) { b.bush(p); });
   }
 
   // Sensor poses: on the ground under the robot plus the mounting height, tilted with the terrain.
@@ -599,7 +663,8 @@ Scene generateScene(const SceneOptions& options) {
     Eigen::Matrix3d r = alignedToTerrain(b.normal(p), planar.yaw[i]);
     if (options.kind == "forest-hills") r = yawRotation(planar.yaw[i]);
     pose.sensorToWorld.topLeftCorner<3, 3>() = r;
-    pose.sensorToWorld.topRightCorner<3, 1>() = Eigen::Vector3d(p.x(), p.y(), b.ground(p)) + r.col(2) * options.mountingHeight;
+    pose.sensorToWorld.topRightCorner<3, 1>() =
+        Eigen::Vector3d(p.x(), p.y(), b.ground(p)) + r.col(2) * options.mountingHeight;
     scene.trajectory.push_back(pose);
   }
   return scene;

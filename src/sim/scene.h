@@ -9,14 +9,16 @@
 
 namespace sieve::sim {
 
-// Ground surface: heights on a regular grid, bilinear between nodes (the surface the ray caster hits exactly).
+// Ground surface: heights on a regular grid, bilinear between nodes (the surface the ray caster hits
+// exactly).
 struct HeightField {
   double originX = 0, originY = 0;  // m, world position of node (0, 0)
   double cell = 0.2;                // m
   int nx = 0, ny = 0;               // nodes
   std::vector<float> heights;       // nx * ny, row-major in y
-  std::vector<std::uint16_t> groundClass;  // per node: SemanticKITTI ground id (40 road, 48 sidewalk, 72 terrain)
-  double maxSlope = 0;              // bound of |grad z| over the surface (for safe ray marching)
+  std::vector<std::uint16_t>
+      groundClass;      // per node: SemanticKITTI ground id (40 road, 48 sidewalk, 72 terrain)
+  double maxSlope = 0;  // bound of |grad z| over the surface (for safe ray marching)
   double minZ = 0, maxZ = 0;
 
   bool contains(double x, double y) const;
@@ -29,21 +31,23 @@ enum class Shape : std::uint8_t { Box, Cylinder, Ellipsoid };
 
 struct Primitive {
   Shape shape = Shape::Box;
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();    // box/ellipsoid centre; cylinder: centre of its base
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // box/ellipsoid centre; cylinder: centre of its base
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // local to world; cylinder axis = column 2
-  Eigen::Vector3d halfSize = Eigen::Vector3d::Ones();  // box half extents; ellipsoid radii; cylinder (r, r, length)
+  Eigen::Vector3d halfSize =
+      Eigen::Vector3d::Ones();   // box half extents; ellipsoid radii; cylinder (r, r, length)
   std::uint16_t semanticId = 0;  // SemanticKITTI id of the truth
   std::uint32_t instanceId = 0;  // stable across frames
-  std::uint8_t asprsClass = 1;   // the truth in Sieve classes (bushes are 3, which SemanticKITTI folds into 70)
-  float reflectivity = 0.3f;     // 0..1
-  float porosity = 0.0f;         // fraction of rays that pass through (canopies, bushes)
+  std::uint8_t asprsClass =
+      1;                      // the truth in Sieve classes (bushes are 3, which SemanticKITTI folds into 70)
+  float reflectivity = 0.3f;  // 0..1
+  float porosity = 0.0f;      // fraction of rays that pass through (canopies, bushes)
   Eigen::Vector3d boundsMin = Eigen::Vector3d::Zero(), boundsMax = Eigen::Vector3d::Zero();
 
   void updateBounds();
 };
 
 struct ScenePose {
-  double time = 0;          // s
+  double time = 0;  // s
   Eigen::Matrix4d sensorToWorld = Eigen::Matrix4d::Identity();
 };
 
@@ -51,11 +55,11 @@ struct SceneOptions {
   std::string kind = "urban";  // urban | park | rural | forest-hills
   std::uint64_t seed = 1;
   std::string trajectory = "straight";  // straight | turn | s-curve
-  double speed = 5.0;           // m/s
-  double duration = 5.0;        // s of driving the scene must hold
-  double mountingHeight = 1.8;  // m, sensor above the ground
-  double extent = 130.0;        // m of scene beyond the trajectory in every direction
-  double terrainCell = 0.2;     // m
+  double speed = 5.0;                   // m/s
+  double duration = 5.0;                // s of driving the scene must hold
+  double mountingHeight = 1.8;          // m, sensor above the ground
+  double extent = 130.0;                // m of scene beyond the trajectory in every direction
+  double terrainCell = 0.2;             // m
 };
 
 struct Scene {

@@ -29,21 +29,27 @@ std::string frameName(int frame) {
 SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir) {
   if (options.frames < 1 || options.frames > 100000) throw UsageError("frames must be between 1 and 100000");
   if (!(options.rateHz >= 1 && options.rateHz <= 50)) throw UsageError("rate must be between 1 and 50 Hz");
-  if (options.format != "bin" && options.format != "pcd" && options.format != "ply" && options.format != "las")
+  if (options.format != "bin" && options.format != "pcd" && options.format != "ply" &&
+      options.format != "las")
     throw UsageError("format must be bin, pcd, ply or las");
   const std::string kind = options.sensor.kind;
   SpinningOptions spinning;
   spinning.sensor = options.sensor;
   spinning.rateHz = options.rateHz;
   spinning.columns = options.columns > 0 ? options.columns : columnsForRate(options.sensor, options.rateHz);
-  spinning.order = options.order == "auto" ? (options.sensor.pointOrder == "kitti" ? "kitti" : options.sensor.pointOrder == "organised" ? "organised" : "firing")
+  spinning.order = options.order == "auto" ? (options.sensor.pointOrder == "kitti"       ? "kitti"
+                                              : options.sensor.pointOrder == "organised" ? "organised"
+                                                                                         : "firing")
                                            : options.order;
   spinning.reverseAlternateLines = options.reverseAlternateLines;
   spinning.selfHits = options.selfHits;
   spinning.dropout = options.dropout;
-  if (spinning.reverseAlternateLines && spinning.order != "ring") throw UsageError("reverse-alternate-lines needs point-order ring");
-  if (spinning.order == "organised" && options.format == "bin") throw UsageError("organised output needs format pcd or ply");
-  if (kind == "spinning" && options.sensor.rings <= 0) throw UsageError("sensor '" + options.sensor.name + "' has no beams");
+  if (spinning.reverseAlternateLines && spinning.order != "ring")
+    throw UsageError("reverse-alternate-lines needs point-order ring");
+  if (spinning.order == "organised" && options.format == "bin")
+    throw UsageError("organised output needs format pcd or ply");
+  if (kind == "spinning" && options.sensor.rings <= 0)
+    throw UsageError("sensor '" + options.sensor.name + "' has no beams");
   const int frames = kind == "spinning" ? options.frames : 1;
   TerrestrialOptions terrestrial = options.terrestrial;
   terrestrial.threads = options.threads;
@@ -58,13 +64,15 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
   std::error_code ec;
   fs::create_directories(fs::path(outputDir) / "scans", ec);
   fs::create_directories(fs::path(outputDir) / "labels", ec);
-  if (ec || !fs::is_directory(fs::path(outputDir) / "scans")) throw InputError(outputDir, "cannot create the output folder");
+  if (ec || !fs::is_directory(fs::path(outputDir) / "scans"))
+    throw InputError(outputDir, "cannot create the output folder");
 
   io::WriteOptions write;
   const bool withRing = kind == "spinning" && spinning.order != "kitti";
   write.binLayout = withRing ? "xyzir" : "xyzi";
   write.pcdEncoding = "binary_compressed";
-  std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>> referencePoses(static_cast<std::size_t>(frames));
+  std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>> referencePoses(
+      static_cast<std::size_t>(frames));
   std::vector<std::size_t> pointCounts(std::size_t(frames), 0);
   std::atomic<int> next{0};
   std::mutex errorLock;
@@ -75,14 +83,19 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
     for (int frame = next++; frame < frames; frame = next++) {
       try {
         SimulatedScan scan;
-        if (kind == "spinning") scan = simulateSpinningScan(scene, caster, spinning, frame, options.scene.seed);
-        else if (kind == "terrestrial") scan = simulateTerrestrialScan(scene, caster, terrestrial, options.scene.seed);
-        else scan = simulateAirborneScan(scene, caster, options.airborne, options.scene.seed);
+        if (kind == "spinning")
+          scan = simulateSpinningScan(scene, caster, spinning, frame, options.scene.seed);
+        else if (kind == "terrestrial")
+          scan = simulateTerrestrialScan(scene, caster, terrestrial, options.scene.seed);
+        else
+          scan = simulateAirborneScan(scene, caster, options.airborne, options.scene.seed);
         // LAS users expect the truth in the classification field too (and the instance as segment).
         if (options.format == "las") io::applySemanticKittiLabels(scan.cloud, scan.labels);
         const std::string name = frameName(frame);
-        io::writeCloud(scan.cloud, (fs::path(outputDir) / "scans" / (name + "." + options.format)).string(), write);
-        io::writeSemanticKittiLabels((fs::path(outputDir) / "labels" / (name + ".label")).string(), scan.labels);
+        io::writeCloud(scan.cloud, (fs::path(outputDir) / "scans" / (name + "." + options.format)).string(),
+                       write);
+        io::writeSemanticKittiLabels((fs::path(outputDir) / "labels" / (name + ".label")).string(),
+                                     scan.labels);
         referencePoses[std::size_t(frame)] = scan.referencePose;
         pointCounts[std::size_t(frame)] = scan.cloud.size();
         progress.update(std::size_t(++done));
@@ -103,9 +116,12 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
 
   // Poses: sensor frame of scan i at its reference time into the map frame = the sensor frame of scan 0.
   io::PoseSequence poses;
-  const Eigen::Matrix4d worldToMap = kind == "airborne" ? Eigen::Matrix4d::Identity() : Eigen::Matrix4d(referencePoses[0].inverse());
+  const Eigen::Matrix4d worldToMap =
+      kind == "airborne" ? Eigen::Matrix4d::Identity() : Eigen::Matrix4d(referencePoses[0].inverse());
   for (int frame = 0; frame < frames; ++frame) {
-    poses.poses.push_back(kind == "airborne" ? Eigen::Matrix4d::Identity() : Eigen::Matrix4d(worldToMap * referencePoses[std::size_t(frame)]));
+    poses.poses.push_back(kind == "airborne"
+                              ? Eigen::Matrix4d::Identity()
+                              : Eigen::Matrix4d(worldToMap * referencePoses[std::size_t(frame)]));
     poses.timestamps.push_back(frame / options.rateHz);
   }
   io::writePoses((fs::path(outputDir) / "poses.txt").string(), poses, io::PoseFormat::Kitti);

@@ -1,5 +1,5 @@
-// `sieve simulate`: a scene, a sensor, a drive; writes scans, SemanticKITTI labels, ground-truth poses and the
-// scene description (issue 3).
+// `sieve simulate`: a scene, a sensor, a drive; writes scans, SemanticKITTI labels, ground-truth poses and
+// the scene description (issue 3).
 #pragma once
 
 #include <cstdint>
@@ -15,16 +15,16 @@ struct SimulationOptions {
   SensorModel sensor;
   int frames = 10;
   double rateHz = 10.0;
-  std::string format = "bin";      // bin | pcd | ply | las
-  std::string order = "auto";      // auto | firing | ring | kitti | organised
+  std::string format = "bin";  // bin | pcd | ply | las
+  std::string order = "auto";  // auto | firing | ring | kitti | organised
   bool reverseAlternateLines = false;
   bool selfHits = true;
   double dropout = 0.002;
-  int columns = 0;                 // 0: from the preset and the rate
+  int columns = 0;  // 0: from the preset and the rate
   TerrestrialOptions terrestrial;
   AirborneOptions airborne;
   int threads = 2;
-  std::string sceneDescription;    // written as DIR/scene.toml (the CLI writes its own options there)
+  std::string sceneDescription;  // written as DIR/scene.toml (the CLI writes its own options there)
 };
 
 struct SimulationSummary {

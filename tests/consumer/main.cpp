@@ -1,6 +1,6 @@
 // A program outside the Sieve tree that uses the installed library: writes and reads back a cloud.
-#include <cstdio>
 #include <sieve/io/cloud_io.h>
+#include <cstdio>
 
 int main(int argc, char** argv) {
   if (argc < 2) return 2;

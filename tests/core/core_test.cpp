@@ -56,7 +56,8 @@ TEST(Classes, TableOfDesign) {
   EXPECT_EQ(className(64), "car");
   EXPECT_EQ(classCodeFromName("pole"), 65);
   EXPECT_FALSE(classCodeFromName("spaceship").has_value());
-  for (std::uint8_t c : {2, 5, 6, 7, 64, 65, 66, 67}) EXPECT_EQ(asprsFromSemanticKitti(semanticKittiFromAsprs(c)), c);
+  for (std::uint8_t c : {2, 5, 6, 7, 64, 65, 66, 67})
+    EXPECT_EQ(asprsFromSemanticKitti(semanticKittiFromAsprs(c)), c);
 }
 
 TEST(AtomicFile, UncommittedWriteLeavesNothing) {
@@ -84,8 +85,10 @@ TEST(Timing, JsonHasTheContractKeys) {
   t.points = 10;
   t.frameMilliseconds = {3, 1, 2};
   t.totalSeconds = 1;
-  EXPECT_EQ(t.toJson(), "{\"command\": \"ground\", \"stages\": {\"read\": 0.750000}, \"total_s\": 1.000000, \"points\": 10, "
-                        "\"frames\": 3, \"median_ms_per_frame\": 2.0000}");
+  EXPECT_EQ(
+      t.toJson(),
+      "{\"command\": \"ground\", \"stages\": {\"read\": 0.750000}, \"total_s\": 1.000000, \"points\": 10, "
+      "\"frames\": 3, \"median_ms_per_frame\": 2.0000}");
 }
 
 TEST(Config, PresetsLoadWithConsistentBeams) {

@@ -2,9 +2,9 @@
 // precedence and determinism as design.md §7 states them.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <cstdio>
 #include <fstream>
-#include <sys/wait.h>
 
 #include "io/cloud_io.h"
 #include "support/test_support.h"
@@ -97,7 +97,8 @@ TEST(Cli, ConvertChainThroughEveryFormatIsLossless) {
   io::writeCloud(cloud, dir.path("a.ply"));
   const std::vector<std::string> chain = {"a.ply", "b.pcd", "c.las", "d.xyz", "e.ply", "f.pcd"};
   for (std::size_t k = 1; k < chain.size(); ++k) {
-    auto r = runSieve("convert " + dir.path(chain[k - 1]) + " " + dir.path(chain[k]) + " --pcd-encoding binary_compressed");
+    auto r = runSieve("convert " + dir.path(chain[k - 1]) + " " + dir.path(chain[k]) +
+                      " --pcd-encoding binary_compressed");
     ASSERT_EQ(r.status, 0) << chain[k] << ": " << r.err;
   }
   PointCloud back = io::readCloud(dir.path("f.pcd"));
@@ -106,7 +107,8 @@ TEST(Cli, ConvertChainThroughEveryFormatIsLossless) {
     EXPECT_NEAR(back.points[i].x, cloud.points[i].x, 1e-6);
     EXPECT_NEAR(back.points[i].y, cloud.points[i].y, 1e-6);
   }
-  for (const char* name : {"intensity", "ring", "time", "return", "classification", "segment", "reflectivity", "range_m"})
+  for (const char* name :
+       {"intensity", "ring", "time", "return", "classification", "segment", "reflectivity", "range_m"})
     test::expectSameAttribute(cloud, back, name);
 }
 
@@ -116,7 +118,9 @@ TEST(Cli, ConvertIsDeterministic) {
   for (const char* ext : {".las", ".pcd", ".ply", ".xyz", ".bin"}) {
     ASSERT_EQ(runSieve("convert " + dir.path("in.ply") + " " + dir.path(std::string("x1") + ext)).status, 0);
     ASSERT_EQ(runSieve("convert " + dir.path("in.ply") + " " + dir.path(std::string("x2") + ext)).status, 0);
-    EXPECT_EQ(test::readBytes(dir.path(std::string("x1") + ext)), test::readBytes(dir.path(std::string("x2") + ext))) << ext;
+    EXPECT_EQ(test::readBytes(dir.path(std::string("x1") + ext)),
+              test::readBytes(dir.path(std::string("x2") + ext)))
+        << ext;
   }
 }
 
@@ -126,8 +130,10 @@ TEST(Cli, BadInputExitsTwoWithOneLineAndNoOutput) {
   EXPECT_EQ(missing.status, 2);
   EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;
   EXPECT_NE(missing.err.find(dir.path("missing.bin")), std::string::npos);
-  test::writeBytes(dir.path("bad.pcd"), "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\n"
-                                        "POINTS 10\nDATA binary\n" + std::string(50, '\1'));
+  test::writeBytes(dir.path("bad.pcd"),
+                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\n"
+                   "POINTS 10\nDATA binary\n" +
+                       std::string(50, '\1'));
   auto truncated = runSieve("convert " + dir.path("bad.pcd") + " " + dir.path("out.ply"));
   EXPECT_EQ(truncated.status, 2);
   EXPECT_NE(truncated.err.find("bad.pcd"), std::string::npos);
@@ -153,13 +159,18 @@ TEST(Cli, ConfigPrecedenceAndUnknownKeys) {
   const std::string file = dir.path("s.bin");
   EXPECT_EQ(points(runSieve("info --json " + file)), 5);  // built-in default xyzi
   // Sensor preset < config file < command line.
-  test::writeBytes(dir.path("preset.toml"), "[sensor]\nname = \"custom\"\nrings = 2\nelevation-deg = [-1.0, 1.0]\n[info]\nbin-layout = \"xyzir\"\n");
+  test::writeBytes(dir.path("preset.toml"),
+                   "[sensor]\nname = \"custom\"\nrings = 2\nelevation-deg = [-1.0, 1.0]\n[info]\nbin-layout "
+                   "= \"xyzir\"\n");
   EXPECT_EQ(points(runSieve("--sensor " + dir.path("preset.toml") + " info --json " + file)), 4);
   test::writeBytes(dir.path("config.toml"), "[info]\nbin-layout = \"xyzi\"\n");
-  EXPECT_EQ(points(runSieve("--sensor " + dir.path("preset.toml") + " --config " + dir.path("config.toml") + " info --json " + file)), 5);
+  EXPECT_EQ(points(runSieve("--sensor " + dir.path("preset.toml") + " --config " + dir.path("config.toml") +
+                            " info --json " + file)),
+            5);
   test::writeBytes(dir.path("top.toml"), "bin-layout = \"xyzir\"\n");
   EXPECT_EQ(points(runSieve("--config " + dir.path("top.toml") + " info --json " + file)), 4);
-  EXPECT_EQ(points(runSieve("--config " + dir.path("top.toml") + " info --json --bin-layout xyzi " + file)), 5);
+  EXPECT_EQ(points(runSieve("--config " + dir.path("top.toml") + " info --json --bin-layout xyzi " + file)),
+            5);
   // Unknown keys are errors naming the key, in any table.
   test::writeBytes(dir.path("typo.toml"), "[info]\nbin-layuot = \"xyzir\"\n");
   auto typo = runSieve("--config " + dir.path("typo.toml") + " info " + file);

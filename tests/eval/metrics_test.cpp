@@ -12,8 +12,9 @@ TEST(GroundMetrics, HandComputedConfusion) {
   // 3 TP, 1 FP, 2 FN, 4 TN, 1 not scored.
   std::vector<bool> predicted = {true, true, true, true, false, false, false, false, false, false, true};
   using G = GroundTruth;
-  std::vector<GroundTruth> truth = {G::Ground, G::Ground, G::Ground, G::NonGround, G::Ground, G::Ground,
-                                    G::NonGround, G::NonGround, G::NonGround, G::NonGround, G::NotScored};
+  std::vector<GroundTruth> truth = {G::Ground,    G::Ground,    G::Ground,    G::NonGround,
+                                    G::Ground,    G::Ground,    G::NonGround, G::NonGround,
+                                    G::NonGround, G::NonGround, G::NotScored};
   BinaryConfusion c = scoreGround(predicted, truth);
   EXPECT_EQ(c.truePositive, 3u);
   EXPECT_EQ(c.falsePositive, 1u);
@@ -37,11 +38,14 @@ TEST(GroundMetrics, Protocols) {
   points[3].z = 0.5f;
   using G = GroundTruth;
   EXPECT_EQ(groundTruthFromLabels(labels, GroundProtocol::Exact),
-            (std::vector<G>{G::Ground, G::Ground, G::NonGround, G::NonGround, G::NonGround, G::NotScored, G::NonGround, G::Ground}));
+            (std::vector<G>{G::Ground, G::Ground, G::NonGround, G::NonGround, G::NonGround, G::NotScored,
+                            G::NonGround, G::Ground}));
   EXPECT_EQ(groundTruthFromLabels(labels, GroundProtocol::PatchworkPlusPlus),
-            (std::vector<G>{G::Ground, G::Ground, G::NotScored, G::NotScored, G::NotScored, G::NotScored, G::NonGround, G::Ground}));
+            (std::vector<G>{G::Ground, G::Ground, G::NotScored, G::NotScored, G::NotScored, G::NotScored,
+                            G::NonGround, G::Ground}));
   EXPECT_EQ(groundTruthFromLabels(labels, GroundProtocol::Patchwork, &points),
-            (std::vector<G>{G::Ground, G::Ground, G::Ground, G::NonGround, G::NotScored, G::NotScored, G::NonGround, G::Ground}));
+            (std::vector<G>{G::Ground, G::Ground, G::Ground, G::NonGround, G::NotScored, G::NotScored,
+                            G::NonGround, G::Ground}));
   EXPECT_THROW(groundTruthFromLabels(labels, GroundProtocol::Patchwork), std::invalid_argument);
 }
 
@@ -49,13 +53,14 @@ TEST(SegmentMetrics, AdjustedRandIndexHandCase) {
   // Contingency {2, 1, 1}: index 1, rows 2, columns 1, expected 1/3 -> (1 - 1/3) / (1.5 - 1/3) = 4/7.
   EXPECT_NEAR(adjustedRandIndex({0, 0, 1, 1}, {0, 0, 1, 2}), 4.0 / 7.0, 1e-12);
   EXPECT_DOUBLE_EQ(adjustedRandIndex({3, 3, 8, 8, 8}, {1, 1, 2, 2, 2}), 1.0);  // relabelling does not matter
-  EXPECT_LT(adjustedRandIndex({0, 0, 0, 1, 1, 1}, {0, 1, 0, 1, 0, 1}), 0.0);  // worse than chance
+  EXPECT_LT(adjustedRandIndex({0, 0, 0, 1, 1, 1}, {0, 1, 0, 1, 0, 1}), 0.0);   // worse than chance
 }
 
 TEST(SegmentMetrics, InstanceIou) {
   // Instance 1 (car): 4 points, segment 7 covers 3 of them plus 1 ground point -> IoU 3 / 5.
   // Instance 2 (pole): 2 points, segment 9 exactly -> IoU 1.
-  const std::vector<std::uint32_t> labels = {10u | 1u << 16, 10u | 1u << 16, 10u | 1u << 16, 10u | 1u << 16, 80u | 2u << 16, 80u | 2u << 16, 40u};
+  const std::vector<std::uint32_t> labels = {
+      10u | 1u << 16, 10u | 1u << 16, 10u | 1u << 16, 10u | 1u << 16, 80u | 2u << 16, 80u | 2u << 16, 40u};
   const std::vector<std::uint32_t> segments = {7, 7, 7, 0, 9, 9, 7};
   SegmentScores s = evaluateSegments(labels, segments);
   ASSERT_EQ(s.instances.size(), 2u);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <random>
 
 #include "core/errors.h"
 #include "io/cloud_io.h"
@@ -56,7 +57,8 @@ TEST_P(EveryFormat, TruncatedData) {
         PointCloud shortCloud = readCloud(dir.path("cut" + ext));
         PointCloud whole = readCloud(dir.path("valid" + ext));
         ASSERT_LE(shortCloud.size(), whole.size());
-        for (std::size_t i = 0; i + 1 < shortCloud.size(); ++i) ASSERT_EQ(shortCloud.points[i].x, whole.points[i].x);
+        for (std::size_t i = 0; i + 1 < shortCloud.size(); ++i)
+          ASSERT_EQ(shortCloud.points[i].x, whole.points[i].x);
       } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("line "), std::string::npos) << e.what();
       }
@@ -99,20 +101,26 @@ TEST(BadInput, WrongMagic) {
 TEST(BadInput, HeaderCountsThatLie) {
   test::ScratchDir dir;
   // PLY claiming a billion vertices must fail before allocating for them.
-  test::writeBytes(dir.path("lie.ply"),
-                   "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\nproperty float y\n"
-                   "property float z\nend_header\n" + std::string(24, '\0'));
+  test::writeBytes(
+      dir.path("lie.ply"),
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n" +
+          std::string(24, '\0'));
   expectInputError(dir.path("lie.ply"), "too short");
-  test::writeBytes(dir.path("lie.pcd"),
-                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 900000000\nHEIGHT 1\n"
-                   "POINTS 900000000\nDATA binary\n" + std::string(24, '\0'));
+  test::writeBytes(
+      dir.path("lie.pcd"),
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 900000000\nHEIGHT 1\n"
+      "POINTS 900000000\nDATA binary\n" +
+          std::string(24, '\0'));
   expectInputError(dir.path("lie.pcd"), "only 24 bytes");
   test::writeBytes(dir.path("disagree.pcd"),
-                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n");
+                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT "
+                   "1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n");
   expectInputError(dir.path("disagree.pcd"), "disagree");
   // PCD compressed data claiming a huge uncompressed size.
-  std::string compressed = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 100000000\nHEIGHT 1\n"
-                           "POINTS 100000000\nDATA binary_compressed\n";
+  std::string compressed =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 100000000\nHEIGHT 1\n"
+      "POINTS 100000000\nDATA binary_compressed\n";
   std::uint32_t sizes[2] = {4, 1200000000u};
   compressed.append(reinterpret_cast<const char*>(sizes), 8);
   compressed += "abcd";
@@ -128,14 +136,17 @@ TEST(BadInput, HeaderCountsThatLie) {
 
 TEST(BadInput, UnknownTypes) {
   test::ScratchDir dir;
-  test::writeBytes(dir.path("t.ply"), "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                                      "property float z\nproperty quaternion q\nend_header\n1 2 3 4\n");
+  test::writeBytes(dir.path("t.ply"),
+                   "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                   "property float z\nproperty quaternion q\nend_header\n1 2 3 4\n");
   expectInputError(dir.path("t.ply"), "unknown property type");
-  test::writeBytes(dir.path("t.pcd"), "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
-                                      "POINTS 1\nDATA ascii\n1 2 3\n");
+  test::writeBytes(dir.path("t.pcd"),
+                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                   "POINTS 1\nDATA ascii\n1 2 3\n");
   expectInputError(dir.path("t.pcd"), "unknown PCD field type");
-  test::writeBytes(dir.path("enc.pcd"), "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
-                                        "POINTS 1\nDATA zip\n");
+  test::writeBytes(dir.path("enc.pcd"),
+                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                   "POINTS 1\nDATA zip\n");
   expectInputError(dir.path("enc.pcd"), "unknown PCD DATA encoding");
   std::string las = validFile(dir, ".las", 5);
   las[104] = char(4);  // waveform point format
@@ -160,8 +171,9 @@ TEST(BadInput, NonFiniteCoordinatesAreKeptAsInvalidPoints) {
   EXPECT_EQ(counts.nonFinite, 2u);
   EXPECT_EQ(counts.valid, 2u);
   EXPECT_EQ(c.points[3].x, 4.0f);  // order preserved
-  test::writeBytes(dir.path("nan.pcd"), "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
-                                        "POINTS 2\nDATA ascii\nnan nan nan\n1 2 3\n");
+  test::writeBytes(dir.path("nan.pcd"),
+                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                   "POINTS 2\nDATA ascii\nnan nan nan\n1 2 3\n");
   EXPECT_EQ(countPoints(readCloud(dir.path("nan.pcd"))).nonFinite, 1u);
 }
 
@@ -195,6 +207,98 @@ TEST(Lzf, RoundTripAndCorruption) {
   // Wrong output size is rejected.
   EXPECT_FALSE(lzfDecompress(reinterpret_cast<const unsigned char*>(packed.data()), packed.size(),
                              reinterpret_cast<unsigned char*>(out.data()), out.size() - 1));
+}
+
+}  // namespace
+}  // namespace sieve::io
+
+namespace sieve::io {
+namespace {
+
+// A cheap mutation fuzz: corrupted copies of valid files either read or fail with InputError, never crash or
+// hang (the sanitizer build runs this too). The hardening issue adds coverage-guided fuzzing.
+TEST(BadInput, CorruptedFilesNeverCrash) {
+  test::ScratchDir dir;
+  std::mt19937 rng(99);
+  for (const char* ext : {".ply", ".pcd", ".las", ".xyz", ".bin"}) {
+    for (const char* variant : {"a", "b"}) {
+      PointCloud cloud = test::makeTestCloud(40, 5);
+      WriteOptions options;
+      if (std::string(variant) == "b") {
+        options.pcdEncoding = "binary_compressed";
+        options.plyEncoding = "ascii";
+        options.lasPointFormat = 3;
+      }
+      const std::string valid = dir.path(std::string("valid") + variant + ext);
+      writeCloud(cloud, valid, options);
+      const std::string bytes = test::readBytes(valid);
+      for (int trial = 0; trial < 150; ++trial) {
+        std::string mutated = bytes;
+        const int edits = 1 + int(rng() % 8);
+        for (int e = 0; e < edits; ++e) {
+          const std::size_t at = rng() % mutated.size();
+          switch (rng() % 4) {
+            case 0:
+              mutated[at] = char(rng());
+              break;
+            case 1:
+              mutated[at] = char(0xFF);
+              break;
+            case 2:
+              mutated.resize(at);
+              break;
+            default:
+              mutated.insert(at, 1, char(rng()));
+              break;
+          }
+          if (mutated.empty()) mutated = "x";
+        }
+        const std::string path = dir.path(std::string("m") + ext);
+        test::writeBytes(path, mutated);
+        try {
+          PointCloud c = readCloud(path);
+          c.checkConsistent();
+        } catch (const InputError&) {
+        }
+      }
+    }
+  }
+}
+
+TEST(Las, HeaderBoundsAndCountsByReturn) {
+  test::ScratchDir dir;
+  PointCloud cloud;
+  cloud.points = {{1.0f, 2.0f, 3.0f}, {-4.0f, 5.5f, 0.25f}, {2.0f, -1.0f, 9.0f}};
+  cloud.returnNumber = {1, 2, 1};
+  cloud.classification = {2, 64, 5};
+  writeCloud(cloud, dir.path("h.las"));
+  const std::string bytes = test::readBytes(dir.path("h.las"));
+  auto f64 = [&](std::size_t at) {
+    double v;
+    std::memcpy(&v, bytes.data() + at, 8);
+    return v;
+  };
+  auto u64 = [&](std::size_t at) {
+    std::uint64_t v;
+    std::memcpy(&v, bytes.data() + at, 8);
+    return v;
+  };
+  EXPECT_EQ(bytes[24], 1);
+  EXPECT_EQ(bytes[25], 4);           // LAS 1.4
+  EXPECT_EQ(bytes[104], 6);          // point format 6 for labelled output
+  EXPECT_DOUBLE_EQ(f64(179), 2.0);   // max x
+  EXPECT_DOUBLE_EQ(f64(187), -4.0);  // min x
+  EXPECT_DOUBLE_EQ(f64(195), 5.5);   // max y
+  EXPECT_DOUBLE_EQ(f64(219), 0.25);  // min z
+  EXPECT_EQ(u64(247), 3u);           // number of points
+  EXPECT_EQ(u64(255), 2u);           // first returns
+  EXPECT_EQ(u64(263), 1u);           // second returns
+  EXPECT_EQ(readCloud(dir.path("h.las")).classification, (std::vector<std::uint8_t>{2, 64, 5}));
+  // Legacy format 1: class codes >= 32 become 1 (design.md §1), and the header is LAS 1.2.
+  writeLas(cloud, dir.path("l.las"), 1);
+  const std::string legacy = test::readBytes(dir.path("l.las"));
+  EXPECT_EQ(legacy[25], 2);
+  EXPECT_EQ(readCloud(dir.path("l.las")).classification, (std::vector<std::uint8_t>{2, 1, 5}));
 }
 
 }  // namespace

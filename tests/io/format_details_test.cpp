@@ -15,8 +15,10 @@ namespace {
 TEST(Ply, SkipsFacesAndListsAndReadsBigEndian) {
   test::ScratchDir dir;
   std::string header =
-      "ply\nformat binary_big_endian 1.0\ncomment made by hand\nelement vertex 2\nproperty double x\nproperty double y\n"
-      "property double z\nproperty list uchar int vertex_indices\nproperty uchar classification\nelement face 1\n"
+      "ply\nformat binary_big_endian 1.0\ncomment made by hand\nelement vertex 2\nproperty double "
+      "x\nproperty double y\n"
+      "property double z\nproperty list uchar int vertex_indices\nproperty uchar classification\nelement "
+      "face 1\n"
       "property list uchar int vertex_indices\nend_header\n";
   std::string body;
   auto putDouble = [&](double v) {
@@ -94,7 +96,8 @@ TEST(Xyz, HeaderNamesDelimitersAndColumnMapping) {
 
 TEST(Xyz, UtmCoordinatesRoundTripAtTheFilesPrecision) {
   test::ScratchDir dir;
-  const std::string text = "# x y z\n684766.39 5018007.25 0.00\n684993.29 5017773.08 29.97\n684880.01 5017890.12 15.55\n";
+  const std::string text =
+      "# x y z\n684766.39 5018007.25 0.00\n684993.29 5017773.08 29.97\n684880.01 5017890.12 15.55\n";
   test::writeBytes(dir.path("utm.xyz"), text);
   PointCloud cloud = readCloud(dir.path("utm.xyz"));
   EXPECT_EQ(cloud.metadata.asciiDecimals, 2);
@@ -107,7 +110,8 @@ TEST(Poses, KittiTumAndMatrixRoundTrip) {
   PoseSequence seq;
   for (int k = 0; k < 5; ++k) {
     Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-    m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix();
+    m.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix();
     m.topRightCorner<3, 1>() = Eigen::Vector3d(1.5 * k, -0.25 * k, 0.01 * k);
     seq.poses.push_back(m);
     seq.timestamps.push_back(1000.0 + 0.1 * k);

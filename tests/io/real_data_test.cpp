@@ -25,7 +25,8 @@ TEST(RealData, KittiFrameAndLabels) {
   EXPECT_EQ(attributeNames(cloud), std::vector<std::string>{"intensity"});
   auto labels = readSemanticKittiLabels(test::dataDir() + "/kitti00/000000.label", (long long)cloud.size());
   applySemanticKittiLabels(cloud, labels);
-  std::size_t ground = std::count(cloud.classification.begin(), cloud.classification.end(), code(PointClass::Ground));
+  std::size_t ground =
+      std::count(cloud.classification.begin(), cloud.classification.end(), code(PointClass::Ground));
   EXPECT_GT(ground, 50000u);  // roughly half of a KITTI frame is road, sidewalk and terrain
   EXPECT_LT(ground, 80000u);
 }
@@ -111,7 +112,8 @@ TEST(RealData, AirborneLasWithClassesAndCrs) {
       ASSERT_EQ(std::llround(world(cloud) / 0.01), std::llround(world(b) / 0.01)) << "point " << i;
     }
   }
-  for (const char* name : {"intensity", "return", "classification", "number_of_returns", "gps_time", "scan_angle"})
+  for (const char* name :
+       {"intensity", "return", "classification", "number_of_returns", "gps_time", "scan_angle"})
     test::expectSameAttribute(cloud, b, name);
   // The coordinate reference records travel with the points.
   ASSERT_EQ(b.metadata.vlrs.size(), cloud.metadata.vlrs.size());

@@ -18,7 +18,9 @@ struct RoundTripCase {
   std::vector<std::string> attributes;  // expected to survive exactly
 };
 
-void PrintTo(const RoundTripCase& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const RoundTripCase& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class RoundTrip : public ::testing::TestWithParam<RoundTripCase> {};
 
@@ -47,20 +49,50 @@ TEST_P(RoundTrip, KeepsPointsAndAttributes) {
   EXPECT_EQ(test::readBytes(path), test::readBytes(again));
 }
 
-const std::vector<std::string> kAll = {"intensity", "ring", "time", "return", "classification", "segment", "reflectivity", "range_m"};
+const std::vector<std::string> kAll = {"intensity",      "ring",    "time",         "return",
+                                       "classification", "segment", "reflectivity", "range_m"};
 
-INSTANTIATE_TEST_SUITE_P(
-    Formats, RoundTrip,
-    ::testing::Values(RoundTripCase{"PlyBinary", ".ply", {}, kAll},
-                      RoundTripCase{"PlyBigEndian", ".ply", [] { WriteOptions o; o.plyEncoding = "binary-big-endian"; return o; }(), kAll},
-                      RoundTripCase{"PlyAscii", ".ply", [] { WriteOptions o; o.plyEncoding = "ascii"; return o; }(), kAll},
-                      RoundTripCase{"PcdBinary", ".pcd", {}, kAll},
-                      RoundTripCase{"PcdAscii", ".pcd", [] { WriteOptions o; o.pcdEncoding = "ascii"; return o; }(), kAll},
-                      RoundTripCase{"PcdCompressed", ".pcd", [] { WriteOptions o; o.pcdEncoding = "binary_compressed"; return o; }(), kAll},
-                      RoundTripCase{"Xyz", ".xyz", {}, kAll},
-                      RoundTripCase{"Csv", ".csv", [] { WriteOptions o; o.xyzDelimiter = ','; return o; }(), kAll},
-                      RoundTripCase{"Las14", ".las", {}, kAll}),
-    [](const auto& param) { return param.param.name; });
+INSTANTIATE_TEST_SUITE_P(Formats, RoundTrip,
+                         ::testing::Values(RoundTripCase{"PlyBinary", ".ply", {}, kAll},
+                                           RoundTripCase{"PlyBigEndian", ".ply",
+                                                         [] {
+                                                           WriteOptions o;
+                                                           o.plyEncoding = "binary-big-endian";
+                                                           return o;
+                                                         }(),
+                                                         kAll},
+                                           RoundTripCase{"PlyAscii", ".ply",
+                                                         [] {
+                                                           WriteOptions o;
+                                                           o.plyEncoding = "ascii";
+                                                           return o;
+                                                         }(),
+                                                         kAll},
+                                           RoundTripCase{"PcdBinary", ".pcd", {}, kAll},
+                                           RoundTripCase{"PcdAscii", ".pcd",
+                                                         [] {
+                                                           WriteOptions o;
+                                                           o.pcdEncoding = "ascii";
+                                                           return o;
+                                                         }(),
+                                                         kAll},
+                                           RoundTripCase{"PcdCompressed", ".pcd",
+                                                         [] {
+                                                           WriteOptions o;
+                                                           o.pcdEncoding = "binary_compressed";
+                                                           return o;
+                                                         }(),
+                                                         kAll},
+                                           RoundTripCase{"Xyz", ".xyz", {}, kAll},
+                                           RoundTripCase{"Csv", ".csv",
+                                                         [] {
+                                                           WriteOptions o;
+                                                           o.xyzDelimiter = ',';
+                                                           return o;
+                                                         }(),
+                                                         kAll},
+                                           RoundTripCase{"Las14", ".las", {}, kAll}),
+                         [](const auto& param) { return param.param.name; });
 
 TEST(RoundTrip, BinXyzirKeepsIntensityAndRing) {
   test::ScratchDir dir;

@@ -8,7 +8,9 @@
 namespace sieve {
 namespace {
 
-ScanStructure analyse(const PointCloud& cloud) { return analyseScanStructure(cloud, loadAllSensorPresets()); }
+ScanStructure analyse(const PointCloud& cloud) {
+  return analyseScanStructure(cloud, loadAllSensorPresets());
+}
 
 TEST(ScanStructure, KittiOrderGives64RingsAndHdl64e) {
   SIEVE_REQUIRE_DATA("kitti00/000000.bin");

@@ -7,12 +7,12 @@
 #include <map>
 
 #include "core/config.h"
+#include "io/cloud_io.h"
+#include "io/poses.h"
 #include "sim/lidar_sim.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
 #include "sim/simulate.h"
-#include "io/cloud_io.h"
-#include "io/poses.h"
 #include "support/test_support.h"
 
 namespace sieve::sim {
@@ -25,7 +25,8 @@ struct Fixture {
   SpinningOptions options;
 };
 
-Fixture makeFixture(const std::string& kind, double noise, const std::string& order = "firing", double speed = 5.0) {
+Fixture makeFixture(const std::string& kind, double noise, const std::string& order = "firing",
+                    double speed = 5.0) {
   SceneOptions so;
   so.kind = kind;
   so.seed = 7;
@@ -64,7 +65,8 @@ TEST(Simulator, GroundPointsLieOnTheTerrain) {
     for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
       const std::uint16_t id = scan.labels[i] & 0xFFFF;
       if (id != 40 && id != 72) continue;  // terrain surface (sidewalk slabs are boxes on top of it)
-      const Eigen::Vector3d w = toWorld(f.scene, scan.cloud.points[i], scan.cloud.time[i] + scan.referenceTime);
+      const Eigen::Vector3d w =
+          toWorld(f.scene, scan.cloud.points[i], scan.cloud.time[i] + scan.referenceTime);
       ASSERT_NEAR(w.z(), f.scene.terrain.height(w.x(), w.y()), 2e-4) << kind << " point " << i;
       ++checked;
     }
@@ -181,7 +183,8 @@ TEST(Simulator, InstancesAreStableAcrossFrames) {
     if (it == boxesB.end()) continue;
     ++shared;
     // The same object: boxes overlap in the world (or touch, for thin objects seen from two places).
-    EXPECT_TRUE(((box.lo.array() - 0.3) <= it->second.hi.array()).all() && ((it->second.lo.array() - 0.3) <= box.hi.array()).all())
+    EXPECT_TRUE(((box.lo.array() - 0.3) <= it->second.hi.array()).all() &&
+                ((it->second.lo.array() - 0.3) <= box.hi.array()).all())
         << "instance " << instance;
   }
   EXPECT_GT(shared, 20u);
@@ -222,17 +225,22 @@ TEST(Simulator, PosesReproduceTheStaticWorld) {
       if ((labels[i] & 0xFFFF) != 72) continue;
       const auto& p = cloud.points[i];
       double fraction = std::fmod(-std::atan2(double(p.y), double(p.x)) / (2 * kPi) + 1.0, 1.0);
-      // Constant velocity between this frame's pose and the next (the last frame extrapolates the previous step).
+      // Constant velocity between this frame's pose and the next (the last frame extrapolates the previous
+      // step).
       const Eigen::Matrix4d& a = poses.poses[std::size_t(frame)];
-      const Eigen::Matrix4d b = frame + 1 < 6 ? poses.poses[std::size_t(frame + 1)]
-                                              : Eigen::Matrix4d(a * poses.poses[std::size_t(frame - 1)].inverse() * a);
+      const Eigen::Matrix4d b = frame + 1 < 6
+                                    ? poses.poses[std::size_t(frame + 1)]
+                                    : Eigen::Matrix4d(a * poses.poses[std::size_t(frame - 1)].inverse() * a);
       Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
-      const Eigen::Quaterniond qa(Eigen::Matrix3d(a.topLeftCorner<3, 3>())), qb(Eigen::Matrix3d(b.topLeftCorner<3, 3>()));
+      const Eigen::Quaterniond qa(Eigen::Matrix3d(a.topLeftCorner<3, 3>())),
+          qb(Eigen::Matrix3d(b.topLeftCorner<3, 3>()));
       pose.topLeftCorner<3, 3>() = qa.slerp(fraction, qb).toRotationMatrix();
-      pose.topRightCorner<3, 1>() = (1 - fraction) * a.topRightCorner<3, 1>() + fraction * b.topRightCorner<3, 1>();
+      pose.topRightCorner<3, 1>() =
+          (1 - fraction) * a.topRightCorner<3, 1>() + fraction * b.topRightCorner<3, 1>();
       const Eigen::Vector4d w = world0 * pose * Eigen::Vector4d(p.x, p.y, p.z, 1);
       // Within a sweep the robot's pitch follows the terrain, not a constant rate: a little slack with range.
-      ASSERT_NEAR(w.z(), scene.terrain.height(w.x(), w.y()), 0.01 + 0.001 * std::hypot(p.x, p.y)) << frame << " " << i;
+      ASSERT_NEAR(w.z(), scene.terrain.height(w.x(), w.y()), 0.01 + 0.001 * std::hypot(p.x, p.y))
+          << frame << " " << i;
       ++checked;
     }
     EXPECT_GT(checked, 3000u);
@@ -255,7 +263,9 @@ TEST(Simulator, SameSeedGivesIdenticalFilesWhateverTheThreads) {
   o.scene.seed = 12;
   runSimulation(o, dir.path("c"));
   for (const char* file : {"scans/000002.bin", "labels/000001.label", "poses.txt"}) {
-    EXPECT_EQ(test::readBytes(dir.path(std::string("a/") + file)), test::readBytes(dir.path(std::string("b/") + file))) << file;
+    EXPECT_EQ(test::readBytes(dir.path(std::string("a/") + file)),
+              test::readBytes(dir.path(std::string("b/") + file)))
+        << file;
   }
   EXPECT_NE(test::readBytes(dir.path("a/scans/000000.bin")), test::readBytes(dir.path("c/scans/000000.bin")));
 }
@@ -273,8 +283,9 @@ TEST(Simulator, TerrestrialAndAirborneScans) {
   air.density = 2.0;
   SimulatedScan als = simulateAirborneScan(scene, caster, air, 1);
   const HeightField& t = scene.terrain;
-  const double area = ((t.nx - 1) * t.cell - 30) * ((t.ny - 1) * t.cell - 30);  // the flight covers all but a 15 m border
-  EXPECT_NEAR(double(als.cloud.size()) / area, 2.0, 0.6);  // about the asked density
+  const double area =
+      ((t.nx - 1) * t.cell - 30) * ((t.ny - 1) * t.cell - 30);  // the flight covers all but a 15 m border
+  EXPECT_NEAR(double(als.cloud.size()) / area, 2.0, 0.6);       // about the asked density
   std::size_t ground = 0;
   for (std::size_t i = 0; i < als.cloud.size(); ++i) {
     if ((als.labels[i] & 0xFFFF) != 72) continue;

@@ -1,14 +1,14 @@
 #include "test_support.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
-#include <unistd.h>
 
 namespace sieve::test {
 
@@ -26,7 +26,8 @@ ScratchDir::ScratchDir() {
   static int counter = 0;
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "scratch";
-  root_ = fs::temp_directory_path() / ("sieve-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + name);
+  root_ = fs::temp_directory_path() /
+          ("sieve-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + name);
   fs::remove_all(root_);
   fs::create_directories(root_);
 }
@@ -110,7 +111,8 @@ void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::st
   ASSERT_TRUE(fa.has_value()) << name << " missing in first cloud";
   ASSERT_TRUE(fb.has_value()) << name << " missing in second cloud";
   ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(fa->get(i), fb->get(i)) << name << " differs at point " << i;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    ASSERT_EQ(fa->get(i), fb->get(i)) << name << " differs at point " << i;
 }
 
 }  // namespace sieve::test

@@ -13,9 +13,11 @@ namespace sieve::test {
 // ../shared/data beside the project root, or $SIEVE_DATA_DIR. Empty when absent.
 std::string dataDir();
 // Skips the current test with a message when a real data file is absent.
-#define SIEVE_REQUIRE_DATA(relative)                                                          \
-  std::string dataFile = ::sieve::test::dataDir().empty() ? "" : ::sieve::test::dataDir() + "/" + (relative); \
-  if (dataFile.empty() || !std::filesystem::exists(dataFile)) GTEST_SKIP() << "real data absent: " << (relative)
+#define SIEVE_REQUIRE_DATA(relative)                                                       \
+  std::string dataFile =                                                                   \
+      ::sieve::test::dataDir().empty() ? "" : ::sieve::test::dataDir() + "/" + (relative); \
+  if (dataFile.empty() || !std::filesystem::exists(dataFile))                              \
+  GTEST_SKIP() << "real data absent: " << (relative)
 
 // A fresh empty folder for this test, removed when the object dies.
 class ScratchDir {

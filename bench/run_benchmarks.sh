@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# `make bench`: every benchmark with its peer in the same run, and whole-command timings.
+# Figures vary on this shared machine: compare rows of one run, not runs of different days.
+set -euo pipefail
+build=${1:-build}
+sieve=$build/apps/sieve/sieve
+echo "== I/O: one KITTI-sized frame (Sieve readers/writers; BM_Peer_* is PCL on the same file)"
+"$build/bench/bench_io" --benchmark_min_time=0.5
+echo
+echo "== Simulator: one frame per sensor, one thread"
+"$build/bench/bench_sim" --benchmark_min_time=0.5
+echo
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+echo "== sieve simulate: 50-frame HDL-32E urban sequence at 10 Hz (target < 10 s here, 2 threads)"
+start=$(date +%s.%N)
+"$sieve" -q --sensor hdl32e simulate --scene urban --frames 50 --speed 5 --seed 1 -o "$tmp/seq"
+end=$(date +%s.%N)
+echo "   $(awk "BEGIN{printf \"%.2f\", $end - $start}") s, $(du -sh "$tmp/seq" | cut -f1) written"
+echo "== sieve simulate: terrestrial station, 0.2 x 0.1 deg (about 1 M points)"
+start=$(date +%s.%N)
+"$sieve" -q --sensor tls simulate --scene park --seed 4 -o "$tmp/tls"
+end=$(date +%s.%N)
+echo "   $(awk "BEGIN{printf \"%.2f\", $end - $start}") s"
