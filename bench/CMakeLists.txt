@@ -1,6 +1,6 @@
 # Benchmarks (Google Benchmark), each side by side with a peer where one exists. Run them with `make bench`.
 find_package(benchmark REQUIRED)
-find_package(PCL 1.10 QUIET COMPONENTS common io)
+sieve_find_pcl(common io)
 
 add_executable(bench_io bench_io.cpp)
 target_link_libraries(bench_io PRIVATE sieve_lib benchmark::benchmark)

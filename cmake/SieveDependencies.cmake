@@ -10,3 +10,13 @@ if(NOT CLI11_FOUND)
   target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
 endif()
 find_package(Threads REQUIRED)
+
+# PCL, for the peers in benchmarks and tests and for the algorithms that call it. Debian 12's VTK 9.1 package
+# config (which PCL's config loads) names MPI::MPI_C in a link interface even when no MPI is installed, and
+# configuring then fails; Sieve uses no VTK, so an empty stand-in target is enough.
+macro(sieve_find_pcl)
+  if(NOT TARGET MPI::MPI_C)
+    add_library(MPI::MPI_C INTERFACE IMPORTED)
+  endif()
+  find_package(PCL 1.10 QUIET COMPONENTS ${ARGN})
+endmacro()
