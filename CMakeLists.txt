@@ -17,6 +17,7 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+include(GNUInstallDirs)  # before any target names install paths
 include(cmake/SieveDependencies.cmake)
 include(cmake/SieveWarnings.cmake)
 

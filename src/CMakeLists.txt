@@ -8,6 +8,12 @@ add_library(sieve_lib
   core/timing.cpp
   eval/evaluate.cpp
   eval/metrics.cpp
+  ground/break_points.cpp
+  ground/gradient_field.cpp
+  ground/mean_height.cpp
+  ground/range_ground.cpp
+  ground/range_segments.cpp
+  ground/region_growing.cpp
   io/binary.cpp
   io/cloud_io.cpp
   io/kitti_bin.cpp
@@ -18,6 +24,7 @@ add_library(sieve_lib
   io/poses.cpp
   io/text.cpp
   io/xyz.cpp
+  range/range_image.cpp
   range/scan_structure.cpp
   sim/lidar_sim.cpp
   sim/ray_caster.cpp
@@ -28,9 +35,8 @@ add_library(sieve::sieve ALIAS sieve_lib)
 set_target_properties(sieve_lib PROPERTIES OUTPUT_NAME sieve EXPORT_NAME sieve)
 target_include_directories(sieve_lib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sieve>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)  # consumers write <sieve/io/cloud_io.h>
 target_link_libraries(sieve_lib PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPLUSPLUS Threads::Threads)
-include(GNUInstallDirs)
 target_compile_definitions(sieve_lib PRIVATE
   SIEVE_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
   SIEVE_INSTALL_CONFIG_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sieve/configs"

@@ -6,6 +6,7 @@ add_executable(sieve
   cmd_convert.cpp
   cmd_simulate.cpp
   cmd_evaluate.cpp
+  cmd_ground.cpp
 )
 target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
 target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")

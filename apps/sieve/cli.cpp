@@ -13,9 +13,10 @@ CommandSpec infoCommand();
 CommandSpec convertCommand();
 CommandSpec simulateCommand();
 CommandSpec evaluateCommand();
+CommandSpec groundCommand();
 
 std::vector<CommandSpec> allCommands() {
-  return {infoCommand(), convertCommand(), simulateCommand(), evaluateCommand()};
+  return {infoCommand(), convertCommand(), simulateCommand(), groundCommand(), evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {

@@ -1,0 +1,164 @@
+// sieve ground IN -o OUT.ply: ground, noise and range-image segments per point (design.md §3, §7).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <optional>
+
+#include "cli.h"
+#include "core/classes.h"
+#include "core/errors.h"
+#include "core/log.h"
+#include "ground/range_ground.h"
+#include "range/scan_structure.h"
+
+namespace sieve::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct GroundOptions {
+  std::string input, output, method = "range";
+  io::ReadOptions read;
+  RangeGroundParams params;
+};
+
+// The output contract: x y z intensity classification segment, one vertex per input point in input order.
+PointCloud labelledCloud(const PointCloud& in, const std::vector<std::uint8_t>& classification,
+                         const std::vector<std::uint32_t>& segment) {
+  PointCloud out;
+  out.origin = in.origin;
+  out.points = in.points;
+  out.intensity = in.intensity.empty() ? std::vector<float>(in.size(), 0.0f) : in.intensity;
+  out.classification = classification;
+  out.segment = segment;
+  return out;
+}
+
+}  // namespace
+
+CommandSpec groundCommand() {
+  return {
+      "ground", "Label ground, noise and objects of spinning-LiDAR scans on the range image ([A])",
+      [](CLI::App& app) -> CommandRunner {
+        auto o = std::make_shared<GroundOptions>();
+        auto& p = o->params;
+        app.add_option("input", o->input, "Scan file or folder of scans")->required();
+        app.add_option("-o,--output", o->output, "Output .ply (or a folder, for a folder of scans)")
+            ->required();
+        app.add_option("--method", o->method,
+                       "range ([A]: gradient, region growing, break points, mean height) or naive")
+            ->check(CLI::IsMember({"range", "naive"}))
+            ->capture_default_str();
+        app.add_option("--gradient-threshold", p.gradientThreshold,
+                       "Max ground gradient |dz|/horizontal distance")
+            ->check(CLI::Range(0.01, 10.0))
+            ->capture_default_str();
+        app.add_option("--gradient-baseline", p.gradientBaseline, "m: min horizontal span of a gradient")
+            ->check(CLI::Range(0.0, 5.0))
+            ->capture_default_str();
+        app.add_option("--max-edge-length", p.image.maxEdgeLength, "m: edge limit at zero range")
+            ->check(CLI::Range(0.01, 100.0))
+            ->capture_default_str();
+        app.add_option("--max-edge-growth", p.image.maxEdgeGrowth, "m/m: growth of the edge limit with range")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
+        app.add_option("--max-column-gap", p.image.maxColumnGap,
+                       "Columns a ring edge may skip over missing returns")
+            ->check(CLI::Range(1, 64))
+            ->capture_default_str();
+        app.add_option("--break-lambda", p.breakLambdaDeg, "deg: Borges-Aldon lambda of the break-point test")
+            ->check(CLI::Range(0.5, 89.0))
+            ->capture_default_str();
+        app.add_option("--range-sigma", p.rangeSigma,
+                       "m: range noise of the break-point test (<0: the sensor's)")
+            ->capture_default_str();
+        app.add_option("--break-iterations", p.breakIterations, "Passes of the break-point stage")
+            ->check(CLI::Range(0, 100))
+            ->capture_default_str();
+        app.add_option("--mean-height-threshold", p.meanHeightThreshold,
+                       "m: max |z - window mean| to join the ground")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
+        app.add_option("--window-columns", p.windowColumns, "Columns of the mean-height window")
+            ->check(CLI::Range(1, 1001))
+            ->capture_default_str();
+        app.add_option("--window-rings", p.windowRings, "Rings of the mean-height window")
+            ->check(CLI::Range(1, 65))
+            ->capture_default_str();
+        app.add_option("--mean-height-iterations", p.meanHeightIterations, "Passes of the mean-height stage")
+            ->check(CLI::Range(0, 100))
+            ->capture_default_str();
+        app.add_option("--segment-angle", p.segmentAngleDeg,
+                       "deg: depth_clustering angle for joining neighbours")
+            ->check(CLI::Range(0.1, 89.0))
+            ->capture_default_str();
+        app.add_option("--min-segment-points", p.minSegmentPoints, "Smaller components stay unsegmented")
+            ->check(CLI::Range(1, 1000000))
+            ->capture_default_str();
+        addReadOptions(app, o->read);
+        return [o](Context& context) {
+          if (o->method == "naive") {
+            o->params.adaptiveBreakPoints = false;
+            o->params.meanHeightEvaluation = false;
+          }
+          std::error_code ec;
+          const bool folder = fs::is_directory(o->input, ec);
+          const auto files = expandInputs({o->input});
+          if (folder) fs::create_directories(o->output, ec);
+          RangeGroundSegmenter segmenter(o->params);
+          std::optional<SensorModel> detected;
+          Progress progress("ground", files.size());
+          std::vector<std::uint8_t> classification;
+          std::vector<std::uint32_t> segment;
+          std::size_t done = 0;
+          for (const auto& file : files) {
+            PointCloud cloud;
+            {
+              ScopedStage stage(context.timing, "read");
+              cloud = io::readCloud(file, o->read);
+            }
+            const SensorModel* sensor = context.sensor ? &*context.sensor : nullptr;
+            if (!sensor) {
+              if (!detected) {
+                ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
+                if (s.sensor.empty())
+                  throw UsageError(file +
+                                   ": no sensor preset fits this scan; give --sensor NAME|FILE, or use "
+                                   "--method column for clouds without rings");
+                detected = loadSensorPreset(s.sensor);
+                logDebug(file + ": sensor " + s.sensor + " detected");
+              }
+              sensor = &*detected;
+            }
+            const auto start = std::chrono::steady_clock::now();
+            {
+              ScopedStage stage(context.timing, "ground");
+              ScanOrganisation organisation = organiseScan(cloud, *sensor, file);
+              segmenter.segment(cloud, organisation, *sensor, classification, segment);
+            }
+            context.timing.frameMilliseconds.push_back(
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+            context.timing.points += cloud.size();
+            const std::string out =
+                folder ? (fs::path(o->output) / (fs::path(file).stem().string() + ".ply")).string()
+                       : o->output;
+            {
+              ScopedStage stage(context.timing, "write");
+              io::writeCloud(labelledCloud(cloud, classification, segment), out);
+            }
+            const auto& st = segmenter.stats();
+            logDebug(file + ": " + std::to_string(st.rings) + "x" + std::to_string(st.columns) +
+                     " image, seeds " + std::to_string(st.seeds) + ", grown " + std::to_string(st.grown) +
+                     ", break points +" + std::to_string(st.joinedByBreakPoints) + " -" +
+                     std::to_string(st.removedByBreakPoints) + ", mean height +" +
+                     std::to_string(st.joinedByMeanHeight) + ", ground " + std::to_string(st.ground) +
+                     ", noise " + std::to_string(st.noise) + ", segments " + std::to_string(st.segments));
+            progress.update(++done);
+          }
+          return 0;
+        };
+      }};
+}
+
+}  // namespace sieve::cli

@@ -1,0 +1,69 @@
+// Stage 3 of [A]: adaptive break points (Borges & Aldon) at the boundary of the grown region, both ways
+// ([A] Fig. 9). On one ring, projected to the horizontal plane, consecutive points p(n-1), p(n) with range
+// r(n-1) and angular step dphi break when |p(n) - p(n-1)| > r(n-1) sin(dphi) / sin(lambda - dphi) + 3
+// sigma_r. A non-ground point with no break to a ground neighbour joins the ground (uneven ground growing
+// missed); a ground boundary point that breaks from every ground neighbour on its ring leaves it (a small
+// obstacle that growing took in). Repeated until nothing changes, at most break-iterations times.
+#include <cmath>
+
+#include "range_ground.h"
+
+namespace sieve {
+
+void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigma) {
+  const double lambda = params_.breakLambdaDeg * 3.14159265358979323846 / 180.0;
+  const int columns = image_.columns;
+  auto breaks = [&](std::int32_t a, std::int32_t b) {
+    const Point3f &p = cloud.points[std::size_t(a)], &q = cloud.points[std::size_t(b)];
+    const double dx = double(q.x) - p.x, dy = double(q.y) - p.y;
+    int columnGap = std::abs(image_.columnOf(image_.pointCell[std::size_t(a)]) -
+                             image_.columnOf(image_.pointCell[std::size_t(b)]));
+    columnGap = std::min(columnGap, columns - columnGap);
+    const double dphi = std::max(1, columnGap) * image_.azimuthStep;
+    if (dphi >= lambda) return true;
+    const double r = horizontal_[std::size_t(a)];
+    const double limit = r * std::sin(dphi) / std::sin(lambda - dphi) + 3.0 * sigma;
+    return dx * dx + dy * dy > limit * limit;
+  };
+  std::vector<std::int32_t> joined, removed;
+  for (int pass = 0; pass < params_.breakIterations; ++pass) {
+    joined.clear();
+    removed.clear();
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      if (!image_.holds(std::int32_t(i))) continue;
+      const std::int32_t left = image_.neighbourOf(std::int32_t(i), kLeft),
+                         right = image_.neighbourOf(std::int32_t(i), kRight);
+      if (!ground_[i]) {
+        // Join: no break towards a ground neighbour on the ring.
+        for (std::int32_t q : {left, right})
+          if (q >= 0 && ground_[std::size_t(q)] && !breaks(q, std::int32_t(i))) {
+            joined.push_back(std::int32_t(i));
+            break;
+          }
+        continue;
+      }
+      // Leave: on the boundary (some neighbour missing or not ground) and broken from every ground ring
+      // neighbour.
+      bool boundary = false;
+      for (int d = 0; d < 4; ++d) {
+        const std::int32_t q = image_.neighbourOf(std::int32_t(i), Direction(d));
+        boundary |= q < 0 || !ground_[std::size_t(q)];
+      }
+      if (!boundary) continue;
+      int groundNeighbours = 0, broken = 0;
+      for (std::int32_t q : {left, right}) {
+        if (q < 0 || !ground_[std::size_t(q)]) continue;
+        ++groundNeighbours;
+        broken += breaks(q, std::int32_t(i));
+      }
+      if (groundNeighbours > 0 && broken == groundNeighbours) removed.push_back(std::int32_t(i));
+    }
+    for (std::int32_t p : joined) ground_[std::size_t(p)] = 1;
+    for (std::int32_t p : removed) ground_[std::size_t(p)] = 0;
+    stats_.joinedByBreakPoints += joined.size();
+    stats_.removedByBreakPoints += removed.size();
+    if (joined.empty() && removed.empty()) break;
+  }
+}
+
+}  // namespace sieve

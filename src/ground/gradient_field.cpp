@@ -1,0 +1,50 @@
+// Stage 1 of [A]: the gradient field. For each point and each of its 4 directions, |dz| over the horizontal
+// distance to the neighbour in that direction; where the next pair along that direction is steeper, the
+// larger (so one missing or noisy neighbour does not hide a step). The point's gradient is the maximum over
+// the directions with an edge. Neighbours closer than gradient-baseline are stepped over: at 5 m an HDL-32E's
+// ring neighbours are 1.5 cm apart, and 1 cm of range noise alone would read as a slope of 0.7.
+#include <cmath>
+#include <limits>
+
+#include "range_ground.h"
+
+namespace sieve {
+
+void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
+  const std::size_t n = cloud.size();
+  gradient_.assign(n, std::numeric_limits<float>::infinity());
+  const float baseline = float(params_.gradientBaseline);
+  constexpr int kMaxSteps = 8;
+  // The next point along direction d at least `baseline` away horizontally, or -1.
+  auto stepAlong = [&](std::int32_t from, Direction d) -> std::int32_t {
+    const Point3f& p = cloud.points[std::size_t(from)];
+    std::int32_t at = from;
+    for (int k = 0; k < kMaxSteps; ++k) {
+      at = image_.neighbourOf(at, d);
+      if (at < 0) return -1;
+      const Point3f& q = cloud.points[std::size_t(at)];
+      if ((q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y) >= baseline * baseline) return at;
+    }
+    return at;  // the farthest reached within the step budget
+  };
+  auto slope = [&](std::int32_t a, std::int32_t b) {
+    const Point3f &p = cloud.points[std::size_t(a)], &q = cloud.points[std::size_t(b)];
+    const float h = std::sqrt((q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y));
+    return h > 1e-6f ? std::abs(q.z - p.z) / h : std::numeric_limits<float>::infinity();
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!image_.holds(std::int32_t(i))) continue;
+    float best = -1.0f;
+    for (Direction d : {kLeft, kRight, kDown, kUp}) {
+      const std::int32_t first = stepAlong(std::int32_t(i), d);
+      if (first < 0) continue;
+      float g = slope(std::int32_t(i), first);
+      const std::int32_t second = stepAlong(first, d);
+      if (second >= 0) g = std::max(g, slope(first, second));
+      best = std::max(best, g);
+    }
+    if (best >= 0) gradient_[i] = best;  // no edge at all: stays infinite (an isolated return)
+  }
+}
+
+}  // namespace sieve

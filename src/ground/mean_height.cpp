@@ -1,0 +1,61 @@
+// Stage 4 of [A]: mean height evaluation for sparse far regions. A point whose gradient is below the
+// threshold but that is still not ground joins when |z - mean z of the ground points in its window| is below
+// mean-height-threshold; the window (its "indirect neighbours") spans window-columns x window-rings cells
+// around it. Repeated to a fixed point, at most mean-height-iterations times. Window sums come from per-ring
+// prefix sums over the columns (doubled to wrap around azimuth), rebuilt each pass.
+#include <cmath>
+
+#include "range_ground.h"
+
+namespace sieve {
+
+void RangeGroundSegmenter::evaluateMeanHeight(const PointCloud& cloud) {
+  const int rings = image_.rings, columns = image_.columns;
+  const int halfColumns = std::min(params_.windowColumns / 2, columns / 2 - 1),
+            halfRings = params_.windowRings / 2;
+  const float threshold = float(params_.gradientThreshold);
+  const std::size_t width = std::size_t(2 * columns + 1);
+  rowSum_.resize(std::size_t(rings) * width);
+  rowCount_.resize(std::size_t(rings) * width);
+  std::vector<std::int32_t> joined;
+  for (int pass = 0; pass < params_.meanHeightIterations; ++pass) {
+    for (int r = 0; r < rings; ++r) {
+      double* sum = &rowSum_[std::size_t(r) * width];
+      std::int32_t* count = &rowCount_[std::size_t(r) * width];
+      sum[0] = 0;
+      count[0] = 0;
+      for (int k = 0; k < 2 * columns; ++k) {
+        const std::int32_t p = image_.cellPoint[std::size_t(r) * columns + (k % columns)];
+        const bool g = p >= 0 && ground_[std::size_t(p)];
+        sum[k + 1] = sum[k] + (g ? cloud.points[std::size_t(p)].z : 0.0);
+        count[k + 1] = count[k] + (g ? 1 : 0);
+      }
+    }
+    joined.clear();
+    for (int r = 0; r < rings; ++r)
+      for (int c = 0; c < columns; ++c) {
+        const std::int32_t p = image_.cellPoint[std::size_t(r) * columns + c];
+        if (p < 0 || ground_[std::size_t(p)] || !(gradient_[std::size_t(p)] < threshold)) continue;
+        double sum = 0;
+        std::int32_t count = 0;
+        // Columns c - half .. c + half; the prefix sums run over two turns, so a window that wraps past
+        // column 0 starts one turn later instead.
+        int start = c - halfColumns;
+        if (start < 0) start += columns;
+        const int end = start + 2 * halfColumns + 1;
+        for (int rr = std::max(0, r - halfRings); rr <= std::min(rings - 1, r + halfRings); ++rr) {
+          const std::size_t base = std::size_t(rr) * width;
+          sum += rowSum_[base + std::size_t(end)] - rowSum_[base + std::size_t(start)];
+          count += rowCount_[base + std::size_t(end)] - rowCount_[base + std::size_t(start)];
+        }
+        if (count == 0) continue;
+        if (std::abs(cloud.points[std::size_t(p)].z - sum / count) < params_.meanHeightThreshold)
+          joined.push_back(p);
+      }
+    for (std::int32_t p : joined) ground_[std::size_t(p)] = 1;
+    stats_.joinedByMeanHeight += joined.size();
+    if (joined.empty()) break;
+  }
+}
+
+}  // namespace sieve

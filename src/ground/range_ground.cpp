@@ -1,0 +1,125 @@
+// The stage order of design.md §3: organise, graph, gradient field, region growing, adaptive break points,
+// mean height evaluation; then labels and range-image segments.
+#include "range_ground.h"
+
+#include <cmath>
+
+#include "../core/classes.h"
+#include "../core/errors.h"
+#include "../range/scan_structure.h"
+
+namespace sieve {
+
+namespace {
+
+float sensorElevation(const Point3f& p, const SensorModel& sensor) {
+  const double x = p.x - sensor.extrinsicTranslation[0], y = p.y - sensor.extrinsicTranslation[1],
+               z = p.z - sensor.extrinsicTranslation[2];
+  return float(std::atan2(z, std::hypot(x, y)));
+}
+
+}  // namespace
+
+ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std::string& file) {
+  ScanOrganisation o;
+  if (cloud.isOrganised()) {
+    o.organised = true;
+    o.width = cloud.width;
+    o.rings = int(cloud.height);
+    // Rows may be stored top beam first: compare the mean elevations of the first and the last row.
+    auto meanElevation = [&](std::uint32_t row) {
+      double sum = 0;
+      int count = 0;
+      for (std::uint32_t c = 0; c < cloud.width; ++c) {
+        const Point3f& p = cloud.points[std::size_t(row) * cloud.width + c];
+        if (!isValidPoint(p)) continue;
+        sum += sensorElevation(p, sensor);
+        ++count;
+      }
+      return count ? sum / count : 0.0;
+    };
+    const bool topFirst = meanElevation(0) > meanElevation(cloud.height - 1);
+    o.ring.resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const std::uint32_t row = std::uint32_t(i / cloud.width);
+      o.ring[i] = std::uint16_t(topFirst ? cloud.height - 1 - row : row);
+    }
+    return o;
+  }
+  if (!cloud.ring.empty()) {
+    o.ring = cloud.ring;
+    int maxRing = 0;
+    for (auto r : o.ring) maxRing = std::max(maxRing, int(r));
+    o.rings = std::max(maxRing + 1, sensor.rings);
+    return o;
+  }
+  if (sensor.pointOrder == "kitti") {
+    o.ring = kittiOrderRings(cloud, sensor.rings);
+    if (!o.ring.empty()) {
+      o.rings = sensor.rings;
+      return o;
+    }
+  }
+  if (sensor.rings > 0 && elevationFit(cloud, sensor) >= 0.5) {
+    o.ring = elevationRings(cloud, sensor);
+    o.rings = sensor.rings;
+    return o;
+  }
+  throw UsageError(file + ": no ring structure, and the points do not sit on the beams of sensor '" +
+                   sensor.name + "'; use --method column for clouds without rings");
+}
+
+void RangeGroundSegmenter::segment(const PointCloud& cloud, const ScanOrganisation& organisation,
+                                   const SensorModel& sensor, std::vector<std::uint8_t>& classification,
+                                   std::vector<std::uint32_t>& segment) {
+  const std::size_t n = cloud.size();
+  stats_ = {};
+  // Usable points: valid, beyond min-range, outside the robot's own box (design.md §2, repair 3).
+  usable_.assign(n, 0);
+  horizontal_.assign(n, 0.0f);
+  const float ox = float(sensor.extrinsicTranslation[0]), oy = float(sensor.extrinsicTranslation[1]),
+              oz = float(sensor.extrinsicTranslation[2]);
+  const float minRange2 = float(sensor.minRange * sensor.minRange);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point3f& p = cloud.points[i];
+    if (!isValidPoint(p)) continue;
+    const float x = p.x - ox, y = p.y - oy, z = p.z - oz;
+    horizontal_[i] = std::sqrt(x * x + y * y);
+    if (x * x + y * y + z * z < minRange2) continue;
+    if (sensor.hasSelfHitBox && p.x >= sensor.selfHitMin[0] && p.x <= sensor.selfHitMax[0] &&
+        p.y >= sensor.selfHitMin[1] && p.y <= sensor.selfHitMax[1] && p.z >= sensor.selfHitMin[2] &&
+        p.z <= sensor.selfHitMax[2])
+      continue;
+    usable_[i] = 1;
+  }
+  buildRangeImage(cloud, organisation, usable_, sensor, params_.image, image_);
+  stats_.rings = image_.rings;
+  stats_.columns = image_.columns;
+  stats_.collisions = image_.collisions;
+  computeGradients(cloud);
+  growRegion(cloud);
+  if (params_.adaptiveBreakPoints)
+    applyBreakPoints(cloud, params_.rangeSigma >= 0 ? params_.rangeSigma : sensor.rangeNoiseSigma);
+  if (params_.meanHeightEvaluation) evaluateMeanHeight(cloud);
+  // Points that lost their cell follow the cell's point when they are at its height.
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t cell = image_.pointCell[i];
+    if (cell < 0 || image_.holds(std::int32_t(i))) continue;
+    const std::int32_t owner = image_.cellPoint[std::size_t(cell)];
+    if (owner >= 0 && ground_[std::size_t(owner)] &&
+        std::abs(cloud.points[i].z - cloud.points[std::size_t(owner)].z) < 0.1f)
+      ground_[i] = 1;
+  }
+  classification.assign(n, code(PointClass::Noise));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable_[i]) {
+      ++stats_.noise;
+      continue;
+    }
+    classification[i] = ground_[i] ? code(PointClass::Ground) : code(PointClass::Unclassified);
+    stats_.ground += ground_[i];
+  }
+  labelSegments(cloud, sensor, segment);
+}
+
+}  // namespace sieve

@@ -1,0 +1,71 @@
+// Ground segmentation on the range image, paper [A] (design.md §3), its naive baseline, and range-image
+// segments of the non-ground points. One RangeGroundSegmenter per stream of frames: its buffers are reused.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "../core/config.h"
+#include "../core/point_cloud.h"
+#include "../range/range_image.h"
+
+namespace sieve {
+
+struct RangeGroundParams {
+  RangeImageParams image;
+  bool adaptiveBreakPoints = true;   // stage 3; off in the naive baseline
+  bool meanHeightEvaluation = true;  // stage 4; off in the naive baseline
+  double gradientThreshold = 0.3;    // gradient-threshold: |dz| / horizontal distance (0.3 ~ 17 deg)
+  double gradientBaseline = 0.25;  // m, gradient-baseline: a gradient spans at least this horizontal distance
+  double breakLambdaDeg = 10.0;    // deg, break-lambda: Borges-Aldon's lambda
+  double rangeSigma = -1;          // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
+  int breakIterations = 8;         // break-iterations: passes of stage 3 at most
+  double meanHeightThreshold = 0.15;  // m, mean-height-threshold
+  int windowColumns = 41;             // window-columns of the mean-height window (odd)
+  int windowRings = 3;                // window-rings of the mean-height window (odd)
+  int meanHeightIterations = 8;       // mean-height-iterations: passes of stage 4 at most
+  double segmentAngleDeg = 10.0;      // deg, segment-angle: depth_clustering's theta for joining neighbours
+  int minSegmentPoints = 10;          // min-segment-points: smaller components stay unsegmented (0)
+};
+
+struct RangeGroundStats {
+  int rings = 0, columns = 0;
+  std::size_t seeds = 0, grown = 0, joinedByBreakPoints = 0, removedByBreakPoints = 0, joinedByMeanHeight = 0;
+  std::size_t noise = 0, ground = 0, segments = 0, collisions = 0;
+};
+
+// How the points of a scan are organised into rings (organised cloud, ring field, KITTI order, or elevation
+// angles against the sensor's beams). Throws UsageError when none applies (suggesting --method column).
+ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor,
+                              const std::string& fileForMessages);
+
+class RangeGroundSegmenter {
+ public:
+  explicit RangeGroundSegmenter(RangeGroundParams params) : params_(std::move(params)) {}
+  // classification per point: 2 ground, 1 non-ground, 7 noise (self-hits, closer than min-range, and invalid
+  // points); segment per point: range-image component id (0 = none).
+  void segment(const PointCloud& cloud, const ScanOrganisation& organisation, const SensorModel& sensor,
+               std::vector<std::uint8_t>& classification, std::vector<std::uint32_t>& segment);
+  const RangeGroundStats& stats() const { return stats_; }
+  const RangeImage& image() const { return image_; }
+  const std::vector<float>& gradient() const { return gradient_; }
+
+ private:
+  void computeGradients(const PointCloud& cloud);
+  void growRegion(const PointCloud& cloud);
+  void applyBreakPoints(const PointCloud& cloud, double sigma);
+  void evaluateMeanHeight(const PointCloud& cloud);
+  void labelSegments(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint32_t>& segment);
+
+  RangeGroundParams params_;
+  RangeGroundStats stats_;
+  RangeImage image_;
+  std::vector<std::uint8_t> usable_, ground_;
+  std::vector<float> gradient_, horizontal_;
+  std::vector<std::int32_t> stack_;
+  std::vector<double> rowSum_;
+  std::vector<std::int32_t> rowCount_;
+};
+
+}  // namespace sieve

@@ -1,0 +1,70 @@
+// Stage 2 of [A]: region growing from seeds. The ground is seen around the sensor, so the seeds are the
+// longest run of consecutive points on the lowest ring with returns whose gradient is below the threshold;
+// the region grows over the graph's edges to points below the threshold, with an explicit stack ([A] notes
+// recursion overflows on full scans).
+#include "range_ground.h"
+
+namespace sieve {
+
+void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
+  const std::size_t n = cloud.size();
+  ground_.assign(n, 0);
+  const float threshold = float(params_.gradientThreshold);
+  const int columns = image_.columns;
+  // The lowest ring where at least a tenth of the columns hold a flat point (ring 0 may be mostly self-hits).
+  int seedRing = -1;
+  for (int ring = 0; ring < image_.rings && seedRing < 0; ++ring) {
+    int flat = 0;
+    for (int c = 0; c < columns; ++c) {
+      const std::int32_t p = image_.cellPoint[std::size_t(ring) * columns + c];
+      flat += p >= 0 && gradient_[std::size_t(p)] < threshold;
+    }
+    if (flat * 10 >= columns) seedRing = ring;
+  }
+  stats_.seeds = 0;
+  if (seedRing < 0) return;
+  // Longest cyclic run of flat points linked left to right.
+  const std::int32_t* row = &image_.cellPoint[std::size_t(seedRing) * columns];
+  auto flatAt = [&](int c) {
+    const std::int32_t p = row[((c % columns) + columns) % columns];
+    return p >= 0 && gradient_[std::size_t(p)] < threshold;
+  };
+  int bestStart = -1, bestLength = 0;
+  for (int c = 0; c < columns; ++c) {
+    if (!flatAt(c) || flatAt(c - 1)) continue;  // runs start after a non-flat column
+    int length = 0;
+    while (length < columns && flatAt(c + length)) ++length;
+    if (length > bestLength) {
+      bestLength = length;
+      bestStart = c;
+    }
+  }
+  if (bestStart < 0 && flatAt(0)) {  // the whole ring is flat
+    bestStart = 0;
+    bestLength = columns;
+  }
+  stack_.clear();
+  for (int k = 0; k < bestLength; ++k) {
+    const std::int32_t p = row[(bestStart + k) % columns];
+    if (p < 0 || ground_[std::size_t(p)]) continue;
+    ground_[std::size_t(p)] = 1;
+    stack_.push_back(p);
+  }
+  stats_.seeds = stack_.size();
+  std::size_t grown = stack_.size();
+  while (!stack_.empty()) {
+    const std::int32_t p = stack_.back();
+    stack_.pop_back();
+    for (int d = 0; d < 4; ++d) {
+      const std::int32_t q = image_.neighbourOf(p, Direction(d));
+      if (q < 0 || ground_[std::size_t(q)] || !(gradient_[std::size_t(q)] < threshold)) continue;
+      ground_[std::size_t(q)] = 1;
+      stack_.push_back(q);
+      ++grown;
+    }
+  }
+  stats_.grown = grown;
+  (void)cloud;
+}
+
+}  // namespace sieve

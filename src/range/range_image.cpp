@@ -1,0 +1,177 @@
+#include "range_image.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace sieve {
+
+namespace {
+constexpr float kPi = 3.14159265358979f;
+}
+
+float fastAtan2(float y, float x) {
+  // Octant reduction plus a degree-7 odd minimax polynomial for atan on [0, 1] (max error ~1e-5 rad).
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (mx == 0.0f) return 0.0f;
+  const float a = mn / mx;
+  const float s = a * a;
+  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
+  if (ay > ax) r = 1.57079637f - r;
+  if (x < 0) r = kPi - r;
+  if (y < 0) r = -r;
+  return r;
+}
+
+std::vector<std::uint32_t> repairReversedLines(const PointCloud& cloud,
+                                               const std::vector<std::size_t>& lineStarts,
+                                               double reversalThreshold, std::size_t& reversedLines) {
+  const std::size_t n = cloud.size();
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(i);
+  reversedLines = 0;
+  auto distance = [&](std::size_t a, std::size_t b) {
+    const Point3f &p = cloud.points[a], &q = cloud.points[b];
+    return std::sqrt((p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) + (p.z - q.z) * (p.z - q.z));
+  };
+  // The first valid point of a stored line (in the order chosen so far) and its last.
+  auto firstValid = [&](std::size_t begin, std::size_t end, bool fromEnd) -> long {
+    for (std::size_t k = 0; k < end - begin; ++k) {
+      const std::size_t at = fromEnd ? end - 1 - k : begin + k;
+      if (isValidPoint(cloud.points[order[at]])) return long(order[at]);
+    }
+    return -1;
+  };
+  for (std::size_t line = 1; line < lineStarts.size(); ++line) {
+    const std::size_t prevBegin = lineStarts[line - 1], begin = lineStarts[line];
+    const std::size_t end = line + 1 < lineStarts.size() ? lineStarts[line + 1] : n;
+    const long prevFirst = firstValid(prevBegin, begin, false);
+    const long first = firstValid(begin, end, false), last = firstValid(begin, end, true);
+    if (prevFirst < 0 || first < 0 || last < 0 || first == last) continue;
+    const double toFirst = distance(std::size_t(prevFirst), std::size_t(first));
+    const double toLast = distance(std::size_t(prevFirst), std::size_t(last));
+    if (toFirst - toLast > reversalThreshold) {
+      std::reverse(order.begin() + long(begin), order.begin() + long(end));
+      ++reversedLines;
+    }
+  }
+  return order;
+}
+
+void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisation,
+                     const std::vector<std::uint8_t>& usable, const SensorModel& sensor,
+                     const RangeImageParams& params, RangeImage& image) {
+  const std::size_t n = cloud.size();
+  const int rings = organisation.rings;
+  // Columns: organised clouds keep their own; otherwise the azimuth step is measured from the data as the
+  // median step between consecutive points of a ring (design.md §2: the column count is not a model
+  // constant).
+  int columns;
+  double step;
+  if (organisation.organised) {
+    columns = int(organisation.width);
+    step = 2.0 * kPi / columns;
+  } else {
+    std::vector<float> steps;
+    steps.reserve(4096);
+    std::vector<float> last(std::size_t(rings), 1e9f);
+    const std::size_t stride = std::max<std::size_t>(1, n / 20000);
+    for (std::size_t i = 0; i < n; i += 1) {
+      if (!usable[i]) continue;
+      const Point3f& p = cloud.points[i];
+      const float az = fastAtan2(p.y, p.x);
+      float& previous = last[organisation.ring[i]];
+      if (previous < 1e8f && i % stride == 0) {
+        float d = std::abs(az - previous);
+        if (d > kPi) d = 2 * kPi - d;
+        if (d > 1e-5f && d < 0.05f) steps.push_back(d);
+      }
+      previous = az;
+    }
+    if (steps.empty()) {
+      step = 2.0 * kPi / 1024;
+    } else {
+      std::nth_element(steps.begin(), steps.begin() + long(steps.size() / 2), steps.end());
+      step = steps[steps.size() / 2];
+    }
+    columns = std::max(16, int(std::lround(2.0 * kPi / step)));
+    step = 2.0 * kPi / columns;
+  }
+  image.rings = rings;
+  image.columns = columns;
+  image.azimuthStep = step;
+  image.cellPoint.assign(std::size_t(rings) * columns, -1);
+  image.pointCell.assign(n, -1);
+  image.neighbour.assign(n * 4, -1);
+  image.range.assign(n, 0.0f);
+  image.collisions = 0;
+  // Azimuths in the sensor frame: undo the extrinsic translation (rotation about z is irrelevant to binning).
+  const float ox = float(sensor.extrinsicTranslation[0]), oy = float(sensor.extrinsicTranslation[1]),
+              oz = float(sensor.extrinsicTranslation[2]);
+  const float inverseStep = float(1.0 / step);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    const Point3f& p = cloud.points[i];
+    const float x = p.x - ox, y = p.y - oy, z = p.z - oz;
+    const float r = std::sqrt(x * x + y * y + z * z);
+    image.range[i] = r;
+    int column;
+    if (organisation.organised) {
+      column = int(i % organisation.width);
+    } else {
+      float az = fastAtan2(y, x);
+      if (az < 0) az += 2 * kPi;
+      column = int(az * inverseStep);
+      if (column >= columns) column -= columns;
+    }
+    const std::int32_t cell = std::int32_t(organisation.ring[i]) * columns + column;
+    std::int32_t& slot = image.cellPoint[std::size_t(cell)];
+    image.pointCell[i] = cell;
+    if (slot >= 0) {
+      ++image.collisions;
+      // Keep the nearest return in the cell; the other keeps its cell index but is not the cell's point.
+      if (image.range[std::size_t(slot)] <= r) continue;
+    }
+    slot = std::int32_t(i);
+  }
+  // Edges, each only when shorter than the range-adaptive limit.
+  auto linked = [&](std::int32_t a, std::int32_t b) {
+    const Point3f &p = cloud.points[std::size_t(a)], &q = cloud.points[std::size_t(b)];
+    const float dx = p.x - q.x, dy = p.y - q.y, dz = p.z - q.z;
+    const float limit =
+        float(params.maxEdgeLength +
+              params.maxEdgeGrowth * std::min(image.range[std::size_t(a)], image.range[std::size_t(b)]));
+    return dx * dx + dy * dy + dz * dz < limit * limit;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!image.holds(std::int32_t(i))) continue;
+    const std::int32_t cell = image.pointCell[i];
+    const int ring = cell / columns, column = cell % columns;
+    std::int32_t* out = &image.neighbour[i * 4];
+    for (int side = 0; side < 2; ++side) {
+      const int delta = side == 0 ? -1 : 1;
+      for (int k = 1; k <= params.maxColumnGap; ++k) {
+        int c = column + delta * k;
+        c = (c + columns) % columns;
+        const std::int32_t other = image.cellPoint[std::size_t(ring) * columns + c];
+        if (other < 0) continue;
+        if (linked(std::int32_t(i), other)) out[side == 0 ? kLeft : kRight] = other;
+        break;
+      }
+    }
+    for (int side = 0; side < 2; ++side) {
+      const int r = ring + (side == 0 ? -1 : 1);
+      if (r < 0 || r >= rings) continue;
+      for (int dc : {0, -1, 1}) {
+        const int c = (column + dc + columns) % columns;
+        const std::int32_t other = image.cellPoint[std::size_t(r) * columns + c];
+        if (other < 0) continue;
+        if (linked(std::int32_t(i), other)) out[side == 0 ? kDown : kUp] = other;
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace sieve

@@ -1,0 +1,73 @@
+// The scan as a rings x columns image graph ([A] §"Graph representation"; design.md §2): one cell per beam
+// and azimuth step, each point linked to up to 4 neighbours (left/right on its ring, down/up on the rings
+// below and above) by edges shorter than a range-adaptive limit.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "../core/config.h"
+#include "../core/point_cloud.h"
+
+namespace sieve {
+
+struct RangeImageParams {
+  double maxEdgeLength = 0.5;  // m: max-edge-length, the edge limit at zero range
+  double maxEdgeGrowth =
+      0.3;               // m per m of range: max-edge-growth (rings spread ~ range^2 / height on flat ground)
+  int maxColumnGap = 3;  // columns a left/right edge may skip over missing returns: max-column-gap
+  double reversalThreshold = 1.0;  // m: reversal-threshold, for ring-ordered lines stored backwards
+};
+
+enum Direction : int { kLeft = 0, kRight = 1, kDown = 2, kUp = 3 };
+
+struct RangeImage {
+  int rings = 0, columns = 0;
+  double azimuthStep = 0;               // rad per column
+  std::vector<std::int32_t> cellPoint;  // rings * columns, point index or -1
+  std::vector<std::int32_t> pointCell;  // per point, its cell, or -1 when it is not usable (invalid, noise)
+  std::vector<std::int32_t> neighbour;  // 4 per point (Direction order), point index or -1
+  std::vector<float> range;             // per point, m from the sensor origin (0 when not in the image)
+  std::size_t collisions = 0;           // points that shared a cell with a nearer one
+  std::size_t reversedLines = 0;        // ring-ordered lines found stored in reverse and repaired
+
+  // Whether the point is its cell's point (the nearest of those that fell in it).
+  bool holds(std::int32_t point) const {
+    const std::int32_t cell = pointCell[std::size_t(point)];
+    return cell >= 0 && cellPoint[std::size_t(cell)] == point;
+  }
+  int ringOf(std::int32_t cell) const { return cell / columns; }
+  int columnOf(std::int32_t cell) const { return cell % columns; }
+  std::int32_t neighbourOf(std::int32_t point, Direction d) const {
+    return neighbour[std::size_t(point) * 4 + d];
+  }
+};
+
+// How each point got its ring and column.
+struct ScanOrganisation {
+  std::vector<std::uint16_t> ring;  // per point
+  int rings = 0;
+  bool organised = false;  // width x height: the column is the index within the row
+  std::uint32_t width = 0;
+};
+
+// usable[i]: the point takes part (valid and not noise). Sensor-frame azimuths use the preset's extrinsic.
+// Buffers in `image` are reused across calls (no allocation once they are large enough).
+void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisation,
+                     const std::vector<std::uint8_t>& usable, const SensorModel& sensor,
+                     const RangeImageParams& params, RangeImage& image);
+
+// [A]'s repair for ring-ordered storage: consecutive lines stored in opposite directions. For each line after
+// the first, compare the first-to-first and first-to-last edge lengths with the previous line; when storing
+// it reversed explains the data better by more than reversalThreshold, the line is reversed. Returns the
+// point order to use (a permutation of 0..n-1) and counts the reversed lines. lineStarts: first index of each
+// line.
+std::vector<std::uint32_t> repairReversedLines(const PointCloud& cloud,
+                                               const std::vector<std::size_t>& lineStarts,
+                                               double reversalThreshold, std::size_t& reversedLines);
+
+// atan2 to about 1e-4 rad, several times cheaper than libm's (design.md §9: libm atan2 alone costs 1.3 ms per
+// KITTI frame).
+float fastAtan2(float y, float x);
+
+}  // namespace sieve
