@@ -73,6 +73,10 @@ CommandSpec groundCommand() {
         app.add_option("--range-sigma", p.rangeSigma,
                        "m: range noise of the break-point test (<0: the sensor's)")
             ->capture_default_str();
+        app.add_option("--break-max-step", p.breakMaxStep,
+                       "m: max height step to a ground neighbour for a break-point join")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
         app.add_option("--break-iterations", p.breakIterations, "Passes of the break-point stage")
             ->check(CLI::Range(0, 100))
             ->capture_default_str();

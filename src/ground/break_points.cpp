@@ -36,7 +36,9 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
       if (!ground_[i]) {
         // Join: no break towards a ground neighbour on the ring.
         for (std::int32_t q : {left, right})
-          if (q >= 0 && ground_[std::size_t(q)] && !breaks(q, std::int32_t(i))) {
+          if (q >= 0 && ground_[std::size_t(q)] &&
+              std::abs(cloud.points[i].z - cloud.points[std::size_t(q)].z) < params_.breakMaxStep &&
+              !breaks(q, std::int32_t(i))) {
             joined.push_back(std::int32_t(i));
             break;
           }
@@ -58,9 +60,13 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
       }
       if (groundNeighbours > 0 && broken == groundNeighbours) removed.push_back(std::int32_t(i));
     }
-    for (std::int32_t p : joined) ground_[std::size_t(p)] = 1;
     for (std::int32_t p : removed) ground_[std::size_t(p)] = 0;
-    stats_.joinedByBreakPoints += joined.size();
+    stack_.clear();
+    for (std::int32_t p : joined) {
+      ground_[std::size_t(p)] = 1;
+      stack_.push_back(p);
+    }
+    stats_.joinedByBreakPoints += joined.size() + growFromStack();
     stats_.removedByBreakPoints += removed.size();
     if (joined.empty() && removed.empty()) break;
   }

@@ -20,8 +20,10 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     const Point3f& p = cloud.points[std::size_t(from)];
     std::int32_t at = from;
     for (int k = 0; k < kMaxSteps; ++k) {
-      at = image_.neighbourOf(at, d);
-      if (at < 0) return -1;
+      const std::int32_t next = image_.neighbourOf(at, d);
+      // The chain ends (no edge): the farthest point reached counts, so a short object still shows its side.
+      if (next < 0) return at == from ? -1 : at;
+      at = next;
       const Point3f& q = cloud.points[std::size_t(at)];
       if ((q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y) >= baseline * baseline) return at;
     }

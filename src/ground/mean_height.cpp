@@ -52,8 +52,12 @@ void RangeGroundSegmenter::evaluateMeanHeight(const PointCloud& cloud) {
         if (std::abs(cloud.points[std::size_t(p)].z - sum / count) < params_.meanHeightThreshold)
           joined.push_back(p);
       }
-    for (std::int32_t p : joined) ground_[std::size_t(p)] = 1;
-    stats_.joinedByMeanHeight += joined.size();
+    stack_.clear();
+    for (std::int32_t p : joined) {
+      ground_[std::size_t(p)] = 1;
+      stack_.push_back(p);
+    }
+    stats_.joinedByMeanHeight += joined.size() + growFromStack();
     if (joined.empty()) break;
   }
 }

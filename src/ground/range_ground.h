@@ -21,6 +21,8 @@ struct RangeGroundParams {
   double breakLambdaDeg = 10.0;    // deg, break-lambda: Borges-Aldon's lambda
   double rangeSigma = -1;          // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
   int breakIterations = 8;         // break-iterations: passes of stage 3 at most
+  double breakMaxStep =
+      0.2;  // m, break-max-step: a point joins by stage 3 only within this height of its ground neighbour
   double meanHeightThreshold = 0.15;  // m, mean-height-threshold
   int windowColumns = 41;             // window-columns of the mean-height window (odd)
   int windowRings = 3;                // window-rings of the mean-height window (odd)
@@ -54,6 +56,8 @@ class RangeGroundSegmenter {
  private:
   void computeGradients(const PointCloud& cloud);
   void growRegion(const PointCloud& cloud);
+  // Grows the ground from the points on stack_ over edges to points below the gradient threshold.
+  std::size_t growFromStack();
   void applyBreakPoints(const PointCloud& cloud, double sigma);
   void evaluateMeanHeight(const PointCloud& cloud);
   void labelSegments(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint32_t>& segment);

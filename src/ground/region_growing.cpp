@@ -51,7 +51,13 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
     stack_.push_back(p);
   }
   stats_.seeds = stack_.size();
-  std::size_t grown = stack_.size();
+  stats_.grown = stack_.size() + growFromStack();
+  (void)cloud;
+}
+
+std::size_t RangeGroundSegmenter::growFromStack() {
+  const float threshold = float(params_.gradientThreshold);
+  std::size_t grown = 0;
   while (!stack_.empty()) {
     const std::int32_t p = stack_.back();
     stack_.pop_back();
@@ -63,8 +69,7 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
       ++grown;
     }
   }
-  stats_.grown = grown;
-  (void)cloud;
+  return grown;
 }
 
 }  // namespace sieve
