@@ -1,6 +1,6 @@
 # Benchmarks (Google Benchmark), each side by side with a peer where one exists. Run them with `make bench`.
 find_package(benchmark REQUIRED)
-sieve_find_pcl(common io)
+sieve_find_pcl(common io sample_consensus segmentation filters search kdtree)
 
 add_executable(bench_io bench_io.cpp)
 target_link_libraries(bench_io PRIVATE sieve_lib benchmark::benchmark)
@@ -14,3 +14,13 @@ target_compile_definitions(bench_io PRIVATE SIEVE_DEFAULT_DATA_DIR="${PROJECT_SO
 
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE sieve_lib benchmark::benchmark)
+
+add_executable(bench_ground bench_ground.cpp)
+target_link_libraries(bench_ground PRIVATE sieve_lib benchmark::benchmark)
+target_compile_definitions(bench_ground PRIVATE SIEVE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+                                               SIEVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(PCL_FOUND)
+  target_compile_definitions(bench_ground PRIVATE SIEVE_WITH_PCL)
+  target_include_directories(bench_ground SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(bench_ground PRIVATE ${PCL_LIBRARIES})
+endif()

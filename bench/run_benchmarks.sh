@@ -7,6 +7,9 @@ sieve=$build/apps/sieve/sieve
 echo "== I/O: one KITTI-sized frame (Sieve readers/writers; BM_Peer_* is PCL on the same file)"
 "$build/bench/bench_io" --benchmark_min_time=0.5
 echo
+echo "== Ground per frame, one thread (BM_Peer_* are PCL's RANSAC plane and progressive morphological filter)"
+"$build/bench/bench_ground" --benchmark_min_time=0.5
+echo
 echo "== Simulator: one frame per sensor, one thread"
 "$build/bench/bench_sim" --benchmark_min_time=0.5
 echo

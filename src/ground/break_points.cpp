@@ -25,8 +25,16 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
     const double limit = r * std::sin(dphi) / std::sin(lambda - dphi) + 3.0 * sigma;
     return dx * dx + dy * dy > limit * limit;
   };
+  // The height test is against the ground of the whole window, not the one neighbour: along a vertical face a
+  // ring is a level line, and neighbour-to-neighbour steps would walk the ground up a car's back.
+  auto nearGround = [&](std::int32_t p) {
+    double mean;
+    return groundMeanAround(image_.pointCell[std::size_t(p)], mean) &&
+           std::abs(cloud.points[std::size_t(p)].z - mean) < params_.breakMaxStep;
+  };
   std::vector<std::int32_t> joined, removed;
   for (int pass = 0; pass < params_.breakIterations; ++pass) {
+    buildGroundSums(cloud);
     joined.clear();
     removed.clear();
     for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -36,8 +44,7 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
       if (!ground_[i]) {
         // Join: no break towards a ground neighbour on the ring.
         for (std::int32_t q : {left, right})
-          if (q >= 0 && ground_[std::size_t(q)] &&
-              std::abs(cloud.points[i].z - cloud.points[std::size_t(q)].z) < params_.breakMaxStep &&
+          if (q >= 0 && ground_[std::size_t(q)] && nearGround(std::int32_t(i)) &&
               !breaks(q, std::int32_t(i))) {
             joined.push_back(std::int32_t(i));
             break;

@@ -34,16 +34,27 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     const float h = std::sqrt((q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y));
     return h > 1e-6f ? std::abs(q.z - p.z) / h : std::numeric_limits<float>::infinity();
   };
+  // One walk per point and direction: the slope of that first segment, and where it ends. The "next pair" of
+  // a point is then the first segment of the point its own segment ends at.
+  segmentSlope_.assign(n * 4, -1.0f);
+  segmentEnd_.assign(n * 4, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!image_.holds(std::int32_t(i))) continue;
+    for (int d = 0; d < 4; ++d) {
+      const std::int32_t end = stepAlong(std::int32_t(i), Direction(d));
+      if (end < 0) continue;
+      segmentEnd_[i * 4 + std::size_t(d)] = end;
+      segmentSlope_[i * 4 + std::size_t(d)] = slope(std::int32_t(i), end);
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (!image_.holds(std::int32_t(i))) continue;
     float best = -1.0f;
-    for (Direction d : {kLeft, kRight, kDown, kUp}) {
-      const std::int32_t first = stepAlong(std::int32_t(i), d);
+    for (int d = 0; d < 4; ++d) {
+      const std::int32_t first = segmentEnd_[i * 4 + std::size_t(d)];
       if (first < 0) continue;
-      float g = slope(std::int32_t(i), first);
-      const std::int32_t second = stepAlong(first, d);
-      if (second >= 0) g = std::max(g, slope(first, second));
-      best = std::max(best, g);
+      const float next = segmentSlope_[std::size_t(first) * 4 + std::size_t(d)];
+      best = std::max(best, std::max(segmentSlope_[i * 4 + std::size_t(d)], next));
     }
     if (best >= 0) gradient_[i] = best;  // no edge at all: stays infinite (an isolated return)
   }

@@ -9,49 +9,68 @@
 
 namespace sieve {
 
-void RangeGroundSegmenter::evaluateMeanHeight(const PointCloud& cloud) {
+void RangeGroundSegmenter::buildGroundSums(const PointCloud& cloud) {
   const int rings = image_.rings, columns = image_.columns;
-  const int halfColumns = std::min(params_.windowColumns / 2, columns / 2 - 1),
-            halfRings = params_.windowRings / 2;
-  const float threshold = float(params_.gradientThreshold);
   const std::size_t width = std::size_t(2 * columns + 1);
   rowSum_.resize(std::size_t(rings) * width);
   rowCount_.resize(std::size_t(rings) * width);
-  std::vector<std::int32_t> joined;
-  for (int pass = 0; pass < params_.meanHeightIterations; ++pass) {
-    for (int r = 0; r < rings; ++r) {
-      double* sum = &rowSum_[std::size_t(r) * width];
-      std::int32_t* count = &rowCount_[std::size_t(r) * width];
-      sum[0] = 0;
-      count[0] = 0;
-      for (int k = 0; k < 2 * columns; ++k) {
-        const std::int32_t p = image_.cellPoint[std::size_t(r) * columns + (k % columns)];
-        const bool g = p >= 0 && ground_[std::size_t(p)];
-        sum[k + 1] = sum[k] + (g ? cloud.points[std::size_t(p)].z : 0.0);
-        count[k + 1] = count[k] + (g ? 1 : 0);
-      }
+  for (int r = 0; r < rings; ++r) {
+    double* sum = &rowSum_[std::size_t(r) * width];
+    std::int32_t* count = &rowCount_[std::size_t(r) * width];
+    sum[0] = 0;
+    count[0] = 0;
+    for (int k = 0; k < 2 * columns; ++k) {
+      const std::int32_t p = image_.cellPoint[std::size_t(r) * columns + (k % columns)];
+      const bool g = p >= 0 && ground_[std::size_t(p)];
+      sum[k + 1] = sum[k] + (g ? cloud.points[std::size_t(p)].z : 0.0);
+      count[k + 1] = count[k] + (g ? 1 : 0);
     }
+  }
+}
+
+bool RangeGroundSegmenter::groundMeanAround(std::int32_t cell, double& mean) const {
+  const int rings = image_.rings, columns = image_.columns;
+  const int halfColumns = std::min(params_.windowColumns / 2, columns / 2 - 1),
+            halfRings = params_.windowRings / 2;
+  const std::size_t width = std::size_t(2 * columns + 1);
+  const int r = cell / columns, c = cell % columns;
+  // Columns c - half .. c + half; the prefix sums run over two turns, so a window that wraps past column 0
+  // starts one turn later instead.
+  int start = c - halfColumns;
+  if (start < 0) start += columns;
+  const int end = start + 2 * halfColumns + 1;
+  double sum = 0;
+  std::int32_t count = 0;
+  for (int rr = std::max(0, r - halfRings); rr <= std::min(rings - 1, r + halfRings); ++rr) {
+    const std::size_t base = std::size_t(rr) * width;
+    sum += rowSum_[base + std::size_t(end)] - rowSum_[base + std::size_t(start)];
+    count += rowCount_[base + std::size_t(end)] - rowCount_[base + std::size_t(start)];
+  }
+  if (count == 0) return false;
+  mean = sum / count;
+  return true;
+}
+
+void RangeGroundSegmenter::evaluateMeanHeight(const PointCloud& cloud) {
+  const int rings = image_.rings, columns = image_.columns;
+  const float threshold = float(params_.gradientThreshold);
+  std::vector<std::int32_t> joined;
+  // Candidates: flat points the earlier stages left out.
+  candidates_.clear();
+  for (int r = 0; r < rings; ++r)
+    for (int c = 0; c < columns; ++c) {
+      const std::int32_t p = image_.cellPoint[std::size_t(r) * columns + c];
+      if (p >= 0 && !ground_[std::size_t(p)] && gradient_[std::size_t(p)] < threshold)
+        candidates_.push_back(p);
+    }
+  for (int pass = 0; pass < params_.meanHeightIterations; ++pass) {
+    buildGroundSums(cloud);
     joined.clear();
-    for (int r = 0; r < rings; ++r)
-      for (int c = 0; c < columns; ++c) {
-        const std::int32_t p = image_.cellPoint[std::size_t(r) * columns + c];
-        if (p < 0 || ground_[std::size_t(p)] || !(gradient_[std::size_t(p)] < threshold)) continue;
-        double sum = 0;
-        std::int32_t count = 0;
-        // Columns c - half .. c + half; the prefix sums run over two turns, so a window that wraps past
-        // column 0 starts one turn later instead.
-        int start = c - halfColumns;
-        if (start < 0) start += columns;
-        const int end = start + 2 * halfColumns + 1;
-        for (int rr = std::max(0, r - halfRings); rr <= std::min(rings - 1, r + halfRings); ++rr) {
-          const std::size_t base = std::size_t(rr) * width;
-          sum += rowSum_[base + std::size_t(end)] - rowSum_[base + std::size_t(start)];
-          count += rowCount_[base + std::size_t(end)] - rowCount_[base + std::size_t(start)];
-        }
-        if (count == 0) continue;
-        if (std::abs(cloud.points[std::size_t(p)].z - sum / count) < params_.meanHeightThreshold)
-          joined.push_back(p);
-      }
+    for (const std::int32_t p : candidates_) {
+      double mean;
+      if (ground_[std::size_t(p)] || !groundMeanAround(image_.pointCell[std::size_t(p)], mean)) continue;
+      if (std::abs(cloud.points[std::size_t(p)].z - mean) < params_.meanHeightThreshold) joined.push_back(p);
+    }
     stack_.clear();
     for (std::int32_t p : joined) {
       ground_[std::size_t(p)] = 1;

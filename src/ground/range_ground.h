@@ -16,13 +16,13 @@ struct RangeGroundParams {
   RangeImageParams image;
   bool adaptiveBreakPoints = true;   // stage 3; off in the naive baseline
   bool meanHeightEvaluation = true;  // stage 4; off in the naive baseline
-  double gradientThreshold = 0.3;    // gradient-threshold: |dz| / horizontal distance (0.3 ~ 17 deg)
+  double gradientThreshold = 0.4;    // gradient-threshold: |dz| / horizontal distance (0.4 ~ 22 deg)
   double gradientBaseline = 0.25;  // m, gradient-baseline: a gradient spans at least this horizontal distance
   double breakLambdaDeg = 10.0;    // deg, break-lambda: Borges-Aldon's lambda
   double rangeSigma = -1;          // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
   int breakIterations = 8;         // break-iterations: passes of stage 3 at most
-  double breakMaxStep =
-      0.2;  // m, break-max-step: a point joins by stage 3 only within this height of its ground neighbour
+  // m, break-max-step: a point joins by stage 3 only within this height of the ground around it
+  double breakMaxStep = 0.2;
   double meanHeightThreshold = 0.15;  // m, mean-height-threshold
   int windowColumns = 41;             // window-columns of the mean-height window (odd)
   int windowRings = 3;                // window-rings of the mean-height window (odd)
@@ -60,13 +60,18 @@ class RangeGroundSegmenter {
   std::size_t growFromStack();
   void applyBreakPoints(const PointCloud& cloud, double sigma);
   void evaluateMeanHeight(const PointCloud& cloud);
+  // Per-ring prefix sums of ground heights (two turns of columns, for windows that wrap around azimuth).
+  void buildGroundSums(const PointCloud& cloud);
+  // Mean z of the ground points in the window-columns x window-rings window around a cell; false when none.
+  bool groundMeanAround(std::int32_t cell, double& mean) const;
   void labelSegments(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint32_t>& segment);
 
   RangeGroundParams params_;
   RangeGroundStats stats_;
   RangeImage image_;
   std::vector<std::uint8_t> usable_, ground_;
-  std::vector<float> gradient_, horizontal_;
+  std::vector<float> gradient_, horizontal_, segmentSlope_;
+  std::vector<std::int32_t> segmentEnd_, candidates_;
   std::vector<std::int32_t> stack_;
   std::vector<double> rowSum_;
   std::vector<std::int32_t> rowCount_;

@@ -11,7 +11,8 @@ constexpr float kPi = 3.14159265358979f;
 }
 
 float fastAtan2(float y, float x) {
-  // Octant reduction plus a degree-7 odd minimax polynomial for atan on [0, 1] (max error ~1e-5 rad).
+  // Octant reduction plus a degree-7 odd minimax polynomial for atan on [0, 1] (max error ~2e-4 rad, a tenth
+  // of a KITTI column).
   const float ax = std::abs(x), ay = std::abs(y);
   const float mx = std::max(ax, ay), mn = std::min(ax, ay);
   if (mx == 0.0f) return 0.0f;

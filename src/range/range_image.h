@@ -66,7 +66,7 @@ std::vector<std::uint32_t> repairReversedLines(const PointCloud& cloud,
                                                const std::vector<std::size_t>& lineStarts,
                                                double reversalThreshold, std::size_t& reversedLines);
 
-// atan2 to about 1e-4 rad, several times cheaper than libm's (design.md §9: libm atan2 alone costs 1.3 ms per
+// atan2 to about 2e-4 rad, several times cheaper than libm's (design.md §9: libm atan2 alone costs 1.3 ms per
 // KITTI frame).
 float fastAtan2(float y, float x);
 

@@ -181,10 +181,14 @@ ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<Se
     double bestFit = 0;
     for (const auto& preset : presets) {
       if (preset.rings <= 0) continue;
-      if (s.rings > 0 && preset.rings != s.rings) continue;
+      // A ring field may miss its top rings (nothing above the horizon returned): any preset with at least
+      // as many beams qualifies, and its elevations decide. An equal count is strong evidence by itself
+      // (organised clouds may sit in another frame).
+      if (s.rings > 0 &&
+          (s.source == RingSource::RingField ? preset.rings < s.rings : preset.rings != s.rings))
+        continue;
       double fitValue = elevationFit(cloud, preset);
-      // A ring count that matches is strong evidence by itself (organised clouds may sit in another frame).
-      if (s.rings > 0) fitValue = std::max(fitValue, 0.5);
+      if (s.rings > 0 && preset.rings == s.rings) fitValue = std::max(fitValue, 0.5);
       if (fitValue > bestFit) {
         bestFit = fitValue;
         s.sensor = preset.name;

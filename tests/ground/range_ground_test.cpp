@@ -1,0 +1,244 @@
+// Range-image ground ([A]) on simulated scenes with exact truth and on the real KITTI frame: quality floors a
+// little under what it reaches (docs/ground.md has the measurements), [A]'s effect over the naive baseline,
+// and the hard cases of issue 4.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "core/config.h"
+#include "core/errors.h"
+#include "eval/metrics.h"
+#include "ground/range_ground.h"
+#include "io/cloud_io.h"
+#include "sim/lidar_sim.h"
+#include "sim/ray_caster.h"
+#include "sim/scene.h"
+#include "support/test_support.h"
+
+namespace sieve {
+namespace {
+
+struct SimulatedRun {
+  sim::Scene scene;
+  std::vector<sim::SimulatedScan> scans;
+};
+
+SimulatedRun simulate(const std::string& kind, int frames, std::uint64_t seed) {
+  sim::SceneOptions so;
+  so.kind = kind;
+  so.seed = seed;
+  so.duration = (frames + 1) / 10.0;
+  so.mountingHeight = 1.8;
+  SimulatedRun run{sim::generateScene(so), {}};
+  sim::RayCaster caster(run.scene);
+  sim::SpinningOptions options;
+  options.sensor = loadSensorPreset("hdl32e");
+  options.columns = sim::columnsForRate(options.sensor, 10);
+  for (int f = 0; f < frames; ++f)
+    run.scans.push_back(sim::simulateSpinningScan(run.scene, caster, options, f, seed));
+  return run;
+}
+
+struct Scored {
+  eval::BinaryConfusion all, far;  // far: beyond 30 m
+};
+
+Scored score(const SimulatedRun& run, const std::string& method) {
+  RangeGroundParams params;
+  if (method == "naive") params.adaptiveBreakPoints = params.meanHeightEvaluation = false;
+  RangeGroundSegmenter segmenter(params);
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  Scored s;
+  std::vector<std::uint8_t> classification;
+  std::vector<std::uint32_t> segment;
+  for (const auto& scan : run.scans) {
+    segmenter.segment(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, classification, segment);
+    std::vector<bool> predicted(classification.size());
+    for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = classification[i] == 2;
+    const auto truth = eval::groundTruthFromLabels(scan.labels, eval::GroundProtocol::Exact);
+    s.all += eval::scoreGround(predicted, truth);
+    std::vector<eval::GroundTruth> farTruth = truth;
+    for (std::size_t i = 0; i < farTruth.size(); ++i) {
+      const auto& p = scan.cloud.points[i];
+      if (std::hypot(p.x, p.y) <= 30.0f) farTruth[i] = eval::GroundTruth::NotScored;
+    }
+    s.far += eval::scoreGround(predicted, farTruth);
+  }
+  return s;
+}
+
+TEST(RangeGround, SimulatedScenesReachTheirFloors) {
+  // Measured (docs/ground.md, seed 21, 3 frames): urban 0.969, park 0.988, rural 0.927.
+  const std::vector<std::pair<std::string, double>> floors = {
+      {"urban", 0.955}, {"park", 0.98}, {"rural", 0.91}};
+  for (const auto& [kind, floor] : floors) {
+    SimulatedRun run = simulate(kind, 3, 21);
+    Scored range = score(run, "range");
+    std::printf("%s: range F1 %.4f (P %.4f R %.4f)\n", kind.c_str(), range.all.f1(), range.all.precision(),
+                range.all.recall());
+    EXPECT_GT(range.all.f1(), floor) << kind;
+    EXPECT_GT(range.all.precision(), 0.97) << kind;
+  }
+}
+
+TEST(RangeGround, AdaptiveStagesBeatTheNaiveBaselineFarAway) {
+  // [A]'s effect: beyond 30 m the full method finds more ground at equal or better precision.
+  for (const char* kind : {"urban", "park"}) {
+    SimulatedRun run = simulate(kind, 3, 22);
+    Scored range = score(run, "range"), naive = score(run, "naive");
+    std::printf("%s beyond 30 m: range R %.4f P %.4f, naive R %.4f P %.4f\n", kind, range.far.recall(),
+                range.far.precision(), naive.far.recall(), naive.far.precision());
+    EXPECT_GT(range.far.recall(), naive.far.recall() + 0.05) << kind;
+    EXPECT_GT(range.far.precision(), naive.far.precision() - 0.01) << kind;
+    EXPECT_GT(range.all.f1(), naive.all.f1()) << kind;
+  }
+}
+
+// Fraction of truth points of `semantic` that a predicate selects and the method called ground.
+TEST(RangeGround, HardCases) {
+  RangeGroundSegmenter segmenter{RangeGroundParams{}};
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  std::vector<std::uint8_t> classification;
+  std::vector<std::uint32_t> segment;
+  struct Count {
+    std::size_t total = 0, ground = 0;
+    double fraction() const { return total ? double(ground) / double(total) : 0.0; }
+  };
+  auto count = [&](const SimulatedRun& run, auto select) {
+    Count c;
+    for (const auto& scan : run.scans) {
+      segmenter.segment(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, classification, segment);
+      for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+        const Eigen::Matrix4d pose = run.scene.sensorPose(scan.referenceTime + scan.cloud.time[i]);
+        const auto& p = scan.cloud.points[i];
+        const Eigen::Vector3d w =
+            pose.topLeftCorner<3, 3>() * Eigen::Vector3d(p.x, p.y, p.z) + pose.topRightCorner<3, 1>();
+        if (!select(scan.labels[i] & 0xFFFF, w)) continue;
+        ++c.total;
+        c.ground += classification[i] == 2;
+      }
+    }
+    return c;
+  };
+  SimulatedRun park = simulate("park", 2, 23);
+  // Ground under canopies stays ground: terrain points with a canopy above them.
+  auto underCanopy = [&](std::uint16_t id, const Eigen::Vector3d& w) {
+    if (id != 72) return false;
+    for (const auto& prim : park.scene.primitives)
+      if (prim.semanticId == 70 && prim.shape == sim::Shape::Ellipsoid && prim.asprsClass == 5) {
+        const double dx = (w.x() - prim.center.x()) / prim.halfSize.x(),
+                     dy = (w.y() - prim.center.y()) / prim.halfSize.y();
+        if (dx * dx + dy * dy < 1.0 && w.z() < prim.center.z()) return true;
+      }
+    return false;
+  };
+  Count canopy = count(park, underCanopy);
+  // The ditch beside the path (offset -8 m) and the hillside (offset 14-40 m); the drive is straight along x.
+  Count ditch = count(park, [](std::uint16_t id, const Eigen::Vector3d& w) {
+    return id == 72 && w.y() > -9.5 && w.y() < -6.5;
+  });
+  Count slope = count(
+      park, [](std::uint16_t id, const Eigen::Vector3d& w) { return id == 72 && w.y() > 16 && w.y() < 36; });
+  SimulatedRun urban = simulate("urban", 2, 24);
+  Count curb = count(urban, [](std::uint16_t id, const Eigen::Vector3d&) { return id == 48; });
+  SimulatedRun rural = simulate("rural", 2, 25);
+  Count cars = count(rural, [](std::uint16_t id, const Eigen::Vector3d&) { return id == 10; });
+  Count people = count(urban, [](std::uint16_t id, const Eigen::Vector3d&) { return id == 30; });
+  std::printf(
+      "under canopy %.3f of %zu, ditch %.3f of %zu, hillside %.3f of %zu, sidewalk %.3f of %zu, cars %.3f of "
+      "%zu, people %.3f of %zu\n",
+      canopy.fraction(), canopy.total, ditch.fraction(), ditch.total, slope.fraction(), slope.total,
+      curb.fraction(), curb.total, cars.fraction(), cars.total, people.fraction(), people.total);
+  EXPECT_GT(canopy.total, 100u);
+  EXPECT_GT(canopy.fraction(), 0.9);
+  EXPECT_GT(ditch.fraction(), 0.85);
+  EXPECT_GT(slope.fraction(), 0.9);
+  EXPECT_GT(curb.fraction(), 0.9);
+  EXPECT_GT(cars.total, 50u);
+  EXPECT_LT(cars.fraction(), 0.02);    // measured 0.005: a car on rolling ground stays an object
+  EXPECT_LT(people.fraction(), 0.05);  // measured 0.030: the lowest returns of a foot are at ground height
+}
+
+TEST(RangeGround, KittiFrameAndTiltedCopies) {
+  SIEVE_REQUIRE_DATA("kitti00/000000.bin");
+  const PointCloud cloud = io::readCloud(dataFile);
+  const auto labels =
+      io::readSemanticKittiLabels(test::dataDir() + "/kitti00/000000.label", (long long)cloud.size());
+  const SensorModel sensor = loadSensorPreset("hdl64e");
+  RangeGroundSegmenter segmenter{RangeGroundParams{}};
+  auto f1 = [&](const PointCloud& c) {
+    std::vector<std::uint8_t> classification;
+    std::vector<std::uint32_t> segment;
+    segmenter.segment(c, organiseScan(c, sensor, "kitti"), sensor, classification, segment);
+    std::vector<bool> predicted(classification.size());
+    for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = classification[i] == 2;
+    return eval::scoreGround(predicted,
+                             eval::groundTruthFromLabels(labels, eval::GroundProtocol::PatchworkPlusPlus))
+        .f1();
+  };
+  const double level = f1(cloud);
+  std::printf("KITTI 00/000000 F1 %.4f (Patchwork++ protocol)\n", level);
+  EXPECT_GT(level, 0.982);  // measured 0.9844; Patchwork++ 0.991, RANSAC with margin 0.983 (data/README.md)
+  // A robot on a slope: the same frame tilted about x and y.
+  for (double degrees : {3.0, 5.0}) {
+    PointCloud tilted = cloud;
+    const Eigen::Matrix3f r = (Eigen::AngleAxisf(float(degrees * M_PI / 180), Eigen::Vector3f::UnitY()) *
+                               Eigen::AngleAxisf(float(degrees * M_PI / 180), Eigen::Vector3f::UnitX()))
+                                  .toRotationMatrix();
+    for (auto& p : tilted.points) {
+      const Eigen::Vector3f q = r * Eigen::Vector3f(p.x, p.y, p.z);
+      p = {q.x(), q.y(), q.z()};
+    }
+    const double f = f1(tilted);
+    std::printf("tilted %.0f deg about x and y: F1 %.4f\n", degrees, f);
+    EXPECT_GT(f, level - 0.01) << degrees;
+  }
+}
+
+TEST(RangeGround, FrameWithoutValidPointsIsAllNoise) {
+  PointCloud cloud;
+  cloud.points = {{0, 0, 0}, {NAN, 1, 2}, {0, 0, 0}};
+  cloud.ring = {0, 1, 2};
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  RangeGroundSegmenter segmenter{RangeGroundParams{}};
+  std::vector<std::uint8_t> classification;
+  std::vector<std::uint32_t> segment;
+  segmenter.segment(cloud, organiseScan(cloud, sensor, "empty"), sensor, classification, segment);
+  EXPECT_EQ(classification, (std::vector<std::uint8_t>{7, 7, 7}));
+  EXPECT_EQ(segment, (std::vector<std::uint32_t>{0, 0, 0}));
+}
+
+TEST(RangeGround, CloudWithoutRingsIsAClearError) {
+  PointCloud random = test::makeTestCloud(5000, 2, false);
+  random.ring.clear();
+  try {
+    organiseScan(random, loadSensorPreset("hdl32e"), "random.xyz");
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("--method column"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RangeImage, ReversedLinesAreRepaired) {
+  // Two lines of a ring-ordered scan: the second stored backwards.
+  PointCloud cloud;
+  for (int line = 0; line < 2; ++line)
+    for (int k = 0; k < 50; ++k) {
+      const int column = line == 1 ? 49 - k : k;
+      const double az = column * 0.01;
+      const double range = 10.0 + line;
+      cloud.points.push_back(
+          {float(range * std::cos(az)), float(range * std::sin(az)), float(-1.0 + 0.2 * line)});
+    }
+  std::size_t reversed = 0;
+  auto order = repairReversedLines(cloud, {0, 50}, 0.1, reversed);
+  EXPECT_EQ(reversed, 1u);
+  EXPECT_EQ(order[50], 99u);  // the second line now starts with what was stored last
+  EXPECT_EQ(order[99], 50u);
+  EXPECT_NEAR(fastAtan2(1.0f, -1.0f), 3 * M_PI / 4, 3e-4);
+  EXPECT_NEAR(fastAtan2(-0.3f, 0.9f), std::atan2(-0.3, 0.9), 3e-4);
+}
+
+}  // namespace
+}  // namespace sieve
