@@ -24,7 +24,7 @@ sieve_warnings(sieve_tests)
 gtest_discover_tests(sieve_tests DISCOVERY_MODE PRE_TEST)
 
 # End-to-end tests: the real binary on real files.
-add_executable(sieve_e2e_tests e2e/cli_test.cpp e2e/simulate_evaluate_test.cpp)
+add_executable(sieve_e2e_tests e2e/cli_test.cpp e2e/ground_test.cpp e2e/simulate_evaluate_test.cpp)
 target_link_libraries(sieve_e2e_tests PRIVATE sieve_test_support GTest::gtest_main)
 target_compile_definitions(sieve_e2e_tests PRIVATE SIEVE_BINARY="$<TARGET_FILE:sieve>")
 add_dependencies(sieve_e2e_tests sieve)
