@@ -30,6 +30,7 @@ struct Return {
   float intensity = 0;
   double time = 0;
   std::uint32_t label = 0;
+  std::uint8_t asprs = 0;  // Sieve class of the truth (bushes are 3, which the SemanticKITTI label cannot say)
 };
 
 }  // namespace
@@ -104,6 +105,7 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
       r.point = {float(p.x()), float(p.y()), float(p.z())};
       r.intensity = intensityOf(hit, dir, key ^ 0x632BE59BD9B4E019ULL);
       r.label = label(hit.semanticId, hit.instanceId);
+      r.asprs = hit.semanticId == 1 ? std::uint8_t(7) : hit.asprsClass;
     }
   }
 
@@ -119,6 +121,7 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
     cloud.ring.push_back(std::uint16_t(ring));
     cloud.time.push_back(r.time - start);
     scan.labels.push_back(r.valid ? r.label : 0);
+    scan.truthClass.push_back(r.valid ? r.asprs : 0);
   };
   if (options.order == "firing") {
     for (int c = 0; c < columns; ++c)
@@ -171,6 +174,7 @@ SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caste
         r.point = {float(p.x()), float(p.y()), float(p.z())};
         r.intensity = intensityOf(hit, rotation * dir, key ^ 0x632BE59BD9B4E019ULL);
         r.label = label(hit.semanticId, hit.instanceId);
+        r.asprs = hit.asprsClass;
       }
     }
   };
@@ -186,6 +190,7 @@ SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caste
     cloud.points.push_back(r.point);
     cloud.intensity.push_back(r.intensity);
     scan.labels.push_back(r.label);
+    scan.truthClass.push_back(r.asprs);
   }
   return scan;
 }
@@ -218,6 +223,7 @@ SimulatedScan simulateAirborneScan(const Scene& scene, const RayCaster& caster,
         cloud.points.push_back({float(p.x()), float(p.y()), float(p.z())});
         cloud.intensity.push_back(intensityOf(hit, dir, key ^ 0x632BE59BD9B4E019ULL));
         scan.labels.push_back(label(hit.semanticId, hit.instanceId));
+        scan.truthClass.push_back(hit.asprsClass);
       }
     }
   }

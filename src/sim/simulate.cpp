@@ -90,7 +90,10 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
         else
           scan = simulateAirborneScan(scene, caster, options.airborne, options.scene.seed);
         // LAS users expect the truth in the classification field too (and the instance as segment).
-        if (options.format == "las") io::applySemanticKittiLabels(scan.cloud, scan.labels);
+        if (options.format == "las") {
+          io::applySemanticKittiLabels(scan.cloud, scan.labels);
+          scan.cloud.classification = scan.truthClass;
+        }
         const std::string name = frameName(frame);
         io::writeCloud(scan.cloud, (fs::path(outputDir) / "scans" / (name + "." + options.format)).string(),
                        write);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/classes.h"
 #include "core/config.h"
 #include "io/cloud_io.h"
 #include "io/poses.h"
@@ -294,6 +295,19 @@ TEST(Simulator, TerrestrialAndAirborneScans) {
     ASSERT_NEAR(p.z, scene.terrain.height(p.x, p.y), 0.2);  // 3 cm noise along near-vertical rays
   }
   EXPECT_GT(ground, als.cloud.size() / 10);  // the canopy lets some pulses through to the ground
+  // The Sieve-class truth agrees with the SemanticKITTI labels, except that it can tell bushes (3) from trees.
+  ASSERT_EQ(als.truthClass.size(), als.labels.size());
+  std::size_t bushes = 0;
+  for (std::size_t i = 0; i < als.labels.size(); ++i) {
+    const std::uint8_t fromLabel = asprsFromSemanticKitti(std::uint16_t(als.labels[i] & 0xFFFF));
+    if (als.truthClass[i] == 3) {
+      ++bushes;
+      ASSERT_EQ(fromLabel, 5);
+    } else {
+      ASSERT_EQ(als.truthClass[i], fromLabel) << i;
+    }
+  }
+  EXPECT_GT(bushes, 0u);
 }
 
 }  // namespace
