@@ -17,13 +17,24 @@ void RangeGroundSegmenter::buildGroundSums(const PointCloud& cloud) {
   for (int r = 0; r < rings; ++r) {
     double* sum = &rowSum_[std::size_t(r) * width];
     std::int32_t* count = &rowCount_[std::size_t(r) * width];
+    const std::int32_t* row = &image_.cellPoint[std::size_t(r) * columns];
+    double s = 0;
+    std::int32_t n = 0;
     sum[0] = 0;
     count[0] = 0;
-    for (int k = 0; k < 2 * columns; ++k) {
-      const std::int32_t p = image_.cellPoint[std::size_t(r) * columns + (k % columns)];
-      const bool g = p >= 0 && ground_[std::size_t(p)];
-      sum[k + 1] = sum[k] + (g ? cloud.points[std::size_t(p)].z : 0.0);
-      count[k + 1] = count[k] + (g ? 1 : 0);
+    for (int c = 0; c < columns; ++c) {
+      const std::int32_t p = row[c];
+      if (p >= 0 && ground_[std::size_t(p)]) {
+        s += cloud.points[std::size_t(p)].z;
+        ++n;
+      }
+      sum[c + 1] = s;
+      count[c + 1] = n;
+    }
+    // The second turn repeats the first on top of its total.
+    for (int c = 1; c <= columns; ++c) {
+      sum[columns + c] = s + sum[c];
+      count[columns + c] = n + count[c];
     }
   }
 }

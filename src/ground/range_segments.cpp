@@ -23,11 +23,19 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
         3.14159265358979323846 / 180.0;
   const double theta = params_.segmentAngleDeg * 3.14159265358979323846 / 180.0;
   const double tanTheta = std::tan(theta);
-  auto together = [&](std::int32_t a, std::int32_t b, double alpha) {
+  // sin and cos of the angle between neighbouring beams: one pair along the rings, one per ring pair across.
+  const double sinAzimuth = std::sin(image_.azimuthStep), cosAzimuth = std::cos(image_.azimuthStep);
+  std::vector<double> sinUp(std::size_t(std::max(1, rings)), 0.0), cosUp(std::size_t(std::max(1, rings)), 1.0);
+  for (int r = 0; r + 1 < rings; ++r) {
+    const double alpha = std::abs(ringElevation[std::size_t(r + 1)] - ringElevation[std::size_t(r)]);
+    sinUp[std::size_t(r)] = std::sin(alpha);
+    cosUp[std::size_t(r)] = std::cos(alpha);
+  }
+  auto together = [&](std::int32_t a, std::int32_t b, double sine, double cosine) {
     const double ra = image_.range[std::size_t(a)], rb = image_.range[std::size_t(b)];
     const double d1 = std::max(ra, rb), d2 = std::min(ra, rb);
     // beta > theta  <=>  d2 sin(alpha) > tan(theta) (d1 - d2 cos(alpha)), without the atan2.
-    return d2 * std::sin(alpha) > tanTheta * (d1 - d2 * std::cos(alpha));
+    return d2 * sine > tanTheta * (d1 - d2 * cosine);
   };
   std::vector<std::uint32_t>& label = segment;
   std::uint32_t next = 0;
@@ -52,10 +60,9 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
         const int cc = (c + dc + columns) % columns;
         const std::int32_t q = image_.cellPoint[std::size_t(rr) * columns + cc];
         if (q < 0 || ground_[std::size_t(q)] || label[std::size_t(q)] != 0) continue;
-        const double alpha = dr == 0
-                                 ? image_.azimuthStep
-                                 : std::abs(ringElevation[std::size_t(rr)] - ringElevation[std::size_t(r)]);
-        if (!together(p, q, alpha)) continue;
+        const std::size_t lower = std::size_t(std::min(r, rr));
+        const bool along = dr == 0;
+        if (!together(p, q, along ? sinAzimuth : sinUp[lower], along ? cosAzimuth : cosUp[lower])) continue;
         label[std::size_t(q)] = next;
         stack_.push_back(q);
       }

@@ -1,5 +1,7 @@
 #include "scan_structure.h"
 
+#include "range_image.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -81,7 +83,7 @@ std::vector<std::uint16_t> kittiOrderRings(const PointCloud& cloud, int expected
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& p = cloud.points[i];
     if (isValidPoint(p)) {
-      double az = std::atan2(p.y, p.x);
+      const double az = fastAtan2(p.y, p.x);
       if (havePrevious && previous < 0 && az >= 0 && az - previous < kPi / 2 &&
           pointsInLine >= kMinLinePoints) {
         ++current;
