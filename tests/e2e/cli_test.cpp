@@ -7,31 +7,15 @@
 #include <fstream>
 
 #include "io/cloud_io.h"
+#include "run_sieve.h"
 #include "support/test_support.h"
 
 namespace sieve {
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string out, err;
-};
-
-RunResult runSieve(const std::string& args) {
-  test::ScratchDir scratch;
-  const std::string errFile = scratch.path("stderr.txt");
-  const std::string command = std::string(SIEVE_BINARY) + " " + args + " 2>" + errFile;
-  RunResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return result;
-  char buf[4096];
-  std::size_t got;
-  while ((got = fread(buf, 1, sizeof buf, pipe)) > 0) result.out.append(buf, got);
-  int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.err = test::readBytes(errFile);
-  return result;
-}
+using test::jsonNumber;
+using test::RunResult;
+using test::runSieve;
 
 std::string lastLine(const std::string& text) {
   std::string t = text;

@@ -2,43 +2,26 @@
 // the clear error for clouds without rings.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <sys/wait.h>
+#include <cstdio>
 
 #include "io/cloud_io.h"
+#include "run_sieve.h"
 #include "support/test_support.h"
 
 namespace sieve {
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string out, err;
-};
-
-RunResult runSieve(const std::string& args) {
-  test::ScratchDir scratch;
-  const std::string errFile = scratch.path("stderr.txt");
-  RunResult result;
-  FILE* pipe = popen((std::string(SIEVE_BINARY) + " " + args + " 2>" + errFile).c_str(), "r");
-  if (!pipe) return result;
-  char buf[4096];
-  std::size_t got;
-  while ((got = fread(buf, 1, sizeof buf, pipe)) > 0) result.out.append(buf, got);
-  const int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.err = test::readBytes(errFile);
-  return result;
-}
-
-double jsonNumber(const std::string& json, const std::string& key) {
-  auto at = json.find("\"" + key + "\": ");
-  return at == std::string::npos ? -1 : std::stod(json.substr(at + key.size() + 4));
-}
+using test::jsonNumber;
+using test::RunResult;
+using test::runSieve;
 
 TEST(GroundCli, OutputContractScoresAndDeterminism) {
   test::ScratchDir dir;
-  ASSERT_EQ(runSieve("--sensor hdl32e simulate --scene urban --frames 2 --seed 8 --scene-extent 60 -o " + dir.path("s")).status, 0);
+  ASSERT_EQ(runSieve("--sensor hdl32e simulate --scene urban --frames 2 --seed 8 --scene-extent 60 -o " +
+                     dir.path("s"))
+                .status,
+            0);
   const std::string scan = dir.path("s/scans/000001.bin");
   // No --sensor: detected from the ring field.
   auto r = runSieve("--timing ground --bin-layout xyzir " + scan + " -o " + dir.path("g.ply"));
@@ -55,7 +38,8 @@ TEST(GroundCli, OutputContractScoresAndDeterminism) {
   PointCloud output = io::readCloud(dir.path("g.ply"));
   ASSERT_EQ(output.size(), input.size());  // one vertex per input point, in input order
   EXPECT_EQ(output.points[123].x, input.points[123].x);
-  auto score = runSieve("evaluate ground --json --pred " + dir.path("g.ply") + " --truth " + dir.path("s/labels/000001.label"));
+  auto score = runSieve("evaluate ground --json --pred " + dir.path("g.ply") + " --truth " +
+                        dir.path("s/labels/000001.label"));
   EXPECT_GT(jsonNumber(score.out, "f1"), 0.95) << score.out;
   std::size_t segmented = 0;
   for (auto s : output.segment) segmented += s != 0;
@@ -64,14 +48,22 @@ TEST(GroundCli, OutputContractScoresAndDeterminism) {
   ASSERT_EQ(runSieve("ground --bin-layout xyzir " + scan + " -o " + dir.path("g2.ply")).status, 0);
   EXPECT_EQ(test::readBytes(dir.path("g2.ply")), bytes);
   // Folders in, folder out; naive is the baseline and scores lower.
-  ASSERT_EQ(runSieve("ground --method naive --bin-layout xyzir " + dir.path("s/scans") + " -o " + dir.path("naive")).status, 0);
-  auto naive = runSieve("evaluate ground --json --pred " + dir.path("naive") + " --truth " + dir.path("s/labels"));
+  ASSERT_EQ(
+      runSieve("ground --method naive --bin-layout xyzir " + dir.path("s/scans") + " -o " + dir.path("naive"))
+          .status,
+      0);
+  auto naive =
+      runSieve("evaluate ground --json --pred " + dir.path("naive") + " --truth " + dir.path("s/labels"));
   EXPECT_LT(jsonNumber(naive.out, "f1"), jsonNumber(score.out, "f1")) << naive.out;
 }
 
 TEST(GroundCli, CloudWithoutRingsSuggestsTheColumnMethod) {
   test::ScratchDir dir;
-  ASSERT_EQ(runSieve("--sensor tls simulate --scene park --tls-azimuth-step 2 --tls-elevation-step 1 --scene-extent 40 -o " + dir.path("t")).status, 0);
+  ASSERT_EQ(runSieve("--sensor tls simulate --scene park --tls-azimuth-step 2 --tls-elevation-step 1 "
+                     "--scene-extent 40 -o " +
+                     dir.path("t"))
+                .status,
+            0);
   auto r = runSieve("ground " + dir.path("t/scans/000000.bin") + " -o " + dir.path("g.ply"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--method column"), std::string::npos) << r.err;

@@ -7,36 +7,15 @@
 
 #include "core/classes.h"
 #include "io/cloud_io.h"
+#include "run_sieve.h"
 #include "support/test_support.h"
 
 namespace sieve {
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string out, err;
-};
-
-RunResult runSieve(const std::string& args) {
-  test::ScratchDir scratch;
-  const std::string errFile = scratch.path("stderr.txt");
-  RunResult result;
-  FILE* pipe = popen((std::string(SIEVE_BINARY) + " " + args + " 2>" + errFile).c_str(), "r");
-  if (!pipe) return result;
-  char buf[4096];
-  std::size_t got;
-  while ((got = fread(buf, 1, sizeof buf, pipe)) > 0) result.out.append(buf, got);
-  const int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.err = test::readBytes(errFile);
-  return result;
-}
-
-double jsonNumber(const std::string& json, const std::string& key) {
-  auto at = json.find("\"" + key + "\": ");
-  if (at == std::string::npos) return -1;
-  return std::stod(json.substr(at + key.size() + 4));
-}
+using test::jsonNumber;
+using test::RunResult;
+using test::runSieve;
 
 TEST(Simulate, WritesScansLabelsPosesAndARegeneratingSceneFile) {
   test::ScratchDir dir;
