@@ -9,6 +9,7 @@ add_library(sieve_lib
   eval/evaluate.cpp
   eval/metrics.cpp
   ground/break_points.cpp
+  ground/column_ground.cpp
   ground/gradient_field.cpp
   ground/mean_height.cpp
   ground/range_ground.cpp
@@ -27,6 +28,7 @@ add_library(sieve_lib
   range/range_image.cpp
   range/scan_structure.cpp
   sim/lidar_sim.cpp
+  voxel/voxel_grid.cpp
   sim/ray_caster.cpp
   sim/scene.cpp
   sim/simulate.cpp

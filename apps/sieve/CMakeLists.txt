@@ -7,6 +7,7 @@ add_executable(sieve
   cmd_simulate.cpp
   cmd_evaluate.cpp
   cmd_ground.cpp
+  cmd_segment.cpp
 )
 target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
 target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")

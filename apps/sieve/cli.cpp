@@ -14,9 +14,10 @@ CommandSpec convertCommand();
 CommandSpec simulateCommand();
 CommandSpec evaluateCommand();
 CommandSpec groundCommand();
+CommandSpec segmentCommand();
 
 std::vector<CommandSpec> allCommands() {
-  return {infoCommand(), convertCommand(), simulateCommand(), groundCommand(), evaluateCommand()};
+  return {infoCommand(), convertCommand(), simulateCommand(), groundCommand(), segmentCommand(), evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {

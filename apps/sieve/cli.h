@@ -11,6 +11,7 @@
 
 #include "core/config.h"
 #include "core/timing.h"
+#include "ground/column_ground.h"
 #include "io/cloud_io.h"
 
 namespace CLI {
@@ -51,6 +52,10 @@ std::vector<CommandSpec> allCommands();
 // Option groups shared by commands that read or write scans.
 void addReadOptions(CLI::App& app, io::ReadOptions& options);
 void addWriteOptions(CLI::App& app, io::WriteOptions& options);
+
+// Options of the voxel-column method, shared by `segment` and `ground --method column` (which has its own
+// --min-segment-points for both methods).
+void addColumnOptions(CLI::App& app, ColumnGroundParams& params, bool withSegmentPoints);
 
 // Applies config-file keys (then preset method keys) to the options of the selected subcommand that were not
 // given on the command line. Throws UsageError naming an unknown key.

@@ -21,6 +21,7 @@ struct GroundOptions {
   std::string input, output, method = "range";
   io::ReadOptions read;
   RangeGroundParams params;
+  ColumnGroundParams column;
 };
 
 // The output contract: x y z intensity classification segment, one vertex per input point in input order.
@@ -47,8 +48,9 @@ CommandSpec groundCommand() {
         app.add_option("-o,--output", o->output, "Output .ply (or a folder, for a folder of scans)")
             ->required();
         app.add_option("--method", o->method,
-                       "range ([A]: gradient, region growing, break points, mean height) or naive")
-            ->check(CLI::IsMember({"range", "naive"}))
+                       "range ([A]: gradient, region growing, break points, mean height), naive, or column "
+                       "([B] voxel columns, any cloud)")
+            ->check(CLI::IsMember({"range", "naive", "column"}))
             ->capture_default_str();
         app.add_option("--gradient-threshold", p.gradientThreshold,
                        "Max ground gradient |dz|/horizontal distance")
@@ -100,8 +102,10 @@ CommandSpec groundCommand() {
         app.add_option("--min-segment-points", p.minSegmentPoints, "Smaller components stay unsegmented")
             ->check(CLI::Range(1, 1000000))
             ->capture_default_str();
+        addColumnOptions(app, o->column, false);
         addReadOptions(app, o->read);
         return [o](Context& context) {
+          o->column.minSegmentPoints = o->params.minSegmentPoints;
           if (o->method == "naive") {
             o->params.adaptiveBreakPoints = false;
             o->params.meanHeightEvaluation = false;
@@ -115,6 +119,7 @@ CommandSpec groundCommand() {
           Progress progress("ground", files.size());
           std::vector<std::uint8_t> classification;
           std::vector<std::uint32_t> segment;
+          ColumnGroundResult columnResult;
           std::size_t done = 0;
           for (const auto& file : files) {
             PointCloud cloud;
@@ -122,21 +127,26 @@ CommandSpec groundCommand() {
               ScopedStage stage(context.timing, "read");
               cloud = io::readCloud(file, o->read);
             }
-            const SensorModel* sensor = context.sensor ? &*context.sensor : nullptr;
-            if (!sensor) {
-              if (!detected) {
-                ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
-                if (s.sensor.empty())
-                  throw UsageError(file +
-                                   ": no sensor preset fits this scan; give --sensor NAME|FILE, or use "
-                                   "--method column for clouds without rings");
-                detected = loadSensorPreset(s.sensor);
-                logDebug(file + ": sensor " + s.sensor + " detected");
-              }
-              sensor = &*detected;
-            }
             const auto start = std::chrono::steady_clock::now();
-            {
+            if (o->method == "column") {
+              ScopedStage stage(context.timing, "ground");
+              segmentByColumns(cloud, o->column, columnResult);
+              classification = columnResult.classification;
+              segment = columnResult.segment;
+            } else {
+              const SensorModel* sensor = context.sensor ? &*context.sensor : nullptr;
+              if (!sensor) {
+                if (!detected) {
+                  ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
+                  if (s.sensor.empty())
+                    throw UsageError(file +
+                                     ": no sensor preset fits this scan; give --sensor NAME|FILE, or use "
+                                     "--method column for clouds without rings");
+                  detected = loadSensorPreset(s.sensor);
+                  logDebug(file + ": sensor " + s.sensor + " detected");
+                }
+                sensor = &*detected;
+              }
               ScopedStage stage(context.timing, "ground");
               ScanOrganisation organisation = organiseScan(cloud, *sensor, file);
               segmenter.segment(cloud, organisation, *sensor, classification, segment);

@@ -1,0 +1,211 @@
+// sieve segment IN -o OUT.ply: voxel-column ground and 3D segments ([B] Algorithms 1-2), with a table of the
+// segments beside the cloud and, optionally, one file per segment ready for classification.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "cli.h"
+#include "core/atomic_file.h"
+#include "core/classes.h"
+#include "core/errors.h"
+#include "core/log.h"
+#include "ground/column_ground.h"
+
+namespace sieve::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SegmentOptions {
+  std::string input, output, segmentsDir, truth;
+  io::ReadOptions read;
+  ColumnGroundParams params;
+};
+
+std::string number(double v, int decimals = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+// The class names of a segment set (design.md §7) for the truth classes that have one.
+std::string segmentSetClass(std::uint8_t asprs) {
+  switch (asprs) {
+    case 64:
+      return "car";
+    case 65:
+      return "pole";
+    case 5:
+      return "tree";
+    case 6:
+      return "wall";
+    case 66:
+      return "pedestrian";
+    case 67:
+      return "other";
+    default:
+      return "";
+  }
+}
+
+void writeSegmentTables(const std::string& stem, const PointCloud& cloud, const ColumnGroundResult& r) {
+  std::string csv =
+      "segment,points,centroid_x,centroid_y,centroid_z,eigen_1,eigen_2,eigen_3,min_x,min_y,min_z,max_x,max_y,"
+      "max_z,ground_z,height_above_ground\n";
+  std::string json = "{\"origin\": [" + number(cloud.origin[0], 3) + ", " + number(cloud.origin[1], 3) +
+                     ", " + number(cloud.origin[2], 3) + "], \"segments\": [";
+  for (std::size_t k = 0; k < r.segments.size(); ++k) {
+    const auto& s = r.segments[k];
+    csv += std::to_string(s.id) + "," + std::to_string(s.points);
+    for (double v : s.centroid) csv += "," + number(v);
+    for (double v : s.eigenvalues) csv += "," + number(v, 6);
+    for (double v : s.boundsMin) csv += "," + number(v);
+    for (double v : s.boundsMax) csv += "," + number(v);
+    csv += "," + number(s.groundZ) + "," + number(s.heightAboveGround) + "\n";
+    json += std::string(k ? ", " : "") + "{\"segment\": " + std::to_string(s.id) +
+            ", \"points\": " + std::to_string(s.points) + ", \"centroid\": [" + number(s.centroid[0]) + ", " +
+            number(s.centroid[1]) + ", " + number(s.centroid[2]) + "], \"eigenvalues\": [" +
+            number(s.eigenvalues[0], 6) + ", " + number(s.eigenvalues[1], 6) + ", " +
+            number(s.eigenvalues[2], 6) + "], \"min\": [" + number(s.boundsMin[0]) + ", " +
+            number(s.boundsMin[1]) + ", " + number(s.boundsMin[2]) + "], \"max\": [" +
+            number(s.boundsMax[0]) + ", " + number(s.boundsMax[1]) + ", " + number(s.boundsMax[2]) +
+            "], \"ground_z\": " + number(s.groundZ) +
+            ", \"height_above_ground\": " + number(s.heightAboveGround) + "}";
+  }
+  json += "]}\n";
+  AtomicFile c(stem + ".segments.csv");
+  c.write(csv);
+  c.commit();
+  AtomicFile j(stem + ".segments.json");
+  j.write(json);
+  j.commit();
+}
+
+void writeSegmentSet(const std::string& dir, const PointCloud& cloud, const ColumnGroundResult& r,
+                     const std::vector<std::uint32_t>* labels) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "cannot create the segment folder");
+  std::vector<PointCloud> parts(r.segments.size());
+  std::vector<std::map<std::uint8_t, std::size_t>> votes(r.segments.size());
+  for (auto& p : parts) {
+    p.origin = cloud.origin;
+    if (!cloud.intensity.empty()) p.intensity.reserve(16);
+  }
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const std::uint32_t id = r.segment[i];
+    if (!id) continue;
+    PointCloud& p = parts[id - 1];
+    p.points.push_back(cloud.points[i]);
+    if (!cloud.intensity.empty()) p.intensity.push_back(cloud.intensity[i]);
+    if (labels) ++votes[id - 1][asprsFromSemanticKitti(std::uint16_t((*labels)[i] & 0xFFFF))];
+  }
+  std::string csv = "file,class,segment,ground_z\n";
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "segment_%06u.ply", r.segments[k].id);
+    io::writeCloud(parts[k], (fs::path(dir) / name).string());
+    std::string cls;
+    if (labels) {
+      std::size_t best = 0;
+      for (const auto& [c, count] : votes[k])
+        if (count > best) {
+          best = count;
+          cls = segmentSetClass(c);
+        }
+    }
+    csv += std::string(name) + "," + cls + "," + std::to_string(r.segments[k].id) + "," +
+           number(cloud.origin[2] + r.segments[k].groundZ) + "\n";
+  }
+  AtomicFile file((fs::path(dir) / "labels.csv").string());
+  file.write(csv);
+  file.commit();
+}
+
+}  // namespace
+
+void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoints) {
+  app.add_option("--res", p.resolution, "m: voxel edge (0.2 Velodyne/terrestrial, ~1 airborne)")
+      ->check(CLI::Range(0.001, 100.0))
+      ->capture_default_str();
+  app.add_option("--sd-threshold", p.sdThreshold, "m: max vertical std dev of a flat column")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--height-threshold", p.heightThreshold, "m: max height step between joined flat cells")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--max-run-voxels", p.maxRunVoxels, "A thicker lowest run is not flat")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--ground-band", p.groundBand,
+                 "m: ground points lie within this of their column's elevation")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--join-max-gap", p.joinMaxGap, "m: partitions farther than this from the ground never join")
+      ->check(CLI::Range(0.0, 10000.0))
+      ->capture_default_str();
+  app.add_flag("--fast", p.fast,
+               "Keep only large flat partitions, no nearest-first joining ([B]: ~34x faster)");
+  app.add_option("--min-partition-cells", p.minPartitionCells, "Cells of a partition kept by --fast")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  if (withSegmentPoints)
+    app.add_option("--min-segment-points", p.minSegmentPoints, "Smaller segments stay unsegmented")
+        ->check(CLI::Range(1, 100000000))
+        ->capture_default_str();
+}
+
+CommandSpec segmentCommand() {
+  return {"segment", "Voxel-column ground and 3D segments of any cloud ([B]), with a table of the segments",
+          [](CLI::App& app) -> CommandRunner {
+            auto o = std::make_shared<SegmentOptions>();
+            app.add_option("input", o->input, "Scan or map")->required();
+            app.add_option("-o,--output", o->output, "Output .ply (x y z intensity classification segment)")
+                ->required();
+            app.add_option("--segments-dir", o->segmentsDir,
+                           "Also write each segment as its own PLY plus labels.csv");
+            app.add_option("--truth", o->truth,
+                           "SemanticKITTI .label of the input: fills the class of labels.csv");
+            addColumnOptions(app, o->params, true);
+            addReadOptions(app, o->read);
+            return [o](Context& context) {
+              PointCloud cloud;
+              {
+                ScopedStage stage(context.timing, "read");
+                cloud = io::readCloud(o->input, o->read);
+              }
+              std::vector<std::uint32_t> labels;
+              if (!o->truth.empty()) labels = io::readSemanticKittiLabels(o->truth, (long long)cloud.size());
+              ColumnGroundResult result;
+              {
+                ScopedStage stage(context.timing, "segment");
+                segmentByColumns(cloud, o->params, result);
+              }
+              context.timing.points = cloud.size();
+              ScopedStage stage(context.timing, "write");
+              PointCloud out;
+              out.origin = cloud.origin;
+              out.points = cloud.points;
+              out.intensity =
+                  cloud.intensity.empty() ? std::vector<float>(cloud.size(), 0.0f) : cloud.intensity;
+              out.classification = result.classification;
+              out.segment = result.segment;
+              io::writeCloud(out, o->output);
+              const fs::path stem = fs::path(o->output).parent_path() / fs::path(o->output).stem();
+              writeSegmentTables(stem.string(), cloud, result);
+              if (!o->segmentsDir.empty())
+                writeSegmentSet(o->segmentsDir, cloud, result, labels.empty() ? nullptr : &labels);
+              const auto& s = result.stats;
+              logDebug(o->input + ": " + std::to_string(s.voxels) + " voxels, " + std::to_string(s.columns) +
+                       " columns (" + std::to_string(s.flatColumns) + " flat, " +
+                       std::to_string(s.partitions) + " partitions, " + std::to_string(s.joinedPartitions) +
+                       " joined), " + std::to_string(s.groundPoints) + " ground points, " +
+                       std::to_string(s.segments) + " segments");
+              return 0;
+            };
+          }};
+}
+
+}  // namespace sieve::cli

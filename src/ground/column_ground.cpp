@@ -1,0 +1,314 @@
+// [B] Algorithm 1 (ground extraction) and Algorithm 2 (3D segmentation) on a sparse voxel grid.
+#include "column_ground.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "../core/classes.h"
+#include "../core/errors.h"
+#include "../voxel/voxel_grid.h"
+
+namespace sieve {
+
+namespace {
+
+struct Column {
+  std::int32_t x = 0, y = 0;
+  std::uint32_t firstVoxel = 0, runEnd = 0;  // the lowest run is voxels [firstVoxel, runEnd)
+  bool flat = false;
+  float elevation = 0;  // centre of mass z of the lowest run
+  std::int32_t partition = -1;
+};
+
+// Union-find with path halving.
+std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t a) {
+  while (parent[a] != a) {
+    parent[a] = parent[parent[a]];
+    a = parent[a];
+  }
+  return a;
+}
+
+}  // namespace
+
+void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result) {
+  const std::size_t n = cloud.size();
+  result = {};
+  result.classification.assign(n, code(PointClass::Noise));
+  result.segment.assign(n, 0);
+  VoxelGrid grid;
+  grid.build(cloud, params.resolution);
+  const auto& voxels = grid.voxels();
+  const auto& order = grid.pointOrder();
+  result.stats.voxels = voxels.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (grid.voxelOfPoint()[i] >= 0) result.classification[i] = code(PointClass::Unclassified);
+  if (voxels.empty()) return;
+
+  // Columns: voxels sorted by (x, y, z) come column after column, bottom up.
+  std::vector<Column> columns;
+  for (std::uint32_t v = 0; v < voxels.size();) {
+    Column c;
+    c.x = voxels[v].key.x;
+    c.y = voxels[v].key.y;
+    c.firstVoxel = v;
+    std::uint32_t end = v + 1;
+    while (end < voxels.size() && voxels[end].key.x == c.x && voxels[end].key.y == c.y &&
+           voxels[end].key.z == voxels[end - 1].key.z + 1)
+      ++end;
+    c.runEnd = end;
+    // The run's points together: combine the voxels' counts, means and second moments (Chan et al.).
+    double count = 0, mean = 0, m2 = 0;
+    for (std::uint32_t k = v; k < end; ++k) {
+      const double nb = voxels[k].count, delta = voxels[k].meanZ - mean;
+      const double total = count + nb;
+      mean += delta * nb / total;
+      m2 += voxels[k].m2z + delta * delta * count * nb / total;
+      count = total;
+    }
+    const double sd = count > 1 ? std::sqrt(m2 / count) : 0.0;
+    c.elevation = float(mean);
+    c.flat = int(end - v) <= params.maxRunVoxels && sd < params.sdThreshold;
+    columns.push_back(c);
+    // Skip the overhangs above the lowest run.
+    while (end < voxels.size() && voxels[end].key.x == c.x && voxels[end].key.y == c.y) ++end;
+    v = end;
+  }
+  result.stats.columns = columns.size();
+
+  // A dense 2D index of the columns over their bounding box.
+  std::int32_t minX = columns[0].x, maxX = minX, minY = columns[0].y, maxY = minY;
+  for (const auto& c : columns) {
+    minX = std::min(minX, c.x);
+    maxX = std::max(maxX, c.x);
+    minY = std::min(minY, c.y);
+    maxY = std::max(maxY, c.y);
+  }
+  const std::int64_t width = std::int64_t(maxX) - minX + 1, height = std::int64_t(maxY) - minY + 1;
+  if (width * height > 400000000LL)
+    throw UsageError("the cloud covers more than 4e8 columns of " + std::to_string(params.resolution) +
+                     " m; use a coarser res");
+  std::vector<std::int32_t> cell(std::size_t(width * height), -1);
+  auto cellIndex = [&](std::int64_t x, std::int64_t y) {
+    return std::size_t((y - minY) * width + (x - minX));
+  };
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    cell[cellIndex(columns[k].x, columns[k].y)] = std::int32_t(k);
+
+  // Flat partitions: 8-connected flat cells whose elevations differ by less than height-threshold.
+  std::vector<std::size_t> partitionSize;
+  std::vector<std::int32_t> queue;
+  for (std::size_t start = 0; start < columns.size(); ++start) {
+    if (!columns[start].flat || columns[start].partition >= 0) continue;
+    const std::int32_t id = std::int32_t(partitionSize.size());
+    partitionSize.push_back(0);
+    queue.assign(1, std::int32_t(start));
+    columns[start].partition = id;
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const Column& c = columns[std::size_t(queue[head])];
+      ++partitionSize.back();
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::int64_t x = std::int64_t(c.x) + dx, y = std::int64_t(c.y) + dy;
+          if ((dx == 0 && dy == 0) || x < minX || x > maxX || y < minY || y > maxY) continue;
+          const std::int32_t other = cell[cellIndex(x, y)];
+          if (other < 0) continue;
+          Column& o = columns[std::size_t(other)];
+          if (!o.flat || o.partition >= 0 || std::abs(o.elevation - c.elevation) >= params.heightThreshold)
+            continue;
+          o.partition = id;
+          queue.push_back(other);
+        }
+    }
+  }
+  result.stats.partitions = partitionSize.size();
+  for (const auto& c : columns) result.stats.flatColumns += c.flat;
+  std::vector<std::uint8_t> groundPartition(partitionSize.size(), 0);
+  if (!partitionSize.empty()) {
+    if (params.fast) {
+      for (std::size_t p = 0; p < partitionSize.size(); ++p)
+        groundPartition[p] = partitionSize[p] >= std::size_t(params.minPartitionCells);
+    } else {
+      groundPartition[std::size_t(std::max_element(partitionSize.begin(), partitionSize.end()) -
+                                  partitionSize.begin())] = 1;
+      // Join the other partitions nearest first, in one breadth-first sweep over the whole grid (gaps
+      // included) outward from the ground: each cell carries its nearest ground column; when the sweep first
+      // reaches a cell of an undecided partition, the partition joins if that cell's elevation is within
+      // height-threshold of the nearest ground column's, and then all its cells become sources themselves.
+      // Linear in the cells, where repeated rounds of a distance transform were quadratic in the partitions.
+      std::vector<std::vector<std::int32_t>> members(partitionSize.size());
+      for (std::size_t k = 0; k < columns.size(); ++k)
+        if (columns[k].partition >= 0) members[std::size_t(columns[k].partition)].push_back(std::int32_t(k));
+      // distance: breadth-first steps to the nearest ground column; a partition that joins later becomes a
+      // source at distance 0, and cells it is nearer to are relaxed again (so its neighbours are tried
+      // against it, as repeated rounds would).
+      std::vector<std::int32_t> nearest(cell.size(), -1),
+          distance(cell.size(), std::numeric_limits<std::int32_t>::max());
+      // Partitions farther than join-max-gap from the ground never join; this also bounds each re-relaxation.
+      const std::int32_t maxGapCells = std::int32_t(std::ceil(params.joinMaxGap / params.resolution));
+      std::vector<std::size_t> frontier;
+      frontier.reserve(cell.size());
+      auto addSources = [&](std::size_t partition) {
+        for (std::int32_t k : members[partition]) {
+          const std::size_t at = cellIndex(columns[std::size_t(k)].x, columns[std::size_t(k)].y);
+          nearest[at] = k;
+          distance[at] = 0;
+          frontier.push_back(at);
+        }
+      };
+      for (std::size_t p = 0; p < partitionSize.size(); ++p)
+        if (groundPartition[p]) addSources(p);
+      for (std::size_t head = 0; head < frontier.size(); ++head) {
+        const std::size_t at = frontier[head];
+        const std::int32_t source = nearest[at], step = distance[at] + 1;
+        if (step > maxGapCells) continue;
+        const std::int64_t x = std::int64_t(at % std::size_t(width)) + minX,
+                           y = std::int64_t(at / std::size_t(width)) + minY;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const std::int64_t nx = x + dx, ny = y + dy;
+            if (nx < minX || nx > maxX || ny < minY || ny > maxY) continue;
+            const std::size_t to = cellIndex(nx, ny);
+            if (distance[to] <= step) continue;
+            nearest[to] = source;
+            distance[to] = step;
+            frontier.push_back(to);
+            const std::int32_t k = cell[to];
+            if (k < 0) continue;
+            const std::int32_t partition = columns[std::size_t(k)].partition;
+            if (partition < 0 || groundPartition[std::size_t(partition)]) continue;
+            if (std::abs(columns[std::size_t(k)].elevation - columns[std::size_t(source)].elevation) <
+                params.heightThreshold) {
+              groundPartition[std::size_t(partition)] = 1;
+              ++result.stats.joinedPartitions;
+              addSources(std::size_t(partition));
+            }
+          }
+      }
+    }
+  }
+
+  // Point labels: in a ground column only the lowest run's points within ground-band of the elevation.
+  std::vector<std::uint8_t> voxelHasObject(voxels.size(), 0);
+  for (const auto& c : columns) {
+    const bool ground = c.partition >= 0 && groundPartition[std::size_t(c.partition)];
+    if (ground) ++result.stats.groundColumns;
+    std::uint32_t columnEnd = c.runEnd;
+    while (columnEnd < voxels.size() && voxels[columnEnd].key.x == c.x && voxels[columnEnd].key.y == c.y)
+      ++columnEnd;
+    for (std::uint32_t v = c.firstVoxel; v < columnEnd; ++v) {
+      const Voxel& vx = voxels[v];
+      for (std::uint32_t k = vx.firstPoint; k < vx.firstPoint + vx.count; ++k) {
+        const std::uint32_t i = order[k];
+        if (ground && v < c.runEnd && std::abs(cloud.points[i].z - c.elevation) <= params.groundBand) {
+          result.classification[i] = code(PointClass::Ground);
+          ++result.stats.groundPoints;
+        } else {
+          voxelHasObject[v] = 1;
+        }
+      }
+    }
+  }
+
+  // [B] Algorithm 2: voxels holding non-ground points, overhangs included, joined by 26-adjacency.
+  std::vector<std::uint32_t> parent(voxels.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
+    if (!voxelHasObject[v]) continue;
+    const VoxelKey& k = voxels[v].key;
+    // Half of the 26 neighbours suffices: each pair is seen from one side.
+    for (int dx = 0; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;
+          const std::int32_t o = grid.find({k.x + dx, k.y + dy, k.z + dz});
+          if (o < 0 || !voxelHasObject[std::size_t(o)]) continue;
+          const std::uint32_t a = findRoot(parent, v), b = findRoot(parent, std::uint32_t(o));
+          if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+  }
+  // Segment ids by order of each component's first voxel; small ones stay 0.
+  std::vector<std::size_t> componentPoints(voxels.size(), 0);
+  for (std::uint32_t v = 0; v < voxels.size(); ++v)
+    if (voxelHasObject[v]) {
+      const std::uint32_t root = findRoot(parent, v);
+      for (std::uint32_t k = voxels[v].firstPoint; k < voxels[v].firstPoint + voxels[v].count; ++k)
+        if (result.classification[order[k]] != code(PointClass::Ground)) ++componentPoints[root];
+    }
+  std::vector<std::uint32_t> idOfRoot(voxels.size(), 0);
+  std::uint32_t next = 0;
+  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
+    if (!voxelHasObject[v]) continue;
+    const std::uint32_t root = findRoot(parent, v);
+    if (idOfRoot[root] == 0 && componentPoints[root] >= std::size_t(params.minSegmentPoints))
+      idOfRoot[root] = ++next;
+  }
+  result.stats.segments = next;
+  result.segments.resize(next);
+  std::vector<Eigen::Matrix3d> scatter(next, Eigen::Matrix3d::Zero());
+  for (std::uint32_t id = 1; id <= next; ++id) {
+    auto& s = result.segments[id - 1];
+    s.id = id;
+    s.boundsMin = {1e300, 1e300, 1e300};
+    s.boundsMax = {-1e300, -1e300, -1e300};
+  }
+  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
+    if (!voxelHasObject[v]) continue;
+    const std::uint32_t id = idOfRoot[findRoot(parent, v)];
+    if (id == 0) continue;
+    for (std::uint32_t k = voxels[v].firstPoint; k < voxels[v].firstPoint + voxels[v].count; ++k) {
+      const std::uint32_t i = order[k];
+      if (result.classification[i] == code(PointClass::Ground)) continue;
+      result.segment[i] = id;
+      auto& s = result.segments[id - 1];
+      const Point3f& p = cloud.points[i];
+      ++s.points;
+      const double q[3] = {p.x, p.y, p.z};
+      for (int a = 0; a < 3; ++a) {
+        s.centroid[std::size_t(a)] += q[a];
+        s.boundsMin[std::size_t(a)] = std::min(s.boundsMin[std::size_t(a)], q[a]);
+        s.boundsMax[std::size_t(a)] = std::max(s.boundsMax[std::size_t(a)], q[a]);
+      }
+    }
+  }
+  for (auto& s : result.segments)
+    for (int a = 0; a < 3; ++a) s.centroid[std::size_t(a)] /= double(std::max<std::size_t>(1, s.points));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!result.segment[i]) continue;
+    const auto& s = result.segments[result.segment[i] - 1];
+    const Eigen::Vector3d d(cloud.points[i].x - s.centroid[0], cloud.points[i].y - s.centroid[1],
+                            cloud.points[i].z - s.centroid[2]);
+    scatter[result.segment[i] - 1] += d * d.transpose();
+  }
+  for (std::uint32_t id = 1; id <= next; ++id) {
+    auto& s = result.segments[id - 1];
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter[id - 1] /
+                                                          double(std::max<std::size_t>(1, s.points)));
+    const auto values = solver.eigenvalues();  // ascending
+    s.eigenvalues = {values[2], values[1], values[0]};
+    // Ground under the centroid: the nearest ground column by a ring search around it.
+    const std::int64_t cx = std::int64_t(std::floor(s.centroid[0] / params.resolution)),
+                       cy = std::int64_t(std::floor(s.centroid[1] / params.resolution));
+    bool found = false;
+    for (int radius = 0; radius < 64 && !found; ++radius)
+      for (std::int64_t y = cy - radius; y <= cy + radius && !found; ++y)
+        for (std::int64_t x = cx - radius; x <= cx + radius && !found; ++x) {
+          if (std::max(std::abs(x - cx), std::abs(y - cy)) != radius || x < minX || x > maxX || y < minY ||
+              y > maxY)
+            continue;
+          const std::int32_t c = cell[cellIndex(x, y)];
+          if (c < 0 || columns[std::size_t(c)].partition < 0 ||
+              !groundPartition[std::size_t(columns[std::size_t(c)].partition)])
+            continue;
+          s.groundZ = columns[std::size_t(c)].elevation;
+          found = true;
+        }
+    if (!found) s.groundZ = s.boundsMin[2];
+    s.heightAboveGround = s.boundsMax[2] - s.groundZ;
+  }
+}
+
+}  // namespace sieve

@@ -1,0 +1,53 @@
+// Ground by voxel columns and 3D segments of the rest, paper [B] Algorithms 1-2 (design.md §4), for any
+// cloud: single spinning scans, dense terrestrial stations, merged maps.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "../core/point_cloud.h"
+
+namespace sieve {
+
+struct ColumnGroundParams {
+  double resolution = 0.2;   // m, res: voxel edge (0.2 for Velodyne and terrestrial, ~1 for airborne data)
+  double sdThreshold = 0.1;  // m, sd-threshold: max vertical std dev of a flat column's lowest run
+  double heightThreshold = 0.2;  // m, height-threshold: max height step between joined flat cells/partitions
+  int maxRunVoxels = 2;          // max-run-voxels: a thicker lowest run is not flat ([B] A2.3)
+  double groundBand =
+      0.15;  // m, ground-band: points of a ground column within this of its elevation are ground
+  double joinMaxGap = 40.0;  // m, join-max-gap: partitions farther than this from the ground never join
+  bool fast =
+      false;  // fast: keep only partitions of min-partition-cells cells, no joining ([B]: ~34x faster)
+  int minPartitionCells = 50;  // min-partition-cells
+  int minSegmentPoints = 10;   // min-segment-points: smaller segments stay unclassified with segment 0
+};
+
+struct SegmentSummary {
+  std::uint32_t id = 0;
+  std::size_t points = 0;
+  std::array<double, 3> centroid{0, 0, 0};
+  std::array<double, 3> eigenvalues{0, 0, 0};  // of the covariance, descending (m^2)
+  std::array<double, 3> boundsMin{0, 0, 0}, boundsMax{0, 0, 0};
+  double heightAboveGround = 0;  // m, top of the segment above the ground elevation under its centroid
+  double groundZ = 0;            // m, that ground elevation
+};
+
+struct ColumnGroundStats {
+  std::size_t voxels = 0, columns = 0, flatColumns = 0, partitions = 0, groundColumns = 0,
+              joinedPartitions = 0;
+  std::size_t groundPoints = 0, segments = 0;
+};
+
+struct ColumnGroundResult {
+  std::vector<std::uint8_t> classification;  // 2 ground, 1 non-ground, 7 invalid
+  std::vector<std::uint32_t> segment;        // 0 none
+  std::vector<SegmentSummary> segments;      // by id, ids 1..n
+  ColumnGroundStats stats;
+};
+
+// Throws UsageError for a resolution out of range or a cloud wider than the voxel keys reach.
+void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result);
+
+}  // namespace sieve

@@ -1,0 +1,50 @@
+// A sparse voxel grid keyed by integer coordinates ([B] §2.2; design.md §4): per voxel the point count, the
+// mean and the second moment of z, accumulated incrementally, and the points it holds.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "../core/point_cloud.h"
+
+namespace sieve {
+
+struct VoxelKey {
+  std::int32_t x = 0, y = 0, z = 0;
+  bool operator==(const VoxelKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+
+struct Voxel {
+  VoxelKey key;
+  std::uint32_t count = 0;
+  float meanX = 0, meanY = 0, meanZ = 0;
+  float m2z = 0;                 // sum of squared deviations of z from the mean (Welford)
+  std::uint32_t firstPoint = 0;  // the voxel's points are pointOrder[firstPoint .. firstPoint + count)
+};
+
+class VoxelGrid {
+ public:
+  // Voxelises the valid points (usable[i] != 0, or all valid points when usable is empty). Throws UsageError
+  // for a resolution outside 1 mm .. 100 m and when the cloud spans more voxels than the 21-bit keys hold.
+  void build(const PointCloud& cloud, double resolution, const std::vector<std::uint8_t>& usable = {});
+
+  double resolution() const { return resolution_; }
+  const std::vector<Voxel>& voxels() const { return voxels_; }  // sorted by (x, y, z)
+  const std::vector<std::uint32_t>& pointOrder() const { return pointOrder_; }
+  const std::vector<std::int32_t>& voxelOfPoint() const { return voxelOfPoint_; }  // -1 for points left out
+  // Index of the voxel with this key, or -1.
+  std::int32_t find(const VoxelKey& key) const;
+  VoxelKey keyOf(const Point3f& p) const;
+
+ private:
+  double resolution_ = 0.2;
+  std::vector<Voxel> voxels_;
+  std::vector<std::uint32_t> pointOrder_;
+  std::vector<std::int32_t> voxelOfPoint_;
+  std::vector<std::int32_t> table_;  // open addressing over voxel indices
+  std::uint64_t mask_ = 0;
+};
+
+std::uint64_t packVoxelKey(const VoxelKey& key);
+
+}  // namespace sieve
