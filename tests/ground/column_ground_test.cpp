@@ -1,0 +1,190 @@
+// Voxel-column ground and segments ([B]) on simulated scenes with exact truth and the real KITTI frame,
+// against a brute-force voxel connected-components reference, and on degenerate input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <map>
+#include <set>
+
+#include "core/config.h"
+#include "core/errors.h"
+#include "eval/metrics.h"
+#include "ground/column_ground.h"
+#include "io/cloud_io.h"
+#include "sim/lidar_sim.h"
+#include "sim/ray_caster.h"
+#include "sim/scene.h"
+#include "support/test_support.h"
+
+namespace sieve {
+namespace {
+
+eval::BinaryConfusion scoreColumns(const PointCloud& cloud, const std::vector<std::uint32_t>& labels,
+                                   ColumnGroundResult& r, const ColumnGroundParams& params = {}) {
+  segmentByColumns(cloud, params, r);
+  std::vector<bool> predicted(cloud.size());
+  for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
+  return eval::scoreGround(predicted, eval::groundTruthFromLabels(labels, eval::GroundProtocol::Exact));
+}
+
+sim::SimulatedScan spinningFrame(const std::string& kind, std::uint64_t seed) {
+  sim::SceneOptions so;
+  so.kind = kind;
+  so.seed = seed;
+  so.duration = 0.3;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  sim::SpinningOptions o;
+  o.sensor = loadSensorPreset("hdl32e");
+  o.columns = sim::columnsForRate(o.sensor, 10);
+  return sim::simulateSpinningScan(scene, caster, o, 1, seed);
+}
+
+TEST(ColumnGround, SimulatedUrbanFrameAndTerrestrialStation) {
+  ColumnGroundResult r;
+  const auto urban = spinningFrame("urban", 31);
+  const auto c = scoreColumns(urban.cloud, urban.labels, r);
+  std::printf("urban HDL-32E frame: F1 %.4f (P %.4f R %.4f), %zu segments\n", c.f1(), c.precision(),
+              c.recall(), r.stats.segments);
+  EXPECT_GT(c.f1(), 0.97);  // measured 0.983 on the sample frame
+  sim::SceneOptions so;
+  so.kind = "park";
+  so.seed = 32;
+  so.speed = 0;
+  so.extent = 60;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  sim::TerrestrialOptions t;
+  t.azimuthStepDeg = 0.4;
+  t.elevationStepDeg = 0.25;
+  const auto tls = sim::simulateTerrestrialScan(scene, caster, t, 32);
+  const auto ct = scoreColumns(tls.cloud, tls.labels, r);
+  std::printf("terrestrial park station: F1 %.4f (P %.4f R %.4f)\n", ct.f1(), ct.precision(), ct.recall());
+  EXPECT_GT(ct.f1(), 0.985);  // measured 0.995 on the sample station
+  // Segments against the truth instances.
+  const auto scores = eval::evaluateSegments(urban.labels, [&] {
+    segmentByColumns(urban.cloud, {}, r);
+    return r.segment;
+  }());
+  std::printf("urban segments: ARI %.3f, mean instance IoU %.3f\n", scores.adjustedRandIndex, scores.meanIou);
+  EXPECT_GT(scores.adjustedRandIndex, 0.6);
+}
+
+TEST(ColumnGround, GroundUnderTheRopeAndOverhangsStayAbove) {
+  // The park's rope crosses the path 2.4 m up: the ground under it is ground, the rope is not.
+  sim::SceneOptions so;
+  so.kind = "park";
+  so.seed = 33;
+  so.speed = 0;
+  so.extent = 40;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  sim::TerrestrialOptions t;
+  t.azimuthStepDeg = 0.3;
+  t.elevationStepDeg = 0.2;
+  const auto tls = sim::simulateTerrestrialScan(scene, caster, t, 33);
+  ColumnGroundResult r;
+  segmentByColumns(tls.cloud, {}, r);
+  std::size_t rope = 0, ropeGround = 0, canopy = 0, canopyGround = 0;
+  for (std::size_t i = 0; i < tls.cloud.size(); ++i) {
+    const std::uint16_t id = tls.labels[i] & 0xFFFF;
+    if (id == 51) {
+      ++rope;
+      ropeGround += r.classification[i] == 2;
+    }
+    if (id == 70) {
+      ++canopy;
+      canopyGround += r.classification[i] == 2;
+    }
+  }
+  EXPECT_GT(rope, 0u);
+  EXPECT_EQ(ropeGround, 0u);
+  EXPECT_LT(double(canopyGround), 0.01 * double(canopy) + 1);
+}
+
+TEST(ColumnGround, SegmentsEqualBruteForceVoxelComponents) {
+  const auto scan = spinningFrame("urban", 34);
+  ColumnGroundParams params;
+  params.minSegmentPoints = 1;
+  ColumnGroundResult r;
+  segmentByColumns(scan.cloud, params, r);
+  // Reference: every non-ground point's voxel, components by 26-adjacency with a plain map and BFS.
+  const double res = params.resolution;
+  std::map<std::array<int, 3>, std::vector<std::size_t>> voxels;
+  for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+    if (r.classification[i] != 1) continue;
+    const auto& p = scan.cloud.points[i];
+    voxels[{int(std::floor(p.x / res)), int(std::floor(p.y / res)), int(std::floor(p.z / res))}].push_back(i);
+  }
+  std::map<std::array<int, 3>, int> component;
+  int next = 0;
+  for (const auto& [key, points] : voxels) {
+    if (component.count(key)) continue;
+    std::vector<std::array<int, 3>> stack = {key};
+    component[key] = ++next;
+    while (!stack.empty()) {
+      auto k = stack.back();
+      stack.pop_back();
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            std::array<int, 3> o = {k[0] + dx, k[1] + dy, k[2] + dz};
+            if (!voxels.count(o) || component.count(o)) continue;
+            component[o] = next;
+            stack.push_back(o);
+          }
+    }
+  }
+  // Equal up to relabelling: a bijection between reference components and segment ids.
+  std::map<int, std::set<std::uint32_t>> toOurs;
+  std::map<std::uint32_t, std::set<int>> toReference;
+  for (const auto& [key, points] : voxels)
+    for (std::size_t i : points) {
+      toOurs[component[key]].insert(r.segment[i]);
+      toReference[r.segment[i]].insert(component[key]);
+    }
+  for (const auto& [ref, ours] : toOurs) EXPECT_EQ(ours.size(), 1u) << "reference component " << ref;
+  for (const auto& [ours, refs] : toReference) EXPECT_EQ(refs.size(), 1u) << "segment " << ours;
+  EXPECT_GT(toOurs.size(), 20u);
+}
+
+TEST(ColumnGround, KittiFrame) {
+  SIEVE_REQUIRE_DATA("kitti00/000000.bin");
+  const PointCloud cloud = io::readCloud(dataFile);
+  const auto labels =
+      io::readSemanticKittiLabels(test::dataDir() + "/kitti00/000000.label", (long long)cloud.size());
+  ColumnGroundResult r;
+  segmentByColumns(cloud, {}, r);
+  std::vector<bool> predicted(cloud.size());
+  for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
+  const double f1 = eval::scoreGround(predicted, eval::groundTruthFromLabels(
+                                                     labels, eval::GroundProtocol::PatchworkPlusPlus))
+                        .f1();
+  std::printf("KITTI 00/000000 voxel-column F1 %.4f (Patchwork++ protocol)\n", f1);
+  EXPECT_GT(f1, 0.985);  // measured 0.9903; Patchwork++ 0.9908
+}
+
+TEST(ColumnGround, DegenerateInput) {
+  ColumnGroundResult r;
+  PointCloud empty;
+  segmentByColumns(empty, {}, r);
+  EXPECT_TRUE(r.classification.empty());
+  PointCloud one;
+  one.points.assign(50, Point3f{1.01f, 2.02f, 0.05f});  // all points in one voxel
+  segmentByColumns(one, {}, r);
+  EXPECT_EQ(r.stats.voxels, 1u);
+  EXPECT_EQ(r.classification[0], 2);  // a single flat cell is the ground
+  ColumnGroundParams bad;
+  bad.resolution = 0.0;
+  EXPECT_THROW(segmentByColumns(one, bad, r), UsageError);
+  bad.resolution = 1e-4;
+  EXPECT_THROW(segmentByColumns(one, bad, r), UsageError);
+  PointCloud wide;
+  wide.points = {{0, 0, 0.5f}, {4.0e5f, 0, 0}};
+  ColumnGroundParams fine;
+  fine.resolution = 0.1;  // 4e6 voxels along x: beyond the 21-bit keys
+  EXPECT_THROW(segmentByColumns(wide, fine, r), UsageError);
+}
+
+}  // namespace
+}  // namespace sieve
