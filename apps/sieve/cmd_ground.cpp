@@ -79,6 +79,10 @@ CommandSpec groundCommand() {
                        "m: max height step to a ground neighbour for a break-point join")
             ->check(CLI::Range(0.0, 10.0))
             ->capture_default_str();
+        app.add_option("--max-obstacle-run-points", p.maxObstacleRunPoints,
+                       "Longest ring run that break points remove as an obstacle")
+            ->check(CLI::Range(0, 100000))
+            ->capture_default_str();
         app.add_option("--break-iterations", p.breakIterations, "Passes of the break-point stage")
             ->check(CLI::Range(0, 100))
             ->capture_default_str();

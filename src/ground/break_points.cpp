@@ -77,6 +77,55 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
     stats_.removedByBreakPoints += removed.size();
     if (joined.empty() && removed.empty()) break;
   }
+  // Runs of ground points on a ring that break from the ground on both sides and lie in front of it are a
+  // small obstacle seen by a few rings (the back of a car 25 m away reads as a 20 degree slope): they leave.
+  // A run that lies behind both neighbours (a dip, a ditch) stays.
+  std::vector<std::uint8_t>& visited = runVisited_;
+  visited.assign(cloud.size(), 0);
+  std::vector<std::int32_t> run;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!image_.holds(std::int32_t(i)) || !ground_[i] || visited[i]) continue;
+    auto linkedOnRing = [&](std::int32_t a, std::int32_t b) {
+      return b >= 0 && ground_[std::size_t(b)] && !breaks(a, b);
+    };
+    std::int32_t start = std::int32_t(i);
+    for (int guard = 0; guard < columns; ++guard) {
+      const std::int32_t left = image_.neighbourOf(start, kLeft);
+      if (!linkedOnRing(start, left) || left == std::int32_t(i) || visited[std::size_t(left)]) break;
+      start = left;
+    }
+    run.assign(1, start);
+    visited[std::size_t(start)] = 1;
+    for (int guard = 0; guard < columns; ++guard) {
+      const std::int32_t right = image_.neighbourOf(run.back(), kRight);
+      if (!linkedOnRing(run.back(), right) || visited[std::size_t(right)]) break;
+      run.push_back(right);
+      visited[std::size_t(right)] = 1;
+    }
+    // The returns beside the run on its ring, whether or not an edge links them (a long jump has none).
+    auto besideOnRing = [&](std::int32_t p, int direction) -> std::int32_t {
+      const std::int32_t cell = image_.pointCell[std::size_t(p)];
+      const int ring = cell / columns, column = cell % columns;
+      for (int k = 1; k <= params_.image.maxColumnGap; ++k) {
+        const std::int32_t q = image_.cellPoint[std::size_t(ring) * columns +
+                                                std::size_t((column + direction * k + columns) % columns)];
+        if (q >= 0) return q;
+      }
+      return -1;
+    };
+    const std::int32_t outerLeft = besideOnRing(run.front(), -1), outerRight = besideOnRing(run.back(), 1);
+    if (outerLeft < 0 || outerRight < 0 || !ground_[std::size_t(outerLeft)] ||
+        !ground_[std::size_t(outerRight)])
+      continue;
+    if (int(run.size()) > params_.maxObstacleRunPoints) continue;
+    const double margin = 3.0 * sigma + 0.1;
+    const bool inFront =
+        horizontal_[std::size_t(run.front())] + margin < horizontal_[std::size_t(outerLeft)] &&
+        horizontal_[std::size_t(run.back())] + margin < horizontal_[std::size_t(outerRight)];
+    if (!inFront) continue;
+    for (std::int32_t p : run) ground_[std::size_t(p)] = 0;
+    stats_.removedByBreakPoints += run.size();
+  }
 }
 
 }  // namespace sieve

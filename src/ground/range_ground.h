@@ -17,12 +17,14 @@ struct RangeGroundParams {
   bool adaptiveBreakPoints = true;   // stage 3; off in the naive baseline
   bool meanHeightEvaluation = true;  // stage 4; off in the naive baseline
   double gradientThreshold = 0.4;    // gradient-threshold: |dz| / horizontal distance (0.4 ~ 22 deg)
-  double gradientBaseline = 0.25;  // m, gradient-baseline: a gradient spans at least this horizontal distance
+  double gradientBaseline = 0.15;  // m, gradient-baseline: a gradient spans at least this horizontal distance
   double breakLambdaDeg = 10.0;    // deg, break-lambda: Borges-Aldon's lambda
   double rangeSigma = -1;          // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
   int breakIterations = 8;         // break-iterations: passes of stage 3 at most
   // m, break-max-step: a point joins by stage 3 only within this height of the ground around it
   double breakMaxStep = 0.2;
+  int maxObstacleRunPoints =
+      64;  // max-obstacle-run-points: longest ring run stage 3 may take out as an obstacle
   double meanHeightThreshold = 0.15;  // m, mean-height-threshold
   int windowColumns = 41;             // window-columns of the mean-height window (odd)
   int windowRings = 3;                // window-rings of the mean-height window (odd)
@@ -72,6 +74,7 @@ class RangeGroundSegmenter {
   std::vector<std::uint8_t> usable_, ground_;
   std::vector<float> gradient_, horizontal_, segmentSlope_;
   std::vector<std::int32_t> segmentEnd_, candidates_;
+  std::vector<std::uint8_t> runVisited_;
   std::vector<std::int32_t> stack_;
   std::vector<double> rowSum_;
   std::vector<std::int32_t> rowCount_;

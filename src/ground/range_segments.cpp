@@ -25,7 +25,8 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   const double tanTheta = std::tan(theta);
   // sin and cos of the angle between neighbouring beams: one pair along the rings, one per ring pair across.
   const double sinAzimuth = std::sin(image_.azimuthStep), cosAzimuth = std::cos(image_.azimuthStep);
-  std::vector<double> sinUp(std::size_t(std::max(1, rings)), 0.0), cosUp(std::size_t(std::max(1, rings)), 1.0);
+  std::vector<double> sinUp(std::size_t(std::max(1, rings)), 0.0),
+      cosUp(std::size_t(std::max(1, rings)), 1.0);
   for (int r = 0; r + 1 < rings; ++r) {
     const double alpha = std::abs(ringElevation[std::size_t(r + 1)] - ringElevation[std::size_t(r)]);
     sinUp[std::size_t(r)] = std::sin(alpha);

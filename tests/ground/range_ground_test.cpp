@@ -69,7 +69,7 @@ Scored score(const SimulatedRun& run, const std::string& method) {
 }
 
 TEST(RangeGround, SimulatedScenesReachTheirFloors) {
-  // Measured (docs/ground.md, seed 21, 3 frames): urban 0.969, park 0.988, rural 0.927.
+  // Measured (docs/ground.md, seed 21, 3 frames): urban 0.969, park 0.989, rural 0.934.
   const std::vector<std::pair<std::string, double>> floors = {
       {"urban", 0.955}, {"park", 0.98}, {"rural", 0.91}};
   for (const auto& [kind, floor] : floors) {
@@ -179,7 +179,7 @@ TEST(RangeGround, KittiFrameAndTiltedCopies) {
   };
   const double level = f1(cloud);
   std::printf("KITTI 00/000000 F1 %.4f (Patchwork++ protocol)\n", level);
-  EXPECT_GT(level, 0.982);  // measured 0.9844; Patchwork++ 0.991, RANSAC with margin 0.983 (data/README.md)
+  EXPECT_GT(level, 0.986);  // measured 0.9888; Patchwork++ 0.991, RANSAC with margin 0.983 (data/README.md)
   // A robot on a slope: the same frame tilted about x and y.
   for (double degrees : {3.0, 5.0}) {
     PointCloud tilted = cloud;
