@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# `make run`: the main job on sample_scans/. Until the later stages exist this describes every sample set
-# (sieve info, one JSON line per scan) and scores the simulator's own truth as a sanity check of the toolchain.
+# `make run`: the pipeline as far as it exists, on sample_scans/: describe every sample set, label ground, noise and
+# objects (range-image method for the spinning sensors, voxel columns for the terrestrial station), and score the
+# labels against the simulator's exact truth.
 set -euo pipefail
 sieve=${1:?sieve binary}
 samples=${2:?sample folder}
@@ -13,15 +14,19 @@ for set in "$samples"/*/; do
   [ -d "$set/scans" ] || continue
   found=1
   layout=xyzi
+  method=range
   case "$name" in hdl32e_*|vlp16_*) layout=xyzir ;; esac
+  case "$name" in tls_*) method=column ;; esac
   "$sieve" -q info --json --bin-layout "$layout" "$set/scans" > "$out/$name.info.jsonl"
-  first=$(ls "$set/scans" | head -n 1)
-  echo "== $name: $(wc -l < "$out/$name.info.jsonl") scan(s)"
-  "$sieve" info --bin-layout "$layout" "$set/scans/$first" | sed 's/^/   /'
+  echo "== $name: $(wc -l < "$out/$name.info.jsonl") scan(s), ground by the $method method"
+  "$sieve" info --bin-layout "$layout" "$(ls -d "$set"/scans/* | head -n 1)" | sed -n '3p;6,7p' | sed 's/^/   /'
+  mkdir -p "$out/$name"
+  "$sieve" -q ground --method "$method" --bin-layout "$layout" "$set/scans" -o "$out/$name"
+  "$sieve" evaluate ground --pred "$out/$name" --truth "$set/labels" | tail -n 1 | sed "s/^ */   ground vs truth (P R F1 IoU acc err kappa): /"
 done
 if [ "$found" = 0 ]; then
   echo "no sample scans in $samples (scripts/make_sample_scans.sh makes them)" >&2
   exit 2
 fi
 echo
-echo "outputs: $out/*.info.jsonl (one JSON line per scan)"
+echo "outputs: $out/<set>/*.ply (x y z intensity classification segment per point), $out/*.info.jsonl"
