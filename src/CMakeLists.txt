@@ -10,6 +10,7 @@ add_library(sieve_lib
   eval/metrics.cpp
   ground/break_points.cpp
   ground/column_ground.cpp
+  ground/elevation_maps.cpp
   ground/gradient_field.cpp
   ground/mean_height.cpp
   ground/range_ground.cpp

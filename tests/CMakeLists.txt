@@ -12,6 +12,7 @@ add_executable(sieve_tests
   core/core_test.cpp
   eval/metrics_test.cpp
   ground/column_ground_test.cpp
+  ground/elevation_maps_test.cpp
   ground/range_ground_test.cpp
   io/bad_input_test.cpp
   io/format_details_test.cpp

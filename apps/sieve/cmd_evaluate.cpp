@@ -5,12 +5,15 @@
 #include "cli.h"
 #include "core/timing.h"
 #include "eval/evaluate.h"
+#include "ground/elevation_maps.h"
+#include "io/cloud_io.h"
 
 namespace sieve::cli {
 
 namespace {
 struct EvaluateOptions {
   std::string predicted, truth, protocol = "auto";
+  double resolution = 0.2;
   bool json = false;
 };
 
@@ -37,7 +40,11 @@ CommandSpec evaluateCommand() {
         CLI::App* segments =
             app.add_subcommand("segments", "Per-instance IoU and adjusted Rand index of segments");
         addPair(*segments, *o, "clouds with a segment field");
-        return [o, ground, poses](Context& context) {
+        CLI::App* terrain = app.add_subcommand("terrain", "[B] Table 1 RMSE of the mean map, the min-max map and the voxel model");
+        terrain->add_option("input", o->predicted, "Scan or map")->required();
+        terrain->add_option("--res", o->resolution, "m: cell and voxel edge")->check(CLI::Range(0.001, 100.0))->capture_default_str();
+        terrain->add_flag("--json", o->json, "JSON instead of text");
+        return [o, ground, poses, terrain](Context& context) {
           ScopedStage stage(context.timing, "evaluate");
           std::string text;
           if (ground->parsed()) {
@@ -46,6 +53,20 @@ CommandSpec evaluateCommand() {
           } else if (poses->parsed()) {
             auto errors = eval::evaluatePoseFiles(o->predicted, o->truth);
             text = o->json ? eval::toJson(errors) + "\n" : eval::toText(errors);
+          } else if (terrain->parsed()) {
+            const PointCloud cloud = io::readCloud(o->predicted);
+            const TerrainRmse r = terrainRmse(cloud, o->resolution);
+            char buf[512];
+            if (o->json)
+              std::snprintf(buf, sizeof buf,
+                            "{\"points\": %zu, \"res\": %.4f, \"rmse_m\": {\"mean_map\": %.6f, \"minmax_map\": %.6f, \"voxel_model\": %.6f}}\n",
+                            r.points, o->resolution, r.meanMap, r.minMaxMap, r.voxelModel);
+            else
+              std::snprintf(buf, sizeof buf,
+                            "terrain models at %.3f m, %zu points ([B] Table 1 RMSE)\n  mean elevation map     %.4f m\n"
+                            "  min-max elevation map  %.4f m\n  voxel model (Sieve)    %.4f m\n",
+                            o->resolution, r.points, r.meanMap, r.minMaxMap, r.voxelModel);
+            text = buf;
           } else {
             auto report = eval::evaluateSegmentFiles(o->predicted, o->truth);
             text = o->json ? eval::toJson(report) + "\n" : eval::toText(report);

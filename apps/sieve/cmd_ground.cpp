@@ -8,6 +8,7 @@
 #include "core/classes.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "ground/elevation_maps.h"
 #include "ground/range_ground.h"
 #include "range/scan_structure.h"
 
@@ -22,6 +23,7 @@ struct GroundOptions {
   io::ReadOptions read;
   RangeGroundParams params;
   ColumnGroundParams column;
+  double minMaxThreshold = 0.3;
 };
 
 // The output contract: x y z intensity classification segment, one vertex per input point in input order.
@@ -50,7 +52,7 @@ CommandSpec groundCommand() {
         app.add_option("--method", o->method,
                        "range ([A]: gradient, region growing, break points, mean height), naive, or column "
                        "([B] voxel columns, any cloud)")
-            ->check(CLI::IsMember({"range", "naive", "column"}))
+            ->check(CLI::IsMember({"range", "naive", "column", "mean-map", "minmax-map"}))
             ->capture_default_str();
         app.add_option("--gradient-threshold", p.gradientThreshold,
                        "Max ground gradient |dz|/horizontal distance")
@@ -107,6 +109,9 @@ CommandSpec groundCommand() {
             ->check(CLI::Range(1, 1000000))
             ->capture_default_str();
         addColumnOptions(app, o->column, false);
+        app.add_option("--minmax-threshold", o->minMaxThreshold, "m: minmax-map cells with a larger height range are occupied")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
         addReadOptions(app, o->read);
         return [o](Context& context) {
           o->column.minSegmentPoints = o->params.minSegmentPoints;
@@ -132,7 +137,16 @@ CommandSpec groundCommand() {
               cloud = io::readCloud(file, o->read);
             }
             const auto start = std::chrono::steady_clock::now();
-            if (o->method == "column") {
+            if (o->method == "mean-map" || o->method == "minmax-map") {
+              ScopedStage stage(context.timing, "ground");
+              ElevationMapParams map;
+              map.resolution = o->column.resolution;
+              map.sdThreshold = o->column.sdThreshold;
+              map.groundBand = o->column.groundBand;
+              map.minMaxThreshold = o->minMaxThreshold;
+              groundByElevationMap(cloud, o->method == "mean-map" ? ElevationMapKind::Mean : ElevationMapKind::MinMax, map, classification);
+              segment.assign(cloud.size(), 0);  // the 2.5D maps have no 3D segmentation ([B] Table 1)
+            } else if (o->method == "column") {
               ScopedStage stage(context.timing, "ground");
               segmentByColumns(cloud, o->column, columnResult);
               classification = columnResult.classification;
