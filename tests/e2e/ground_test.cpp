@@ -72,3 +72,40 @@ TEST(GroundCli, CloudWithoutRingsSuggestsTheColumnMethod) {
 
 }  // namespace
 }  // namespace sieve
+
+namespace sieve {
+namespace {
+
+using test::runSieve;
+
+TEST(SegmentCli, TablesAndASegmentSetWithTruthClasses) {
+  test::ScratchDir dir;
+  ASSERT_EQ(runSieve("--sensor hdl32e simulate --scene urban --frames 1 --seed 9 --scene-extent 60 -o " +
+                     dir.path("s"))
+                .status,
+            0);
+  const std::string scan = dir.path("s/scans/000000.bin"), truth = dir.path("s/labels/000000.label");
+  auto r = runSieve("segment --bin-layout xyzir " + scan + " -o " + dir.path("seg.ply") + " --segments-dir " +
+                    dir.path("set") + " --truth " + truth);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = test::readBytes(dir.path("seg.segments.csv"));
+  EXPECT_EQ(csv.rfind("segment,points,centroid_x", 0), 0u);
+  const std::size_t rows = std::size_t(std::count(csv.begin(), csv.end(), '\n')) - 1;
+  EXPECT_GT(rows, 20u);
+  EXPECT_NE(test::readBytes(dir.path("seg.segments.json")).find("\"eigenvalues\""), std::string::npos);
+  const std::string labels = test::readBytes(dir.path("set/labels.csv"));
+  EXPECT_EQ(labels.rfind("file,class,segment,ground_z\n", 0), 0u);
+  EXPECT_EQ(std::size_t(std::count(labels.begin(), labels.end(), '\n')) - 1, rows);  // one file per segment
+  EXPECT_NE(labels.find(",car,"), std::string::npos);
+  EXPECT_NE(labels.find(",wall,"), std::string::npos);
+  // A segment file holds exactly the points of that segment in the labelled cloud.
+  PointCloud cloud = io::readCloud(dir.path("seg.ply"));
+  PointCloud first = io::readCloud(dir.path("set/segment_000001.ply"));
+  EXPECT_EQ(std::size_t(std::count(cloud.segment.begin(), cloud.segment.end(), 1u)), first.size());
+  auto score = runSieve("evaluate ground --json --pred " + dir.path("seg.ply") + " --truth " + truth);
+  EXPECT_GT(test::jsonNumber(score.out, "f1"), 0.96) << score.out;
+  EXPECT_EQ(runSieve("segment --res 0 --bin-layout xyzir " + scan + " -o " + dir.path("bad.ply")).status, 2);
+}
+
+}  // namespace
+}  // namespace sieve
