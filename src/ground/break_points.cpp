@@ -5,6 +5,7 @@
 // missed); a ground boundary point that breaks from every ground neighbour on its ring leaves it (a small
 // obstacle that growing took in). Repeated until nothing changes, at most break-iterations times.
 #include <cmath>
+#include <limits>
 
 #include "range_ground.h"
 
@@ -13,16 +14,24 @@ namespace sieve {
 void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigma) {
   const double lambda = params_.breakLambdaDeg * 3.14159265358979323846 / 180.0;
   const int columns = image_.columns;
+  // sin(dphi) / sin(lambda - dphi) for the column gaps an edge can span (ring edges skip at most
+  // max-column-gap columns; the runs below look that far too); infinite once dphi reaches lambda.
+  const int maxGap = std::max(1, params_.image.maxColumnGap);
+  std::vector<double> factor(std::size_t(maxGap) + 1, std::numeric_limits<double>::infinity());
+  for (int gap = 1; gap <= maxGap; ++gap) {
+    const double dphi = gap * image_.azimuthStep;
+    if (dphi < lambda) factor[std::size_t(gap)] = std::sin(dphi) / std::sin(lambda - dphi);
+  }
   auto breaks = [&](std::int32_t a, std::int32_t b) {
     const Point3f &p = cloud.points[std::size_t(a)], &q = cloud.points[std::size_t(b)];
     const double dx = double(q.x) - p.x, dy = double(q.y) - p.y;
     int columnGap = std::abs(image_.columnOf(image_.pointCell[std::size_t(a)]) -
                              image_.columnOf(image_.pointCell[std::size_t(b)]));
-    columnGap = std::min(columnGap, columns - columnGap);
-    const double dphi = std::max(1, columnGap) * image_.azimuthStep;
-    if (dphi >= lambda) return true;
-    const double r = horizontal_[std::size_t(a)];
-    const double limit = r * std::sin(dphi) / std::sin(lambda - dphi) + 3.0 * sigma;
+    columnGap = std::max(1, std::min(columnGap, columns - columnGap));
+    if (columnGap > maxGap) return true;
+    const double f = factor[std::size_t(columnGap)];
+    if (!std::isfinite(f)) return true;
+    const double limit = horizontal_[std::size_t(a)] * f + 3.0 * sigma;
     return dx * dx + dy * dy > limit * limit;
   };
   // The height test is against the ground of the whole window, not the one neighbour: along a vertical face a
@@ -68,6 +77,7 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
       if (groundNeighbours > 0 && broken == groundNeighbours) removed.push_back(std::int32_t(i));
     }
     for (std::int32_t p : removed) ground_[std::size_t(p)] = 0;
+    if (!removed.empty() || !joined.empty()) groundSumsValid_ = false;
     stack_.clear();
     for (std::int32_t p : joined) {
       ground_[std::size_t(p)] = 1;
@@ -124,6 +134,7 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
         horizontal_[std::size_t(run.back())] + margin < horizontal_[std::size_t(outerRight)];
     if (!inFront) continue;
     for (std::int32_t p : run) ground_[std::size_t(p)] = 0;
+    groundSumsValid_ = false;
     stats_.removedByBreakPoints += run.size();
   }
 }

@@ -51,8 +51,10 @@ void groundByElevationMap(const PointCloud& cloud, ElevationMapKind kind, const 
     const Cell& c = cells.at(cellKey(p, inverse));
     const double mean = c.sum / c.count, sd = std::sqrt(std::max(0.0, c.sum2 / c.count - mean * mean));
     bool ground;
-    if (kind == ElevationMapKind::Mean) ground = sd < params.sdThreshold && std::abs(p.z - mean) <= params.groundBand;
-    else ground = c.maxZ - c.minZ <= params.minMaxThreshold && p.z - c.minZ <= params.groundBand;
+    if (kind == ElevationMapKind::Mean)
+      ground = sd < params.sdThreshold && std::abs(p.z - mean) <= params.groundBand;
+    else
+      ground = c.maxZ - c.minZ <= params.minMaxThreshold && p.z - c.minZ <= params.groundBand;
     classification[i] = ground ? code(PointClass::Ground) : code(PointClass::Unclassified);
   }
 }

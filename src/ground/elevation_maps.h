@@ -12,10 +12,11 @@ namespace sieve {
 enum class ElevationMapKind { Mean, MinMax };
 
 struct ElevationMapParams {
-  double resolution = 0.2;        // m, res: cell edge
-  double minMaxThreshold = 0.3;   // m, minmax-threshold: a cell whose max - min height exceeds this is occupied
-  double sdThreshold = 0.1;       // m, sd-threshold: a mean-map cell is flat below this height std dev
-  double groundBand = 0.15;       // m, ground-band: ground points lie within this of the cell's surface
+  double resolution = 0.2;  // m, res: cell edge
+  double minMaxThreshold =
+      0.3;                   // m, minmax-threshold: a cell whose max - min height exceeds this is occupied
+  double sdThreshold = 0.1;  // m, sd-threshold: a mean-map cell is flat below this height std dev
+  double groundBand = 0.15;  // m, ground-band: ground points lie within this of the cell's surface
 };
 
 // classification: 2 ground, 1 not, 7 invalid. Mean map: points of flat cells within ground-band of the cell

@@ -10,6 +10,8 @@
 namespace sieve {
 
 void RangeGroundSegmenter::buildGroundSums(const PointCloud& cloud) {
+  if (groundSumsValid_) return;
+  groundSumsValid_ = true;
   const int rings = image_.rings, columns = image_.columns;
   const std::size_t width = std::size_t(2 * columns + 1);
   rowSum_.resize(std::size_t(rings) * width);
@@ -87,6 +89,7 @@ void RangeGroundSegmenter::evaluateMeanHeight(const PointCloud& cloud) {
       ground_[std::size_t(p)] = 1;
       stack_.push_back(p);
     }
+    if (!joined.empty()) groundSumsValid_ = false;
     stats_.joinedByMeanHeight += joined.size() + growFromStack();
     if (joined.empty()) break;
   }

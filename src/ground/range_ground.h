@@ -76,6 +76,7 @@ class RangeGroundSegmenter {
   std::vector<std::int32_t> segmentEnd_, candidates_;
   std::vector<std::uint8_t> runVisited_;
   std::vector<std::int32_t> stack_;
+  bool groundSumsValid_ = false;  // rowSum_/rowCount_ reflect ground_; cleared wherever ground_ changes
   std::vector<double> rowSum_;
   std::vector<std::int32_t> rowCount_;
 };

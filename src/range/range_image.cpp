@@ -78,10 +78,14 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     steps.reserve(4096);
     std::vector<float> last(std::size_t(rings), 1e9f);
     const std::size_t stride = std::max<std::size_t>(1, n / 20000);
+    image.azimuth.resize(n);
+    const float sx = float(sensor.extrinsicTranslation[0]), sy = float(sensor.extrinsicTranslation[1]);
     for (std::size_t i = 0; i < n; i += 1) {
       if (!usable[i]) continue;
       const Point3f& p = cloud.points[i];
-      const float az = fastAtan2(p.y, p.x);
+      // Sensor-frame azimuth, kept for the binning below.
+      const float az = fastAtan2(p.y - sy, p.x - sx);
+      image.azimuth[i] = az;
       float& previous = last[organisation.ring[i]];
       if (previous < 1e8f && i % stride == 0) {
         float d = std::abs(az - previous);
@@ -121,7 +125,7 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     if (organisation.organised) {
       column = int(i % organisation.width);
     } else {
-      float az = fastAtan2(y, x);
+      float az = image.azimuth[i];
       if (az < 0) az += 2 * kPi;
       column = int(az * inverseStep);
       if (column >= columns) column -= columns;

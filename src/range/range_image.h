@@ -28,6 +28,7 @@ struct RangeImage {
   std::vector<std::int32_t> pointCell;  // per point, its cell, or -1 when it is not usable (invalid, noise)
   std::vector<std::int32_t> neighbour;  // 4 per point (Direction order), point index or -1
   std::vector<float> range;             // per point, m from the sensor origin (0 when not in the image)
+  std::vector<float> azimuth;           // per point, rad in the sensor frame (unorganised clouds only)
   std::size_t collisions = 0;           // points that shared a cell with a nearer one
   std::size_t reversedLines = 0;        // ring-ordered lines found stored in reverse and repaired
 
