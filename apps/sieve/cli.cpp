@@ -17,7 +17,8 @@ CommandSpec groundCommand();
 CommandSpec segmentCommand();
 
 std::vector<CommandSpec> allCommands() {
-  return {infoCommand(), convertCommand(), simulateCommand(), groundCommand(), segmentCommand(), evaluateCommand()};
+  return {infoCommand(),   convertCommand(), simulateCommand(),
+          groundCommand(), segmentCommand(), evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {
@@ -86,7 +87,7 @@ CLI::App* commandByPath(CLI::App& root, const std::string& dotted) {
   return app;
 }
 
-// Sets an option that the command line left unset. Returns false when it was already set.
+// Sets an option that the command line (or a higher layer) left unset.
 void setIfUnset(CLI::Option& option, const ConfigValue& value, const std::string& origin,
                 const std::string& key) {
   if (option.count() > 0) return;

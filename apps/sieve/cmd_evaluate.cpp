@@ -40,9 +40,12 @@ CommandSpec evaluateCommand() {
         CLI::App* segments =
             app.add_subcommand("segments", "Per-instance IoU and adjusted Rand index of segments");
         addPair(*segments, *o, "clouds with a segment field");
-        CLI::App* terrain = app.add_subcommand("terrain", "[B] Table 1 RMSE of the mean map, the min-max map and the voxel model");
+        CLI::App* terrain = app.add_subcommand(
+            "terrain", "[B] Table 1 RMSE of the mean map, the min-max map and the voxel model");
         terrain->add_option("input", o->predicted, "Scan or map")->required();
-        terrain->add_option("--res", o->resolution, "m: cell and voxel edge")->check(CLI::Range(0.001, 100.0))->capture_default_str();
+        terrain->add_option("--res", o->resolution, "m: cell and voxel edge")
+            ->check(CLI::Range(0.001, 100.0))
+            ->capture_default_str();
         terrain->add_flag("--json", o->json, "JSON instead of text");
         return [o, ground, poses, terrain](Context& context) {
           ScopedStage stage(context.timing, "evaluate");
@@ -59,13 +62,15 @@ CommandSpec evaluateCommand() {
             char buf[512];
             if (o->json)
               std::snprintf(buf, sizeof buf,
-                            "{\"points\": %zu, \"res\": %.4f, \"rmse_m\": {\"mean_map\": %.6f, \"minmax_map\": %.6f, \"voxel_model\": %.6f}}\n",
+                            "{\"points\": %zu, \"res\": %.4f, \"rmse_m\": {\"mean_map\": %.6f, "
+                            "\"minmax_map\": %.6f, \"voxel_model\": %.6f}}\n",
                             r.points, o->resolution, r.meanMap, r.minMaxMap, r.voxelModel);
             else
-              std::snprintf(buf, sizeof buf,
-                            "terrain models at %.3f m, %zu points ([B] Table 1 RMSE)\n  mean elevation map     %.4f m\n"
-                            "  min-max elevation map  %.4f m\n  voxel model (Sieve)    %.4f m\n",
-                            o->resolution, r.points, r.meanMap, r.minMaxMap, r.voxelModel);
+              std::snprintf(
+                  buf, sizeof buf,
+                  "terrain models at %.3f m, %zu points ([B] Table 1 RMSE)\n  mean elevation map     %.4f m\n"
+                  "  min-max elevation map  %.4f m\n  voxel model (Sieve)    %.4f m\n",
+                  o->resolution, r.points, r.meanMap, r.minMaxMap, r.voxelModel);
             text = buf;
           } else {
             auto report = eval::evaluateSegmentFiles(o->predicted, o->truth);

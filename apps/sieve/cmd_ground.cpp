@@ -26,18 +26,6 @@ struct GroundOptions {
   double minMaxThreshold = 0.3;
 };
 
-// The output contract: x y z intensity classification segment, one vertex per input point in input order.
-PointCloud labelledCloud(const PointCloud& in, const std::vector<std::uint8_t>& classification,
-                         const std::vector<std::uint32_t>& segment) {
-  PointCloud out;
-  out.origin = in.origin;
-  out.points = in.points;
-  out.intensity = in.intensity.empty() ? std::vector<float>(in.size(), 0.0f) : in.intensity;
-  out.classification = classification;
-  out.segment = segment;
-  return out;
-}
-
 }  // namespace
 
 CommandSpec groundCommand() {
@@ -109,7 +97,8 @@ CommandSpec groundCommand() {
             ->check(CLI::Range(1, 1000000))
             ->capture_default_str();
         addColumnOptions(app, o->column, false);
-        app.add_option("--minmax-threshold", o->minMaxThreshold, "m: minmax-map cells with a larger height range are occupied")
+        app.add_option("--minmax-threshold", o->minMaxThreshold,
+                       "m: minmax-map cells with a larger height range are occupied")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
         addReadOptions(app, o->read);
@@ -144,7 +133,9 @@ CommandSpec groundCommand() {
               map.sdThreshold = o->column.sdThreshold;
               map.groundBand = o->column.groundBand;
               map.minMaxThreshold = o->minMaxThreshold;
-              groundByElevationMap(cloud, o->method == "mean-map" ? ElevationMapKind::Mean : ElevationMapKind::MinMax, map, classification);
+              groundByElevationMap(
+                  cloud, o->method == "mean-map" ? ElevationMapKind::Mean : ElevationMapKind::MinMax, map,
+                  classification);
               segment.assign(cloud.size(), 0);  // the 2.5D maps have no 3D segmentation ([B] Table 1)
             } else if (o->method == "column") {
               ScopedStage stage(context.timing, "ground");
@@ -177,7 +168,7 @@ CommandSpec groundCommand() {
                        : o->output;
             {
               ScopedStage stage(context.timing, "write");
-              io::writeCloud(labelledCloud(cloud, classification, segment), out);
+              io::writeCloud(io::labelledOutput(cloud, classification, segment), out);
             }
             const auto& st = segmenter.stats();
             logDebug(file + ": " + std::to_string(st.rings) + "x" + std::to_string(st.columns) +

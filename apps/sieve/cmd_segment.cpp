@@ -185,14 +185,7 @@ CommandSpec segmentCommand() {
               }
               context.timing.points = cloud.size();
               ScopedStage stage(context.timing, "write");
-              PointCloud out;
-              out.origin = cloud.origin;
-              out.points = cloud.points;
-              out.intensity =
-                  cloud.intensity.empty() ? std::vector<float>(cloud.size(), 0.0f) : cloud.intensity;
-              out.classification = result.classification;
-              out.segment = result.segment;
-              io::writeCloud(out, o->output);
+              io::writeCloud(io::labelledOutput(cloud, result.classification, result.segment), o->output);
               const fs::path stem = fs::path(o->output).parent_path() / fs::path(o->output).stem();
               writeSegmentTables(stem.string(), cloud, result);
               if (!o->segmentsDir.empty())

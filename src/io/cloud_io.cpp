@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
 #include "../core/errors.h"
 
@@ -93,6 +94,19 @@ void writeCloud(const PointCloud& cloud, const std::string& path, const WriteOpt
       break;
   }
   throw UsageError(path + ": unknown output type (expected .bin .pcd .ply .las .xyz .txt .csv)");
+}
+
+PointCloud labelledOutput(const PointCloud& input, const std::vector<std::uint8_t>& classification,
+                          const std::vector<std::uint32_t>& segment) {
+  if (classification.size() != input.size() || segment.size() != input.size())
+    throw std::logic_error("labelledOutput: labels differ from the point count");
+  PointCloud out;
+  out.origin = input.origin;
+  out.points = input.points;
+  out.intensity = input.intensity.empty() ? std::vector<float>(input.size(), 0.0f) : input.intensity;
+  out.classification = classification;
+  out.segment = segment;
+  return out;
 }
 
 std::array<double, 3> chooseOrigin(double x, double y, double z) {

@@ -56,6 +56,11 @@ std::vector<std::uint32_t> semanticKittiLabelsFromCloud(const PointCloud& cloud)
 // Fills cloud.classification (ASPRS via the class table) and cloud.segment (instance) from labels.
 void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t>& labels);
 
+// The labelled-cloud output contract (design.md §7): one vertex per input point in input order with x y z,
+// intensity (0 when the input has none), classification and segment, and the input's origin.
+PointCloud labelledOutput(const PointCloud& input, const std::vector<std::uint8_t>& classification,
+                          const std::vector<std::uint32_t>& segment);
+
 // The origin a reader chooses for double-precision coordinates: whole metres near the data when any axis is
 // beyond 1 km from zero (float32 keeps ~0.1 mm there), else zero.
 std::array<double, 3> chooseOrigin(double x, double y, double z);

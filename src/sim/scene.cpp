@@ -35,7 +35,6 @@ class Random {
   explicit Random(std::uint64_t seed) : state_(mixBits(seed ^ 0x5eed5eed5eedULL)) {}
   double uniform() { return uniform01(state_++); }
   double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  int integer(int a, int b) { return a + int(uniform() * double(b - a + 1)) % (b - a + 1); }
 
  private:
   std::uint64_t state_;
