@@ -188,3 +188,48 @@ TEST(ColumnGround, DegenerateInput) {
 
 }  // namespace
 }  // namespace sieve
+
+namespace sieve {
+namespace {
+
+// The airborne parameters of configs/als.toml.
+ColumnGroundParams airborneParams() {
+  ColumnGroundParams p;
+  p.resolution = 0.5;
+  p.heightThreshold = 0.4;
+  return p;
+}
+
+TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
+  sim::SceneOptions so;
+  so.kind = "forest-hills";
+  so.seed = 35;
+  so.speed = 0;
+  so.extent = 80;
+  so.terrainCell = 0.5;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  sim::AirborneOptions air;
+  const auto als = sim::simulateAirborneScan(scene, caster, air, 35);
+  ColumnGroundResult r;
+  segmentByColumns(als.cloud, airborneParams(), r);
+  std::vector<bool> predicted(als.cloud.size());
+  for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
+  const auto hills = eval::scoreGround(predicted, eval::groundTruthFromClasses(als.truthClass));
+  std::printf("simulated forest-hills (4 pts/m^2): F1 %.4f, total error %.4f\n", hills.f1(),
+              hills.totalError());
+  EXPECT_GT(hills.f1(), 0.97);  // measured 0.984 on seed 1
+  const std::string megaplot = test::dataDir() + "/als/Megaplot.las";
+  if (test::dataDir().empty() || !std::filesystem::exists(megaplot))
+    GTEST_SKIP() << "real data absent: als/Megaplot.las";
+  const PointCloud tile = io::readCloud(megaplot);
+  segmentByColumns(tile, airborneParams(), r);
+  predicted.assign(tile.size(), false);
+  for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
+  const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
+  std::printf("Megaplot.las: total error %.4f, kappa %.4f\n", real.totalError(), real.kappa());
+  EXPECT_LT(real.totalError(), 0.045);  // measured 0.0405; CSF 0.024 best-tuned, 0.0405 with defaults
+}
+
+}  // namespace
+}  // namespace sieve
