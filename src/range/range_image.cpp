@@ -25,6 +25,31 @@ float fastAtan2(float y, float x) {
   return r;
 }
 
+double medianAzimuthStep(const std::vector<float>& azimuth, const std::vector<std::uint16_t>& ring,
+                         const std::vector<std::uint8_t>& usable) {
+  const std::size_t n = azimuth.size();
+  std::uint16_t maxRing = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (usable[i]) maxRing = std::max(maxRing, ring[i]);
+  std::vector<float> last(std::size_t(maxRing) + 1, 1e9f), steps;
+  steps.reserve(4096);
+  // About 20,000 samples are plenty for a median.
+  const std::size_t stride = std::max<std::size_t>(1, n / 20000);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    float& previous = last[ring[i]];
+    if (previous < 1e8f && i % stride == 0) {
+      float d = std::abs(azimuth[i] - previous);
+      if (d > kPi) d = 2 * kPi - d;
+      if (d > 1e-5f && d < 0.05f) steps.push_back(d);
+    }
+    previous = azimuth[i];
+  }
+  if (steps.empty()) return 0.0;
+  std::nth_element(steps.begin(), steps.begin() + long(steps.size() / 2), steps.end());
+  return steps[steps.size() / 2];
+}
+
 std::vector<std::uint32_t> repairReversedLines(const PointCloud& cloud,
                                                const std::vector<std::size_t>& lineStarts,
                                                double reversalThreshold, std::size_t& reversedLines) {
@@ -74,32 +99,12 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     columns = int(organisation.width);
     step = 2.0 * kPi / columns;
   } else {
-    std::vector<float> steps;
-    steps.reserve(4096);
-    std::vector<float> last(std::size_t(rings), 1e9f);
-    const std::size_t stride = std::max<std::size_t>(1, n / 20000);
     image.azimuth.resize(n);
     const float sx = float(sensor.extrinsicTranslation[0]), sy = float(sensor.extrinsicTranslation[1]);
-    for (std::size_t i = 0; i < n; i += 1) {
-      if (!usable[i]) continue;
-      const Point3f& p = cloud.points[i];
-      // Sensor-frame azimuth, kept for the binning below.
-      const float az = fastAtan2(p.y - sy, p.x - sx);
-      image.azimuth[i] = az;
-      float& previous = last[organisation.ring[i]];
-      if (previous < 1e8f && i % stride == 0) {
-        float d = std::abs(az - previous);
-        if (d > kPi) d = 2 * kPi - d;
-        if (d > 1e-5f && d < 0.05f) steps.push_back(d);
-      }
-      previous = az;
-    }
-    if (steps.empty()) {
-      step = 2.0 * kPi / 1024;
-    } else {
-      std::nth_element(steps.begin(), steps.begin() + long(steps.size() / 2), steps.end());
-      step = steps[steps.size() / 2];
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (usable[i]) image.azimuth[i] = fastAtan2(cloud.points[i].y - sy, cloud.points[i].x - sx);  // sensor frame
+    step = medianAzimuthStep(image.azimuth, organisation.ring, usable);
+    if (step <= 0) step = 2.0 * kPi / 1024;
     columns = std::max(16, int(std::lround(2.0 * kPi / step)));
     step = 2.0 * kPi / columns;
   }

@@ -16,7 +16,6 @@ struct RangeImageParams {
   double maxEdgeGrowth =
       0.3;               // m per m of range: max-edge-growth (rings spread ~ range^2 / height on flat ground)
   int maxColumnGap = 3;  // columns a left/right edge may skip over missing returns: max-column-gap
-  double reversalThreshold = 1.0;  // m: reversal-threshold, for ring-ordered lines stored backwards
 };
 
 enum Direction : int { kLeft = 0, kRight = 1, kDown = 2, kUp = 3 };
@@ -66,6 +65,11 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
 std::vector<std::uint32_t> repairReversedLines(const PointCloud& cloud,
                                                const std::vector<std::size_t>& lineStarts,
                                                double reversalThreshold, std::size_t& reversedLines);
+
+// Median azimuth step (rad) between consecutive usable points of the same ring, 0 when there are none: the
+// column width of the range image, measured from the data (design.md §2: not a model constant).
+double medianAzimuthStep(const std::vector<float>& azimuth, const std::vector<std::uint16_t>& ring,
+                         const std::vector<std::uint8_t>& usable);
 
 // atan2 to about 2e-4 rad, several times cheaper than libm's (design.md §9: libm atan2 alone costs 1.3 ms per
 // KITTI frame).

@@ -33,26 +33,6 @@ Eigen::Isometry3d baseToSensor(const SensorModel& sensor) {
   return sensorToBase.inverse();
 }
 
-// Median azimuth step between consecutive points of the same ring, in degrees.
-double measureAzimuthStep(const PointCloud& cloud, const std::vector<std::uint16_t>& ring) {
-  std::vector<double> steps;
-  std::map<std::uint16_t, double> lastAzimuth;
-  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 20000);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud.points[i];
-    if (!isValidPoint(p)) continue;
-    double az = std::atan2(p.y, p.x);
-    auto it = lastAzimuth.find(ring[i]);
-    if (it != lastAzimuth.end() && i % stride == 0) {
-      double step = std::abs(az - it->second);
-      if (step > kPi) step = 2 * kPi - step;
-      if (step > 1e-6 && step < 0.05) steps.push_back(step * 180.0 / kPi);
-    }
-    lastAzimuth[ring[i]] = az;
-  }
-  return median(steps);
-}
-
 }  // namespace
 
 const char* ringSourceName(RingSource source) {
@@ -216,7 +196,11 @@ ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<Se
     for (const auto& [r, c] : perRing) counts.push_back(c);
     s.rings = perRing.empty() ? 0 : int(perRing.rbegin()->first) + 1;
     s.columns = int(median(counts));
-    s.azimuthStepDeg = measureAzimuthStep(cloud, ring);
+    std::vector<float> azimuth(cloud.size(), 0.0f);
+    std::vector<std::uint8_t> valid(cloud.size(), 0);
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if ((valid[i] = isValidPoint(cloud.points[i]))) azimuth[i] = fastAtan2(cloud.points[i].y, cloud.points[i].x);
+    s.azimuthStepDeg = medianAzimuthStep(azimuth, ring, valid) * 180.0 / kPi;
   }
   if (s.source != RingSource::Elevation) pickSensor();
   return s;
