@@ -102,7 +102,8 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     image.azimuth.resize(n);
     const float sx = float(sensor.extrinsicTranslation[0]), sy = float(sensor.extrinsicTranslation[1]);
     for (std::size_t i = 0; i < n; ++i)
-      if (usable[i]) image.azimuth[i] = fastAtan2(cloud.points[i].y - sy, cloud.points[i].x - sx);  // sensor frame
+      if (usable[i])
+        image.azimuth[i] = fastAtan2(cloud.points[i].y - sy, cloud.points[i].x - sx);  // sensor frame
     step = medianAzimuthStep(image.azimuth, organisation.ring, usable);
     if (step <= 0) step = 2.0 * kPi / 1024;
     columns = std::max(16, int(std::lround(2.0 * kPi / step)));

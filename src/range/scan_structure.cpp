@@ -199,7 +199,8 @@ ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<Se
     std::vector<float> azimuth(cloud.size(), 0.0f);
     std::vector<std::uint8_t> valid(cloud.size(), 0);
     for (std::size_t i = 0; i < cloud.size(); ++i)
-      if ((valid[i] = isValidPoint(cloud.points[i]))) azimuth[i] = fastAtan2(cloud.points[i].y, cloud.points[i].x);
+      if ((valid[i] = isValidPoint(cloud.points[i])))
+        azimuth[i] = fastAtan2(cloud.points[i].y, cloud.points[i].x);
     s.azimuthStepDeg = medianAzimuthStep(azimuth, ring, valid) * 180.0 / kPi;
   }
   if (s.source != RingSource::Elevation) pickSensor();

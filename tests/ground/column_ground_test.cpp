@@ -40,6 +40,22 @@ sim::SimulatedScan spinningFrame(const std::string& kind, std::uint64_t seed) {
   return sim::simulateSpinningScan(scene, caster, o, 1, seed);
 }
 
+// One terrestrial station on the park scene.
+sim::SimulatedScan parkStation(std::uint64_t seed, double extent, double azimuthStepDeg,
+                               double elevationStepDeg) {
+  sim::SceneOptions so;
+  so.kind = "park";
+  so.seed = seed;
+  so.speed = 0;
+  so.extent = extent;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  sim::TerrestrialOptions t;
+  t.azimuthStepDeg = azimuthStepDeg;
+  t.elevationStepDeg = elevationStepDeg;
+  return sim::simulateTerrestrialScan(scene, caster, t, seed);
+}
+
 TEST(ColumnGround, SimulatedUrbanFrameAndTerrestrialStation) {
   ColumnGroundResult r;
   const auto urban = spinningFrame("urban", 31);
@@ -47,42 +63,19 @@ TEST(ColumnGround, SimulatedUrbanFrameAndTerrestrialStation) {
   std::printf("urban HDL-32E frame: F1 %.4f (P %.4f R %.4f), %zu segments\n", c.f1(), c.precision(),
               c.recall(), r.stats.segments);
   EXPECT_GT(c.f1(), 0.97);  // measured 0.983 on the sample frame
-  sim::SceneOptions so;
-  so.kind = "park";
-  so.seed = 32;
-  so.speed = 0;
-  so.extent = 60;
-  const sim::Scene scene = sim::generateScene(so);
-  sim::RayCaster caster(scene);
-  sim::TerrestrialOptions t;
-  t.azimuthStepDeg = 0.4;
-  t.elevationStepDeg = 0.25;
-  const auto tls = sim::simulateTerrestrialScan(scene, caster, t, 32);
+  // Segments against the truth instances.
+  const auto scores = eval::evaluateSegments(urban.labels, r.segment);
+  std::printf("urban segments: ARI %.3f, mean instance IoU %.3f\n", scores.adjustedRandIndex, scores.meanIou);
+  EXPECT_GT(scores.adjustedRandIndex, 0.6);
+  const auto tls = parkStation(32, 60, 0.4, 0.25);
   const auto ct = scoreColumns(tls.cloud, tls.labels, r);
   std::printf("terrestrial park station: F1 %.4f (P %.4f R %.4f)\n", ct.f1(), ct.precision(), ct.recall());
   EXPECT_GT(ct.f1(), 0.985);  // measured 0.995 on the sample station
-  // Segments against the truth instances.
-  const auto scores = eval::evaluateSegments(urban.labels, [&] {
-    segmentByColumns(urban.cloud, {}, r);
-    return r.segment;
-  }());
-  std::printf("urban segments: ARI %.3f, mean instance IoU %.3f\n", scores.adjustedRandIndex, scores.meanIou);
-  EXPECT_GT(scores.adjustedRandIndex, 0.6);
 }
 
 TEST(ColumnGround, GroundUnderTheRopeAndOverhangsStayAbove) {
   // The park's rope crosses the path 2.4 m up: the ground under it is ground, the rope is not.
-  sim::SceneOptions so;
-  so.kind = "park";
-  so.seed = 33;
-  so.speed = 0;
-  so.extent = 40;
-  const sim::Scene scene = sim::generateScene(so);
-  sim::RayCaster caster(scene);
-  sim::TerrestrialOptions t;
-  t.azimuthStepDeg = 0.3;
-  t.elevationStepDeg = 0.2;
-  const auto tls = sim::simulateTerrestrialScan(scene, caster, t, 33);
+  const auto tls = parkStation(33, 40, 0.3, 0.2);
   ColumnGroundResult r;
   segmentByColumns(tls.cloud, {}, r);
   std::size_t rope = 0, ropeGround = 0, canopy = 0, canopyGround = 0;

@@ -232,6 +232,7 @@ TEST(BadInput, CorruptedFilesNeverCrash) {
       const std::string valid = dir.path(std::string("valid") + variant + ext);
       writeCloud(cloud, valid, options);
       const std::string bytes = test::readBytes(valid);
+      std::size_t accepted = 0, rejected = 0;
       for (int trial = 0; trial < 150; ++trial) {
         std::string mutated = bytes;
         const int edits = 1 + int(rng() % 8);
@@ -258,9 +259,19 @@ TEST(BadInput, CorruptedFilesNeverCrash) {
         try {
           PointCloud c = readCloud(path);
           c.checkConsistent();
-        } catch (const InputError&) {
+          // A header that lies must not conjure points the bytes cannot hold (at least 1 byte per point even
+          // in text, since every text row needs a separator).
+          ASSERT_LE(c.size(), mutated.size()) << ext << variant << " trial " << trial;
+          ++accepted;
+        } catch (const InputError& e) {
+          const std::string message = e.what();
+          ASSERT_EQ(message.rfind(path, 0), 0u) << message;             // names the file
+          ASSERT_EQ(message.find('\n'), std::string::npos) << message;  // one line
+          ++rejected;
         }
       }
+      // The damage is noticed, not swallowed: truncations and broken headers are refused.
+      EXPECT_GT(rejected, 20u) << ext << variant << " accepted " << accepted;
     }
   }
 }
