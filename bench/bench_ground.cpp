@@ -62,7 +62,7 @@ void sieveGround(benchmark::State& state, const Frame& frame, bool naive) {
   std::vector<std::uint32_t> segment;
   sieve::ScanOrganisation organisation;
   for (auto _ : state) {
-    organisation = sieve::organiseScan(frame.cloud, frame.sensor, "bench");
+    sieve::organiseScan(frame.cloud, frame.sensor, "bench", organisation);
     segmenter.segment(frame.cloud, organisation, frame.sensor, classification, segment);
     benchmark::DoNotOptimize(classification.data());
   }

@@ -118,6 +118,7 @@ CommandSpec groundCommand() {
           std::vector<std::uint8_t> classification;
           std::vector<std::uint32_t> segment;
           ColumnGroundResult columnResult;
+          ScanOrganisation organisation;  // reused frame after frame
           std::size_t done = 0;
           for (const auto& file : files) {
             PointCloud cloud;
@@ -157,7 +158,7 @@ CommandSpec groundCommand() {
                 sensor = &*detected;
               }
               ScopedStage stage(context.timing, "ground");
-              ScanOrganisation organisation = organiseScan(cloud, *sensor, file);
+              organiseScan(cloud, *sensor, file, organisation);
               segmenter.segment(cloud, organisation, *sensor, classification, segment);
             }
             context.timing.frameMilliseconds.push_back(

@@ -20,8 +20,12 @@ float sensorElevation(const Point3f& p, const SensorModel& sensor) {
 
 }  // namespace
 
-ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std::string& file) {
-  ScanOrganisation o;
+void organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std::string& file,
+                  ScanOrganisation& o) {
+  // o.ring keeps its capacity from frame to frame (assign, not a new vector).
+  o.rings = 0;
+  o.organised = false;
+  o.width = 0;
   if (cloud.isOrganised()) {
     o.organised = true;
     o.width = cloud.width;
@@ -44,29 +48,35 @@ ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor
       const std::uint32_t row = std::uint32_t(i / cloud.width);
       o.ring[i] = std::uint16_t(topFirst ? cloud.height - 1 - row : row);
     }
-    return o;
+    return;
   }
   if (!cloud.ring.empty()) {
-    o.ring = cloud.ring;
+    o.ring.assign(cloud.ring.begin(), cloud.ring.end());
     int maxRing = 0;
     for (auto r : o.ring) maxRing = std::max(maxRing, int(r));
     o.rings = std::max(maxRing + 1, sensor.rings);
-    return o;
+    return;
   }
   if (sensor.pointOrder == "kitti") {
     o.ring = kittiOrderRings(cloud, sensor.rings);
     if (!o.ring.empty()) {
       o.rings = sensor.rings;
-      return o;
+      return;
     }
   }
   if (sensor.rings > 0 && elevationFit(cloud, sensor) >= 0.5) {
     o.ring = elevationRings(cloud, sensor);
     o.rings = sensor.rings;
-    return o;
+    return;
   }
   throw UsageError(file + ": no ring structure, and the points do not sit on the beams of sensor '" +
                    sensor.name + "'; use --method column for clouds without rings");
+}
+
+ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std::string& file) {
+  ScanOrganisation o;
+  organiseScan(cloud, sensor, file, o);
+  return o;
 }
 
 void RangeGroundSegmenter::segment(const PointCloud& cloud, const ScanOrganisation& organisation,

@@ -43,6 +43,9 @@ struct RangeGroundStats {
 // angles against the sensor's beams). Throws UsageError when none applies (suggesting --method column).
 ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor,
                               const std::string& fileForMessages);
+// The same into `out`, reusing its buffers: the form for a stream of frames.
+void organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std::string& fileForMessages,
+                  ScanOrganisation& out);
 
 class RangeGroundSegmenter {
  public:
