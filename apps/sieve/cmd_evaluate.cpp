@@ -14,6 +14,7 @@ namespace {
 struct EvaluateOptions {
   std::string predicted, truth, protocol = "auto";
   double resolution = 0.2;
+  std::size_t minInstancePoints = eval::kSemanticKittiMinInstancePoints;
   bool json = false;
 };
 
@@ -40,6 +41,11 @@ CommandSpec evaluateCommand() {
         CLI::App* segments =
             app.add_subcommand("segments", "Per-instance IoU and adjusted Rand index of segments");
         addPair(*segments, *o, "clouds with a segment field");
+        segments
+            ->add_option(
+                "--min-instance-points", o->minInstancePoints,
+                "points: truth instances with fewer get no IoU (SemanticKITTI panoptic protocol: 30)")
+            ->capture_default_str();
         CLI::App* terrain = app.add_subcommand(
             "terrain", "[B] Table 1 RMSE of the mean map, the min-max map and the voxel model");
         terrain->add_option("input", o->predicted, "Scan or map")->required();
@@ -73,7 +79,7 @@ CommandSpec evaluateCommand() {
                   o->resolution, r.points, r.meanMap, r.minMaxMap, r.voxelModel);
             text = buf;
           } else {
-            auto report = eval::evaluateSegmentFiles(o->predicted, o->truth);
+            auto report = eval::evaluateSegmentFiles(o->predicted, o->truth, o->minInstancePoints);
             text = o->json ? eval::toJson(report) + "\n" : eval::toText(report);
           }
           std::fputs(text.c_str(), stdout);

@@ -221,14 +221,15 @@ std::string toJson(const PoseErrors& e) {
   return out + "]}";
 }
 
-SegmentReport evaluateSegmentFiles(const std::string& predicted, const std::string& truth) {
+SegmentReport evaluateSegmentFiles(const std::string& predicted, const std::string& truth,
+                                   std::size_t minInstancePoints) {
   SegmentReport report;
   for (const auto& pair : pairFiles(predicted, truth, report.skipped)) {
     PointCloud prediction = readPrediction(pair.predicted, "segment");
     if (fs::path(pair.truth).extension() != ".label")
       throw InputError(pair.truth, "segment truth must be a SemanticKITTI .label file");
     auto labels = io::readSemanticKittiLabels(pair.truth, (long long)prediction.size());
-    report.frames.push_back({pair.name, evaluateSegments(labels, prediction.segment)});
+    report.frames.push_back({pair.name, evaluateSegments(labels, prediction.segment, minInstancePoints)});
   }
   return report;
 }
@@ -249,13 +250,16 @@ std::map<std::string, std::pair<double, std::size_t>> iouByClass(const SegmentRe
 
 std::string toText(const SegmentReport& r) {
   double ari = 0, iou = 0;
+  std::size_t ignored = 0;
   for (const auto& f : r.frames) {
     ari += f.scores.adjustedRandIndex;
     iou += f.scores.meanIou;
+    ignored += f.scores.ignoredInstances;
   }
   const double n = std::max<double>(1, double(r.frames.size()));
   std::string out = "segments: " + std::to_string(r.frames.size()) + " frame(s), mean ARI " + fixed(ari / n) +
-                    ", mean instance IoU " + fixed(iou / n) + "\n";
+                    ", mean instance IoU " + fixed(iou / n) + " (" + std::to_string(ignored) +
+                    " instance(s) under min-instance-points left out)\n";
   for (const auto& [name, v] : iouByClass(r))
     out += "  " + name + ": mean IoU " + fixed(v.first / double(v.second)) + " over " +
            std::to_string(v.second) + " instances\n";
@@ -272,6 +276,7 @@ std::string toJson(const SegmentReport& r) {
     out += (k ? ", " : "") + std::string("{\"name\": \"") + jsonEscape(r.frames[k].name) +
            "\", \"ari\": " + fixed(s.adjustedRandIndex, 6) + ", \"mean_iou\": " + fixed(s.meanIou, 6) +
            ", \"truth_instances\": " + std::to_string(s.truthInstances) +
+           ", \"ignored_instances\": " + std::to_string(s.ignoredInstances) +
            ", \"predicted_segments\": " + std::to_string(s.predictedSegments) + "}";
   }
   const double n = std::max<double>(1, double(r.frames.size()));

@@ -41,7 +41,9 @@ struct SegmentReport {
   std::vector<FrameSegments> frames;
   std::size_t skipped = 0;
 };
-SegmentReport evaluateSegmentFiles(const std::string& predicted, const std::string& truth);
+// minInstancePoints: see evaluateSegments (the CLI's default is the SemanticKITTI protocol's 30).
+SegmentReport evaluateSegmentFiles(const std::string& predicted, const std::string& truth,
+                                   std::size_t minInstancePoints);
 std::string toText(const SegmentReport& report);
 std::string toJson(const SegmentReport& report);
 

@@ -213,7 +213,7 @@ double adjustedRandIndex(const std::vector<std::uint64_t>& a, const std::vector<
 }
 
 SegmentScores evaluateSegments(const std::vector<std::uint32_t>& labels,
-                               const std::vector<std::uint32_t>& segments) {
+                               const std::vector<std::uint32_t>& segments, std::size_t minInstancePoints) {
   if (labels.size() != segments.size())
     throw std::invalid_argument("labels and segments differ in point count");
   SegmentScores scores;
@@ -240,7 +240,12 @@ SegmentScores evaluateSegments(const std::vector<std::uint32_t>& labels,
     if (count > b.first || (count == b.first && segment < b.second)) b = {count, segment};
   }
   std::vector<std::uint32_t> ids;
-  for (const auto& [instance, size] : instanceSize) ids.push_back(instance);
+  for (const auto& [instance, size] : instanceSize) {
+    if (size >= minInstancePoints)
+      ids.push_back(instance);
+    else
+      ++scores.ignoredInstances;
+  }
   std::sort(ids.begin(), ids.end());
   double iouSum = 0;
   for (std::uint32_t instance : ids) {

@@ -77,16 +77,22 @@ struct InstanceScore {
 };
 
 struct SegmentScores {
-  std::vector<InstanceScore> instances;
-  double adjustedRandIndex = 0;  // over truth object points (instance > 0)
+  std::vector<InstanceScore> instances;  // the instances scored (at least minInstancePoints points)
+  double adjustedRandIndex = 0;          // over all truth object points (instance > 0)
   double meanIou = 0;
   std::size_t predictedSegments = 0, truthInstances = 0;
+  std::size_t ignoredInstances = 0;  // instances with fewer truth points than minInstancePoints
 };
 
+// The SemanticKITTI panoptic protocol scores only truth instances of at least 30 points (semantic-kitti-api,
+// PanopticEval's min_points): an object hit by a handful of returns cannot be segmented by any method.
+constexpr std::size_t kSemanticKittiMinInstancePoints = 30;
+
 // labels: SemanticKITTI truth (class | instance << 16); segments: predicted ids (0 = none). Points whose
-// truth instance is 0 (ground, stuff, no return) are left out.
+// truth instance is 0 (ground, stuff, no return) are left out. Instances with fewer than minInstancePoints
+// truth points get no IoU (counted in ignoredInstances) but their points stay in the ARI.
 SegmentScores evaluateSegments(const std::vector<std::uint32_t>& labels,
-                               const std::vector<std::uint32_t>& segments);
+                               const std::vector<std::uint32_t>& segments, std::size_t minInstancePoints = 0);
 // ARI of two labelings of the same items.
 double adjustedRandIndex(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b);
 

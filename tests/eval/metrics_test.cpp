@@ -68,6 +68,13 @@ TEST(SegmentMetrics, InstanceIou) {
   EXPECT_EQ(s.instances[0].semanticId, 10);
   EXPECT_DOUBLE_EQ(s.instances[1].iou, 1.0);
   EXPECT_NEAR(s.meanIou, 0.8, 1e-12);
+  // With a 3-point minimum the pole is left out of the IoU (counted as ignored), not out of the ARI.
+  const SegmentScores minimum = evaluateSegments(labels, segments, 3);
+  ASSERT_EQ(minimum.instances.size(), 1u);
+  EXPECT_EQ(minimum.instances[0].instance, 1u);
+  EXPECT_EQ(minimum.ignoredInstances, 1u);
+  EXPECT_NEAR(minimum.meanIou, 0.6, 1e-12);
+  EXPECT_DOUBLE_EQ(minimum.adjustedRandIndex, s.adjustedRandIndex);
 }
 
 io::PoseSequence line(double step, int n) {
