@@ -61,6 +61,14 @@ CommandSpec groundCommand() {
                        "Columns a ring edge may skip over missing returns")
             ->check(CLI::Range(1, 64))
             ->capture_default_str();
+        app.add_option("--seed-height-tolerance", p.seedHeightTolerance,
+                       "m: other flat runs of the seed ring within this height of the longest seed too (0: "
+                       "the longest only)")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
+        app.add_option("--seed-min-run", p.seedMinRun, "points: shortest extra seed run")
+            ->check(CLI::Range(1, 100000))
+            ->capture_default_str();
         app.add_option("--break-lambda", p.breakLambdaDeg, "deg: Borges-Aldon lambda of the break-point test")
             ->check(CLI::Range(0.5, 89.0))
             ->capture_default_str();

@@ -18,8 +18,14 @@ struct RangeGroundParams {
   bool meanHeightEvaluation = true;  // stage 4; off in the naive baseline
   double gradientThreshold = 0.4;    // gradient-threshold: |dz| / horizontal distance (0.4 ~ 22 deg)
   double gradientBaseline = 0.15;  // m, gradient-baseline: a gradient spans at least this horizontal distance
-  double breakLambdaDeg = 10.0;    // deg, break-lambda: Borges-Aldon's lambda
-  double rangeSigma = -1;          // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
+  // m, seed-height-tolerance: besides [A]'s longest flat run on the seed ring, every flat run of at least
+  // seed-min-run points whose mean height is within this of the longest run's seeds too (0: the longest
+  // only). The longest run may lie in a pocket the growth cannot leave (between the robot's own body, whose
+  // returns are noise, and a car parked beside it): the other runs around the sensor reach the rest.
+  double seedHeightTolerance = 0.3;
+  int seedMinRun = 8;            // points, seed-min-run: shortest extra seed run
+  double breakLambdaDeg = 10.0;  // deg, break-lambda: Borges-Aldon's lambda
+  double rangeSigma = -1;        // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
   // break-iterations: passes of stage 3 at most. Each pass moves the ground one point further along a ring
   // past the boundary region growing stopped at (ground beside walls and under parked cars is reached so);
   // KITTI 00/000000 F1 0.9888 at 8, 0.9911 at 32, 0.9908 at 64; simulated urban 0.969 / 0.984, rural 0.934 /

@@ -1,7 +1,10 @@
 // Stage 2 of [A]: region growing from seeds. The ground is seen around the sensor, so the seeds are the
-// longest run of consecutive points on the lowest ring with returns whose gradient is below the threshold;
-// the region grows over the graph's edges to points below the threshold, with an explicit stack ([A] notes
-// recursion overflows on full scans).
+// longest run of consecutive points on the lowest ring with returns whose gradient is below the threshold
+// (and, ours, the other long flat runs of that ring at its height: see seed-height-tolerance); the region
+// grows over the graph's edges to points below the threshold, with an explicit stack ([A] notes recursion
+// overflows on full scans).
+#include <cmath>
+
 #include "range_ground.h"
 
 namespace sieve {
@@ -45,15 +48,33 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
     bestLength = columns;
   }
   stack_.clear();
-  for (int k = 0; k < bestLength; ++k) {
-    const std::int32_t p = row[(bestStart + k) % columns];
-    if (p < 0 || ground_[std::size_t(p)]) continue;
-    ground_[std::size_t(p)] = 1;
-    stack_.push_back(p);
+  auto seedRun = [&](int start, int length) {
+    for (int k = 0; k < length; ++k) {
+      const std::int32_t p = row[(start + k) % columns];
+      if (p < 0 || ground_[std::size_t(p)]) continue;
+      ground_[std::size_t(p)] = 1;
+      stack_.push_back(p);
+    }
+  };
+  auto meanHeight = [&](int start, int length) {
+    double sum = 0;
+    for (int k = 0; k < length; ++k) sum += cloud.points[std::size_t(row[(start + k) % columns])].z;
+    return sum / length;
+  };
+  seedRun(bestStart, bestLength);
+  if (params_.seedHeightTolerance > 0 && bestLength < columns) {
+    const double bestHeight = meanHeight(bestStart, bestLength);
+    for (int c = 0; c < columns; ++c) {
+      if (!flatAt(c) || flatAt(c - 1) || c == bestStart) continue;
+      int length = 0;
+      while (length < columns && flatAt(c + length)) ++length;
+      if (length >= params_.seedMinRun &&
+          std::abs(meanHeight(c, length) - bestHeight) <= params_.seedHeightTolerance)
+        seedRun(c, length);
+    }
   }
   stats_.seeds = stack_.size();
   stats_.grown = stack_.size() + growFromStack();
-  (void)cloud;
 }
 
 std::size_t RangeGroundSegmenter::growFromStack(std::vector<std::int32_t>* grownPoints) {

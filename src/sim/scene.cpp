@@ -230,7 +230,8 @@ class SceneBuilder {
         {radius, radius, height + 0.3}, kPole, id, 0.5f);
   }
 
-  void tree(const Eigen::Vector2d& at, double scale = 1.0) {
+  // Returns the canopy's horizontal radius.
+  double tree(const Eigen::Vector2d& at, double scale = 1.0) {
     const std::uint32_t id = newInstance();
     const double canopyBottom = random_.uniform(2.0, 4.0) * scale,
                  canopyRadius = random_.uniform(1.8, 3.2) * scale;
@@ -243,6 +244,7 @@ class SceneBuilder {
         yawRotation(random_.uniform(0, kPi)),
         {canopyRadius, canopyRadius * random_.uniform(0.8, 1.0), canopyHalfHeight}, kVegetation, id, 0.45f,
         0.55f);
+    return canopyRadius;
   }
 
   void bush(const Eigen::Vector2d& at) {
@@ -276,11 +278,13 @@ class SceneBuilder {
     const int storeys = std::max(1, int(height / storey));
     const int bays = std::max(1, int(width / (windowW + pier)));
     const double bayWidth = width / bays;
-    // Piers between windows (full height), and sills/lintels between them in each bay.
+    // Piers between windows (full height), and sills/lintels between them in each bay. A pier reaches the
+    // window openings on both sides (half-extent (bayWidth - windowW) / 2, 1 cm overlap): the facade is one
+    // connected surface, as a real one is.
     for (int b = 0; b <= bays; ++b) {
       double u = -width / 2 + b * bayWidth;
       add(Shape::Box, at(u, thickness / 2, height / 2), r,
-          {(bayWidth - windowW) / 4, thickness / 2, height / 2}, kBuilding, id, 0.35f);
+          {(bayWidth - windowW) / 2 + 0.01, thickness / 2, height / 2}, kBuilding, id, 0.35f);
     }
     for (int b = 0; b < bays; ++b) {
       double u = -width / 2 + (b + 0.5) * bayWidth;
@@ -293,8 +297,11 @@ class SceneBuilder {
             {windowW / 2 + 0.01, thickness / 2, (top - lintel) / 2}, kBuilding, id, 0.35f);
       }
     }
-    // The rooms behind the windows.
-    add(Shape::Box, at(0, thickness + 1.2 + depth / 2, height / 2), r, {width / 2, depth / 2, height / 2},
+    // What a window shows (glass, curtains, the room behind): a surface set back by the wall's thickness,
+    // touching the facade's back face and flush with the end piers' outer faces, so facade, sides and
+    // building are one object as in a real scan.
+    const double halfWidth = width / 2 + (bayWidth - windowW) / 2 + 0.01;
+    add(Shape::Box, at(0, thickness + depth / 2, height / 2), r, {halfWidth, depth / 2, height / 2},
         kBuilding, id, 0.3f);
   }
 
@@ -386,13 +393,28 @@ void layoutUrban(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& pa
         b.car(s.position + side * 2.7 * s.left,
               std::atan2(s.tangent.y(), s.tangent.x()) + (side < 0 ? kPi : 0));
     }
-    for (double arc = startArc + rnd.uniform(0, 6); arc < endArc; arc += rnd.uniform(13, 19)) {
-      auto s = sampleAt(arc);
-      b.pole(s.position + side * 6.6 * s.left);
-    }
+    // Street trees, then poles in the gaps between their canopies (0.5 m clear): a pole inside a canopy
+    // touches it, and touching objects are one object to any geometric segmentation, whatever the truth
+    // instances say.
+    std::vector<std::pair<Eigen::Vector2d, double>> canopies;
     for (double arc = startArc + rnd.uniform(3, 9); arc < endArc; arc += rnd.uniform(11, 16)) {
       auto s = sampleAt(arc);
-      b.tree(s.position + side * 5.9 * s.left, 0.9);
+      const Eigen::Vector2d at = s.position + side * 5.9 * s.left;
+      canopies.emplace_back(at, b.tree(at, 0.9));
+    }
+    for (double arc = startArc + rnd.uniform(0, 6); arc < endArc; arc += rnd.uniform(13, 19)) {
+      auto clearOfCanopies = [&](const Eigen::Vector2d& p) {
+        for (const auto& [centre, radius] : canopies)
+          if ((p - centre).norm() < radius + 0.5) return false;
+        return true;
+      };
+      Eigen::Vector2d at = sampleAt(arc).position + side * 6.6 * sampleAt(arc).left;
+      // Slide along the street to the next gap, at most 6 m.
+      for (double shift = 0.5; !clearOfCanopies(at) && shift <= 6.0; shift += 0.5) {
+        const auto s = sampleAt(arc + shift);
+        at = s.position + side * 6.6 * s.left;
+      }
+      if (clearOfCanopies(at)) b.pole(at);
     }
     for (double arc = startArc + rnd.uniform(0, 10); arc < endArc; arc += rnd.uniform(9, 25)) {
       auto s = sampleAt(arc);
