@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../core/config.h"
@@ -93,6 +94,7 @@ class RangeGroundSegmenter {
   std::vector<std::uint8_t> chainVisited_;
   std::vector<std::uint8_t> runVisited_;
   std::vector<std::int32_t> stack_;
+  std::vector<std::pair<int, int>> seedRuns_;  // stage 2: flat runs of the seed ring (start, length)
   // Stage 3's worklists (kept across frames).
   std::vector<std::int32_t> joined_, removed_, nearMisses_, changed_;
   std::vector<std::uint32_t> candidateStamp_;

@@ -27,31 +27,26 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
   }
   stats_.seeds = 0;
   if (seedRing < 0) return;
-  // Longest cyclic run of flat points linked left to right.
   const std::int32_t* row = &image_.cellPoint[std::size_t(seedRing) * columns];
   auto flatAt = [&](int c) {
     const std::int32_t p = row[((c % columns) + columns) % columns];
     return p >= 0 && gradient_[std::size_t(p)] < threshold;
   };
-  int bestStart = -1, bestLength = 0;
+  // The ring's cyclic runs of flat points (start column, length), one pass; the longest is [A]'s seed run.
+  seedRuns_.clear();
   for (int c = 0; c < columns; ++c) {
     if (!flatAt(c) || flatAt(c - 1)) continue;  // runs start after a non-flat column
     int length = 0;
     while (length < columns && flatAt(c + length)) ++length;
-    if (length > bestLength) {
-      bestLength = length;
-      bestStart = c;
-    }
+    seedRuns_.emplace_back(c, length);
   }
-  if (bestStart < 0 && flatAt(0)) {  // the whole ring is flat
-    bestStart = 0;
-    bestLength = columns;
-  }
+  if (seedRuns_.empty() && flatAt(0)) seedRuns_.emplace_back(0, columns);  // the whole ring is flat
   stack_.clear();
+  if (seedRuns_.empty()) return;
   auto seedRun = [&](int start, int length) {
     for (int k = 0; k < length; ++k) {
       const std::int32_t p = row[(start + k) % columns];
-      if (p < 0 || ground_[std::size_t(p)]) continue;
+      if (ground_[std::size_t(p)]) continue;
       ground_[std::size_t(p)] = 1;
       stack_.push_back(p);
     }
@@ -61,16 +56,17 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
     for (int k = 0; k < length; ++k) sum += cloud.points[std::size_t(row[(start + k) % columns])].z;
     return sum / length;
   };
-  seedRun(bestStart, bestLength);
-  if (params_.seedHeightTolerance > 0 && bestLength < columns) {
-    const double bestHeight = meanHeight(bestStart, bestLength);
-    for (int c = 0; c < columns; ++c) {
-      if (!flatAt(c) || flatAt(c - 1) || c == bestStart) continue;
-      int length = 0;
-      while (length < columns && flatAt(c + length)) ++length;
-      if (length >= params_.seedMinRun &&
-          std::abs(meanHeight(c, length) - bestHeight) <= params_.seedHeightTolerance)
-        seedRun(c, length);
+  std::size_t longest = 0;  // the first of equally long runs
+  for (std::size_t k = 1; k < seedRuns_.size(); ++k)
+    if (seedRuns_[k].second > seedRuns_[longest].second) longest = k;
+  seedRun(seedRuns_[longest].first, seedRuns_[longest].second);
+  if (params_.seedHeightTolerance > 0) {
+    const double longestHeight = meanHeight(seedRuns_[longest].first, seedRuns_[longest].second);
+    for (std::size_t k = 0; k < seedRuns_.size(); ++k) {
+      const auto [start, length] = seedRuns_[k];
+      if (k != longest && length >= params_.seedMinRun &&
+          std::abs(meanHeight(start, length) - longestHeight) <= params_.seedHeightTolerance)
+        seedRun(start, length);
     }
   }
   stats_.seeds = stack_.size();
