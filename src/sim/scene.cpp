@@ -279,12 +279,12 @@ class SceneBuilder {
     const int bays = std::max(1, int(width / (windowW + pier)));
     const double bayWidth = width / bays;
     // Piers between windows (full height), and sills/lintels between them in each bay. A pier reaches the
-    // window openings on both sides (half-extent (bayWidth - windowW) / 2, 1 cm overlap): the facade is one
-    // connected surface, as a real one is.
+    // window openings on both sides (1 cm overlap): the facade is one connected surface, as a real one is.
+    const double pierHalfWidth = (bayWidth - windowW) / 2 + 0.01;
     for (int b = 0; b <= bays; ++b) {
       double u = -width / 2 + b * bayWidth;
-      add(Shape::Box, at(u, thickness / 2, height / 2), r,
-          {(bayWidth - windowW) / 2 + 0.01, thickness / 2, height / 2}, kBuilding, id, 0.35f);
+      add(Shape::Box, at(u, thickness / 2, height / 2), r, {pierHalfWidth, thickness / 2, height / 2},
+          kBuilding, id, 0.35f);
     }
     for (int b = 0; b < bays; ++b) {
       double u = -width / 2 + (b + 0.5) * bayWidth;
@@ -300,9 +300,8 @@ class SceneBuilder {
     // What a window shows (glass, curtains, the room behind): a surface set back by the wall's thickness,
     // touching the facade's back face and flush with the end piers' outer faces, so facade, sides and
     // building are one object as in a real scan.
-    const double halfWidth = width / 2 + (bayWidth - windowW) / 2 + 0.01;
-    add(Shape::Box, at(0, thickness + depth / 2, height / 2), r, {halfWidth, depth / 2, height / 2},
-        kBuilding, id, 0.3f);
+    add(Shape::Box, at(0, thickness + depth / 2, height / 2), r,
+        {width / 2 + pierHalfWidth, depth / 2, height / 2}, kBuilding, id, 0.3f);
   }
 
   void wall(const Eigen::Vector2d& centre, double yaw, double length, double height) {
@@ -402,18 +401,19 @@ void layoutUrban(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& pa
       const Eigen::Vector2d at = s.position + side * 5.9 * s.left;
       canopies.emplace_back(at, b.tree(at, 0.9));
     }
+    auto clearOfCanopies = [&](const Eigen::Vector2d& p) {
+      for (const auto& [centre, radius] : canopies)
+        if ((p - centre).norm() < radius + 0.5) return false;
+      return true;
+    };
+    auto poleAt = [&](double arc) {
+      const auto s = sampleAt(arc);
+      return Eigen::Vector2d(s.position + side * 6.6 * s.left);
+    };
     for (double arc = startArc + rnd.uniform(0, 6); arc < endArc; arc += rnd.uniform(13, 19)) {
-      auto clearOfCanopies = [&](const Eigen::Vector2d& p) {
-        for (const auto& [centre, radius] : canopies)
-          if ((p - centre).norm() < radius + 0.5) return false;
-        return true;
-      };
-      Eigen::Vector2d at = sampleAt(arc).position + side * 6.6 * sampleAt(arc).left;
       // Slide along the street to the next gap, at most 6 m.
-      for (double shift = 0.5; !clearOfCanopies(at) && shift <= 6.0; shift += 0.5) {
-        const auto s = sampleAt(arc + shift);
-        at = s.position + side * 6.6 * s.left;
-      }
+      Eigen::Vector2d at = poleAt(arc);
+      for (double shift = 0.5; !clearOfCanopies(at) && shift <= 6.0; shift += 0.5) at = poleAt(arc + shift);
       if (clearOfCanopies(at)) b.pole(at);
     }
     for (double arc = startArc + rnd.uniform(0, 10); arc < endArc; arc += rnd.uniform(9, 25)) {
