@@ -156,13 +156,16 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       // distance: breadth-first steps to the nearest ground column; a partition that joins later becomes a
       // source at distance 0, and cells it is nearer to are relaxed again (so its neighbours are tried
       // against it, as repeated rounds would).
-      std::vector<std::int32_t> nearest(cell.size(), -1),
-          distance(cell.size(), std::numeric_limits<std::int32_t>::max());
+      // Per cell its nearest source column and the steps to it, side by side (one cache line per visit).
+      struct SweepCell {
+        std::int32_t nearest = -1, distance = std::numeric_limits<std::int32_t>::max();
+      };
+      std::vector<SweepCell> sweep(cell.size());
       // The border is never entered.
       for (std::int64_t y = 0; y < height; ++y)
         for (std::int64_t x = 0; x < width; ++x)
           if (x < border || y < border || x >= width - border || y >= height - border)
-            distance[std::size_t(y * width + x)] = -1;
+            sweep[std::size_t(y * width + x)].distance = -1;
       // Partitions farther than join-max-gap from the ground never join; this also bounds each re-relaxation.
       const std::int32_t maxGapCells = std::int32_t(std::ceil(params.joinMaxGap / params.resolution));
       std::vector<std::uint32_t>
@@ -171,8 +174,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       auto addSources = [&](std::size_t partition) {
         for (std::int32_t k : members[partition]) {
           const std::size_t at = cellIndex(columns[std::size_t(k)].x, columns[std::size_t(k)].y);
-          nearest[at] = k;
-          distance[at] = 0;
+          sweep[at] = {k, 0};
           frontier.push_back(std::uint32_t(at));
         }
       };
@@ -180,14 +182,13 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
         if (groundPartition[p]) addSources(p);
       for (std::size_t head = 0; head < frontier.size(); ++head) {
         const std::size_t at = frontier[head];
-        const std::int32_t source = nearest[at], step = distance[at] + 1;
+        const std::int32_t source = sweep[at].nearest, step = sweep[at].distance + 1;
         if (step > maxGapCells) continue;
         const float sourceElevation = columns[std::size_t(source)].elevation;
         for (const std::ptrdiff_t offset : around) {
           const std::size_t to = std::size_t(std::ptrdiff_t(at) + offset);
-          if (distance[to] <= step) continue;
-          nearest[to] = source;
-          distance[to] = step;
+          if (sweep[to].distance <= step) continue;
+          sweep[to] = {source, step};
           frontier.push_back(std::uint32_t(to));
           const std::int32_t k = cell[to];
           if (k < 0) continue;
@@ -326,13 +327,15 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     // Ground under the centroid: the nearest ground column by a ring search around it.
     const std::int64_t cx = std::int64_t(std::floor(s.centroid[0] / params.resolution)),
                        cy = std::int64_t(std::floor(s.centroid[1] / params.resolution));
+    // The cells of each ring are visited row by row, left to right (only the ring's own cells: the first
+    // and last rows whole, the others at their two ends).
     bool found = false;
     for (int radius = 0; radius < 64 && !found && !params.noGround; ++radius)
-      for (std::int64_t y = cy - radius; y <= cy + radius && !found; ++y)
-        for (std::int64_t x = cx - radius; x <= cx + radius && !found; ++x) {
-          if (std::max(std::abs(x - cx), std::abs(y - cy)) != radius || x < minX || x > maxX || y < minY ||
-              y > maxY)
-            continue;
+      for (std::int64_t y = cy - radius; y <= cy + radius && !found; ++y) {
+        const bool edgeRow = y == cy - radius || y == cy + radius;
+        const std::int64_t step = edgeRow || radius == 0 ? 1 : 2 * std::int64_t(radius);
+        for (std::int64_t x = cx - radius; x <= cx + radius && !found; x += step) {
+          if (x < minX || x > maxX || y < minY || y > maxY) continue;
           const std::int32_t c = cell[cellIndex(x, y)];
           if (c < 0 || columns[std::size_t(c)].partition < 0 ||
               !groundPartition[std::size_t(columns[std::size_t(c)].partition)])
@@ -340,6 +343,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
           s.groundZ = columns[std::size_t(c)].elevation;
           found = true;
         }
+      }
     if (!found) s.groundZ = s.boundsMin[2];
     s.heightAboveGround = s.boundsMax[2] - s.groundZ;
   }
