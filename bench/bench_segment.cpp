@@ -2,12 +2,17 @@
 // terrestrial station (target <= 0.15 s; CSF takes 0.45 s on 1.7 M TLS points here) in exact and --fast mode,
 // and the KITTI frame (target <= 5 ms). Side by side: pcl::EuclideanClusterExtraction on the same non-ground
 // points of the KITTI frame as Sieve's voxel clustering of them (--no-ground; target >= 20x faster), at 0.3 m
-// tolerance, where the two agree best (ARI 0.94, tests/ground/pcl_cluster_test.cpp).
+// tolerance, where the two agree best (ARI 0.94, tests/ground/pcl_cluster_test.cpp). Memory (target: peak
+// <= 3x the input points as read): the heap a cold call allocates at its peak, result included, over the
+// bytes of the cloud's points and attributes (counters peak_MB, input_MB, peak_per_input).
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
+#include <new>
 
 #include "core/classes.h"
 #include "ground/column_ground.h"
@@ -22,9 +27,60 @@
 #include <pcl/segmentation/extract_clusters.h>
 #endif
 
+// Heap accounting for the memory counters: every operator new of this binary goes through malloc and is
+// counted by its usable size.
+namespace heap {
+std::atomic<std::size_t> current{0}, peak{0};
+void add(void* p) {
+  const std::size_t now = current += malloc_usable_size(p);
+  std::size_t seen = peak.load();
+  while (now > seen && !peak.compare_exchange_weak(seen, now)) {
+  }
+}
+void* allocate(std::size_t bytes) {
+  void* p = std::malloc(std::max<std::size_t>(bytes, 1));
+  if (!p) throw std::bad_alloc();
+  add(p);
+  return p;
+}
+void release(void* p) {
+  if (!p) return;
+  current -= malloc_usable_size(p);
+  std::free(p);
+}
+}  // namespace heap
+
+void* operator new(std::size_t bytes) {
+  return heap::allocate(bytes);
+}
+void* operator new[](std::size_t bytes) {
+  return heap::allocate(bytes);
+}
+void operator delete(void* p) noexcept {
+  heap::release(p);
+}
+void operator delete[](void* p) noexcept {
+  heap::release(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  heap::release(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  heap::release(p);
+}
+
 namespace {
 
 namespace fs = std::filesystem;
+
+// Bytes of a cloud's points and per-point attributes: the memory of the input as read.
+double cloudBytes(const sieve::PointCloud& c) {
+  std::size_t bytes = c.points.size() * sizeof(sieve::Point3f) + c.intensity.size() * sizeof(float) +
+                      c.ring.size() * sizeof(std::uint16_t) + c.time.size() * sizeof(double) +
+                      c.returnNumber.size() + c.classification.size() +
+                      c.segment.size() * sizeof(std::uint32_t);
+  return double(bytes);
+}
 
 // The park station of docs/ground.md's Table 1 at the scanner's 0.2 deg azimuth step (1.03 M points), or at
 // 0.12 deg (1.7 M points, the size).
@@ -91,6 +147,17 @@ void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast,
   }
   state.counters["points"] = double(cloud.size());
   state.counters["segments"] = double(result.stats.segments);
+  // One cold call (fresh result) for the peak heap it needs.
+  const std::size_t before = heap::current.load();
+  heap::peak = before;
+  {
+    sieve::ColumnGroundResult cold;
+    sieve::segmentByColumns(cloud, params, cold);
+  }
+  const double peak = double(heap::peak.load() - before);
+  state.counters["peak_MB"] = peak / 1e6;
+  state.counters["input_MB"] = cloudBytes(cloud) / 1e6;
+  state.counters["peak_per_input"] = peak / cloudBytes(cloud);
 }
 
 void BM_SieveColumnsTls1700k(benchmark::State& s) {

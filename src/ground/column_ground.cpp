@@ -170,7 +170,6 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       const std::int32_t maxGapCells = std::int32_t(std::ceil(params.joinMaxGap / params.resolution));
       std::vector<std::uint32_t>
           frontier;  // a FIFO; cells are queued again when a nearer source reaches them
-      frontier.reserve(2 * cell.size());
       auto addSources = [&](std::size_t partition) {
         for (std::int32_t k : members[partition]) {
           const std::size_t at = cellIndex(columns[std::size_t(k)].x, columns[std::size_t(k)].y);
@@ -181,6 +180,12 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       for (std::size_t p = 0; p < partitionSize.size(); ++p)
         if (groundPartition[p]) addSources(p);
       for (std::size_t head = 0; head < frontier.size(); ++head) {
+        // Drop the consumed front once it is most of the buffer: the FIFO holds only the live wavefront
+        // (a few rows of cells), not every cell ever queued.
+        if (head >= 4096 && 2 * head >= frontier.size()) {
+          frontier.erase(frontier.begin(), frontier.begin() + std::ptrdiff_t(head));
+          head = 0;
+        }
         const std::size_t at = frontier[head];
         const std::int32_t source = sweep[at].nearest, step = sweep[at].distance + 1;
         if (step > maxGapCells) continue;
