@@ -1,9 +1,11 @@
 // PLY (ascii, binary little/big endian) with arbitrary scalar vertex properties; other elements and list
 // properties are skipped. Writer: our output contract (design.md §7) — x y z float, then every attribute with
 // its type, and "comment origin X Y Z" when the origin is not zero.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "../core/atomic_file.h"
@@ -293,13 +295,12 @@ void writePly(const PointCloud& cloud, const std::string& path, const std::strin
   for (const auto& f : fields) out += std::string("property ") + plyTypeName(f.type) + " " + f.name + "\n";
   out += "end_header\n";
 
-  const bool swap = encoding == PlyEncoding::Big;
-  std::size_t record = 12;
-  for (const auto& f : fields) record += scalarSize(plyStorable(f.type));
-  out.reserve(out.size() + cloud.size() * (encoding == PlyEncoding::Ascii ? record * 3 : record));
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud.points[i];
-    if (encoding == PlyEncoding::Ascii) {
+  // The body goes out in chunks of about 8 MB: the file is never held whole in memory.
+  constexpr std::size_t kChunkBytes = std::size_t(8) << 20;
+  AtomicFile file(path);
+  if (encoding == PlyEncoding::Ascii) {
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const auto& p = cloud.points[i];
       appendFloat(out, p.x);
       out += ' ';
       appendFloat(out, p.y);
@@ -310,15 +311,61 @@ void writePly(const PointCloud& cloud, const std::string& path, const std::strin
         appendValue(out, f.get(i), f.type);
       }
       out += '\n';
-    } else {
-      encodeScalar(out, p.x, ScalarType::Float32, swap);
-      encodeScalar(out, p.y, ScalarType::Float32, swap);
-      encodeScalar(out, p.z, ScalarType::Float32, swap);
-      for (const auto& f : fields) encodeScalar(out, f.get(i), plyStorable(f.type), swap);
+      if (out.size() >= kChunkBytes) {
+        file.write(out);
+        out.clear();
+      }
+    }
+    file.write(out);
+    file.commit();
+    return;
+  }
+  // Binary records: the points' and the core attributes' own bytes (each of these types is stored as it is
+  // held), byte-swapped for big-endian files; extras, held as doubles, are converted to their declared type.
+  const bool swap = encoding == PlyEncoding::Big;
+  struct RecordField {
+    const unsigned char* raw;  // native values, or nullptr for an extra
+    std::size_t size;
+  };
+  std::vector<RecordField> recordFields;
+  std::size_t record = 3 * sizeof(float);
+  for (const auto& f : fields) {
+    const std::size_t size = scalarSize(plyStorable(f.type));
+    recordFields.push_back({f.isExtra ? nullptr : static_cast<const unsigned char*>(f.data), size});
+    record += size;
+  }
+  file.write(out);
+  out.clear();
+  std::string converted;  // one extra value
+  std::vector<unsigned char> chunk(std::max<std::size_t>(record, kChunkBytes / record * record));
+  unsigned char* at = chunk.data();
+  auto put = [&](const unsigned char* bytes, std::size_t size) {
+    if (swap)
+      for (std::size_t b = 0; b < size; ++b) at[b] = bytes[size - 1 - b];
+    else
+      std::memcpy(at, bytes, size);
+    at += size;
+  };
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float xyz[3] = {cloud.points[i].x, cloud.points[i].y, cloud.points[i].z};
+    for (const float& v : xyz) put(reinterpret_cast<const unsigned char*>(&v), sizeof(float));
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      const RecordField& f = recordFields[k];
+      if (f.raw) {
+        put(f.raw + i * f.size, f.size);
+      } else {
+        converted.clear();
+        encodeScalar(converted, fields[k].get(i), plyStorable(fields[k].type), swap);
+        std::memcpy(at, converted.data(), f.size);
+        at += f.size;
+      }
+    }
+    if (std::size_t(at - chunk.data()) + record > chunk.size()) {
+      file.write(chunk.data(), std::size_t(at - chunk.data()));
+      at = chunk.data();
     }
   }
-  AtomicFile file(path);
-  file.write(out);
+  file.write(chunk.data(), std::size_t(at - chunk.data()));
   file.commit();
 }
 
