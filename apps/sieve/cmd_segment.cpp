@@ -148,6 +148,17 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
   app.add_option("--join-max-gap", p.joinMaxGap, "m: partitions farther than this from the ground never join")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
+  app.add_option("--surface-tolerance", p.surfaceTolerance,
+                 "m: a ground column more than this above the plane through the ground columns around it is "
+                 "not ground (0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--surface-radius", p.surfaceRadius, "m: reach of the surface test's plane")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--surface-passes", p.surfacePasses, "Passes of the surface test at most")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   app.add_option("--link-radius", p.linkRadius,
                  "Voxels on each axis within which object voxels join one segment (1 = [B]'s 26-adjacency; 2 "
                  "bridges the gaps of sparse far returns)")

@@ -209,10 +209,69 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     }
   }
 
+  std::vector<std::uint8_t> groundColumn(columns.size(), 0);
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    groundColumn[k] = columns[k].partition >= 0 && groundPartition[std::size_t(columns[k].partition)];
+  // Surface test (ours): a ground column standing more than surface-tolerance above the plane fitted
+  // (least squares) to the other ground columns within surface-radius is the flat top of low vegetation or
+  // an object, not ground. Airborne data under canopy has many columns whose lowest return is a shrub:
+  // flat, and within height-threshold of its neighbours, so [B]'s partitions take it in; a plane, unlike a
+  // height step, follows the slope of the terrain around it. Each pass fits to the columns the last kept
+  // (the shrubs it removed no longer lift the planes of their neighbours), to a fixed point or
+  // surface-passes.
+  if (params.surfaceTolerance > 0 && !params.noGround) {
+    const int reach = int(std::ceil(params.surfaceRadius / params.resolution));
+    std::vector<std::uint8_t> demoted(columns.size(), 0);
+    for (int pass = 0; pass < params.surfacePasses; ++pass) {
+      std::size_t removed = 0;
+      for (std::size_t k = 0; k < columns.size(); ++k) {
+        if (!groundColumn[k]) continue;
+        const Column& c = columns[k];
+        // Sums for z = a + b dx + c dy over the neighbours, in cell units around this column.
+        double count = 0, sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0;
+        for (int dy = -reach; dy <= reach; ++dy) {
+          const std::int64_t y = std::int64_t(c.y) + dy;
+          if (y < minY || y > maxY) continue;
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const std::int64_t x = std::int64_t(c.x) + dx;
+            if ((dx == 0 && dy == 0) || x < minX || x > maxX) continue;
+            const std::int32_t other = cell[cellIndex(x, y)];
+            if (other < 0 || !groundColumn[std::size_t(other)]) continue;
+            const double z = columns[std::size_t(other)].elevation;
+            count += 1;
+            sx += dx;
+            sy += dy;
+            sz += z;
+            sxx += dx * dx;
+            syy += dy * dy;
+            sxy += dx * dy;
+            sxz += dx * z;
+            syz += dy * z;
+          }
+        }
+        constexpr double kMinPlaneColumns = 6;  // fewer neighbours fit no trustworthy plane
+        if (count < kMinPlaneColumns) continue;
+        Eigen::Matrix3d a;
+        a << count, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+        const Eigen::Vector3d b(sz, sxz, syz);
+        const Eigen::Vector3d plane = a.ldlt().solve(b);
+        if (double(c.elevation) - plane[0] > params.surfaceTolerance) {
+          demoted[k] = 1;
+          ++removed;
+        }
+      }
+      for (std::size_t k = 0; k < columns.size(); ++k)
+        if (demoted[k]) groundColumn[k] = 0;
+      result.stats.surfaceRemovedColumns += removed;
+      if (removed == 0) break;
+    }
+  }
+
   // Point labels: in a ground column only the lowest run's points within ground-band of the elevation.
   std::vector<std::uint8_t> voxelHasObject(voxels.size(), 0);
-  for (const auto& c : columns) {
-    const bool ground = c.partition >= 0 && groundPartition[std::size_t(c.partition)];
+  for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
+    const Column& c = columns[columnIndex];
+    const bool ground = groundColumn[columnIndex];
     if (ground) ++result.stats.groundColumns;
     std::uint32_t columnEnd = c.runEnd;
     while (columnEnd < voxels.size() && voxels[columnEnd].key.x == c.x && voxels[columnEnd].key.y == c.y)
@@ -342,9 +401,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
         for (std::int64_t x = cx - radius; x <= cx + radius && !found; x += step) {
           if (x < minX || x > maxX || y < minY || y > maxY) continue;
           const std::int32_t c = cell[cellIndex(x, y)];
-          if (c < 0 || columns[std::size_t(c)].partition < 0 ||
-              !groundPartition[std::size_t(columns[std::size_t(c)].partition)])
-            continue;
+          if (c < 0 || !groundColumn[std::size_t(c)]) continue;
           s.groundZ = columns[std::size_t(c)].elevation;
           found = true;
         }

@@ -18,6 +18,12 @@ struct ColumnGroundParams {
   double groundBand =
       0.15;  // m, ground-band: points of a ground column within this of its elevation are ground
   double joinMaxGap = 40.0;  // m, join-max-gap: partitions farther than this from the ground never join
+  // Surface test of the ground columns (surface-tolerance 0 = off): a ground column more than
+  // surface-tolerance above the plane through the other ground columns within surface-radius is not ground;
+  // repeated up to surface-passes times, each pass fitting to the columns the last one kept.
+  double surfaceTolerance = 0;  // m, surface-tolerance
+  double surfaceRadius = 1.5;   // m, surface-radius
+  int surfacePasses = 3;        // surface-passes
   bool fast =
       false;  // fast: keep only partitions of min-partition-cells cells, no joining ([B]: ~34x faster)
   int minPartitionCells = 50;  // min-partition-cells
@@ -42,7 +48,7 @@ struct SegmentSummary {
 
 struct ColumnGroundStats {
   std::size_t voxels = 0, columns = 0, flatColumns = 0, partitions = 0, groundColumns = 0,
-              joinedPartitions = 0;
+              joinedPartitions = 0, surfaceRemovedColumns = 0;
   std::size_t groundPoints = 0, segments = 0;
 };
 

@@ -258,6 +258,9 @@ ColumnGroundParams airborneParams() {
   ColumnGroundParams p;
   p.resolution = 0.5;
   p.heightThreshold = 0.4;
+  p.surfaceTolerance = 0.1;
+  p.surfaceRadius = 1.5;
+  p.surfacePasses = 3;
   return p;
 }
 
@@ -279,7 +282,7 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   const auto hills = eval::scoreGround(predicted, eval::groundTruthFromClasses(als.truthClass));
   std::printf("simulated forest-hills (4 pts/m^2): F1 %.4f, total error %.4f\n", hills.f1(),
               hills.totalError());
-  EXPECT_GT(hills.f1(), 0.97);  // measured 0.984 on seed 1
+  EXPECT_GT(hills.f1(), 0.97);  // measured 0.9851 (0.9851 without the surface test)
   const std::string megaplot = test::dataDir() + "/als/Megaplot.las";
   if (test::dataDir().empty() || !std::filesystem::exists(megaplot))
     GTEST_SKIP() << "real data absent: als/Megaplot.las";
@@ -289,7 +292,8 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
   std::printf("Megaplot.las: total error %.4f, kappa %.4f\n", real.totalError(), real.kappa());
-  EXPECT_LT(real.totalError(), 0.045);  // measured 0.0405; CSF 0.024 best-tuned, 0.0405 with defaults
+  // Measured 0.0286 (0.0405 without the surface test); CSF 0.024 best-tuned, 0.0405 with defaults.
+  EXPECT_LT(real.totalError(), 0.032);
 }
 
 }  // namespace
@@ -345,10 +349,10 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
       std::atan(minSlope) * 180 / kPi, std::atan(maxSlope) * 180 / kPi, warped.totalError(), warped.kappa(),
       warped.precision(), warped.recall(), bare.totalError(), bare.kappa(), bareFlat.totalError(),
       bareFlat.kappa());
-  // Measured 0.0620 / 0.638 (flat tile 0.0405 / 0.794): the slopes cost precision (low vegetation within the
-  // ground band of sloping columns).
-  EXPECT_LT(warped.totalError(), 0.07);
-  EXPECT_GT(warped.kappa(), 0.6);
+  // Measured 0.0522 / 0.679 (flat tile 0.0286 / 0.847; 0.0620 / 0.638 without the surface test): the slopes
+  // cost precision (low vegetation within the ground band of sloping columns).
+  EXPECT_LT(warped.totalError(), 0.058);
+  EXPECT_GT(warped.kappa(), 0.65);
   EXPECT_LT(bare.kappa(), 0.1);  // ...finds nothing on the hills: the warp makes the test mean something
   EXPECT_GT(bareFlat.kappa(), 0.8);
 }
