@@ -324,14 +324,15 @@ void writePly(const PointCloud& cloud, const std::string& path, const std::strin
   // held), byte-swapped for big-endian files; extras, held as doubles, are converted to their declared type.
   const bool swap = encoding == PlyEncoding::Big;
   struct RecordField {
-    const unsigned char* raw;  // native values, or nullptr for an extra
+    const unsigned char* raw;  // native values, or nullptr for one converted value by value
     std::size_t size;
   };
   std::vector<RecordField> recordFields;
   std::size_t record = 3 * sizeof(float);
   for (const auto& f : fields) {
     const std::size_t size = scalarSize(plyStorable(f.type));
-    recordFields.push_back({f.isExtra ? nullptr : static_cast<const unsigned char*>(f.data), size});
+    const bool storedAsHeld = !f.isExtra && plyStorable(f.type) == f.type;
+    recordFields.push_back({storedAsHeld ? static_cast<const unsigned char*>(f.data) : nullptr, size});
     record += size;
   }
   file.write(out);
