@@ -264,6 +264,41 @@ ColumnGroundParams airborneParams() {
   return p;
 }
 
+// The surface test on a synthetic airborne tile: a 20 deg slope keeps every column, a 2 m x 2 m shrub top
+// 0.3 m above the slope (flat, and within the 0.4 m height threshold, so [B]'s partitions take it in)
+// leaves the ground.
+TEST(ColumnGround, SurfaceTestRemovesShrubTopsAndKeepsSlopes) {
+  const double slope = std::tan(20.0 * 3.14159265358979 / 180.0);
+  PointCloud tile;
+  std::vector<bool> shrub;
+  for (double x = 0.05; x < 30; x += 0.25)
+    for (double y = 0.05; y < 30; y += 0.25) {
+      const bool onShrub = x > 14 && x < 16 && y > 14 && y < 16;
+      tile.points.push_back({float(x), float(y), float(slope * x + (onShrub ? 0.3 : 0.0))});
+      shrub.push_back(onShrub);
+    }
+  ColumnGroundParams params = airborneParams();
+  ColumnGroundResult without, with;
+  params.surfaceTolerance = 0;
+  segmentByColumns(tile, params, without);
+  params = airborneParams();
+  segmentByColumns(tile, params, with);
+  std::size_t shrubGroundWithout = 0, shrubGroundWith = 0, slopeLost = 0, shrubPoints = 0;
+  for (std::size_t i = 0; i < tile.size(); ++i) {
+    if (shrub[i]) {
+      ++shrubPoints;
+      shrubGroundWithout += without.classification[i] == 2;
+      shrubGroundWith += with.classification[i] == 2;
+    } else {
+      slopeLost += without.classification[i] == 2 && with.classification[i] != 2;
+    }
+  }
+  EXPECT_GT(shrubGroundWithout, shrubPoints / 2);  // [B] alone takes the shrub top in
+  EXPECT_EQ(shrubGroundWith, 0u);
+  EXPECT_EQ(slopeLost, 0u);
+  EXPECT_GT(with.stats.surfaceRemovedColumns, 0u);
+}
+
 TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   sim::SceneOptions so;
   so.kind = "forest-hills";
