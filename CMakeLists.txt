@@ -32,6 +32,14 @@ endif()
 add_subdirectory(src)
 add_subdirectory(apps)
 
+# Peers written here from their papers, for the side-by-side tests and benchmarks (not part of Sieve).
+if(SIEVE_TESTS OR SIEVE_BENCH)
+  add_library(sieve_peers STATIC bench/peers/cloth_simulation_filter.cpp)
+  target_link_libraries(sieve_peers PUBLIC sieve_lib)
+  target_include_directories(sieve_peers PUBLIC ${PROJECT_SOURCE_DIR}/bench)
+  sieve_warnings(sieve_peers)
+endif()
+
 if(SIEVE_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -11,6 +11,7 @@ sieve_warnings(sieve_test_support)
 add_executable(sieve_tests
   core/core_test.cpp
   eval/metrics_test.cpp
+  ground/cloth_peer_test.cpp
   ground/column_ground_test.cpp
   ground/elevation_maps_test.cpp
   ground/range_ground_test.cpp
@@ -22,7 +23,7 @@ add_executable(sieve_tests
   sim/simulator_test.cpp
   velodyne/velodyne_test.cpp
 )
-target_link_libraries(sieve_tests PRIVATE sieve_test_support GTest::gtest_main)
+target_link_libraries(sieve_tests PRIVATE sieve_test_support sieve_peers GTest::gtest_main)
 sieve_warnings(sieve_tests)
 gtest_discover_tests(sieve_tests DISCOVERY_MODE PRE_TEST)
 

@@ -343,27 +343,9 @@ namespace {
 TEST(ColumnGround, AirborneTileWarpedOntoHills) {
   SIEVE_REQUIRE_DATA("als/Megaplot.las");
   PointCloud tile = io::readCloud(dataFile);
-  const double kPi = 3.14159265358979323846;
-  double cx = 0, cy = 0;
-  for (const auto& p : tile.points) {
-    cx += p.x;
-    cy += p.y;
-  }
-  cx /= double(tile.size());
-  cy /= double(tile.size());
   std::vector<float> flatZ(tile.size());
-  double minSlope = 1e9, maxSlope = 0;
-  for (std::size_t i = 0; i < tile.size(); ++i) {
-    Point3f& p = tile.points[i];
-    flatZ[i] = p.z;
-    const double x = p.x - cx, y = p.y - cy;
-    const double a = 2 * kPi / 90.0, b = 2 * kPi / 110.0;
-    p.z += float(0.25 * (0.8 * x + 0.6 * y) + 1.5 * std::sin(a * x) * std::cos(b * y));
-    const double gx = 0.25 * 0.8 + 1.5 * a * std::cos(a * x) * std::cos(b * y),
-                 gy = 0.25 * 0.6 - 1.5 * b * std::sin(a * x) * std::sin(b * y);
-    minSlope = std::min(minSlope, std::hypot(gx, gy));
-    maxSlope = std::max(maxSlope, std::hypot(gx, gy));
-  }
+  for (std::size_t i = 0; i < tile.size(); ++i) flatZ[i] = tile.points[i].z;
+  const auto [minSlope, maxSlope] = test::warpOntoHills(tile);
   const auto truth = eval::groundTruthFromClasses(tile.classification);
   ColumnGroundResult r;
   const ColumnGroundParams params = airborneParams();
@@ -381,7 +363,7 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
   std::printf(
       "Megaplot warped (slopes %.0f-%.0f deg): voxel columns total error %.4f kappa %.4f (P %.3f R %.3f); "
       "a 0.5 m height threshold %.4f / %.4f (on the flat tile %.4f / %.4f)\n",
-      std::atan(minSlope) * 180 / kPi, std::atan(maxSlope) * 180 / kPi, warped.totalError(), warped.kappa(),
+      minSlope, maxSlope, warped.totalError(), warped.kappa(),
       warped.precision(), warped.recall(), bare.totalError(), bare.kappa(), bareFlat.totalError(),
       bareFlat.kappa());
   // Measured 0.0522 / 0.679 (flat tile 0.0286 / 0.847; 0.0620 / 0.638 without the surface test): the slopes

@@ -115,4 +115,26 @@ void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::st
     ASSERT_EQ(fa->get(i), fb->get(i)) << name << " differs at point " << i;
 }
 
+std::pair<double, double> warpOntoHills(PointCloud& tile) {
+  const double kPi = 3.14159265358979323846;
+  double cx = 0, cy = 0;
+  for (const auto& p : tile.points) {
+    cx += p.x;
+    cy += p.y;
+  }
+  cx /= double(std::max<std::size_t>(1, tile.size()));
+  cy /= double(std::max<std::size_t>(1, tile.size()));
+  double minSlope = 1e9, maxSlope = 0;
+  for (auto& p : tile.points) {
+    const double x = p.x - cx, y = p.y - cy;
+    const double a = 2 * kPi / 90.0, b = 2 * kPi / 110.0;
+    p.z += float(0.25 * (0.8 * x + 0.6 * y) + 1.5 * std::sin(a * x) * std::cos(b * y));
+    const double gx = 0.25 * 0.8 + 1.5 * a * std::cos(a * x) * std::cos(b * y),
+                 gy = 0.25 * 0.6 - 1.5 * b * std::sin(a * x) * std::sin(b * y);
+    minSlope = std::min(minSlope, std::hypot(gx, gy));
+    maxSlope = std::max(maxSlope, std::hypot(gx, gy));
+  }
+  return {std::atan(minSlope) * 180 / kPi, std::atan(maxSlope) * 180 / kPi};
+}
+
 }  // namespace sieve::test

@@ -43,4 +43,9 @@ std::string readBytes(const std::string& path);
 void expectSamePoints(const PointCloud& a, const PointCloud& b);
 void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::string& name);
 
+// Warps an airborne tile onto a synthetic hillside: a 14 deg plane through the tile's centre plus rolling
+// relief (1.5 m amplitude, 90 m x 110 m wavelengths), slopes of about 10-19 deg. Returns the smallest and
+// largest slope (deg) over the points.
+std::pair<double, double> warpOntoHills(PointCloud& tile);
+
 }  // namespace sieve::test
