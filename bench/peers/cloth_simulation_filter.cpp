@@ -12,6 +12,23 @@ namespace {
 constexpr double kGravity = 0.2;                // per step², the paper's implementation
 constexpr double kDamping = 0.01;               // of the Verlet velocity
 constexpr double kSettledDisplacement = 0.005;  // m: the cloth has settled when no particle moves more
+
+// Breadth-first over the 4-neighbours of a width x height grid from the particles on `queue`: take(from, to)
+// returns whether the step is taken (and takes it), and a taken particle spreads in turn.
+template <typename Take>
+void spread(std::vector<std::size_t>& queue, int width, int height, Take take) {
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::size_t k = queue[head];
+    const int i = int(k % std::size_t(width)), j = int(k / std::size_t(width));
+    const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
+    for (int d = 0; d < 4; ++d) {
+      const int a = i + di[d], b = j + dj[d];
+      if (a < 0 || b < 0 || a >= width || b >= height) continue;
+      const std::size_t other = std::size_t(b) * std::size_t(width) + std::size_t(a);
+      if (take(k, other)) queue.push_back(other);
+    }
+  }
+}
 }  // namespace
 
 ClothResult clothSimulationFilter(const PointCloud& cloud, const ClothParams& params) {
@@ -52,19 +69,11 @@ ClothResult clothSimulationFilter(const PointCloud& cloud, const ClothParams& pa
     std::vector<std::size_t> queue;
     for (std::size_t k = 0; k < count; ++k)
       if (surface[k] != kNone) queue.push_back(k);
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const std::size_t k = queue[head];
-      const int i = int(k % std::size_t(width)), j = int(k / std::size_t(width));
-      const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
-      for (int d = 0; d < 4; ++d) {
-        const int a = i + di[d], b = j + dj[d];
-        if (a < 0 || b < 0 || a >= width || b >= height) continue;
-        const std::size_t other = std::size_t(b) * std::size_t(width) + std::size_t(a);
-        if (surface[other] != kNone) continue;
-        surface[other] = surface[k];
-        queue.push_back(other);
-      }
-    }
+    spread(queue, width, height, [&](std::size_t from, std::size_t to) {
+      if (surface[to] != kNone) return false;
+      surface[to] = surface[from];
+      return true;
+    });
   }
   // The cloth starts above everything and falls (Verlet integration, paper eq. 2); internal springs between
   // 4-neighbours pull a movable particle toward its neighbour's height, rigidness times halving the
@@ -116,20 +125,12 @@ ClothResult clothSimulationFilter(const PointCloud& cloud, const ClothParams& pa
     std::vector<std::size_t> queue;
     for (std::size_t k = 0; k < count; ++k)
       if (!movable[k]) queue.push_back(k);
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const std::size_t k = queue[head];
-      const int i = int(k % std::size_t(width)), j = int(k / std::size_t(width));
-      const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
-      for (int d = 0; d < 4; ++d) {
-        const int a = i + di[d], b = j + dj[d];
-        if (a < 0 || b < 0 || a >= width || b >= height) continue;
-        const std::size_t other = std::size_t(b) * std::size_t(width) + std::size_t(a);
-        if (!movable[other] || std::abs(h[other] - surface[other]) >= params.classThreshold) continue;
-        h[other] = surface[other];
-        movable[other] = 0;
-        queue.push_back(other);
-      }
-    }
+    spread(queue, width, height, [&](std::size_t, std::size_t to) {
+      if (!movable[to] || std::abs(h[to] - surface[to]) >= params.classThreshold) return false;
+      h[to] = surface[to];
+      movable[to] = 0;
+      return true;
+    });
   }
   // Ground: points within classThreshold of the cloth, bilinearly interpolated at the point.
   for (std::size_t n = 0; n < cloud.size(); ++n) {

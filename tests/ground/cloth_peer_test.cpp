@@ -27,20 +27,9 @@ constexpr double kTunedResolution = 2.0, kTunedThreshold = 0.1;
 constexpr int kTunedRigidness = 2;
 constexpr bool kTunedSmoothing = false;
 
-// configs/als.toml's [ground] table.
-ColumnGroundParams airborne() {
-  ColumnGroundParams p;
-  p.resolution = 0.5;
-  p.heightThreshold = 0.4;
-  p.surfaceTolerance = 0.1;
-  p.surfaceRadius = 1.5;
-  p.surfacePasses = 3;
-  return p;
-}
-
 eval::BinaryConfusion scoreSieve(const PointCloud& cloud, const std::vector<eval::GroundTruth>& truth) {
   ColumnGroundResult r;
-  segmentByColumns(cloud, airborne(), r);
+  segmentByColumns(cloud, test::airborneColumnParams(), r);
   std::vector<bool> predicted(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) predicted[i] = r.classification[i] == 2;
   return eval::scoreGround(predicted, truth);

@@ -253,17 +253,6 @@ TEST(ColumnGround, DegenerateInput) {
 namespace sieve {
 namespace {
 
-// The airborne parameters of configs/als.toml.
-ColumnGroundParams airborneParams() {
-  ColumnGroundParams p;
-  p.resolution = 0.5;
-  p.heightThreshold = 0.4;
-  p.surfaceTolerance = 0.1;
-  p.surfaceRadius = 1.5;
-  p.surfacePasses = 3;
-  return p;
-}
-
 // The surface test on a synthetic airborne tile: a 20 deg slope keeps every column, a 2 m x 2 m shrub top
 // 0.3 m above the slope (flat, and within the 0.4 m height threshold, so [B]'s partitions take it in)
 // leaves the ground.
@@ -277,11 +266,11 @@ TEST(ColumnGround, SurfaceTestRemovesShrubTopsAndKeepsSlopes) {
       tile.points.push_back({float(x), float(y), float(slope * x + (onShrub ? 0.3 : 0.0))});
       shrub.push_back(onShrub);
     }
-  ColumnGroundParams params = airborneParams();
+  ColumnGroundParams params = test::airborneColumnParams();
   ColumnGroundResult without, with;
   params.surfaceTolerance = 0;
   segmentByColumns(tile, params, without);
-  params = airborneParams();
+  params = test::airborneColumnParams();
   segmentByColumns(tile, params, with);
   std::size_t shrubGroundWithout = 0, shrubGroundWith = 0, slopeLost = 0, shrubPoints = 0;
   for (std::size_t i = 0; i < tile.size(); ++i) {
@@ -311,7 +300,7 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   sim::AirborneOptions air;
   const auto als = sim::simulateAirborneScan(scene, caster, air, 35);
   ColumnGroundResult r;
-  segmentByColumns(als.cloud, airborneParams(), r);
+  segmentByColumns(als.cloud, test::airborneColumnParams(), r);
   std::vector<bool> predicted(als.cloud.size());
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto hills = eval::scoreGround(predicted, eval::groundTruthFromClasses(als.truthClass));
@@ -322,7 +311,7 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   if (test::dataDir().empty() || !std::filesystem::exists(megaplot))
     GTEST_SKIP() << "real data absent: als/Megaplot.las";
   const PointCloud tile = io::readCloud(megaplot);
-  segmentByColumns(tile, airborneParams(), r);
+  segmentByColumns(tile, test::airborneColumnParams(), r);
   predicted.assign(tile.size(), false);
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
@@ -348,7 +337,7 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
   const auto [minSlope, maxSlope] = test::warpOntoHills(tile);
   const auto truth = eval::groundTruthFromClasses(tile.classification);
   ColumnGroundResult r;
-  const ColumnGroundParams params = airborneParams();
+  const ColumnGroundParams params = test::airborneColumnParams();
   segmentByColumns(tile, params, r);
   std::vector<bool> predicted(tile.size()), threshold(tile.size()), thresholdFlat(tile.size());
   double minZ = 1e9;
@@ -363,9 +352,8 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
   std::printf(
       "Megaplot warped (slopes %.0f-%.0f deg): voxel columns total error %.4f kappa %.4f (P %.3f R %.3f); "
       "a 0.5 m height threshold %.4f / %.4f (on the flat tile %.4f / %.4f)\n",
-      minSlope, maxSlope, warped.totalError(), warped.kappa(),
-      warped.precision(), warped.recall(), bare.totalError(), bare.kappa(), bareFlat.totalError(),
-      bareFlat.kappa());
+      minSlope, maxSlope, warped.totalError(), warped.kappa(), warped.precision(), warped.recall(),
+      bare.totalError(), bare.kappa(), bareFlat.totalError(), bareFlat.kappa());
   // Measured 0.0522 / 0.679 (flat tile 0.0286 / 0.847; 0.0620 / 0.638 without the surface test): the slopes
   // cost precision (low vegetation within the ground band of sloping columns).
   EXPECT_LT(warped.totalError(), 0.058);

@@ -15,9 +15,9 @@ TEST(ElevationMaps, RmseOfEachModelByHand) {
   cloud.points = {{0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 2.5f}};
   const TerrainRmse r = terrainRmse(cloud, 1.0);
   EXPECT_EQ(r.points, 2u);
-  EXPECT_NEAR(r.meanMap, 1.0, 1e-9);            // both 1 m from the mean
+  EXPECT_NEAR(r.meanMap, 1.0, 1e-9);               // both 1 m from the mean
   EXPECT_NEAR(r.minMaxMap, std::sqrt(2.0), 1e-9);  // 0 and 2 m above the minimum
-  EXPECT_NEAR(r.voxelModel, 0.0, 1e-9);         // both at their voxel centres
+  EXPECT_NEAR(r.voxelModel, 0.0, 1e-9);            // both at their voxel centres
   cloud.points = {{0.0f, 0.0f, 0.0f}};
   cloud.points[0] = {0.25f, 0.25f, 0.25f};
   EXPECT_NEAR(terrainRmse(cloud, 1.0).voxelModel, std::sqrt(3 * 0.0625), 1e-7);

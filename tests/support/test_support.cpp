@@ -115,6 +115,16 @@ void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::st
     ASSERT_EQ(fa->get(i), fb->get(i)) << name << " differs at point " << i;
 }
 
+ColumnGroundParams airborneColumnParams() {
+  ColumnGroundParams p;
+  p.resolution = 0.5;
+  p.heightThreshold = 0.4;
+  p.surfaceTolerance = 0.1;
+  p.surfaceRadius = 1.5;
+  p.surfacePasses = 3;
+  return p;
+}
+
 std::pair<double, double> warpOntoHills(PointCloud& tile) {
   const double kPi = 3.14159265358979323846;
   double cx = 0, cy = 0;

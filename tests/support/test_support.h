@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/point_cloud.h"
+#include "ground/column_ground.h"
 
 namespace sieve::test {
 
@@ -42,6 +43,9 @@ std::string readBytes(const std::string& path);
 // Compares points (bitwise, NaN == NaN) and the listed attributes exactly.
 void expectSamePoints(const PointCloud& a, const PointCloud& b);
 void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::string& name);
+
+// configs/als.toml's [ground] table as library parameters.
+ColumnGroundParams airborneColumnParams();
 
 // Warps an airborne tile onto a synthetic hillside: a 14 deg plane through the tile's centre plus rolling
 // relief (1.5 m amplitude, 90 m x 110 m wavelengths), slopes of about 10-19 deg. Returns the smallest and
