@@ -30,7 +30,7 @@ target_link_libraries(bench_velodyne PRIVATE sieve_lib benchmark::benchmark PkgC
 target_compile_definitions(bench_velodyne PRIVATE SIEVE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
 add_executable(bench_segment bench_segment.cpp)
-target_link_libraries(bench_segment PRIVATE sieve_lib benchmark::benchmark)
+target_link_libraries(bench_segment PRIVATE sieve_lib sieve_peers benchmark::benchmark)
 target_compile_definitions(bench_segment PRIVATE SIEVE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 if(PCL_FOUND)
   target_compile_definitions(bench_segment PRIVATE SIEVE_WITH_PCL)

@@ -17,6 +17,7 @@
 #include "core/classes.h"
 #include "ground/column_ground.h"
 #include "io/cloud_io.h"
+#include "peers/cloth_simulation_filter.h"
 #include "sim/lidar_sim.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
@@ -178,8 +179,24 @@ void BM_SieveColumnsKitti(benchmark::State& s) {
 void BM_SieveVoxelClustersKittiNonGround(benchmark::State& s) {
   columns(s, kittiNonGround(), false, true);  // --no-ground: Algorithm 2 alone, as the peer
 }
+// The peer of data/README.md's speed row (CSF with a 0.5 m cloth on 1.7 M terrestrial points: 450 ms for the
+// reference implementation): bench/peers' CSF, written from the paper, on the same station.
+void BM_Peer_ClothSimulationTls1700k(benchmark::State& state) {
+  const auto& cloud = terrestrialStation();
+  sieve::peers::ClothParams params;
+  params.clothResolution = 0.5;
+  int iterations = 0;
+  for (auto _ : state) {
+    const auto result = sieve::peers::clothSimulationFilter(cloud, params);
+    iterations = result.iterations;
+    benchmark::DoNotOptimize(result.ground.data());
+  }
+  state.counters["points"] = double(cloud.size());
+  state.counters["cloth_iterations"] = iterations;
+}
 BENCHMARK(BM_SieveColumnsTls1700k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTls1700kFast)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Peer_ClothSimulationTls1700k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTableOneStation1030k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTableOneStation1030kFast)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsKitti)->Unit(benchmark::kMillisecond);
