@@ -9,6 +9,9 @@
 // the graph's edges.
 #include <cmath>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "range_ground.h"
 
@@ -16,7 +19,34 @@ namespace sieve {
 
 namespace {
 constexpr int kMaxSteps = 8;  // a walk gives up after this many neighbours: the farthest reached counts
+
+// Bit k set when point k of the 8 at (x, y) lies at least sqrt(baseline2) from (x0, y0) horizontally.
+unsigned farMask(const float* x, const float* y, float x0, float y0, float baseline2) {
+#if defined(__SSE2__)
+  const __m128 bx = _mm_set1_ps(x0), by = _mm_set1_ps(y0), limit = _mm_set1_ps(baseline2);
+  auto half = [&](int at) {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(x + at), bx), dy = _mm_sub_ps(_mm_loadu_ps(y + at), by);
+    const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy));
+    return unsigned(_mm_movemask_ps(_mm_cmpge_ps(d2, limit)));
+  };
+  return half(0) | half(4) << 4;
+#else
+  unsigned far = 0;
+  for (int k = 0; k < kMaxSteps; ++k) {
+    const float dx = x[k] - x0, dy = y[k] - y0;
+    far |= unsigned(dx * dx + dy * dy >= baseline2) << k;
+  }
+  return far;
+#endif
 }
+
+// The 8-bit mask read backwards: bit k becomes bit 7 - k (the points before a position, nearest first).
+unsigned reverse8(unsigned mask) {
+  mask = (mask & 0xF0u) >> 4 | (mask & 0x0Fu) << 4;
+  mask = (mask & 0xCCu) >> 2 | (mask & 0x33u) << 2;
+  return (mask & 0xAAu) >> 1 | (mask & 0x55u) << 1;
+}
+}  // namespace
 
 void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   const std::size_t n = cloud.size();
@@ -54,70 +84,92 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     return at;  // the farthest reached within the step budget
   };
 
-  // Ring chains: maximal sequences of right links, from a point without a left link, then the closed rings.
-  // Left links are the right links reversed (an edge joins the nearest returns both ways); should that not
-  // hold anywhere, every ring walk falls back to the edges.
-  chainVisited_.assign(n, 0);
+  // Ring chains: maximal runs of a ring's returns, in column order, joined by right links (a ring edge joins
+  // a return to the next one within max-column-gap columns, so a chain is a run of the ring's occupied
+  // cells); a ring linked all the way round is one closed chain. Left links are the right links reversed;
+  // should that not hold anywhere, every ring walk falls back to the edges.
+  const int rings = image_.rings, columns = image_.columns;
+  const int pad = kMaxSteps;
+  chain_.resize(std::size_t(columns));
+  chainLinkedToNext_.resize(std::size_t(columns));  // per ring position: linked to the next one
+  chainX_.resize(std::size_t(columns + 2 * pad));
+  chainY_.resize(std::size_t(columns + 2 * pad));
+  chainZ_.resize(std::size_t(columns + 2 * pad));
+  chainIndex_.resize(std::size_t(columns + 2 * pad));
   bool symmetric = true;
-  auto walkChain = [&](std::int32_t start, bool cyclic) {
-    chain_.clear();
-    std::int32_t at = start;
-    do {
-      chainVisited_[std::size_t(at)] = 1;
-      chain_.push_back(at);
-      const std::int32_t next = image_.neighbourOf(at, kRight);
-      if (next >= 0 && image_.neighbourOf(next, kLeft) != at) symmetric = false;
-      at = next;
-    } while (at >= 0 && !chainVisited_[std::size_t(at)]);
-    if (cyclic && at != start) symmetric = false;  // not a clean ring: the walks fall back to the edges
-    const int m = int(chain_.size());
-    // Coordinates in chain order with kMaxSteps entries on both sides: a closed ring's wrap-around, or (an
-    // open chain) filler the walks read but mask out, so each walk tests its 8 candidates without branching.
-    const int pad = kMaxSteps;
-    chainX_.resize(std::size_t(m + 2 * pad));
-    chainY_.resize(std::size_t(m + 2 * pad));
-    chainIndex_.resize(std::size_t(m + 2 * pad));
-    auto put = [&](int slot, std::int32_t p) {
-      chainX_[std::size_t(slot)] = points[p].x;
-      chainY_[std::size_t(slot)] = points[p].y;
-      chainIndex_[std::size_t(slot)] = p;
-    };
-    for (int j = 0; j < m; ++j) put(j + pad, chain_[std::size_t(j)]);
-    for (int j = 1; j <= pad;
-         ++j) {  // wrap-around entries of a closed ring, the end points for an open chain
-      put(pad - j, cyclic ? chain_[std::size_t(((m - j) % m + m) % m)] : chain_.front());
-      put(pad + m - 1 + j, cyclic ? chain_[std::size_t((j - 1) % m)] : chain_.back());
+  for (int r = 0; r < rings && symmetric; ++r) {
+    const std::int32_t* row = &image_.cellPoint[std::size_t(r) * std::size_t(columns)];
+    std::int32_t* ring = chain_.data();
+    int m = 0;
+    for (int c = 0; c < columns; ++c)
+      if (row[c] >= 0) ring[m++] = row[c];
+    if (m == 0) continue;
+    std::uint8_t* linkedToNext = chainLinkedToNext_.data();
+    int firstBreak = -1;
+    for (int k = 0; k < m; ++k) {
+      const std::int32_t p = ring[k], next = ring[k + 1 == m ? 0 : k + 1],
+                         previous = ring[k == 0 ? m - 1 : k - 1];
+      const std::int32_t right = neighbour[std::size_t(p) * 4 + kRight],
+                         left = neighbour[std::size_t(p) * 4 + kLeft];
+      const bool linked = right >= 0 && right == next;
+      if ((right >= 0 && right != next) || (left >= 0 && left != previous) ||
+          (linked && neighbour[std::size_t(next) * 4 + kLeft] != p))
+        symmetric = false;
+      linkedToNext[k] = linked;
+      if (!linked && firstBreak < 0) firstBreak = k;
+    }
+    if (!symmetric) break;
+    // Positions from just after the first break, so every open chain is contiguous; kMaxSteps entries on both
+    // sides (the wrap-around of a closed ring, filler the walks of an open chain read but mask out) let each
+    // walk test its 8 candidates without branching.
+    const bool cyclic = firstBreak < 0;
+    const int first = cyclic ? 0 : (firstBreak + 1 == m ? 0 : firstBreak + 1);
+    int at = ((first - pad) % m + m) % m;  // the position of entry -pad
+    for (int q = -pad; q < m + pad; ++q, at = at + 1 == m ? 0 : at + 1) {
+      const std::int32_t p = ring[at];
+      chainX_[std::size_t(q + pad)] = points[p].x;
+      chainY_[std::size_t(q + pad)] = points[p].y;
+      chainZ_[std::size_t(q + pad)] = points[p].z;
+      chainIndex_[std::size_t(q + pad)] = p;
     }
     const float* x = chainX_.data() + pad;
     const float* y = chainY_.data() + pad;
+    const float* z = chainZ_.data() + pad;
     const std::int32_t* index = chainIndex_.data() + pad;
+    int chainStart = 0;
     for (int j = 0; j < m; ++j) {
-      const std::int32_t p = index[j];
-      for (int sign : {1, -1}) {
-        if (sign < 0 && !symmetric) continue;
-        const int available = cyclic ? kMaxSteps : (sign > 0 ? m - 1 - j : j);
-        const int limit = std::min(kMaxSteps, available);
-        if (limit <= 0) continue;  // no edge that way
-        // The first of the next `limit` points at least the baseline away, else the farthest of them.
-        unsigned far = 0;
-        for (int k = 1; k <= kMaxSteps; ++k) {
-          const float dx = x[j + sign * k] - x[j], dy = y[j + sign * k] - y[j];
-          far |= unsigned(dx * dx + dy * dy >= baseline2) << (k - 1);
+      const int position = j + first < m ? j + first : j + first - m;
+      if (!cyclic && linkedToNext[position]) continue;  // j is not the end of its chain yet
+      const int chainEnd = cyclic ? m - 1 : j;
+      for (int i = chainStart; i <= chainEnd; ++i) {
+        const std::int32_t p = index[i];
+        for (int sign : {1, -1}) {
+          const int available = cyclic ? kMaxSteps : (sign > 0 ? chainEnd - i : i - chainStart);
+          const int limit = std::min(kMaxSteps, available);
+          if (limit <= 0) continue;  // no edge that way
+          // The first of the next `limit` points at least the baseline away, else the farthest of them.
+          unsigned far = sign > 0
+                             ? farMask(x + i + 1, y + i + 1, x[i], y[i], baseline2)
+                             : reverse8(farMask(x + i - kMaxSteps, y + i - kMaxSteps, x[i], y[i], baseline2));
+          far &= (1u << limit) - 1u;
+          const int e = i + sign * (far ? __builtin_ctz(far) + 1 : limit);
+          const float h = std::sqrt((x[e] - x[i]) * (x[e] - x[i]) + (y[e] - y[i]) * (y[e] - y[i]));
+          const std::size_t slot = std::size_t(p) * 4 + (sign > 0 ? kRight : kLeft);
+          endOut[slot] = index[e];
+          slopeOut[slot] = h > 1e-6f ? std::abs(z[e] - z[i]) / h : std::numeric_limits<float>::infinity();
         }
-        far &= (1u << limit) - 1u;
-        const int k = far ? __builtin_ctz(far) + 1 : limit;
-        record(p, sign > 0 ? kRight : kLeft, index[j + sign * k]);
       }
+      if (cyclic) break;
+      chainStart = j + 1;
     }
-  };
-  for (std::size_t i = 0; i < n; ++i)
-    if (image_.holds(std::int32_t(i)) && image_.neighbourOf(std::int32_t(i), kLeft) < 0)
-      walkChain(std::int32_t(i), false);
-  for (std::size_t i = 0; i < n; ++i)
-    if (image_.holds(std::int32_t(i)) && !chainVisited_[i]) walkChain(std::int32_t(i), true);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (!image_.holds(std::int32_t(i))) continue;
-    if (!symmetric) {
+    if (!symmetric) {  // the chains above may have recorded some rings before the asymmetry showed
+      for (Direction d : {kLeft, kRight}) {
+        endOut[i * 4 + d] = -1;
+        slopeOut[i * 4 + d] = -1.0f;
+      }
       record(std::int32_t(i), kLeft, stepAlong(std::int32_t(i), kLeft));
       record(std::int32_t(i), kRight, stepAlong(std::int32_t(i), kRight));
     }

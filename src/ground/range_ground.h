@@ -90,8 +90,8 @@ class RangeGroundSegmenter {
   std::vector<float> gradient_, horizontal_, segmentSlope_;
   std::vector<std::int32_t> segmentEnd_, candidates_;
   std::vector<std::int32_t> chain_, chainIndex_;  // stage 1's ring chains
-  std::vector<float> chainX_, chainY_;
-  std::vector<std::uint8_t> chainVisited_;
+  std::vector<float> chainX_, chainY_, chainZ_;
+  std::vector<std::uint8_t> chainLinkedToNext_;
   std::vector<std::uint8_t> runVisited_;
   std::vector<std::int32_t> stack_;
   std::vector<std::pair<int, int>> seedRuns_;  // stage 2: flat runs of the seed ring (start, length)
@@ -101,7 +101,8 @@ class RangeGroundSegmenter {
   // Other per-frame buffers, kept so a stream of frames allocates nothing once they are large enough.
   std::vector<double> breakFactor_, ringElevation_, sinUp_, cosUp_;
   std::vector<std::int32_t> run_;
-  std::vector<std::uint32_t> segmentSizes_, segmentRenumber_;
+  std::vector<std::uint32_t> segmentSizes_, segmentRenumber_, segmentOrder_, cellLabel_;
+  std::vector<std::int32_t> segmentFirstPoint_;
   // Window sums of ground heights: per ring a Fenwick tree over the columns (z sum and count), built from
   // ground_ when first needed after region growing; wherever ground_ changes afterwards,
   // syncGroundSums brings the trees up to date (inSums_: what the trees hold per point).

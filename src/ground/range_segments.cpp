@@ -3,6 +3,7 @@
 // angle alpha between their beams, beta = atan2(d2 sin alpha, d1 - d2 cos alpha); they belong together when
 // beta exceeds segment-angle. Components smaller than min-segment-points stay unsegmented (0). Ids follow the
 // order of each component's first point, so they are deterministic.
+#include <algorithm>
 #include <cmath>
 
 #include "range_ground.h"
@@ -40,37 +41,59 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
     // beta > theta  <=>  d2 sin(alpha) > tan(theta) (d1 - d2 cos(alpha)), without the atan2.
     return d2 * sine > tanTheta * (d1 - d2 * cosine);
   };
-  std::vector<std::uint32_t>& label = segment;
-  std::uint32_t next = 0;
+  // Components over the cells, in cell order (cells are read in order; a component's points are not).
+  // `together` is symmetric, so the components do not depend on the order they are found in; the ids are
+  // then put in order of each component's first point.
+  const std::size_t cells = std::size_t(rings) * std::size_t(columns);
+  const std::int32_t* cellPoint = image_.cellPoint.data();
+  const std::uint8_t* ground = ground_.data();
+  std::vector<std::uint32_t>& cellLabel = cellLabel_;
+  cellLabel.assign(cells, 0);
   std::vector<std::uint32_t>& sizes = segmentSizes_;
+  std::vector<std::int32_t>& firstPoint = segmentFirstPoint_;
   sizes.assign(1, 0);
-  for (std::size_t seed = 0; seed < n; ++seed) {
-    if (!image_.holds(std::int32_t(seed)) || ground_[seed] || label[seed] != 0) continue;
+  firstPoint.assign(1, -1);
+  std::uint32_t next = 0;
+  auto open = [&](std::size_t cell) {
+    const std::int32_t p = cellPoint[cell];
+    return p >= 0 && !ground[std::size_t(p)] && cellLabel[cell] == 0;
+  };
+  for (std::size_t seed = 0; seed < cells; ++seed) {
+    if (!open(seed)) continue;
     ++next;
     sizes.push_back(0);
+    firstPoint.push_back(cellPoint[seed]);
     stack_.clear();
     stack_.push_back(std::int32_t(seed));
-    label[seed] = next;
+    cellLabel[seed] = next;
     while (!stack_.empty()) {
-      const std::int32_t p = stack_.back();
+      const std::size_t cell = std::size_t(stack_.back());
       stack_.pop_back();
+      const std::int32_t p = cellPoint[cell];
       ++sizes[next];
+      firstPoint[next] = std::min(firstPoint[next], p);
       const int r = image_.pointRing[std::size_t(p)], c = image_.pointColumn[std::size_t(p)];
-      const std::pair<int, int> steps[4] = {{0, -1}, {0, 1}, {-1, 0}, {1, 0}};
-      for (const auto& [dr, dc] : steps) {
-        const int rr = r + dr;
-        if (rr < 0 || rr >= rings) continue;
-        const int cc = image_.wrapColumn(c + dc);
-        const std::int32_t q = image_.cellPoint[std::size_t(rr) * columns + cc];
-        if (q < 0 || ground_[std::size_t(q)] || label[std::size_t(q)] != 0) continue;
-        const std::size_t lower = std::size_t(std::min(r, rr));
-        const bool along = dr == 0;
-        if (!together(p, q, along ? sinAzimuth : sinUp[lower], along ? cosAzimuth : cosUp[lower])) continue;
-        label[std::size_t(q)] = next;
-        stack_.push_back(q);
+      const std::size_t rowStart = cell - std::size_t(c);
+      const std::size_t beside[4] = {rowStart + std::size_t(image_.wrapColumn(c - 1)),
+                                     rowStart + std::size_t(image_.wrapColumn(c + 1)),
+                                     cell - std::size_t(columns), cell + std::size_t(columns)};
+      for (int k = 0; k < 4; ++k) {
+        if ((k == 2 && r == 0) || (k == 3 && r + 1 == rings)) continue;
+        const std::size_t other = beside[k];
+        if (!open(other)) continue;
+        const bool along = k < 2;
+        const std::size_t lower = std::size_t(k == 2 ? r - 1 : r);
+        if (!together(p, cellPoint[other], along ? sinAzimuth : sinUp[lower],
+                      along ? cosAzimuth : cosUp[lower]))
+          continue;
+        cellLabel[other] = next;
+        stack_.push_back(std::int32_t(other));
       }
     }
   }
+  std::vector<std::uint32_t>& label = segment;
+  for (std::size_t cell = 0; cell < cells; ++cell)
+    if (cellLabel[cell]) label[std::size_t(cellPoint[cell])] = cellLabel[cell];
   // Points that lost their cell to a nearer return take that return's segment when they are near it.
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t cell = image_.pointCell[i];
@@ -81,11 +104,16 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
       if (label[i]) ++sizes[label[i]];
     }
   }
-  // Drop small components and number the rest 1, 2, ... in order of first appearance.
+  // Drop small components and number the rest 1, 2, ... in order of their first points.
+  std::vector<std::uint32_t>& order = segmentOrder_;
+  order.resize(sizes.size() - 1);
+  for (std::uint32_t id = 1; id < sizes.size(); ++id) order[id - 1] = id;
+  std::sort(order.begin(), order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return firstPoint[a] < firstPoint[b]; });
   std::vector<std::uint32_t>& renumber = segmentRenumber_;
   renumber.assign(sizes.size(), 0);
   std::uint32_t kept = 0;
-  for (std::uint32_t id = 1; id < sizes.size(); ++id)
+  for (const std::uint32_t id : order)
     if (sizes[id] >= std::uint32_t(params_.minSegmentPoints)) renumber[id] = ++kept;
   for (auto& l : label) l = renumber[l];
   stats_.segments = kept;

@@ -42,10 +42,12 @@ double medianAzimuthStep(const std::vector<float>& azimuth, const std::vector<st
   steps.clear();
   // About 20,000 samples are plenty for a median.
   const std::size_t stride = std::max<std::size_t>(1, n / 20000);
+  std::size_t sinceSample = stride - 1;  // i % stride without a division per point
   for (std::size_t i = 0; i < n; ++i) {
+    sinceSample = sinceSample + 1 == stride ? 0 : sinceSample + 1;
     if (!usable[i]) continue;
     float& previous = last[ring[i]];
-    if (previous < 1e8f && i % stride == 0) {
+    if (previous < 1e8f && sinceSample == 0) {
       float d = std::abs(azimuth[i] - previous);
       if (d > kPi) d = 2 * kPi - d;
       if (d > 1e-5f && d < 0.05f) steps.push_back(d);
@@ -157,38 +159,66 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     }
     slot = std::int32_t(i);
   }
-  // Edges, each only when shorter than the range-adaptive limit.
-  auto linked = [&](std::int32_t a, std::int32_t b) {
-    const Point3f &p = cloud.points[std::size_t(a)], &q = cloud.points[std::size_t(b)];
-    const float dx = p.x - q.x, dy = p.y - q.y, dz = p.z - q.z;
+  // Edges, each only when shorter than the range-adaptive limit max-edge-length + max-edge-growth * range of
+  // the nearer end. The limit grows with range, so an edge's limit is the smaller of its ends' own limits:
+  // those are computed once per cell, beside the cell's coordinates (the loops below read cells in order).
+  const std::size_t cells = std::size_t(rings) * std::size_t(columns);
+  image.cellX.resize(cells);
+  image.cellY.resize(cells);
+  image.cellZ.resize(cells);
+  image.cellLimit.resize(cells);
+  const bool limitGrows = params.maxEdgeGrowth >= 0;
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    const std::int32_t p = image.cellPoint[cell];
+    if (p < 0) continue;
+    const Point3f& q = cloud.points[std::size_t(p)];
+    image.cellX[cell] = q.x;
+    image.cellY[cell] = q.y;
+    image.cellZ[cell] = q.z;
+    image.cellLimit[cell] = float(params.maxEdgeLength + params.maxEdgeGrowth * image.range[std::size_t(p)]);
+  }
+  const float* cx = image.cellX.data();
+  const float* cy = image.cellY.data();
+  const float* cz = image.cellZ.data();
+  const float* cellLimit = image.cellLimit.data();
+  auto linked = [&](std::size_t a, std::size_t b) {
+    const float dx = cx[a] - cx[b], dy = cy[a] - cy[b], dz = cz[a] - cz[b];
     const float limit =
-        float(params.maxEdgeLength +
-              params.maxEdgeGrowth * std::min(image.range[std::size_t(a)], image.range[std::size_t(b)]));
+        limitGrows ? std::min(cellLimit[a], cellLimit[b]) : std::max(cellLimit[a], cellLimit[b]);
     return dx * dx + dy * dy + dz * dz < limit * limit;
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!image.holds(std::int32_t(i))) continue;
-    const int ring = image.pointRing[i], column = image.pointColumn[i];
-    std::int32_t* out = &image.neighbour[i * 4];
-    for (int side = 0; side < 2; ++side) {
-      const int delta = side == 0 ? -1 : 1;
+  const std::int32_t* cellPoint = image.cellPoint.data();
+  std::int32_t* neighbour = image.neighbour.data();
+  for (int ring = 0; ring < rings; ++ring) {
+    const std::size_t rowStart = std::size_t(ring) * std::size_t(columns);
+    for (int column = 0; column < columns; ++column) {
+      const std::size_t cell = rowStart + std::size_t(column);
+      const std::int32_t p = cellPoint[cell];
+      if (p < 0) continue;
+      std::int32_t* out = &neighbour[std::size_t(p) * 4];
+      // Along the ring: the next return within max-column-gap columns; the edge serves both ways (the
+      // return's own left search finds this one, the cells between being empty).
       for (int k = 1; k <= params.maxColumnGap; ++k) {
-        const int c = image.wrapColumn(column + delta * k);
-        const std::int32_t other = image.cellPoint[std::size_t(ring) * columns + c];
-        if (other < 0) continue;
-        if (linked(std::int32_t(i), other)) out[side == 0 ? kLeft : kRight] = other;
+        const std::size_t other = rowStart + std::size_t(image.wrapColumn(column + k));
+        const std::int32_t q = cellPoint[other];
+        if (q < 0) continue;
+        if (linked(cell, other)) {
+          out[kRight] = q;
+          neighbour[std::size_t(q) * 4 + kLeft] = p;
+        }
         break;
       }
-    }
-    for (int side = 0; side < 2; ++side) {
-      const int r = ring + (side == 0 ? -1 : 1);
-      if (r < 0 || r >= rings) continue;
-      for (int dc : {0, -1, 1}) {
-        const int c = image.wrapColumn(column + dc);
-        const std::int32_t other = image.cellPoint[std::size_t(r) * columns + c];
-        if (other < 0) continue;
-        if (linked(std::int32_t(i), other)) out[side == 0 ? kDown : kUp] = other;
-        break;
+      // Across the rings: the return in the same column of the ring below (above), else the one beside it.
+      for (int side = 0; side < 2; ++side) {
+        const int r = ring + (side == 0 ? -1 : 1);
+        if (r < 0 || r >= rings) continue;
+        for (int dc : {0, -1, 1}) {
+          const std::size_t other =
+              std::size_t(r) * std::size_t(columns) + std::size_t(image.wrapColumn(column + dc));
+          if (cellPoint[other] < 0) continue;
+          if (linked(cell, other)) out[side == 0 ? kDown : kUp] = cellPoint[other];
+          break;
+        }
       }
     }
   }

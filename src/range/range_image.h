@@ -29,7 +29,10 @@ struct RangeImage {
   std::vector<std::uint16_t> pointRing, pointColumn;
   std::vector<std::int32_t> neighbour;  // 4 per point (Direction order), point index or -1
   std::vector<float> range;             // per point, m from the sensor origin (0 when not in the image)
-  std::vector<float> azimuth;           // per point, rad in the sensor frame (unorganised clouds only)
+  // Per cell, its point's coordinates and edge limit (m; unset where the cell is empty): the loops over
+  // neighbouring cells read these in order instead of gathering points.
+  std::vector<float> cellX, cellY, cellZ, cellLimit;
+  std::vector<float> azimuth;  // per point, rad in the sensor frame (unorganised clouds only)
   std::vector<float> lastScratch, stepScratch;  // buffers of the azimuth-step measurement, reused
   std::size_t collisions = 0;                   // points that shared a cell with a nearer one
   std::size_t reversedLines = 0;                // ring-ordered lines found stored in reverse and repaired
