@@ -4,6 +4,9 @@
 // the directions with an edge. Neighbours closer than gradient-baseline are stepped over: at 5 m an HDL-32E's
 // ring neighbours are 1.5 cm apart, and 1 cm of range noise alone would read as a slope of 0.7.
 //
+// The later stages only ask whether a point's gradient is below gradient-threshold, so that is what is kept
+// (flat_): a segment is steep when dz^2 >= threshold^2 h^2, which needs no root or division per segment.
+//
 // Along a ring the walks run over the ring's chains of linked points laid out in arrays (no pointer chasing:
 // most walks take several steps there); across rings, where one step usually clears the baseline, they follow
 // the graph's edges.
@@ -19,6 +22,13 @@ namespace sieve {
 
 namespace {
 constexpr int kMaxSteps = 8;  // a walk gives up after this many neighbours: the farthest reached counts
+
+// Per point bits of segmentBits_.
+constexpr std::uint8_t kHasSegment = 1;  // some direction has a segment (no edge at all: not flat)
+constexpr std::uint8_t kRingSteep = 2;   // a ring segment of the point, or the next one along it, is steep
+constexpr std::uint8_t steepBit(int direction) {  // the point's own segment along a walked direction
+  return std::uint8_t(16u << direction);
+}
 
 // Bit k set when point k of the 8 at (x, y) lies at least sqrt(baseline2) from (x0, y0) horizontally.
 unsigned farMask(const float* x, const float* y, float x0, float y0, float baseline2) {
@@ -50,25 +60,21 @@ unsigned reverse8(unsigned mask) {
 
 void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   const std::size_t n = cloud.size();
-  gradient_.assign(n, std::numeric_limits<float>::infinity());
+  flat_.assign(n, 0);
+  segmentBits_.assign(n, 0);
+  segmentEnd_.resize(n * 4);  // written for every held point and walked direction before it is read
   const float baseline2 = float(params_.gradientBaseline * params_.gradientBaseline);
-  segmentSlope_.assign(n * 4, -1.0f);
-  segmentEnd_.assign(n * 4, -1);
+  const float threshold = float(params_.gradientThreshold), threshold2 = threshold * threshold;
+  // slope = |dz| / h; a slope below the threshold needs h > 1e-6 (a vertical pair is infinitely steep).
+  auto steep = [&](float dx, float dy, float dz) {
+    const float h2 = dx * dx + dy * dy;
+    return !(threshold > 0 && h2 > 1e-12f && dz * dz < threshold2 * h2);
+  };
   // Raw pointers: the stores below would otherwise make the compiler reload every vector's data pointer.
   const Point3f* points = cloud.points.data();
   const std::int32_t* neighbour = image_.neighbour.data();
-  float* slopeOut = segmentSlope_.data();
   std::int32_t* endOut = segmentEnd_.data();
-  auto slope = [&](std::int32_t a, std::int32_t b) {
-    const Point3f &p = points[a], &q = points[b];
-    const float h = std::sqrt((q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y));
-    return h > 1e-6f ? std::abs(q.z - p.z) / h : std::numeric_limits<float>::infinity();
-  };
-  auto record = [&](std::int32_t from, Direction d, std::int32_t end) {
-    if (end < 0) return;
-    endOut[std::size_t(from) * 4 + d] = end;
-    slopeOut[std::size_t(from) * 4 + d] = slope(from, end);
-  };
+  std::uint8_t* bits = segmentBits_.data();
   // The next point along direction d at least `baseline` away horizontally, or -1 (by the graph's edges).
   auto stepAlong = [&](std::int32_t from, Direction d) -> std::int32_t {
     const Point3f& p = points[from];
@@ -96,6 +102,9 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   chainY_.resize(std::size_t(columns + 2 * pad));
   chainZ_.resize(std::size_t(columns + 2 * pad));
   chainIndex_.resize(std::size_t(columns + 2 * pad));
+  // Per chain position: its segment's end position right and left (-1: none) and whether it is steep.
+  chainEnd_.resize(std::size_t(columns) * 2);
+  chainSteep_.resize(std::size_t(columns) * 2);
   bool symmetric = true;
   for (int r = 0; r < rings && symmetric; ++r) {
     const std::int32_t* row = &image_.cellPoint[std::size_t(r) * std::size_t(columns)];
@@ -136,16 +145,26 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     const float* y = chainY_.data() + pad;
     const float* z = chainZ_.data() + pad;
     const std::int32_t* index = chainIndex_.data() + pad;
+    std::int32_t* end = chainEnd_.data();
+    std::uint8_t* steepAlong = chainSteep_.data();
+    // A closed ring's walks may wrap past its ends (several times round a ring of fewer than 8 returns).
+    auto wrap = [&](int position) {
+      if (position >= 0 && position < m) return position;
+      return ((position % m) + m) % m;
+    };
     int chainStart = 0;
     for (int j = 0; j < m; ++j) {
       const int position = j + first < m ? j + first : j + first - m;
       if (!cyclic && linkedToNext[position]) continue;  // j is not the end of its chain yet
       const int chainEnd = cyclic ? m - 1 : j;
       for (int i = chainStart; i <= chainEnd; ++i) {
-        const std::int32_t p = index[i];
-        for (int sign : {1, -1}) {
+        for (int side = 0; side < 2; ++side) {
+          const int sign = side == 0 ? 1 : -1;
+          const std::size_t slot = std::size_t(i) * 2 + std::size_t(side);
           const int available = cyclic ? kMaxSteps : (sign > 0 ? chainEnd - i : i - chainStart);
           const int limit = std::min(kMaxSteps, available);
+          end[slot] = -1;
+          steepAlong[slot] = 0;
           if (limit <= 0) continue;  // no edge that way
           // The first of the next `limit` points at least the baseline away, else the farthest of them.
           unsigned far = sign > 0
@@ -153,40 +172,63 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
                              : reverse8(farMask(x + i - kMaxSteps, y + i - kMaxSteps, x[i], y[i], baseline2));
           far &= (1u << limit) - 1u;
           const int e = i + sign * (far ? __builtin_ctz(far) + 1 : limit);
-          const float h = std::sqrt((x[e] - x[i]) * (x[e] - x[i]) + (y[e] - y[i]) * (y[e] - y[i]));
-          const std::size_t slot = std::size_t(p) * 4 + (sign > 0 ? kRight : kLeft);
-          endOut[slot] = index[e];
-          slopeOut[slot] = h > 1e-6f ? std::abs(z[e] - z[i]) / h : std::numeric_limits<float>::infinity();
+          end[slot] = wrap(e);
+          steepAlong[slot] = steep(x[e] - x[i], y[e] - y[i], z[e] - z[i]);
         }
+      }
+      // A point's ring verdict: its own segments and the next ones along them.
+      for (int i = chainStart; i <= chainEnd; ++i) {
+        bool ringSteep = false, has = false;
+        for (int side = 0; side < 2; ++side) {
+          const std::size_t slot = std::size_t(i) * 2 + std::size_t(side);
+          const int e = end[slot];
+          if (e < 0) continue;
+          has = true;
+          ringSteep |= steepAlong[slot] | steepAlong[std::size_t(e) * 2 + std::size_t(side)];
+        }
+        bits[index[i]] = std::uint8_t((has ? kHasSegment : 0) | (ringSteep ? kRingSteep : 0));
       }
       if (cyclic) break;
       chainStart = j + 1;
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!image_.holds(std::int32_t(i))) continue;
-    if (!symmetric) {  // the chains above may have recorded some rings before the asymmetry showed
-      for (Direction d : {kLeft, kRight}) {
-        endOut[i * 4 + d] = -1;
-        slopeOut[i * 4 + d] = -1.0f;
-      }
-      record(std::int32_t(i), kLeft, stepAlong(std::int32_t(i), kLeft));
-      record(std::int32_t(i), kRight, stepAlong(std::int32_t(i), kRight));
-    }
-    record(std::int32_t(i), kDown, stepAlong(std::int32_t(i), kDown));
-    record(std::int32_t(i), kUp, stepAlong(std::int32_t(i), kUp));
+  // The walked directions: across the rings always, along them too where the links are not symmetric.
+  Direction walkedStore[4];
+  int walkedCount = 0;
+  if (!symmetric) {
+    walkedStore[walkedCount++] = kLeft;
+    walkedStore[walkedCount++] = kRight;
   }
-  // The "next pair" of a point is the first segment of the point its own segment ends at.
-  float* gradient = gradient_.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    float best = -1.0f;  // points outside the image have no segments
-    for (int d = 0; d < 4; ++d) {
-      const std::int32_t first = endOut[i * 4 + std::size_t(d)];
-      if (first < 0) continue;
-      const float next = slopeOut[std::size_t(first) * 4 + std::size_t(d)];
-      best = std::max(best, std::max(slopeOut[i * 4 + std::size_t(d)], next));
+  walkedStore[walkedCount++] = kDown;
+  walkedStore[walkedCount++] = kUp;
+  const std::int32_t* cellPoint = image_.cellPoint.data();
+  const std::size_t cells = std::size_t(rings) * std::size_t(columns);
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    const std::int32_t p = cellPoint[cell];
+    if (p < 0) continue;
+    if (!symmetric) bits[p] = 0;  // the chains above may have set some rings before the asymmetry showed
+    for (int w = 0; w < walkedCount; ++w) {
+      const Direction d = walkedStore[w];
+      const std::int32_t e = stepAlong(p, d);
+      endOut[std::size_t(p) * 4 + d] = e;
+      if (e < 0) continue;
+      const Point3f &a = points[p], &b = points[e];
+      bits[p] |= std::uint8_t(kHasSegment | (steep(b.x - a.x, b.y - a.y, b.z - a.z) ? steepBit(d) : 0));
     }
-    if (best >= 0) gradient[i] = best;  // no edge at all: stays infinite (an isolated return)
+  }
+  // The "next pair" of a point along a walked direction is the segment of the point its own segment ends at.
+  std::uint8_t* flat = flat_.data();
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    const std::int32_t p = cellPoint[cell];
+    if (p < 0) continue;
+    const std::uint8_t own = bits[p];
+    bool isSteep = (own & (kRingSteep | 0xF0u)) != 0;
+    for (int w = 0; w < walkedCount && !isSteep; ++w) {
+      const Direction d = walkedStore[w];
+      const std::int32_t e = endOut[std::size_t(p) * 4 + d];
+      isSteep = e >= 0 && (bits[e] & steepBit(d));
+    }
+    flat[p] = (own & kHasSegment) && !isSteep;  // no segment at all: an isolated return, never flat
   }
 }
 

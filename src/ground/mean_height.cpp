@@ -108,15 +108,13 @@ bool RangeGroundSegmenter::groundMeanAround(int r, int c, double& mean) const {
 
 void RangeGroundSegmenter::evaluateMeanHeight(const PointCloud& cloud) {
   const int rings = image_.rings, columns = image_.columns;
-  const float threshold = float(params_.gradientThreshold);
   std::vector<std::int32_t>& joined = joined_;
   // Candidates: flat points the earlier stages left out.
   candidates_.clear();
   for (int r = 0; r < rings; ++r)
     for (int c = 0; c < columns; ++c) {
       const std::int32_t p = image_.cellPoint[std::size_t(r) * columns + c];
-      if (p >= 0 && !ground_[std::size_t(p)] && gradient_[std::size_t(p)] < threshold)
-        candidates_.push_back(p);
+      if (p >= 0 && !ground_[std::size_t(p)] && flat_[std::size_t(p)]) candidates_.push_back(p);
     }
   for (int pass = 0; pass < params_.meanHeightIterations; ++pass) {
     buildGroundSums(cloud);

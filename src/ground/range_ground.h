@@ -67,7 +67,8 @@ class RangeGroundSegmenter {
                std::vector<std::uint8_t>& classification, std::vector<std::uint32_t>& segment);
   const RangeGroundStats& stats() const { return stats_; }
   const RangeImage& image() const { return image_; }
-  const std::vector<float>& gradient() const { return gradient_; }
+  // Per point, 1 when its gradient is below gradient-threshold (stage 1).
+  const std::vector<std::uint8_t>& flat() const { return flat_; }
 
  private:
   void computeGradients(const PointCloud& cloud);
@@ -87,11 +88,13 @@ class RangeGroundSegmenter {
   RangeGroundStats stats_;
   RangeImage image_;
   std::vector<std::uint8_t> usable_, ground_;
-  std::vector<float> gradient_, horizontal_, segmentSlope_;
+  std::vector<float> horizontal_;
+  std::vector<std::uint8_t> flat_, segmentBits_;  // stage 1: flat per point, and its segments' bits
   std::vector<std::int32_t> segmentEnd_, candidates_;
   std::vector<std::int32_t> chain_, chainIndex_;  // stage 1's ring chains
   std::vector<float> chainX_, chainY_, chainZ_;
-  std::vector<std::uint8_t> chainLinkedToNext_;
+  std::vector<std::uint8_t> chainLinkedToNext_, chainSteep_;
+  std::vector<std::int32_t> chainEnd_;
   std::vector<std::uint8_t> runVisited_;
   std::vector<std::int32_t> stack_;
   std::vector<std::pair<int, int>> seedRuns_;  // stage 2: flat runs of the seed ring (start, length)

@@ -13,7 +13,6 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
   const std::size_t n = cloud.size();
   ground_.assign(n, 0);
   groundSumsBuilt_ = false;
-  const float threshold = float(params_.gradientThreshold);
   const int columns = image_.columns;
   // The lowest ring where at least a tenth of the columns hold a flat point (ring 0 may be mostly self-hits).
   int seedRing = -1;
@@ -21,7 +20,7 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
     int flat = 0;
     for (int c = 0; c < columns; ++c) {
       const std::int32_t p = image_.cellPoint[std::size_t(ring) * columns + c];
-      flat += p >= 0 && gradient_[std::size_t(p)] < threshold;
+      flat += p >= 0 && flat_[std::size_t(p)];
     }
     if (flat * 10 >= columns) seedRing = ring;
   }
@@ -30,7 +29,7 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
   const std::int32_t* row = &image_.cellPoint[std::size_t(seedRing) * columns];
   auto flatAt = [&](int c) {
     const std::int32_t p = row[((c % columns) + columns) % columns];
-    return p >= 0 && gradient_[std::size_t(p)] < threshold;
+    return p >= 0 && flat_[std::size_t(p)];
   };
   // The ring's cyclic runs of flat points (start column, length), one pass; the longest is [A]'s seed run.
   seedRuns_.clear();
@@ -74,14 +73,13 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
 }
 
 std::size_t RangeGroundSegmenter::growFromStack(std::vector<std::int32_t>* grownPoints) {
-  const float threshold = float(params_.gradientThreshold);
   std::size_t grown = 0;
   while (!stack_.empty()) {
     const std::int32_t p = stack_.back();
     stack_.pop_back();
     for (int d = 0; d < 4; ++d) {
       const std::int32_t q = image_.neighbourOf(p, Direction(d));
-      if (q < 0 || ground_[std::size_t(q)] || !(gradient_[std::size_t(q)] < threshold)) continue;
+      if (q < 0 || ground_[std::size_t(q)] || !flat_[std::size_t(q)]) continue;
       ground_[std::size_t(q)] = 1;
       stack_.push_back(q);
       if (grownPoints) grownPoints->push_back(q);
