@@ -268,25 +268,26 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   }
 
   // Point labels: in a ground column only the lowest run's points within ground-band of the elevation.
-  std::vector<std::uint8_t> voxelHasObject(voxels.size(), 0);
+  // Per voxel first (the elevation its ground points are tested against, or NaN where none can be ground),
+  // then the points in input order: reading the cloud front to back rather than gathering it voxel by voxel.
+  std::vector<float> groundElevationOfVoxel(voxels.size(), std::numeric_limits<float>::quiet_NaN());
   for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
+    if (!groundColumn[columnIndex]) continue;
+    ++result.stats.groundColumns;
     const Column& c = columns[columnIndex];
-    const bool ground = groundColumn[columnIndex];
-    if (ground) ++result.stats.groundColumns;
-    std::uint32_t columnEnd = c.runEnd;
-    while (columnEnd < voxels.size() && voxels[columnEnd].key.x == c.x && voxels[columnEnd].key.y == c.y)
-      ++columnEnd;
-    for (std::uint32_t v = c.firstVoxel; v < columnEnd; ++v) {
-      const Voxel& vx = voxels[v];
-      for (std::uint32_t k = vx.firstPoint; k < vx.firstPoint + vx.count; ++k) {
-        const std::uint32_t i = order[k];
-        if (ground && v < c.runEnd && std::abs(cloud.points[i].z - c.elevation) <= params.groundBand) {
-          result.classification[i] = code(PointClass::Ground);
-          ++result.stats.groundPoints;
-        } else {
-          voxelHasObject[v] = 1;
-        }
-      }
+    for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) groundElevationOfVoxel[v] = c.elevation;
+  }
+  std::vector<std::uint8_t> voxelHasObject(voxels.size(), 0);
+  const auto& voxelOfPoint = grid.voxelOfPoint();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t v = voxelOfPoint[i];
+    if (v < 0) continue;
+    // NaN compares false: such a voxel's points are all objects.
+    if (std::abs(cloud.points[i].z - groundElevationOfVoxel[std::size_t(v)]) <= params.groundBand) {
+      result.classification[i] = code(PointClass::Ground);
+      ++result.stats.groundPoints;
+    } else {
+      voxelHasObject[std::size_t(v)] = 1;
     }
   }
 

@@ -109,6 +109,13 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   }
   pointOrder_.resize(valid);
   voxelOfPoint_.assign(n, -1);
+  // Each voxel's moments accumulate as its points are placed: in input order, the order of its points, and
+  // reading the cloud front to back (not gathering it in voxel order).
+  struct Moments {
+    double mx = 0, my = 0, mz = 0, m2 = 0;
+    std::uint32_t count = 0;
+  };
+  std::vector<Moments> moments(keys.size());
   {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
@@ -116,31 +123,31 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
       const std::uint32_t r = rank[std::size_t(group[i])];
       pointOrder_[fill[r]++] = std::uint32_t(i);
       voxelOfPoint_[i] = std::int32_t(r);
+      // Welford's update of the mean and the second moment.
+      Moments& m = moments[r];
+      const Point3f& p = cloud.points[i];
+      const std::uint32_t count = ++m.count;
+      const double dz = p.z - m.mz;
+      m.mx += (p.x - m.mx) / count;
+      m.my += (p.y - m.my) / count;
+      m.mz += dz / count;
+      m.m2 += dz * (p.z - m.mz);
     }
   }
   voxels_.clear();
   voxels_.reserve(keys.size());
+  auto unpack = [](std::uint64_t bits) { return std::int32_t(bits & 0x1FFFFFu) - (kKeyLimit + 1); };
   for (std::size_t r = 0; r < sortedGroups.size(); ++r) {
     Voxel v;
     v.firstPoint = start[r];
-    v.key = keyOf(cloud.points[pointOrder_[start[r]]]);
-    double mx = 0, my = 0, mz = 0, m2 = 0;
-    std::uint32_t count = 0;
-    for (std::uint32_t k = start[r]; k < start[r + 1]; ++k) {
-      const Point3f& p = cloud.points[pointOrder_[k]];
-      ++count;
-      // Welford's update of the mean and the second moment.
-      const double dz = p.z - mz;
-      mx += (p.x - mx) / count;
-      my += (p.y - my) / count;
-      mz += dz / count;
-      m2 += dz * (p.z - mz);
-    }
-    v.count = count;
-    v.meanX = float(mx);
-    v.meanY = float(my);
-    v.meanZ = float(mz);
-    v.m2z = float(m2);
+    const std::uint64_t key = byKey[r].first;
+    v.key = {unpack(key >> 42), unpack(key >> 21), unpack(key)};
+    const Moments& m = moments[r];
+    v.count = m.count;
+    v.meanX = float(m.mx);
+    v.meanY = float(m.my);
+    v.meanZ = float(m.mz);
+    v.m2z = float(m.m2);
     voxels_.push_back(v);
   }
   // The lookup table maps keys to voxel indices (ranks) from here on.
