@@ -133,7 +133,8 @@ const sieve::PointCloud& kittiNonGround() {
   return cloud;
 }
 
-void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast, bool noGround = false) {
+void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast, bool noGround = false,
+             double scanLinkDistance = 0) {
   if (cloud.empty()) {
     state.SkipWithError("input not found");
     return;
@@ -141,6 +142,7 @@ void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast,
   sieve::ColumnGroundParams params;
   params.fast = fast;
   params.noGround = noGround;
+  params.scanLinks.distance = scanLinkDistance;  // the station is at the origin
   sieve::ColumnGroundResult result;
   for (auto _ : state) {
     sieve::segmentByColumns(cloud, params, result);
@@ -163,6 +165,10 @@ void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast,
 
 void BM_SieveColumnsTls1700k(benchmark::State& s) {
   columns(s, terrestrialStation(), false);
+}
+// The tls preset's settings: scan links on (configs/tls.toml).
+void BM_SieveColumnsTls1700kScanLinks(benchmark::State& s) {
+  columns(s, terrestrialStation(), false, false, 1.0);
 }
 void BM_SieveColumnsTls1700kFast(benchmark::State& s) {
   columns(s, terrestrialStation(), true);
@@ -195,6 +201,7 @@ void BM_Peer_ClothSimulationTls1700k(benchmark::State& state) {
   state.counters["cloth_iterations"] = iterations;
 }
 BENCHMARK(BM_SieveColumnsTls1700k)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SieveColumnsTls1700kScanLinks)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTls1700kFast)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Peer_ClothSimulationTls1700k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTableOneStation1030k)->Unit(benchmark::kMillisecond);

@@ -10,6 +10,7 @@ add_library(sieve_lib
   eval/metrics.cpp
   ground/break_points.cpp
   ground/column_ground.cpp
+  ground/scan_links.cpp
   ground/elevation_maps.cpp
   ground/gradient_field.cpp
   ground/mean_height.cpp
@@ -49,3 +50,6 @@ target_compile_definitions(sieve_lib PRIVATE
   SIEVE_INSTALL_CONFIG_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sieve/configs"
   SIEVE_VERSION="${PROJECT_VERSION}")
 sieve_warnings(sieve_lib)
+# The scan links' angle loop vectorises only when sqrt need not set errno and a float comparison may be
+# evaluated speculatively (it never reads floating-point exception flags); results are unchanged.
+set_source_files_properties(ground/scan_links.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

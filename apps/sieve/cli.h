@@ -59,6 +59,8 @@ void applySensorToRead(const Context& context, io::ReadOptions& options);
 // Options of the voxel-column method, shared by `segment` and `ground --method column` (which has its own
 // --min-segment-points for both methods).
 void addColumnOptions(CLI::App& app, ColumnGroundParams& params, bool withSegmentPoints);
+// The column method's inputs that come from the sensor preset (the station of the scan links).
+void applySensorToColumns(const Context& context, ColumnGroundParams& params);
 
 // Applies config-file keys (then preset method keys) to the options of the selected subcommand that were not
 // given on the command line. Throws UsageError naming an unknown key.

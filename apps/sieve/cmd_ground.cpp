@@ -114,6 +114,7 @@ CommandSpec groundCommand() {
         addReadOptions(app, o->read);
         return [o](Context& context) {
           o->column.minSegmentPoints = o->params.minSegmentPoints;
+          applySensorToColumns(context, o->column);
           if (o->method == "naive") {
             o->params.adaptiveBreakPoints = false;
             o->params.meanHeightEvaluation = false;

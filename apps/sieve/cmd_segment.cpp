@@ -164,6 +164,26 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
                  "bridges the gaps of sparse far returns)")
       ->check(CLI::Range(1, 4))
       ->capture_default_str();
+  app.add_option(
+         "--scan-link-distance", p.scanLinks.distance,
+         "m: join neighbours in a single station's scan grid up to this far apart, by depth_clustering's "
+         "angle or along a grazing line (0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--scan-link-angle", p.scanLinks.angleDeg, "deg: depth_clustering's theta for scan links")
+      ->check(CLI::Range(0.0, 90.0))
+      ->capture_default_str();
+  app.add_option("--scan-link-collinear-tolerance", p.scanLinks.collinearTolerance,
+                 "m: a return continues the line of its scan neighbours within this")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--scan-link-spacing-ratio", p.scanLinks.spacingRatio,
+                 "Most uneven spacing of three returns on a grazing line")
+      ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--scan-link-cell-gap", p.scanLinks.maxCellGap, "Empty scan-grid cells a scan link may skip")
+      ->check(CLI::Range(0, 16))
+      ->capture_default_str();
   app.add_flag("--no-ground", p.noGround,
                "Cluster every point, without extracting ground first (the input has no ground left)");
   app.add_flag("--fast", p.fast,
@@ -175,6 +195,10 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
     app.add_option("--min-segment-points", p.minSegmentPoints, "Smaller segments stay unsegmented")
         ->check(CLI::Range(1, 100000000))
         ->capture_default_str();
+}
+
+void applySensorToColumns(const Context& context, ColumnGroundParams& params) {
+  if (context.sensor) params.scanLinks.origin = context.sensor->extrinsicTranslation;
 }
 
 CommandSpec segmentCommand() {
@@ -203,6 +227,7 @@ CommandSpec segmentCommand() {
           const auto files = expandInputs({o->input});
           if (many) fs::create_directories(o->output, ec);
           applySensorToRead(context, o->read);
+          applySensorToColumns(context, o->params);
           io::ScanSource source(files, o->read);
           io::ScanItem item;
           ColumnGroundResult result;
@@ -237,6 +262,15 @@ CommandSpec segmentCommand() {
                      std::to_string(s.partitions) + " partitions, " + std::to_string(s.joinedPartitions) +
                      " joined), " + std::to_string(s.groundPoints) + " ground points, " +
                      std::to_string(s.segments) + " segments");
+            if (o->params.scanLinks.distance > 0) {
+              char line[160];
+              std::snprintf(
+                  line, sizeof line,
+                  "scan links: grid %.4f x %.4f deg (azimuth x elevation), %zu by angle, %zu along lines",
+                  s.scanLinks.azimuthStepDeg, s.scanLinks.elevationStepDeg, s.scanLinks.angleLinks,
+                  s.scanLinks.lineLinks);
+              logDebug(item.name + " " + line);
+            }
           }
           return 0;
         };

@@ -330,6 +330,18 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       }
     }
   }
+  // Scan links join what voxel adjacency leaves apart on a surface seen at a grazing angle (scan_links.h).
+  if (params.scanLinks.distance > 0) {
+    std::vector<std::int32_t> group(n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t v = grid.voxelOfPoint()[i];
+      if (v >= 0 && voxelHasObject[std::size_t(v)] && result.classification[i] != code(PointClass::Ground))
+        group[i] = v;
+    }
+    std::vector<std::pair<std::int32_t, std::int32_t>> links;
+    findScanLinks(cloud, group, params.scanLinks, links, result.stats.scanLinks);
+    for (const auto& [a, b] : links) unite(std::uint32_t(a), std::uint32_t(b));
+  }
   // Segment ids by order of each component's first voxel; small ones stay 0.
   std::vector<std::size_t> componentPoints(voxels.size(), 0);
   for (std::uint32_t v = 0; v < voxels.size(); ++v)

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../core/point_cloud.h"
+#include "scan_links.h"
 
 namespace sieve {
 
@@ -34,6 +35,9 @@ struct ColumnGroundParams {
   // link-radius: voxels (on each axis) within which non-ground voxels join one segment; 1 = [B]'s
   // 26-adjacency
   int linkRadius = 1;
+  // Links between neighbours in a single station's scan grid, besides voxel adjacency (scan_links.h; off
+  // unless scan-link-distance > 0; origin = the sensor's extrinsic-translation).
+  ScanLinkParams scanLinks;
 };
 
 struct SegmentSummary {
@@ -50,6 +54,7 @@ struct ColumnGroundStats {
   std::size_t voxels = 0, columns = 0, flatColumns = 0, partitions = 0, groundColumns = 0,
               joinedPartitions = 0, surfaceRemovedColumns = 0;
   std::size_t groundPoints = 0, segments = 0;
+  ScanLinkStats scanLinks;
 };
 
 struct ColumnGroundResult {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "depth_clustering.h"
 #include "range_ground.h"
 
 namespace sieve {
@@ -36,10 +37,8 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
     cosUp[std::size_t(r)] = std::cos(alpha);
   }
   auto together = [&](std::int32_t a, std::int32_t b, double sine, double cosine) {
-    const double ra = image_.range[std::size_t(a)], rb = image_.range[std::size_t(b)];
-    const double d1 = std::max(ra, rb), d2 = std::min(ra, rb);
-    // beta > theta  <=>  d2 sin(alpha) > tan(theta) (d1 - d2 cos(alpha)), without the atan2.
-    return d2 * sine > tanTheta * (d1 - d2 * cosine);
+    return depthClusteringJoins(image_.range[std::size_t(a)], image_.range[std::size_t(b)], sine, cosine,
+                                tanTheta);
   };
   // Components over the cells, in cell order (cells are read in order; a component's points are not).
   // `together` is symmetric, so the components do not depend on the order they are found in; the ids are

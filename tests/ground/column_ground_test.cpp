@@ -79,28 +79,43 @@ TEST(ColumnGround, SimulatedUrbanFrameAndTerrestrialStation) {
 
 // Segments of one terrestrial station on the urban scene against the truth instances (SemanticKITTI protocol:
 // instances of at least 30 points), per class, for the objects within 20 m of the station and beyond.
-TEST(ColumnGround, TerrestrialUrbanSegmentsMatchTheInstances) {
+// The default station is 0.2 deg x 0.1 deg; the tests mostly use a coarser one to stay quick.
+sim::SimulatedScan urbanStation(std::uint64_t seed, double azimuthStepDeg = 0.3,
+                                double elevationStepDeg = 0.15) {
   sim::SceneOptions so;
   so.kind = "urban";
-  so.seed = 21;
+  so.seed = seed;
   so.speed = 0;
   const sim::Scene scene = sim::generateScene(so);
   sim::RayCaster caster(scene);
   sim::TerrestrialOptions t;
-  t.azimuthStepDeg = 0.3;  // a coarser station than the 0.2 deg x 0.1 deg default keeps the test quick
-  t.elevationStepDeg = 0.15;
-  const auto tls = sim::simulateTerrestrialScan(scene, caster, t, 21);
+  t.azimuthStepDeg = azimuthStepDeg;
+  t.elevationStepDeg = elevationStepDeg;
+  return sim::simulateTerrestrialScan(scene, caster, t, seed);
+}
+
+// Mean instance IoU per class and distance band (instance centroid within 20 m of the station, or beyond).
+struct StationSegments {
+  double groundF1 = 0, adjustedRandIndex = 0;
+  std::map<std::pair<std::string, bool>, std::pair<double, int>> byClass;
+  double meanIou(const std::string& name, bool near) const {
+    const auto it = byClass.find({name, near});
+    return it == byClass.end() ? -1.0 : it->second.first / it->second.second;
+  }
+};
+
+StationSegments scoreStation(const sim::SimulatedScan& tls, const ColumnGroundParams& params,
+                             const char* title) {
   ColumnGroundResult r;
-  const auto ground = scoreColumns(tls.cloud, tls.labels, r);
+  StationSegments out;
+  out.groundF1 = scoreColumns(tls.cloud, tls.labels, r, params).f1();
   const auto scores = eval::evaluateSegments(tls.labels, r.segment, eval::kSemanticKittiMinInstancePoints);
+  out.adjustedRandIndex = scores.adjustedRandIndex;
   std::printf(
-      "urban station: %zu points, ground F1 %.4f, ARI %.4f, mean instance IoU %.3f (%zu instances, "
-      "%zu under 30 points)\n",
-      tls.cloud.size(), ground.f1(), scores.adjustedRandIndex, scores.meanIou, scores.truthInstances,
+      "%s: %zu points, ground F1 %.4f, ARI %.4f, mean instance IoU %.3f (%zu instances, %zu under 30 "
+      "points)\n",
+      title, tls.cloud.size(), out.groundF1, scores.adjustedRandIndex, scores.meanIou, scores.truthInstances,
       scores.ignoredInstances);
-  EXPECT_GT(ground.f1(), 0.97);
-  EXPECT_GT(scores.adjustedRandIndex, 0.95);
-  // Mean IoU per class and distance band (instance centroid within 20 m of the station or beyond).
   std::map<std::uint32_t, std::array<double, 3>> centroid;  // x, y, points
   for (std::size_t i = 0; i < tls.cloud.size(); ++i) {
     auto& c = centroid[tls.labels[i] >> 16];
@@ -108,29 +123,74 @@ TEST(ColumnGround, TerrestrialUrbanSegmentsMatchTheInstances) {
     c[1] += tls.cloud.points[i].y;
     c[2] += 1;
   }
-  std::map<std::pair<std::string, bool>, std::pair<double, int>> byClass;
   for (const auto& s : scores.instances) {
     const auto& c = centroid[s.instance];
     const bool near = std::hypot(c[0] / c[2], c[1] / c[2]) <= 20.0;
     const std::string name = className(asprsFromSemanticKitti(s.semanticId));
-    byClass[{name, near}].first += s.iou;
-    ++byClass[{name, near}].second;
+    out.byClass[{name, near}].first += s.iou;
+    ++out.byClass[{name, near}].second;
   }
-  auto meanIou = [&](const std::string& name, bool near) {
-    const auto& v = byClass[{name, near}];
-    return v.second ? v.first / v.second : -1.0;
-  };
-  for (const auto& [key, v] : byClass)
+  for (const auto& [key, v] : out.byClass)
     std::printf("  %-10s %s: mean IoU %.3f over %d\n", key.first.c_str(), key.second ? "<= 20 m" : " > 20 m",
                 v.first / v.second, v.second);
+  return out;
+}
+
+TEST(ColumnGround, TerrestrialUrbanSegmentsMatchTheInstances) {
+  const auto s = scoreStation(urbanStation(21), {}, "urban station, [B]");
+  EXPECT_GT(s.groundF1, 0.97);
+  EXPECT_GT(s.adjustedRandIndex, 0.95);
   // Measured: poles 0.983 / 0.844, walls 0.989 / 0.378, trees 0.997 / 0.938, cars 0.707 / 0.471 (near / far).
-  EXPECT_GT(meanIou("pole", true), 0.95);
-  EXPECT_GT(meanIou("wall", true), 0.95);
-  EXPECT_GT(meanIou("tree", true), 0.95);
-  EXPECT_GT(meanIou("tree", false), 0.9);
+  EXPECT_GT(s.meanIou("pole", true), 0.95);
+  EXPECT_GT(s.meanIou("wall", true), 0.95);
+  EXPECT_GT(s.meanIou("tree", true), 0.95);
+  EXPECT_GT(s.meanIou("tree", false), 0.9);
   // Cars, and far walls, split where a surface is seen at a grazing angle: its columns of returns lie more
   // than a voxel apart.
-  EXPECT_GT(meanIou("car", true), 0.6);
+  EXPECT_GT(s.meanIou("car", true), 0.6);
+}
+
+// The scan-link settings of configs/tls.toml's [segment] table, as `sieve --sensor tls segment` uses them.
+ScanLinkParams tlsPresetScanLinks() {
+  const auto preset = loadSensorPreset("tls");
+  const auto& table = preset.methodTables.at("segment");
+  auto number = [&](const char* key) { return std::stod(table.at(key).items.at(0)); };
+  ScanLinkParams p;
+  p.distance = number("scan-link-distance");
+  p.angleDeg = number("scan-link-angle");
+  p.collinearTolerance = number("scan-link-collinear-tolerance");
+  p.spacingRatio = number("scan-link-spacing-ratio");
+  p.maxCellGap = int(number("scan-link-cell-gap"));
+  return p;
+}
+
+// The tls preset's scan links (scan_links.h) join the strips of a car side seen at a grazing angle, and must
+// not merge what [B] keeps apart: no class may lose IoU. Seed 23 has a person beside a tree that a line test
+// without the spacing check merges. On the coarse 0.3 deg x 0.15 deg station the strips of the farther cars
+// lie more than scan-link-distance apart (measured near cars 0.71 -> 0.85 and 0.69 -> 0.78); the default 0.2
+// deg x 0.1 deg station is the one the preset is for (measured 0.76 -> 0.95).
+TEST(ColumnGround, ScanLinksJoinGrazingSurfacesAndKeepObjectsApart) {
+  struct Case {
+    std::uint64_t seed;
+    double azimuthStepDeg, elevationStepDeg, nearCarFloor;
+  };
+  for (const Case c : {Case{21, 0.3, 0.15, 0.8}, Case{23, 0.3, 0.15, 0.75}, Case{21, 0.2, 0.1, 0.9}}) {
+    const auto tls = urbanStation(c.seed, c.azimuthStepDeg, c.elevationStepDeg);
+    ColumnGroundParams linked;
+    linked.scanLinks = tlsPresetScanLinks();
+    const auto base = scoreStation(tls, {}, "urban station, [B]");
+    const auto with = scoreStation(tls, linked, "urban station, scan links");
+    const std::string what =
+        "seed " + std::to_string(c.seed) + ", " + std::to_string(c.azimuthStepDeg) + " deg";
+    EXPECT_GT(with.meanIou("car", true), c.nearCarFloor) << what;
+    EXPECT_GT(with.meanIou("car", true), base.meanIou("car", true) + 0.08) << what;
+    for (const auto& [key, v] : base.byClass) {
+      if (key.first == "car") continue;
+      EXPECT_GT(with.meanIou(key.first, key.second), base.meanIou(key.first, key.second) - 0.01)
+          << key.first << (key.second ? " near, " : " far, ") << what;
+    }
+    EXPECT_GE(with.adjustedRandIndex, base.adjustedRandIndex - 0.005) << what;
+  }
 }
 
 TEST(ColumnGround, GroundUnderTheRopeAndOverhangsStayAbove) {

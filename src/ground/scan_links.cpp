@@ -1,0 +1,278 @@
+#include "scan_links.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "depth_clustering.h"
+
+namespace sieve {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMinStep = 1e-5;             // rad: smaller changes are drift within a line
+constexpr double kMaxStep = 2.0 * kPi / 180;  // rad: larger ones are jumps between lines
+// Returns sharing a cell that a neighbour search steps over before it gives up (a cloud piled into a few
+// cells would otherwise make it quadratic).
+constexpr std::size_t kMaxSameCell = 64;
+
+// atan2 to about 1e-7 rad: binning a 0.02 deg grid needs errors well under its 3.5e-4 rad step, which the
+// range image's fastAtan2 (2e-4 rad) is not. Octant reduction to [0, 1], then atan(a) = pi/6 +
+// atan((sqrt(3) a - 1) / (a + sqrt(3))) above tan(15 deg), so the series to t^9 runs over |t| <= 0.27.
+// Selects instead of branches, so loops over it vectorise.
+inline float preciseAtan2(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
+  const float a = mn / std::max(mx, 1e-30f);
+  const bool reduce = a > 0.26794919f;
+  const float t = (reduce ? 1.7320508f * a - 1.0f : a) / (reduce ? a + 1.7320508f : 1.0f);
+  const float s = t * t;
+  float r = (reduce ? float(kPi / 6) : 0.0f) +
+            t * (1.0f + s * (-1.0f / 3 + s * (1.0f / 5 + s * (-1.0f / 7 + s * (1.0f / 9)))));
+  r = ay > ax ? float(kPi / 2) - r : r;
+  r = x < 0 ? float(kPi) - r : r;
+  return y < 0 ? -r : r;
+}
+
+// Azimuth in [0, 2 pi) and elevation of a point seen from the origin; false for invalid points and the
+// origin.
+bool anglesOf(const Point3f& p, const float origin[3], float& azimuth, float& elevation) {
+  if (!isValidPoint(p)) return false;
+  const float x = p.x - origin[0], y = p.y - origin[1], z = p.z - origin[2];
+  const float h = std::sqrt(x * x + y * y);
+  if (h == 0.0f && z == 0.0f) return false;
+  azimuth = preciseAtan2(y, x);
+  if (azimuth < 0) azimuth += float(2 * kPi);
+  elevation = preciseAtan2(z, h);
+  return true;
+}
+
+double median(std::vector<float>& values) {
+  std::nth_element(values.begin(), values.begin() + long(values.size() / 2), values.end());
+  return values[values.size() / 2];
+}
+
+struct Entry {
+  std::uint32_t column, point;
+  bool operator<(const Entry& o) const {
+    return column < o.column || (column == o.column && point < o.point);
+  }
+};
+
+}  // namespace
+
+bool measureScanSteps(const PointCloud& cloud, const std::array<double, 3>& origin, double& azimuthStep,
+                      double& elevationStep) {
+  const float o[3] = {float(origin[0]), float(origin[1]), float(origin[2])};
+  const std::size_t n = cloud.size();
+  // About 50,000 consecutive pairs are plenty for the medians: 50 runs of 1,000 spread over the cloud (runs,
+  // not scattered pairs, so the sample reads a few cache lines rather than one per pair).
+  constexpr std::size_t kRuns = 50, kRunPairs = 1000;
+  std::vector<float> azimuthChanges, elevationChanges;
+  for (std::size_t run = 0; run < kRuns; ++run) {
+    const std::size_t first = n > kRunPairs ? (n - kRunPairs) / kRuns * run : 0;
+    for (std::size_t i = first; i + 1 < n && i < first + kRunPairs; ++i) {
+      float a0, e0, a1, e1;
+      if (!anglesOf(cloud.points[i], o, a0, e0) || !anglesOf(cloud.points[i + 1], o, a1, e1)) continue;
+      float da = std::abs(a1 - a0);
+      if (da > float(kPi)) da = float(2 * kPi) - da;
+      const float de = std::abs(e1 - e0);
+      if (da > kMinStep && da < kMaxStep) azimuthChanges.push_back(da);
+      if (de > kMinStep && de < kMaxStep) elevationChanges.push_back(de);
+    }
+    if (n <= kRunPairs) break;
+  }
+  if (azimuthChanges.empty() || elevationChanges.empty()) return false;
+  azimuthStep = median(azimuthChanges);
+  elevationStep = median(elevationChanges);
+  return true;
+}
+
+void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& group,
+                   const ScanLinkParams& params, std::vector<std::pair<std::int32_t, std::int32_t>>& links,
+                   ScanLinkStats& stats) {
+  stats = {};
+  double azimuthStep = 0, elevationStep = 0;
+  if (params.distance <= 0 || !measureScanSteps(cloud, params.origin, azimuthStep, elevationStep)) return;
+  stats.azimuthStepDeg = azimuthStep * 180 / kPi;
+  stats.elevationStepDeg = elevationStep * 180 / kPi;
+  const std::size_t n = cloud.size();
+  const float o[3] = {float(params.origin[0]), float(params.origin[1]), float(params.origin[2])};
+  const std::uint32_t columns = std::max<std::uint32_t>(1, std::uint32_t(std::lround(2 * kPi / azimuthStep)));
+  const int rows = int(std::lround(kPi / elevationStep)) + 1;  // elevations -90 .. 90 deg
+  // Per point its grid row and column: the angles a block at a time in a loop without branches (it
+  // vectorises), then the cells.
+  constexpr std::uint16_t kNoRow = 0xFFFF;
+  if (rows >= int(kNoRow))
+    return;  // a grid finer than 0.003 deg in elevation: no such scanner, and the rows would not fit
+  std::vector<std::uint16_t> rowOf(n, kNoRow);
+  std::vector<std::uint32_t> columnOf(n, 0);
+  std::vector<std::uint32_t> rowStart(std::size_t(rows) + 1, 0);
+  {
+    constexpr std::size_t kBlock = 4096;
+    float xs[kBlock], ys[kBlock], zs[kBlock], azimuth[kBlock], elevation[kBlock];
+    const float inverseAzimuthStep = float(1 / azimuthStep), inverseElevationStep = float(1 / elevationStep);
+    for (std::size_t start = 0; start < n; start += kBlock) {
+      const std::size_t m = std::min(kBlock, n - start);
+      const Point3f* block = cloud.points.data() + start;
+      for (std::size_t j = 0; j < m; ++j) {
+        xs[j] = block[j].x - o[0];
+        ys[j] = block[j].y - o[1];
+        zs[j] = block[j].z - o[2];
+      }
+      for (std::size_t j = 0; j < m; ++j) {
+        const float x = xs[j], y = ys[j], z = zs[j];
+        const float a = preciseAtan2(y, x);
+        azimuth[j] = a < 0 ? a + float(2 * kPi) : a;
+        elevation[j] = preciseAtan2(z, std::sqrt(x * x + y * y));
+      }
+      for (std::size_t j = 0; j < m; ++j) {
+        const Point3f& p = block[j];
+        if (!isValidPoint(p) || (p.x == o[0] && p.y == o[1] && p.z == o[2])) continue;
+        // Both scaled angles are >= 0: rounding is a truncation of x + 0.5 (no libm call, no division).
+        const int row = int((elevation[j] + float(kPi / 2)) * inverseElevationStep + 0.5f);
+        const std::uint16_t clamped = std::uint16_t(std::clamp(row, 0, rows - 1));
+        std::uint32_t column = std::uint32_t(azimuth[j] * inverseAzimuthStep + 0.5f);
+        while (column >= columns) column -= columns;  // 2 pi rounds up to the first column
+        rowOf[start + j] = clamped;
+        columnOf[start + j] = column;
+        ++rowStart[std::size_t(clamped) + 1];
+      }
+    }
+  }
+  for (int r = 0; r < rows; ++r) rowStart[std::size_t(r) + 1] += rowStart[std::size_t(r)];
+  // Returns bucketed by row (a counting sort), each row's entries in column order.
+  std::vector<Entry> entries(rowStart.back());
+  {
+    std::vector<std::uint32_t> fill(rowStart.begin(), rowStart.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (rowOf[i] != kNoRow) entries[fill[rowOf[i]]++] = {columnOf[i], std::uint32_t(i)};
+  }
+  rowOf = {};
+  columnOf = {};
+  for (int r = 0; r < rows; ++r) {  // a raster scan stored line by line is in column order already
+    const auto first = entries.begin() + long(rowStart[std::size_t(r)]),
+               last = entries.begin() + long(rowStart[std::size_t(r) + 1]);
+    if (!std::is_sorted(first, last)) std::sort(first, last);
+  }
+
+  const float maxDistance2 = float(params.distance * params.distance);
+  const double tanTheta = std::tan(params.angleDeg * kPi / 180);
+  const float tolerance2 = float(params.collinearTolerance * params.collinearTolerance);
+  const float ratio = float(params.spacingRatio);
+  const std::uint32_t reach = std::uint32_t(std::max(0, params.maxCellGap)) + 1;  // cells to the neighbour
+  const Point3f* points = cloud.points.data();
+  auto candidate = [&](std::uint32_t p) { return group[p] >= 0; };
+  auto distance2 = [&](std::uint32_t a, std::uint32_t b) {
+    const Point3f &p = points[a], &q = points[b];
+    return (p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) + (p.z - q.z) * (p.z - q.z);
+  };
+  auto range = [&](std::uint32_t a) {
+    const Point3f& p = points[a];
+    return std::sqrt(double(p.x - o[0]) * (p.x - o[0]) + double(p.y - o[1]) * (p.y - o[1]) +
+                     double(p.z - o[2]) * (p.z - o[2]));
+  };
+  // depth_clustering's criterion for beams `cells` grid steps apart along the azimuth (axis 0) or the
+  // elevation (axis 1), with the sines and cosines of those angles computed once.
+  std::vector<double> sines(2 * (reach + 1)), cosines(2 * (reach + 1));
+  for (std::uint32_t cells = 0; cells <= reach; ++cells)
+    for (int axis = 0; axis < 2; ++axis) {
+      const double alpha = cells * (axis == 0 ? azimuthStep : elevationStep);
+      sines[2 * cells + std::size_t(axis)] = std::sin(alpha);
+      cosines[2 * cells + std::size_t(axis)] = std::cos(alpha);
+    }
+  auto angleJoins = [&](std::uint32_t a, std::uint32_t b, std::uint32_t cells, int axis) {
+    const std::size_t k = 2 * cells + std::size_t(axis);
+    return depthClusteringJoins(range(a), range(b), sines[k], cosines[k], tanTheta);
+  };
+  // b continues the line a -> c: within the tolerance of it, and the two spacings alike.
+  auto onLine = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    const Point3f &p = points[a], &q = points[b], &s = points[c];
+    const float ux = s.x - p.x, uy = s.y - p.y, uz = s.z - p.z, vx = q.x - p.x, vy = q.y - p.y,
+                vz = q.z - p.z;
+    const float cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+    const float length2 = ux * ux + uy * uy + uz * uz;
+    if (!(cx * cx + cy * cy + cz * cz <= tolerance2 * length2)) return false;  // |u x v| / |u| = off-line
+    const float first = std::sqrt(distance2(a, b)), second = std::sqrt(distance2(b, c));
+    return std::max(first, second) <= ratio * std::min(first, second);
+  };
+  auto emit = [&](std::uint32_t a, std::uint32_t b, std::size_t& counter) {
+    const std::pair<std::int32_t, std::int32_t> link(group[a], group[b]);
+    if (!links.empty() && links.back() == link) return;  // neighbours along a line repeat their groups
+    links.push_back(link);
+    ++counter;
+  };
+  // Column distance from a to b going up in azimuth (wrapping round).
+  auto ahead = [&](std::uint32_t from, std::uint32_t to) {
+    return to >= from ? to - from : to + columns - from;
+  };
+
+  std::vector<std::size_t> cursor(reach, 0);  // per row above: the first entry not left of the column
+  for (int r = 0; r < rows; ++r) {
+    const std::size_t begin = rowStart[std::size_t(r)], end = rowStart[std::size_t(r) + 1];
+    const std::size_t count = end - begin;
+    if (count == 0) continue;
+    for (std::uint32_t k = 1; k <= reach; ++k)
+      if (r + int(k) < rows) cursor[k - 1] = rowStart[std::size_t(r) + k];
+    // The next return along the row after entry e (the first in a later column), wrapping round the turn.
+    auto nextAlong = [&](std::size_t e, std::uint32_t& cells) -> long {
+      std::size_t at = e;
+      for (std::size_t step = 1; step < std::min<std::size_t>(count, kMaxSameCell); ++step) {
+        at = at + 1 == end ? begin : at + 1;
+        if (entries[at].column == entries[e].column) continue;  // a second return in the same cell
+        cells = ahead(entries[e].column, entries[at].column);
+        return cells <= reach ? long(at) : -1;
+      }
+      return -1;
+    };
+    auto previousAlong = [&](std::size_t e, std::uint32_t& cells) -> long {
+      std::size_t at = e;
+      for (std::size_t step = 1; step < std::min<std::size_t>(count, kMaxSameCell); ++step) {
+        at = at == begin ? end - 1 : at - 1;
+        if (entries[at].column == entries[e].column) continue;
+        cells = ahead(entries[at].column, entries[e].column);
+        return cells <= reach ? long(at) : -1;
+      }
+      return -1;
+    };
+    for (std::size_t e = begin; e < end; ++e) {
+      const std::uint32_t p = entries[e].point, column = entries[e].column;
+      // Along the azimuth: the next return in the row.
+      std::uint32_t cells = 0;
+      const long next = nextAlong(e, cells);
+      if (next >= 0 && candidate(p)) {
+        const std::uint32_t q = entries[std::size_t(next)].point;
+        if (candidate(q) && group[p] != group[q] && distance2(p, q) < maxDistance2) {
+          if (angleJoins(p, q, cells, 0)) {
+            emit(p, q, stats.angleLinks);
+          } else {
+            std::uint32_t before = 0, after = 0;
+            const long previous = previousAlong(e, before), beyond = nextAlong(std::size_t(next), after);
+            const bool fromBefore = previous >= 0 && candidate(entries[std::size_t(previous)].point) &&
+                                    distance2(entries[std::size_t(previous)].point, p) < maxDistance2 &&
+                                    onLine(entries[std::size_t(previous)].point, p, q);
+            const bool toBeyond = !fromBefore && beyond >= 0 &&
+                                  candidate(entries[std::size_t(beyond)].point) &&
+                                  distance2(q, entries[std::size_t(beyond)].point) < maxDistance2 &&
+                                  onLine(p, q, entries[std::size_t(beyond)].point);
+            if (fromBefore || toBeyond) emit(p, q, stats.lineLinks);
+          }
+        }
+      }
+      // Up the elevation: the nearest return in the same column within reach rows.
+      if (!candidate(p)) continue;
+      for (std::uint32_t k = 1; k <= reach && r + int(k) < rows; ++k) {
+        std::size_t& c = cursor[k - 1];
+        const std::size_t rowEnd = rowStart[std::size_t(r) + k + 1];
+        while (c < rowEnd && entries[c].column < column) ++c;
+        if (c >= rowEnd || entries[c].column != column) continue;  // empty cell: look one row further
+        const std::uint32_t q = entries[c].point;
+        if (candidate(q) && group[p] != group[q] && distance2(p, q) < maxDistance2 && angleJoins(p, q, k, 1))
+          emit(p, q, stats.angleLinks);
+        break;  // the nearest return decides, candidate or not
+      }
+    }
+  }
+}
+
+}  // namespace sieve
