@@ -10,6 +10,8 @@
 //    breaks the spacing or the line.
 // Both ends must be within scan-link-distance of each other, and a return that is not a candidate (ground)
 // between them blocks the link: two cars parked a metre apart are not joined across the ground between them.
+// The grid's steps are measured from consecutive returns, which assumes a raster scan stored line by line (a
+// terrestrial station); a spinning sensor's firing order gives its firing drift instead (no links are found).
 #pragma once
 
 #include <array>
