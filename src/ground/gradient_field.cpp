@@ -11,7 +11,6 @@
 // most walks take several steps there); across rings, where one step usually clears the baseline, they follow
 // the graph's edges.
 #include <cmath>
-#include <limits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
