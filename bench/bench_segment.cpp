@@ -142,7 +142,8 @@ void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast,
   sieve::ColumnGroundParams params;
   params.fast = fast;
   params.noGround = noGround;
-  params.scanLinks.distance = scanLinkDistance;  // the station is at the origin
+  params.scanLinks.distance = scanLinkDistance;          // the station is at the origin
+  params.scanLinks.lineDistance = 2 * scanLinkDistance;  // configs/tls.toml: 1 m and 2 m
   sieve::ColumnGroundResult result;
   for (auto _ : state) {
     sieve::segmentByColumns(cloud, params, result);

@@ -166,8 +166,14 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
       ->capture_default_str();
   app.add_option(
          "--scan-link-distance", p.scanLinks.distance,
-         "m: join neighbours in a single station's scan grid up to this far apart, by depth_clustering's "
-         "angle or along a grazing line (0: off)")
+         "m: join neighbours in a single station's scan grid up to this far apart by depth_clustering's "
+         "angle (0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option(
+         "--scan-link-line-distance", p.scanLinks.lineDistance,
+         "m: join neighbours in a single station's scan grid up to this far apart when they continue an "
+         "evenly spaced line (0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app.add_option("--scan-link-angle", p.scanLinks.angleDeg, "deg: depth_clustering's theta for scan links")
@@ -262,7 +268,7 @@ CommandSpec segmentCommand() {
                      std::to_string(s.partitions) + " partitions, " + std::to_string(s.joinedPartitions) +
                      " joined), " + std::to_string(s.groundPoints) + " ground points, " +
                      std::to_string(s.segments) + " segments");
-            if (o->params.scanLinks.distance > 0) {
+            if (o->params.scanLinks.distance > 0 || o->params.scanLinks.lineDistance > 0) {
               char line[160];
               std::snprintf(
                   line, sizeof line,

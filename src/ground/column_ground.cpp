@@ -331,7 +331,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     }
   }
   // Scan links join what voxel adjacency leaves apart on a surface seen at a grazing angle (scan_links.h).
-  if (params.scanLinks.distance > 0) {
+  if (params.scanLinks.distance > 0 || params.scanLinks.lineDistance > 0) {
     std::vector<std::int32_t> group(n, -1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::int32_t v = grid.voxelOfPoint()[i];

@@ -36,7 +36,7 @@ struct ColumnGroundParams {
   // 26-adjacency
   int linkRadius = 1;
   // Links between neighbours in a single station's scan grid, besides voxel adjacency (scan_links.h; off
-  // unless scan-link-distance > 0; origin = the sensor's extrinsic-translation).
+  // unless scan-link-distance or scan-link-line-distance > 0; origin = the sensor's extrinsic-translation).
   ScanLinkParams scanLinks;
 };
 

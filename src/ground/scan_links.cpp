@@ -93,7 +93,9 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
                    ScanLinkStats& stats) {
   stats = {};
   double azimuthStep = 0, elevationStep = 0;
-  if (params.distance <= 0 || !measureScanSteps(cloud, params.origin, azimuthStep, elevationStep)) return;
+  if ((params.distance <= 0 && params.lineDistance <= 0) ||
+      !measureScanSteps(cloud, params.origin, azimuthStep, elevationStep))
+    return;
   stats.azimuthStepDeg = azimuthStep * 180 / kPi;
   stats.elevationStepDeg = elevationStep * 180 / kPi;
   const std::size_t n = cloud.size();
@@ -156,7 +158,11 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
     if (!std::is_sorted(first, last)) std::sort(first, last);
   }
 
-  const float maxDistance2 = float(params.distance * params.distance);
+  // The angle test reaches scan-link-distance, the line test scan-link-line-distance (its spacing condition
+  // is what keeps it from joining separate objects, so it may reach farther: the strips of a car 30 m away).
+  const float angleDistance2 = float(params.distance * params.distance);
+  const float lineDistance2 = float(params.lineDistance * params.lineDistance);
+  const float maxDistance2 = std::max(angleDistance2, lineDistance2);
   const double tanTheta = std::tan(params.angleDeg * kPi / 180);
   const float tolerance2 = float(params.collinearTolerance * params.collinearTolerance);
   const float ratio = float(params.spacingRatio);
@@ -242,18 +248,19 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
       const long next = nextAlong(e, cells);
       if (next >= 0 && candidate(p)) {
         const std::uint32_t q = entries[std::size_t(next)].point;
-        if (candidate(q) && group[p] != group[q] && distance2(p, q) < maxDistance2) {
-          if (angleJoins(p, q, cells, 0)) {
+        const float pq = distance2(p, q);
+        if (candidate(q) && group[p] != group[q] && pq < maxDistance2) {
+          if (pq < angleDistance2 && angleJoins(p, q, cells, 0)) {
             emit(p, q, stats.angleLinks);
-          } else {
+          } else if (pq < lineDistance2) {
             std::uint32_t before = 0, after = 0;
             const long previous = previousAlong(e, before), beyond = nextAlong(std::size_t(next), after);
             const bool fromBefore = previous >= 0 && candidate(entries[std::size_t(previous)].point) &&
-                                    distance2(entries[std::size_t(previous)].point, p) < maxDistance2 &&
+                                    distance2(entries[std::size_t(previous)].point, p) < lineDistance2 &&
                                     onLine(entries[std::size_t(previous)].point, p, q);
             const bool toBeyond = !fromBefore && beyond >= 0 &&
                                   candidate(entries[std::size_t(beyond)].point) &&
-                                  distance2(q, entries[std::size_t(beyond)].point) < maxDistance2 &&
+                                  distance2(q, entries[std::size_t(beyond)].point) < lineDistance2 &&
                                   onLine(p, q, entries[std::size_t(beyond)].point);
             if (fromBefore || toBeyond) emit(p, q, stats.lineLinks);
           }
@@ -267,7 +274,8 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
         while (c < rowEnd && entries[c].column < column) ++c;
         if (c >= rowEnd || entries[c].column != column) continue;  // empty cell: look one row further
         const std::uint32_t q = entries[c].point;
-        if (candidate(q) && group[p] != group[q] && distance2(p, q) < maxDistance2 && angleJoins(p, q, k, 1))
+        if (candidate(q) && group[p] != group[q] && distance2(p, q) < angleDistance2 &&
+            angleJoins(p, q, k, 1))
           emit(p, q, stats.angleLinks);
         break;  // the nearest return decides, candidate or not
       }

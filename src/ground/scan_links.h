@@ -8,10 +8,11 @@
 //    scan-link-collinear-tolerance of one line and are evenly spaced (within scan-link-spacing-ratio), which
 //    is how a plane is sampled at a grazing angle. A person in front of a wall, an object seen through a gap,
 //    breaks the spacing or the line.
-// Both ends must be within scan-link-distance of each other, and a return that is not a candidate (ground)
-// between them blocks the link: two cars parked a metre apart are not joined across the ground between them.
-// The grid's steps are measured from consecutive returns, which assumes a raster scan stored line by line (a
-// terrestrial station); a spinning sensor's firing order gives its firing drift instead (no links are found).
+// Both ends must be within scan-link-distance (angle) or scan-link-line-distance (line) of each other, and a
+// return that is not a candidate (ground) between them blocks the link: two cars parked a metre apart are not
+// joined across the ground between them. The grid's steps are measured from consecutive returns, which
+// assumes a raster scan stored line by line (a terrestrial station); a spinning sensor's firing order gives
+// its firing drift instead (no links are found).
 #pragma once
 
 #include <array>
@@ -24,8 +25,9 @@
 namespace sieve {
 
 struct ScanLinkParams {
-  double distance = 0;                    // m, scan-link-distance: farthest link (0: no scan links)
-  double angleDeg = 10;                   // deg, scan-link-angle: depth_clustering's theta
+  double distance = 0;      // m, scan-link-distance: farthest link by the angle test (0 and line 0: no links)
+  double lineDistance = 0;  // m, scan-link-line-distance: farthest link by the line test
+  double angleDeg = 10;     // deg, scan-link-angle: depth_clustering's theta
   double collinearTolerance = 0.03;       // m, scan-link-collinear-tolerance
   double spacingRatio = 1.5;              // scan-link-spacing-ratio: most uneven spacing of a grazing line
   int maxCellGap = 1;                     // scan-link-cell-gap: empty grid cells (no return) a link may skip

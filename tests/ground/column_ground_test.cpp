@@ -157,6 +157,7 @@ ScanLinkParams tlsPresetScanLinks() {
   auto number = [&](const char* key) { return std::stod(table.at(key).items.at(0)); };
   ScanLinkParams p;
   p.distance = number("scan-link-distance");
+  p.lineDistance = number("scan-link-line-distance");
   p.angleDeg = number("scan-link-angle");
   p.collinearTolerance = number("scan-link-collinear-tolerance");
   p.spacingRatio = number("scan-link-spacing-ratio");
@@ -166,15 +167,15 @@ ScanLinkParams tlsPresetScanLinks() {
 
 // The tls preset's scan links (scan_links.h) join the strips of a car side seen at a grazing angle, and must
 // not merge what [B] keeps apart: no class may lose IoU. Seed 23 has a person beside a tree that a line test
-// without the spacing check merges. On the coarse 0.3 deg x 0.15 deg station the strips of the farther cars
-// lie more than scan-link-distance apart (measured near cars 0.71 -> 0.85 and 0.69 -> 0.78); the default 0.2
-// deg x 0.1 deg station is the one the preset is for (measured 0.76 -> 0.95).
+// without the spacing check merges. Measured near / far cars, [B] -> links: coarse 0.3 deg x 0.15 deg station
+// seed 21 0.71 / 0.47 -> 0.93 / 0.62, seed 23 0.69 / 0.42 -> 0.85 / 0.54 (a bonnet unseen at grazing incidence
+// leaves a car's front apart); the default 0.2 deg x 0.1 deg station, seed 21, 0.75 / 0.49 -> 0.92 / 0.64.
 TEST(ColumnGround, ScanLinksJoinGrazingSurfacesAndKeepObjectsApart) {
   struct Case {
     std::uint64_t seed;
     double azimuthStepDeg, elevationStepDeg, nearCarFloor;
   };
-  for (const Case c : {Case{21, 0.3, 0.15, 0.8}, Case{23, 0.3, 0.15, 0.75}, Case{21, 0.2, 0.1, 0.9}}) {
+  for (const Case c : {Case{21, 0.3, 0.15, 0.9}, Case{23, 0.3, 0.15, 0.82}, Case{21, 0.2, 0.1, 0.9}}) {
     const auto tls = urbanStation(c.seed, c.azimuthStepDeg, c.elevationStepDeg);
     ColumnGroundParams linked;
     linked.scanLinks = tlsPresetScanLinks();
@@ -183,7 +184,8 @@ TEST(ColumnGround, ScanLinksJoinGrazingSurfacesAndKeepObjectsApart) {
     const std::string what =
         "seed " + std::to_string(c.seed) + ", " + std::to_string(c.azimuthStepDeg) + " deg";
     EXPECT_GT(with.meanIou("car", true), c.nearCarFloor) << what;
-    EXPECT_GT(with.meanIou("car", true), base.meanIou("car", true) + 0.08) << what;
+    EXPECT_GT(with.meanIou("car", true), base.meanIou("car", true) + 0.1) << what;
+    EXPECT_GT(with.meanIou("car", false), base.meanIou("car", false) + 0.08) << what;
     for (const auto& [key, v] : base.byClass) {
       if (key.first == "car") continue;
       EXPECT_GT(with.meanIou(key.first, key.second), base.meanIou(key.first, key.second) - 0.01)

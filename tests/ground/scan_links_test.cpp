@@ -94,6 +94,7 @@ Coverage coverage(const Station& s, const ColumnGroundResult& r, int box) {
 ColumnGroundParams withScanLinks() {
   ColumnGroundParams p;
   p.scanLinks.distance = 1.0;  // configs/tls.toml
+  p.scanLinks.lineDistance = 2.0;
   return p;
 }
 
