@@ -43,7 +43,9 @@ std::vector<Pair> pairFiles(const std::string& predicted, const std::string& tru
   std::vector<Pair> pairs;
   std::vector<fs::path> predictions;
   for (const auto& e : fs::directory_iterator(predicted, ec))
-    if (e.is_regular_file(ec) && isCloudFile(e.path())) predictions.push_back(e.path());
+    // NAME.segments.csv beside a cloud is the segment table `sieve segment` writes, not a prediction.
+    if (e.is_regular_file(ec) && isCloudFile(e.path()) && e.path().stem().extension() != ".segments")
+      predictions.push_back(e.path());
   std::sort(predictions.begin(), predictions.end());
   for (const auto& p : predictions) {
     auto t = truthByStem.find(p.stem().string());

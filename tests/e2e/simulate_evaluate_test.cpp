@@ -93,6 +93,16 @@ TEST(Evaluate, GroundSegmentsAndPosesOnASimulatedFrame) {
   auto folder = runSieve("evaluate ground --pred " + dir.path("pred") + " --truth " + dir.path("s/labels"));
   EXPECT_EQ(folder.status, 0);
   EXPECT_NE(folder.err.find("000009.ply: no truth file"), std::string::npos) << folder.err;
+  // `sieve segment` on a folder writes its segment tables beside the clouds: they are not predictions.
+  ASSERT_EQ(runSieve("--sensor vlp16 segment --bin-layout xyzir " + dir.path("s/scans") + " -o " +
+                     dir.path("segmented"))
+                .status,
+            0);
+  auto tables =
+      runSieve("evaluate segments --pred " + dir.path("segmented") + " --truth " + dir.path("s/labels"));
+  EXPECT_EQ(tables.status, 0) << tables.err;
+  EXPECT_EQ(tables.err.find("no truth file"), std::string::npos) << tables.err;
+  EXPECT_NE(tables.out.find("2 frame(s)"), std::string::npos) << tables.out;
   // Ground truth poses against themselves: zero error; against a wrong count: exit 2.
   auto poses = runSieve("evaluate poses --json --pred " + dir.path("s/poses.txt") + " --truth " +
                         dir.path("s/poses.txt"));
