@@ -191,16 +191,8 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
     const std::size_t k = 2 * cells + std::size_t(axis);
     return depthClusteringJoins(range(a), range(b), sines[k], cosines[k], tanTheta);
   };
-  // b continues the line a -> c: within the tolerance of it, and the two spacings alike.
   auto onLine = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-    const Point3f &p = points[a], &q = points[b], &s = points[c];
-    const float ux = s.x - p.x, uy = s.y - p.y, uz = s.z - p.z, vx = q.x - p.x, vy = q.y - p.y,
-                vz = q.z - p.z;
-    const float cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
-    const float length2 = ux * ux + uy * uy + uz * uz;
-    if (!(cx * cx + cy * cy + cz * cz <= tolerance2 * length2)) return false;  // |u x v| / |u| = off-line
-    const float first = std::sqrt(distance2(a, b)), second = std::sqrt(distance2(b, c));
-    return std::max(first, second) <= ratio * std::min(first, second);
+    return continuesLine(points[a], points[b], points[c], tolerance2, ratio);
   };
   auto emit = [&](std::uint32_t a, std::uint32_t b, std::size_t& counter) {
     const std::pair<std::int32_t, std::int32_t> link(group[a], group[b]);
