@@ -25,6 +25,7 @@ add_executable(sieve_tests
   velodyne/velodyne_test.cpp
 )
 target_link_libraries(sieve_tests PRIVATE sieve_test_support sieve_peers GTest::gtest_main)
+target_compile_definitions(sieve_tests PRIVATE SIEVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # the sample sets
 sieve_warnings(sieve_tests)
 gtest_discover_tests(sieve_tests DISCOVERY_MODE PRE_TEST)
 

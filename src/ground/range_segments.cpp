@@ -1,4 +1,4 @@
-// Objects on the range image: non-ground points joined with their image neighbours by depth_clustering's
+// Objects on the range image: non-ground points joined with their graph neighbours by depth_clustering's
 // angle criterion (Bogoslavskyi & Stachniss): for neighbouring returns at ranges d1 >= d2 separated by the
 // angle alpha between their beams, beta = atan2(d2 sin alpha, d1 - d2 cos alpha); they belong together when
 // beta exceeds segment-angle. Components smaller than min-segment-points stay unsegmented (0). Ids follow the
@@ -26,8 +26,8 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
         3.14159265358979323846 / 180.0;
   const double theta = params_.segmentAngleDeg * 3.14159265358979323846 / 180.0;
   const double tanTheta = std::tan(theta);
-  // sin and cos of the angle between neighbouring beams: one pair along the rings, one per ring pair across.
-  const double sinAzimuth = std::sin(image_.azimuthStep), cosAzimuth = std::cos(image_.azimuthStep);
+  // sin and cos of the angle between neighbouring beams: one pair per ring pair across the rings, and (below)
+  // one per column gap along them.
   std::vector<double>&sinUp = sinUp_, &cosUp = cosUp_;
   sinUp.assign(std::size_t(std::max(1, rings)), 0.0);
   cosUp.assign(std::size_t(std::max(1, rings)), 1.0);
@@ -36,63 +36,74 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
     sinUp[std::size_t(r)] = std::sin(alpha);
     cosUp[std::size_t(r)] = std::cos(alpha);
   }
-  auto together = [&](std::int32_t a, std::int32_t b, double sine, double cosine) {
-    return depthClusteringJoins(image_.range[std::size_t(a)], image_.range[std::size_t(b)], sine, cosine,
-                                tanTheta);
+  // Along a ring, one pair per column gap an edge can span.
+  const int maxGap = std::max(1, params_.image.maxColumnGap);
+  std::vector<double>&sinAlong = sinAlong_, &cosAlong = cosAlong_;
+  sinAlong.assign(std::size_t(maxGap) + 1, 0.0);
+  cosAlong.assign(std::size_t(maxGap) + 1, 1.0);
+  for (int gap = 1; gap <= maxGap; ++gap) {
+    sinAlong[std::size_t(gap)] = std::sin(gap * image_.azimuthStep);
+    cosAlong[std::size_t(gap)] = std::cos(gap * image_.azimuthStep);
+  }
+  // Components over the graph's edges, not the image's adjacent cells: a ring edge skips up to
+  // max-column-gap empty cells, and the measured column step leaves a column empty every few hundred (2005
+  // columns for the HDL-64E sample's 2000 firings: adjacent cells cut every wall there). Edges are not all
+  // symmetric (the cell below may point elsewhere up), so the components come from a union-find over every
+  // edge, which does not depend on the order edges are seen in; ids follow each component's first point.
+  std::vector<std::uint32_t>& parent = segmentParent_;
+  parent.resize(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = std::uint32_t(i);
+  auto root = [&](std::uint32_t a) {
+    while (parent[a] != a) {
+      parent[a] = parent[parent[a]];  // path halving
+      a = parent[a];
+    }
+    return a;
   };
-  // Components over the cells, in cell order (cells are read in order; a component's points are not).
-  // `together` is symmetric, so the components do not depend on the order they are found in; the ids are
-  // then put in order of each component's first point.
-  const std::size_t cells = std::size_t(rings) * std::size_t(columns);
-  const std::int32_t* cellPoint = image_.cellPoint.data();
-  const std::uint8_t* ground = ground_.data();
-  std::vector<std::uint32_t>& cellLabel = cellLabel_;
-  cellLabel.assign(cells, 0);
-  std::vector<std::uint32_t>& sizes = segmentSizes_;
-  std::vector<std::int32_t>& firstPoint = segmentFirstPoint_;
-  sizes.assign(1, 0);
-  firstPoint.assign(1, -1);
-  std::uint32_t next = 0;
-  auto open = [&](std::size_t cell) {
-    const std::int32_t p = cellPoint[cell];
-    return p >= 0 && !ground[std::size_t(p)] && cellLabel[cell] == 0;
-  };
-  for (std::size_t seed = 0; seed < cells; ++seed) {
-    if (!open(seed)) continue;
-    ++next;
-    sizes.push_back(0);
-    firstPoint.push_back(cellPoint[seed]);
-    stack_.clear();
-    stack_.push_back(std::int32_t(seed));
-    cellLabel[seed] = next;
-    while (!stack_.empty()) {
-      const std::size_t cell = std::size_t(stack_.back());
-      stack_.pop_back();
-      const std::int32_t p = cellPoint[cell];
-      ++sizes[next];
-      firstPoint[next] = std::min(firstPoint[next], p);
-      const int r = image_.pointRing[std::size_t(p)], c = image_.pointColumn[std::size_t(p)];
-      const std::size_t rowStart = cell - std::size_t(c);
-      const std::size_t beside[4] = {rowStart + std::size_t(image_.wrapColumn(c - 1)),
-                                     rowStart + std::size_t(image_.wrapColumn(c + 1)),
-                                     cell - std::size_t(columns), cell + std::size_t(columns)};
-      for (int k = 0; k < 4; ++k) {
-        if ((k == 2 && r == 0) || (k == 3 && r + 1 == rings)) continue;
-        const std::size_t other = beside[k];
-        if (!open(other)) continue;
-        const bool along = k < 2;
-        const std::size_t lower = std::size_t(k == 2 ? r - 1 : r);
-        if (!together(p, cellPoint[other], along ? sinAzimuth : sinUp[lower],
-                      along ? cosAzimuth : cosUp[lower]))
-          continue;
-        cellLabel[other] = next;
-        stack_.push_back(std::int32_t(other));
+  // Per point: it holds its cell and is not ground (edges only join points that hold their cells).
+  std::vector<std::uint8_t>& isObject = segmentObject_;
+  isObject.resize(n);
+  for (std::size_t i = 0; i < n; ++i) isObject[i] = image_.holds(std::int32_t(i)) && !ground_[i];
+  auto object = [&](std::int32_t p) { return p >= 0 && isObject[std::size_t(p)]; };
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t p = std::int32_t(i);
+    if (!object(p)) continue;
+    for (int d = 0; d < 4; ++d) {
+      const std::int32_t q = image_.neighbourOf(p, Direction(d));
+      if (!object(q)) continue;
+      double sine, cosine;
+      if (d == kLeft || d == kRight) {
+        int gap = std::abs(int(image_.pointColumn[i]) - int(image_.pointColumn[std::size_t(q)]));
+        gap = std::clamp(std::min(gap, columns - gap), 1, maxGap);
+        sine = sinAlong[std::size_t(gap)];
+        cosine = cosAlong[std::size_t(gap)];
+      } else {
+        const std::size_t lower = std::min(image_.pointRing[i], image_.pointRing[std::size_t(q)]);
+        sine = sinUp[lower];
+        cosine = cosUp[lower];
       }
+      if (!depthClusteringJoins(image_.range[i], image_.range[std::size_t(q)], sine, cosine, tanTheta))
+        continue;
+      const std::uint32_t a = root(std::uint32_t(p)), b = root(std::uint32_t(q));
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root is the component's first point
     }
   }
   std::vector<std::uint32_t>& label = segment;
-  for (std::size_t cell = 0; cell < cells; ++cell)
-    if (cellLabel[cell]) label[std::size_t(cellPoint[cell])] = cellLabel[cell];
+  std::vector<std::uint32_t>& sizes = segmentSizes_;
+  std::vector<std::uint32_t>& idOfRoot = segmentRenumber_;
+  idOfRoot.assign(n, 0);
+  sizes.assign(1, 0);
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!object(std::int32_t(i))) continue;
+    std::uint32_t& id = idOfRoot[root(std::uint32_t(i))];
+    if (id == 0) {
+      id = ++next;
+      sizes.push_back(0);
+    }
+    label[i] = id;
+    ++sizes[id];
+  }
   // Points that lost their cell to a nearer return take that return's segment when they are near it.
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t cell = image_.pointCell[i];
@@ -103,16 +114,11 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
       if (label[i]) ++sizes[label[i]];
     }
   }
-  // Drop small components and number the rest 1, 2, ... in order of their first points.
-  std::vector<std::uint32_t>& order = segmentOrder_;
-  order.resize(sizes.size() - 1);
-  for (std::uint32_t id = 1; id < sizes.size(); ++id) order[id - 1] = id;
-  std::sort(order.begin(), order.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return firstPoint[a] < firstPoint[b]; });
-  std::vector<std::uint32_t>& renumber = segmentRenumber_;
+  // Drop small components and number the rest 1, 2, ... (already in order of their first points).
+  std::vector<std::uint32_t>& renumber = segmentOrder_;
   renumber.assign(sizes.size(), 0);
   std::uint32_t kept = 0;
-  for (const std::uint32_t id : order)
+  for (std::uint32_t id = 1; id < sizes.size(); ++id)
     if (sizes[id] >= std::uint32_t(params_.minSegmentPoints)) renumber[id] = ++kept;
   for (auto& l : label) l = renumber[l];
   stats_.segments = kept;

@@ -197,6 +197,35 @@ TEST(RangeGround, KittiFrameAndTiltedCopies) {
   }
 }
 
+// The range-image segments against the sample sets' truth instances (sample_scans/, simulated). The HDL-64E
+// sample measures 2005 columns for its 2000 firings, so every ~400 columns one stays empty: components over
+// adjacent cells cut every wall there (ARI 0.355, walls 0.54, trees 0.76); over the graph's edges, which skip
+// empty cells, ARI 0.579, walls 0.61 (what still splits them is the shadow of a pole or tree), trees 0.94.
+TEST(RangeGround, SegmentsOfTheSampleSetsMatchTheInstances) {
+  struct Case {
+    const char* set;
+    const char* sensor;
+    const char* layout;
+    double ari, meanIou;
+  };
+  for (const Case c : {Case{"hdl64e_urban", "hdl64e", "xyzi", 0.55, 0.82},
+                       Case{"vlp16_park", "vlp16", "xyzir", 0.88, 0.62}}) {
+    const std::string dir = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/" + c.set;
+    const PointCloud cloud = io::readKittiBin(dir + "/scans/000000.bin", c.layout);
+    const auto labels = io::readSemanticKittiLabels(dir + "/labels/000000.label", (long long)cloud.size());
+    const SensorModel sensor = loadSensorPreset(c.sensor);
+    RangeGroundSegmenter segmenter{RangeGroundParams{}};
+    std::vector<std::uint8_t> classification;
+    std::vector<std::uint32_t> segment;
+    segmenter.segment(cloud, organiseScan(cloud, sensor, c.set), sensor, classification, segment);
+    const auto scores = eval::evaluateSegments(labels, segment, eval::kSemanticKittiMinInstancePoints);
+    std::printf("%s: %d columns, segments ARI %.4f, mean instance IoU %.3f\n", c.set,
+                segmenter.image().columns, scores.adjustedRandIndex, scores.meanIou);
+    EXPECT_GT(scores.adjustedRandIndex, c.ari) << c.set;  // measured 0.579, 0.912
+    EXPECT_GT(scores.meanIou, c.meanIou) << c.set;        // measured 0.849, 0.677
+  }
+}
+
 TEST(RangeGround, FrameWithoutValidPointsIsAllNoise) {
   PointCloud cloud;
   cloud.points = {{0, 0, 0}, {NAN, 1, 2}, {0, 0, 0}};
