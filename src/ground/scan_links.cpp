@@ -130,7 +130,10 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
       }
       for (std::size_t j = 0; j < m; ++j) {
         const Point3f& p = block[j];
-        if (!isValidPoint(p) || (p.x == o[0] && p.y == o[1] && p.z == o[2])) continue;
+        // Non-finite angles come from coordinates whose squares overflow (1e19 m and more): left out.
+        if (!isValidPoint(p) || (p.x == o[0] && p.y == o[1] && p.z == o[2]) || !std::isfinite(azimuth[j]) ||
+            !std::isfinite(elevation[j]))
+          continue;
         // Both scaled angles are >= 0: rounding is a truncation of x + 0.5 (no libm call, no division).
         const int row = int((elevation[j] + float(kPi / 2)) * inverseElevationStep + 0.5f);
         const std::uint16_t clamped = std::uint16_t(std::clamp(row, 0, rows - 1));

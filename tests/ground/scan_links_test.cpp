@@ -167,6 +167,11 @@ TEST(ScanLinks, OffByDefaultAndHarmlessOnDegenerateInput) {
   params.distance = 1.0;
   findScanLinks(pile, group, params, links, stats);
   EXPECT_TRUE(links.empty());
+  // Coordinates whose squares overflow a float: their angles are not finite, and they are left out.
+  PointCloud huge = castStation({kCar}, -5, 30).cloud;
+  for (std::size_t k = 0; k < huge.size(); k += 7) huge.points[k] = {3e38f, -3e38f, 1e38f};
+  params.lineDistance = 2.0;
+  findScanLinks(huge, std::vector<std::int32_t>(huge.size(), 0), params, links, stats);
   PointCloud invalid;
   invalid.points.assign(10, {std::nanf(""), 0.0f, 0.0f});
   findScanLinks(invalid, std::vector<std::int32_t>(10, 0), params, links, stats);
