@@ -216,22 +216,15 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
     for (std::uint32_t k = 1; k <= reach; ++k)
       if (r + int(k) < rows) cursor[k - 1] = rowStart[std::size_t(r) + k];
     // The next return along the row after entry e (the first in a later column), wrapping round the turn.
-    auto nextAlong = [&](std::size_t e, std::uint32_t& cells) -> long {
+    // The next return along the row from entry e, up in azimuth (forward) or down, wrapping round the turn
+    // and stepping over second returns in e's own cell; -1 when it lies more than reach cells away.
+    auto along = [&](std::size_t e, bool forward, std::uint32_t& cells) -> long {
       std::size_t at = e;
       for (std::size_t step = 1; step < std::min<std::size_t>(count, kMaxSameCell); ++step) {
-        at = at + 1 == end ? begin : at + 1;
-        if (entries[at].column == entries[e].column) continue;  // a second return in the same cell
-        cells = ahead(entries[e].column, entries[at].column);
-        return cells <= reach ? long(at) : -1;
-      }
-      return -1;
-    };
-    auto previousAlong = [&](std::size_t e, std::uint32_t& cells) -> long {
-      std::size_t at = e;
-      for (std::size_t step = 1; step < std::min<std::size_t>(count, kMaxSameCell); ++step) {
-        at = at == begin ? end - 1 : at - 1;
+        at = forward ? (at + 1 == end ? begin : at + 1) : (at == begin ? end - 1 : at - 1);
         if (entries[at].column == entries[e].column) continue;
-        cells = ahead(entries[at].column, entries[e].column);
+        cells = forward ? ahead(entries[e].column, entries[at].column)
+                        : ahead(entries[at].column, entries[e].column);
         return cells <= reach ? long(at) : -1;
       }
       return -1;
@@ -240,7 +233,7 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
       const std::uint32_t p = entries[e].point, column = entries[e].column;
       // Along the azimuth: the next return in the row.
       std::uint32_t cells = 0;
-      const long next = nextAlong(e, cells);
+      const long next = along(e, true, cells);
       if (next >= 0 && candidate(p)) {
         const std::uint32_t q = entries[std::size_t(next)].point;
         const float pq = distance2(p, q);
@@ -249,7 +242,7 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
             emit(p, q, stats.angleLinks);
           } else if (pq < lineDistance2) {
             std::uint32_t before = 0, after = 0;
-            const long previous = previousAlong(e, before), beyond = nextAlong(std::size_t(next), after);
+            const long previous = along(e, false, before), beyond = along(std::size_t(next), true, after);
             const bool fromBefore = previous >= 0 && candidate(entries[std::size_t(previous)].point) &&
                                     distance2(entries[std::size_t(previous)].point, p) < lineDistance2 &&
                                     onLine(entries[std::size_t(previous)].point, p, q);
