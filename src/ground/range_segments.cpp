@@ -68,11 +68,12 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t p = std::int32_t(i);
     if (!object(p)) continue;
-    for (int d = 0; d < 4; ++d) {
+    // Left edges are the right edges reversed (buildRangeImage sets the two together): right, down, up.
+    for (int d = kRight; d < 4; ++d) {
       const std::int32_t q = image_.neighbourOf(p, Direction(d));
       if (!object(q)) continue;
       double sine, cosine;
-      if (d == kLeft || d == kRight) {
+      if (d == kRight) {
         int gap = std::abs(int(image_.pointColumn[i]) - int(image_.pointColumn[std::size_t(q)]));
         gap = std::clamp(std::min(gap, columns - gap), 1, maxGap);
         sine = sinAlong[std::size_t(gap)];
