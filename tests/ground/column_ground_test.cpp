@@ -43,20 +43,25 @@ sim::SimulatedScan spinningFrame(const std::string& kind, std::uint64_t seed) {
   return sim::simulateSpinningScan(scene, caster, o, 1, seed);
 }
 
-// One terrestrial station on the park scene.
-sim::SimulatedScan parkStation(std::uint64_t seed, double extent, double azimuthStepDeg,
-                               double elevationStepDeg) {
+// One terrestrial station on a scene of the given kind (extent 0: the scene's default).
+sim::SimulatedScan station(const std::string& kind, std::uint64_t seed, double extent, double azimuthStepDeg,
+                           double elevationStepDeg) {
   sim::SceneOptions so;
-  so.kind = "park";
+  so.kind = kind;
   so.seed = seed;
   so.speed = 0;
-  so.extent = extent;
+  if (extent > 0) so.extent = extent;
   const sim::Scene scene = sim::generateScene(so);
   sim::RayCaster caster(scene);
   sim::TerrestrialOptions t;
   t.azimuthStepDeg = azimuthStepDeg;
   t.elevationStepDeg = elevationStepDeg;
   return sim::simulateTerrestrialScan(scene, caster, t, seed);
+}
+
+sim::SimulatedScan parkStation(std::uint64_t seed, double extent, double azimuthStepDeg,
+                               double elevationStepDeg) {
+  return station("park", seed, extent, azimuthStepDeg, elevationStepDeg);
 }
 
 TEST(ColumnGround, SimulatedUrbanFrameAndTerrestrialStation) {
@@ -82,16 +87,7 @@ TEST(ColumnGround, SimulatedUrbanFrameAndTerrestrialStation) {
 // The default station is 0.2 deg x 0.1 deg; the tests mostly use a coarser one to stay quick.
 sim::SimulatedScan urbanStation(std::uint64_t seed, double azimuthStepDeg = 0.3,
                                 double elevationStepDeg = 0.15) {
-  sim::SceneOptions so;
-  so.kind = "urban";
-  so.seed = seed;
-  so.speed = 0;
-  const sim::Scene scene = sim::generateScene(so);
-  sim::RayCaster caster(scene);
-  sim::TerrestrialOptions t;
-  t.azimuthStepDeg = azimuthStepDeg;
-  t.elevationStepDeg = elevationStepDeg;
-  return sim::simulateTerrestrialScan(scene, caster, t, seed);
+  return station("urban", seed, 0, azimuthStepDeg, elevationStepDeg);
 }
 
 // Mean instance IoU per class and distance band (instance centroid within 20 m of the station, or beyond).
@@ -168,8 +164,9 @@ ScanLinkParams tlsPresetScanLinks() {
 // The tls preset's scan links (scan_links.h) join the strips of a car side seen at a grazing angle, and must
 // not merge what [B] keeps apart: no class may lose IoU. Seed 23 has a person beside a tree that a line test
 // without the spacing check merges. Measured near / far cars, [B] -> links: coarse 0.3 deg x 0.15 deg station
-// seed 21 0.71 / 0.47 -> 0.93 / 0.62, seed 23 0.69 / 0.42 -> 0.85 / 0.54 (a bonnet unseen at grazing incidence
-// leaves a car's front apart); the default 0.2 deg x 0.1 deg station, seed 21, 0.75 / 0.49 -> 0.92 / 0.64.
+// seed 21 0.71 / 0.47 -> 0.93 / 0.62, seed 23 0.69 / 0.42 -> 0.85 / 0.54 (a bonnet unseen at grazing
+// incidence leaves a car's front apart); the default 0.2 deg x 0.1 deg station, seed 21, 0.75 / 0.49 -> 0.92
+// / 0.64.
 TEST(ColumnGround, ScanLinksJoinGrazingSurfacesAndKeepObjectsApart) {
   struct Case {
     std::uint64_t seed;
