@@ -231,10 +231,12 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
     };
     for (std::size_t e = begin; e < end; ++e) {
       const std::uint32_t p = entries[e].point, column = entries[e].column;
+      // Links start from candidates only (the cursors above catch up when one comes).
+      if (!candidate(p)) continue;
       // Along the azimuth: the next return in the row.
       std::uint32_t cells = 0;
       const long next = along(e, true, cells);
-      if (next >= 0 && candidate(p)) {
+      if (next >= 0) {
         const std::uint32_t q = entries[std::size_t(next)].point;
         const float pq = distance2(p, q);
         if (candidate(q) && group[p] != group[q] && pq < maxDistance2) {
@@ -255,7 +257,6 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
         }
       }
       // Up the elevation: the nearest return in the same column within reach rows.
-      if (!candidate(p)) continue;
       for (std::uint32_t k = 1; k <= reach && r + int(k) < rows; ++k) {
         std::size_t& c = cursor[k - 1];
         const std::size_t rowEnd = rowStart[std::size_t(r) + k + 1];
