@@ -134,7 +134,7 @@ const sieve::PointCloud& kittiNonGround() {
 }
 
 void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast, bool noGround = false,
-             double scanLinkDistance = 0) {
+             const sieve::ScanLinkParams& scanLinks = {}) {
   if (cloud.empty()) {
     state.SkipWithError("input not found");
     return;
@@ -142,8 +142,7 @@ void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast,
   sieve::ColumnGroundParams params;
   params.fast = fast;
   params.noGround = noGround;
-  params.scanLinks.distance = scanLinkDistance;          // the station is at the origin
-  params.scanLinks.lineDistance = 2 * scanLinkDistance;  // configs/tls.toml: 1 m and 2 m
+  params.scanLinks = scanLinks;
   sieve::ColumnGroundResult result;
   for (auto _ : state) {
     sieve::segmentByColumns(cloud, params, result);
@@ -167,9 +166,13 @@ void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast,
 void BM_SieveColumnsTls1700k(benchmark::State& s) {
   columns(s, terrestrialStation(), false);
 }
-// The tls preset's settings: scan links on (configs/tls.toml).
+// The tls preset's scan links (configs/tls.toml: 1 m by angle, 2 m along lines; the station is at the
+// origin).
 void BM_SieveColumnsTls1700kScanLinks(benchmark::State& s) {
-  columns(s, terrestrialStation(), false, false, 1.0);
+  sieve::ScanLinkParams links;
+  links.distance = 1.0;
+  links.lineDistance = 2.0;
+  columns(s, terrestrialStation(), false, false, links);
 }
 void BM_SieveColumnsTls1700kFast(benchmark::State& s) {
   columns(s, terrestrialStation(), true);

@@ -6,10 +6,10 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <numeric>
 
 #include "../core/classes.h"
 #include "../core/errors.h"
+#include "../core/union_find.h"
 #include "../voxel/voxel_grid.h"
 
 namespace sieve {
@@ -23,15 +23,6 @@ struct Column {
   float elevation = 0;  // centre of mass z of the lowest run
   std::int32_t partition = -1;
 };
-
-// Union-find with path halving.
-std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t a) {
-  while (parent[a] != a) {
-    parent[a] = parent[parent[a]];
-    a = parent[a];
-  }
-  return a;
-}
 
 }  // namespace
 
@@ -296,13 +287,8 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   // Half of the neighbourhood suffices (each pair is seen from one side): the voxels above in the same
   // column, and the voxels within the radius in z of the columns ahead (dx > 0, or dx = 0 and dy > 0).
   // Columns are runs of the sorted voxels, found through the 2D column index, so no hashing is needed.
-  std::vector<std::uint32_t> parent(voxels.size());
-  std::iota(parent.begin(), parent.end(), 0u);
-  auto unite = [&](std::uint32_t a, std::uint32_t b) {
-    a = findRoot(parent, a);
-    b = findRoot(parent, b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  };
+  std::vector<std::uint32_t> parent;
+  resetUnionFind(parent, voxels.size());
   const std::int32_t link = std::max(1, params.linkRadius);
   std::vector<std::ptrdiff_t> ahead;
   for (std::int64_t dx = 0; dx <= link; ++dx)
@@ -317,7 +303,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       if (!voxelHasObject[v]) continue;
       const std::int32_t z = voxels[v].key.z;
       for (std::uint32_t o = v + 1; o < end && voxels[o].key.z <= z + link; ++o)
-        if (voxelHasObject[o]) unite(v, o);
+        if (voxelHasObject[o]) unite(parent, v, o);
       for (const std::ptrdiff_t offset : ahead) {
         const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
         if (other < 0) continue;
@@ -326,7 +312,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
                                        ? columns[std::size_t(other) + 1].firstVoxel
                                        : std::uint32_t(voxels.size());
         for (std::uint32_t o = first; o < last && voxels[o].key.z <= z + link; ++o)
-          if (voxels[o].key.z >= z - link && voxelHasObject[o]) unite(v, o);
+          if (voxels[o].key.z >= z - link && voxelHasObject[o]) unite(parent, v, o);
       }
     }
   }
@@ -334,13 +320,13 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   if (params.scanLinks.distance > 0 || params.scanLinks.lineDistance > 0) {
     std::vector<std::int32_t> group(n, -1);
     for (std::size_t i = 0; i < n; ++i) {
-      const std::int32_t v = grid.voxelOfPoint()[i];
+      const std::int32_t v = voxelOfPoint[i];
       if (v >= 0 && voxelHasObject[std::size_t(v)] && result.classification[i] != code(PointClass::Ground))
         group[i] = v;
     }
     std::vector<std::pair<std::int32_t, std::int32_t>> links;
     findScanLinks(cloud, group, params.scanLinks, links, result.stats.scanLinks);
-    for (const auto& [a, b] : links) unite(std::uint32_t(a), std::uint32_t(b));
+    for (const auto& [a, b] : links) unite(parent, std::uint32_t(a), std::uint32_t(b));
   }
   // Segment ids by order of each component's first voxel; small ones stay 0.
   std::vector<std::size_t> componentPoints(voxels.size(), 0);

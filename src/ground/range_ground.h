@@ -104,7 +104,7 @@ class RangeGroundSegmenter {
   // Other per-frame buffers, kept so a stream of frames allocates nothing once they are large enough.
   std::vector<double> breakFactor_, ringElevation_, sinUp_, cosUp_;
   std::vector<std::int32_t> run_;
-  std::vector<std::uint32_t> segmentSizes_, segmentRenumber_, segmentOrder_, segmentParent_;
+  std::vector<std::uint32_t> segmentSizes_, segmentIdOfRoot_, segmentRenumber_, segmentParent_;
   std::vector<double> sinAlong_, cosAlong_;
   std::vector<std::uint8_t> segmentObject_;
   // Window sums of ground heights: per ring a Fenwick tree over the columns (z sum and count), built from

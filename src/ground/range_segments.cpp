@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../core/union_find.h"
 #include "depth_clustering.h"
 #include "range_ground.h"
 
@@ -51,15 +52,7 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   // symmetric (the cell below may point elsewhere up), so the components come from a union-find over every
   // edge, which does not depend on the order edges are seen in; ids follow each component's first point.
   std::vector<std::uint32_t>& parent = segmentParent_;
-  parent.resize(n);
-  for (std::size_t i = 0; i < n; ++i) parent[i] = std::uint32_t(i);
-  auto root = [&](std::uint32_t a) {
-    while (parent[a] != a) {
-      parent[a] = parent[parent[a]];  // path halving
-      a = parent[a];
-    }
-    return a;
-  };
+  resetUnionFind(parent, n);
   // Per point: it holds its cell and is not ground (edges only join points that hold their cells).
   std::vector<std::uint8_t>& isObject = segmentObject_;
   isObject.resize(n);
@@ -85,19 +78,18 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
       }
       if (!depthClusteringJoins(image_.range[i], image_.range[std::size_t(q)], sine, cosine, tanTheta))
         continue;
-      const std::uint32_t a = root(std::uint32_t(p)), b = root(std::uint32_t(q));
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root is the component's first point
+      unite(parent, std::uint32_t(p), std::uint32_t(q));  // the root is the component's first point
     }
   }
   std::vector<std::uint32_t>& label = segment;
   std::vector<std::uint32_t>& sizes = segmentSizes_;
-  std::vector<std::uint32_t>& idOfRoot = segmentRenumber_;
+  std::vector<std::uint32_t>& idOfRoot = segmentIdOfRoot_;
   idOfRoot.assign(n, 0);
   sizes.assign(1, 0);
   std::uint32_t next = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!object(std::int32_t(i))) continue;
-    std::uint32_t& id = idOfRoot[root(std::uint32_t(i))];
+    std::uint32_t& id = idOfRoot[findRoot(parent, std::uint32_t(i))];
     if (id == 0) {
       id = ++next;
       sizes.push_back(0);
@@ -116,7 +108,7 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
     }
   }
   // Drop small components and number the rest 1, 2, ... (already in order of their first points).
-  std::vector<std::uint32_t>& renumber = segmentOrder_;
+  std::vector<std::uint32_t>& renumber = segmentRenumber_;
   renumber.assign(sizes.size(), 0);
   std::uint32_t kept = 0;
   for (std::uint32_t id = 1; id < sizes.size(); ++id)

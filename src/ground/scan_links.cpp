@@ -34,17 +34,25 @@ inline float preciseAtan2(float y, float x) {
   return y < 0 ? -r : r;
 }
 
-// Azimuth in [0, 2 pi) and elevation of a point seen from the origin; false for invalid points and the
-// origin.
+// Azimuth in [0, 2 pi) and elevation of the offset (x, y, z) from the station, without branches (the block
+// loop of findScanLinks vectorises over it).
+inline void anglesOfOffset(float x, float y, float z, float& azimuth, float& elevation) {
+  const float a = preciseAtan2(y, x);
+  azimuth = a < 0 ? a + float(2 * kPi) : a;
+  elevation = preciseAtan2(z, std::sqrt(x * x + y * y));
+}
+
+// A point the grid can hold: valid, not at the station, with finite angles (coordinates whose squares
+// overflow, 1e19 m and more, have none).
+bool placeable(const Point3f& p, const float origin[3], float azimuth, float elevation) {
+  return isValidPoint(p) && !(p.x == origin[0] && p.y == origin[1] && p.z == origin[2]) &&
+         std::isfinite(azimuth) && std::isfinite(elevation);
+}
+
+// The angles of a point seen from the station; false when the grid cannot hold it.
 bool anglesOf(const Point3f& p, const float origin[3], float& azimuth, float& elevation) {
-  if (!isValidPoint(p)) return false;
-  const float x = p.x - origin[0], y = p.y - origin[1], z = p.z - origin[2];
-  const float h = std::sqrt(x * x + y * y);
-  if (h == 0.0f && z == 0.0f) return false;
-  azimuth = preciseAtan2(y, x);
-  if (azimuth < 0) azimuth += float(2 * kPi);
-  elevation = preciseAtan2(z, h);
-  return true;
+  anglesOfOffset(p.x - origin[0], p.y - origin[1], p.z - origin[2], azimuth, elevation);
+  return placeable(p, origin, azimuth, elevation);
 }
 
 double median(std::vector<float>& values) {
@@ -122,18 +130,9 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
         ys[j] = block[j].y - o[1];
         zs[j] = block[j].z - o[2];
       }
+      for (std::size_t j = 0; j < m; ++j) anglesOfOffset(xs[j], ys[j], zs[j], azimuth[j], elevation[j]);
       for (std::size_t j = 0; j < m; ++j) {
-        const float x = xs[j], y = ys[j], z = zs[j];
-        const float a = preciseAtan2(y, x);
-        azimuth[j] = a < 0 ? a + float(2 * kPi) : a;
-        elevation[j] = preciseAtan2(z, std::sqrt(x * x + y * y));
-      }
-      for (std::size_t j = 0; j < m; ++j) {
-        const Point3f& p = block[j];
-        // Non-finite angles come from coordinates whose squares overflow (1e19 m and more): left out.
-        if (!isValidPoint(p) || (p.x == o[0] && p.y == o[1] && p.z == o[2]) || !std::isfinite(azimuth[j]) ||
-            !std::isfinite(elevation[j]))
-          continue;
+        if (!placeable(block[j], o, azimuth[j], elevation[j])) continue;
         // Both scaled angles are >= 0: rounding is a truncation of x + 0.5 (no libm call, no division).
         const int row = int((elevation[j] + float(kPi / 2)) * inverseElevationStep + 0.5f);
         const std::uint16_t clamped = std::uint16_t(std::clamp(row, 0, rows - 1));

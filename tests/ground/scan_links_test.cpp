@@ -108,8 +108,10 @@ TEST(ScanLinks, MeasuresTheGridSteps) {
   EXPECT_NEAR(azimuth * 180 / kPi, 0.25, 0.0025);
   EXPECT_NEAR(elevation * 180 / kPi, 0.12, 0.0012);
   // No valid returns, or all at one angle: nothing to measure.
-  PointCloud empty;
+  PointCloud empty, pile;
+  pile.points.assign(100, {5.0f, 1.0f, 0.0f});
   EXPECT_FALSE(measureScanSteps(empty, {0, 0, 0}, azimuth, elevation));
+  EXPECT_FALSE(measureScanSteps(pile, {0, 0, 0}, azimuth, elevation));
 }
 
 TEST(ScanLinks, JoinTheStripsOfASurfaceSeenAtAGrazingAngle) {
@@ -154,27 +156,41 @@ TEST(ScanLinks, KeepTwoCarsInARowApart) {
   EXPECT_GT(a.share, 0.97);
 }
 
+// Every point its own group: any link the search finds shows in `links`.
+std::vector<std::int32_t> ownGroups(std::size_t n) {
+  std::vector<std::int32_t> group(n);
+  for (std::size_t i = 0; i < n; ++i) group[i] = std::int32_t(i);
+  return group;
+}
+
 TEST(ScanLinks, OffByDefaultAndHarmlessOnDegenerateInput) {
-  // All points in one cell, and a cloud with no valid point: no links, no crash.
-  PointCloud pile;
-  for (int k = 0; k < 1000; ++k) pile.points.push_back({5.0f, 0.0f, 0.0f});
-  std::vector<std::int32_t> group(pile.size(), 0);
+  const PointCloud car = castStation({kCar}, -5, 30).cloud;
   std::vector<std::pair<std::int32_t, std::int32_t>> links;
   ScanLinkStats stats;
-  ScanLinkParams params;
-  findScanLinks(pile, group, params, links, stats);  // distance 0: off
+  ScanLinkParams params;  // distance and line distance 0: off
+  findScanLinks(car, ownGroups(car.size()), params, links, stats);
   EXPECT_TRUE(links.empty());
   params.distance = 1.0;
-  findScanLinks(pile, group, params, links, stats);
-  EXPECT_TRUE(links.empty());
-  // Coordinates whose squares overflow a float: their angles are not finite, and they are left out.
-  PointCloud huge = castStation({kCar}, -5, 30).cloud;
-  for (std::size_t k = 0; k < huge.size(); k += 7) huge.points[k] = {3e38f, -3e38f, 1e38f};
   params.lineDistance = 2.0;
-  findScanLinks(huge, std::vector<std::int32_t>(huge.size(), 0), params, links, stats);
+  findScanLinks(car, ownGroups(car.size()), params, links, stats);
+  EXPECT_GT(links.size(), 80000u);  // on, the same cloud links its neighbours (measured 89,119)
+  // Coordinates whose squares overflow a float: their angles are not finite, they are left out, and the rest
+  // still links.
+  PointCloud huge = car;
+  for (std::size_t k = 0; k < huge.size(); k += 7) huge.points[k] = {3e38f, -3e38f, 1e38f};
+  links.clear();
+  findScanLinks(huge, ownGroups(huge.size()), params, links, stats);
+  EXPECT_GT(links.size(), 65000u);  // measured 76,280: a seventh of the points and their links gone
+  for (const auto& [a, b] : links) EXPECT_TRUE(a % 7 != 0 && b % 7 != 0) << a << " " << b;
+  // All points in one cell, and a cloud with no valid point: no links, no crash.
+  PointCloud pile;
+  pile.points.assign(1000, {5.0f, 0.0f, 0.0f});
+  links.clear();
+  findScanLinks(pile, ownGroups(pile.size()), params, links, stats);
+  EXPECT_TRUE(links.empty());
   PointCloud invalid;
   invalid.points.assign(10, {std::nanf(""), 0.0f, 0.0f});
-  findScanLinks(invalid, std::vector<std::int32_t>(10, 0), params, links, stats);
+  findScanLinks(invalid, ownGroups(invalid.size()), params, links, stats);
   EXPECT_TRUE(links.empty());
 }
 
