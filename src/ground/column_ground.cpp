@@ -24,6 +24,107 @@ struct Column {
   std::int32_t partition = -1;
 };
 
+// Joins the other flat partitions to the ground nearest first ([B] Algorithm 1; design.md §4), in one
+// breadth-first sweep over the whole column index (gaps included) outward from the ground: each cell carries
+// its nearest ground column; when the sweep first reaches a cell of an undecided partition, the partition
+// joins if that cell's elevation is within height-threshold of the nearest ground column's, and then all its
+// cells become sources themselves. Linear in the cells, where repeated rounds of a distance transform were
+// quadratic in the partitions. Partitions farther than maxGapCells from the ground never join; that also
+// bounds each re-relaxation. Returns the partitions joined.
+//
+// Its own function over plain arrays: inside segmentByColumns the loop's state lived on the stack.
+std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
+                                       const std::vector<std::uint32_t>& columnCell,
+                                       const std::vector<std::int32_t>& cell, std::int64_t width,
+                                       std::int64_t height, std::int64_t border,
+                                       const std::array<std::ptrdiff_t, 8>& around, std::size_t partitions,
+                                       double heightThreshold, std::int32_t maxGapCells,
+                                       std::vector<std::uint8_t>& groundPartition) {
+  // Each partition's columns, in column order.
+  std::vector<std::uint32_t> memberStart(partitions + 1, 0), members;
+  std::vector<std::int32_t> partitionOf(columns.size());
+  std::vector<float> elevation(columns.size());
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    partitionOf[k] = columns[k].partition;
+    elevation[k] = columns[k].elevation;
+    if (columns[k].partition >= 0) ++memberStart[std::size_t(columns[k].partition) + 1];
+  }
+  for (std::size_t p = 0; p < partitions; ++p) memberStart[p + 1] += memberStart[p];
+  members.resize(memberStart[partitions]);
+  {
+    std::vector<std::uint32_t> fill(memberStart.begin(), memberStart.end() - 1);
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (columns[k].partition >= 0) members[fill[std::size_t(columns[k].partition)]++] = std::uint32_t(k);
+  }
+  // Per cell its nearest source column and the breadth-first steps to it, side by side (one cache line per
+  // visit). A partition that joins later becomes a source at distance 0, and the cells it is nearer to are
+  // relaxed again, so its neighbours are tried against it, as repeated rounds would.
+  struct SweepCell {
+    std::int32_t nearest = -1, distance = std::numeric_limits<std::int32_t>::max();
+  };
+  std::vector<SweepCell> sweep(cell.size());
+  // The border is never entered.
+  for (std::int64_t y = 0; y < height; ++y)
+    for (std::int64_t x = 0; x < width; ++x)
+      if (x < border || y < border || x >= width - border || y >= height - border)
+        sweep[std::size_t(y * width + x)].distance = -1;
+  // A FIFO holding [head, tail); cells are queued again when a nearer source reaches them. Room for the
+  // pushes ahead is made before they happen.
+  std::vector<std::uint32_t> frontier(1 << 16);
+  std::size_t head = 0, tail = 0;
+  auto makeRoom = [&](std::size_t pushes) {
+    if (tail + pushes <= frontier.size()) return;
+    // Drop the consumed front when it is most of the buffer: the FIFO holds only the live wavefront (a few
+    // rows of cells), not every cell ever queued.
+    if (2 * head >= tail) {
+      std::copy(frontier.begin() + std::ptrdiff_t(head), frontier.begin() + std::ptrdiff_t(tail),
+                frontier.begin());
+      tail -= head;
+      head = 0;
+    }
+    if (tail + pushes > frontier.size()) frontier.resize(std::max(2 * frontier.size(), tail + pushes));
+  };
+  auto addSources = [&](std::size_t partition) {
+    makeRoom(memberStart[partition + 1] - memberStart[partition]);
+    for (std::uint32_t m = memberStart[partition]; m < memberStart[partition + 1]; ++m) {
+      const std::uint32_t k = members[m], at = columnCell[k];
+      sweep[at] = {std::int32_t(k), 0};
+      frontier[tail++] = at;
+    }
+  };
+  for (std::size_t p = 0; p < partitions; ++p)
+    if (groundPartition[p]) addSources(p);
+  std::size_t joined = 0;
+  const std::int32_t* cellColumn = cell.data();
+  while (head < tail) {
+    makeRoom(around.size());
+    const std::uint32_t at = frontier[head++];
+    const std::int32_t source = sweep[at].nearest, step = sweep[at].distance + 1;
+    if (step > maxGapCells) continue;
+    const float sourceElevation = elevation[std::size_t(source)];
+    SweepCell* const cells = sweep.data();
+    std::uint32_t* queue = frontier.data();
+    for (const std::ptrdiff_t offset : around) {
+      const std::uint32_t to = std::uint32_t(std::ptrdiff_t(at) + offset);
+      if (cells[to].distance <= step) continue;
+      cells[to] = {source, step};
+      queue[tail++] = to;
+      const std::int32_t k = cellColumn[to];
+      if (k < 0) continue;
+      const std::int32_t partition = partitionOf[std::size_t(k)];
+      if (partition < 0 || groundPartition[std::size_t(partition)]) continue;
+      if (std::abs(elevation[std::size_t(k)] - sourceElevation) < heightThreshold) {
+        groundPartition[std::size_t(partition)] = 1;
+        ++joined;
+        addSources(std::size_t(partition));
+        makeRoom(around.size());
+        queue = frontier.data();
+      }
+    }
+  }
+  return joined;
+}
+
 }  // namespace
 
 void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result) {
@@ -136,67 +237,13 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     } else {
       groundPartition[std::size_t(std::max_element(partitionSize.begin(), partitionSize.end()) -
                                   partitionSize.begin())] = 1;
-      // Join the other partitions nearest first, in one breadth-first sweep over the whole grid (gaps
-      // included) outward from the ground: each cell carries its nearest ground column; when the sweep first
-      // reaches a cell of an undecided partition, the partition joins if that cell's elevation is within
-      // height-threshold of the nearest ground column's, and then all its cells become sources themselves.
-      // Linear in the cells, where repeated rounds of a distance transform were quadratic in the partitions.
-      std::vector<std::vector<std::int32_t>> members(partitionSize.size());
+      std::vector<std::uint32_t> columnCell(columns.size());
       for (std::size_t k = 0; k < columns.size(); ++k)
-        if (columns[k].partition >= 0) members[std::size_t(columns[k].partition)].push_back(std::int32_t(k));
-      // distance: breadth-first steps to the nearest ground column; a partition that joins later becomes a
-      // source at distance 0, and cells it is nearer to are relaxed again (so its neighbours are tried
-      // against it, as repeated rounds would).
-      // Per cell its nearest source column and the steps to it, side by side (one cache line per visit).
-      struct SweepCell {
-        std::int32_t nearest = -1, distance = std::numeric_limits<std::int32_t>::max();
-      };
-      std::vector<SweepCell> sweep(cell.size());
-      // The border is never entered.
-      for (std::int64_t y = 0; y < height; ++y)
-        for (std::int64_t x = 0; x < width; ++x)
-          if (x < border || y < border || x >= width - border || y >= height - border)
-            sweep[std::size_t(y * width + x)].distance = -1;
-      // Partitions farther than join-max-gap from the ground never join; this also bounds each re-relaxation.
-      const std::int32_t maxGapCells = std::int32_t(std::ceil(params.joinMaxGap / params.resolution));
-      std::vector<std::uint32_t>
-          frontier;  // a FIFO; cells are queued again when a nearer source reaches them
-      auto addSources = [&](std::size_t partition) {
-        for (std::int32_t k : members[partition]) {
-          const std::size_t at = cellIndex(columns[std::size_t(k)].x, columns[std::size_t(k)].y);
-          sweep[at] = {k, 0};
-          frontier.push_back(std::uint32_t(at));
-        }
-      };
-      for (std::size_t p = 0; p < partitionSize.size(); ++p)
-        if (groundPartition[p]) addSources(p);
-      for (std::size_t head = 0; head < frontier.size(); ++head) {
-        // Drop the consumed front once it is most of the buffer: the FIFO holds only the live wavefront
-        // (a few rows of cells), not every cell ever queued.
-        if (head >= 4096 && 2 * head >= frontier.size()) {
-          frontier.erase(frontier.begin(), frontier.begin() + std::ptrdiff_t(head));
-          head = 0;
-        }
-        const std::size_t at = frontier[head];
-        const std::int32_t source = sweep[at].nearest, step = sweep[at].distance + 1;
-        if (step > maxGapCells) continue;
-        const float sourceElevation = columns[std::size_t(source)].elevation;
-        for (const std::ptrdiff_t offset : around) {
-          const std::size_t to = std::size_t(std::ptrdiff_t(at) + offset);
-          if (sweep[to].distance <= step) continue;
-          sweep[to] = {source, step};
-          frontier.push_back(std::uint32_t(to));
-          const std::int32_t k = cell[to];
-          if (k < 0) continue;
-          const std::int32_t partition = columns[std::size_t(k)].partition;
-          if (partition < 0 || groundPartition[std::size_t(partition)]) continue;
-          if (std::abs(columns[std::size_t(k)].elevation - sourceElevation) < params.heightThreshold) {
-            groundPartition[std::size_t(partition)] = 1;
-            ++result.stats.joinedPartitions;
-            addSources(std::size_t(partition));
-          }
-        }
-      }
+        columnCell[k] = std::uint32_t(cellIndex(columns[k].x, columns[k].y));
+      result.stats.joinedPartitions = joinPartitionsNearestFirst(
+          columns, columnCell, cell, width, height, border, around, partitionSize.size(),
+          params.heightThreshold, std::int32_t(std::ceil(params.joinMaxGap / params.resolution)),
+          groundPartition);
     }
   }
 
