@@ -56,18 +56,24 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
     for (std::size_t k = 0; k < columns.size(); ++k)
       if (columns[k].partition >= 0) members[fill[std::size_t(columns[k].partition)]++] = std::uint32_t(k);
   }
-  // Per cell its nearest source column and the breadth-first steps to it, side by side (one cache line per
-  // visit). A partition that joins later becomes a source at distance 0, and the cells it is nearer to are
-  // relaxed again, so its neighbours are tried against it, as repeated rounds would.
-  struct SweepCell {
-    std::int32_t nearest = -1, distance = std::numeric_limits<std::int32_t>::max();
-  };
-  std::vector<SweepCell> sweep(cell.size());
-  // The border is never entered.
+  // Per cell the breadth-first steps to its nearest source column, and that column's elevation (what the
+  // test needs of it): two arrays, so the check made for every neighbour reads only 2 bytes a cell (the
+  // distances of a KITTI frame's 400,000 cells fit in the L2 cache). A partition that joins later becomes a
+  // source at distance 0, and the cells it is nearer to are relaxed again, so its neighbours are tried
+  // against it, as repeated rounds would.
+  constexpr std::uint16_t kUnreached = 0xFFFF;
+  maxGapCells = std::min<std::int32_t>(maxGapCells, kUnreached - 1);
+  std::vector<std::uint16_t> distance(cell.size(), kUnreached);
+  std::vector<float> sourceElevation(cell.size());
+  // The border is never entered (distance 0 is never beaten).
   for (std::int64_t y = 0; y < height; ++y)
     for (std::int64_t x = 0; x < width; ++x)
       if (x < border || y < border || x >= width - border || y >= height - border)
-        sweep[std::size_t(y * width + x)].distance = -1;
+        distance[std::size_t(y * width + x)] = 0;
+  // Cells holding a column of a partition not (yet) ground: a byte each, read before the column index.
+  std::vector<std::uint8_t> undecided(cell.size(), 0);
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (partitionOf[k] >= 0 && !groundPartition[std::size_t(partitionOf[k])]) undecided[columnCell[k]] = 1;
   // A FIFO holding [head, tail); cells are queued again when a nearer source reaches them. Room for the
   // pushes ahead is made before they happen.
   std::vector<std::uint32_t> frontier(1 << 16);
@@ -88,7 +94,9 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
     makeRoom(memberStart[partition + 1] - memberStart[partition]);
     for (std::uint32_t m = memberStart[partition]; m < memberStart[partition + 1]; ++m) {
       const std::uint32_t k = members[m], at = columnCell[k];
-      sweep[at] = {std::int32_t(k), 0};
+      distance[at] = 0;
+      sourceElevation[at] = elevation[k];
+      undecided[at] = 0;
       frontier[tail++] = at;
     }
   };
@@ -99,21 +107,23 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   while (head < tail) {
     makeRoom(around.size());
     const std::uint32_t at = frontier[head++];
-    const std::int32_t source = sweep[at].nearest, step = sweep[at].distance + 1;
+    const std::int32_t step = distance[at] + 1;
     if (step > maxGapCells) continue;
-    const float sourceElevation = elevation[std::size_t(source)];
-    SweepCell* const cells = sweep.data();
+    const float source = sourceElevation[at];
+    std::uint16_t* const steps = distance.data();
+    float* const sources = sourceElevation.data();
     std::uint32_t* queue = frontier.data();
     for (const std::ptrdiff_t offset : around) {
       const std::uint32_t to = std::uint32_t(std::ptrdiff_t(at) + offset);
-      if (cells[to].distance <= step) continue;
-      cells[to] = {source, step};
+      if (steps[to] <= step) continue;
+      steps[to] = std::uint16_t(step);
+      sources[to] = source;
       queue[tail++] = to;
+      if (!undecided[to]) continue;
       const std::int32_t k = cellColumn[to];
-      if (k < 0) continue;
       const std::int32_t partition = partitionOf[std::size_t(k)];
-      if (partition < 0 || groundPartition[std::size_t(partition)]) continue;
-      if (std::abs(elevation[std::size_t(k)] - sourceElevation) < heightThreshold) {
+      if (groundPartition[std::size_t(partition)]) continue;
+      if (std::abs(elevation[std::size_t(k)] - source) < heightThreshold) {
         groundPartition[std::size_t(partition)] = 1;
         ++joined;
         addSources(std::size_t(partition));
