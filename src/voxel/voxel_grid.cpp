@@ -11,159 +11,125 @@ namespace sieve {
 namespace {
 constexpr std::int32_t kKeyLimit = (1 << 20) - 1;  // 21 bits per axis, signed
 
-std::uint64_t hashKey(std::uint64_t k) {
-  k ^= k >> 33;
-  k *= 0xff51afd7ed558ccdULL;
-  k ^= k >> 33;
-  return k;
-}
-inline std::uint64_t packKey(const VoxelKey& key) {
-  auto bits = [](std::int32_t v) { return std::uint64_t(std::uint32_t(v + kKeyLimit + 1) & 0x1FFFFFu); };
-  return (bits(key.x) << 42) | (bits(key.y) << 21) | bits(key.z);
-}
 }  // namespace
-
-std::uint64_t packVoxelKey(const VoxelKey& key) {
-  return packKey(key);
-}
-
-VoxelKey VoxelGrid::keyOf(const Point3f& p) const {
-  const double inverse = 1.0 / resolution_;
-  return {std::int32_t(std::floor(p.x * inverse)), std::int32_t(std::floor(p.y * inverse)),
-          std::int32_t(std::floor(p.z * inverse))};
-}
 
 void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vector<std::uint8_t>& usable) {
   if (!(resolution >= 0.001 && resolution <= 100.0))
     throw UsageError("voxel resolution must be between 0.001 and 100 m, not " + std::to_string(resolution));
   resolution_ = resolution;
   const std::size_t n = cloud.size();
-  // Keys first, checked against the key range before anything depends on them.
-  std::vector<std::uint64_t> packed(n, ~0ULL);
   const double inverse = 1.0 / resolution;
+  // Runs: stretches of consecutive points in one voxel. A scan visits each voxel in a few runs, so the runs
+  // are sorted instead of the points. Each key is checked against the key range before anything depends on
+  // it.
+  struct Run {
+    std::int32_t x, y, z;
+    std::uint32_t first, count;  // points first .. first + count - 1
+  };
+  std::vector<Run> runs;
+  runs.reserve(n / 4 + 16);
+  std::int32_t low[3] = {kKeyLimit, kKeyLimit, kKeyLimit}, high[3] = {-kKeyLimit, -kKeyLimit, -kKeyLimit};
+  bool open = false;  // whether the last run may still grow (the previous point was in it)
   for (std::size_t i = 0; i < n; ++i) {
     const Point3f& p = cloud.points[i];
-    if (!isValidPoint(p) || (!usable.empty() && !usable[i])) continue;
+    if (!isValidPoint(p) || (!usable.empty() && !usable[i])) {
+      open = false;
+      continue;
+    }
     const double fx = std::floor(p.x * inverse), fy = std::floor(p.y * inverse),
                  fz = std::floor(p.z * inverse);
     if (std::abs(fx) > kKeyLimit || std::abs(fy) > kKeyLimit || std::abs(fz) > kKeyLimit)
       throw UsageError("the cloud spans more than 2^21 voxels of " + std::to_string(resolution) +
                        " m along an axis; use a coarser resolution or crop it");
-    packed[i] = packKey({std::int32_t(fx), std::int32_t(fy), std::int32_t(fz)});
-  }
-  // Voxels in (x, y, z) order, which columns rely on, with each voxel's points in input order. The points are
-  // grouped by a hash table first (linear), then only the distinct keys are sorted and the points placed by a
-  // counting sort: the same order as sorting the points by (key, index), at a fraction of the cost.
-  std::size_t valid = 0;
-  for (std::size_t i = 0; i < n; ++i) valid += packed[i] != ~0ULL;
-  // The table grows with the voxels found (a scan has several points per voxel): small and cache-friendly.
-  std::size_t capacity = 1024;
-  while (capacity < valid / 8) capacity <<= 1;
-  mask_ = capacity - 1;
-  table_.assign(capacity, -1);
-  std::vector<std::uint64_t> keys;         // distinct keys, first-seen order
-  std::vector<std::uint32_t> counts;       // points per distinct key
-  std::vector<std::int32_t> group(n, -1);  // per point, its distinct key's index
-  std::uint64_t previousKey = ~0ULL;
-  std::int32_t previousGroup = -1;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (packed[i] == ~0ULL) continue;
-    if (packed[i] == previousKey) {  // scans are coherent: consecutive points mostly share a voxel
-      group[i] = previousGroup;
-      ++counts[std::size_t(previousGroup)];
+    const std::int32_t x = std::int32_t(fx), y = std::int32_t(fy), z = std::int32_t(fz);
+    if (open && runs.back().x == x && runs.back().y == y && runs.back().z == z) {
+      ++runs.back().count;
       continue;
     }
-    std::uint64_t slot = hashKey(packed[i]) & mask_;
-    while (table_[slot] >= 0 && keys[std::size_t(table_[slot])] != packed[i]) slot = (slot + 1) & mask_;
-    if (table_[slot] < 0) {
-      table_[slot] = std::int32_t(keys.size());
-      keys.push_back(packed[i]);
-      counts.push_back(0);
-      if (keys.size() * 2 > capacity) {  // keep the load under a half: double and re-insert
-        capacity <<= 1;
-        mask_ = capacity - 1;
-        table_.assign(capacity, -1);
-        for (std::size_t g = 0; g < keys.size(); ++g) {
-          std::uint64_t at = hashKey(keys[g]) & mask_;
-          while (table_[at] >= 0) at = (at + 1) & mask_;
-          table_[at] = std::int32_t(g);
-        }
-        slot = hashKey(packed[i]) & mask_;
-        while (keys[std::size_t(table_[slot])] != packed[i]) slot = (slot + 1) & mask_;
-      }
+    runs.push_back({x, y, z, std::uint32_t(i), 1});
+    open = true;
+    low[0] = std::min(low[0], x);
+    high[0] = std::max(high[0], x);
+    low[1] = std::min(low[1], y);
+    high[1] = std::max(high[1], y);
+    low[2] = std::min(low[2], z);
+    high[2] = std::max(high[2], z);
+  }
+  // Runs in (x, y, z) order, which columns rely on, keeping input order among the runs of a voxel: an LSD
+  // radix sort (stable) of keys packed from the offsets to the extent's minimum, 11 bits a pass; passes whose
+  // digit is the same for all runs are skipped.
+  int bits[3] = {0, 0, 0};
+  for (int a = 0; a < 3 && !runs.empty(); ++a)
+    while ((std::int64_t(high[a]) - low[a]) >> bits[a]) ++bits[a];
+  struct Sortable {
+    std::uint64_t key;
+    std::uint32_t run;
+  };
+  std::vector<Sortable> sorted(runs.size()), scratch(runs.size());
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    sorted[r] = {(std::uint64_t(runs[r].x - low[0]) << (bits[1] + bits[2])) |
+                     (std::uint64_t(runs[r].y - low[1]) << bits[2]) | std::uint64_t(runs[r].z - low[2]),
+                 std::uint32_t(r)};
+  constexpr int kDigitBits = 11;
+  std::vector<std::uint32_t> histogram(std::size_t(1) << kDigitBits);
+  for (int shift = 0; shift < bits[0] + bits[1] + bits[2]; shift += kDigitBits) {
+    std::fill(histogram.begin(), histogram.end(), 0);
+    const std::uint64_t mask = (std::uint64_t(1) << kDigitBits) - 1;
+    for (const Sortable& e : sorted) ++histogram[(e.key >> shift) & mask];
+    if (!sorted.empty() && histogram[(sorted[0].key >> shift) & mask] == sorted.size()) continue;
+    std::uint32_t sum = 0;
+    for (auto& h : histogram) {
+      const std::uint32_t c = h;
+      h = sum;
+      sum += c;
     }
-    group[i] = table_[slot];
-    ++counts[std::size_t(table_[slot])];
-    previousKey = packed[i];
-    previousGroup = table_[slot];
+    for (const Sortable& e : sorted) scratch[histogram[(e.key >> shift) & mask]++] = e;
+    sorted.swap(scratch);
   }
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> byKey(keys.size());
-  for (std::size_t g = 0; g < keys.size(); ++g) byKey[g] = {keys[g], std::uint32_t(g)};
-  std::sort(byKey.begin(), byKey.end());
-  std::vector<std::uint32_t> sortedGroups(keys.size());
-  for (std::size_t r = 0; r < byKey.size(); ++r) sortedGroups[r] = byKey[r].second;
-  std::vector<std::uint32_t> rank(keys.size()), start(keys.size() + 1, 0);
-  for (std::size_t r = 0; r < sortedGroups.size(); ++r) {
-    rank[sortedGroups[r]] = std::uint32_t(r);
-    start[r + 1] = start[r] + counts[sortedGroups[r]];
-  }
-  pointOrder_.resize(valid);
+  // Voxels from the sorted runs; each voxel's points are its runs' points, in input order.
+  std::size_t voxelCount = 0, pointCount = 0;
+  for (std::size_t s = 0; s < sorted.size(); ++s) voxelCount += s == 0 || sorted[s].key != sorted[s - 1].key;
+  for (const Run& run : runs) pointCount += run.count;
+  std::vector<std::uint32_t> voxelOfRun(runs.size());
+  voxels_.assign(voxelCount, Voxel{});
+  pointOrder_.resize(pointCount);
   voxelOfPoint_.assign(n, -1);
-  // Each voxel's moments accumulate as its points are placed: in input order, the order of its points, and
-  // reading the cloud front to back (not gathering it in voxel order).
+  std::uint32_t voxel = 0, placed = 0;
+  for (std::size_t s = 0; s < sorted.size(); ++s) {
+    const Run& run = runs[sorted[s].run];
+    if (s > 0 && sorted[s].key != sorted[s - 1].key) ++voxel;
+    Voxel& v = voxels_[voxel];
+    if (v.count == 0) {
+      v.key = {run.x, run.y, run.z};
+      v.firstPoint = placed;
+    }
+    v.count += run.count;
+    voxelOfRun[sorted[s].run] = voxel;
+    for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
+      pointOrder_[placed++] = i;
+      voxelOfPoint_[i] = std::int32_t(voxel);
+    }
+  }
+  // Each voxel's mean and second moment of z (Welford), its points taken in input order: run by run, the
+  // cloud read front to back and the voxel's sums kept in registers along a run.
   struct Moments {
-    double mx = 0, my = 0, mz = 0, m2 = 0;
+    double mean = 0, m2 = 0;
     std::uint32_t count = 0;
   };
-  std::vector<Moments> moments(keys.size());
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (group[i] < 0) continue;
-      const std::uint32_t r = rank[std::size_t(group[i])];
-      pointOrder_[fill[r]++] = std::uint32_t(i);
-      voxelOfPoint_[i] = std::int32_t(r);
-      // Welford's update of the mean and the second moment.
-      Moments& m = moments[r];
-      const Point3f& p = cloud.points[i];
-      const std::uint32_t count = ++m.count;
-      const double dz = p.z - m.mz;
-      m.mx += (p.x - m.mx) / count;
-      m.my += (p.y - m.my) / count;
-      m.mz += dz / count;
-      m.m2 += dz * (p.z - m.mz);
+  std::vector<Moments> moments(voxels_.size());
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    Moments m = moments[voxelOfRun[r]];
+    for (std::uint32_t i = runs[r].first; i < runs[r].first + runs[r].count; ++i) {
+      const double z = cloud.points[i].z, dz = z - m.mean;
+      m.mean += dz / ++m.count;
+      m.m2 += dz * (z - m.mean);
     }
+    moments[voxelOfRun[r]] = m;
   }
-  voxels_.clear();
-  voxels_.reserve(keys.size());
-  auto unpack = [](std::uint64_t bits) { return std::int32_t(bits & 0x1FFFFFu) - (kKeyLimit + 1); };
-  for (std::size_t r = 0; r < sortedGroups.size(); ++r) {
-    Voxel v;
-    v.firstPoint = start[r];
-    const std::uint64_t key = byKey[r].first;
-    v.key = {unpack(key >> 42), unpack(key >> 21), unpack(key)};
-    const Moments& m = moments[r];
-    v.count = m.count;
-    v.meanX = float(m.mx);
-    v.meanY = float(m.my);
-    v.meanZ = float(m.mz);
-    v.m2z = float(m.m2);
-    voxels_.push_back(v);
+  for (std::size_t v = 0; v < voxels_.size(); ++v) {
+    voxels_[v].meanZ = float(moments[v].mean);
+    voxels_[v].m2z = float(moments[v].m2);
   }
-  // The lookup table maps keys to voxel indices (ranks) from here on.
-  for (auto& entry : table_)
-    if (entry >= 0) entry = std::int32_t(rank[std::size_t(entry)]);
-}
-
-std::int32_t VoxelGrid::find(const VoxelKey& key) const {
-  if (table_.empty()) return -1;
-  if (std::abs(key.x) > kKeyLimit || std::abs(key.y) > kKeyLimit || std::abs(key.z) > kKeyLimit) return -1;
-  std::uint64_t slot = hashKey(packKey(key)) & mask_;
-  while (table_[slot] >= 0) {
-    if (voxels_[std::size_t(table_[slot])].key == key) return table_[slot];
-    slot = (slot + 1) & mask_;
-  }
-  return -1;
 }
 
 }  // namespace sieve

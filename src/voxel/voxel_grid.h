@@ -17,7 +17,7 @@ struct VoxelKey {
 struct Voxel {
   VoxelKey key;
   std::uint32_t count = 0;
-  float meanX = 0, meanY = 0, meanZ = 0;
+  float meanZ = 0;
   float m2z = 0;                 // sum of squared deviations of z from the mean (Welford)
   std::uint32_t firstPoint = 0;  // the voxel's points are pointOrder[firstPoint .. firstPoint + count)
 };
@@ -32,19 +32,12 @@ class VoxelGrid {
   const std::vector<Voxel>& voxels() const { return voxels_; }  // sorted by (x, y, z)
   const std::vector<std::uint32_t>& pointOrder() const { return pointOrder_; }
   const std::vector<std::int32_t>& voxelOfPoint() const { return voxelOfPoint_; }  // -1 for points left out
-  // Index of the voxel with this key, or -1.
-  std::int32_t find(const VoxelKey& key) const;
-  VoxelKey keyOf(const Point3f& p) const;
 
  private:
   double resolution_ = 0.2;
   std::vector<Voxel> voxels_;
   std::vector<std::uint32_t> pointOrder_;
   std::vector<std::int32_t> voxelOfPoint_;
-  std::vector<std::int32_t> table_;  // open addressing over voxel indices
-  std::uint64_t mask_ = 0;
 };
-
-std::uint64_t packVoxelKey(const VoxelKey& key);
 
 }  // namespace sieve
