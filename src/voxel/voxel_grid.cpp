@@ -36,12 +36,18 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
       open = false;
       continue;
     }
-    const double fx = std::floor(p.x * inverse), fy = std::floor(p.y * inverse),
-                 fz = std::floor(p.z * inverse);
-    if (std::abs(fx) > kKeyLimit || std::abs(fy) > kKeyLimit || std::abs(fz) > kKeyLimit)
+    // floor(t) is within the key range exactly when t is in [-limit, limit + 1); there, truncation and a
+    // correction below zero is floor (GCC's inline std::floor for SSE2 is several branches a call).
+    const double tx = p.x * inverse, ty = p.y * inverse, tz = p.z * inverse;
+    constexpr double kLow = -double(kKeyLimit), kHigh = double(kKeyLimit) + 1.0;
+    if (!(tx >= kLow && tx < kHigh && ty >= kLow && ty < kHigh && tz >= kLow && tz < kHigh))
       throw UsageError("the cloud spans more than 2^21 voxels of " + std::to_string(resolution) +
                        " m along an axis; use a coarser resolution or crop it");
-    const std::int32_t x = std::int32_t(fx), y = std::int32_t(fy), z = std::int32_t(fz);
+    auto floorToInt = [](double t) {
+      const std::int32_t truncated = std::int32_t(t);
+      return truncated - std::int32_t(t < double(truncated));
+    };
+    const std::int32_t x = floorToInt(tx), y = floorToInt(ty), z = floorToInt(tz);
     if (open && runs.back().x == x && runs.back().y == y && runs.back().z == z) {
       ++runs.back().count;
       continue;
@@ -63,13 +69,13 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     while ((std::int64_t(high[a]) - low[a]) >> bits[a]) ++bits[a];
   struct Sortable {
     std::uint64_t key;
-    std::uint32_t run;
+    std::uint32_t first, count;  // the run's points
   };
   std::vector<Sortable> sorted(runs.size()), scratch(runs.size());
   for (std::size_t r = 0; r < runs.size(); ++r)
     sorted[r] = {(std::uint64_t(runs[r].x - low[0]) << (bits[1] + bits[2])) |
                      (std::uint64_t(runs[r].y - low[1]) << bits[2]) | std::uint64_t(runs[r].z - low[2]),
-                 std::uint32_t(r)};
+                 runs[r].first, runs[r].count};
   constexpr int kDigitBits = 11;
   std::vector<std::uint32_t> histogram(std::size_t(1) << kDigitBits);
   for (int shift = 0; shift < bits[0] + bits[1] + bits[2]; shift += kDigitBits) {
@@ -90,45 +96,43 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   std::size_t voxelCount = 0, pointCount = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) voxelCount += s == 0 || sorted[s].key != sorted[s - 1].key;
   for (const Run& run : runs) pointCount += run.count;
-  std::vector<std::uint32_t> voxelOfRun(runs.size());
   voxels_.assign(voxelCount, Voxel{});
   pointOrder_.resize(pointCount);
   voxelOfPoint_.assign(n, -1);
   std::uint32_t voxel = 0, placed = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) {
-    const Run& run = runs[sorted[s].run];
-    if (s > 0 && sorted[s].key != sorted[s - 1].key) ++voxel;
+    const Sortable& run = sorted[s];
+    if (s > 0 && run.key != sorted[s - 1].key) ++voxel;
     Voxel& v = voxels_[voxel];
-    if (v.count == 0) {
-      v.key = {run.x, run.y, run.z};
-      v.firstPoint = placed;
-    }
+    if (v.count == 0) v.firstPoint = placed;
     v.count += run.count;
-    voxelOfRun[sorted[s].run] = voxel;
-    for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
-      pointOrder_[placed++] = i;
-      voxelOfPoint_[i] = std::int32_t(voxel);
-    }
+    // The run's first point tells its voxel to the pass below.
+    voxelOfPoint_[run.first] = std::int32_t(voxel);
+    for (std::uint32_t i = run.first; i < run.first + run.count; ++i) pointOrder_[placed++] = i;
   }
-  // Each voxel's mean and second moment of z (Welford), its points taken in input order: run by run, the
-  // cloud read front to back and the voxel's sums kept in registers along a run.
-  struct Moments {
-    double mean = 0, m2 = 0;
-    std::uint32_t count = 0;
+  // Run by run in input order (the cloud read front to back): the voxel of every point, the voxel's key, and
+  // sums of z for its mean and second moment, shifted to the voxel's floor so they keep their precision.
+  struct Sums {
+    double z = 0, zz = 0;
   };
-  std::vector<Moments> moments(voxels_.size());
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    Moments m = moments[voxelOfRun[r]];
-    for (std::uint32_t i = runs[r].first; i < runs[r].first + runs[r].count; ++i) {
-      const double z = cloud.points[i].z, dz = z - m.mean;
-      m.mean += dz / ++m.count;
-      m.m2 += dz * (z - m.mean);
+  std::vector<Sums> sums(voxels_.size());
+  for (const Run& run : runs) {
+    const std::int32_t v = voxelOfPoint_[run.first];
+    voxels_[std::size_t(v)].key = {run.x, run.y, run.z};
+    const double floor = run.z * resolution;
+    Sums sum = sums[std::size_t(v)];
+    for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
+      voxelOfPoint_[i] = v;
+      const double z = double(cloud.points[i].z) - floor;
+      sum.z += z;
+      sum.zz += z * z;
     }
-    moments[voxelOfRun[r]] = m;
+    sums[std::size_t(v)] = sum;
   }
   for (std::size_t v = 0; v < voxels_.size(); ++v) {
-    voxels_[v].meanZ = float(moments[v].mean);
-    voxels_[v].m2z = float(moments[v].m2);
+    const double count = voxels_[v].count, mean = sums[v].z / count;
+    voxels_[v].meanZ = float(voxels_[v].key.z * resolution + mean);
+    voxels_[v].m2z = float(std::max(0.0, sums[v].zz - sums[v].z * mean));
   }
 }
 
