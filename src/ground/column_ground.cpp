@@ -65,15 +65,49 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   maxGapCells = std::min<std::int32_t>(maxGapCells, kUnreached - 1);
   std::vector<std::uint16_t> distance(cell.size(), kUnreached);
   std::vector<float> sourceElevation(cell.size());
-  // The border is never entered (distance 0 is never beaten).
-  for (std::int64_t y = 0; y < height; ++y)
-    for (std::int64_t x = 0; x < width; ++x)
-      if (x < border || y < border || x >= width - border || y >= height - border)
-        distance[std::size_t(y * width + x)] = 0;
   // Cells holding a column of a partition not (yet) ground: a byte each, read before the column index.
   std::vector<std::uint8_t> undecided(cell.size(), 0);
   for (std::size_t k = 0; k < columns.size(); ++k)
     if (partitionOf[k] >= 0 && !groundPartition[std::size_t(partitionOf[k])]) undecided[columnCell[k]] = 1;
+  // The sweep only matters where it can still reach an undecided column within maxGapCells. A cell at least
+  // `far` cells from every undecided column is not worth entering at step maxGapCells - far + 1 or later,
+  // and neither is anything the sweep would reach through it then; so its distance starts at that step
+  // instead of "unreached" (the check that skips nearer cells skips it too). `far` is a lower bound from a
+  // chessboard distance transform over blocks of kBlock x kBlock cells (block distance b: at least
+  // (b - 1) * kBlock + 1 cells). The border is never entered (distance 0 is never beaten).
+  constexpr std::int64_t kBlock = 8;
+  const std::int64_t blocksX = (width + kBlock - 1) / kBlock, blocksY = (height + kBlock - 1) / kBlock;
+  std::vector<std::int32_t> blockDistance(std::size_t(blocksX * blocksY),
+                                          std::numeric_limits<std::int32_t>::max() / 2);
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (undecided[columnCell[k]]) {
+      const std::int64_t x = std::int64_t(columnCell[k]) % width, y = std::int64_t(columnCell[k]) / width;
+      blockDistance[std::size_t((y / kBlock) * blocksX + x / kBlock)] = 0;
+    }
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::int64_t j = 0; j < blocksY; ++j) {
+      const std::int64_t by = pass == 0 ? j : blocksY - 1 - j, dy = pass == 0 ? -1 : 1;
+      for (std::int64_t i = 0; i < blocksX; ++i) {
+        const std::int64_t bx = pass == 0 ? i : blocksX - 1 - i, dx = pass == 0 ? -1 : 1;
+        std::int32_t& d = blockDistance[std::size_t(by * blocksX + bx)];
+        auto from = [&](std::int64_t x, std::int64_t y) {
+          if (x >= 0 && y >= 0 && x < blocksX && y < blocksY)
+            d = std::min(d, blockDistance[std::size_t(y * blocksX + x)] + 1);
+        };
+        from(bx + dx, by);
+        from(bx - 1, by + dy);
+        from(bx, by + dy);
+        from(bx + 1, by + dy);
+      }
+    }
+  for (std::int64_t y = 0; y < height; ++y)
+    for (std::int64_t x = 0; x < width; ++x) {
+      const std::int64_t b = blockDistance[std::size_t((y / kBlock) * blocksX + x / kBlock)];
+      const std::int64_t far = b == 0 ? 0 : (b - 1) * kBlock + 1, start = std::int64_t(maxGapCells) - far + 1;
+      const bool inBorder = x < border || y < border || x >= width - border || y >= height - border;
+      distance[std::size_t(y * width + x)] =
+          inBorder || start <= 0 ? 0 : std::uint16_t(std::min<std::int64_t>(kUnreached, start));
+    }
   // A FIFO holding [head, tail); cells are queued again when a nearer source reaches them. Room for the
   // pushes ahead is made before they happen.
   std::vector<std::uint32_t> frontier(1 << 16);
