@@ -159,15 +159,16 @@ void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& co
     if (!option) option = findLongOption(root, key);
     if (option) setIfUnset(*option, *value, config->path, key);
   }
-  if (preset) {
-    auto table = preset->methodTables.find(commandPath);
-    if (table != preset->methodTables.end())
-      for (const auto& [key, value] : table->second) {
-        CLI::Option* option = findLongOption(command, key);
-        if (!option)
-          throw UsageError(preset->sourcePath + ": unknown key '" + key + "' in [" + commandPath + "]");
-        setIfUnset(*option, value, preset->sourcePath, key);
-      }
+  if (preset) applyPresetTable(command, commandPath, *preset);
+}
+
+void applyPresetTable(CLI::App& command, const std::string& commandPath, const SensorModel& preset) {
+  auto table = preset.methodTables.find(commandPath);
+  if (table == preset.methodTables.end()) return;
+  for (const auto& [key, value] : table->second) {
+    CLI::Option* option = findLongOption(command, key);
+    if (!option) throw UsageError(preset.sourcePath + ": unknown key '" + key + "' in [" + commandPath + "]");
+    setIfUnset(*option, value, preset.sourcePath, key);
   }
 }
 

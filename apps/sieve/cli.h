@@ -66,6 +66,9 @@ void applySensorToColumns(const Context& context, ColumnGroundParams& params);
 // given on the command line. Throws UsageError naming an unknown key.
 void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& commandPath,
                         const ConfigFile* config, const SensorModel* preset);
+// The preset's [commandPath] keys alone, onto the options still unset: for a sensor detected from the data
+// after the command line was read.
+void applyPresetTable(CLI::App& command, const std::string& commandPath, const SensorModel& preset);
 
 // Every long option of every subcommand of `root` (except those in `skip`) with its default value and help
 // text, as TOML tables named like config tables ("ground", "evaluate.ground"); options without a default

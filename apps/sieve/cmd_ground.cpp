@@ -34,6 +34,7 @@ CommandSpec groundCommand() {
       "ground", "Label ground, noise and objects of spinning-LiDAR scans on the range image ([A])",
       [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<GroundOptions>();
+        CLI::App* command = &app;
         auto& p = o->params;
         app.add_option("input", o->input, "Scan file or folder of scans")->required();
         app.add_option("-o,--output", o->output,
@@ -112,7 +113,7 @@ CommandSpec groundCommand() {
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
         addReadOptions(app, o->read);
-        return [o](Context& context) {
+        return [o, command](Context& context) {
           o->column.minSegmentPoints = o->params.minSegmentPoints;
           applySensorToColumns(context, o->column);
           if (o->method == "naive") {
@@ -170,6 +171,10 @@ CommandSpec groundCommand() {
                                      "--method column for clouds without rings");
                   detected = loadSensorPreset(s.sensor);
                   logDebug(file + ": sensor " + s.sensor + " detected");
+                  // The detected preset's [ground] values count as if it had been named (the command line and
+                  // a config file still win).
+                  applyPresetTable(*command, "ground", *detected);
+                  segmenter = RangeGroundSegmenter(o->params);
                 }
                 sensor = &*detected;
               }

@@ -57,6 +57,35 @@ TEST(GroundCli, OutputContractScoresAndDeterminism) {
   EXPECT_LT(jsonNumber(naive.out, "f1"), jsonNumber(score.out, "f1")) << naive.out;
 }
 
+// The VLP-16 preset's longer edges (max-edge-growth 0.45): at its 0.7 m mounting height the rings lie 5 m
+// apart at 10 m, which the default 0.3 m/m leaves unlinked. A rural scene not used to choose the value (seed
+// 33: measured F1 0.873 at 0.3, 0.933 with the preset) and the sample park (0.915 -> 0.973). A sensor
+// detected from the data brings its preset's [ground] values as if it had been named.
+TEST(GroundCli, Vlp16PresetLinksItsSparseRings) {
+  test::ScratchDir dir;
+  ASSERT_EQ(runSieve("--sensor vlp16 simulate --scene rural --frames 1 --seed 33 -o " + dir.path("s")).status,
+            0);
+  auto f1 = [&](const std::string& options, const std::string& scan, const std::string& truth,
+                const std::string& out) {
+    const auto run = runSieve(options + " --bin-layout xyzir " + scan + " -o " + dir.path(out));
+    EXPECT_EQ(run.status, 0) << run.err;
+    return jsonNumber(runSieve("evaluate ground --json --pred " + dir.path(out) + " --truth " + truth).out,
+                      "f1");
+  };
+  const std::string scan = dir.path("s/scans/000000.bin"), truth = dir.path("s/labels/000000.label");
+  const double preset = f1("--sensor vlp16 ground", scan, truth, "a.ply");
+  const double shortEdges = f1("--sensor vlp16 ground --max-edge-growth 0.3", scan, truth, "b.ply");
+  EXPECT_GT(preset, 0.92);
+  EXPECT_GT(preset, shortEdges + 0.04) << shortEdges;
+  const std::string park = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/vlp16_park";
+  const std::string parkScan = park + "/scans/000000.bin", parkTruth = park + "/labels/000000.label";
+  EXPECT_GT(f1("--sensor vlp16 ground", parkScan, parkTruth, "named.ply"), 0.96);
+  f1("ground", parkScan, parkTruth, "detected.ply");
+  EXPECT_EQ(test::readBytes(dir.path("detected.ply")), test::readBytes(dir.path("named.ply")));
+  // The command line still wins over the detected preset.
+  EXPECT_LT(f1("ground --max-edge-growth 0.3", parkScan, parkTruth, "short.ply"), 0.93);
+}
+
 TEST(GroundCli, CloudWithoutRingsSuggestsTheColumnMethod) {
   test::ScratchDir dir;
   ASSERT_EQ(runSieve("--sensor tls simulate --scene park --tls-azimuth-step 2 --tls-elevation-step 1 "
