@@ -57,6 +57,13 @@ void sieveGround(benchmark::State& state, const Frame& frame, bool naive) {
   }
   sieve::RangeGroundParams params;
   params.adaptiveBreakPoints = params.meanHeightEvaluation = !naive;
+  // The preset's face test, as `sieve --sensor NAME ground` runs it (on for hdl64e).
+  const auto ground = frame.sensor.methodTables.find("ground");
+  if (ground != frame.sensor.methodTables.end()) {
+    const auto face = ground->second.find("grazing-face-slope");
+    if (face != ground->second.end() && !face->second.items.empty())
+      params.grazingFaceSlopeDeg = std::stod(face->second.items[0]);
+  }
   sieve::RangeGroundSegmenter segmenter(params);
   std::vector<std::uint8_t> classification;
   std::vector<std::uint32_t> segment;

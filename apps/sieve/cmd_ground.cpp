@@ -52,6 +52,11 @@ CommandSpec groundCommand() {
         app.add_option("--gradient-baseline", p.gradientBaseline, "m: min horizontal span of a gradient")
             ->check(CLI::Range(0.0, 5.0))
             ->capture_default_str();
+        app.add_option("--grazing-face-slope", p.grazingFaceSlopeDeg,
+                       "deg: ring and cross-ring walks nearly parallel spanning a steeper plane are not flat "
+                       "(0: off)")
+            ->check(CLI::Range(0.0, 89.0))
+            ->capture_default_str();
         app.add_option("--max-edge-length", p.image.maxEdgeLength, "m: edge limit at zero range")
             ->check(CLI::Range(0.01, 100.0))
             ->capture_default_str();
@@ -79,6 +84,10 @@ CommandSpec groundCommand() {
         app.add_option("--break-max-step", p.breakMaxStep,
                        "m: max height step to a ground neighbour for a break-point join")
             ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
+        app.add_option("--break-max-face-slope", p.breakMaxFaceSlopeDeg,
+                       "deg: a break-point join needs a segment to the ring below less steep than this")
+            ->check(CLI::Range(1.0, 90.0))
             ->capture_default_str();
         app.add_option("--max-obstacle-run-points", p.maxObstacleRunPoints,
                        "Longest ring run that break points remove as an obstacle")

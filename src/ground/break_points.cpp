@@ -42,6 +42,19 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
     return groundMeanAround(image_.pointRing[std::size_t(p)], image_.pointColumn[std::size_t(p)], mean) &&
            std::abs(cloud.points[std::size_t(p)].z - mean) < params_.breakMaxStep;
   };
+  // A point above a near-vertical face: its segment to the ring below (stage 1's walk past gradient-baseline,
+  // so a dense sensor's rings a few cm apart, offset along the wall by the width of a column, do not read as
+  // a gentle slope) is steeper than break-max-face-slope. A fixed property of the point, so the passes below
+  // stay exact.
+  const double faceSlope = std::tan(params_.breakMaxFaceSlopeDeg * 3.14159265358979323846 / 180.0);
+  const double faceSlope2 = faceSlope * faceSlope;
+  auto aboveFace = [&](std::int32_t p) {
+    const std::int32_t e = segmentEnd_[std::size_t(p) * 4 + kDown];
+    if (e < 0) return false;
+    const Point3f &a = cloud.points[std::size_t(p)], &b = cloud.points[std::size_t(e)];
+    const double dx = double(b.x) - a.x, dy = double(b.y) - a.y, dz = double(b.z) - a.z;
+    return dz * dz > faceSlope2 * (dx * dx + dy * dy);
+  };
   // Pass 0 looks at every point; a later pass only at the points whose test can have changed: those next to
   // a point that changed in the pass before (on its ring within max-column-gap, on the rings beside it within
   // a column: a superset of the points that have it as a neighbour), and the points that failed only on the
@@ -65,7 +78,7 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
           unbroken = true;
           break;
         }
-      if (!unbroken) return;
+      if (!unbroken || aboveFace(i)) return;
       (nearGround(i) ? joined : nearMisses).push_back(i);
       return;
     }

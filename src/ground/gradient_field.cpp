@@ -164,7 +164,8 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
           const int limit = std::min(kMaxSteps, available);
           end[slot] = -1;
           steepAlong[slot] = 0;
-          if (limit <= 0) continue;  // no edge that way
+          endOut[std::size_t(index[i]) * 4 + (side == 0 ? kRight : kLeft)] = -1;  // for the face test
+          if (limit <= 0) continue;                                               // no edge that way
           // The first of the next `limit` points at least the baseline away, else the farthest of them.
           unsigned far = sign > 0
                              ? farMask(x + i + 1, y + i + 1, x[i], y[i], baseline2)
@@ -173,6 +174,7 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
           const int e = i + sign * (far ? __builtin_ctz(far) + 1 : limit);
           end[slot] = wrap(e);
           steepAlong[slot] = steep(x[e] - x[i], y[e] - y[i], z[e] - z[i]);
+          endOut[std::size_t(index[i]) * 4 + (side == 0 ? kRight : kLeft)] = index[end[slot]];
         }
       }
       // A point's ring verdict: its own segments and the next ones along them.
@@ -217,6 +219,10 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   }
   // The "next pair" of a point along a walked direction is the segment of the point its own segment ends at.
   std::uint8_t* flat = flat_.data();
+  const bool testFaces = params_.grazingFaceSlopeDeg > 0;
+  const float faceCos = float(std::cos(params_.grazingFaceSlopeDeg * 3.14159265358979323846 / 180.0));
+  const float faceCos2 = faceCos * faceCos;
+  constexpr float kSinParallel2 = 0.25f;  // sin^2 30 deg: walks within 30 deg of each other horizontally
   for (std::size_t cell = 0; cell < cells; ++cell) {
     const std::int32_t p = cellPoint[cell];
     if (p < 0) continue;
@@ -228,6 +234,25 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
       isSteep = e >= 0 && (bits[e] & steepBit(d));
     }
     flat[p] = (own & kHasSegment) && !isSteep;  // no segment at all: an isolated return, never flat
+    if (!flat[p] || !testFaces) continue;
+    // Ours, grazing-face-slope: the plane the ring walk and the walk across the rings span. A wall seen at a
+    // grazing angle (down a street) is level along its ring, and a dense sensor's next ring hits it a little
+    // higher and farther along: each walk alone reads flat, and growth climbs the wall. Only where the two
+    // walks run within 30 deg of each other horizontally, as they do there; on ground seen around the sensor
+    // the ring runs across the beams and the other walk along them.
+    const std::int32_t right = endOut[std::size_t(p) * 4 + kRight], up = endOut[std::size_t(p) * 4 + kUp];
+    const std::int32_t along = right >= 0 ? right : endOut[std::size_t(p) * 4 + kLeft];
+    const std::int32_t across = up >= 0 ? up : endOut[std::size_t(p) * 4 + kDown];
+    if (along < 0 || across < 0) continue;
+    const Point3f &o = points[p], &u = points[along], &v = points[across];
+    const float ux = u.x - o.x, uy = u.y - o.y, uz = u.z - o.z, vx = v.x - o.x, vy = v.y - o.y,
+                vz = v.z - o.z;
+    const float crossHorizontal = ux * vy - uy * vx;
+    if (crossHorizontal * crossHorizontal >= kSinParallel2 * (ux * ux + uy * uy) * (vx * vx + vy * vy))
+      continue;
+    const float nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = crossHorizontal;
+    const float n2 = nx * nx + ny * ny + nz * nz;
+    if (n2 > 1e-12f && nz * nz < faceCos2 * n2) flat[p] = 0;
   }
 }
 

@@ -19,6 +19,10 @@ struct RangeGroundParams {
   bool meanHeightEvaluation = true;  // stage 4; off in the naive baseline
   double gradientThreshold = 0.4;    // gradient-threshold: |dz| / horizontal distance (0.4 ~ 22 deg)
   double gradientBaseline = 0.15;  // m, gradient-baseline: a gradient spans at least this horizontal distance
+  // deg, grazing-face-slope (ours; 0 = off): a point whose ring walk and walk across the rings run within 30
+  // deg of each other horizontally and span a plane steeper than this is not flat (a wall seen at a grazing
+  // angle by a dense sensor). On in the hdl64e and vls128 presets (docs/ground.md).
+  double grazingFaceSlopeDeg = 0.0;
   // m, seed-height-tolerance: besides [A]'s longest flat run on the seed ring, every flat run of at least
   // seed-min-run points whose mean height is within this of the longest run's seeds too (0: the longest
   // only). The longest run may lie in a pocket the growth cannot leave (between the robot's own body, whose
@@ -34,6 +38,10 @@ struct RangeGroundParams {
   int breakIterations = 64;
   // m, break-max-step: a point joins by stage 3 only within this height of the ground around it
   double breakMaxStep = 0.2;
+  // deg, break-max-face-slope: a point joins by stage 3 only when its segment to the ring below is less steep
+  // than this. Along a wall the rings of a dense sensor are level lines a few cm apart, each within
+  // break-max-step of the ring below it once that one joined: without this the joins climb the wall.
+  double breakMaxFaceSlopeDeg = 45.0;
   int maxObstacleRunPoints =
       64;  // max-obstacle-run-points: longest ring run stage 3 may take out as an obstacle
   double meanHeightThreshold = 0.15;  // m, mean-height-threshold

@@ -24,7 +24,8 @@ struct SimulatedRun {
   std::vector<sim::SimulatedScan> scans;
 };
 
-SimulatedRun simulate(const std::string& kind, int frames, std::uint64_t seed) {
+SimulatedRun simulate(const std::string& kind, int frames, std::uint64_t seed,
+                      const std::string& sensorName = "hdl32e") {
   sim::SceneOptions so;
   so.kind = kind;
   so.seed = seed;
@@ -33,7 +34,7 @@ SimulatedRun simulate(const std::string& kind, int frames, std::uint64_t seed) {
   SimulatedRun run{sim::generateScene(so), {}};
   sim::RayCaster caster(run.scene);
   sim::SpinningOptions options;
-  options.sensor = loadSensorPreset("hdl32e");
+  options.sensor = loadSensorPreset(sensorName);
   options.columns = sim::columnsForRate(options.sensor, 10);
   for (int f = 0; f < frames; ++f)
     run.scans.push_back(sim::simulateSpinningScan(run.scene, caster, options, f, seed));
@@ -44,11 +45,9 @@ struct Scored {
   eval::BinaryConfusion all, far;  // far: beyond 30 m
 };
 
-Scored score(const SimulatedRun& run, const std::string& method) {
-  RangeGroundParams params;
-  if (method == "naive") params.adaptiveBreakPoints = params.meanHeightEvaluation = false;
+Scored score(const SimulatedRun& run, RangeGroundParams params, const std::string& sensorName = "hdl32e") {
   RangeGroundSegmenter segmenter(params);
-  const SensorModel sensor = loadSensorPreset("hdl32e");
+  const SensorModel sensor = loadSensorPreset(sensorName);
   Scored s;
   std::vector<std::uint8_t> classification;
   std::vector<std::uint32_t> segment;
@@ -66,6 +65,12 @@ Scored score(const SimulatedRun& run, const std::string& method) {
     s.far += eval::scoreGround(predicted, farTruth);
   }
   return s;
+}
+
+Scored score(const SimulatedRun& run, const std::string& method) {
+  RangeGroundParams params;
+  if (method == "naive") params.adaptiveBreakPoints = params.meanHeightEvaluation = false;
+  return score(run, params);
 }
 
 TEST(RangeGround, SimulatedScenesReachTheirFloors) {
@@ -195,6 +200,26 @@ TEST(RangeGround, KittiFrameAndTiltedCopies) {
     std::printf("tilted %.0f deg about x and y: F1 %.4f\n", degrees, f);
     EXPECT_GT(f, level - 0.01) << degrees;  // measured 0.9884 (3 deg), 0.9902 (5 deg)
   }
+}
+
+// A dense sensor (VLS-128, rings 0.11 deg apart) looking down a street: the walls are level along each ring,
+// and the next ring hits them a few cm higher and farther along, so each walk alone reads flat and both
+// growth and the break-point joins climbed the walls (urban F1 0.825, precision 0.73). The face tests stop
+// that: grazing-face-slope in stage 1 (on in the vls128 and hdl64e presets), break-max-face-slope in stage 3.
+// Measured (seed 31): both off F1 0.825 (P 0.708 R 0.983), both on 0.947 (P 0.924 R 0.971); KITTI 00/000000
+// 0.9908 -> 0.9925 with the hdl64e preset.
+TEST(RangeGround, DenseRingsDoNotClimbWallsSeenAtAGrazingAngle) {
+  SimulatedRun run = simulate("urban", 1, 31, "vls128");
+  RangeGroundParams off;
+  off.breakMaxFaceSlopeDeg = 90;  // no test
+  RangeGroundParams on;
+  on.grazingFaceSlopeDeg = 45;
+  const Scored before = score(run, off, "vls128"), after = score(run, on, "vls128");
+  std::printf("vls128 urban: face tests off F1 %.4f (P %.4f), on F1 %.4f (P %.4f R %.4f)\n", before.all.f1(),
+              before.all.precision(), after.all.f1(), after.all.precision(), after.all.recall());
+  EXPECT_GT(after.all.precision(), before.all.precision() + 0.08);
+  EXPECT_GT(after.all.recall(), before.all.recall() - 0.02);  // measured 0.983 -> 0.971
+  EXPECT_GT(after.all.f1(), 0.94);
 }
 
 // The range-image segments against the sample sets' truth instances (sample_scans/, simulated). The HDL-64E
