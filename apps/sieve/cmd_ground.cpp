@@ -60,6 +60,10 @@ CommandSpec groundCommand() {
         app.add_option("--max-edge-length", p.image.maxEdgeLength, "m: edge limit at zero range")
             ->check(CLI::Range(0.01, 100.0))
             ->capture_default_str();
+        app.add_option("--ring-spacing-factor", p.image.ringSpacingFactor,
+                       "Up edges may reach this times the ring spacing on flat ground (0: off)")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
         app.add_option("--max-edge-growth", p.image.maxEdgeGrowth, "m/m: growth of the edge limit with range")
             ->check(CLI::Range(0.0, 10.0))
             ->capture_default_str();

@@ -189,6 +189,20 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
   };
   const std::int32_t* cellPoint = image.cellPoint.data();
   std::int32_t* neighbour = image.neighbour.data();
+  // Across the rings on flat ground (ours, ring-spacing-factor): a return at range r on a beam at elevation
+  // theta below the horizon lies r sin|theta| below the sensor; the next beam up, at theta', meets that level
+  // r sin|theta| / tan|theta'| - r cos theta farther out. Beams far apart (a VLP-32C's lowest, 9 deg) leave
+  // rings on flat ground farther apart than the range-adaptive limit; the up edge may then reach this times
+  // ring-spacing-factor.
+  const bool ringGeometry = params.ringSpacingFactor > 0 && int(sensor.elevationDeg.size()) == rings;
+  auto upLimit = [&](int ring, std::int32_t p) -> float {
+    if (!ringGeometry || ring + 1 >= rings) return 0.0f;
+    const double low = -sensor.elevationDeg[std::size_t(ring)] * kPi / 180,
+                 high = -sensor.elevationDeg[std::size_t(ring) + 1] * kPi / 180;
+    if (high < 0.5 * kPi / 180 || low <= high) return 0.0f;  // the next beam does not meet the ground
+    const double r = image.range[std::size_t(p)];
+    return float(params.ringSpacingFactor * (r * std::sin(low) / std::tan(high) - r * std::cos(low)));
+  };
   for (int ring = 0; ring < rings; ++ring) {
     const std::size_t rowStart = std::size_t(ring) * std::size_t(columns);
     for (int column = 0; column < columns; ++column) {
@@ -216,7 +230,14 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
           const std::size_t other =
               std::size_t(r) * std::size_t(columns) + std::size_t(image.wrapColumn(column + dc));
           if (cellPoint[other] < 0) continue;
-          if (linked(cell, other)) out[side == 0 ? kDown : kUp] = cellPoint[other];
+          bool link = linked(cell, other);
+          if (!link && ringGeometry) {
+            // The lower end's flat-ground spacing to the ring above.
+            const float geometric = side == 1 ? upLimit(ring, p) : upLimit(r, cellPoint[other]);
+            const float dx = cx[cell] - cx[other], dy = cy[cell] - cy[other], dz = cz[cell] - cz[other];
+            link = dx * dx + dy * dy + dz * dz < geometric * geometric;
+          }
+          if (link) out[side == 0 ? kDown : kUp] = cellPoint[other];
           break;
         }
       }

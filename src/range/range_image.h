@@ -16,6 +16,7 @@ struct RangeImageParams {
   double maxEdgeGrowth =
       0.3;               // m per m of range: max-edge-growth (rings spread ~ range^2 / height on flat ground)
   int maxColumnGap = 3;  // columns a left/right edge may skip over missing returns: max-column-gap
+  double ringSpacingFactor = 0;  // ring-spacing-factor: up edges may reach this times the flat-ground spacing
 };
 
 enum Direction : int { kLeft = 0, kRight = 1, kDown = 2, kUp = 3 };

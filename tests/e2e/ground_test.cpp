@@ -86,6 +86,27 @@ TEST(GroundCli, Vlp16PresetLinksItsSparseRings) {
   EXPECT_LT(f1("ground --max-edge-growth 0.3", parkScan, parkTruth, "short.ply"), 0.93);
 }
 
+// The VLP-32C preset's ring-spacing-factor 1.2: its lowest beams lie 9 deg apart, so the first rings on flat
+// ground are farther apart than the range-adaptive limit. An urban scene not used to choose it (seed 34):
+// measured F1 0.903 off, 0.934 with the preset.
+TEST(GroundCli, Vlp32cPresetLinksItsWideLowBeams) {
+  test::ScratchDir dir;
+  ASSERT_EQ(
+      runSieve("--sensor vlp32c simulate --scene urban --frames 1 --seed 34 -o " + dir.path("s")).status, 0);
+  auto f1 = [&](const std::string& options) {
+    const auto run = runSieve("--sensor vlp32c ground --bin-layout xyzir " + options + " " +
+                              dir.path("s/scans/000000.bin") + " -o " + dir.path("g.ply"));
+    EXPECT_EQ(run.status, 0) << run.err;
+    return jsonNumber(runSieve("evaluate ground --json --pred " + dir.path("g.ply") + " --truth " +
+                               dir.path("s/labels/000000.label"))
+                          .out,
+                      "f1");
+  };
+  const double preset = f1(""), off = f1("--ring-spacing-factor 0");
+  EXPECT_GT(preset, 0.92);
+  EXPECT_GT(preset, off + 0.02) << off;
+}
+
 TEST(GroundCli, CloudWithoutRingsSuggestsTheColumnMethod) {
   test::ScratchDir dir;
   ASSERT_EQ(runSieve("--sensor tls simulate --scene park --tls-azimuth-step 2 --tls-elevation-step 1 "
