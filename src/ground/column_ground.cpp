@@ -61,6 +61,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   // distances of a KITTI frame's 400,000 cells fit in the L2 cache). A partition that joins later becomes a
   // source at distance 0, and the cells it is nearer to are relaxed again, so its neighbours are tried
   // against it, as repeated rounds would.
+  // The 2-byte distances cap join-max-gap at 65,534 cells (13 km at 0.2 m; the CLI allows 10 km).
   constexpr std::uint16_t kUnreached = 0xFFFF;
   maxGapCells = std::min<std::int32_t>(maxGapCells, kUnreached - 1);
   std::vector<std::uint16_t> distance(cell.size(), kUnreached);
