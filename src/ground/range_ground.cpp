@@ -83,24 +83,7 @@ void RangeGroundSegmenter::segment(const PointCloud& cloud, const ScanOrganisati
                                    std::vector<std::uint32_t>& segment) {
   const std::size_t n = cloud.size();
   stats_ = {};
-  // Usable points: valid, beyond min-range, outside the robot's own box (design.md §2, repair 3).
-  usable_.assign(n, 0);
-  horizontal_.assign(n, 0.0f);
-  const float ox = float(sensor.extrinsicTranslation[0]), oy = float(sensor.extrinsicTranslation[1]),
-              oz = float(sensor.extrinsicTranslation[2]);
-  const float minRange2 = float(sensor.minRange * sensor.minRange);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Point3f& p = cloud.points[i];
-    if (!isValidPoint(p)) continue;
-    const float x = p.x - ox, y = p.y - oy, z = p.z - oz;
-    horizontal_[i] = std::sqrt(x * x + y * y);
-    if (x * x + y * y + z * z < minRange2) continue;
-    if (sensor.hasSelfHitBox && p.x >= sensor.selfHitMin[0] && p.x <= sensor.selfHitMax[0] &&
-        p.y >= sensor.selfHitMin[1] && p.y <= sensor.selfHitMax[1] && p.z >= sensor.selfHitMin[2] &&
-        p.z <= sensor.selfHitMax[2])
-      continue;
-    usable_[i] = 1;
-  }
+  markUsablePoints(cloud, sensor, usable_, &horizontal_);
   buildRangeImage(cloud, organisation, usable_, sensor, params_.image, image_);
   stats_.rings = image_.rings;
   stats_.columns = image_.columns;

@@ -110,10 +110,10 @@ class RangeGroundSegmenter {
   std::vector<std::int32_t> joined_, removed_, nearMisses_, changed_;
   std::vector<std::uint32_t> candidateStamp_;
   // Other per-frame buffers, kept so a stream of frames allocates nothing once they are large enough.
-  std::vector<double> breakFactor_, ringElevation_, sinUp_, cosUp_;
+  std::vector<double> breakFactor_;
+  NeighbourAngles angles_;  // the segments' beam angles
   std::vector<std::int32_t> run_;
   std::vector<std::uint32_t> segmentSizes_, segmentIdOfRoot_, segmentRenumber_, segmentParent_;
-  std::vector<double> sinAlong_, cosAlong_;
   std::vector<std::uint8_t> segmentObject_;
   // Window sums of ground heights: per ring a Fenwick tree over the columns (z sum and count), built from
   // ground_ when first needed after region growing; wherever ground_ changes afterwards,

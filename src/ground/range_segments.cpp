@@ -15,37 +15,9 @@ namespace sieve {
 void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorModel& sensor,
                                          std::vector<std::uint32_t>& segment) {
   const std::size_t n = cloud.size();
-  const int rings = image_.rings, columns = image_.columns;
   segment.assign(n, 0);
-  // Elevation step between rings: the preset's beams when they match the image, else uniform over 40 degrees.
-  std::vector<double>& ringElevation = ringElevation_;
-  ringElevation.assign(std::size_t(rings), 0.0);
-  const bool beams = int(sensor.elevationDeg.size()) == rings;
-  for (int r = 0; r < rings; ++r)
-    ringElevation[std::size_t(r)] =
-        (beams ? sensor.elevationDeg[std::size_t(r)] : -25.0 + 40.0 * r / std::max(1, rings - 1)) *
-        3.14159265358979323846 / 180.0;
-  const double theta = params_.segmentAngleDeg * 3.14159265358979323846 / 180.0;
-  const double tanTheta = std::tan(theta);
-  // sin and cos of the angle between neighbouring beams: one pair per ring pair across the rings, and (below)
-  // one per column gap along them.
-  std::vector<double>&sinUp = sinUp_, &cosUp = cosUp_;
-  sinUp.assign(std::size_t(std::max(1, rings)), 0.0);
-  cosUp.assign(std::size_t(std::max(1, rings)), 1.0);
-  for (int r = 0; r + 1 < rings; ++r) {
-    const double alpha = std::abs(ringElevation[std::size_t(r + 1)] - ringElevation[std::size_t(r)]);
-    sinUp[std::size_t(r)] = std::sin(alpha);
-    cosUp[std::size_t(r)] = std::cos(alpha);
-  }
-  // Along a ring, one pair per column gap an edge can span.
-  const int maxGap = std::max(1, params_.image.maxColumnGap);
-  std::vector<double>&sinAlong = sinAlong_, &cosAlong = cosAlong_;
-  sinAlong.assign(std::size_t(maxGap) + 1, 0.0);
-  cosAlong.assign(std::size_t(maxGap) + 1, 1.0);
-  for (int gap = 1; gap <= maxGap; ++gap) {
-    sinAlong[std::size_t(gap)] = std::sin(gap * image_.azimuthStep);
-    cosAlong[std::size_t(gap)] = std::cos(gap * image_.azimuthStep);
-  }
+  const double tanTheta = std::tan(params_.segmentAngleDeg * 3.14159265358979323846 / 180.0);
+  angles_.compute(image_, sensor, params_.image.maxColumnGap);
   // Components over the graph's edges, not the image's adjacent cells: a ring edge skips up to
   // max-column-gap empty cells, and the measured column step leaves a column empty every few hundred (2005
   // columns for the HDL-64E sample's 2000 firings: adjacent cells cut every wall there). Edges are not all
@@ -66,16 +38,7 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
       const std::int32_t q = image_.neighbourOf(p, Direction(d));
       if (!object(q)) continue;
       double sine, cosine;
-      if (d == kRight) {
-        int gap = std::abs(int(image_.pointColumn[i]) - int(image_.pointColumn[std::size_t(q)]));
-        gap = std::clamp(std::min(gap, columns - gap), 1, maxGap);
-        sine = sinAlong[std::size_t(gap)];
-        cosine = cosAlong[std::size_t(gap)];
-      } else {
-        const std::size_t lower = std::min(image_.pointRing[i], image_.pointRing[std::size_t(q)]);
-        sine = sinUp[lower];
-        cosine = cosUp[lower];
-      }
+      angles_.between(image_, p, q, Direction(d), sine, cosine);
       if (!depthClusteringJoins(image_.range[i], image_.range[std::size_t(q)], sine, cosine, tanTheta))
         continue;
       unite(parent, std::uint32_t(p), std::uint32_t(q));  // the root is the component's first point

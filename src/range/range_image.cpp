@@ -25,6 +25,65 @@ float fastAtan2(float y, float x) {
   return r;
 }
 
+void markUsablePoints(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint8_t>& usable,
+                      std::vector<float>* horizontal) {
+  const std::size_t n = cloud.size();
+  usable.assign(n, 0);
+  if (horizontal) horizontal->assign(n, 0.0f);
+  const float ox = float(sensor.extrinsicTranslation[0]), oy = float(sensor.extrinsicTranslation[1]),
+              oz = float(sensor.extrinsicTranslation[2]);
+  const float minRange2 = float(sensor.minRange * sensor.minRange);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point3f& p = cloud.points[i];
+    if (!isValidPoint(p)) continue;
+    const float x = p.x - ox, y = p.y - oy, z = p.z - oz;
+    if (horizontal) (*horizontal)[i] = std::sqrt(x * x + y * y);
+    if (x * x + y * y + z * z < minRange2) continue;
+    if (sensor.hasSelfHitBox && p.x >= sensor.selfHitMin[0] && p.x <= sensor.selfHitMax[0] &&
+        p.y >= sensor.selfHitMin[1] && p.y <= sensor.selfHitMax[1] && p.z >= sensor.selfHitMin[2] &&
+        p.z <= sensor.selfHitMax[2])
+      continue;
+    usable[i] = 1;
+  }
+}
+
+void NeighbourAngles::compute(const RangeImage& image, const SensorModel& sensor, int maxColumnGap) {
+  const int rings = image.rings;
+  const bool beams = int(sensor.elevationDeg.size()) == rings;
+  auto elevation = [&](int r) {
+    return (beams ? sensor.elevationDeg[std::size_t(r)] : -25.0 + 40.0 * r / std::max(1, rings - 1)) *
+           double(kPi) / 180.0;
+  };
+  sinUp.assign(std::size_t(std::max(1, rings)), 0.0);
+  cosUp.assign(std::size_t(std::max(1, rings)), 1.0);
+  for (int r = 0; r + 1 < rings; ++r) {
+    const double alpha = std::abs(elevation(r + 1) - elevation(r));
+    sinUp[std::size_t(r)] = std::sin(alpha);
+    cosUp[std::size_t(r)] = std::cos(alpha);
+  }
+  const int gaps = std::max(1, maxColumnGap);
+  sinAlong.assign(std::size_t(gaps) + 1, 0.0);
+  cosAlong.assign(std::size_t(gaps) + 1, 1.0);
+  for (int gap = 1; gap <= gaps; ++gap) {
+    sinAlong[std::size_t(gap)] = std::sin(gap * image.azimuthStep);
+    cosAlong[std::size_t(gap)] = std::cos(gap * image.azimuthStep);
+  }
+}
+
+void NeighbourAngles::between(const RangeImage& image, std::int32_t p, std::int32_t q, Direction d,
+                              double& sine, double& cosine) const {
+  if (d == kLeft || d == kRight) {
+    int gap = std::abs(int(image.pointColumn[std::size_t(p)]) - int(image.pointColumn[std::size_t(q)]));
+    gap = std::clamp(std::min(gap, image.columns - gap), 1, int(sinAlong.size()) - 1);
+    sine = sinAlong[std::size_t(gap)];
+    cosine = cosAlong[std::size_t(gap)];
+    return;
+  }
+  const std::size_t lower = std::min(image.pointRing[std::size_t(p)], image.pointRing[std::size_t(q)]);
+  sine = sinUp[lower];
+  cosine = cosUp[lower];
+}
+
 double medianAzimuthStep(const std::vector<float>& azimuth, const std::vector<std::uint16_t>& ring,
                          const std::vector<std::uint8_t>& usable) {
   std::vector<float> last, steps;

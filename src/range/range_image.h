@@ -60,6 +60,23 @@ struct ScanOrganisation {
   std::uint32_t width = 0;
 };
 
+// The points that take part: valid, beyond the sensor's min-range and outside its self-hit box (design.md §2,
+// repair 3; the others are noise). horizontal, when given, gets every valid point's horizontal distance from
+// the sensor origin (0 for the others). Buffers are reused.
+void markUsablePoints(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint8_t>& usable,
+                      std::vector<float>* horizontal = nullptr);
+
+// The angle between the beams of two image neighbours, as sine and cosine: per ring pair across the rings
+// (the preset's beams when they match the image, else spread evenly over 40 deg) and per column gap along a
+// ring (up to max-column-gap).
+struct NeighbourAngles {
+  std::vector<double> sinUp, cosUp, sinAlong, cosAlong;
+  void compute(const RangeImage& image, const SensorModel& sensor, int maxColumnGap);
+  // For q, the neighbour of p in direction d.
+  void between(const RangeImage& image, std::int32_t p, std::int32_t q, Direction d, double& sine,
+               double& cosine) const;
+};
+
 // usable[i]: the point takes part (valid and not noise). Sensor-frame azimuths use the preset's extrinsic.
 // Buffers in `image` are reused across calls (no allocation once they are large enough).
 void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisation,
