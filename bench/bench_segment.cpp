@@ -16,6 +16,8 @@
 
 #include "core/classes.h"
 #include "ground/column_ground.h"
+#include "ground/range_ground.h"
+#include "ground/ring_links.h"
 #include "io/cloud_io.h"
 #include "peers/cloth_simulation_filter.h"
 #include "sim/lidar_sim.h"
@@ -186,6 +188,32 @@ void BM_SieveColumnsTableOneStation1030kFast(benchmark::State& s) {
 void BM_SieveColumnsKitti(benchmark::State& s) {
   columns(s, kittiFrame(), false);
 }
+// The hdl64e preset's `sieve segment`: the ring links' range image and links, then the voxel segments with them.
+void BM_SieveColumnsKittiRingLinks(benchmark::State& state) {
+  const auto& cloud = kittiFrame();
+  if (cloud.empty()) {
+    state.SkipWithError("input not found");
+    return;
+  }
+  const sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
+  sieve::ColumnGroundParams params;
+  sieve::RingLinkParams ring;
+  ring.distance = 1.5;
+  sieve::RingLinkScratch scratch;
+  sieve::ScanOrganisation organisation;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+  sieve::ColumnGroundResult result;
+  for (auto _ : state) {
+    links.clear();
+    sieve::organiseScan(cloud, sensor, "bench", organisation);
+    sieve::findRingLinks(cloud, organisation, sensor, ring, scratch, links);
+    sieve::segmentByColumns(cloud, params, result, &links);
+    benchmark::DoNotOptimize(result.segment.data());
+  }
+  state.counters["points"] = double(cloud.size());
+  state.counters["segments"] = double(result.stats.segments);
+  state.counters["links"] = double(links.size());
+}
 void BM_SieveVoxelClustersKittiNonGround(benchmark::State& s) {
   columns(s, kittiNonGround(), false, true);  // --no-ground: Algorithm 2 alone, as the peer
 }
@@ -211,6 +239,7 @@ BENCHMARK(BM_Peer_ClothSimulationTls1700k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTableOneStation1030k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTableOneStation1030kFast)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsKitti)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SieveColumnsKittiRingLinks)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveVoxelClustersKittiNonGround)->Unit(benchmark::kMillisecond);
 
 #ifdef SIEVE_WITH_PCL

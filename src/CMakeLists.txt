@@ -11,6 +11,7 @@ add_library(sieve_lib
   ground/break_points.cpp
   ground/column_ground.cpp
   ground/scan_links.cpp
+  ground/ring_links.cpp
   ground/elevation_maps.cpp
   ground/gradient_field.cpp
   ground/mean_height.cpp

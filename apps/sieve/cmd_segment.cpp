@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "cli.h"
 #include "core/atomic_file.h"
@@ -12,7 +13,10 @@
 #include "core/errors.h"
 #include "core/log.h"
 #include "ground/column_ground.h"
+#include "ground/range_ground.h"
+#include "ground/ring_links.h"
 #include "io/scan_source.h"
+#include "range/scan_structure.h"
 
 namespace sieve::cli {
 
@@ -24,6 +28,7 @@ struct SegmentOptions {
   std::string input, output, segmentsDir, truth;
   io::ReadOptions read;
   ColumnGroundParams params;
+  RingLinkParams ringLinks;
 };
 
 std::string number(double v, int decimals = 4) {
@@ -212,6 +217,7 @@ CommandSpec segmentCommand() {
       "segment", "Voxel-column ground and 3D segments of any cloud ([B]), with a table of the segments",
       [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<SegmentOptions>();
+        CLI::App* command = &app;
         app.add_option("input", o->input, "Scan, map, folder of scans or .pcap log")->required();
         app.add_option(
                "-o,--output", o->output,
@@ -222,8 +228,17 @@ CommandSpec segmentCommand() {
         app.add_option("--truth", o->truth,
                        "SemanticKITTI .label of the input: fills the class of labels.csv");
         addColumnOptions(app, o->params, true);
+        app.add_option("--ring-link-distance", o->ringLinks.distance,
+                       "m: spinning sensors: range-image neighbours this near that pass the angle test join "
+                       "(0: off)")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
+        app.add_option("--ring-link-angle", o->ringLinks.angleDeg,
+                       "deg: depth_clustering's theta for ring links")
+            ->check(CLI::Range(0.1, 89.0))
+            ->capture_default_str();
         addReadOptions(app, o->read);
-        return [o](Context& context) {
+        return [o, command](Context& context) {
           std::error_code ec;
           // A folder or a Velodyne log gives many scans: the output is then a folder, one PLY (and its
           // segment tables, and a segment set under --segments-dir) per scan.
@@ -237,6 +252,38 @@ CommandSpec segmentCommand() {
           io::ScanSource source(files, o->read);
           io::ScanItem item;
           ColumnGroundResult result;
+          // Without --sensor, the preset the first scan fits (a spinning sensor's rings; a station or a map
+          // fits none) brings its [segment] values, as --sensor would (the command line and a config file
+          // still win). Ring links need the scan's rings.
+          std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+          RingLinkScratch scratch;
+          ScanOrganisation organisation;
+          std::optional<SensorModel> detected;
+          bool detectionDone = context.sensor.has_value();
+          auto detect = [&](const PointCloud& cloud, const std::string& file) {
+            detectionDone = true;
+            const ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
+            if (s.sensor.empty()) return;
+            detected = loadSensorPreset(s.sensor);
+            logDebug(file + ": sensor " + s.sensor + " detected");
+            applyPresetTable(*command, "segment", *detected);
+            o->params.scanLinks.origin = detected->extrinsicTranslation;
+          };
+          auto ringLinksOf = [&](const PointCloud& cloud, const std::string& file) {
+            const SensorModel* sensor = context.sensor ? &*context.sensor : detected ? &*detected : nullptr;
+            if (!sensor) {
+              logDebug(file + ": no sensor preset fits, so no ring links");
+              return;
+            }
+            if (sensor->rings <= 0) return;
+            try {
+              organiseScan(cloud, *sensor, file, organisation);
+            } catch (const UsageError&) {
+              logDebug(file + ": no ring structure, so no ring links");
+              return;
+            }
+            findRingLinks(cloud, organisation, *sensor, o->ringLinks, scratch, links);
+          };
           for (;;) {
             {
               ScopedStage stage(context.timing, "read");
@@ -248,7 +295,10 @@ CommandSpec segmentCommand() {
             const auto start = std::chrono::steady_clock::now();
             {
               ScopedStage stage(context.timing, "segment");
-              segmentByColumns(cloud, o->params, result);
+              links.clear();
+              if (!detectionDone) detect(cloud, item.source);
+              if (o->ringLinks.distance > 0) ringLinksOf(cloud, item.source);
+              segmentByColumns(cloud, o->params, result, &links);
             }
             context.timing.frameMilliseconds.push_back(
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());

@@ -172,7 +172,8 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
 
 }  // namespace
 
-void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result) {
+void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result,
+                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks) {
   const std::size_t n = cloud.size();
   result = {};
   result.classification.assign(n, code(PointClass::Noise));
@@ -420,6 +421,18 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     findScanLinks(cloud, group, params.scanLinks, links, result.stats.scanLinks);
     for (const auto& [a, b] : links) unite(parent, std::uint32_t(a), std::uint32_t(b));
   }
+  // Links between points from elsewhere (a spinning sensor's range-image neighbours: ring_links.h) join the
+  // voxels of two object points.
+  if (pointLinks)
+    for (const auto& [a, b] : *pointLinks) {
+      if (std::size_t(std::max(a, b)) >= n) continue;
+      const std::int32_t va = voxelOfPoint[a], vb = voxelOfPoint[b];
+      if (va < 0 || vb < 0 || !voxelHasObject[std::size_t(va)] || !voxelHasObject[std::size_t(vb)] ||
+          result.classification[a] == code(PointClass::Ground) ||
+          result.classification[b] == code(PointClass::Ground))
+        continue;
+      unite(parent, std::uint32_t(va), std::uint32_t(vb));
+    }
   // Segment ids by order of each component's first voxel; small ones stay 0.
   std::vector<std::size_t> componentPoints(voxels.size(), 0);
   for (std::uint32_t v = 0; v < voxels.size(); ++v)

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "../core/point_cloud.h"
@@ -65,6 +66,8 @@ struct ColumnGroundResult {
 };
 
 // Throws UsageError for a resolution out of range or a cloud wider than the voxel keys reach.
-void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result);
+// pointLinks, when given: pairs of points whose segments join when both are object points (ring_links.h).
+void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result,
+                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks = nullptr);
 
 }  // namespace sieve

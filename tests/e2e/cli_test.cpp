@@ -207,12 +207,19 @@ TEST(Cli, DefaultsFileIsCurrentAndNeutral) {
   EXPECT_EQ(printed.out, readBytes(file)) << "regenerate it: sieve defaults > configs/defaults.toml";
   ScratchDir dir;
   const std::string scan = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl32e_urban/scans/000003.bin";
+  // The HDL-32E's [sensor] table alone: a named or detected preset's [ground] and [segment] values sit below
+  // a config file, so with the whole preset the defaults file would override them (as any config file does).
+  const std::string preset = readBytes(std::string(SIEVE_SOURCE_DIR) + "/configs/hdl32e.toml");
+  const std::string sensorOnly = dir.path("hdl32e-sensor.toml");
+  writeBytes(sensorOnly, preset.substr(0, preset.find("\n[ground]")) + "\n");
   for (const std::string command : {"ground", "segment"}) {
-    ASSERT_EQ(runSieve("-q " + command + " --bin-layout xyzir " + scan + " -o " + dir.path(command + "1.ply"))
+    ASSERT_EQ(runSieve("-q --sensor " + sensorOnly + " " + command + " --bin-layout xyzir " + scan + " -o " +
+                       dir.path(command + "1.ply"))
                   .status,
               0);
-    const RunResult configured = runSieve("-q --config " + file + " " + command + " --bin-layout xyzir " +
-                                          scan + " -o " + dir.path(command + "2.ply"));
+    const RunResult configured =
+        runSieve("-q --sensor " + sensorOnly + " --config " + file + " " + command + " --bin-layout xyzir " +
+                 scan + " -o " + dir.path(command + "2.ply"));
     ASSERT_EQ(configured.status, 0) << configured.err;
     EXPECT_EQ(readBytes(dir.path(command + "1.ply")), readBytes(dir.path(command + "2.ply"))) << command;
   }

@@ -128,6 +128,26 @@ namespace {
 
 using test::runSieve;
 
+// `sieve segment` on a spinning sensor's frame: the detected preset (hdl32e) brings its ring links (and
+// link-radius 2), as --sensor hdl32e would. Sample frame 000003: mean instance IoU measured 0.603 without
+// ring links, 0.806 with them.
+TEST(SegmentCli, DetectedSpinningSensorBringsItsRingLinks) {
+  test::ScratchDir dir;
+  const std::string set = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl32e_urban";
+  const std::string scan = set + "/scans/000003.bin", truth = set + "/labels/000003.label";
+  auto iou = [&](const std::string& options, const std::string& out) {
+    const auto run = runSieve("segment --bin-layout xyzir " + options + " " + scan + " -o " + dir.path(out));
+    EXPECT_EQ(run.status, 0) << run.err;
+    return jsonNumber(runSieve("evaluate segments --json --pred " + dir.path(out) + " --truth " + truth).out,
+                      "mean_iou");
+  };
+  const double detected = iou("", "a.ply"), off = iou("--ring-link-distance 0", "c.ply");
+  EXPECT_GT(detected, off + 0.1) << off;
+  ASSERT_EQ(
+      runSieve("--sensor hdl32e segment --bin-layout xyzir " + scan + " -o " + dir.path("d.ply")).status, 0);
+  EXPECT_EQ(test::readBytes(dir.path("d.ply")), test::readBytes(dir.path("a.ply")));
+}
+
 TEST(SegmentCli, TablesAndASegmentSetWithTruthClasses) {
   test::ScratchDir dir;
   ASSERT_EQ(runSieve("--sensor hdl32e simulate --scene urban --frames 1 --seed 9 --scene-extent 60 -o " +
