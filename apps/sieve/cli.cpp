@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "core/log.h"
+#include "range/scan_structure.h"
 
 namespace sieve::cli {
 
@@ -160,6 +161,16 @@ void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& co
     if (option) setIfUnset(*option, *value, config->path, key);
   }
   if (preset) applyPresetTable(command, commandPath, *preset);
+}
+
+std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std::string& file,
+                                              CLI::App& command, const std::string& commandPath) {
+  const ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
+  if (s.sensor.empty()) return std::nullopt;
+  SensorModel preset = loadSensorPreset(s.sensor);
+  logDebug(file + ": sensor " + s.sensor + " detected");
+  applyPresetTable(command, commandPath, preset);
+  return preset;
 }
 
 void applyPresetTable(CLI::App& command, const std::string& commandPath, const SensorModel& preset) {

@@ -11,7 +11,6 @@
 #include "ground/elevation_maps.h"
 #include "ground/range_ground.h"
 #include "io/scan_source.h"
-#include "range/scan_structure.h"
 
 namespace sieve::cli {
 
@@ -177,16 +176,11 @@ CommandSpec groundCommand() {
               const SensorModel* sensor = context.sensor ? &*context.sensor : nullptr;
               if (!sensor) {
                 if (!detected) {
-                  ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
-                  if (s.sensor.empty())
+                  detected = detectSensorPreset(cloud, file, *command, "ground");
+                  if (!detected)
                     throw UsageError(file +
                                      ": no sensor preset fits this scan; give --sensor NAME|FILE, or use "
                                      "--method column for clouds without rings");
-                  detected = loadSensorPreset(s.sensor);
-                  logDebug(file + ": sensor " + s.sensor + " detected");
-                  // The detected preset's [ground] values count as if it had been named (the command line and
-                  // a config file still win).
-                  applyPresetTable(*command, "ground", *detected);
                   segmenter = RangeGroundSegmenter(o->params);
                 }
                 sensor = &*detected;

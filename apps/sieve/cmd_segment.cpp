@@ -16,7 +16,6 @@
 #include "ground/range_ground.h"
 #include "ground/ring_links.h"
 #include "io/scan_source.h"
-#include "range/scan_structure.h"
 
 namespace sieve::cli {
 
@@ -262,12 +261,8 @@ CommandSpec segmentCommand() {
           bool detectionDone = context.sensor.has_value();
           auto detect = [&](const PointCloud& cloud, const std::string& file) {
             detectionDone = true;
-            const ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
-            if (s.sensor.empty()) return;
-            detected = loadSensorPreset(s.sensor);
-            logDebug(file + ": sensor " + s.sensor + " detected");
-            applyPresetTable(*command, "segment", *detected);
-            o->params.scanLinks.origin = detected->extrinsicTranslation;
+            detected = detectSensorPreset(cloud, file, *command, "segment");
+            if (detected) o->params.scanLinks.origin = detected->extrinsicTranslation;
           };
           auto ringLinksOf = [&](const PointCloud& cloud, const std::string& file) {
             const SensorModel* sensor = context.sensor ? &*context.sensor : detected ? &*detected : nullptr;
