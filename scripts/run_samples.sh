@@ -31,14 +31,18 @@ for set in "$samples"/*/; do
   mkdir -p "$out/$name"
   "$sieve" -q ground --method "$method" --bin-layout "$layout" "$set/scans" -o "$out/$name"
   "$sieve" evaluate ground --pred "$out/$name" --truth "$set/labels" | tail -n 1 | sed "s/^ */   ground vs truth (P R F1 IoU acc err kappa): /"
-  # Objects: the range-image segments of `ground` for spinning sensors; for the station, `segment` with the
-  # preset's scan links (voxel segments, a table of them beside each cloud).
-  objects="$out/$name"
+  # Objects: for spinning sensors the range-image segments of `ground`, and the voxel segments of `segment` (with
+  # the detected preset's ring links); for the station, `segment` with the preset's scan links. The voxel segments
+  # come with a table of them beside each cloud.
   if [ "$method" = column ]; then
-    objects="$out/${name}_segments"
-    "$sieve" -q --sensor tls segment --bin-layout "$layout" "$set/scans" -o "$objects"
+    "$sieve" -q --sensor tls segment --bin-layout "$layout" "$set/scans" -o "$out/${name}_segments"
+  else
+    "$sieve" evaluate segments --pred "$out/$name" --truth "$set/labels" | head -n 1 |
+      sed "s/^segments: /   range-image objects vs truth: /"
+    "$sieve" -q segment --bin-layout "$layout" "$set/scans" -o "$out/${name}_segments"
   fi
-  "$sieve" evaluate segments --pred "$objects" --truth "$set/labels" | head -n 1 | sed "s/^segments: /   objects vs truth: /"
+  "$sieve" evaluate segments --pred "$out/${name}_segments" --truth "$set/labels" | head -n 1 |
+    sed "s/^segments: /   voxel objects vs truth: /"
 done
 if [ "$found" = 0 ]; then
   echo "no sample scans in $samples (scripts/make_sample_scans.sh makes them)" >&2
@@ -46,4 +50,4 @@ if [ "$found" = 0 ]; then
 fi
 echo
 echo "outputs: $out/<set>/*.ply (x y z intensity classification segment per point), $out/*_segments/ (voxel"
-echo "segments of the station with their tables, *.segments.csv/json), $out/*.info.jsonl"
+echo "segments with their tables, *.segments.csv/json), $out/*.info.jsonl"
