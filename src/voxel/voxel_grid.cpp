@@ -119,11 +119,11 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   for (const Run& run : runs) {
     const std::int32_t v = voxelOfPoint_[run.first];
     voxels_[std::size_t(v)].key = {run.x, run.y, run.z};
-    const double floor = run.z * resolution;
+    const double voxelFloor = run.z * resolution;
     Sums sum = sums[std::size_t(v)];
     for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
       voxelOfPoint_[i] = v;
-      const double z = double(cloud.points[i].z) - floor;
+      const double z = double(cloud.points[i].z) - voxelFloor;
       sum.z += z;
       sum.zz += z * z;
     }

@@ -1,5 +1,6 @@
 // A sparse voxel grid keyed by integer coordinates ([B] §2.2; design.md §4): per voxel the point count, the
-// mean and the second moment of z, accumulated incrementally, and the points it holds.
+// mean and the second moment of z (accumulated from sums shifted to the voxel's floor), and the points it
+// holds.
 #pragma once
 
 #include <cstdint>
@@ -18,7 +19,7 @@ struct Voxel {
   VoxelKey key;
   std::uint32_t count = 0;
   float meanZ = 0;
-  float m2z = 0;                 // sum of squared deviations of z from the mean (Welford)
+  float m2z = 0;                 // sum of squared deviations of z from the mean
   std::uint32_t firstPoint = 0;  // the voxel's points are pointOrder[firstPoint .. firstPoint + count)
 };
 
