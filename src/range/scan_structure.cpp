@@ -96,7 +96,10 @@ double elevationFit(const PointCloud& cloud, const SensorModel& sensor) {
   // a real scan of this sensor scores near 1, anything else near 0.
   std::size_t valid = 0;
   long long score = 0;
-  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 50000);
+  // 10,000 points spread over the cloud: the score's standard error is then about 0.01 against the 0.5 it is
+  // judged by. Detection fits every preset, and `segment` detects on every run without --sensor (50,000
+  // points a preset took 35 ms of a 1.4 M-point station's run).
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 10000);
   for (std::size_t i = 0; i < cloud.size(); i += stride) {
     const auto& p = cloud.points[i];
     if (!isValidPoint(p)) continue;
