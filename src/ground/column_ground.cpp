@@ -32,11 +32,12 @@ struct Column {
 // quadratic in the partitions. Partitions farther than maxGapCells from the ground never join; that also
 // bounds each re-relaxation. Returns the partitions joined.
 //
-// Its own function over plain arrays: inside segmentByColumns the loop's state lived on the stack.
+// Its own function over plain arrays: inside segmentByColumns the loop's state lived on the stack. It needs
+// no column index: columnCell (each column's cell, ascending) is searched for the few cells it reaches that
+// hold undecided columns.
 std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
-                                       const std::vector<std::uint32_t>& columnCell,
-                                       const std::vector<std::int32_t>& cell, std::int64_t width,
-                                       std::int64_t height, std::int64_t border,
+                                       const std::vector<std::uint32_t>& columnCell, std::size_t cells,
+                                       std::int64_t width, std::int64_t height, std::int64_t border,
                                        const std::array<std::ptrdiff_t, 8>& around, std::size_t partitions,
                                        double heightThreshold, std::int32_t maxGapCells,
                                        std::vector<std::uint8_t>& groundPartition) {
@@ -56,18 +57,17 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
     for (std::size_t k = 0; k < columns.size(); ++k)
       if (columns[k].partition >= 0) members[fill[std::size_t(columns[k].partition)]++] = std::uint32_t(k);
   }
-  // Per cell the breadth-first steps to its nearest source column, and that column's elevation (what the
-  // test needs of it): two arrays, so the check made for every neighbour reads only 2 bytes a cell (the
-  // distances of a KITTI frame's 400,000 cells fit in the L2 cache). A partition that joins later becomes a
-  // source at distance 0, and the cells it is nearer to are relaxed again, so its neighbours are tried
-  // against it, as repeated rounds would.
+  // Per cell the breadth-first steps to its nearest source column, 2 bytes: the check made for every
+  // neighbour reads only these (the distances of a KITTI frame's 400,000 cells fit in the L2 cache), and the
+  // source's elevation travels with the FIFO entries. A partition that joins later becomes a source at
+  // distance 0, and the cells it is nearer to are relaxed again, so its neighbours are tried against it, as
+  // repeated rounds would.
   // The 2-byte distances cap join-max-gap at 65,534 cells (13 km at 0.2 m; the CLI allows 10 km).
   constexpr std::uint16_t kUnreached = 0xFFFF;
   maxGapCells = std::min<std::int32_t>(maxGapCells, kUnreached - 1);
-  std::vector<std::uint16_t> distance(cell.size(), kUnreached);
-  std::vector<float> sourceElevation(cell.size());
-  // Cells holding a column of a partition not (yet) ground: a byte each, read before the column index.
-  std::vector<std::uint8_t> undecided(cell.size(), 0);
+  std::vector<std::uint16_t> distance(cells, kUnreached);
+  // Cells holding a column of a partition not (yet) ground: a byte each, read before columnCell is searched.
+  std::vector<std::uint8_t> undecided(cells, 0);
   for (std::size_t k = 0; k < columns.size(); ++k)
     if (partitionOf[k] >= 0 && !groundPartition[std::size_t(partitionOf[k])]) undecided[columnCell[k]] = 1;
   // The sweep only matters where it can still reach an undecided column within maxGapCells. A cell at least
@@ -82,7 +82,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
                                           std::numeric_limits<std::int32_t>::max() / 2);
   for (std::size_t k = 0; k < columns.size(); ++k)
     if (undecided[columnCell[k]]) {
-      const std::int64_t x = std::int64_t(columnCell[k]) % width, y = std::int64_t(columnCell[k]) / width;
+      const std::int64_t y = std::int64_t(columnCell[k]) % height, x = std::int64_t(columnCell[k]) / height;
       blockDistance[std::size_t((y / kBlock) * blocksX + x / kBlock)] = 0;
     }
   for (int pass = 0; pass < 2; ++pass)
@@ -101,17 +101,24 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
         from(bx + 1, by + dy);
       }
     }
-  for (std::int64_t y = 0; y < height; ++y)
-    for (std::int64_t x = 0; x < width; ++x) {
+  for (std::int64_t x = 0; x < width; ++x)
+    for (std::int64_t y = 0; y < height; ++y) {
       const std::int64_t b = blockDistance[std::size_t((y / kBlock) * blocksX + x / kBlock)];
       const std::int64_t far = b == 0 ? 0 : (b - 1) * kBlock + 1, start = std::int64_t(maxGapCells) - far + 1;
       const bool inBorder = x < border || y < border || x >= width - border || y >= height - border;
-      distance[std::size_t(y * width + x)] =
+      distance[std::size_t(x * height + y)] =
           inBorder || start <= 0 ? 0 : std::uint16_t(std::min<std::int64_t>(kUnreached, start));
     }
-  // A FIFO holding [head, tail); cells are queued again when a nearer source reaches them. Room for the
-  // pushes ahead is made before they happen.
-  std::vector<std::uint32_t> frontier(1 << 16);
+  // A FIFO holding [head, tail). Each entry carries the steps and the source elevation it reached its cell
+  // with, so no cell stores its source. A cell is queued again when a nearer source reaches it; the older
+  // entry is then stale (its steps are no longer the cell's) and is skipped. Room for the pushes ahead is
+  // made before they happen.
+  struct Entry {
+    std::uint32_t cell;
+    std::uint16_t steps;
+    float sourceElevation;
+  };
+  std::vector<Entry> frontier(1 << 14);
   std::size_t head = 0, tail = 0;
   auto makeRoom = [&](std::size_t pushes) {
     if (tail + pushes <= frontier.size()) return;
@@ -130,35 +137,35 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
     for (std::uint32_t m = memberStart[partition]; m < memberStart[partition + 1]; ++m) {
       const std::uint32_t k = members[m], at = columnCell[k];
       distance[at] = 0;
-      sourceElevation[at] = elevation[k];
       undecided[at] = 0;
-      frontier[tail++] = at;
+      frontier[tail++] = {at, 0, elevation[k]};
     }
   };
   for (std::size_t p = 0; p < partitions; ++p)
     if (groundPartition[p]) addSources(p);
   std::size_t joined = 0;
-  const std::int32_t* cellColumn = cell.data();
   while (head < tail) {
     makeRoom(around.size());
-    const std::uint32_t at = frontier[head++];
-    const std::int32_t step = distance[at] + 1;
+    const Entry entry = frontier[head++];
+    const std::uint32_t at = entry.cell;
+    if (entry.steps != distance[at]) continue;  // stale
+    const std::int32_t step = entry.steps + 1;
     if (step > maxGapCells) continue;
-    const float source = sourceElevation[at];
+    const float source = entry.sourceElevation;
     std::uint16_t* const steps = distance.data();
-    float* const sources = sourceElevation.data();
-    std::uint32_t* queue = frontier.data();
+    Entry* queue = frontier.data();
     for (const std::ptrdiff_t offset : around) {
       const std::uint32_t to = std::uint32_t(std::ptrdiff_t(at) + offset);
       if (steps[to] <= step) continue;
       steps[to] = std::uint16_t(step);
-      sources[to] = source;
-      queue[tail++] = to;
+      queue[tail++] = {to, std::uint16_t(step), source};
       if (!undecided[to]) continue;
-      const std::int32_t k = cellColumn[to];
-      const std::int32_t partition = partitionOf[std::size_t(k)];
+      // columnCell is ascending (columns and cells both in x-major order).
+      const std::size_t k =
+          std::size_t(std::lower_bound(columnCell.begin(), columnCell.end(), to) - columnCell.begin());
+      const std::int32_t partition = partitionOf[k];
       if (groundPartition[std::size_t(partition)]) continue;
-      if (std::abs(elevation[std::size_t(k)] - source) < heightThreshold) {
+      if (std::abs(elevation[k] - source) < heightThreshold) {
         groundPartition[std::size_t(partition)] = 1;
         ++joined;
         addSources(std::size_t(partition));
@@ -189,6 +196,12 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
 
   // Columns: voxels sorted by (x, y, z) come column after column, bottom up.
   std::vector<Column> columns;
+  {
+    std::size_t count = 0;  // reserved exactly: doubling would leave up to half of it unused at the peak
+    for (std::size_t v = 0; v < voxels.size(); ++v)
+      count += v == 0 || voxels[v].key.x != voxels[v - 1].key.x || voxels[v].key.y != voxels[v - 1].key.y;
+    columns.reserve(count);
+  }
   for (std::uint32_t v = 0; v < voxels.size();) {
     Column c;
     c.x = voxels[v].key.x;
@@ -234,20 +247,25 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   if (width * height > 400000000LL)  // also keeps cell indices within 32 bits
     throw UsageError("the cloud covers more than 4e8 columns of " + std::to_string(params.resolution) +
                      " m; use a coarser res");
-  std::vector<std::int32_t> cell(std::size_t(width * height), -1);
+  const std::size_t cells = std::size_t(width * height);
   auto cellIndex = [&](std::int64_t x, std::int64_t y) {
-    return std::size_t((y - minY + border) * width + (x - minX + border));
+    return std::size_t((x - minX + border) * height + (y - minY + border));
   };
+  std::vector<std::int32_t> cell;
+  auto buildCellIndex = [&] {
+    cell.assign(cells, -1);
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      cell[cellIndex(columns[k].x, columns[k].y)] = std::int32_t(k);
+  };
+  buildCellIndex();
   // The 8 neighbours in the order dy = -1..1, dx = -1..1.
   std::array<std::ptrdiff_t, 8> around{};
   {
     int k = 0;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx)
-        if (dx != 0 || dy != 0) around[std::size_t(k++)] = std::ptrdiff_t(dy * width + dx);
+        if (dx != 0 || dy != 0) around[std::size_t(k++)] = std::ptrdiff_t(dx * height + dy);
   }
-  for (std::size_t k = 0; k < columns.size(); ++k)
-    cell[cellIndex(columns[k].x, columns[k].y)] = std::int32_t(k);
 
   // Flat partitions: 8-connected flat cells whose elevations differ by less than height-threshold.
   std::vector<std::size_t> partitionSize;
@@ -286,10 +304,15 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       std::vector<std::uint32_t> columnCell(columns.size());
       for (std::size_t k = 0; k < columns.size(); ++k)
         columnCell[k] = std::uint32_t(cellIndex(columns[k].x, columns[k].y));
+      // The sweep finds columns through columnCell, so the column index is let go meanwhile: the sweep's
+      // own per-cell arrays are the peak of a spinning frame's memory (KITTI: 396,000 cells for 20,000
+      // columns).
+      std::vector<std::int32_t>().swap(cell);
       result.stats.joinedPartitions = joinPartitionsNearestFirst(
-          columns, columnCell, cell, width, height, border, around, partitionSize.size(),
+          columns, columnCell, cells, width, height, border, around, partitionSize.size(),
           params.heightThreshold, std::int32_t(std::ceil(params.joinMaxGap / params.resolution)),
           groundPartition);
+      buildCellIndex();
     }
   }
 
@@ -386,7 +409,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   std::vector<std::ptrdiff_t> ahead;
   for (std::int64_t dx = 0; dx <= link; ++dx)
     for (std::int64_t dy = -link; dy <= link; ++dy)
-      if (dx > 0 || dy > 0) ahead.push_back(std::ptrdiff_t(dy * width + dx));
+      if (dx > 0 || dy > 0) ahead.push_back(std::ptrdiff_t(dx * height + dy));
   for (std::size_t k = 0; k < columns.size(); ++k) {
     const Column& c = columns[k];
     const std::uint32_t end =
