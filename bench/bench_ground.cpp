@@ -56,7 +56,6 @@ void sieveGround(benchmark::State& state, const Frame& frame, bool naive) {
     return;
   }
   sieve::RangeGroundParams params;
-  params.adaptiveBreakPoints = params.meanHeightEvaluation = !naive;
   // The preset's face test, as `sieve --sensor NAME ground` runs it (on for hdl64e).
   const auto ground = frame.sensor.methodTables.find("ground");
   if (ground != frame.sensor.methodTables.end()) {
@@ -64,7 +63,7 @@ void sieveGround(benchmark::State& state, const Frame& frame, bool naive) {
     if (face != ground->second.end() && !face->second.items.empty())
       params.grazingFaceSlopeDeg = std::stod(face->second.items[0]);
   }
-  sieve::RangeGroundSegmenter segmenter(params);
+  sieve::RangeGroundSegmenter segmenter(naive ? sieve::naiveBaseline(params) : params);
   std::vector<std::uint8_t> classification;
   std::vector<std::uint32_t> segment;
   sieve::ScanOrganisation organisation;

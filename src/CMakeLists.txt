@@ -4,6 +4,7 @@ add_library(sieve_lib
   core/classes.cpp
   core/config.cpp
   core/log.cpp
+  core/plane_fit.cpp
   core/point_cloud.cpp
   core/timing.cpp
   eval/evaluate.cpp

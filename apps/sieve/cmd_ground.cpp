@@ -78,6 +78,11 @@ CommandSpec groundCommand() {
         app.add_option("--seed-min-run", p.seedMinRun, "points: shortest extra seed run")
             ->check(CLI::Range(1, 100000))
             ->capture_default_str();
+        app.add_option("--plane-seed-tolerance", p.planeSeedTolerance,
+                       "m: unreached flat runs of the higher rings within this of the grown ground's plane "
+                       "seed too (0: off)")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
         app.add_option("--break-lambda", p.breakLambdaDeg, "deg: Borges-Aldon lambda of the break-point test")
             ->check(CLI::Range(0.5, 89.0))
             ->capture_default_str();
@@ -90,6 +95,10 @@ CommandSpec groundCommand() {
             ->capture_default_str();
         app.add_option("--break-max-face-slope", p.breakMaxFaceSlopeDeg,
                        "deg: a break-point join needs a segment to the ring below less steep than this")
+            ->check(CLI::Range(1.0, 90.0))
+            ->capture_default_str();
+        app.add_option("--break-max-foot-slope", p.breakMaxFootSlopeDeg,
+                       "deg: a break-point join needs a segment to the ring above less steep than this")
             ->check(CLI::Range(1.0, 90.0))
             ->capture_default_str();
         app.add_option("--max-obstacle-run-points", p.maxObstacleRunPoints,
@@ -128,10 +137,7 @@ CommandSpec groundCommand() {
         return [o, command](Context& context) {
           o->column.minSegmentPoints = o->params.minSegmentPoints;
           applySensorToColumns(context, o->column);
-          if (o->method == "naive") {
-            o->params.adaptiveBreakPoints = false;
-            o->params.meanHeightEvaluation = false;
-          }
+          if (o->method == "naive") o->params = naiveBaseline(o->params);
           std::error_code ec;
           // A folder or a Velodyne log gives many scans: the output is then a folder of one PLY per scan.
           const bool folder = holdsManyScans(o->input);

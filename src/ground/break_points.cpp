@@ -44,16 +44,25 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
   };
   // A point above a near-vertical face: its segment to the ring below (stage 1's walk past gradient-baseline,
   // so a dense sensor's rings a few cm apart, offset along the wall by the width of a column, do not read as
-  // a gentle slope) is steeper than break-max-face-slope. A fixed property of the point, so the passes below
-  // stay exact.
-  const double faceSlope = std::tan(params_.breakMaxFaceSlopeDeg * 3.14159265358979323846 / 180.0);
-  const double faceSlope2 = faceSlope * faceSlope;
-  auto aboveFace = [&](std::int32_t p) {
-    const std::int32_t e = segmentEnd_[std::size_t(p) * 4 + kDown];
+  // a gentle slope) is steeper than break-max-face-slope. A point at the foot of one: its segment to the ring
+  // above is steeper than break-max-foot-slope. Where a ring meets a wall it runs along the wall's foot, a
+  // level line within break-max-step of the ground in front, and the ring below it is on that ground: only
+  // the wall above tells it from the ground. Fixed properties of the point, so the passes below stay exact.
+  auto squaredTangent = [](double degrees) {
+    const double t = std::tan(degrees * 3.14159265358979323846 / 180.0);
+    return t * t;
+  };
+  const double faceSlope2 = squaredTangent(params_.breakMaxFaceSlopeDeg),
+               footSlope2 = squaredTangent(params_.breakMaxFootSlopeDeg);
+  auto steeperThan = [&](std::int32_t p, Direction d, double slope2) {
+    const std::int32_t e = segmentEnd_[std::size_t(p) * 4 + d];
     if (e < 0) return false;
     const Point3f &a = cloud.points[std::size_t(p)], &b = cloud.points[std::size_t(e)];
     const double dx = double(b.x) - a.x, dy = double(b.y) - a.y, dz = double(b.z) - a.z;
-    return dz * dz > faceSlope2 * (dx * dx + dy * dy);
+    return dz * dz > slope2 * (dx * dx + dy * dy);
+  };
+  auto onFace = [&](std::int32_t p) {
+    return steeperThan(p, kDown, faceSlope2) || steeperThan(p, kUp, footSlope2);
   };
   // Pass 0 looks at every point; a later pass only at the points whose test can have changed: those next to
   // a point that changed in the pass before (on its ring within max-column-gap, on the rings beside it within
@@ -78,7 +87,7 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
           unbroken = true;
           break;
         }
-      if (!unbroken || aboveFace(i)) return;
+      if (!unbroken || onFace(i)) return;
       (nearGround(i) ? joined : nearMisses).push_back(i);
       return;
     }

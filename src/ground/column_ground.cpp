@@ -9,6 +9,7 @@
 
 #include "../core/classes.h"
 #include "../core/errors.h"
+#include "../core/plane_fit.h"
 #include "../core/union_find.h"
 #include "../voxel/voxel_grid.h"
 
@@ -334,8 +335,8 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       for (std::size_t k = 0; k < columns.size(); ++k) {
         if (!groundColumn[k]) continue;
         const Column& c = columns[k];
-        // Sums for z = a + b dx + c dy over the neighbours, in cell units around this column.
-        double count = 0, sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0;
+        // z = a + b dx + c dy over the neighbours, in cell units around this column.
+        PlaneSums sums;
         for (int dy = -reach; dy <= reach; ++dy) {
           const std::int64_t y = std::int64_t(c.y) + dy;
           if (y < minY || y > maxY) continue;
@@ -344,24 +345,12 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
             if ((dx == 0 && dy == 0) || x < minX || x > maxX) continue;
             const std::int32_t other = cell[cellIndex(x, y)];
             if (other < 0 || !groundColumn[std::size_t(other)]) continue;
-            const double z = columns[std::size_t(other)].elevation;
-            count += 1;
-            sx += dx;
-            sy += dy;
-            sz += z;
-            sxx += dx * dx;
-            syy += dy * dy;
-            sxy += dx * dy;
-            sxz += dx * z;
-            syz += dy * z;
+            sums.add(dx, dy, columns[std::size_t(other)].elevation);
           }
         }
         constexpr double kMinPlaneColumns = 6;  // fewer neighbours fit no trustworthy plane
-        if (count < kMinPlaneColumns) continue;
-        Eigen::Matrix3d a;
-        a << count, sx, sy, sx, sxx, sxy, sy, sxy, syy;
-        const Eigen::Vector3d b(sz, sxz, syz);
-        const Eigen::Vector3d plane = a.ldlt().solve(b);
+        double plane[3];
+        if (sums.count < kMinPlaneColumns || !sums.solve(plane[0], plane[1], plane[2])) continue;
         if (double(c.elevation) - plane[0] > params.surfaceTolerance) {
           demoted[k] = 1;
           ++removed;

@@ -28,7 +28,11 @@ struct RangeGroundParams {
   // only). The longest run may lie in a pocket the growth cannot leave (between the robot's own body, whose
   // returns are noise, and a car parked beside it): the other runs around the sensor reach the rest.
   double seedHeightTolerance = 0.3;
-  int seedMinRun = 8;            // points, seed-min-run: shortest extra seed run
+  int seedMinRun = 8;  // points, seed-min-run: shortest extra seed run
+  // m, plane-seed-tolerance (ours; 0 = off): after growth, flat runs of seed-min-run points on the higher
+  // rings that growth did not reach seed too when they lie within this of the plane through the grown ground
+  // (ground behind a car parked beside the sensor; region_growing.cpp).
+  double planeSeedTolerance = 0.3;
   double breakLambdaDeg = 10.0;  // deg, break-lambda: Borges-Aldon's lambda
   double rangeSigma = -1;        // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
   // break-iterations: passes of stage 3 at most. Each pass moves the ground one point further along a ring
@@ -42,6 +46,10 @@ struct RangeGroundParams {
   // than this. Along a wall the rings of a dense sensor are level lines a few cm apart, each within
   // break-max-step of the ring below it once that one joined: without this the joins climb the wall.
   double breakMaxFaceSlopeDeg = 45.0;
+  // deg, break-max-foot-slope: ... and its segment to the ring above less steep than this. Where a ring meets
+  // a wall it runs along the wall's foot, within break-max-step of the ground in front; the wall above is
+  // what tells it apart (simulated urban VLS-128 0.947 -> 0.980, HDL-64E 0.985 -> 0.994; docs/ground.md).
+  double breakMaxFootSlopeDeg = 75.0;
   int maxObstacleRunPoints =
       64;  // max-obstacle-run-points: longest ring run stage 3 may take out as an obstacle
   double meanHeightThreshold = 0.15;  // m, mean-height-threshold
@@ -51,6 +59,15 @@ struct RangeGroundParams {
   double segmentAngleDeg = 10.0;      // deg, segment-angle: depth_clustering's theta for joining neighbours
   int minSegmentPoints = 10;          // min-segment-points: smaller components stay unsegmented (0)
 };
+
+// [A]'s naive baseline from the given parameters: gradient threshold and region growing from the seed ring
+// only (no break points, no mean height evaluation, no plane seeds).
+inline RangeGroundParams naiveBaseline(RangeGroundParams params) {
+  params.adaptiveBreakPoints = false;
+  params.meanHeightEvaluation = false;
+  params.planeSeedTolerance = 0;
+  return params;
+}
 
 struct RangeGroundStats {
   int rings = 0, columns = 0;
@@ -81,6 +98,7 @@ class RangeGroundSegmenter {
  private:
   void computeGradients(const PointCloud& cloud);
   void growRegion(const PointCloud& cloud);
+  void seedOnGroundPlane(const PointCloud& cloud, int seedRing);
   // Grows the ground from the points on stack_ over edges to points below the gradient threshold; the points
   // it adds are appended to `grown` when given.
   std::size_t growFromStack(std::vector<std::int32_t>* grown = nullptr);

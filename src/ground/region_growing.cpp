@@ -2,9 +2,11 @@
 // longest run of consecutive points on the lowest ring with returns whose gradient is below the threshold
 // (and, ours, the other long flat runs of that ring at its height: see seed-height-tolerance); the region
 // grows over the graph's edges to points below the threshold, with an explicit stack ([A] notes recursion
-// overflows on full scans).
+// overflows on full scans). Then (ours, plane-seed-tolerance) the flat runs of the higher rings that lie on
+// the plane of the grown ground but were not reached seed too.
 #include <cmath>
 
+#include "../core/plane_fit.h"
 #include "range_ground.h"
 
 namespace sieve {
@@ -70,6 +72,64 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
   }
   stats_.seeds = stack_.size();
   stats_.grown = stack_.size() + growFromStack();
+  if (params_.planeSeedTolerance > 0) seedOnGroundPlane(cloud, seedRing);
+}
+
+// Ours, plane-seed-tolerance: ground the seed ring cannot see. A car parked beside the sensor takes the
+// lowest rings on its side, and the ground beyond it shows only on higher rings, whose runs there end at the
+// car's edges: no edge joins them to the grown ground (a simulated HDL-32E street, seed 35: F1 0.877, the
+// half of the street behind the car missed). Such a run seeds when it is long (seed-min-run points, all flat
+// and not yet ground), every point lies within the tolerance of the least-squares plane through the grown
+// ground, and none stands more than that above a ground point in the cell below it: a fence top seen above
+// the ground in front of it, on a hillside where the plane runs through it, is not ground. Rings bottom up;
+// growth resumes from each run, so a run it reaches is not seeded again.
+void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRing) {
+  const std::size_t n = cloud.size();
+  // The plane of the ground, relative to the first ground point (conditioning).
+  PlaneSums sums;
+  double originX = 0, originY = 0, originZ = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!ground_[i]) continue;
+    const Point3f& p = cloud.points[i];
+    if (sums.count == 0) {
+      originX = p.x;
+      originY = p.y;
+      originZ = p.z;
+    }
+    sums.add(p.x - originX, p.y - originY, p.z - originZ);
+  }
+  constexpr double kMinPlanePoints = 100;  // fewer grown points fit no plane worth trusting
+  double plane[3];
+  if (sums.count < kMinPlanePoints || !sums.solve(plane[0], plane[1], plane[2])) return;
+  const double tolerance = params_.planeSeedTolerance;
+  const int columns = image_.columns;
+  const Point3f* points = cloud.points.data();
+  for (int ring = seedRing + 1; ring < image_.rings; ++ring) {
+    const std::int32_t* row = &image_.cellPoint[std::size_t(ring) * std::size_t(columns)];
+    const std::int32_t* below = &image_.cellPoint[std::size_t(ring - 1) * std::size_t(columns)];
+    auto candidate = [&](int c) {
+      const std::int32_t p = row[image_.wrapColumn(c)];
+      if (p < 0 || !flat_[std::size_t(p)] || ground_[std::size_t(p)]) return false;
+      const Point3f& q = points[p];
+      const double onPlane = originZ + plane[0] + plane[1] * (q.x - originX) + plane[2] * (q.y - originY);
+      if (std::abs(q.z - onPlane) > tolerance) return false;
+      const std::int32_t under = below[image_.wrapColumn(c)];
+      return !(under >= 0 && ground_[std::size_t(under)] && q.z - points[under].z > tolerance);
+    };
+    for (int c = 0; c < columns; ++c) {
+      if (!candidate(c) || candidate(c - 1)) continue;  // runs start after a column that is not one
+      int length = 0;
+      while (length < columns && candidate(c + length)) ++length;
+      if (length < params_.seedMinRun) continue;
+      for (int k = 0; k < length; ++k) {
+        const std::int32_t p = row[image_.wrapColumn(c + k)];
+        ground_[std::size_t(p)] = 1;
+        stack_.push_back(p);
+      }
+      stats_.seeds += std::size_t(length);
+      stats_.grown += std::size_t(length) + growFromStack();
+    }
+  }
 }
 
 std::size_t RangeGroundSegmenter::growFromStack(std::vector<std::int32_t>* grownPoints) {

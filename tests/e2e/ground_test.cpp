@@ -58,13 +58,12 @@ TEST(GroundCli, OutputContractScoresAndDeterminism) {
 }
 
 // The VLP-16 preset's longer edges (max-edge-growth 0.45): at its 0.7 m mounting height the rings lie 5 m
-// apart at 10 m, which the default 0.3 m/m leaves unlinked. A rural scene not used to choose the value (seed
-// 33: measured F1 0.873 at 0.3, 0.933 with the preset) and the sample park (0.915 -> 0.973). A sensor
-// detected from the data brings its preset's [ground] values as if it had been named.
+// apart at 10 m, which the default 0.3 m/m leaves unlinked. Rural scenes not used to choose the value (seeds
+// 33 and 34: measured F1 0.928 / 0.869 at 0.3, 0.938 / 0.920 with the preset; before the plane seeds 0.873 ->
+// 0.933 on seed 33) and the sample park (0.972 -> 0.976). A sensor detected from the data brings its preset's
+// [ground] values as if it had been named.
 TEST(GroundCli, Vlp16PresetLinksItsSparseRings) {
   test::ScratchDir dir;
-  ASSERT_EQ(runSieve("--sensor vlp16 simulate --scene rural --frames 1 --seed 33 -o " + dir.path("s")).status,
-            0);
   auto f1 = [&](const std::string& options, const std::string& scan, const std::string& truth,
                 const std::string& out) {
     const auto run = runSieve(options + " --bin-layout xyzir " + scan + " -o " + dir.path(out));
@@ -72,24 +71,37 @@ TEST(GroundCli, Vlp16PresetLinksItsSparseRings) {
     return jsonNumber(runSieve("evaluate ground --json --pred " + dir.path(out) + " --truth " + truth).out,
                       "f1");
   };
-  const std::string scan = dir.path("s/scans/000000.bin"), truth = dir.path("s/labels/000000.label");
-  const double preset = f1("--sensor vlp16 ground", scan, truth, "a.ply");
-  const double shortEdges = f1("--sensor vlp16 ground --max-edge-growth 0.3", scan, truth, "b.ply");
-  EXPECT_GT(preset, 0.92);
-  EXPECT_GT(preset, shortEdges + 0.04) << shortEdges;
+  double presetSum = 0, shortSum = 0;
+  for (const char* seed : {"33", "34"}) {
+    const std::string s = dir.path(std::string("s") + seed);
+    ASSERT_EQ(
+        runSieve(std::string("--sensor vlp16 simulate --scene rural --frames 1 --seed ") + seed + " -o " + s)
+            .status,
+        0);
+    const std::string scan = s + "/scans/000000.bin", truth = s + "/labels/000000.label";
+    const double preset = f1("--sensor vlp16 ground", scan, truth, "a.ply");
+    EXPECT_GT(preset, 0.9) << seed;
+    presetSum += preset;
+    shortSum += f1("--sensor vlp16 ground --max-edge-growth 0.3", scan, truth, "b.ply");
+  }
+  EXPECT_GT(presetSum / 2, shortSum / 2 + 0.02) << shortSum / 2;
   const std::string park = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/vlp16_park";
   const std::string parkScan = park + "/scans/000000.bin", parkTruth = park + "/labels/000000.label";
-  EXPECT_GT(f1("--sensor vlp16 ground", parkScan, parkTruth, "named.ply"), 0.96);
+  const double named = f1("--sensor vlp16 ground", parkScan, parkTruth, "named.ply");
+  EXPECT_GT(named, 0.96);
   f1("ground", parkScan, parkTruth, "detected.ply");
   EXPECT_EQ(test::readBytes(dir.path("detected.ply")), test::readBytes(dir.path("named.ply")));
   // The command line still wins over the detected preset.
-  EXPECT_LT(f1("ground --max-edge-growth 0.3", parkScan, parkTruth, "short.ply"), 0.93);
+  EXPECT_LT(f1("ground --max-edge-growth 0.3", parkScan, parkTruth, "short.ply"), named);
+  EXPECT_NE(test::readBytes(dir.path("short.ply")), test::readBytes(dir.path("named.ply")));
 }
 
-// The VLP-32C preset's ring-spacing-factor 1.2: its lowest beams lie 9 deg apart, so the first rings on flat
-// ground are farther apart than the range-adaptive limit. An urban scene not used to choose it (seed 34):
-// measured F1 0.903 off, 0.934 with the preset.
-TEST(GroundCli, Vlp32cPresetLinksItsWideLowBeams) {
+// A VLP-32C's lowest beams lie 9 deg apart, so its first rings on flat ground are farther apart than the
+// range-adaptive limit and growth from the seed ring stops there. Two ways across, on an urban scene not used
+// to choose either (seed 34): the plane seeds (on by default; measured F1 0.902 -> 0.952) and, with those
+// off, the longer up edges of ring-spacing-factor 1.2 (0.902 -> 0.945), which the vlp32c preset set until the
+// plane seeds made it redundant (0.950 with both).
+TEST(GroundCli, Vlp32cWideLowBeamsAreCrossed) {
   test::ScratchDir dir;
   ASSERT_EQ(
       runSieve("--sensor vlp32c simulate --scene urban --frames 1 --seed 34 -o " + dir.path("s")).status, 0);
@@ -102,9 +114,11 @@ TEST(GroundCli, Vlp32cPresetLinksItsWideLowBeams) {
                           .out,
                       "f1");
   };
-  const double preset = f1(""), off = f1("--ring-spacing-factor 0");
-  EXPECT_GT(preset, 0.92);
-  EXPECT_GT(preset, off + 0.02) << off;
+  const double preset = f1(""), neither = f1("--plane-seed-tolerance 0"),
+               longEdges = f1("--plane-seed-tolerance 0 --ring-spacing-factor 1.2");
+  EXPECT_GT(preset, 0.94);
+  EXPECT_GT(preset, neither + 0.03) << neither;
+  EXPECT_GT(longEdges, neither + 0.03) << neither;
 }
 
 TEST(GroundCli, CloudWithoutRingsSuggestsTheColumnMethod) {

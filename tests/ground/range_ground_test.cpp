@@ -69,7 +69,7 @@ Scored score(const SimulatedRun& run, RangeGroundParams params, const std::strin
 
 Scored score(const SimulatedRun& run, const std::string& method) {
   RangeGroundParams params;
-  if (method == "naive") params.adaptiveBreakPoints = params.meanHeightEvaluation = false;
+  if (method == "naive") params = naiveBaseline(params);
   return score(run, params);
 }
 
@@ -205,21 +205,47 @@ TEST(RangeGround, KittiFrameAndTiltedCopies) {
 // A dense sensor (VLS-128, rings 0.11 deg apart) looking down a street: the walls are level along each ring,
 // and the next ring hits them a few cm higher and farther along, so each walk alone reads flat and both
 // growth and the break-point joins climbed the walls (urban F1 0.825, precision 0.73). The face tests stop
-// that: grazing-face-slope in stage 1 (on in the vls128 and hdl64e presets), break-max-face-slope in stage 3.
-// Measured (seed 31): both off F1 0.825 (P 0.708 R 0.983), both on 0.947 (P 0.924 R 0.971); KITTI 00/000000
-// 0.9908 -> 0.9925 with the hdl64e preset.
+// that: grazing-face-slope in stage 1 (on in the vls128 and hdl64e presets), break-max-face-slope and
+// break-max-foot-slope in stage 3 (the second keeps the joins off the foot of a wall, where a ring runs level
+// just above the ground in front of it). Measured (seed 31): all off F1 0.825 (P 0.708 R 0.983); stage 1 and
+// the face slope on 0.947 (P 0.924 R 0.971); all on 0.981 (P 0.990 R 0.972). KITTI 00/000000 0.9908 ->
+// 0.9925 with the hdl64e preset's grazing face test.
 TEST(RangeGround, DenseRingsDoNotClimbWallsSeenAtAGrazingAngle) {
   SimulatedRun run = simulate("urban", 1, 31, "vls128");
   RangeGroundParams off;
-  off.breakMaxFaceSlopeDeg = 90;  // no test
+  off.breakMaxFaceSlopeDeg = off.breakMaxFootSlopeDeg = 90;  // no test
   RangeGroundParams on;
   on.grazingFaceSlopeDeg = 45;
   const Scored before = score(run, off, "vls128"), after = score(run, on, "vls128");
   std::printf("vls128 urban: face tests off F1 %.4f (P %.4f), on F1 %.4f (P %.4f R %.4f)\n", before.all.f1(),
               before.all.precision(), after.all.f1(), after.all.precision(), after.all.recall());
-  EXPECT_GT(after.all.precision(), before.all.precision() + 0.08);
-  EXPECT_GT(after.all.recall(), before.all.recall() - 0.02);  // measured 0.983 -> 0.971
-  EXPECT_GT(after.all.f1(), 0.94);
+  EXPECT_GT(after.all.precision(), before.all.precision() + 0.2);
+  EXPECT_GT(after.all.recall(), before.all.recall() - 0.02);  // measured 0.983 -> 0.972
+  EXPECT_GT(after.all.f1(), 0.97);
+}
+
+// Ground the seed ring cannot see. In two of three simulated streets (HDL-32E, seeds 35 and 36) a vehicle
+// ahead and the objects beside it take the lowest rings on that side, and the ground beyond shows only on
+// higher rings whose runs end at those objects: no edge joins them to the grown ground, and half the street
+// was missed. plane-seed-tolerance seeds such runs (region_growing.cpp). Measured, off -> on: seed 35 F1
+// 0.877 -> 0.983 (R 0.782 -> 0.969), seed 36 0.871 -> 0.984, seed 37 (nothing hidden) 0.9826 -> 0.9833;
+// precision 0.998-0.999 throughout.
+TEST(RangeGround, PlaneSeedsReachGroundTheSeedRingCannotSee) {
+  RangeGroundParams off;
+  off.planeSeedTolerance = 0;
+  for (std::uint64_t seed : {35u, 36u, 37u}) {
+    SimulatedRun run = simulate("urban", 1, seed);
+    const Scored before = score(run, off), after = score(run, RangeGroundParams{});
+    std::printf("seed %d: plane seeds off F1 %.4f (P %.4f R %.4f), on %.4f (P %.4f R %.4f)\n", int(seed),
+                before.all.f1(), before.all.precision(), before.all.recall(), after.all.f1(),
+                after.all.precision(), after.all.recall());
+    if (seed != 37) {
+      EXPECT_GT(after.all.recall(), before.all.recall() + 0.15) << seed;
+    }
+    EXPECT_GT(after.all.precision(), before.all.precision() - 0.002) << seed;
+    EXPECT_GT(after.all.f1(), before.all.f1() - 0.001) << seed;
+    EXPECT_GT(after.all.f1(), 0.975) << seed;
+  }
 }
 
 // The range-image segments against the sample sets' truth instances (sample_scans/, simulated). The HDL-64E

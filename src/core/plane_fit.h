@@ -1,0 +1,26 @@
+// Least-squares plane z = a + b x + c y from running sums, for the ground tests that fit the terrain around
+// a point (the voxel columns' surface test, the range image's plane seeds).
+#pragma once
+
+namespace sieve {
+
+struct PlaneSums {
+  double count = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
+
+  void add(double x, double y, double z) {
+    count += 1;
+    sx += x;
+    sy += y;
+    sz += z;
+    sxx += x * x;
+    sxy += x * y;
+    syy += y * y;
+    sxz += x * z;
+    syz += y * z;
+  }
+  // The plane's coefficients through the normal equations; false when they are not finite (too few points or
+  // all on a line). Callers keep x and y small (relative to a point near the data) for conditioning.
+  bool solve(double& a, double& b, double& c) const;
+};
+
+}  // namespace sieve
