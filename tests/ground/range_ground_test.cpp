@@ -252,6 +252,7 @@ TEST(RangeGround, PlaneSeedsReachGroundTheSeedRingCannotSee) {
 // sample measures 2005 columns for its 2000 firings, so every ~400 columns one stays empty: components over
 // adjacent cells cut every wall there (ARI 0.355, walls 0.54, trees 0.76); over the graph's edges, which skip
 // empty cells, ARI 0.579, walls 0.61 (what still splits them is the shadow of a pole or tree), trees 0.94.
+// With session 6's ground: HDL-64E ARI 0.606, mean IoU 0.861; VLP-16 park 0.941, 0.701.
 TEST(RangeGround, SegmentsOfTheSampleSetsMatchTheInstances) {
   struct Case {
     const char* set;
@@ -259,8 +260,8 @@ TEST(RangeGround, SegmentsOfTheSampleSetsMatchTheInstances) {
     const char* layout;
     double ari, meanIou;
   };
-  for (const Case c : {Case{"hdl64e_urban", "hdl64e", "xyzi", 0.55, 0.82},
-                       Case{"vlp16_park", "vlp16", "xyzir", 0.88, 0.62}}) {
+  for (const Case c : {Case{"hdl64e_urban", "hdl64e", "xyzi", 0.58, 0.84},
+                       Case{"vlp16_park", "vlp16", "xyzir", 0.92, 0.66}}) {
     const std::string dir = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/" + c.set;
     const PointCloud cloud = io::readKittiBin(dir + "/scans/000000.bin", c.layout);
     const auto labels = io::readSemanticKittiLabels(dir + "/labels/000000.label", (long long)cloud.size());
