@@ -197,8 +197,10 @@ void BM_SieveColumnsKittiRingLinks(benchmark::State& state) {
   }
   const sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
   sieve::ColumnGroundParams params;
+  params.linkRadius = 2;
   sieve::RingLinkParams ring;
   ring.distance = 1.5;
+  ring.shadowDistance = 3;
   sieve::RingLinkScratch scratch;
   sieve::ScanOrganisation organisation;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> links;

@@ -232,6 +232,11 @@ CommandSpec segmentCommand() {
                        "(0: off)")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
+        app.add_option("--shadow-link-distance", o->ringLinks.shadowDistance,
+                       "m: spinning sensors: the two sides of an object's shadow on a ring this near that "
+                       "pass the angle test join (0: off)")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
         app.add_option("--ring-link-angle", o->ringLinks.angleDeg,
                        "deg: depth_clustering's theta for ring links")
             ->check(CLI::Range(0.1, 89.0))
@@ -292,7 +297,8 @@ CommandSpec segmentCommand() {
               ScopedStage stage(context.timing, "segment");
               links.clear();
               if (!detectionDone) detect(cloud, item.source);
-              if (o->ringLinks.distance > 0) ringLinksOf(cloud, item.source);
+              if (o->ringLinks.distance > 0 || o->ringLinks.shadowDistance > 0)
+                ringLinksOf(cloud, item.source);
               segmentByColumns(cloud, o->params, result, &links);
             }
             context.timing.frameMilliseconds.push_back(

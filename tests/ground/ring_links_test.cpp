@@ -79,5 +79,108 @@ TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
   }
 }
 
+// A pole 5 m in front of a wall 10 m away, seen by an HDL-32E: the pole's shadow on the wall is 0.6 m wide,
+// wider than voxel adjacency or the ring links reach, so the wall came out as two segments. Shadow links join
+// them and keep the pole apart.
+TEST(RingLinks, ShadowLinksJoinAWallAcrossThePoleInFrontOfIt) {
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  PointCloud cloud;
+  const double poleX = 5, poleRadius = 0.15, wallX = 10;
+  std::vector<int> isPole;
+  const int columns = 1080;
+  for (int r = 0; r < sensor.rings; ++r) {
+    const double elevation = sensor.elevationDeg[std::size_t(r)] * 3.14159265358979323846 / 180.0;
+    for (int c = 0; c < columns; ++c) {
+      const double azimuth = (c - columns / 2) * 2 * 3.14159265358979323846 / columns;
+      if (std::abs(azimuth) > 0.5) continue;  // the wall spans +-28 deg
+      const double dx = std::cos(elevation) * std::cos(azimuth), dy = std::cos(elevation) * std::sin(azimuth),
+                   dz = std::sin(elevation);
+      // The pole: the vertical cylinder about (poleX, 0), hit from outside.
+      const double a = dx * dx + dy * dy, b = -2 * poleX * dx, q = poleX * poleX - poleRadius * poleRadius;
+      const double disc = b * b - 4 * a * q;
+      double t = disc >= 0 ? (-b - std::sqrt(disc)) / (2 * a) : -1;
+      const bool pole = t > 0 && std::abs(t * dz) < 3;
+      if (!pole) t = wallX / dx;
+      if (std::abs(t * dz) > 3) continue;  // above or below the wall
+      cloud.points.push_back({float(t * dx), float(t * dy), float(t * dz)});
+      cloud.ring.push_back(std::uint16_t(r));
+      isPole.push_back(pole);
+    }
+  }
+  cloud.intensity.assign(cloud.size(), 0.0f);
+  ColumnGroundParams params;
+  params.noGround = true;  // pole and wall only
+  params.linkRadius = 2;
+  const ScanOrganisation organisation = organiseScan(cloud, sensor, "synthetic");
+  auto segmentsOf = [&](double shadowDistance, std::size_t& wallSegments, bool& poleApart) {
+    RingLinkParams ring;
+    ring.distance = 1.5;
+    ring.shadowDistance = shadowDistance;
+    RingLinkScratch scratch;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+    findRingLinks(cloud, organisation, sensor, ring, scratch, links);
+    ColumnGroundResult result;
+    segmentByColumns(cloud, params, result, &links);
+    std::map<std::uint32_t, int> wall, pole;
+    for (std::size_t i = 0; i < cloud.size(); ++i) (isPole[i] ? pole : wall)[result.segment[i]] += 1;
+    wallSegments = wall.size();
+    poleApart = true;
+    for (const auto& [id, count] : pole) poleApart &= id != 0 && !wall.count(id);
+  };
+  std::size_t before = 0, after = 0;
+  bool poleApartBefore = false, poleApartAfter = false;
+  segmentsOf(0, before, poleApartBefore);
+  segmentsOf(3, after, poleApartAfter);
+  EXPECT_EQ(before, 2u);  // cut by the shadow
+  EXPECT_EQ(after, 1u);
+  EXPECT_TRUE(poleApartBefore);
+  EXPECT_TRUE(poleApartAfter);
+}
+
+// Shadow links on simulated urban frames (seeds 41 / 42 as above). Measured: ARI 0.888 / 0.952 -> 0.977 /
+// 0.988, mean instance IoU 0.879 / 0.887 -> 0.894 / 0.921, walls 0.75 / 0.78 -> 0.80 / 0.94; cars, trees and
+// poles unchanged or better. The HDL-32E sample sequence in docs/ground.md: ARI 0.916 -> 0.968, walls 0.70 ->
+// 0.84.
+TEST(RingLinks, ShadowLinksJoinWhatObjectsInFrontCut) {
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  for (std::uint64_t seed : {41u, 42u}) {
+    sim::SceneOptions so;
+    so.kind = "urban";
+    so.seed = seed;
+    so.duration = 0.3;
+    const sim::Scene scene = sim::generateScene(so);
+    sim::RayCaster caster(scene);
+    sim::SpinningOptions o;
+    o.sensor = sensor;
+    o.columns = sim::columnsForRate(o.sensor, 10);
+    const sim::SimulatedScan scan = sim::simulateSpinningScan(scene, caster, o, 1, seed);
+    ColumnGroundParams params;
+    params.linkRadius = 2;
+    auto score = [&](double shadowDistance) {
+      RingLinkParams ring;
+      ring.distance = 1.5;
+      ring.shadowDistance = shadowDistance;
+      RingLinkScratch scratch;
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+      findRingLinks(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, ring, scratch, links);
+      ColumnGroundResult result;
+      segmentByColumns(scan.cloud, params, result, &links);
+      return eval::evaluateSegments(scan.labels, result.segment, eval::kSemanticKittiMinInstancePoints);
+    };
+    const auto before = score(0), after = score(3);
+    const auto classBefore = iouByClass(before), classAfter = iouByClass(after);
+    std::printf(
+        "seed %d: ARI %.3f -> %.3f, mean IoU %.3f -> %.3f; wall %.2f -> %.2f, car %.2f -> %.2f, tree "
+        "%.2f -> %.2f, pole %.2f -> %.2f\n",
+        int(seed), before.adjustedRandIndex, after.adjustedRandIndex, before.meanIou, after.meanIou,
+        classBefore.at(50), classAfter.at(50), classBefore.at(10), classAfter.at(10), classBefore.at(70),
+        classAfter.at(70), classBefore.at(80), classAfter.at(80));
+    EXPECT_GE(after.adjustedRandIndex, before.adjustedRandIndex) << seed;
+    EXPECT_GE(after.meanIou, before.meanIou - 0.005) << seed;
+    EXPECT_GT(classAfter.at(50), classBefore.at(50) + 0.04) << seed;  // walls
+    for (const int id : {10, 70, 80}) EXPECT_GE(classAfter.at(id), classBefore.at(id) - 0.02) << id;
+  }
+}
+
 }  // namespace
 }  // namespace sieve
