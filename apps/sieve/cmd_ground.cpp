@@ -56,6 +56,16 @@ CommandSpec groundCommand() {
                        "(0: off)")
             ->check(CLI::Range(0.0, 89.0))
             ->capture_default_str();
+        app.add_option(
+               "--foot-level-slope", p.footLevelSlopeDeg,
+               "deg: ground at the foot of an object: a steep walk up from a point does not count when "
+               "the walk down is within this slope of level (0: off)")
+            ->check(CLI::Range(0.0, 45.0))
+            ->capture_default_str();
+        app.add_option("--foot-max-step", p.footMaxStep,
+                       "m: and when that walk down rises or falls at most this much")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
         app.add_option("--max-edge-length", p.image.maxEdgeLength, "m: edge limit at zero range")
             ->check(CLI::Range(0.01, 100.0))
             ->capture_default_str();

@@ -4,6 +4,8 @@
 // the directions with an edge. Neighbours closer than gradient-baseline are stepped over: at 5 m an HDL-32E's
 // ring neighbours are 1.5 cm apart, and 1 cm of range noise alone would read as a slope of 0.7.
 //
+// Ours, foot-level-slope: the walk up does not count for ground at the foot of an object (below).
+//
 // The later stages only ask whether a point's gradient is below gradient-threshold, so that is what is kept
 // (flat_): a segment is steep when dz^2 >= threshold^2 h^2, which needs no root or division per segment.
 //
@@ -219,6 +221,25 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   }
   // The "next pair" of a point along a walked direction is the segment of the point its own segment ends at.
   std::uint8_t* flat = flat_.data();
+  // Ours, foot-level-slope: ground at the foot of a wall, a car or a curb. The ring above hits the object, so
+  // the walk up reads steep, and [A]'s maximum over the directions calls the point steep: a ring lying along
+  // a wall's foot was missed whole (no ground ring neighbour for stage 3 either). The walk up does not count
+  // when it spans at least gradient-baseline horizontally (the face stands apart from the point; on a face
+  // the walk up stays within the baseline) and the point's walk down is within foot-level-slope of level and
+  // foot-max-step of the point's height: the lowest ring on a wall or a car side reaches the ground in front
+  // of it at a slant, or, 30 m away, 0.15-0.3 m above it over several metres.
+  const bool testFeet = params_.footLevelSlopeDeg > 0;
+  const float footLevel = float(std::tan(params_.footLevelSlopeDeg * 3.14159265358979323846 / 180.0));
+  const float footLevel2 = footLevel * footLevel, footMaxStep = float(params_.footMaxStep);
+  auto atFootOfFace = [&](std::int32_t p) {
+    const std::int32_t up = endOut[std::size_t(p) * 4 + kUp], down = endOut[std::size_t(p) * 4 + kDown];
+    if (up < 0 || down < 0) return false;
+    const Point3f &o = points[p], &u = points[up], &d = points[down];
+    if ((u.x - o.x) * (u.x - o.x) + (u.y - o.y) * (u.y - o.y) < baseline2) return false;
+    const float dx = d.x - o.x, dy = d.y - o.y, dz = d.z - o.z;
+    return std::abs(dz) <= footMaxStep && dz * dz <= footLevel2 * (dx * dx + dy * dy);
+  };
+  constexpr unsigned kSteepAny = kRingSteep | 0xF0u, kSteepButUp = kSteepAny & ~unsigned(steepBit(kUp));
   const bool testFaces = params_.grazingFaceSlopeDeg > 0;
   const float faceCos = float(std::cos(params_.grazingFaceSlopeDeg * 3.14159265358979323846 / 180.0));
   const float faceCos2 = faceCos * faceCos;
@@ -227,9 +248,11 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     const std::int32_t p = cellPoint[cell];
     if (p < 0) continue;
     const std::uint8_t own = bits[p];
-    bool isSteep = (own & (kRingSteep | 0xF0u)) != 0;
+    const bool atFoot = testFeet && atFootOfFace(p);
+    bool isSteep = (own & (atFoot ? kSteepButUp : kSteepAny)) != 0;
     for (int w = 0; w < walkedCount && !isSteep; ++w) {
       const Direction d = walkedStore[w];
+      if (atFoot && d == kUp) continue;
       const std::int32_t e = endOut[std::size_t(p) * 4 + d];
       isSteep = e >= 0 && (bits[e] & steepBit(d));
     }

@@ -23,6 +23,11 @@ struct RangeGroundParams {
   // deg of each other horizontally and span a plane steeper than this is not flat (a wall seen at a grazing
   // angle by a dense sensor). On in the hdl64e and vls128 presets (docs/ground.md).
   double grazingFaceSlopeDeg = 0.0;
+  // deg, foot-level-slope (ours; 0 = off): a steep walk up to the next rings does not make a point steep when
+  // it spans at least gradient-baseline horizontally and the walk down is within this slope of level and
+  // foot-max-step of the point's height: ground at the foot of a wall, a car or a curb (gradient_field.cpp).
+  double footLevelSlopeDeg = 6.0;
+  double footMaxStep = 0.1;  // m, foot-max-step: and the walk down rises or falls at most this much
   // m, seed-height-tolerance: besides [A]'s longest flat run on the seed ring, every flat run of at least
   // seed-min-run points whose mean height is within this of the longest run's seeds too (0: the longest
   // only). The longest run may lie in a pocket the growth cannot leave (between the robot's own body, whose

@@ -74,10 +74,10 @@ Scored score(const SimulatedRun& run, const std::string& method) {
 }
 
 TEST(RangeGround, SimulatedScenesReachTheirFloors) {
-  // Measured (docs/ground.md, seed 21, 3 frames): urban 0.984, park 0.989, rural 0.972; issue 4 asks for
+  // Measured (docs/ground.md, seed 21, 3 frames): urban 0.994, park 0.990, rural 0.972; issue 4 asks for
   // 0.97 / 0.95 / 0.95.
   const std::vector<std::pair<std::string, double>> floors = {
-      {"urban", 0.975}, {"park", 0.982}, {"rural", 0.96}};
+      {"urban", 0.985}, {"park", 0.982}, {"rural", 0.96}};
   for (const auto& [kind, floor] : floors) {
     SimulatedRun run = simulate(kind, 3, 21);
     Scored range = score(run, "range");
@@ -246,6 +246,30 @@ TEST(RangeGround, PlaneSeedsReachGroundTheSeedRingCannotSee) {
     EXPECT_GT(after.all.f1(), before.all.f1() - 0.001) << seed;
     EXPECT_GT(after.all.f1(), 0.975) << seed;
   }
+}
+
+// Ground at the foot of walls, cars and curbs: the ring above hits the object, so the walk up reads steep and
+// [A]'s maximum over the directions calls the point steep; a ring lying along a wall's foot was missed whole.
+// foot-level-slope and foot-max-step drop the walk up there (gradient_field.cpp). Measured, off -> on:
+// HDL-32E urban (seed 21, 3 frames) F1 0.9811 -> 0.9937 (P 0.9990 -> 0.9940, R 0.9639 -> 0.9934);
+// VLP-32C urban seed 34 0.952 -> 0.974. HardCases keeps the cars on rolling ground off the ground (the
+// lowest ring of a car 30 m away lies 0.15-0.3 m above the ground in front: foot-max-step).
+TEST(RangeGround, GroundAtTheFootOfObjectsIsFlat) {
+  RangeGroundParams off;
+  off.footLevelSlopeDeg = 0;
+  SimulatedRun urban = simulate("urban", 3, 21);
+  const Scored before = score(urban, off), after = score(urban, RangeGroundParams{});
+  std::printf("hdl32e urban: foot test off F1 %.4f (P %.4f R %.4f), on %.4f (P %.4f R %.4f)\n",
+              before.all.f1(), before.all.precision(), before.all.recall(), after.all.f1(),
+              after.all.precision(), after.all.recall());
+  EXPECT_GT(after.all.recall(), before.all.recall() + 0.02);
+  EXPECT_GT(after.all.precision(), before.all.precision() - 0.01);
+  EXPECT_GT(after.all.f1(), 0.99);
+  SimulatedRun dense = simulate("urban", 1, 34, "vlp32c");
+  const Scored denseBefore = score(dense, off, "vlp32c"),
+               denseAfter = score(dense, RangeGroundParams{}, "vlp32c");
+  std::printf("vlp32c urban: off F1 %.4f, on %.4f\n", denseBefore.all.f1(), denseAfter.all.f1());
+  EXPECT_GT(denseAfter.all.f1(), denseBefore.all.f1() + 0.005);
 }
 
 // The range-image segments against the sample sets' truth instances (sample_scans/, simulated). The HDL-64E
