@@ -175,11 +175,23 @@ std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std
 
 void applyPresetTable(CLI::App& command, const std::string& commandPath, const SensorModel& preset) {
   auto table = preset.methodTables.find(commandPath);
-  if (table == preset.methodTables.end()) return;
-  for (const auto& [key, value] : table->second) {
-    CLI::Option* option = findLongOption(command, key);
-    if (!option) throw UsageError(preset.sourcePath + ": unknown key '" + key + "' in [" + commandPath + "]");
-    setIfUnset(*option, value, preset.sourcePath, key);
+  if (table != preset.methodTables.end())
+    for (const auto& [key, value] : table->second) {
+      CLI::Option* option = findLongOption(command, key);
+      if (!option)
+        throw UsageError(preset.sourcePath + ": unknown key '" + key + "' in [" + commandPath + "]");
+      setIfUnset(*option, value, preset.sourcePath, key);
+    }
+  // `segment` grounds a spinning sensor's scans by the range image: the preset's range-ground keys of its
+  // [ground] table reach it too (after its own [segment] keys, which win).
+  if (commandPath != "segment") return;
+  auto ground = preset.methodTables.find("ground");
+  if (ground == preset.methodTables.end()) return;
+  const auto& names = rangeGroundOptionNames();
+  for (const auto& [key, value] : ground->second) {
+    if (std::find(names.begin(), names.end(), key) == names.end()) continue;
+    if (CLI::Option* option = findLongOption(command, key))
+      setIfUnset(*option, value, preset.sourcePath, key);
   }
 }
 

@@ -12,6 +12,7 @@
 #include "core/config.h"
 #include "core/timing.h"
 #include "ground/column_ground.h"
+#include "ground/range_ground.h"
 #include "io/cloud_io.h"
 
 namespace CLI {
@@ -56,6 +57,10 @@ void addWriteOptions(CLI::App& app, io::WriteOptions& options);
 // vls128).
 void applySensorToRead(const Context& context, io::ReadOptions& options);
 
+// Options of the range-image ground ([A]; not its segments' --segment-angle and --min-segment-points), shared
+// by `ground` and `segment`, and their names (a preset's [ground] keys among them reach `segment` too).
+void addRangeGroundOptions(CLI::App& app, RangeGroundParams& params);
+const std::vector<std::string>& rangeGroundOptionNames();
 // Options of the voxel-column method, shared by `segment` and `ground --method column` (which has its own
 // --min-segment-points for both methods).
 void addColumnOptions(CLI::App& app, ColumnGroundParams& params, bool withSegmentPoints);

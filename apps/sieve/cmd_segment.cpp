@@ -24,10 +24,11 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SegmentOptions {
-  std::string input, output, segmentsDir, truth;
+  std::string input, output, segmentsDir, truth, groundMethod = "auto";
   io::ReadOptions read;
   ColumnGroundParams params;
   RingLinkParams ringLinks;
+  RangeGroundParams rangeGround;  // --ground-method range
 };
 
 std::string number(double v, int decimals = 4) {
@@ -226,7 +227,14 @@ CommandSpec segmentCommand() {
                        "Also write each segment as its own PLY plus labels.csv");
         app.add_option("--truth", o->truth,
                        "SemanticKITTI .label of the input: fills the class of labels.csv");
+        app.add_option("--ground-method", o->groundMethod,
+                       "Ground under the segments: range (the range image's, [A]: spinning sensors), column "
+                       "([B]'s voxel columns), or auto (range when a spinning sensor's preset applies, named "
+                       "or detected, and the scan has its rings; else column)")
+            ->check(CLI::IsMember({"auto", "range", "column"}))
+            ->capture_default_str();
         addColumnOptions(app, o->params, true);
+        addRangeGroundOptions(app, o->rangeGround);
         app.add_option("--ring-link-distance", o->ringLinks.distance,
                        "m: spinning sensors: range-image neighbours this near that pass the angle test join "
                        "(0: off)")
@@ -269,20 +277,47 @@ CommandSpec segmentCommand() {
             detected = detectSensorPreset(cloud, file, *command, "segment");
             if (detected) o->params.scanLinks.origin = detected->extrinsicTranslation;
           };
-          auto ringLinksOf = [&](const PointCloud& cloud, const std::string& file) {
+          // Built at the first scan that needs it, once the detected preset's values are in; the ring links
+          // use the same graph limits.
+          std::optional<RangeGroundSegmenter> rangeGround;
+          std::vector<std::uint8_t> rangeClasses;
+          std::vector<std::uint32_t> rangeSegments;
+          // The scan's rings, when a spinning sensor's preset applies and they can be found.
+          auto organise = [&](const PointCloud& cloud, const std::string& file) -> const SensorModel* {
             const SensorModel* sensor = context.sensor ? &*context.sensor : detected ? &*detected : nullptr;
-            if (!sensor) {
-              logDebug(file + ": no sensor preset fits, so no ring links");
-              return;
+            if (!sensor || sensor->rings <= 0) {
+              logDebug(file + ": no spinning sensor's preset fits, so no rings");
+              return nullptr;
             }
-            if (sensor->rings <= 0) return;
             try {
               organiseScan(cloud, *sensor, file, organisation);
             } catch (const UsageError&) {
-              logDebug(file + ": no ring structure, so no ring links");
+              logDebug(file + ": no ring structure");
+              return nullptr;
+            }
+            return sensor;
+          };
+          auto segmentScan = [&](const PointCloud& cloud, const std::string& file) {
+            const bool wantsLinks = o->ringLinks.distance > 0 || o->ringLinks.shadowDistance > 0;
+            const SensorModel* sensor =
+                wantsLinks || o->groundMethod != "column" ? organise(cloud, file) : nullptr;
+            if (o->groundMethod == "range" && !sensor)
+              throw UsageError(file +
+                               ": --ground-method range needs a spinning sensor's rings; give --sensor "
+                               "NAME|FILE, or use --ground-method column");
+            const bool byRange = sensor && o->groundMethod != "column";
+            o->ringLinks.image = o->rangeGround.image;
+            if (byRange) {
+              if (!rangeGround) rangeGround.emplace(o->rangeGround);
+              rangeGround->segment(cloud, organisation, *sensor, rangeClasses, rangeSegments);
+              // The ground's own range image serves the ring links.
+              findRingLinks(cloud, rangeGround->image(), *sensor, o->ringLinks, scratch.angles, links);
+              segmentByColumns(cloud, o->params, result, &links, &rangeClasses);
               return;
             }
-            findRingLinks(cloud, organisation, *sensor, o->ringLinks, scratch, links);
+            if (sensor && wantsLinks)
+              findRingLinks(cloud, organisation, *sensor, o->ringLinks, scratch, links);
+            segmentByColumns(cloud, o->params, result, &links);
           };
           for (;;) {
             {
@@ -297,9 +332,7 @@ CommandSpec segmentCommand() {
               ScopedStage stage(context.timing, "segment");
               links.clear();
               if (!detectionDone) detect(cloud, item.source);
-              if (o->ringLinks.distance > 0 || o->ringLinks.shadowDistance > 0)
-                ringLinksOf(cloud, item.source);
-              segmentByColumns(cloud, o->params, result, &links);
+              segmentScan(cloud, item.source);
             }
             context.timing.frameMilliseconds.push_back(
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "../core/classes.h"
 #include "../core/errors.h"
@@ -181,13 +182,24 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
 }  // namespace
 
 void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result,
-                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks) {
+                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks,
+                      const std::vector<std::uint8_t>* givenClasses) {
   const std::size_t n = cloud.size();
+  if (givenClasses && givenClasses->size() != n)
+    throw std::invalid_argument("segmentByColumns: one given class per point");
+  // Algorithm 1 runs unless the ground is known (given) or absent (no-ground).
+  const bool extractGround = !params.noGround && !givenClasses;
   result = {};
   result.classification.assign(n, code(PointClass::Noise));
   result.segment.assign(n, 0);
   VoxelGrid grid;
-  grid.build(cloud, params.resolution);
+  if (givenClasses) {
+    std::vector<std::uint8_t> usable(n);
+    for (std::size_t i = 0; i < n; ++i) usable[i] = (*givenClasses)[i] != code(PointClass::Noise);
+    grid.build(cloud, params.resolution, usable);
+  } else {
+    grid.build(cloud, params.resolution);
+  }
   const auto& voxels = grid.voxels();
   const auto& order = grid.pointOrder();
   result.stats.voxels = voxels.size();
@@ -271,7 +283,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   // Flat partitions: 8-connected flat cells whose elevations differ by less than height-threshold.
   std::vector<std::size_t> partitionSize;
   std::vector<std::int32_t> queue;
-  for (std::size_t start = 0; start < columns.size() && !params.noGround; ++start) {
+  for (std::size_t start = 0; start < columns.size() && extractGround; ++start) {
     if (!columns[start].flat || columns[start].partition >= 0) continue;
     const std::int32_t id = std::int32_t(partitionSize.size());
     partitionSize.push_back(0);
@@ -295,7 +307,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   result.stats.partitions = partitionSize.size();
   for (const auto& c : columns) result.stats.flatColumns += c.flat;
   std::vector<std::uint8_t> groundPartition(partitionSize.size(), 0);
-  if (!partitionSize.empty() && !params.noGround) {
+  if (!partitionSize.empty() && extractGround) {
     if (params.fast) {
       for (std::size_t p = 0; p < partitionSize.size(); ++p)
         groundPartition[p] = partitionSize[p] >= std::size_t(params.minPartitionCells);
@@ -327,7 +339,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   // height step, follows the slope of the terrain around it. Each pass fits to the columns the last kept
   // (the shrubs it removed no longer lift the planes of their neighbours), to a fixed point or
   // surface-passes.
-  if (params.surfaceTolerance > 0 && !params.noGround) {
+  if (params.surfaceTolerance > 0 && extractGround) {
     const int reach = int(std::ceil(params.surfaceRadius / params.resolution));
     std::vector<std::uint8_t> demoted(columns.size(), 0);
     for (int pass = 0; pass < params.surfacePasses; ++pass) {
@@ -375,7 +387,37 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   }
   std::vector<std::uint8_t> voxelHasObject(voxels.size(), 0);
   const auto& voxelOfPoint = grid.voxelOfPoint();
-  for (std::size_t i = 0; i < n; ++i) {
+  if (givenClasses) {
+    // The given ground: each column's ground elevation is the mean height of its ground points.
+    std::vector<std::uint32_t> columnOfVoxel(voxels.size());
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      const std::uint32_t end =
+          k + 1 < columns.size() ? columns[k + 1].firstVoxel : std::uint32_t(voxels.size());
+      for (std::uint32_t v = columns[k].firstVoxel; v < end; ++v) columnOfVoxel[v] = std::uint32_t(k);
+    }
+    std::vector<double> groundSum(columns.size(), 0.0);
+    std::vector<std::uint32_t> groundCount(columns.size(), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t v = voxelOfPoint[i];
+      if (v < 0) continue;
+      if ((*givenClasses)[i] == code(PointClass::Ground)) {
+        result.classification[i] = code(PointClass::Ground);
+        ++result.stats.groundPoints;
+        const std::uint32_t k = columnOfVoxel[std::size_t(v)];
+        groundSum[k] += cloud.points[i].z;
+        ++groundCount[k];
+      } else {
+        voxelHasObject[std::size_t(v)] = 1;
+      }
+    }
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (!groundCount[k]) continue;
+      groundColumn[k] = 1;
+      columns[k].elevation = float(groundSum[k] / groundCount[k]);
+      ++result.stats.groundColumns;
+    }
+  }
+  for (std::size_t i = 0; i < n && !givenClasses; ++i) {
     const std::int32_t v = voxelOfPoint[i];
     if (v < 0) continue;
     // NaN compares false: such a voxel's points are all objects.

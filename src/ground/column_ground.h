@@ -67,7 +67,11 @@ struct ColumnGroundResult {
 
 // Throws UsageError for a resolution out of range or a cloud wider than the voxel keys reach.
 // pointLinks, when given: pairs of points whose segments join when both are object points (ring_links.h).
+// givenClasses, when given: per point 2 ground, 7 noise, anything else an object point, from another ground
+// method (the range image's, for a spinning sensor's scan): Algorithm 1 is skipped, noise stays out of the
+// voxels, and the object points are segmented (a column's ground elevation is the mean of its ground points).
 void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result,
-                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks = nullptr);
+                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks = nullptr,
+                      const std::vector<std::uint8_t>* givenClasses = nullptr);
 
 }  // namespace sieve

@@ -98,8 +98,14 @@ void findRingLinks(const PointCloud& cloud, const ScanOrganisation& organisation
   if ((params.distance <= 0 && params.shadowDistance <= 0) || organisation.rings <= 0) return;
   markUsablePoints(cloud, sensor, scratch.usable);
   buildRangeImage(cloud, organisation, scratch.usable, sensor, params.image, scratch.image);
-  const RangeImage& image = scratch.image;
-  scratch.angles.compute(image, sensor, params.image.maxColumnGap);
+  findRingLinks(cloud, scratch.image, sensor, params, scratch.angles, links);
+}
+
+void findRingLinks(const PointCloud& cloud, const RangeImage& image, const SensorModel& sensor,
+                   const RingLinkParams& params, NeighbourAngles& angles,
+                   std::vector<std::pair<std::uint32_t, std::uint32_t>>& links) {
+  if (params.distance <= 0 && params.shadowDistance <= 0) return;
+  angles.compute(image, sensor, params.image.maxColumnGap);
   const double tanTheta = std::tan(params.angleDeg * 3.14159265358979323846 / 180.0);
   const float distance2 = float(params.distance * params.distance);
   const std::size_t n = cloud.size();
@@ -114,7 +120,7 @@ void findRingLinks(const PointCloud& cloud, const ScanOrganisation& organisation
       const float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
       if (dx * dx + dy * dy + dz * dz >= distance2) continue;
       double sine, cosine;
-      scratch.angles.between(image, p, q, Direction(d), sine, cosine);
+      angles.between(image, p, q, Direction(d), sine, cosine);
       if (depthClusteringJoins(image.range[i], image.range[std::size_t(q)], sine, cosine, tanTheta))
         links.emplace_back(std::uint32_t(p), std::uint32_t(q));
     }

@@ -38,5 +38,9 @@ struct RingLinkScratch {
 void findRingLinks(const PointCloud& cloud, const ScanOrganisation& organisation, const SensorModel& sensor,
                    const RingLinkParams& params, RingLinkScratch& scratch,
                    std::vector<std::pair<std::uint32_t, std::uint32_t>>& links);
+// The same on a range image already built from the scan (the range ground's, with params.image's limits).
+void findRingLinks(const PointCloud& cloud, const RangeImage& image, const SensorModel& sensor,
+                   const RingLinkParams& params, NeighbourAngles& angles,
+                   std::vector<std::pair<std::uint32_t, std::uint32_t>>& links);
 
 }  // namespace sieve

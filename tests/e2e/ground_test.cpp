@@ -162,6 +162,37 @@ TEST(SegmentCli, DetectedSpinningSensorBringsItsRingLinks) {
   EXPECT_EQ(test::readBytes(dir.path("d.ply")), test::readBytes(dir.path("a.ply")));
 }
 
+// A spinning sensor's segments stand on the range image's ground (--ground-method auto): the same labels as
+// `sieve ground`, and better segments than on the voxel columns' ground where that misses sparse rings (the
+// VLP-16 park sample: ARI measured 0.736 on the voxel-column ground, 0.980 on the range image's). A station
+// has no rings: auto is column there, and range is an error.
+TEST(SegmentCli, SpinningSensorsSegmentOnTheRangeImageGround) {
+  test::ScratchDir dir;
+  const std::string set = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/vlp16_park";
+  const std::string scan = set + "/scans/000000.bin", truth = set + "/labels/000000.label";
+  auto ari = [&](const std::string& options, const std::string& out) {
+    const auto run = runSieve("segment --bin-layout xyzir " + options + " " + scan + " -o " + dir.path(out));
+    EXPECT_EQ(run.status, 0) << run.err;
+    return jsonNumber(runSieve("evaluate segments --json --pred " + dir.path(out) + " --truth " + truth).out,
+                      "ari");
+  };
+  const double range = ari("", "auto.ply"), column = ari("--ground-method column", "column.ply");
+  EXPECT_GT(range, 0.95);
+  EXPECT_GT(range, column + 0.15) << column;
+  ASSERT_EQ(runSieve("ground --bin-layout xyzir " + scan + " -o " + dir.path("ground.ply")).status, 0);
+  const PointCloud segmented = io::readCloud(dir.path("auto.ply")),
+                   grounded = io::readCloud(dir.path("ground.ply"));
+  EXPECT_EQ(segmented.classification, grounded.classification);
+  const std::string station = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/tls_park/scans/000000.bin";
+  ASSERT_EQ(runSieve("segment " + station + " -o " + dir.path("s1.ply")).status, 0);
+  ASSERT_EQ(runSieve("segment --ground-method column " + station + " -o " + dir.path("s2.ply")).status, 0);
+  EXPECT_EQ(test::readBytes(dir.path("s1.ply")), test::readBytes(dir.path("s2.ply")));
+  const auto r = runSieve("segment --ground-method range " + station + " -o " + dir.path("s3.ply"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--ground-method column"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path("s3.ply")));
+}
+
 TEST(SegmentCli, TablesAndASegmentSetWithTruthClasses) {
   test::ScratchDir dir;
   ASSERT_EQ(runSieve("--sensor hdl32e simulate --scene urban --frames 1 --seed 9 --scene-extent 60 -o " +
