@@ -27,6 +27,31 @@ std::map<int, double> iouByClass(const eval::SegmentScores& scores) {
   return sum;
 }
 
+// Before and after, overall and for walls, cars, trees and poles.
+void report(std::uint64_t seed, const eval::SegmentScores& before, const eval::SegmentScores& after) {
+  const auto classBefore = iouByClass(before), classAfter = iouByClass(after);
+  std::printf(
+      "seed %d: ARI %.3f -> %.3f, mean IoU %.3f -> %.3f; wall %.2f -> %.2f, car %.2f -> %.2f, tree %.2f -> "
+      "%.2f, pole %.2f -> %.2f\n",
+      int(seed), before.adjustedRandIndex, after.adjustedRandIndex, before.meanIou, after.meanIou,
+      classBefore.at(50), classAfter.at(50), classBefore.at(10), classAfter.at(10), classBefore.at(70),
+      classAfter.at(70), classBefore.at(80), classAfter.at(80));
+}
+
+// The second frame of a simulated urban drive.
+sim::SimulatedScan simulateUrbanFrame(const SensorModel& sensor, std::uint64_t seed) {
+  sim::SceneOptions so;
+  so.kind = "urban";
+  so.seed = seed;
+  so.duration = 0.3;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  sim::SpinningOptions o;
+  o.sensor = sensor;
+  o.columns = sim::columnsForRate(o.sensor, 10);
+  return sim::simulateSpinningScan(scene, caster, o, 1, seed);
+}
+
 // The rings of an HDL-32E lie 0.5 m and more apart on a wall 20 m away: voxel adjacency cuts walls, cars and
 // trees into their rings. Measured (seeds 41 / 42, one frame each): mean instance IoU 0.70 / 0.64 -> 0.88 /
 // 0.89; walls 0.53 / 0.50 -> 0.75 / 0.78, cars 0.75 / 0.66 -> 0.92 / 0.80, trees 0.65 / 0.51 -> 0.93 / 0.96,
@@ -35,16 +60,7 @@ std::map<int, double> iouByClass(const eval::SegmentScores& scores) {
 TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   for (std::uint64_t seed : {41u, 42u}) {
-    sim::SceneOptions so;
-    so.kind = "urban";
-    so.seed = seed;
-    so.duration = 0.3;
-    const sim::Scene scene = sim::generateScene(so);
-    sim::RayCaster caster(scene);
-    sim::SpinningOptions o;
-    o.sensor = sensor;
-    o.columns = sim::columnsForRate(o.sensor, 10);
-    const sim::SimulatedScan scan = sim::simulateSpinningScan(scene, caster, o, 1, seed);
+    const sim::SimulatedScan scan = simulateUrbanFrame(sensor, seed);
 
     ColumnGroundParams params;
     params.linkRadius = 2;  // the hdl32e preset's
@@ -65,12 +81,7 @@ TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
     const auto after =
         eval::evaluateSegments(scan.labels, with.segment, eval::kSemanticKittiMinInstancePoints);
     const auto classBefore = iouByClass(before), classAfter = iouByClass(after);
-    std::printf(
-        "seed %d: ARI %.3f -> %.3f, mean IoU %.3f -> %.3f; wall %.2f -> %.2f, car %.2f -> %.2f, tree %.2f "
-        "-> %.2f, pole %.2f -> %.2f\n",
-        int(seed), before.adjustedRandIndex, after.adjustedRandIndex, before.meanIou, after.meanIou,
-        classBefore.at(50), classAfter.at(50), classBefore.at(10), classAfter.at(10), classBefore.at(70),
-        classAfter.at(70), classBefore.at(80), classAfter.at(80));
+    report(seed, before, after);
     EXPECT_GT(after.meanIou, before.meanIou + 0.1) << seed;
     EXPECT_GE(after.adjustedRandIndex, before.adjustedRandIndex - 0.005) << seed;
     EXPECT_GT(classAfter.at(50), classBefore.at(50) + 0.1) << seed;   // walls
@@ -144,16 +155,7 @@ TEST(RingLinks, ShadowLinksJoinAWallAcrossThePoleInFrontOfIt) {
 TEST(RingLinks, ShadowLinksJoinWhatObjectsInFrontCut) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   for (std::uint64_t seed : {41u, 42u}) {
-    sim::SceneOptions so;
-    so.kind = "urban";
-    so.seed = seed;
-    so.duration = 0.3;
-    const sim::Scene scene = sim::generateScene(so);
-    sim::RayCaster caster(scene);
-    sim::SpinningOptions o;
-    o.sensor = sensor;
-    o.columns = sim::columnsForRate(o.sensor, 10);
-    const sim::SimulatedScan scan = sim::simulateSpinningScan(scene, caster, o, 1, seed);
+    const sim::SimulatedScan scan = simulateUrbanFrame(sensor, seed);
     ColumnGroundParams params;
     params.linkRadius = 2;
     auto score = [&](double shadowDistance) {
@@ -169,12 +171,7 @@ TEST(RingLinks, ShadowLinksJoinWhatObjectsInFrontCut) {
     };
     const auto before = score(0), after = score(3);
     const auto classBefore = iouByClass(before), classAfter = iouByClass(after);
-    std::printf(
-        "seed %d: ARI %.3f -> %.3f, mean IoU %.3f -> %.3f; wall %.2f -> %.2f, car %.2f -> %.2f, tree "
-        "%.2f -> %.2f, pole %.2f -> %.2f\n",
-        int(seed), before.adjustedRandIndex, after.adjustedRandIndex, before.meanIou, after.meanIou,
-        classBefore.at(50), classAfter.at(50), classBefore.at(10), classAfter.at(10), classBefore.at(70),
-        classAfter.at(70), classBefore.at(80), classAfter.at(80));
+    report(seed, before, after);
     EXPECT_GE(after.adjustedRandIndex, before.adjustedRandIndex) << seed;
     EXPECT_GE(after.meanIou, before.meanIou - 0.005) << seed;
     EXPECT_GT(classAfter.at(50), classBefore.at(50) + 0.04) << seed;  // walls
