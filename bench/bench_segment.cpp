@@ -188,7 +188,8 @@ void BM_SieveColumnsTableOneStation1030kFast(benchmark::State& s) {
 void BM_SieveColumnsKitti(benchmark::State& s) {
   columns(s, kittiFrame(), false);
 }
-// The hdl64e preset's `sieve segment`: the ring links' range image and links, then the voxel segments with them.
+// `sieve segment --ground-method column` with the hdl64e preset: the ring links' range image and links, then
+// the voxel-column ground and segments with them.
 void BM_SieveColumnsKittiRingLinks(benchmark::State& state) {
   const auto& cloud = kittiFrame();
   if (cloud.empty()) {
@@ -216,6 +217,40 @@ void BM_SieveColumnsKittiRingLinks(benchmark::State& state) {
   state.counters["segments"] = double(result.stats.segments);
   state.counters["links"] = double(links.size());
 }
+// `sieve segment` with the hdl64e preset (ground-method auto): the range image's ground (with the preset's
+// grazing face test), its image's ring links, then the voxel segments of the other points.
+void BM_SieveSegmentKittiRangeGround(benchmark::State& state) {
+  const auto& cloud = kittiFrame();
+  if (cloud.empty()) {
+    state.SkipWithError("input not found");
+    return;
+  }
+  const sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
+  sieve::RangeGroundParams groundParams;
+  groundParams.grazingFaceSlopeDeg = 45;  // the hdl64e preset's
+  sieve::RangeGroundSegmenter ground(groundParams);
+  sieve::ColumnGroundParams params;
+  params.linkRadius = 2;
+  sieve::RingLinkParams ring;
+  ring.distance = 1.5;
+  ring.shadowDistance = 3;
+  sieve::NeighbourAngles angles;
+  sieve::ScanOrganisation organisation;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+  std::vector<std::uint8_t> classes;
+  std::vector<std::uint32_t> rangeSegments;
+  sieve::ColumnGroundResult result;
+  for (auto _ : state) {
+    links.clear();
+    sieve::organiseScan(cloud, sensor, "bench", organisation);
+    ground.segment(cloud, organisation, sensor, classes, rangeSegments);
+    sieve::findRingLinks(cloud, ground.image(), sensor, ring, angles, links);
+    sieve::segmentByColumns(cloud, params, result, &links, &classes);
+    benchmark::DoNotOptimize(result.segment.data());
+  }
+  state.counters["points"] = double(cloud.size());
+  state.counters["segments"] = double(result.stats.segments);
+}
 void BM_SieveVoxelClustersKittiNonGround(benchmark::State& s) {
   columns(s, kittiNonGround(), false, true);  // --no-ground: Algorithm 2 alone, as the peer
 }
@@ -242,6 +277,7 @@ BENCHMARK(BM_SieveColumnsTableOneStation1030k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTableOneStation1030kFast)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsKitti)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsKittiRingLinks)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SieveSegmentKittiRangeGround)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveVoxelClustersKittiNonGround)->Unit(benchmark::kMillisecond);
 
 #ifdef SIEVE_WITH_PCL
