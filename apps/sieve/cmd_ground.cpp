@@ -99,6 +99,10 @@ void addRangeGroundOptions(CLI::App& app, RangeGroundParams& p) {
                  "Longest ring run that break points remove as an obstacle")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+  app.add_option("--obstacle-min-rise", p.obstacleMinRise,
+                 "m: an obstacle run rises at least this far above the returns beside it")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   app.add_option("--break-iterations", p.breakIterations, "Passes of the break-point stage")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();

@@ -4,6 +4,7 @@
 // sigma_r. A non-ground point with no break to a ground neighbour joins the ground (uneven ground growing
 // missed); a ground boundary point that breaks from every ground neighbour on its ring leaves it (a small
 // obstacle that growing took in). Repeated until nothing changes, at most break-iterations times.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -203,6 +204,14 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
         horizontal_[std::size_t(run.front())] + margin < horizontal_[std::size_t(outerLeft)] &&
         horizontal_[std::size_t(run.back())] + margin < horizontal_[std::size_t(outerRight)];
     if (!inFront) continue;
+    // An obstacle stands up (ours, obstacle-min-rise): a run at the height of the ground beside it is ground
+    // seen past something, like the sidewalk by a pedestrian's feet (on the HDL-32E sample 44 of 263 ground
+    // returns within 0.8 m of a pedestrian left, and joined the pedestrian's segment).
+    float top = -std::numeric_limits<float>::infinity();
+    for (std::int32_t p : run) top = std::max(top, cloud.points[std::size_t(p)].z);
+    const float beside =
+        std::max(cloud.points[std::size_t(outerLeft)].z, cloud.points[std::size_t(outerRight)].z);
+    if (top - beside < float(params_.obstacleMinRise)) continue;
     for (std::int32_t p : run) {
       ground_[std::size_t(p)] = 0;
       syncGroundSums(cloud, p);

@@ -57,6 +57,9 @@ struct RangeGroundParams {
   double breakMaxFootSlopeDeg = 75.0;
   int maxObstacleRunPoints =
       64;  // max-obstacle-run-points: longest ring run stage 3 may take out as an obstacle
+  // m, obstacle-min-rise (ours): ... whose highest return stands at least this far above the returns beside
+  // it
+  double obstacleMinRise = 0.2;
   double meanHeightThreshold = 0.15;  // m, mean-height-threshold
   int windowColumns = 41;             // window-columns of the mean-height window (odd)
   int windowRings = 3;                // window-rings of the mean-height window (odd)

@@ -272,6 +272,46 @@ TEST(RangeGround, GroundAtTheFootOfObjectsIsFlat) {
   EXPECT_GT(denseAfter.all.f1(), denseBefore.all.f1() + 0.005);
 }
 
+// Stage 3 takes a ring run that breaks from the ground on both sides and lies in front of it out as an
+// obstacle; the sidewalk by a pedestrian's feet looked like one. obstacle-min-rise keeps runs at the ground's
+// height. HDL-32E sample frame 12: ground returns within 0.8 m of a pedestrian called ground, measured 219 of
+// 263 at rise 0, 262 at 0.2 m (and the sample's pedestrians' segment IoU 0.94 -> 0.98 in `sieve segment`).
+TEST(RangeGround, GroundBesideAPedestrianStaysGround) {
+  const std::string set = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl32e_urban";
+  const PointCloud cloud = io::readKittiBin(set + "/scans/000012.bin", "xyzir");
+  const auto labels = io::readSemanticKittiLabels(set + "/labels/000012.label", (long long)cloud.size());
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  std::vector<std::size_t> beside;  // truth ground within 0.8 m (horizontally) of a pedestrian's return
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const std::uint32_t id = labels[i] & 0xFFFF;
+    if (id != 40 && id != 48 && id != 72) continue;
+    for (std::size_t j = 0; j < cloud.size(); ++j) {
+      if ((labels[j] & 0xFFFF) != 30) continue;
+      const float dx = cloud.points[i].x - cloud.points[j].x, dy = cloud.points[i].y - cloud.points[j].y;
+      if (dx * dx + dy * dy < 0.64f) {
+        beside.push_back(i);
+        break;
+      }
+    }
+  }
+  ASSERT_GT(beside.size(), 200u);
+  auto groundBeside = [&](double rise) {
+    RangeGroundParams params;
+    params.obstacleMinRise = rise;
+    RangeGroundSegmenter segmenter(params);
+    std::vector<std::uint8_t> classification;
+    std::vector<std::uint32_t> segment;
+    segmenter.segment(cloud, organiseScan(cloud, sensor, "sample"), sensor, classification, segment);
+    std::size_t ground = 0;
+    for (std::size_t i : beside) ground += classification[i] == 2;
+    return double(ground) / double(beside.size());
+  };
+  const double before = groundBeside(0), after = groundBeside(0.2);
+  std::printf("ground beside pedestrians: %.3f at rise 0, %.3f at 0.2 m\n", before, after);
+  EXPECT_LT(before, 0.9);
+  EXPECT_GT(after, 0.98);
+}
+
 // The range-image segments against the sample sets' truth instances (sample_scans/, simulated). The HDL-64E
 // sample measures 2005 columns for its 2000 firings, so every ~400 columns one stays empty: components over
 // adjacent cells cut every wall there (ARI 0.355, walls 0.54, trees 0.76); over the graph's edges, which skip
