@@ -78,6 +78,11 @@ void addRangeGroundOptions(CLI::App& app, RangeGroundParams& p) {
                  "seed too (0: off)")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
+  app.add_option(
+         "--plane-seed-sectors", p.planeSeedSectors,
+         "Azimuth sectors whose own ground planes the plane seeds may also lie on (0: the scan's only)")
+      ->check(CLI::Range(0, 360))
+      ->capture_default_str();
   app.add_option("--break-lambda", p.breakLambdaDeg, "deg: Borges-Aldon lambda of the break-point test")
       ->check(CLI::Range(0.5, 89.0))
       ->capture_default_str();

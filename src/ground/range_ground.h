@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../core/config.h"
+#include "../core/plane_fit.h"
 #include "../core/point_cloud.h"
 #include "../range/range_image.h"
 
@@ -38,6 +39,9 @@ struct RangeGroundParams {
   // rings that growth did not reach seed too when they lie within this of the plane through the grown ground
   // (ground behind a car parked beside the sensor; region_growing.cpp).
   double planeSeedTolerance = 0.3;
+  // plane-seed-sectors: ... or of the ground plane of their azimuth sector, one of this many (0: the scan's
+  // plane only)
+  int planeSeedSectors = 8;
   double breakLambdaDeg = 10.0;  // deg, break-lambda: Borges-Aldon's lambda
   double rangeSigma = -1;        // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
   // break-iterations: passes of stage 3 at most. Each pass moves the ground one point further along a ring
@@ -132,6 +136,8 @@ class RangeGroundSegmenter {
   std::vector<std::uint8_t> runVisited_;
   std::vector<std::int32_t> stack_;
   std::vector<std::pair<int, int>> seedRuns_;  // stage 2: flat runs of the seed ring (start, length)
+  std::vector<PlaneSums> sectorSums_;          // stage 2's plane seeds, per sector
+  std::vector<double> sectorPlanes_;           // per sector a, b, c of z = a + b x + c y, and 1 when fitted
   // Stage 3's worklists (kept across frames).
   std::vector<std::int32_t> joined_, removed_, nearMisses_, changed_;
   std::vector<std::uint32_t> candidateStamp_;

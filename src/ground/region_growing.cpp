@@ -82,7 +82,10 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
 // and not yet ground), every point lies within the tolerance of the least-squares plane through the grown
 // ground, and none stands more than that above a ground point in the cell below it: a fence top seen above
 // the ground in front of it, on a hillside where the plane runs through it, is not ground. Rings bottom up;
-// growth resumes from each run, so a run it reaches is not seeded again.
+// growth resumes from each run, so a run it reaches is not seeded again. The plane is the scan's, or that of
+// the run's azimuth sector (plane-seed-sectors of the turn, each fitted to its own grown ground): a hillside
+// on one side tilts the scan's plane away from it (rural and park scenes gained up to 0.006 F1 with 8
+// sectors; the sector plane alone lost up to 0.012 where a sector's ground is a small patch).
 void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRing) {
   const std::size_t n = cloud.size();
   // The plane of the ground, relative to the first ground point (conditioning).
@@ -104,6 +107,26 @@ void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRi
   const double tolerance = params_.planeSeedTolerance;
   const int columns = image_.columns;
   const Point3f* points = cloud.points.data();
+  // Per sector of columns, its ground's plane (fitted: 1) or none (0).
+  const int sectors = std::max(0, params_.planeSeedSectors);
+  sectorSums_.assign(std::size_t(sectors), PlaneSums{});
+  sectorPlanes_.resize(std::size_t(sectors) * 4);
+  for (std::size_t i = 0; i < n && sectors > 0; ++i) {
+    if (!ground_[i] || image_.pointCell[i] < 0) continue;
+    const Point3f& p = cloud.points[i];
+    sectorSums_[std::size_t(int(image_.pointColumn[i]) * sectors / columns)].add(p.x - originX, p.y - originY,
+                                                                                 p.z - originZ);
+  }
+  for (int k = 0; k < sectors; ++k) {
+    double* sector = &sectorPlanes_[std::size_t(k) * 4];
+    sector[3] = sectorSums_[std::size_t(k)].count >= kMinPlanePoints &&
+                sectorSums_[std::size_t(k)].solve(sector[0], sector[1], sector[2]);
+  }
+  auto nearPlane = [&](const Point3f& q, const double* coefficients) {
+    const double z =
+        originZ + coefficients[0] + coefficients[1] * (q.x - originX) + coefficients[2] * (q.y - originY);
+    return std::abs(q.z - z) <= tolerance;
+  };
   for (int ring = seedRing + 1; ring < image_.rings; ++ring) {
     const std::int32_t* row = &image_.cellPoint[std::size_t(ring) * std::size_t(columns)];
     const std::int32_t* below = &image_.cellPoint[std::size_t(ring - 1) * std::size_t(columns)];
@@ -111,8 +134,9 @@ void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRi
       const std::int32_t p = row[image_.wrapColumn(c)];
       if (p < 0 || !flat_[std::size_t(p)] || ground_[std::size_t(p)]) return false;
       const Point3f& q = points[p];
-      const double onPlane = originZ + plane[0] + plane[1] * (q.x - originX) + plane[2] * (q.y - originY);
-      if (std::abs(q.z - onPlane) > tolerance) return false;
+      const double* sector =
+          sectors > 0 ? &sectorPlanes_[std::size_t(image_.wrapColumn(c) * sectors / columns) * 4] : nullptr;
+      if (!nearPlane(q, plane) && !(sector && sector[3] > 0 && nearPlane(q, sector))) return false;
       const std::int32_t under = below[image_.wrapColumn(c)];
       return !(under >= 0 && ground_[std::size_t(under)] && q.z - points[under].z > tolerance);
     };
