@@ -259,6 +259,8 @@ CommandSpec segmentCommand() {
             throw UsageError("--truth labels one scan; " + o->input + " holds many");
           const auto files = expandInputs({o->input});
           if (many) fs::create_directories(o->output, ec);
+          if (o->params.noGround && o->groundMethod == "range")
+            throw UsageError("--no-ground clusters every point; it takes no --ground-method range");
           applySensorToRead(context, o->read);
           applySensorToColumns(context, o->params);
           io::ScanSource source(files, o->read);
@@ -305,7 +307,8 @@ CommandSpec segmentCommand() {
               throw UsageError(file +
                                ": --ground-method range needs a spinning sensor's rings; give --sensor "
                                "NAME|FILE, or use --ground-method column");
-            const bool byRange = sensor && o->groundMethod != "column";
+            // --no-ground clusters every point: no ground method runs.
+            const bool byRange = sensor && o->groundMethod != "column" && !o->params.noGround;
             o->ringLinks.image = o->rangeGround.image;
             if (byRange) {
               if (!rangeGround) rangeGround.emplace(o->rangeGround);

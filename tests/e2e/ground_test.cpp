@@ -183,6 +183,18 @@ TEST(SegmentCli, SpinningSensorsSegmentOnTheRangeImageGround) {
   const PointCloud segmented = io::readCloud(dir.path("auto.ply")),
                    grounded = io::readCloud(dir.path("ground.ply"));
   EXPECT_EQ(segmented.classification, grounded.classification);
+  // --no-ground clusters every point, whatever the sensor.
+  ASSERT_EQ(runSieve("segment --no-ground --bin-layout xyzir " + scan + " -o " + dir.path("n1.ply")).status,
+            0);
+  ASSERT_EQ(runSieve("segment --no-ground --ground-method column --bin-layout xyzir " + scan + " -o " +
+                     dir.path("n2.ply"))
+                .status,
+            0);
+  EXPECT_EQ(test::readBytes(dir.path("n1.ply")), test::readBytes(dir.path("n2.ply")));
+  EXPECT_EQ(runSieve("segment --no-ground --ground-method range --bin-layout xyzir " + scan + " -o " +
+                     dir.path("n3.ply"))
+                .status,
+            2);
   const std::string station = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/tls_park/scans/000000.bin";
   ASSERT_EQ(runSieve("segment " + station + " -o " + dir.path("s1.ply")).status, 0);
   ASSERT_EQ(runSieve("segment --ground-method column " + station + " -o " + dir.path("s2.ply")).status, 0);
