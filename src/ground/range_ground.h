@@ -138,6 +138,7 @@ class RangeGroundSegmenter {
   std::vector<std::pair<int, int>> seedRuns_;  // stage 2: flat runs of the seed ring (start, length)
   std::vector<PlaneSums> sectorSums_;          // stage 2's plane seeds, per sector
   std::vector<double> sectorPlanes_;           // per sector a, b, c of z = a + b x + c y, and 1 when fitted
+  std::vector<std::uint8_t> onPlane_;          // per column of the ring being seeded: flat and on a plane
   // Stage 3's worklists (kept across frames).
   std::vector<std::int32_t> joined_, removed_, nearMisses_, changed_;
   std::vector<std::uint32_t> candidateStamp_;

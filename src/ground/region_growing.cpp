@@ -130,15 +130,22 @@ void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRi
   for (int ring = seedRing + 1; ring < image_.rings; ++ring) {
     const std::int32_t* row = &image_.cellPoint[std::size_t(ring) * std::size_t(columns)];
     const std::int32_t* below = &image_.cellPoint[std::size_t(ring - 1) * std::size_t(columns)];
+    // What cannot change while this ring is seeded (a flat point on a plane), once per column; what growth
+    // changes (ground here and below) at each look.
+    onPlane_.resize(std::size_t(columns));
+    for (int c = 0; c < columns; ++c) {
+      const std::int32_t p = row[c];
+      const double* sector = sectors > 0 ? &sectorPlanes_[std::size_t(c * sectors / columns) * 4] : nullptr;
+      onPlane_[std::size_t(c)] =
+          p >= 0 && flat_[std::size_t(p)] &&
+          (nearPlane(points[p], plane) || (sector && sector[3] > 0 && nearPlane(points[p], sector)));
+    }
     auto candidate = [&](int c) {
-      const std::int32_t p = row[image_.wrapColumn(c)];
-      if (p < 0 || !flat_[std::size_t(p)] || ground_[std::size_t(p)]) return false;
-      const Point3f& q = points[p];
-      const double* sector =
-          sectors > 0 ? &sectorPlanes_[std::size_t(image_.wrapColumn(c) * sectors / columns) * 4] : nullptr;
-      if (!nearPlane(q, plane) && !(sector && sector[3] > 0 && nearPlane(q, sector))) return false;
-      const std::int32_t under = below[image_.wrapColumn(c)];
-      return !(under >= 0 && ground_[std::size_t(under)] && q.z - points[under].z > tolerance);
+      c = image_.wrapColumn(c);
+      const std::int32_t p = row[c];
+      if (!onPlane_[std::size_t(c)] || ground_[std::size_t(p)]) return false;
+      const std::int32_t under = below[c];
+      return !(under >= 0 && ground_[std::size_t(under)] && points[p].z - points[under].z > tolerance);
     };
     for (int c = 0; c < columns; ++c) {
       if (!candidate(c) || candidate(c - 1)) continue;  // runs start after a column that is not one
