@@ -4,6 +4,7 @@
 // grows over the graph's edges to points below the threshold, with an explicit stack ([A] notes recursion
 // overflows on full scans). Then (ours, plane-seed-tolerance) the flat runs of the higher rings that lie on
 // the plane of the grown ground but were not reached seed too.
+#include <algorithm>
 #include <cmath>
 
 #include "../core/plane_fit.h"
