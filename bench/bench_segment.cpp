@@ -188,6 +188,18 @@ void BM_SieveColumnsTableOneStation1030kFast(benchmark::State& s) {
 void BM_SieveColumnsKitti(benchmark::State& s) {
   columns(s, kittiFrame(), false);
 }
+// The hdl64e preset's `sieve segment` values: link radius 2, ring and shadow links.
+struct Hdl64eSegment {
+  sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
+  sieve::ColumnGroundParams params;
+  sieve::RingLinkParams ring;
+  Hdl64eSegment() {
+    params.linkRadius = 2;
+    ring.distance = 1.5;
+    ring.shadowDistance = 3;
+  }
+};
+
 // `sieve segment --ground-method column` with the hdl64e preset: the ring links' range image and links, then
 // the voxel-column ground and segments with them.
 void BM_SieveColumnsKittiRingLinks(benchmark::State& state) {
@@ -196,12 +208,8 @@ void BM_SieveColumnsKittiRingLinks(benchmark::State& state) {
     state.SkipWithError("input not found");
     return;
   }
-  const sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
-  sieve::ColumnGroundParams params;
-  params.linkRadius = 2;
-  sieve::RingLinkParams ring;
-  ring.distance = 1.5;
-  ring.shadowDistance = 3;
+  const Hdl64eSegment preset;
+  const auto& [sensor, params, ring] = preset;
   sieve::RingLinkScratch scratch;
   sieve::ScanOrganisation organisation;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
@@ -225,15 +233,11 @@ void BM_SieveSegmentKittiRangeGround(benchmark::State& state) {
     state.SkipWithError("input not found");
     return;
   }
-  const sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
+  const Hdl64eSegment preset;
+  const auto& [sensor, params, ring] = preset;
   sieve::RangeGroundParams groundParams;
   groundParams.grazingFaceSlopeDeg = 45;  // the hdl64e preset's
   sieve::RangeGroundSegmenter ground(groundParams);
-  sieve::ColumnGroundParams params;
-  params.linkRadius = 2;
-  sieve::RingLinkParams ring;
-  ring.distance = 1.5;
-  ring.shadowDistance = 3;
   sieve::NeighbourAngles angles;
   sieve::ScanOrganisation organisation;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
