@@ -239,7 +239,7 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     const float dx = d.x - o.x, dy = d.y - o.y, dz = d.z - o.z;
     return std::abs(dz) <= footMaxStep && dz * dz <= footLevel2 * (dx * dx + dy * dy);
   };
-  constexpr unsigned kSteepAny = kRingSteep | 0xF0u, kSteepButUp = kSteepAny & ~unsigned(steepBit(kUp));
+  constexpr unsigned kSteepButUp = (kRingSteep | 0xF0u) & ~unsigned(steepBit(kUp));
   const bool testFaces = params_.grazingFaceSlopeDeg > 0;
   const float faceCos = float(std::cos(params_.grazingFaceSlopeDeg * 3.14159265358979323846 / 180.0));
   const float faceCos2 = faceCos * faceCos;
@@ -248,14 +248,18 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     const std::int32_t p = cellPoint[cell];
     if (p < 0) continue;
     const std::uint8_t own = bits[p];
-    const bool atFoot = testFeet && atFootOfFace(p);
-    bool isSteep = (own & (atFoot ? kSteepButUp : kSteepAny)) != 0;
+    // Steep other than up, and steep up (own segment or the next pair); the foot test only where it decides.
+    bool isSteep = (own & kSteepButUp) != 0, upSteep = (own & steepBit(kUp)) != 0;
     for (int w = 0; w < walkedCount && !isSteep; ++w) {
       const Direction d = walkedStore[w];
-      if (atFoot && d == kUp) continue;
       const std::int32_t e = endOut[std::size_t(p) * 4 + d];
-      isSteep = e >= 0 && (bits[e] & steepBit(d));
+      const bool steepPair = e >= 0 && (bits[e] & steepBit(d));
+      if (d == kUp)
+        upSteep |= steepPair;
+      else
+        isSteep = steepPair;
     }
+    if (!isSteep && upSteep) isSteep = !(testFeet && atFootOfFace(p));
     flat[p] = (own & kHasSegment) && !isSteep;  // no segment at all: an isolated return, never flat
     if (!flat[p] || !testFaces) continue;
     // Ours, grazing-face-slope: the plane the ring walk and the walk across the rings span. A wall seen at a
