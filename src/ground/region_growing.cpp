@@ -89,8 +89,12 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
 // sectors; the sector plane alone lost up to 0.012 where a sector's ground is a small patch).
 void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRing) {
   const std::size_t n = cloud.size();
-  // The plane of the ground, relative to the first ground point (conditioning).
+  // The planes of the ground, relative to the first ground point (conditioning): the scan's, and per sector
+  // of columns its own (fitted: 1, or none: 0), from one pass over the points.
+  const int columns = image_.columns;
+  const int sectors = std::max(0, params_.planeSeedSectors);
   PlaneSums sums;
+  sectorSums_.assign(std::size_t(sectors), PlaneSums{});
   double originX = 0, originY = 0, originZ = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!ground_[i]) continue;
@@ -100,24 +104,17 @@ void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRi
       originY = p.y;
       originZ = p.z;
     }
-    sums.add(p.x - originX, p.y - originY, p.z - originZ);
+    const double x = p.x - originX, y = p.y - originY, z = p.z - originZ;
+    sums.add(x, y, z);
+    if (sectors > 0 && image_.pointCell[i] >= 0)
+      sectorSums_[std::size_t(int(image_.pointColumn[i]) * sectors / columns)].add(x, y, z);
   }
   constexpr double kMinPlanePoints = 100;  // fewer grown points fit no plane worth trusting
   double plane[3];
   if (sums.count < kMinPlanePoints || !sums.solve(plane[0], plane[1], plane[2])) return;
   const double tolerance = params_.planeSeedTolerance;
-  const int columns = image_.columns;
   const Point3f* points = cloud.points.data();
-  // Per sector of columns, its ground's plane (fitted: 1) or none (0).
-  const int sectors = std::max(0, params_.planeSeedSectors);
-  sectorSums_.assign(std::size_t(sectors), PlaneSums{});
   sectorPlanes_.resize(std::size_t(sectors) * 4);
-  for (std::size_t i = 0; i < n && sectors > 0; ++i) {
-    if (!ground_[i] || image_.pointCell[i] < 0) continue;
-    const Point3f& p = cloud.points[i];
-    sectorSums_[std::size_t(int(image_.pointColumn[i]) * sectors / columns)].add(p.x - originX, p.y - originY,
-                                                                                 p.z - originZ);
-  }
   for (int k = 0; k < sectors; ++k) {
     double* sector = &sectorPlanes_[std::size_t(k) * 4];
     sector[3] = sectorSums_[std::size_t(k)].count >= kMinPlanePoints &&
@@ -131,14 +128,14 @@ void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRi
   for (int ring = seedRing + 1; ring < image_.rings; ++ring) {
     const std::int32_t* row = &image_.cellPoint[std::size_t(ring) * std::size_t(columns)];
     const std::int32_t* below = &image_.cellPoint[std::size_t(ring - 1) * std::size_t(columns)];
-    // What cannot change while this ring is seeded (a flat point on a plane), once per column; what growth
-    // changes (ground here and below) at each look.
+    // What cannot change while this ring is seeded (a flat point, not yet ground, on a plane: ground stays
+    // ground), once per column; what growth changes (ground here and below) at each look.
     onPlane_.resize(std::size_t(columns));
     for (int c = 0; c < columns; ++c) {
       const std::int32_t p = row[c];
       const double* sector = sectors > 0 ? &sectorPlanes_[std::size_t(c * sectors / columns) * 4] : nullptr;
       onPlane_[std::size_t(c)] =
-          p >= 0 && flat_[std::size_t(p)] &&
+          p >= 0 && flat_[std::size_t(p)] && !ground_[std::size_t(p)] &&
           (nearPlane(points[p], plane) || (sector && sector[3] > 0 && nearPlane(points[p], sector)));
     }
     auto candidate = [&](int c) {
