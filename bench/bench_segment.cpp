@@ -200,34 +200,11 @@ struct Hdl64eSegment {
   }
 };
 
-// `sieve segment --ground-method column` with the hdl64e preset: the ring links' range image and links, then
-// the voxel-column ground and segments with them.
-void BM_SieveColumnsKittiRingLinks(benchmark::State& state) {
-  const auto& cloud = kittiFrame();
-  if (cloud.empty()) {
-    state.SkipWithError("input not found");
-    return;
-  }
-  const Hdl64eSegment preset;
-  const auto& [sensor, params, ring] = preset;
-  sieve::RingLinkScratch scratch;
-  sieve::ScanOrganisation organisation;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-  sieve::ColumnGroundResult result;
-  for (auto _ : state) {
-    links.clear();
-    sieve::organiseScan(cloud, sensor, "bench", organisation);
-    sieve::findRingLinks(cloud, organisation, sensor, ring, scratch, links);
-    sieve::segmentByColumns(cloud, params, result, &links);
-    benchmark::DoNotOptimize(result.segment.data());
-  }
-  state.counters["points"] = double(cloud.size());
-  state.counters["segments"] = double(result.stats.segments);
-  state.counters["links"] = double(links.size());
-}
-// `sieve segment` with the hdl64e preset (ground-method auto): the range image's ground (with the preset's
-// grazing face test), its image's ring links, then the voxel segments of the other points.
-void BM_SieveSegmentKittiRangeGround(benchmark::State& state) {
+// `sieve segment` on a KITTI frame with the hdl64e preset, on the range image's ground (ground-method auto:
+// the range ground with the preset's grazing face test, ring links on its image, then the voxel segments of
+// the other points) or on the voxel columns' (column: the ring links' own range image, then Algorithm 1 and
+// 2).
+void segmentKitti(benchmark::State& state, bool onRangeGround) {
   const auto& cloud = kittiFrame();
   if (cloud.empty()) {
     state.SkipWithError("input not found");
@@ -238,22 +215,33 @@ void BM_SieveSegmentKittiRangeGround(benchmark::State& state) {
   sieve::RangeGroundParams groundParams;
   groundParams.grazingFaceSlopeDeg = 45;  // the hdl64e preset's
   sieve::RangeGroundSegmenter ground(groundParams);
-  sieve::NeighbourAngles angles;
+  sieve::RingLinkScratch scratch;
   sieve::ScanOrganisation organisation;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
   std::vector<std::uint8_t> classes;
-  std::vector<std::uint32_t> rangeSegments;
   sieve::ColumnGroundResult result;
   for (auto _ : state) {
     links.clear();
     sieve::organiseScan(cloud, sensor, "bench", organisation);
-    ground.segment(cloud, organisation, sensor, classes, rangeSegments);
-    sieve::findRingLinks(cloud, ground.image(), sensor, ring, angles, links);
-    sieve::segmentByColumns(cloud, params, result, &links, &classes);
+    if (onRangeGround) {
+      ground.classify(cloud, organisation, sensor, classes);
+      sieve::findRingLinks(cloud, ground.image(), sensor, ring, scratch.angles, links);
+      sieve::segmentByColumns(cloud, params, result, &links, &classes);
+    } else {
+      sieve::findRingLinks(cloud, organisation, sensor, ring, scratch, links);
+      sieve::segmentByColumns(cloud, params, result, &links);
+    }
     benchmark::DoNotOptimize(result.segment.data());
   }
   state.counters["points"] = double(cloud.size());
   state.counters["segments"] = double(result.stats.segments);
+  state.counters["links"] = double(links.size());
+}
+void BM_SieveColumnsKittiRingLinks(benchmark::State& s) {
+  segmentKitti(s, false);
+}
+void BM_SieveSegmentKittiRangeGround(benchmark::State& s) {
+  segmentKitti(s, true);
 }
 void BM_SieveVoxelClustersKittiNonGround(benchmark::State& s) {
   columns(s, kittiNonGround(), false, true);  // --no-ground: Algorithm 2 alone, as the peer

@@ -283,7 +283,6 @@ CommandSpec segmentCommand() {
           // use the same graph limits.
           std::optional<RangeGroundSegmenter> rangeGround;
           std::vector<std::uint8_t> rangeClasses;
-          std::vector<std::uint32_t> rangeSegments;
           // The scan's rings, when a spinning sensor's preset applies and they can be found.
           auto organise = [&](const PointCloud& cloud, const std::string& file) -> const SensorModel* {
             const SensorModel* sensor = context.sensor ? &*context.sensor : detected ? &*detected : nullptr;
@@ -312,7 +311,7 @@ CommandSpec segmentCommand() {
             o->ringLinks.image = o->rangeGround.image;
             if (byRange) {
               if (!rangeGround) rangeGround.emplace(o->rangeGround);
-              rangeGround->segment(cloud, organisation, *sensor, rangeClasses, rangeSegments);
+              rangeGround->classify(cloud, organisation, *sensor, rangeClasses);
               // The ground's own range image serves the ring links.
               findRingLinks(cloud, rangeGround->image(), *sensor, o->ringLinks, scratch.angles, links);
               segmentByColumns(cloud, o->params, result, &links, &rangeClasses);

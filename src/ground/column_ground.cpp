@@ -375,16 +375,6 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     }
   }
 
-  // Point labels: in a ground column only the lowest run's points within ground-band of the elevation.
-  // Per voxel first (the elevation its ground points are tested against, or NaN where none can be ground),
-  // then the points in input order: reading the cloud front to back rather than gathering it voxel by voxel.
-  std::vector<float> groundElevationOfVoxel(voxels.size(), std::numeric_limits<float>::quiet_NaN());
-  for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
-    if (!groundColumn[columnIndex]) continue;
-    ++result.stats.groundColumns;
-    const Column& c = columns[columnIndex];
-    for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) groundElevationOfVoxel[v] = c.elevation;
-  }
   std::vector<std::uint8_t> voxelHasObject(voxels.size(), 0);
   const auto& voxelOfPoint = grid.voxelOfPoint();
   if (givenClasses) {
@@ -416,16 +406,28 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       columns[k].elevation = float(groundSum[k] / groundCount[k]);
       ++result.stats.groundColumns;
     }
-  }
-  for (std::size_t i = 0; i < n && !givenClasses; ++i) {
-    const std::int32_t v = voxelOfPoint[i];
-    if (v < 0) continue;
-    // NaN compares false: such a voxel's points are all objects.
-    if (std::abs(cloud.points[i].z - groundElevationOfVoxel[std::size_t(v)]) <= params.groundBand) {
-      result.classification[i] = code(PointClass::Ground);
-      ++result.stats.groundPoints;
-    } else {
-      voxelHasObject[std::size_t(v)] = 1;
+  } else {
+    // Point labels: in a ground column only the lowest run's points within ground-band of the elevation.
+    // Per voxel first (the elevation its ground points are tested against, or NaN where none can be ground),
+    // then the points in input order: reading the cloud front to back rather than gathering it voxel by
+    // voxel.
+    std::vector<float> groundElevationOfVoxel(voxels.size(), std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
+      if (!groundColumn[columnIndex]) continue;
+      ++result.stats.groundColumns;
+      const Column& c = columns[columnIndex];
+      for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) groundElevationOfVoxel[v] = c.elevation;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t v = voxelOfPoint[i];
+      if (v < 0) continue;
+      // NaN compares false: such a voxel's points are all objects.
+      if (std::abs(cloud.points[i].z - groundElevationOfVoxel[std::size_t(v)]) <= params.groundBand) {
+        result.classification[i] = code(PointClass::Ground);
+        ++result.stats.groundPoints;
+      } else {
+        voxelHasObject[std::size_t(v)] = 1;
+      }
     }
   }
 

@@ -81,6 +81,12 @@ ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor
 void RangeGroundSegmenter::segment(const PointCloud& cloud, const ScanOrganisation& organisation,
                                    const SensorModel& sensor, std::vector<std::uint8_t>& classification,
                                    std::vector<std::uint32_t>& segment) {
+  classify(cloud, organisation, sensor, classification);
+  labelSegments(cloud, sensor, segment);
+}
+
+void RangeGroundSegmenter::classify(const PointCloud& cloud, const ScanOrganisation& organisation,
+                                    const SensorModel& sensor, std::vector<std::uint8_t>& classification) {
   const std::size_t n = cloud.size();
   stats_ = {};
   markUsablePoints(cloud, sensor, usable_, &horizontal_);
@@ -111,7 +117,6 @@ void RangeGroundSegmenter::segment(const PointCloud& cloud, const ScanOrganisati
     classification[i] = ground_[i] ? code(PointClass::Ground) : code(PointClass::Unclassified);
     stats_.ground += ground_[i];
   }
-  labelSegments(cloud, sensor, segment);
 }
 
 }  // namespace sieve

@@ -102,6 +102,9 @@ class RangeGroundSegmenter {
   // points); segment per point: range-image component id (0 = none).
   void segment(const PointCloud& cloud, const ScanOrganisation& organisation, const SensorModel& sensor,
                std::vector<std::uint8_t>& classification, std::vector<std::uint32_t>& segment);
+  // The classification alone, without the range-image segments (for a caller that segments otherwise).
+  void classify(const PointCloud& cloud, const ScanOrganisation& organisation, const SensorModel& sensor,
+                std::vector<std::uint8_t>& classification);
   const RangeGroundStats& stats() const { return stats_; }
   const RangeImage& image() const { return image_; }
   // Per point, 1 when its gradient is below gradient-threshold (stage 1).

@@ -142,6 +142,16 @@ namespace {
 
 using test::runSieve;
 
+// `sieve segment --bin-layout xyzir OPTIONS SCAN -o OUT` (it must succeed), then one figure of `sieve
+// evaluate segments` against the truth ("ari" or "mean_iou").
+double segmentScore(const test::ScratchDir& dir, const std::string& options, const std::string& scan,
+                    const std::string& truth, const std::string& out, const std::string& figure) {
+  const auto run = runSieve("segment --bin-layout xyzir " + options + " " + scan + " -o " + dir.path(out));
+  EXPECT_EQ(run.status, 0) << run.err;
+  return jsonNumber(runSieve("evaluate segments --json --pred " + dir.path(out) + " --truth " + truth).out,
+                    figure);
+}
+
 // `sieve segment` on a spinning sensor's frame: the detected preset (hdl32e) brings its ring links (and
 // link-radius 2), as --sensor hdl32e would. Sample frame 000003: mean instance IoU measured 0.603 without
 // ring links, 0.806 with them.
@@ -150,10 +160,7 @@ TEST(SegmentCli, DetectedSpinningSensorBringsItsRingLinks) {
   const std::string set = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl32e_urban";
   const std::string scan = set + "/scans/000003.bin", truth = set + "/labels/000003.label";
   auto iou = [&](const std::string& options, const std::string& out) {
-    const auto run = runSieve("segment --bin-layout xyzir " + options + " " + scan + " -o " + dir.path(out));
-    EXPECT_EQ(run.status, 0) << run.err;
-    return jsonNumber(runSieve("evaluate segments --json --pred " + dir.path(out) + " --truth " + truth).out,
-                      "mean_iou");
+    return segmentScore(dir, options, scan, truth, out, "mean_iou");
   };
   const double detected = iou("", "a.ply"), off = iou("--ring-link-distance 0", "c.ply");
   EXPECT_GT(detected, off + 0.1) << off;
@@ -171,10 +178,7 @@ TEST(SegmentCli, SpinningSensorsSegmentOnTheRangeImageGround) {
   const std::string set = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/vlp16_park";
   const std::string scan = set + "/scans/000000.bin", truth = set + "/labels/000000.label";
   auto ari = [&](const std::string& options, const std::string& out) {
-    const auto run = runSieve("segment --bin-layout xyzir " + options + " " + scan + " -o " + dir.path(out));
-    EXPECT_EQ(run.status, 0) << run.err;
-    return jsonNumber(runSieve("evaluate segments --json --pred " + dir.path(out) + " --truth " + truth).out,
-                      "ari");
+    return segmentScore(dir, options, scan, truth, out, "ari");
   };
   const double range = ari("", "auto.ply"), column = ari("--ground-method column", "column.ply");
   EXPECT_GT(range, 0.95);
