@@ -83,6 +83,11 @@ void addRangeGroundOptions(CLI::App& app, RangeGroundParams& p) {
          "Azimuth sectors whose own ground planes the plane seeds may also lie on (0: the scan's only)")
       ->check(CLI::Range(0, 360))
       ->capture_default_str();
+  app.add_option("--far-seed-slope", p.farSeedSlope,
+                 "Unreached flat runs whose nearest return below is ground, nearer, and within this slope "
+                 "(rise / horizontal distance) seed too (0: off)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   app.add_option("--break-lambda", p.breakLambdaDeg, "deg: Borges-Aldon lambda of the break-point test")
       ->check(CLI::Range(0.5, 89.0))
       ->capture_default_str();

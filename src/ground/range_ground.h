@@ -42,6 +42,10 @@ struct RangeGroundParams {
   // plane-seed-sectors: ... or of the ground plane of their azimuth sector, one of this many (0: the scan's
   // plane only)
   int planeSeedSectors = 8;
+  // far-seed-slope (ours; 0 = off): ... or when the nearest return below each of their points in its column
+  // is ground, nearer the sensor, and within this slope (rise over horizontal distance) of it: hillsides
+  // whose rings land farther apart than the edge limit (region_growing.cpp)
+  double farSeedSlope = 0.3;
   double breakLambdaDeg = 10.0;  // deg, break-lambda: Borges-Aldon's lambda
   double rangeSigma = -1;        // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
   // break-iterations: passes of stage 3 at most. Each pass moves the ground one point further along a ring
@@ -78,6 +82,7 @@ inline RangeGroundParams naiveBaseline(RangeGroundParams params) {
   params.adaptiveBreakPoints = false;
   params.meanHeightEvaluation = false;
   params.planeSeedTolerance = 0;
+  params.farSeedSlope = 0;
   return params;
 }
 
@@ -113,7 +118,7 @@ class RangeGroundSegmenter {
  private:
   void computeGradients(const PointCloud& cloud);
   void growRegion(const PointCloud& cloud);
-  void seedOnGroundPlane(const PointCloud& cloud, int seedRing);
+  void seedUnreachedRuns(const PointCloud& cloud, int seedRing);
   // Grows the ground from the points on stack_ over edges to points below the gradient threshold; the points
   // it adds are appended to `grown` when given.
   std::size_t growFromStack(std::vector<std::int32_t>* grown = nullptr);

@@ -2,8 +2,9 @@
 // longest run of consecutive points on the lowest ring with returns whose gradient is below the threshold
 // (and, ours, the other long flat runs of that ring at its height: see seed-height-tolerance); the region
 // grows over the graph's edges to points below the threshold, with an explicit stack ([A] notes recursion
-// overflows on full scans). Then (ours, plane-seed-tolerance) the flat runs of the higher rings that lie on
-// the plane of the grown ground but were not reached seed too.
+// overflows on full scans). Then (ours, plane-seed-tolerance and far-seed-slope) the flat runs of the higher
+// rings that growth did not reach seed too when they lie on the plane of the grown ground or rise gently from
+// the ground below them.
 #include <algorithm>
 #include <cmath>
 
@@ -73,53 +74,70 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
   }
   stats_.seeds = stack_.size();
   stats_.grown = stack_.size() + growFromStack();
-  if (params_.planeSeedTolerance > 0) seedOnGroundPlane(cloud, seedRing);
+  if (params_.planeSeedTolerance > 0 || params_.farSeedSlope > 0) seedUnreachedRuns(cloud, seedRing);
 }
 
-// Ours, plane-seed-tolerance: ground the seed ring cannot see. A car parked beside the sensor takes the
-// lowest rings on its side, and the ground beyond it shows only on higher rings, whose runs there end at the
-// car's edges: no edge joins them to the grown ground (a simulated HDL-32E street, seed 35: F1 0.877, the
-// half of the street behind the car missed). Such a run seeds when it is long (seed-min-run points, all flat
-// and not yet ground), every point lies within the tolerance of the least-squares plane through the grown
-// ground, and none stands more than that above a ground point in the cell below it: a fence top seen above
-// the ground in front of it, on a hillside where the plane runs through it, is not ground. Rings bottom up;
-// growth resumes from each run, so a run it reaches is not seeded again. The plane is the scan's, or that of
-// the run's azimuth sector (plane-seed-sectors of the turn, each fitted to its own grown ground): a hillside
-// on one side tilts the scan's plane away from it (rural and park scenes gained up to 0.006 F1 with 8
-// sectors; the sector plane alone lost up to 0.012 where a sector's ground is a small patch).
-void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRing) {
+// Ours: ground the seed ring's growth cannot reach seeds too. Such a run is long (seed-min-run points, all
+// flat and not yet ground), and either kind below holds for each of its points. Rings bottom up; growth
+// resumes from each run, so a run it reaches is not seeded again.
+//
+// plane-seed-tolerance: on the ground's plane. A car parked beside the sensor takes the lowest rings on its
+// side, and the ground beyond it shows only on higher rings, whose runs there end at the car's edges: no
+// edge joins them to the grown ground (a simulated HDL-32E street, seed 35: F1 0.877, the half of the street
+// behind the car missed). The point lies within the tolerance of the least-squares plane through the grown
+// ground, and stands no more than that above a ground point in the cell below it: a fence top seen above the
+// ground in front of it, on a hillside where the plane runs through it, is not ground. The plane is the
+// scan's, or that of the point's azimuth sector (plane-seed-sectors of the turn, each fitted to its own
+// grown ground): a hillside on one side tilts the scan's plane away from it (rural and park scenes gained up
+// to 0.006 F1 with 8 sectors; the sector plane alone lost up to 0.012 where a sector's ground is a small
+// patch).
+//
+// far-seed-slope: rising from the ground below it. Where the terrain rises or falls away, a sparse sensor's
+// rings land metres apart, farther than the edge limit: a VLP-16's hillside rings 30-90 m away were missed
+// whole (simulated rural, seed 35: 1,000 of 15,000 ground points). The nearest return below the point in its
+// column is ground, lies nearer the sensor horizontally, and the slope between them is within this. Nearer
+// matters: a 2.5D terrain seen from above puts each higher beam of a column farther out than the one below
+// it, so a return nearer than the ground return below it stands in front of the line of sight (a fence
+// rail 9 m away above ground hit 19 m away, which the slope alone let in).
+void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRing) {
   const std::size_t n = cloud.size();
+  const int columns = image_.columns;
+  const Point3f* points = cloud.points.data();
+  const double tolerance = params_.planeSeedTolerance;
+  const float farSlope2 = float(params_.farSeedSlope * params_.farSeedSlope);
+  const bool farSeeds = params_.farSeedSlope > 0;
   // The planes of the ground, relative to the first ground point (conditioning): the scan's, and per sector
   // of columns its own (fitted: 1, or none: 0), from one pass over the points.
-  const int columns = image_.columns;
   const int sectors = std::max(0, params_.planeSeedSectors);
   PlaneSums sums;
   sectorSums_.assign(std::size_t(sectors), PlaneSums{});
   double originX = 0, originY = 0, originZ = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!ground_[i]) continue;
-    const Point3f& p = cloud.points[i];
-    if (sums.count == 0) {
-      originX = p.x;
-      originY = p.y;
-      originZ = p.z;
-    }
-    const double x = p.x - originX, y = p.y - originY, z = p.z - originZ;
-    sums.add(x, y, z);
-    if (sectors > 0 && image_.pointCell[i] >= 0)
-      sectorSums_[std::size_t(int(image_.pointColumn[i]) * sectors / columns)].add(x, y, z);
-  }
-  constexpr double kMinPlanePoints = 100;  // fewer grown points fit no plane worth trusting
   double plane[3];
-  if (sums.count < kMinPlanePoints || !sums.solve(plane[0], plane[1], plane[2])) return;
-  const double tolerance = params_.planeSeedTolerance;
-  const Point3f* points = cloud.points.data();
-  sectorPlanes_.resize(std::size_t(sectors) * 4);
-  for (int k = 0; k < sectors; ++k) {
-    double* sector = &sectorPlanes_[std::size_t(k) * 4];
-    sector[3] = sectorSums_[std::size_t(k)].count >= kMinPlanePoints &&
-                sectorSums_[std::size_t(k)].solve(sector[0], sector[1], sector[2]);
+  bool planeSeeds = false;
+  if (tolerance > 0) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!ground_[i]) continue;
+      const Point3f& p = cloud.points[i];
+      if (sums.count == 0) {
+        originX = p.x;
+        originY = p.y;
+        originZ = p.z;
+      }
+      const double x = p.x - originX, y = p.y - originY, z = p.z - originZ;
+      sums.add(x, y, z);
+      if (sectors > 0 && image_.pointCell[i] >= 0)
+        sectorSums_[std::size_t(int(image_.pointColumn[i]) * sectors / columns)].add(x, y, z);
+    }
+    constexpr double kMinPlanePoints = 100;  // fewer grown points fit no plane worth trusting
+    planeSeeds = sums.count >= kMinPlanePoints && sums.solve(plane[0], plane[1], plane[2]);
+    sectorPlanes_.resize(std::size_t(sectors) * 4);
+    for (int k = 0; k < sectors; ++k) {
+      double* sector = &sectorPlanes_[std::size_t(k) * 4];
+      sector[3] = sectorSums_[std::size_t(k)].count >= kMinPlanePoints &&
+                  sectorSums_[std::size_t(k)].solve(sector[0], sector[1], sector[2]);
+    }
   }
+  if (!planeSeeds && !farSeeds) return;
   auto nearPlane = [&](const Point3f& q, const double* coefficients) {
     const double z =
         originZ + coefficients[0] + coefficients[1] * (q.x - originX) + coefficients[2] * (q.y - originY);
@@ -135,15 +153,31 @@ void RangeGroundSegmenter::seedOnGroundPlane(const PointCloud& cloud, int seedRi
       const std::int32_t p = row[c];
       const double* sector = sectors > 0 ? &sectorPlanes_[std::size_t(c * sectors / columns) * 4] : nullptr;
       onPlane_[std::size_t(c)] =
-          p >= 0 && flat_[std::size_t(p)] && !ground_[std::size_t(p)] &&
+          planeSeeds && p >= 0 && flat_[std::size_t(p)] && !ground_[std::size_t(p)] &&
           (nearPlane(points[p], plane) || (sector && sector[3] > 0 && nearPlane(points[p], sector)));
     }
+    auto risesFromGroundBelow = [&](int c, std::int32_t p) {
+      for (int r = ring - 1; r >= 0; --r) {
+        const std::int32_t q = image_.cellPoint[std::size_t(r) * std::size_t(columns) + std::size_t(c)];
+        if (q < 0) continue;
+        if (!ground_[std::size_t(q)] || horizontal_[std::size_t(p)] <= horizontal_[std::size_t(q)])
+          return false;
+        const float dx = points[p].x - points[q].x, dy = points[p].y - points[q].y,
+                    dz = points[p].z - points[q].z;
+        return dz * dz <= farSlope2 * (dx * dx + dy * dy);
+      }
+      return false;
+    };
     auto candidate = [&](int c) {
       c = image_.wrapColumn(c);
       const std::int32_t p = row[c];
-      if (!onPlane_[std::size_t(c)] || ground_[std::size_t(p)]) return false;
-      const std::int32_t under = below[c];
-      return !(under >= 0 && ground_[std::size_t(under)] && points[p].z - points[under].z > tolerance);
+      if (p < 0 || ground_[std::size_t(p)] || !flat_[std::size_t(p)]) return false;
+      if (onPlane_[std::size_t(c)]) {
+        const std::int32_t under = below[c];
+        if (!(under >= 0 && ground_[std::size_t(under)] && points[p].z - points[under].z > tolerance))
+          return true;
+      }
+      return farSeeds && risesFromGroundBelow(c, p);
     };
     for (int c = 0; c < columns; ++c) {
       if (!candidate(c) || candidate(c - 1)) continue;  // runs start after a column that is not one

@@ -248,6 +248,34 @@ TEST(RangeGround, PlaneSeedsReachGroundTheSeedRingCannotSee) {
   }
 }
 
+// Hillsides a sparse sensor sees on rings metres apart: no edge links them to the grown ground, and the
+// mean-height window's ground lies rings below on another part of the slope. far-seed-slope seeds runs that
+// rise gently from the ground return below them and lie beyond it (region_growing.cpp).
+TEST(RangeGround, FarSeedsReachHillsidesBetweenSparseRings) {
+  RangeGroundParams on;
+  on.image.maxEdgeGrowth = 0.45;  // the vlp16 preset's
+  RangeGroundParams off = on;
+  off.farSeedSlope = 0;
+  for (std::uint64_t seed : {26u, 27u}) {
+    SimulatedRun rural = simulate("rural", 1, seed, "vlp16");
+    const Scored before = score(rural, off, "vlp16"), after = score(rural, on, "vlp16");
+    std::printf(
+        "vlp16 rural seed %d: far seeds off F1 %.4f (P %.4f R %.4f, beyond 30 m R %.4f P %.4f), on %.4f "
+        "(P %.4f R %.4f, beyond 30 m R %.4f P %.4f)\n",
+        int(seed), before.all.f1(), before.all.precision(), before.all.recall(), before.far.recall(),
+        before.far.precision(), after.all.f1(), after.all.precision(), after.all.recall(), after.far.recall(),
+        after.far.precision());
+    EXPECT_GT(after.far.recall(), before.far.recall() + 0.03) << seed;  // measured +0.147 / +0.047
+    EXPECT_GT(after.all.precision(), before.all.precision() - 0.002) << seed;
+    EXPECT_GT(after.all.f1(), 0.98) << seed;  // measured 0.9836 / 0.9865
+  }
+  // Where the rings are not sparse nothing much moves: a street with walls all round.
+  SimulatedRun urban = simulate("urban", 1, 26, "vlp16");
+  const Scored before = score(urban, off, "vlp16"), after = score(urban, on, "vlp16");
+  std::printf("vlp16 urban seed 26: off F1 %.4f, on %.4f\n", before.all.f1(), after.all.f1());
+  EXPECT_GT(after.all.f1(), before.all.f1() - 0.001);
+}
+
 // Ground at the foot of walls, cars and curbs: the ring above hits the object, so the walk up reads steep and
 // [A]'s maximum over the directions calls the point steep; a ring lying along a wall's foot was missed whole.
 // foot-level-slope and foot-max-step drop the walk up there (gradient_field.cpp). Measured, off -> on:
