@@ -13,9 +13,10 @@ namespace {
 // (nearer the sensor by kOccluderMargin: the object in front), to a return q such that everything between
 // lies in front of both p and q by that margin. When the two lie within shadowDistance and depth_clustering's
 // angle test passes over the columns between them, and the surface on each side continues as a line to the
-// other end, they are one surface behind the object (the far side of a wall seen at an angle may be nearer
-// than p, hence the test against both ends). A return not in front of p ends the walk: a gap between two
-// objects shows what lies behind them. Measured on simulated urban frames and the samples (docs/ground.md).
+// other end (or the two sides' lines meet at a corner in the shadow), they are one surface behind the object
+// (the far side of a wall seen at an angle may be nearer than p, hence the test against both ends). A return
+// not in front of p ends the walk: a gap between two objects shows what lies behind them. Measured on
+// simulated urban frames and the samples (docs/ground.md).
 void findShadowLinks(const PointCloud& cloud, const RangeImage& image, const RingLinkParams& params,
                      double tanTheta, std::vector<std::pair<std::uint32_t, std::uint32_t>>& links) {
   constexpr float kOccluderMargin = 0.5f;  // m: an object must stand this far in front of the surface
@@ -52,6 +53,22 @@ void findShadowLinks(const PointCloud& cloud, const RangeImage& image, const Rin
       const float vx = points[c].x - points[a].x, vy = points[c].y - points[a].y;
       return std::abs(ux * vy - uy * vx) / std::sqrt(ux * ux + uy * uy);
     };
+    // Or the two sides are the faces of a corner behind the object in front: their lines (before -> p and
+    // after -> q, horizontally) meet at X on from both ends, and neither leg p-X, q-X is longer than the gap
+    // p-q (plus 0.1 m of noise), as at a corner of 90 deg or more (the law of cosines). On the HDL-32E sample
+    // a tree trunk in front of a building's corner cut its two facades apart in every frame.
+    auto meetAtHiddenCorner = [&](std::int32_t before, std::int32_t p, std::int32_t after, std::int32_t q) {
+      const float ux = points[p].x - points[before].x, uy = points[p].y - points[before].y;
+      const float vx = points[q].x - points[after].x, vy = points[q].y - points[after].y;
+      const float cross = ux * vy - uy * vx;
+      const float lengthU = std::sqrt(ux * ux + uy * uy), lengthV = std::sqrt(vx * vx + vy * vy);
+      if (std::abs(cross) < 0.5f * lengthU * lengthV) return false;  // within 30 deg of parallel: no corner
+      // X = p + s u = q + t v.
+      const float wx = points[q].x - points[p].x, wy = points[q].y - points[p].y;
+      const float s = (wx * vy - wy * vx) / cross, t = (wx * uy - wy * ux) / cross;
+      const float longestLeg = std::sqrt(wx * wx + wy * wy) + 0.1f;
+      return s > 0 && t > 0 && s * lengthU <= longestLeg && t * lengthV <= longestLeg;
+    };
     for (int c = 0; c < columns; ++c) {
       const std::int32_t p = row[c];
       if (p < 0) continue;
@@ -76,8 +93,9 @@ void findShadowLinks(const PointCloud& cloud, const RangeImage& image, const Rin
             const std::int32_t before = surfaceBeyond(c, -1),
                                after = surfaceBeyond(image.wrapColumn(c + k), 1);
             const float tolerance = 0.1f + 0.3f * std::sqrt(dx * dx + dy * dy);
-            if (before >= 0 && after >= 0 && offLine(before, p, q) <= tolerance &&
-                offLine(after, q, p) <= tolerance)
+            if (before >= 0 && after >= 0 &&
+                ((offLine(before, p, q) <= tolerance && offLine(after, q, p) <= tolerance) ||
+                 meetAtHiddenCorner(before, p, after, q)))
               links.emplace_back(std::uint32_t(p), std::uint32_t(q));
             break;
           }

@@ -90,14 +90,12 @@ TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
   }
 }
 
-// A pole 5 m in front of a wall 10 m away, seen by an HDL-32E: the pole's shadow on the wall is 0.6 m wide,
-// wider than voxel adjacency or the ring links reach, so the wall came out as two segments. Shadow links join
-// them and keep the pole apart.
-TEST(RingLinks, ShadowLinksJoinAWallAcrossThePoleInFrontOfIt) {
-  const SensorModel sensor = loadSensorPreset("hdl32e");
+// A pole 5 m in front of a surface, seen by an HDL-32E; the surface lies `wallDistance(dx, dy)` along each
+// horizontal ray direction. Points of the pole are marked in isPole.
+template <typename WallDistance>
+PointCloud poleInFrontOf(const SensorModel& sensor, WallDistance wallDistance, std::vector<int>& isPole) {
   PointCloud cloud;
-  const double poleX = 5, poleRadius = 0.15, wallX = 10;
-  std::vector<int> isPole;
+  const double poleX = 5, poleRadius = 0.15;
   const int columns = 1080;
   for (int r = 0; r < sensor.rings; ++r) {
     const double elevation = sensor.elevationDeg[std::size_t(r)] * 3.14159265358979323846 / 180.0;
@@ -111,7 +109,7 @@ TEST(RingLinks, ShadowLinksJoinAWallAcrossThePoleInFrontOfIt) {
       const double disc = b * b - 4 * a * q;
       double t = disc >= 0 ? (-b - std::sqrt(disc)) / (2 * a) : -1;
       const bool pole = t > 0 && std::abs(t * dz) < 3;
-      if (!pole) t = wallX / dx;
+      if (!pole) t = wallDistance(dx, dy);
       if (std::abs(t * dz) > 3) continue;  // above or below the wall
       cloud.points.push_back({float(t * dx), float(t * dy), float(t * dz)});
       cloud.ring.push_back(std::uint16_t(r));
@@ -119,33 +117,64 @@ TEST(RingLinks, ShadowLinksJoinAWallAcrossThePoleInFrontOfIt) {
     }
   }
   cloud.intensity.assign(cloud.size(), 0.0f);
+  return cloud;
+}
+
+struct PoleAndWall {
+  std::size_t wallSegments = 0;
+  bool poleApart = false;
+};
+
+PoleAndWall segmentPoleAndWall(const PointCloud& cloud, const std::vector<int>& isPole,
+                               const SensorModel& sensor, double shadowDistance) {
   ColumnGroundParams params;
   params.noGround = true;  // pole and wall only
   params.linkRadius = 2;
-  const ScanOrganisation organisation = organiseScan(cloud, sensor, "synthetic");
-  auto segmentsOf = [&](double shadowDistance, std::size_t& wallSegments, bool& poleApart) {
-    RingLinkParams ring;
-    ring.distance = 1.5;
-    ring.shadowDistance = shadowDistance;
-    RingLinkScratch scratch;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-    findRingLinks(cloud, organisation, sensor, ring, scratch, links);
-    ColumnGroundResult result;
-    segmentByColumns(cloud, params, result, &links);
-    std::map<std::uint32_t, int> wall, pole;
-    for (std::size_t i = 0; i < cloud.size(); ++i) (isPole[i] ? pole : wall)[result.segment[i]] += 1;
-    wallSegments = wall.size();
-    poleApart = true;
-    for (const auto& [id, count] : pole) poleApart &= id != 0 && !wall.count(id);
-  };
-  std::size_t before = 0, after = 0;
-  bool poleApartBefore = false, poleApartAfter = false;
-  segmentsOf(0, before, poleApartBefore);
-  segmentsOf(3, after, poleApartAfter);
-  EXPECT_EQ(before, 2u);  // cut by the shadow
-  EXPECT_EQ(after, 1u);
-  EXPECT_TRUE(poleApartBefore);
-  EXPECT_TRUE(poleApartAfter);
+  RingLinkParams ring;
+  ring.distance = 1.5;
+  ring.shadowDistance = shadowDistance;
+  RingLinkScratch scratch;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+  findRingLinks(cloud, organiseScan(cloud, sensor, "synthetic"), sensor, ring, scratch, links);
+  ColumnGroundResult result;
+  segmentByColumns(cloud, params, result, &links);
+  std::map<std::uint32_t, int> wall, pole;
+  for (std::size_t i = 0; i < cloud.size(); ++i) (isPole[i] ? pole : wall)[result.segment[i]] += 1;
+  PoleAndWall out;
+  out.wallSegments = wall.size();
+  out.poleApart = true;
+  for (const auto& [id, count] : pole) out.poleApart &= id != 0 && !wall.count(id);
+  return out;
+}
+
+// A wall 10 m away behind the pole: the pole's shadow on the wall is 0.6 m wide, wider than voxel adjacency
+// or the ring links reach, so the wall came out as two segments. Shadow links join them and keep the pole
+// apart.
+TEST(RingLinks, ShadowLinksJoinAWallAcrossThePoleInFrontOfIt) {
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  std::vector<int> isPole;
+  const PointCloud cloud = poleInFrontOf(
+      sensor, [](double dx, double) { return 10 / dx; }, isPole);
+  const PoleAndWall before = segmentPoleAndWall(cloud, isPole, sensor, 0),
+                    after = segmentPoleAndWall(cloud, isPole, sensor, 3);
+  EXPECT_EQ(before.wallSegments, 2u);  // cut by the shadow
+  EXPECT_EQ(after.wallSegments, 1u);
+  EXPECT_TRUE(before.poleApart);
+  EXPECT_TRUE(after.poleApart);
+}
+
+// A building's corner 10 m away behind the pole, its facades at 45 deg to the line of sight (x = 10 + |y|):
+// neither facade's line meets the other side, so only the corner test joins them.
+TEST(RingLinks, ShadowLinksJoinTheFacadesOfACornerBehindThePole) {
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  std::vector<int> isPole;
+  const PointCloud cloud = poleInFrontOf(
+      sensor, [](double dx, double dy) { return 10 / (dx - std::abs(dy)); }, isPole);
+  const PoleAndWall before = segmentPoleAndWall(cloud, isPole, sensor, 0),
+                    after = segmentPoleAndWall(cloud, isPole, sensor, 3);
+  EXPECT_EQ(before.wallSegments, 2u);
+  EXPECT_EQ(after.wallSegments, 1u);
+  EXPECT_TRUE(after.poleApart);
 }
 
 // Shadow links on simulated urban frames (seeds 41 / 42 as above). Measured: ARI 0.888 / 0.952 -> 0.977 /
