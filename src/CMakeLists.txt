@@ -19,6 +19,7 @@ add_library(sieve_lib
   ground/range_ground.cpp
   ground/range_segments.cpp
   ground/region_growing.cpp
+  ground/steep_banks.cpp
   io/binary.cpp
   io/cloud_io.cpp
   io/kitti_bin.cpp

@@ -129,6 +129,14 @@ void addRangeGroundOptions(CLI::App& app, RangeGroundParams& p) {
   app.add_option("--mean-height-iterations", p.meanHeightIterations, "Passes of the mean-height stage")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
+  app.add_option("--bank-max-slope", p.bankMaxSlopeDeg,
+                 "deg: non-ground returns of a column between two ground returns join when the chain "
+                 "recedes, steps no steeper than this, and does not rise then fall (0: off)")
+      ->check(CLI::Range(0.0, 89.0))
+      ->capture_default_str();
+  app.add_option("--bank-max-rings", p.bankMaxRings, "Most returns such a bank may hold")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
 }
 
 const std::vector<std::string>& rangeGroundOptionNames() {
@@ -250,8 +258,9 @@ CommandSpec groundCommand() {
                      " image, seeds " + std::to_string(st.seeds) + ", grown " + std::to_string(st.grown) +
                      ", break points +" + std::to_string(st.joinedByBreakPoints) + " -" +
                      std::to_string(st.removedByBreakPoints) + ", mean height +" +
-                     std::to_string(st.joinedByMeanHeight) + ", ground " + std::to_string(st.ground) +
-                     ", noise " + std::to_string(st.noise) + ", segments " + std::to_string(st.segments));
+                     std::to_string(st.joinedByMeanHeight) + ", banks +" + std::to_string(st.joinedByBanks) +
+                     ", ground " + std::to_string(st.ground) + ", noise " + std::to_string(st.noise) +
+                     ", segments " + std::to_string(st.segments));
             progress.update(++done);
           }
           return 0;

@@ -1,5 +1,5 @@
 // The stage order of design.md §3: organise, graph, gradient field, region growing, adaptive break points,
-// mean height evaluation; then labels and range-image segments.
+// mean height evaluation; then (ours) steep banks, labels and range-image segments.
 #include "range_ground.h"
 
 #include <cmath>
@@ -99,6 +99,7 @@ void RangeGroundSegmenter::classify(const PointCloud& cloud, const ScanOrganisat
   if (params_.adaptiveBreakPoints)
     applyBreakPoints(cloud, params_.rangeSigma >= 0 ? params_.rangeSigma : sensor.rangeNoiseSigma);
   if (params_.meanHeightEvaluation) evaluateMeanHeight(cloud);
+  if (params_.bankMaxSlopeDeg > 0) joinSteepBanks(cloud);
   // Points that lost their cell follow the cell's point when they are at its height.
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t cell = image_.pointCell[i];

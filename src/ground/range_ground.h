@@ -72,8 +72,13 @@ struct RangeGroundParams {
   int windowColumns = 41;             // window-columns of the mean-height window (odd)
   int windowRings = 3;                // window-rings of the mean-height window (odd)
   int meanHeightIterations = 8;       // mean-height-iterations: passes of stage 4 at most
-  double segmentAngleDeg = 10.0;      // deg, segment-angle: depth_clustering's theta for joining neighbours
-  int minSegmentPoints = 10;          // min-segment-points: smaller components stay unsegmented (0)
+  // deg, bank-max-slope (ours; 0 = off): after stage 4, up to bank-max-rings non-ground returns of a column
+  // between two ground returns join when each lies farther out than the one below, no step is steeper than
+  // this, and the chain does not rise and then fall: the sides of ditches and embankments (steep_banks.cpp)
+  double bankMaxSlopeDeg = 45.0;
+  int bankMaxRings = 8;           // bank-max-rings
+  double segmentAngleDeg = 10.0;  // deg, segment-angle: depth_clustering's theta for joining neighbours
+  int minSegmentPoints = 10;      // min-segment-points: smaller components stay unsegmented (0)
 };
 
 // [A]'s naive baseline from the given parameters: gradient threshold and region growing from the seed ring
@@ -83,12 +88,14 @@ inline RangeGroundParams naiveBaseline(RangeGroundParams params) {
   params.meanHeightEvaluation = false;
   params.planeSeedTolerance = 0;
   params.farSeedSlope = 0;
+  params.bankMaxSlopeDeg = 0;
   return params;
 }
 
 struct RangeGroundStats {
   int rings = 0, columns = 0;
-  std::size_t seeds = 0, grown = 0, joinedByBreakPoints = 0, removedByBreakPoints = 0, joinedByMeanHeight = 0;
+  std::size_t seeds = 0, grown = 0, joinedByBreakPoints = 0, removedByBreakPoints = 0, joinedByMeanHeight = 0,
+              joinedByBanks = 0;
   std::size_t noise = 0, ground = 0, segments = 0, collisions = 0;
 };
 
@@ -119,6 +126,7 @@ class RangeGroundSegmenter {
   void computeGradients(const PointCloud& cloud);
   void growRegion(const PointCloud& cloud);
   void seedUnreachedRuns(const PointCloud& cloud, int seedRing);
+  void joinSteepBanks(const PointCloud& cloud);  // after stage 4 (ours, bank-max-slope)
   // Grows the ground from the points on stack_ over edges to points below the gradient threshold; the points
   // it adds are appended to `grown` when given.
   std::size_t growFromStack(std::vector<std::int32_t>* grown = nullptr);
@@ -154,6 +162,7 @@ class RangeGroundSegmenter {
   std::vector<double> breakFactor_;
   NeighbourAngles angles_;  // the segments' beam angles
   std::vector<std::int32_t> run_;
+  std::vector<std::int32_t> bankChain_;  // a column's returns between two ground returns
   std::vector<std::uint32_t> segmentSizes_, segmentIdOfRoot_, segmentRenumber_, segmentParent_;
   std::vector<std::uint8_t> segmentObject_;
   // Window sums of ground heights: per ring a Fenwick tree over the columns (z sum and count), built from

@@ -57,51 +57,33 @@ TEST(GroundCli, OutputContractScoresAndDeterminism) {
   EXPECT_LT(jsonNumber(naive.out, "f1"), jsonNumber(score.out, "f1")) << naive.out;
 }
 
-// The VLP-16 preset's longer edges (max-edge-growth 0.45): at its 0.7 m mounting height the rings lie 5 m
-// apart at 10 m, which the default 0.3 m/m leaves unlinked. Rural scenes not used to choose the value (seeds
-// 33 and 34: measured F1 0.928 / 0.869 at 0.3, 0.938 / 0.920 with the preset; before the plane seeds 0.873 ->
-// 0.933 on seed 33). The far seeds since reach most of what the longer edges linked: now 0.971 / 0.933 at
-// 0.3, 0.968 / 0.947 with the preset. A sensor detected from the data brings its preset's [ground] values as
-// if it had been named.
-TEST(GroundCli, Vlp16PresetLinksItsSparseRings) {
+// A sensor detected from the data brings its preset's [ground] values as if it had been named; the command
+// line still wins over them. The HDL-64E sample: its preset sets grazing-face-slope 45 (F1 0.9969; 0.9968
+// without).
+TEST(GroundCli, DetectedSensorBringsItsPresetGroundValues) {
   test::ScratchDir dir;
-  auto f1 = [&](const std::string& options, const std::string& scan, const std::string& truth,
-                const std::string& out) {
-    const auto run = runSieve(options + " --bin-layout xyzir " + scan + " -o " + dir.path(out));
+  const std::string set = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl64e_urban";
+  const std::string scan = set + "/scans/000000.bin", truth = set + "/labels/000000.label";
+  auto f1 = [&](const std::string& options, const std::string& out) {
+    const auto run = runSieve(options + " " + scan + " -o " + dir.path(out));
     EXPECT_EQ(run.status, 0) << run.err;
     return jsonNumber(runSieve("evaluate ground --json --pred " + dir.path(out) + " --truth " + truth).out,
                       "f1");
   };
-  double presetSum = 0, shortSum = 0;
-  for (const char* seed : {"33", "34"}) {
-    const std::string s = dir.path(std::string("s") + seed);
-    ASSERT_EQ(
-        runSieve(std::string("--sensor vlp16 simulate --scene rural --frames 1 --seed ") + seed + " -o " + s)
-            .status,
-        0);
-    const std::string scan = s + "/scans/000000.bin", truth = s + "/labels/000000.label";
-    const double preset = f1("--sensor vlp16 ground", scan, truth, "a.ply");
-    EXPECT_GT(preset, 0.9) << seed;
-    presetSum += preset;
-    shortSum += f1("--sensor vlp16 ground --max-edge-growth 0.3", scan, truth, "b.ply");
-  }
-  EXPECT_GT(presetSum / 2, shortSum / 2 + 0.004) << shortSum / 2;  // measured 0.9577 against 0.9517
-  const std::string park = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/vlp16_park";
-  const std::string parkScan = park + "/scans/000000.bin", parkTruth = park + "/labels/000000.label";
-  const double named = f1("--sensor vlp16 ground", parkScan, parkTruth, "named.ply");
-  EXPECT_GT(named, 0.96);
-  f1("ground", parkScan, parkTruth, "detected.ply");
+  const double named = f1("--sensor hdl64e ground", "named.ply");
+  EXPECT_GT(named, 0.99);
+  f1("ground", "detected.ply");
   EXPECT_EQ(test::readBytes(dir.path("detected.ply")), test::readBytes(dir.path("named.ply")));
-  // The command line still wins over the detected preset.
-  f1("ground --max-edge-growth 0.3", parkScan, parkTruth, "short.ply");
-  EXPECT_NE(test::readBytes(dir.path("short.ply")), test::readBytes(dir.path("named.ply")));
+  f1("ground --grazing-face-slope 0", "override.ply");
+  EXPECT_NE(test::readBytes(dir.path("override.ply")), test::readBytes(dir.path("named.ply")));
 }
 
 // A VLP-32C's lowest beams lie 9 deg apart, so its first rings on flat ground are farther apart than the
 // range-adaptive limit and growth from the seed ring stops there. Three ways across, each alone, on an urban
 // scene not used to choose them (seed 34): the plane seeds and the far seeds (both on by default) and the
-// longer up edges of the preset's ring-spacing-factor 1.2. Measured F1: none 0.935; plane seeds 0.973, far
-// seeds 0.973, long edges 0.979; the preset (all three) 0.979.
+// longer up edges of the preset's ring-spacing-factor 1.2, with the steep banks off throughout (they join a
+// little across the gap too). Measured F1: none 0.935; plane seeds 0.973, far seeds 0.973, long edges 0.979;
+// the preset (all three, and the banks) 0.979.
 TEST(GroundCli, Vlp32cWideLowBeamsAreCrossed) {
   test::ScratchDir dir;
   ASSERT_EQ(
@@ -116,10 +98,11 @@ TEST(GroundCli, Vlp32cWideLowBeamsAreCrossed) {
                       "f1");
   };
   const double preset = f1(""),
-               none = f1("--ring-spacing-factor 0 --plane-seed-tolerance 0 --far-seed-slope 0"),
-               planeSeeds = f1("--ring-spacing-factor 0 --far-seed-slope 0"),
-               farSeeds = f1("--ring-spacing-factor 0 --plane-seed-tolerance 0"),
-               longEdges = f1("--plane-seed-tolerance 0 --far-seed-slope 0");
+               none = f1(
+                   "--bank-max-slope 0 --ring-spacing-factor 0 --plane-seed-tolerance 0 --far-seed-slope 0"),
+               planeSeeds = f1("--bank-max-slope 0 --ring-spacing-factor 0 --far-seed-slope 0"),
+               farSeeds = f1("--bank-max-slope 0 --ring-spacing-factor 0 --plane-seed-tolerance 0"),
+               longEdges = f1("--bank-max-slope 0 --plane-seed-tolerance 0 --far-seed-slope 0");
   EXPECT_GT(preset, 0.97);
   EXPECT_GT(planeSeeds, none + 0.03) << none;
   EXPECT_GT(farSeeds, none + 0.03) << none;

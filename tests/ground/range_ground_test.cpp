@@ -25,12 +25,12 @@ struct SimulatedRun {
 };
 
 SimulatedRun simulate(const std::string& kind, int frames, std::uint64_t seed,
-                      const std::string& sensorName = "hdl32e") {
+                      const std::string& sensorName = "hdl32e", double mountingHeight = 1.8) {
   sim::SceneOptions so;
   so.kind = kind;
   so.seed = seed;
   so.duration = (frames + 1) / 10.0;
-  so.mountingHeight = 1.8;
+  so.mountingHeight = mountingHeight;
   SimulatedRun run{sim::generateScene(so), {}};
   sim::RayCaster caster(run.scene);
   sim::SpinningOptions options;
@@ -158,12 +158,12 @@ TEST(RangeGround, HardCases) {
       curb.fraction(), curb.total, cars.fraction(), cars.total, people.fraction(), people.total);
   EXPECT_GT(canopy.total, 100u);
   EXPECT_GT(canopy.fraction(), 0.9);
-  EXPECT_GT(ditch.fraction(), 0.85);
+  EXPECT_GT(ditch.fraction(), 0.95);  // measured 0.994 (0.957 before the steep banks)
   EXPECT_GT(slope.fraction(), 0.9);
   EXPECT_GT(curb.fraction(), 0.9);
   EXPECT_GT(cars.total, 50u);
-  EXPECT_LT(cars.fraction(), 0.02);    // measured 0.005: a car on rolling ground stays an object
-  EXPECT_LT(people.fraction(), 0.06);  // measured 0.042: the lowest returns of a foot are at ground height
+  EXPECT_LT(cars.fraction(), 0.02);    // measured 0.007: a car on rolling ground stays an object
+  EXPECT_LT(people.fraction(), 0.06);  // measured 0.009: the lowest returns of a foot are at ground height
 }
 
 TEST(RangeGround, KittiFrameAndTiltedCopies) {
@@ -253,7 +253,6 @@ TEST(RangeGround, PlaneSeedsReachGroundTheSeedRingCannotSee) {
 // rise gently from the ground return below them and lie beyond it (region_growing.cpp).
 TEST(RangeGround, FarSeedsReachHillsidesBetweenSparseRings) {
   RangeGroundParams on;
-  on.image.maxEdgeGrowth = 0.45;  // the vlp16 preset's
   RangeGroundParams off = on;
   off.farSeedSlope = 0;
   for (std::uint64_t seed : {26u, 27u}) {
@@ -265,15 +264,39 @@ TEST(RangeGround, FarSeedsReachHillsidesBetweenSparseRings) {
         int(seed), before.all.f1(), before.all.precision(), before.all.recall(), before.far.recall(),
         before.far.precision(), after.all.f1(), after.all.precision(), after.all.recall(), after.far.recall(),
         after.far.precision());
-    EXPECT_GT(after.far.recall(), before.far.recall() + 0.03) << seed;  // measured +0.147 / +0.047
+    EXPECT_GT(after.far.recall(), before.far.recall() + 0.03) << seed;  // measured +0.100 / +0.051
     EXPECT_GT(after.all.precision(), before.all.precision() - 0.002) << seed;
-    EXPECT_GT(after.all.f1(), 0.98) << seed;  // measured 0.9836 / 0.9865
+    EXPECT_GT(after.all.f1(), 0.98) << seed;  // measured 0.9861 / 0.9878
   }
   // Where the rings are not sparse nothing much moves: a street with walls all round.
   SimulatedRun urban = simulate("urban", 1, 26, "vlp16");
   const Scored before = score(urban, off, "vlp16"), after = score(urban, on, "vlp16");
   std::printf("vlp16 urban seed 26: off F1 %.4f, on %.4f\n", before.all.f1(), after.all.f1());
   EXPECT_GT(after.all.f1(), before.all.f1() - 0.001);
+}
+
+// The sides of the rural scenes' roadside ditches, 30-40 deg steep, are steeper than gradient-threshold;
+// the steep banks join them between the road and the field above (steep_banks.cpp). Seeds made after the
+// parameters were chosen.
+TEST(RangeGround, SteepBanksOfDitchesAreGround) {
+  for (const char* sensor : {"vlp16", "hdl32e"}) {
+    const bool vlp16 = std::string(sensor) == "vlp16";
+    RangeGroundParams with;
+    RangeGroundParams without = with;
+    without.bankMaxSlopeDeg = 0;
+    for (std::uint64_t seed : {28u, 29u}) {
+      // The VLP-16 at its preset's 0.7 m: its rings meet the near ditch sides at a steep slant.
+      SimulatedRun rural = simulate("rural", 1, seed, sensor, vlp16 ? 0.7 : 1.8);
+      const Scored before = score(rural, without, sensor), after = score(rural, with, sensor);
+      std::printf("%s rural seed %d: banks off F1 %.4f (P %.4f R %.4f), on %.4f (P %.4f R %.4f)\n", sensor,
+                  int(seed), before.all.f1(), before.all.precision(), before.all.recall(), after.all.f1(),
+                  after.all.precision(), after.all.recall());
+      // Measured recall +0.025 / +0.024 (VLP-16), +0.016 / +0.007 (HDL-32E); precision within 0.001.
+      EXPECT_GT(after.all.recall(), before.all.recall() + 0.005) << sensor << " " << seed;
+      EXPECT_GT(after.all.precision(), before.all.precision() - 0.002) << sensor << " " << seed;
+      EXPECT_GT(after.all.f1(), 0.975) << sensor << " " << seed;
+    }
+  }
 }
 
 // Ground at the foot of walls, cars and curbs: the ring above hits the object, so the walk up reads steep and
@@ -326,6 +349,8 @@ TEST(RangeGround, GroundBesideAPedestrianStaysGround) {
   auto groundBeside = [&](double rise) {
     RangeGroundParams params;
     params.obstacleMinRise = rise;
+    params.bankMaxSlopeDeg =
+        0;  // the steep banks keep some of it too (0.913 at rise 0): this is stage 3's test
     RangeGroundSegmenter segmenter(params);
     std::vector<std::uint8_t> classification;
     std::vector<std::uint32_t> segment;
