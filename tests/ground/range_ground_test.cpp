@@ -89,15 +89,25 @@ TEST(RangeGround, SimulatedScenesReachTheirFloors) {
 }
 
 TEST(RangeGround, AdaptiveStagesBeatTheNaiveBaselineFarAway) {
-  // [A]'s effect: beyond 30 m the full method finds more ground at equal or better precision.
+  // [A]'s effect: beyond 30 m the full method finds more ground at equal or better precision. [A]'s stages
+  // (our far seeds off) show it: park 0.759 recall at 0.980 precision against naive 0.572 at 0.976. The far
+  // seeds reach most of the rest (0.968), with ground in the undergrowth too (precision 0.969); urban: naive
+  // finds no ground beyond 30 m (parked cars and curbs cut it off), the others 0.944 at 0.947.
+  RangeGroundParams adaptive;
+  adaptive.farSeedSlope = 0;
   for (const char* kind : {"urban", "park"}) {
     SimulatedRun run = simulate(kind, 3, 22);
-    Scored range = score(run, "range"), naive = score(run, "naive");
-    std::printf("%s beyond 30 m: range R %.4f P %.4f, naive R %.4f P %.4f\n", kind, range.far.recall(),
-                range.far.precision(), naive.far.recall(), naive.far.precision());
-    EXPECT_GT(range.far.recall(), naive.far.recall() + 0.05) << kind;
+    Scored range = score(run, "range"), naive = score(run, "naive"), stages = score(run, adaptive);
+    std::printf(
+        "%s beyond 30 m: range R %.4f P %.4f, without the far seeds R %.4f P %.4f, naive R %.4f P %.4f\n",
+        kind, range.far.recall(), range.far.precision(), stages.far.recall(), stages.far.precision(),
+        naive.far.recall(), naive.far.precision());
+    EXPECT_GT(stages.far.recall(), naive.far.recall() + 0.05) << kind;
+    EXPECT_GE(stages.far.precision(), naive.far.precision()) << kind;
+    EXPECT_GE(range.far.recall(), stages.far.recall()) << kind;
     EXPECT_GT(range.far.precision(), naive.far.precision() - 0.01) << kind;
-    EXPECT_GT(range.all.f1(), naive.all.f1()) << kind;
+    EXPECT_GE(range.all.f1(), stages.all.f1()) << kind;
+    EXPECT_GT(stages.all.f1(), naive.all.f1()) << kind;
   }
 }
 
