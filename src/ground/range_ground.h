@@ -76,7 +76,7 @@ struct RangeGroundParams {
   // between two ground returns join when each lies farther out than the one below, no step is steeper than
   // this, and the chain does not rise and then fall: the sides of ditches and embankments (steep_banks.cpp)
   double bankMaxSlopeDeg = 45.0;
-  int bankMaxRings = 8;           // bank-max-rings
+  int bankMaxRings = 8;           // bank-max-rings: returns (one per ring) a bank holds at most
   double segmentAngleDeg = 10.0;  // deg, segment-angle: depth_clustering's theta for joining neighbours
   int minSegmentPoints = 10;      // min-segment-points: smaller components stay unsegmented (0)
 };
