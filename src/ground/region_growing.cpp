@@ -112,7 +112,7 @@ void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRi
   PlaneSums sums;
   sectorSums_.assign(std::size_t(sectors), PlaneSums{});
   double originX = 0, originY = 0, originZ = 0;
-  double plane[3];
+  double plane[3] = {0, 0, 0};
   bool planeSeeds = false;
   if (tolerance > 0) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -148,12 +148,12 @@ void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRi
     const std::int32_t* below = &image_.cellPoint[std::size_t(ring - 1) * std::size_t(columns)];
     // What cannot change while this ring is seeded (a flat point, not yet ground, on a plane: ground stays
     // ground), once per column; what growth changes (ground here and below) at each look.
-    onPlane_.resize(std::size_t(columns));
-    for (int c = 0; c < columns; ++c) {
+    onPlane_.assign(std::size_t(columns), 0);
+    for (int c = 0; c < columns && planeSeeds; ++c) {
       const std::int32_t p = row[c];
       const double* sector = sectors > 0 ? &sectorPlanes_[std::size_t(c * sectors / columns) * 4] : nullptr;
       onPlane_[std::size_t(c)] =
-          planeSeeds && p >= 0 && flat_[std::size_t(p)] && !ground_[std::size_t(p)] &&
+          p >= 0 && flat_[std::size_t(p)] && !ground_[std::size_t(p)] &&
           (nearPlane(points[p], plane) || (sector && sector[3] > 0 && nearPlane(points[p], sector)));
     }
     auto risesFromGroundBelow = [&](int c, std::int32_t p) {
