@@ -249,6 +249,15 @@ CommandSpec segmentCommand() {
                        "deg: depth_clustering's theta for ring links")
             ->check(CLI::Range(0.1, 89.0))
             ->capture_default_str();
+        app.add_option("--ring-link-collinear-tolerance", o->ringLinks.collinearTolerance,
+                       "m: ring neighbours that fail the angle test join when they and the returns beside "
+                       "them lie on one evenly spaced line within this (0: off)")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
+        app.add_option("--ring-link-spacing-ratio", o->ringLinks.spacingRatio,
+                       "Most uneven spacing of such a line")
+            ->check(CLI::Range(1.0, 100.0))
+            ->capture_default_str();
         addReadOptions(app, o->read);
         return [o, command](Context& context) {
           std::error_code ec;

@@ -3,8 +3,10 @@
 // adjacency ([B] Algorithm 2) reaches, so each ring is its own segment. Two returns that are neighbours on
 // the range image graph (design.md §2: along a ring, or on the rings below and above) join when they are
 // within ring-link-distance of each other and pass depth_clustering's angle criterion (depth_clustering.h),
-// the test the range-image segments use. Shadow links (shadow-link-distance) join the two sides of a surface
-// that an object in front of it cuts on a ring: a tree trunk 8 m away splits a wall 13 m away in two.
+// the test the range-image segments use, or, along a ring, lie on an evenly spaced line with the returns
+// beside them (a surface seen at a grazing angle). Shadow links (shadow-link-distance) join the two sides of
+// a surface that an object in front of it cuts on a ring: a tree trunk 8 m away splits a wall 13 m away in
+// two.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +22,11 @@ namespace sieve {
 struct RingLinkParams {
   double distance = 0;   // m, ring-link-distance: farthest link (0: no links)
   double angleDeg = 10;  // deg, ring-link-angle: depth_clustering's theta
+  // m, ring-link-collinear-tolerance: ring neighbours that fail the angle test still join when they and the
+  // returns beside them make four evenly spaced returns on one line within this (0: off), a surface seen at a
+  // grazing angle
+  double collinearTolerance = 0.03;
+  double spacingRatio = 1.5;  // ring-link-spacing-ratio: most uneven spacing of such a line
   // m, shadow-link-distance: farthest link across an object's shadow on a ring (0: none); the returns
   // between the two ends must all be nearer the sensor than both, and the ends pass the angle test across
   // the shadow's width

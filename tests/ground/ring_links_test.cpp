@@ -177,6 +177,66 @@ TEST(RingLinks, ShadowLinksJoinTheFacadesOfACornerBehindThePole) {
   EXPECT_TRUE(after.poleApart);
 }
 
+// A bus side along the street seen at 4-6 deg by an HDL-32E at 10 Hz (the plane y = 2 m, x 20-30 m, 4.2 m
+// tall), and 2 m behind it the side of another vehicle in the same row (x 32-40 m): each ring's returns on
+// the bus lie 0.6-1.3 m apart, beyond voxel adjacency (26 neighbours here), and at that grazing angle
+// depth_clustering's beta is under its 10 deg: the largest piece held 17 of its 89 returns. The line test of
+// the ring links joins 74 of them (the far end's returns lie farther apart than ring-link-distance) and keeps
+// the other vehicle apart (the gap is longer than ring-link-distance).
+TEST(RingLinks, GrazingSurfacesJoinAlongTheirRings) {
+  const SensorModel sensor = loadSensorPreset("hdl32e");
+  PointCloud cloud;
+  std::vector<int> side;  // 0 the bus, 1 the vehicle behind it
+  const int columns = 2160;
+  for (int r = 0; r < sensor.rings; ++r) {
+    const double elevation = sensor.elevationDeg[std::size_t(r)] * 3.14159265358979323846 / 180.0;
+    for (int c = 0; c < columns; ++c) {
+      const double azimuth = c * 2 * 3.14159265358979323846 / columns;
+      const double dx = std::cos(elevation) * std::cos(azimuth), dy = std::cos(elevation) * std::sin(azimuth),
+                   dz = std::sin(elevation);
+      if (dy <= 0 || dx <= 0) continue;
+      const double t = 2.0 / dy, x = t * dx, z = t * dz;
+      if (z < -1.7 || z > 2.5) continue;
+      const int which = x >= 20 && x <= 30 ? 0 : x >= 32 && x <= 40 ? 1 : -1;
+      if (which < 0) continue;
+      cloud.points.push_back({float(x), 2.0f, float(z)});
+      cloud.ring.push_back(std::uint16_t(r));
+      side.push_back(which);
+    }
+  }
+  cloud.intensity.assign(cloud.size(), 0.0f);
+  auto segments = [&](double collinearTolerance, std::map<std::uint32_t, int>(&ids)[2]) {
+    ColumnGroundParams params;
+    params.noGround = true;
+    RingLinkParams ring;
+    ring.distance = 1.5;
+    ring.collinearTolerance = collinearTolerance;
+    RingLinkScratch scratch;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+    findRingLinks(cloud, organiseScan(cloud, sensor, "synthetic"), sensor, ring, scratch, links);
+    ColumnGroundResult result;
+    segmentByColumns(cloud, params, result, &links);
+    for (std::size_t i = 0; i < cloud.size(); ++i) ids[side[i]][result.segment[i]] += 1;
+  };
+  std::map<std::uint32_t, int> before[2], after[2];
+  segments(0, before);
+  segments(0.03, after);
+  auto largest = [](const std::map<std::uint32_t, int>& ids) {
+    int most = 0;
+    for (const auto& [id, count] : ids)
+      if (id != 0) most = std::max(most, count);
+    return most;
+  };
+  int bus = 0;
+  for (const auto& [id, count] : after[0]) bus += count;
+  std::printf(
+      "bus side: %d returns, largest segment %d without the line test (%zu ids), %d with it (%zu ids)\n", bus,
+      largest(before[0]), before[0].size(), largest(after[0]), after[0].size());
+  EXPECT_LT(largest(before[0]), bus / 2);
+  EXPECT_GT(largest(after[0]), bus * 4 / 5);
+  for (const auto& [id, count] : after[1]) EXPECT_FALSE(id != 0 && after[0].count(id)) << "the two merged";
+}
+
 // Shadow links on simulated urban frames (seeds 41 / 42 as above). Measured: ARI 0.888 / 0.952 -> 0.977 /
 // 0.988, mean instance IoU 0.879 / 0.887 -> 0.894 / 0.921, walls 0.75 / 0.78 -> 0.80 / 0.94; cars, trees and
 // poles unchanged or better. The HDL-32E sample sequence in docs/ground.md: ARI 0.916 -> 0.968, walls 0.70 ->
