@@ -174,6 +174,14 @@ CommandSpec groundCommand() {
                        "deg: depth_clustering angle for joining neighbours")
             ->check(CLI::Range(0.1, 89.0))
             ->capture_default_str();
+        app.add_option("--segment-collinear-tolerance", p.segmentCollinearTolerance,
+                       "m: ring neighbours that fail the angle test join when they and the returns beside "
+                       "them lie on one evenly spaced line within this (0: off)")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
+        app.add_option("--segment-spacing-ratio", p.segmentSpacingRatio, "Most uneven spacing of such a line")
+            ->check(CLI::Range(1.0, 100.0))
+            ->capture_default_str();
         app.add_option("--min-segment-points", p.minSegmentPoints, "Smaller components stay unsegmented")
             ->check(CLI::Range(1, 1000000))
             ->capture_default_str();

@@ -1,13 +1,14 @@
 // depth_clustering's criterion (Bogoslavskyi & Stachniss 2016, "Fast range image-based segmentation of sparse
 // 3D laser scans for online operation", eq. 1): neighbouring returns at ranges d1 >= d2 whose beams are alpha
 // apart belong to one surface when beta = atan2(d2 sin(alpha), d1 - d2 cos(alpha)) exceeds theta. Used by the
-// range-image segments and by the scan links of the voxel segments, with the line test below.
+// range-image segments and by the ring and scan links of the voxel segments, with the line tests below.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 
 #include "../core/point_cloud.h"
+#include "../range/range_image.h"
 
 namespace sieve {
 
@@ -33,6 +34,21 @@ inline bool continuesLine(const Point3f& a, const Point3f& b, const Point3f& c, 
   const float wx = c.x - b.x, wy = c.y - b.y, wz = c.z - b.z;
   const float second = std::sqrt(wx * wx + wy * wy + wz * wz);
   return std::max(first, second) <= ratio * std::min(first, second);
+}
+
+// Ring neighbours p and q (q to the right of p) on a surface seen at a grazing angle, which
+// depth_clustering's angle refuses (a parked car's side along the street, 5 deg from the beams: returns 0.6 m
+// apart 20 m away, beta 5 deg): p's left neighbour, p, q and q's right neighbour are four evenly spaced
+// returns on one line, p continuing the line left -> q and q the line p -> right. Range noise lies along the
+// beams, nearly along such a surface, so the line holds to millimetres. Used by the range-image segments and
+// the ring links.
+inline bool ringNeighboursOnGrazingLine(const PointCloud& cloud, const RangeImage& image, std::int32_t p,
+                                        std::int32_t q, float tolerance2, float ratio) {
+  const std::int32_t left = image.neighbourOf(p, kLeft), right = image.neighbourOf(q, kRight);
+  if (left < 0 || right < 0) return false;
+  const Point3f* points = cloud.points.data();
+  return continuesLine(points[left], points[p], points[q], tolerance2, ratio) &&
+         continuesLine(points[p], points[q], points[right], tolerance2, ratio);
 }
 
 }  // namespace sieve

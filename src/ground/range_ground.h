@@ -78,7 +78,11 @@ struct RangeGroundParams {
   double bankMaxSlopeDeg = 45.0;
   int bankMaxRings = 8;           // bank-max-rings: returns (one per ring) a bank holds at most
   double segmentAngleDeg = 10.0;  // deg, segment-angle: depth_clustering's theta for joining neighbours
-  int minSegmentPoints = 10;      // min-segment-points: smaller components stay unsegmented (0)
+  // m, segment-collinear-tolerance (ours; 0 = off): ring neighbours that fail the angle test join when they
+  // and the returns beside them lie evenly spaced on one line within this (a surface seen at a grazing angle)
+  double segmentCollinearTolerance = 0.03;
+  double segmentSpacingRatio = 1.5;  // segment-spacing-ratio: most uneven spacing of such a line
+  int minSegmentPoints = 10;         // min-segment-points: smaller components stay unsegmented (0)
 };
 
 // [A]'s naive baseline from the given parameters: gradient threshold and region growing from the seed ring

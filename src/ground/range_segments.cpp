@@ -1,8 +1,10 @@
 // Objects on the range image: non-ground points joined with their graph neighbours by depth_clustering's
 // angle criterion (Bogoslavskyi & Stachniss): for neighbouring returns at ranges d1 >= d2 separated by the
 // angle alpha between their beams, beta = atan2(d2 sin alpha, d1 - d2 cos alpha); they belong together when
-// beta exceeds segment-angle. Components smaller than min-segment-points stay unsegmented (0). Ids follow the
-// order of each component's first point, so they are deterministic.
+// beta exceeds segment-angle; along a ring, also when they and the returns beside them lie evenly spaced on
+// one line (ours, segment-collinear-tolerance: a surface seen at a grazing angle; depth_clustering.h).
+// Components smaller than min-segment-points stay unsegmented (0). Ids follow the order of each component's
+// first point, so they are deterministic.
 #include <algorithm>
 #include <cmath>
 
@@ -23,6 +25,9 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   // columns for the HDL-64E sample's 2000 firings: adjacent cells cut every wall there). Edges are not all
   // symmetric (the cell below may point elsewhere up), so the components come from a union-find over every
   // edge, which does not depend on the order edges are seen in; ids follow each component's first point.
+  const bool grazingLines = params_.segmentCollinearTolerance > 0;
+  const float collinear2 = float(params_.segmentCollinearTolerance * params_.segmentCollinearTolerance),
+              spacingRatio = float(params_.segmentSpacingRatio);
   std::vector<std::uint32_t>& parent = segmentParent_;
   resetUnionFind(parent, n);
   // Per point: it holds its cell and is not ground (edges only join points that hold their cells).
@@ -39,7 +44,9 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
       if (!object(q)) continue;
       double sine, cosine;
       angles_.between(image_, p, q, Direction(d), sine, cosine);
-      if (!depthClusteringJoins(image_.range[i], image_.range[std::size_t(q)], sine, cosine, tanTheta))
+      if (!depthClusteringJoins(image_.range[i], image_.range[std::size_t(q)], sine, cosine, tanTheta) &&
+          !(grazingLines && d == kRight &&
+            ringNeighboursOnGrazingLine(cloud, image_, p, q, collinear2, spacingRatio)))
         continue;
       unite(parent, std::uint32_t(p), std::uint32_t(q));  // the root is the component's first point
     }

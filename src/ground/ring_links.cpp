@@ -127,23 +127,11 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   const double tanTheta = std::tan(params.angleDeg * 3.14159265358979323846 / 180.0);
   const float distance2 = float(params.distance * params.distance);
   const std::size_t n = cloud.size();
-  // Ring neighbours p, q on a surface seen at a grazing angle (a parked car's side along the street, 5 deg
-  // from the beams: returns 0.6 m apart 20 m away, beta 5 deg) fail the angle test though the surface goes
-  // on. They join when the returns on either side, p's left and q's right, make four evenly spaced returns on
-  // one line: p continues the line left -> q and q the line p -> right, within ring-link-collinear-tolerance,
-  // and neither pair's spacing is more than ring-link-spacing-ratio times the other's (the test of the scan
-  // links, depth_clustering.h). A depth step (a person before a wall) breaks the line or the spacing. Range
-  // noise lies along the beams, nearly along such a surface, so the line holds to millimetres.
+  // Ring neighbours on a surface seen at a grazing angle join too (ring-link-collinear-tolerance and
+  // ring-link-spacing-ratio; depth_clustering.h).
+  const bool grazingLines = params.collinearTolerance > 0;
   const float collinear2 = float(params.collinearTolerance * params.collinearTolerance),
               spacingRatio = float(params.spacingRatio);
-  auto onGrazingLine = [&](std::int32_t p, std::int32_t q) {
-    if (params.collinearTolerance <= 0) return false;
-    const std::int32_t left = image.neighbourOf(p, kLeft), right = image.neighbourOf(q, kRight);
-    if (left < 0 || right < 0) return false;
-    const Point3f* points = cloud.points.data();
-    return continuesLine(points[left], points[p], points[q], collinear2, spacingRatio) &&
-           continuesLine(points[p], points[q], points[right], collinear2, spacingRatio);
-  };
   for (std::size_t i = 0; i < n && params.distance > 0; ++i) {
     const std::int32_t p = std::int32_t(i);
     if (!image.holds(p)) continue;
@@ -157,7 +145,8 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
       double sine, cosine;
       angles.between(image, p, q, Direction(d), sine, cosine);
       if (depthClusteringJoins(image.range[i], image.range[std::size_t(q)], sine, cosine, tanTheta) ||
-          (d == kRight && onGrazingLine(p, q)))
+          (grazingLines && d == kRight &&
+           ringNeighboursOnGrazingLine(cloud, image, p, q, collinear2, spacingRatio)))
         links.emplace_back(std::uint32_t(p), std::uint32_t(q));
     }
   }
