@@ -120,6 +120,20 @@ PointCloud poleInFrontOf(const SensorModel& sensor, WallDistance wallDistance, s
   return cloud;
 }
 
+// Voxel segments of a synthetic cloud without ground (linkRadius voxels), with the given ring links.
+ColumnGroundResult segmentWithRingLinks(const PointCloud& cloud, const SensorModel& sensor,
+                                        const RingLinkParams& ring, int linkRadius) {
+  ColumnGroundParams params;
+  params.noGround = true;
+  params.linkRadius = linkRadius;
+  RingLinkScratch scratch;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+  findRingLinks(cloud, organiseScan(cloud, sensor, "synthetic"), sensor, ring, scratch, links);
+  ColumnGroundResult result;
+  segmentByColumns(cloud, params, result, &links);
+  return result;
+}
+
 struct PoleAndWall {
   std::size_t wallSegments = 0;
   bool poleApart = false;
@@ -127,17 +141,10 @@ struct PoleAndWall {
 
 PoleAndWall segmentPoleAndWall(const PointCloud& cloud, const std::vector<int>& isPole,
                                const SensorModel& sensor, double shadowDistance) {
-  ColumnGroundParams params;
-  params.noGround = true;  // pole and wall only
-  params.linkRadius = 2;
   RingLinkParams ring;
   ring.distance = 1.5;
   ring.shadowDistance = shadowDistance;
-  RingLinkScratch scratch;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-  findRingLinks(cloud, organiseScan(cloud, sensor, "synthetic"), sensor, ring, scratch, links);
-  ColumnGroundResult result;
-  segmentByColumns(cloud, params, result, &links);
+  const ColumnGroundResult result = segmentWithRingLinks(cloud, sensor, ring, 2);
   std::map<std::uint32_t, int> wall, pole;
   for (std::size_t i = 0; i < cloud.size(); ++i) (isPole[i] ? pole : wall)[result.segment[i]] += 1;
   PoleAndWall out;
@@ -206,16 +213,10 @@ TEST(RingLinks, GrazingSurfacesJoinAlongTheirRings) {
   }
   cloud.intensity.assign(cloud.size(), 0.0f);
   auto segments = [&](double collinearTolerance, std::map<std::uint32_t, int>(&ids)[2]) {
-    ColumnGroundParams params;
-    params.noGround = true;
     RingLinkParams ring;
     ring.distance = 1.5;
     ring.collinearTolerance = collinearTolerance;
-    RingLinkScratch scratch;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-    findRingLinks(cloud, organiseScan(cloud, sensor, "synthetic"), sensor, ring, scratch, links);
-    ColumnGroundResult result;
-    segmentByColumns(cloud, params, result, &links);
+    const ColumnGroundResult result = segmentWithRingLinks(cloud, sensor, ring, 1);
     for (std::size_t i = 0; i < cloud.size(); ++i) ids[side[i]][result.segment[i]] += 1;
   };
   std::map<std::uint32_t, int> before[2], after[2];
