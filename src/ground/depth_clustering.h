@@ -38,17 +38,19 @@ inline bool continuesLine(const Point3f& a, const Point3f& b, const Point3f& c, 
 
 // Ring neighbours p and q (q to the right of p) on a surface seen at a grazing angle, which
 // depth_clustering's angle refuses (a parked car's side along the street, 5 deg from the beams: returns 0.6 m
-// apart 20 m away, beta 5 deg): p's left neighbour, p, q and q's right neighbour are four evenly spaced
-// returns on one line, p continuing the line left -> q and q the line p -> right. Range noise lies along the
+// apart 20 m away, beta 5 deg): p's left neighbour, p and q are evenly spaced returns on one line (p
+// continues the line left -> q), and so are p, q and q's right neighbour; both must hold, or with eitherSide
+// one of them (at the ends of a car's side the other neighbour is off the car). Range noise lies along the
 // beams, nearly along such a surface, so the line holds to millimetres. Used by the range-image segments and
 // the ring links.
 inline bool ringNeighboursOnGrazingLine(const PointCloud& cloud, const RangeImage& image, std::int32_t p,
-                                        std::int32_t q, float tolerance2, float ratio) {
+                                        std::int32_t q, float tolerance2, float ratio, bool eitherSide) {
   const std::int32_t left = image.neighbourOf(p, kLeft), right = image.neighbourOf(q, kRight);
-  if (left < 0 || right < 0) return false;
   const Point3f* points = cloud.points.data();
-  return continuesLine(points[left], points[p], points[q], tolerance2, ratio) &&
-         continuesLine(points[p], points[q], points[right], tolerance2, ratio);
+  const bool leftLine = left >= 0 && continuesLine(points[left], points[p], points[q], tolerance2, ratio);
+  if (leftLine && eitherSide) return true;
+  if (!leftLine && !eitherSide) return false;
+  return right >= 0 && continuesLine(points[p], points[q], points[right], tolerance2, ratio);
 }
 
 }  // namespace sieve

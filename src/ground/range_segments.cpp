@@ -1,10 +1,10 @@
 // Objects on the range image: non-ground points joined with their graph neighbours by depth_clustering's
 // angle criterion (Bogoslavskyi & Stachniss): for neighbouring returns at ranges d1 >= d2 separated by the
 // angle alpha between their beams, beta = atan2(d2 sin alpha, d1 - d2 cos alpha); they belong together when
-// beta exceeds segment-angle; along a ring, also when they and the returns beside them lie evenly spaced on
-// one line (ours, segment-collinear-tolerance: a surface seen at a grazing angle; depth_clustering.h).
-// Components smaller than min-segment-points stay unsegmented (0). Ids follow the order of each component's
-// first point, so they are deterministic.
+// beta exceeds segment-angle; along a ring, also when they and the returns beside both lie evenly spaced on
+// one line (ours, segment-collinear-tolerance: a surface seen at a grazing angle; depth_clustering.h; one
+// side lost 0.009 IoU on the HDL-32E sample here, docs/ground.md). Components smaller than min-segment-points
+// stay unsegmented (0). Ids follow the order of each component's first point, so they are deterministic.
 #include <algorithm>
 #include <cmath>
 
@@ -46,7 +46,7 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
       angles_.between(image_, p, q, Direction(d), sine, cosine);
       if (!depthClusteringJoins(image_.range[i], image_.range[std::size_t(q)], sine, cosine, tanTheta) &&
           !(grazingLines && d == kRight &&
-            ringNeighboursOnGrazingLine(cloud, image_, p, q, collinear2, spacingRatio)))
+            ringNeighboursOnGrazingLine(cloud, image_, p, q, collinear2, spacingRatio, false)))
         continue;
       unite(parent, std::uint32_t(p), std::uint32_t(q));  // the root is the component's first point
     }

@@ -128,7 +128,8 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   const float distance2 = float(params.distance * params.distance);
   const std::size_t n = cloud.size();
   // Ring neighbours on a surface seen at a grazing angle join too (ring-link-collinear-tolerance and
-  // ring-link-spacing-ratio; depth_clustering.h).
+  // ring-link-spacing-ratio; depth_clustering.h), on a line with the return beside either of them: urban seed
+  // 35 cars VLP-32C 0.83 -> 0.87, HDL-64E 0.85 -> 0.91 against both sides (docs/ground.md).
   const bool grazingLines = params.collinearTolerance > 0;
   const float collinear2 = float(params.collinearTolerance * params.collinearTolerance),
               spacingRatio = float(params.spacingRatio);
@@ -146,7 +147,7 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
       angles.between(image, p, q, Direction(d), sine, cosine);
       if (depthClusteringJoins(image.range[i], image.range[std::size_t(q)], sine, cosine, tanTheta) ||
           (grazingLines && d == kRight &&
-           ringNeighboursOnGrazingLine(cloud, image, p, q, collinear2, spacingRatio)))
+           ringNeighboursOnGrazingLine(cloud, image, p, q, collinear2, spacingRatio, true)))
         links.emplace_back(std::uint32_t(p), std::uint32_t(q));
     }
   }

@@ -188,8 +188,9 @@ TEST(RingLinks, ShadowLinksJoinTheFacadesOfACornerBehindThePole) {
 // tall), and 2 m behind it the side of another vehicle in the same row (x 32-40 m): each ring's returns on
 // the bus lie 0.6-1.3 m apart, beyond voxel adjacency (26 neighbours here), and at that grazing angle
 // depth_clustering's beta is under its 10 deg: the largest piece held 17 of its 89 returns. The line test of
-// the ring links joins 74 of them (the far end's returns lie farther apart than ring-link-distance) and keeps
-// the other vehicle apart (the gap is longer than ring-link-distance).
+// the ring links joins all 89 (74 when both sides of a pair must continue the line: the returns at the ends
+// have their other neighbour off the bus) and keeps the other vehicle apart (the gap is longer than
+// ring-link-distance).
 TEST(RingLinks, GrazingSurfacesJoinAlongTheirRings) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   PointCloud cloud;
@@ -234,7 +235,7 @@ TEST(RingLinks, GrazingSurfacesJoinAlongTheirRings) {
       "bus side: %d returns, largest segment %d without the line test (%zu ids), %d with it (%zu ids)\n", bus,
       largest(before[0]), before[0].size(), largest(after[0]), after[0].size());
   EXPECT_LT(largest(before[0]), bus / 2);
-  EXPECT_GT(largest(after[0]), bus * 4 / 5);
+  EXPECT_GT(largest(after[0]), bus * 9 / 10);
   for (const auto& [id, count] : after[1]) EXPECT_FALSE(id != 0 && after[0].count(id)) << "the two merged";
 }
 
