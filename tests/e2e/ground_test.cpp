@@ -57,6 +57,15 @@ TEST(GroundCli, OutputContractScoresAndDeterminism) {
   EXPECT_LT(jsonNumber(naive.out, "f1"), jsonNumber(score.out, "f1")) << naive.out;
 }
 
+// `sieve COMMAND -o OUT` (it must succeed), then the F1 of `sieve evaluate ground` against the truth.
+double groundF1(const test::ScratchDir& dir, const std::string& command, const std::string& out,
+                const std::string& truth) {
+  const auto run = runSieve(command + " -o " + dir.path(out));
+  EXPECT_EQ(run.status, 0) << run.err;
+  return jsonNumber(runSieve("evaluate ground --json --pred " + dir.path(out) + " --truth " + truth).out,
+                    "f1");
+}
+
 // A sensor detected from the data brings its preset's [ground] values as if it had been named; the command
 // line still wins over them. The HDL-64E sample: its preset sets grazing-face-slope 45 (F1 0.9969; 0.9968
 // without).
@@ -65,10 +74,7 @@ TEST(GroundCli, DetectedSensorBringsItsPresetGroundValues) {
   const std::string set = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl64e_urban";
   const std::string scan = set + "/scans/000000.bin", truth = set + "/labels/000000.label";
   auto f1 = [&](const std::string& options, const std::string& out) {
-    const auto run = runSieve(options + " " + scan + " -o " + dir.path(out));
-    EXPECT_EQ(run.status, 0) << run.err;
-    return jsonNumber(runSieve("evaluate ground --json --pred " + dir.path(out) + " --truth " + truth).out,
-                      "f1");
+    return groundF1(dir, options + " " + scan, out, truth);
   };
   const double named = f1("--sensor hdl64e ground", "named.ply");
   EXPECT_GT(named, 0.99);
@@ -89,13 +95,9 @@ TEST(GroundCli, Vlp32cWideLowBeamsAreCrossed) {
   ASSERT_EQ(
       runSieve("--sensor vlp32c simulate --scene urban --frames 1 --seed 34 -o " + dir.path("s")).status, 0);
   auto f1 = [&](const std::string& options) {
-    const auto run = runSieve("--sensor vlp32c ground --bin-layout xyzir " + options + " " +
-                              dir.path("s/scans/000000.bin") + " -o " + dir.path("g.ply"));
-    EXPECT_EQ(run.status, 0) << run.err;
-    return jsonNumber(runSieve("evaluate ground --json --pred " + dir.path("g.ply") + " --truth " +
-                               dir.path("s/labels/000000.label"))
-                          .out,
-                      "f1");
+    return groundF1(
+        dir, "--sensor vlp32c ground --bin-layout xyzir " + options + " " + dir.path("s/scans/000000.bin"),
+        "g.ply", dir.path("s/labels/000000.label"));
   };
   const double preset = f1(""),
                none = f1(

@@ -262,8 +262,8 @@ TEST(RangeGround, PlaneSeedsReachGroundTheSeedRingCannotSee) {
 // mean-height window's ground lies rings below on another part of the slope. far-seed-slope seeds runs that
 // rise gently from the ground return below them and lie beyond it (region_growing.cpp).
 TEST(RangeGround, FarSeedsReachHillsidesBetweenSparseRings) {
-  RangeGroundParams on;
-  RangeGroundParams off = on;
+  const RangeGroundParams on;
+  RangeGroundParams off;
   off.farSeedSlope = 0;
   for (std::uint64_t seed : {26u, 27u}) {
     SimulatedRun rural = simulate("rural", 1, seed, "vlp16");
