@@ -51,6 +51,11 @@ void addRangeGroundOptions(CLI::App& app, RangeGroundParams& p) {
                  "m: and when that walk down rises or falls at most this much")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
+  app.add_option("--occluder-margin", p.occluderMargin,
+                 "m: a return whose walk down the rings lands farther from the sensor than this stands in "
+                 "front of the beam below and is not flat (0: off)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   app.add_option("--max-edge-length", p.image.maxEdgeLength, "m: edge limit at zero range")
       ->check(CLI::Range(0.01, 100.0))
       ->capture_default_str();

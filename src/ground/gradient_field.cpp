@@ -228,6 +228,9 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   // the walk up stays within the baseline) and the point's walk down is within foot-level-slope of level and
   // foot-max-step of the point's height: the lowest ring on a wall or a car side reaches the ground in front
   // of it at a slant, or, 30 m away, 0.15-0.3 m above it over several metres.
+  const bool testOccluders = params_.occluderMargin > 0;
+  const float occluderMargin = float(params_.occluderMargin);
+  const float* horizontal = horizontal_.data();
   const bool testFeet = params_.footLevelSlopeDeg > 0;
   const float footLevel = float(std::tan(params_.footLevelSlopeDeg * 3.14159265358979323846 / 180.0));
   const float footLevel2 = footLevel * footLevel, footMaxStep = float(params_.footMaxStep);
@@ -260,6 +263,17 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
         isSteep = steepPair;
     }
     if (!isSteep && upSteep) isSteep = !(testFeet && atFootOfFace(p));
+    // Ours, occluder-margin: seen from the sensor, terrain puts each lower beam of a column nearer than the
+    // one above it (up a slope or down one, short of an overhang). A return whose walk down lands farther out
+    // stands over the space the beam below passed through: the side of a car 30 m away with the ground seen
+    // under its body, 1 m up, whose rings read level along the car and across to the ground behind it; a
+    // grass blade over the soil. The walk's end, not the next ring: on a vertical face the rings below lie at
+    // the same range. Measured on the simulated frames and KITTI (docs/ground.md): no scene lower but VLP-16
+    // rural seed 35 (0.002), rural scenes up to 0.01 higher.
+    if (!isSteep && testOccluders) {
+      const std::int32_t below = endOut[std::size_t(p) * 4 + kDown];
+      isSteep = below >= 0 && horizontal[below] > horizontal[p] + occluderMargin;
+    }
     flat[p] = (own & kHasSegment) && !isSteep;  // no segment at all: an isolated return, never flat
     if (!flat[p] || !testFaces) continue;
     // Ours, grazing-face-slope: the plane the ring walk and the walk across the rings span. A wall seen at a

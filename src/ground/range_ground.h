@@ -29,6 +29,10 @@ struct RangeGroundParams {
   // foot-max-step of the point's height: ground at the foot of a wall, a car or a curb (gradient_field.cpp).
   double footLevelSlopeDeg = 6.0;
   double footMaxStep = 0.1;  // m, foot-max-step: and the walk down rises or falls at most this much
+  // m, occluder-margin (ours; 0 = off): a point whose walk down to the rings below lands on a return farther
+  // from the sensor than it by more than this is not flat: it stands in front of the beam below (the side of
+  // a car, a grass blade over the ground; gradient_field.cpp).
+  double occluderMargin = 0.1;
   // m, seed-height-tolerance: besides [A]'s longest flat run on the seed ring, every flat run of at least
   // seed-min-run points whose mean height is within this of the longest run's seeds too (0: the longest
   // only). The longest run may lie in a pocket the growth cannot leave (between the robot's own body, whose

@@ -219,19 +219,44 @@ TEST(RangeGround, KittiFrameAndTiltedCopies) {
 // break-max-foot-slope in stage 3 (the second keeps the joins off the foot of a wall, where a ring runs level
 // just above the ground in front of it). Measured (seed 31): all off F1 0.825 (P 0.708 R 0.983); stage 1 and
 // the face slope on 0.947 (P 0.924 R 0.971); all on 0.981 (P 0.990 R 0.972). KITTI 00/000000 0.9908 ->
-// 0.9925 with the hdl64e preset's grazing face test.
+// 0.9925 with the hdl64e preset's grazing face test. The occluder test (below) stops part of the climb too
+// (with it on both sides: off P 0.860, on F1 0.991), so it is off here, as when these were measured.
 TEST(RangeGround, DenseRingsDoNotClimbWallsSeenAtAGrazingAngle) {
   SimulatedRun run = simulate("urban", 1, 31, "vls128");
   RangeGroundParams off;
   off.breakMaxFaceSlopeDeg = off.breakMaxFootSlopeDeg = 90;  // no test
+  off.occluderMargin = 0;
   RangeGroundParams on;
   on.grazingFaceSlopeDeg = 45;
+  on.occluderMargin = 0;
   const Scored before = score(run, off, "vls128"), after = score(run, on, "vls128");
   std::printf("vls128 urban: face tests off F1 %.4f (P %.4f), on F1 %.4f (P %.4f R %.4f)\n", before.all.f1(),
               before.all.precision(), after.all.f1(), after.all.precision(), after.all.recall());
   EXPECT_GT(after.all.precision(), before.all.precision() + 0.2);
   EXPECT_GT(after.all.recall(), before.all.recall() - 0.02);  // measured 0.983 -> 0.972
   EXPECT_GT(after.all.f1(), 0.97);
+}
+
+// A return whose walk down the rings lands farther from the sensor stands in front of the beam below it, so
+// it is not flat (occluder-margin, gradient_field.cpp): a fence's rails and the grass blades over the soil
+// read level along the ring and across to the ground seen behind or under them. On scenes made after the
+// margin was chosen (seed 44), off -> on: HDL-32E rural P 0.9872 -> 0.9978 (fence returns called ground 538
+// -> 90), VLS-128 park P 0.9898 -> 0.9961 (with the vls128 preset 0.9912 -> 0.9964: vegetation called ground
+// 1,083 -> 380); recall within 0.0001.
+TEST(RangeGround, ReturnsInFrontOfTheBeamBelowAreNotGround) {
+  RangeGroundParams off;
+  off.occluderMargin = 0;
+  for (const auto& [kind, sensorName] :
+       {std::pair<std::string, std::string>{"rural", "hdl32e"}, {"park", "vls128"}}) {
+    SimulatedRun run = simulate(kind, 1, 44, sensorName);
+    const Scored before = score(run, off, sensorName), after = score(run, RangeGroundParams{}, sensorName);
+    std::printf("%s %s: occluder test off F1 %.4f (P %.4f R %.4f), on %.4f (P %.4f R %.4f)\n",
+                sensorName.c_str(), kind.c_str(), before.all.f1(), before.all.precision(),
+                before.all.recall(), after.all.f1(), after.all.precision(), after.all.recall());
+    EXPECT_GT(after.all.precision(), before.all.precision() + 0.003) << kind;
+    EXPECT_GT(after.all.recall(), before.all.recall() - 0.002) << kind;
+    EXPECT_GT(after.all.f1(), before.all.f1() + 0.001) << kind;
+  }
 }
 
 // Ground the seed ring cannot see. In two of three simulated streets (HDL-32E, seeds 35 and 36) a vehicle
