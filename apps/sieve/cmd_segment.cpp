@@ -240,6 +240,11 @@ CommandSpec segmentCommand() {
                        "(0: off)")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
+        app.add_option("--ring-link-beam-gap-factor", o->ringLinks.beamGapFactor,
+                       "Spinning sensors: across the rings a link may also reach this times the gap between "
+                       "the two beams on a vertical surface at the pair's range (0: off)")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
         app.add_option("--shadow-link-distance", o->ringLinks.shadowDistance,
                        "m: spinning sensors: the two sides of an object's shadow on a ring this near that "
                        "pass the angle test join (0: off)")

@@ -133,6 +133,14 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   const bool grazingLines = params.collinearTolerance > 0;
   const float collinear2 = float(params.collinearTolerance * params.collinearTolerance),
               spacingRatio = float(params.spacingRatio);
+  // Across the rings a link may also reach beamGapFactor times the gap between the two beams on a vertical
+  // surface at the pair's range: h |tan(theta') - tan(theta)|.
+  const bool beamGaps = params.beamGapFactor > 0 && int(sensor.elevationDeg.size()) == image.rings;
+  std::vector<float> beamSlope;  // tan of each ring's beam elevation
+  if (beamGaps)
+    for (const double degrees : sensor.elevationDeg)
+      beamSlope.push_back(float(std::tan(degrees * 3.14159265358979323846 / 180.0)));
+  const float beamGapFactor = float(params.beamGapFactor);
   for (std::size_t i = 0; i < n && params.distance > 0; ++i) {
     const std::int32_t p = std::int32_t(i);
     if (!image.holds(p)) continue;
@@ -142,7 +150,15 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
       if (q < 0) continue;
       const Point3f &a = cloud.points[i], &b = cloud.points[std::size_t(q)];
       const float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-      if (dx * dx + dy * dy + dz * dz >= distance2) continue;
+      if (dx * dx + dy * dy + dz * dz >= distance2) {
+        if (!beamGaps || d == kRight) continue;
+        const float h = std::hypot(a.x - float(sensor.extrinsicTranslation[0]),
+                                   a.y - float(sensor.extrinsicTranslation[1]));
+        const float gap =
+            beamGapFactor * h *
+            std::abs(beamSlope[image.pointRing[i]] - beamSlope[image.pointRing[std::size_t(q)]]);
+        if (dx * dx + dy * dy + dz * dz >= gap * gap) continue;
+      }
       double sine, cosine;
       angles.between(image, p, q, Direction(d), sine, cosine);
       if (depthClusteringJoins(image.range[i], image.range[std::size_t(q)], sine, cosine, tanTheta) ||

@@ -4,9 +4,10 @@
 // the range image graph (design.md §2: along a ring, or on the rings below and above) join when they are
 // within ring-link-distance of each other and pass depth_clustering's angle criterion (depth_clustering.h),
 // the test the range-image segments use, or, along a ring, lie on an evenly spaced line with the returns
-// beside them (a surface seen at a grazing angle). Shadow links (shadow-link-distance) join the two sides of
-// a surface that an object in front of it cuts on a ring: a tree trunk 8 m away splits a wall 13 m away in
-// two.
+// beside them (a surface seen at a grazing angle). Across sparse rings the distance limit grows to the gap
+// the two beams leave on a vertical surface at that range (ring-link-beam-gap-factor). Shadow links
+// (shadow-link-distance) join the two sides of a surface that an object in front of it cuts on a ring: a tree
+// trunk 8 m away splits a wall 13 m away in two.
 #pragma once
 
 #include <cstdint>
@@ -31,6 +32,9 @@ struct RingLinkParams {
   // between the two ends must all be nearer the sensor than both, and the ends pass the angle test across
   // the shadow's width
   double shadowDistance = 0;
+  // ring-link-beam-gap-factor: across the rings a link may also reach this times the gap between the two
+  // beams on a vertical surface at the pair's range (0: off)
+  double beamGapFactor = 1.5;
   RangeImageParams image;  // the graph's edge limits (the ground stage's max-edge-* options)
 };
 

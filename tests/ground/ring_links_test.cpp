@@ -38,10 +38,11 @@ void report(std::uint64_t seed, const eval::SegmentScores& before, const eval::S
       classAfter.at(70), classBefore.at(80), classAfter.at(80));
 }
 
-// The second frame of a simulated urban drive.
-sim::SimulatedScan simulateUrbanFrame(const SensorModel& sensor, std::uint64_t seed) {
+// The second frame of a simulated drive.
+sim::SimulatedScan simulateFrame(const SensorModel& sensor, std::uint64_t seed,
+                                 const std::string& kind = "urban") {
   sim::SceneOptions so;
-  so.kind = "urban";
+  so.kind = kind;
   so.seed = seed;
   so.duration = 0.3;
   const sim::Scene scene = sim::generateScene(so);
@@ -60,7 +61,7 @@ sim::SimulatedScan simulateUrbanFrame(const SensorModel& sensor, std::uint64_t s
 TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   for (std::uint64_t seed : {41u, 42u}) {
-    const sim::SimulatedScan scan = simulateUrbanFrame(sensor, seed);
+    const sim::SimulatedScan scan = simulateFrame(sensor, seed);
 
     ColumnGroundParams params;
     params.linkRadius = 2;  // the hdl32e preset's
@@ -87,6 +88,48 @@ TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
     EXPECT_GT(classAfter.at(50), classBefore.at(50) + 0.1) << seed;   // walls
     EXPECT_GT(classAfter.at(10), classBefore.at(10)) << seed;         // cars
     EXPECT_GE(classAfter.at(80), classBefore.at(80) - 0.01) << seed;  // poles stay apart
+  }
+}
+
+// Sparse rings lie farther apart than ring-link-distance on a wall or a trunk 30 m away (a VLP-16's 2 deg: 1
+// m; a VLP-32C's upper beams, up to 3 deg apart); a link across the rings may also reach
+// ring-link-beam-gap-factor times the gap the two beams leave on a vertical surface at that range.
+// Measured on scenes made after the factor was chosen (seeds 45 / 46), factor 0 -> 1.5, here (voxel-column
+// ground): VLP-16 park mean IoU 0.678 -> 0.728 (trees 0.69 -> 0.75), VLP-32C urban 0.820 -> 0.850 (walls 0.62
+// -> 0.76); with `sieve segment`'s range ground 0.797 -> 0.847 (trees 0.79 -> 0.84) and 0.897 -> 0.910 (walls
+// 0.87 -> 0.92); ARI no lower.
+TEST(RingLinks, SparseRingsJoinAcrossTheirBeamGaps) {
+  struct Case {
+    const char* kind;
+    const char* sensorName;
+    std::uint64_t seed;
+    int semanticId;  // the class that gains
+  };
+  for (const Case& c : {Case{"park", "vlp16", 45, 70}, Case{"urban", "vlp32c", 46, 50}}) {
+    const SensorModel sensor = loadSensorPreset(c.sensorName);
+    const sim::SimulatedScan scan = simulateFrame(sensor, c.seed, c.kind);
+    ColumnGroundParams params;
+    params.linkRadius = 2;
+    auto segmentWith = [&](double beamGapFactor) {
+      RingLinkParams ring;
+      ring.distance = 1.5;
+      ring.beamGapFactor = beamGapFactor;
+      RingLinkScratch scratch;
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+      findRingLinks(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, ring, scratch, links);
+      ColumnGroundResult result;
+      segmentByColumns(scan.cloud, params, result, &links);
+      return eval::evaluateSegments(scan.labels, result.segment, eval::kSemanticKittiMinInstancePoints);
+    };
+    const auto before = segmentWith(0), after = segmentWith(1.5);
+    const double classBefore = iouByClass(before).at(c.semanticId),
+                 classAfter = iouByClass(after).at(c.semanticId);
+    std::printf("%s %s seed %d: ARI %.4f -> %.4f, mean IoU %.3f -> %.3f, class %d %.3f -> %.3f\n",
+                c.sensorName, c.kind, int(c.seed), before.adjustedRandIndex, after.adjustedRandIndex,
+                before.meanIou, after.meanIou, c.semanticId, classBefore, classAfter);
+    EXPECT_GT(after.meanIou, before.meanIou + 0.01) << c.sensorName;
+    EXPECT_GE(after.adjustedRandIndex, before.adjustedRandIndex - 0.002) << c.sensorName;
+    EXPECT_GT(classAfter, classBefore + 0.02) << c.sensorName;
   }
 }
 
@@ -246,7 +289,7 @@ TEST(RingLinks, GrazingSurfacesJoinAlongTheirRings) {
 TEST(RingLinks, ShadowLinksJoinWhatObjectsInFrontCut) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   for (std::uint64_t seed : {41u, 42u}) {
-    const sim::SimulatedScan scan = simulateUrbanFrame(sensor, seed);
+    const sim::SimulatedScan scan = simulateFrame(sensor, seed);
     ColumnGroundParams params;
     params.linkRadius = 2;
     auto score = [&](double shadowDistance) {
