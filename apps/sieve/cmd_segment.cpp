@@ -245,6 +245,12 @@ CommandSpec segmentCommand() {
                        "the two beams on a vertical surface at the pair's range (0: off)")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
+        app.add_option(
+               "--ring-link-setback", o->ringLinks.setback,
+               "m: spinning sensors: ring neighbours across the rings join when the upper one lies at "
+               "most this much farther on a run along its ring no wider than the lower one's (0: off)")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
         app.add_option("--shadow-link-distance", o->ringLinks.shadowDistance,
                        "m: spinning sensors: the two sides of an object's shadow on a ring this near that "
                        "pass the angle test join (0: off)")

@@ -35,6 +35,10 @@ struct RingLinkParams {
   // ring-link-beam-gap-factor: across the rings a link may also reach this times the gap between the two
   // beams on a vertical surface at the pair's range (0: off)
   double beamGapFactor = 1.5;
+  // m, ring-link-setback: ring neighbours across the rings that fail the angle test still join when the upper
+  // one lies at most this much farther and its run along its ring is no wider than the lower one's, both runs
+  // closed at their ends (a car's cabin set back above its rear face; 0: off)
+  double setback = 2.0;
   RangeImageParams image;  // the graph's edge limits (the ground stage's max-edge-* options)
 };
 

@@ -133,6 +133,36 @@ TEST(RingLinks, SparseRingsJoinAcrossTheirBeamGaps) {
   }
 }
 
+// A car seen end on 30-40 m away shows its rear face and, 1.4 m behind it with no return on the boot lid
+// between, its cabin: to the angle test that is a car in front of a wall. ring-link-setback joins the two
+// when the upper run along its ring is no wider than the lower one and neither run is hidden at its ends.
+// HDL-64E urban seed 47 (made after the choice), off -> on: cars 0.920 -> 0.961 here (voxel-column ground),
+// 0.921 -> 0.955 with `sieve segment`; ARI unchanged.
+TEST(RingLinks, CabinsSetBackAboveTheirCarsJoinThem) {
+  const SensorModel sensor = loadSensorPreset("hdl64e");
+  const sim::SimulatedScan scan = simulateFrame(sensor, 47);
+  ColumnGroundParams params;
+  params.linkRadius = 2;
+  auto segmentWith = [&](double setback) {
+    RingLinkParams ring;
+    ring.distance = 1.5;
+    ring.setback = setback;
+    RingLinkScratch scratch;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+    findRingLinks(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, ring, scratch, links);
+    ColumnGroundResult result;
+    segmentByColumns(scan.cloud, params, result, &links);
+    return eval::evaluateSegments(scan.labels, result.segment, eval::kSemanticKittiMinInstancePoints);
+  };
+  const auto before = segmentWith(0), after = segmentWith(2);
+  const double carsBefore = iouByClass(before).at(10), carsAfter = iouByClass(after).at(10);
+  std::printf("hdl64e urban seed 47: ARI %.4f -> %.4f, mean IoU %.3f -> %.3f, cars %.3f -> %.3f\n",
+              before.adjustedRandIndex, after.adjustedRandIndex, before.meanIou, after.meanIou, carsBefore,
+              carsAfter);
+  EXPECT_GT(carsAfter, carsBefore + 0.01);
+  EXPECT_GE(after.adjustedRandIndex, before.adjustedRandIndex - 0.001);
+}
+
 // A pole 5 m in front of a surface, seen by an HDL-32E; the surface lies `wallDistance(dx, dy)` along each
 // horizontal ray direction. Points of the pole are marked in isPole.
 template <typename WallDistance>
