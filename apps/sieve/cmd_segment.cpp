@@ -150,6 +150,11 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
                  "m: ground points lie within this of their column's elevation")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
+  app.add_option("--edge-band", p.edgeBand,
+                 "m: in a column beside the ground that is not ground, points within this of the ground's "
+                 "elevation are ground (0: off)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   app.add_option("--join-max-gap", p.joinMaxGap, "m: partitions farther than this from the ground never join")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();

@@ -418,11 +418,41 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       const Column& c = columns[columnIndex];
       for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) groundElevationOfVoxel[v] = c.elevation;
     }
+    // Ours, edge-band: a column beside the ground that is not ground itself, because an object's side stands
+    // in it and its lowest run is too thick or too uneven to be flat ([B] A2.3), still has the ground at its
+    // foot: its lowest run's points within edge-band of the mean elevation of the ground columns among its 8
+    // neighbours are ground. Tighter than ground-band, which would take the foot of every wall and pole with
+    // it. A terrestrial station 3 m from a car saw 8,000 road returns in the band round the car, and they
+    // joined the car's segment (docs/ground.md).
+    std::vector<std::uint8_t> edgeVoxel;  // its elevation is its ground neighbours', tested against edge-band
+    if (params.edgeBand > 0 && extractGround) {
+      edgeVoxel.assign(voxels.size(), 0);
+      for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
+        if (groundColumn[columnIndex]) continue;
+        const Column& c = columns[columnIndex];
+        double sum = 0;
+        int count = 0;
+        const std::size_t at = cellIndex(c.x, c.y);
+        for (const std::ptrdiff_t offset : around) {  // the border keeps them inside the index
+          const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
+          if (other < 0 || !groundColumn[std::size_t(other)]) continue;
+          sum += columns[std::size_t(other)].elevation;
+          ++count;
+        }
+        if (count == 0) continue;
+        for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) {
+          groundElevationOfVoxel[v] = float(sum / count);
+          edgeVoxel[v] = 1;
+        }
+      }
+    }
     for (std::size_t i = 0; i < n; ++i) {
       const std::int32_t v = voxelOfPoint[i];
       if (v < 0) continue;
       // NaN compares false: such a voxel's points are all objects.
-      if (std::abs(cloud.points[i].z - groundElevationOfVoxel[std::size_t(v)]) <= params.groundBand) {
+      const double band =
+          !edgeVoxel.empty() && edgeVoxel[std::size_t(v)] ? params.edgeBand : params.groundBand;
+      if (std::abs(cloud.points[i].z - groundElevationOfVoxel[std::size_t(v)]) <= band) {
         result.classification[i] = code(PointClass::Ground);
         ++result.stats.groundPoints;
       } else {

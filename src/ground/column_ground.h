@@ -19,6 +19,9 @@ struct ColumnGroundParams {
   int maxRunVoxels = 2;          // max-run-voxels: a thicker lowest run is not flat ([B] A2.3)
   double groundBand =
       0.15;  // m, ground-band: points of a ground column within this of its elevation are ground
+  // m, edge-band (ours; 0 = off): in a column that is not ground but has ground columns among its 8
+  // neighbours, the lowest run's points within this of their mean elevation are ground (an object's foot)
+  double edgeBand = 0.02;
   double joinMaxGap = 40.0;  // m, join-max-gap: partitions farther than this from the ground never join
   // Surface test of the ground columns (surface-tolerance 0 = off): a ground column more than
   // surface-tolerance above the plane through the other ground columns within surface-radius is not ground;

@@ -146,6 +146,36 @@ TEST(ColumnGround, TerrestrialUrbanSegmentsMatchTheInstances) {
   EXPECT_GT(s.meanIou("car", true), 0.6);
 }
 
+// The ground at an object's foot: a column an object's side stands in has a lowest run too thick or too
+// uneven to be flat ([B] A2.3), so its ground returns were objects and joined the object's segment (a car 3 m
+// from the station: 8,000 road returns). edge-band takes those within 2 cm of the ground beside them.
+// Station seed 22, made after the band was chosen, off -> on: F1 0.9919 -> 0.9987 (P 0.9989 -> 0.9974, R
+// 0.9849 -> 0.9999), mean instance IoU 0.818 -> 0.824, ARI 0.9771 -> 0.9754 (the feet of walls and poles,
+// within 2 cm of the ground, leave their segments).
+TEST(ColumnGround, GroundAtTheFootOfObjectsInThickColumns) {
+  const auto tls = urbanStation(22);
+  ColumnGroundParams off;
+  off.edgeBand = 0;
+  ColumnGroundResult r;
+  const auto before = scoreColumns(tls.cloud, tls.labels, r, off);
+  const auto segmentsBefore =
+      eval::evaluateSegments(tls.labels, r.segment, eval::kSemanticKittiMinInstancePoints);
+  const auto after = scoreColumns(tls.cloud, tls.labels, r, ColumnGroundParams{});
+  const auto segmentsAfter =
+      eval::evaluateSegments(tls.labels, r.segment, eval::kSemanticKittiMinInstancePoints);
+  std::printf(
+      "urban station seed 22: edge band off F1 %.4f (P %.4f R %.4f), IoU %.3f, ARI %.4f; on F1 %.4f (P %.4f "
+      "R "
+      "%.4f), IoU %.3f, ARI %.4f\n",
+      before.f1(), before.precision(), before.recall(), segmentsBefore.meanIou,
+      segmentsBefore.adjustedRandIndex, after.f1(), after.precision(), after.recall(), segmentsAfter.meanIou,
+      segmentsAfter.adjustedRandIndex);
+  EXPECT_GT(after.recall(), before.recall() + 0.005);
+  EXPECT_GT(after.precision(), before.precision() - 0.003);
+  EXPECT_GT(segmentsAfter.meanIou, segmentsBefore.meanIou);
+  EXPECT_GT(segmentsAfter.adjustedRandIndex, segmentsBefore.adjustedRandIndex - 0.005);
+}
+
 // The scan-link settings of configs/tls.toml's [segment] table, as `sieve --sensor tls segment` uses them.
 ScanLinkParams tlsPresetScanLinks() {
   const auto preset = loadSensorPreset("tls");
