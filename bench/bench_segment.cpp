@@ -188,6 +188,9 @@ void BM_SieveColumnsTableOneStation1030kFast(benchmark::State& s) {
 void BM_SieveColumnsKitti(benchmark::State& s) {
   columns(s, kittiFrame(), false);
 }
+void BM_SieveColumnsKittiFast(benchmark::State& s) {  // [B]'s fast mode: no nearest-first joining
+  columns(s, kittiFrame(), true);
+}
 // The hdl64e preset's `sieve segment` values: link radius 2, ring and shadow links.
 struct Hdl64eSegment {
   sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
@@ -268,6 +271,7 @@ BENCHMARK(BM_Peer_ClothSimulationTls1700k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTableOneStation1030k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTableOneStation1030kFast)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsKitti)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SieveColumnsKittiFast)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsKittiRingLinks)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveSegmentKittiRangeGround)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveVoxelClustersKittiNonGround)->Unit(benchmark::kMillisecond);
