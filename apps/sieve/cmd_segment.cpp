@@ -197,6 +197,11 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
                  "Most uneven spacing of three returns on a grazing line")
       ->check(CLI::Range(1.0, 100.0))
       ->capture_default_str();
+  app.add_option("--scan-link-setback", p.scanLinks.setback,
+                 "m: scan-grid neighbours up the elevation join when the upper one lies at most this much "
+                 "farther on a run along its row no wider than the lower one's (0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   app.add_option("--scan-link-cell-gap", p.scanLinks.maxCellGap, "Empty scan-grid cells a scan link may skip")
       ->check(CLI::Range(0, 16))
       ->capture_default_str();
@@ -380,12 +385,13 @@ CommandSpec segmentCommand() {
                      " joined), " + std::to_string(s.groundPoints) + " ground points, " +
                      std::to_string(s.segments) + " segments");
             if (o->params.scanLinks.distance > 0 || o->params.scanLinks.lineDistance > 0) {
-              char line[160];
+              char line[200];
               std::snprintf(
                   line, sizeof line,
-                  "scan links: grid %.4f x %.4f deg (azimuth x elevation), %zu by angle, %zu along lines",
+                  "scan links: grid %.4f x %.4f deg (azimuth x elevation), %zu by angle, %zu along lines, "
+                  "%zu set back",
                   s.scanLinks.azimuthStepDeg, s.scanLinks.elevationStepDeg, s.scanLinks.angleLinks,
-                  s.scanLinks.lineLinks);
+                  s.scanLinks.lineLinks, s.scanLinks.setBackLinks);
               logDebug(item.name + " " + line);
             }
           }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "depth_clustering.h"
+#include "line_runs.h"
 
 namespace sieve {
 
@@ -108,20 +109,10 @@ void findShadowLinks(const PointCloud& cloud, const RangeImage& image, const Rin
   }
 }
 
-// Each held return's run along its ring: the stretch of returns at most maxColumnGap empty cells apart that
-// pass depth_clustering's angle test pairwise (one surface), as its first column and its width in columns;
-// and whether the run is closed, i.e. neither end meets a nearer return within the gap (an object in front
-// would hide how far the run goes on). A run over the whole turn is open.
-struct RingRuns {
-  std::vector<std::int32_t> start, width;
-  std::vector<std::uint8_t> closed;
-};
-
-void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, RingRuns& runs) {
-  const std::size_t n = image.pointCell.size();
-  runs.start.assign(n, 0);
-  runs.width.assign(n, 0);
-  runs.closed.assign(n, 0);
+// Each held return's run along its ring (line_runs.h): returns at most max-column-gap empty cells apart that
+// pass depth_clustering's angle test pairwise.
+void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, std::vector<LineRun>& runs) {
+  runs.assign(image.pointCell.size(), LineRun{});
   const int columns = image.columns;
   std::vector<int> held;  // the columns of a ring that hold a return
   for (int ring = 0; ring < image.rings; ++ring) {
@@ -129,51 +120,16 @@ void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, Ri
     held.clear();
     for (int c = 0; c < columns; ++c)
       if (row[c] >= 0) held.push_back(c);
-    const int count = int(held.size());
-    if (count == 0) continue;
-    auto range = [&](int k) { return image.range[std::size_t(row[held[std::size_t(k)]])]; };
-    auto columnGap = [&](int a, int b) {  // columns from held[a] on to held[b], around the turn
-      const int gap = held[std::size_t(b)] - held[std::size_t(a)];
-      return gap <= 0 ? gap + columns : gap;
-    };
-    auto depthStep = [&](int a, int b) { return 0.3f + 0.05f * std::min(range(a), range(b)); };
-    auto linked = [&](int a, int b) {
-      const int gap = columnGap(a, b);
-      const double alpha = gap * image.azimuthStep;
-      return gap <= maxColumnGap + 1 &&
-             depthClusteringJoins(range(a), range(b), std::sin(alpha), std::cos(alpha), tanTheta);
-    };
-    int first = -1;  // a return that begins a run
-    for (int k = 0; k < count && first < 0; ++k)
-      if (!linked((k + count - 1) % count, k)) first = k;
-    if (first < 0) {  // one run all round
-      for (int k = 0; k < count; ++k) {
-        runs.start[std::size_t(row[held[std::size_t(k)]])] = 0;
-        runs.width[std::size_t(row[held[std::size_t(k)]])] = columns;
-      }
-      continue;
-    }
-    for (int done = 0; done < count;) {
-      const int begin = (first + done) % count;
-      int length = 1;
-      while (done + length < count && linked((begin + length - 1) % count, (begin + length) % count))
-        ++length;
-      const int end = (begin + length - 1) % count, before = (begin + count - 1) % count,
-                after = (end + 1) % count;
-      const bool openLeft = columnGap(before, begin) <= maxColumnGap + 1 &&
-                            range(before) < range(begin) - depthStep(before, begin);
-      const bool openRight =
-          columnGap(end, after) <= maxColumnGap + 1 && range(after) < range(end) - depthStep(end, after);
-      const int startColumn = held[std::size_t(begin)];
-      const int width = (held[std::size_t(end)] - startColumn + columns) % columns + 1;
-      for (int k = 0; k < length; ++k) {
-        const std::size_t point = std::size_t(row[held[std::size_t((begin + k) % count)]]);
-        runs.start[point] = startColumn;
-        runs.width[point] = width;
-        runs.closed[point] = !openLeft && !openRight;
-      }
-      done += length;
-    }
+    auto point = [&](int k) { return std::size_t(row[held[std::size_t(k)]]); };
+    auto range = [&](int k) { return image.range[point(k)]; };
+    findLineRuns(
+        int(held.size()), columns, maxColumnGap + 1, [&](int k) { return held[std::size_t(k)]; }, range,
+        [&](int a, int b, int gap) {
+          const double alpha = gap * image.azimuthStep;
+          return gap > 0 && gap <= maxColumnGap + 1 &&
+                 depthClusteringJoins(range(a), range(b), std::sin(alpha), std::cos(alpha), tanTheta);
+        },
+        [&](int k, const LineRun& run) { runs[point(k)] = run; });
   }
 }
 
@@ -210,29 +166,14 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
     for (const double degrees : sensor.elevationDeg)
       beamSlope.push_back(float(std::tan(degrees * 3.14159265358979323846 / 180.0)));
   const float beamGapFactor = float(params.beamGapFactor);
-  // A surface set back above another (ring-link-setback): the cabin of a car seen end on 30 m away, 1.4 m
-  // behind its rear face, with no return on the boot lid between; the angle test reads it as a car in front
-  // of a wall. It is one object when the upper run along its ring is no wider than the lower one and both
-  // runs are closed: a wall behind the car would go on past the car's ends, and a crown behind a pole past
-  // the pole's.
+  // A surface set back above another (ring-link-setback; line_runs.h): a car's cabin above its rear face.
   const bool setBacks = params.setback > 0;
-  RingRuns runs;
+  std::vector<LineRun> runs;
   if (setBacks) findRingRuns(image, params.image.maxColumnGap, tanTheta, runs);
-  const float setback = float(params.setback);
-  const int columns = image.columns;
-  auto signedColumns = [columns](int c) {  // c around the turn, into (-columns / 2, columns / 2]
-    c %= columns;
-    if (c < 0) c += columns;
-    return c > columns / 2 ? c - columns : c;
-  };
   auto setBackAbove = [&](std::int32_t lower, std::int32_t upper) {
     const std::size_t l = std::size_t(lower), u = std::size_t(upper);
-    const float step = image.range[u] - image.range[l];
-    if (!(step > 0 && step <= setback) || !runs.closed[l] || !runs.closed[u] || runs.width[u] < 3)
-      return false;
-    // The upper run within the lower one, to a column either side (the beams of a ring fire at offsets).
-    return signedColumns(runs.start[u] - runs.start[l]) >= -1 &&
-           signedColumns(runs.start[l] + runs.width[l] - runs.start[u] - runs.width[u]) >= -1;
+    return sieve::setBackAbove(runs[l], image.range[l], runs[u], image.range[u], float(params.setback),
+                               image.columns);
   };
   for (std::size_t i = 0; i < n && params.distance > 0; ++i) {
     const std::int32_t p = std::int32_t(i);

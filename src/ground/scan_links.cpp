@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "depth_clustering.h"
+#include "line_runs.h"
 
 namespace sieve {
 
@@ -207,6 +208,28 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
     return to >= from ? to - from : to + columns - from;
   };
 
+  // Each entry's run along its row, for the set-back test: returns at most reach cells apart that pass the
+  // angle test pairwise (a second return in the same cell as one step).
+  const bool setBacks = params.setback > 0;
+  std::vector<LineRun> runs;
+  if (setBacks) {
+    runs.resize(entries.size());
+    for (int r = 0; r < rows; ++r) {
+      const std::size_t begin = rowStart[std::size_t(r)];
+      findLineRuns(
+          int(rowStart[std::size_t(r) + 1] - begin), int(columns), int(reach),
+          [&](int k) { return int(entries[begin + std::size_t(k)].column); },
+          [&](int k) { return range(entries[begin + std::size_t(k)].point); },
+          [&](int a, int b, int gap) {
+            return gap <= int(reach) &&
+                   angleJoins(entries[begin + std::size_t(a)].point, entries[begin + std::size_t(b)].point,
+                              std::uint32_t(std::max(gap, 1)), 0);
+          },
+          [&](int k, const LineRun& run) { runs[begin + std::size_t(k)] = run; });
+    }
+  }
+  const float setback2 = float(params.setback * params.setback);
+
   std::vector<std::size_t> cursor(reach, 0);  // per row above: the first entry not left of the column
   for (int r = 0; r < rows; ++r) {
     const std::size_t begin = rowStart[std::size_t(r)], end = rowStart[std::size_t(r) + 1];
@@ -262,9 +285,15 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
         while (c < rowEnd && entries[c].column < column) ++c;
         if (c >= rowEnd || entries[c].column != column) continue;  // empty cell: look one row further
         const std::uint32_t q = entries[c].point;
-        if (candidate(q) && group[p] != group[q] && distance2(p, q) < angleDistance2 &&
-            angleJoins(p, q, k, 1))
-          emit(p, q, stats.angleLinks);
+        if (candidate(q) && group[p] != group[q]) {
+          const float pq = distance2(p, q);
+          if (pq < angleDistance2 && angleJoins(p, q, k, 1))
+            emit(p, q, stats.angleLinks);
+          else if (setBacks && pq < setback2 &&
+                   setBackAbove(runs[e], float(range(p)), runs[c], float(range(q)), float(params.setback),
+                                int(columns)))
+            emit(p, q, stats.setBackLinks);
+        }
         break;  // the nearest return decides, candidate or not
       }
     }

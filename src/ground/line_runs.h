@@ -1,0 +1,77 @@
+// Runs of one surface along a scan line (a ring of a spinning sensor's range image, a row of a station's
+// angular grid), and the set-back test of the ring and scan links that reads them (ours). A car seen end on
+// 30-40 m away shows its rear face and, 1.3-1.5 m behind it with no return on the boot lid between, its
+// cabin: to depth_clustering's angle test that is a car in front of a wall. The two are one object when the
+// upper surface's run along its line is no wider than the lower one's and neither run is hidden at its ends:
+// a wall behind the car would go on past the car's ends, a crown behind a pole past the pole's, and an
+// object in front hides where a run ends.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+
+namespace sieve {
+
+struct LineRun {
+  std::int32_t start = 0, width = 0;  // first column and width in columns (the whole turn: open)
+  bool closed = false;                // neither end meets a nearer return
+};
+
+// The `count` returns of one line in column order around a turn of `columns` columns, return k in column
+// column(k) at range range(k). Consecutive returns a, b (around the turn) are one surface when
+// linked(a, b, gap) for the gap in columns between them (0: the same cell); a run's end is open when the
+// return beyond it lies within maxGap columns and nearer by more than 0.3 m plus 5 % of the range (an
+// occluder). Calls assign(k, run) once for every return.
+template <typename Column, typename Range, typename Linked, typename Assign>
+void findLineRuns(int count, int columns, int maxGap, Column column, Range range, Linked linked,
+                  Assign assign) {
+  if (count <= 0) return;
+  auto gapBetween = [&](int a, int b) { return ((column(b) - column(a)) % columns + columns) % columns; };
+  auto joins = [&](int a, int b) { return linked(a, b, gapBetween(a, b)); };
+  int first = -1;  // a return that begins a run
+  for (int k = 0; k < count && first < 0; ++k)
+    if (count == 1 || !joins((k + count - 1) % count, k)) first = k;
+  if (first < 0) {  // one surface all round
+    for (int k = 0; k < count; ++k) assign(k, LineRun{0, columns, false});
+    return;
+  }
+  auto occludes = [&](int outside, int inside, int gap) {
+    const float a = float(range(outside)), b = float(range(inside));
+    return count > 1 && gap <= maxGap && a < b - (0.3f + 0.05f * std::min(a, b));
+  };
+  for (int done = 0; done < count;) {
+    const int begin = (first + done) % count;
+    int length = 1;
+    while (done + length < count && joins((begin + length - 1) % count, (begin + length) % count)) ++length;
+    const int end = (begin + length - 1) % count, before = (begin + count - 1) % count,
+              after = (end + 1) % count;
+    LineRun run;
+    run.start = column(begin);
+    run.width = gapBetween(begin, end) + 1;
+    run.closed =
+        !occludes(before, begin, gapBetween(before, begin)) && !occludes(after, end, gapBetween(end, after));
+    for (int k = 0; k < length; ++k) assign((begin + k) % count, run);
+    done += length;
+  }
+}
+
+// Whether an upper return (the line above) at upperRange lies set back above a lower one at lowerRange: at
+// most `setback` farther, on a closed run within the lower's closed run, to a column either side (the beams
+// of neighbouring lines fire at small offsets). The lower run spans at least 5 columns and the upper one 3:
+// with that column of slack a blob of leaves 2 columns wide took the fence behind it (a station 2 m from a
+// fence). No share of the lower run is asked of the upper one: a car seen obliquely shows a cabin narrower
+// than its side and rear together (60 % cost the HDL-32E sample the cabins of 10 car frames).
+inline bool setBackAbove(const LineRun& lower, float lowerRange, const LineRun& upper, float upperRange,
+                         float setback, int columns) {
+  const float step = upperRange - lowerRange;
+  if (!(step > 0 && step <= setback) || !lower.closed || !upper.closed || lower.width < 5 || upper.width < 3)
+    return false;
+  auto aroundTurn = [columns](int c) {  // c into (-columns / 2, columns / 2]
+    c = ((c % columns) + columns) % columns;
+    return c > columns / 2 ? c - columns : c;
+  };
+  return aroundTurn(upper.start - lower.start) >= -1 &&
+         aroundTurn(lower.start + lower.width - upper.start - upper.width) >= -1;
+}
+
+}  // namespace sieve
