@@ -209,29 +209,36 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
   };
 
   // Each entry's run along its row, for the set-back test: returns at most reach cells apart that pass the
-  // angle test pairwise (a second return in the same cell as one step).
+  // angle test pairwise (a second return in the same cell as one step). Only rows r .. r + reach are read
+  // while row r is walked, so they are kept for that window of rows alone (all of a 1.7 M-point station's
+  // took 20 MB).
   const bool setBacks = params.setback > 0;
-  std::vector<LineRun> runs;
-  if (setBacks) {
-    runs.resize(entries.size());
-    for (int r = 0; r < rows; ++r) {
-      const std::size_t begin = rowStart[std::size_t(r)];
-      findLineRuns(
-          int(rowStart[std::size_t(r) + 1] - begin), int(columns), int(reach),
-          [&](int k) { return int(entries[begin + std::size_t(k)].column); },
-          [&](int k) { return range(entries[begin + std::size_t(k)].point); },
-          [&](int a, int b, int gap) {
-            return gap <= int(reach) &&
-                   angleJoins(entries[begin + std::size_t(a)].point, entries[begin + std::size_t(b)].point,
-                              std::uint32_t(std::max(gap, 1)), 0);
-          },
-          [&](int k, const LineRun& run) { runs[begin + std::size_t(k)] = run; });
-    }
-  }
+  const std::size_t window = std::size_t(reach) + 1;
+  std::vector<std::vector<LineRun>> runsOfRow(setBacks ? window : 0);
+  auto findRunsOfRow = [&](int r) {
+    const std::size_t begin = rowStart[std::size_t(r)];
+    auto& runs = runsOfRow[std::size_t(r) % window];
+    runs.assign(rowStart[std::size_t(r) + 1] - begin, LineRun{});
+    findLineRuns(
+        int(runs.size()), int(columns), int(reach),
+        [&](int k) { return int(entries[begin + std::size_t(k)].column); },
+        [&](int k) { return range(entries[begin + std::size_t(k)].point); },
+        [&](int a, int b, int gap) {
+          return gap <= int(reach) &&
+                 angleJoins(entries[begin + std::size_t(a)].point, entries[begin + std::size_t(b)].point,
+                            std::uint32_t(std::max(gap, 1)), 0);
+        },
+        [&](int k, const LineRun& run) { runs[std::size_t(k)] = run; });
+  };
+  auto runOf = [&](int r, std::size_t entry) -> const LineRun& {
+    return runsOfRow[std::size_t(r) % window][entry - rowStart[std::size_t(r)]];
+  };
   const float setback2 = float(params.setback * params.setback);
 
   std::vector<std::size_t> cursor(reach, 0);  // per row above: the first entry not left of the column
   for (int r = 0; r < rows; ++r) {
+    if (setBacks)
+      for (int k = r == 0 ? 0 : int(reach); k <= int(reach) && r + k < rows; ++k) findRunsOfRow(r + k);
     const std::size_t begin = rowStart[std::size_t(r)], end = rowStart[std::size_t(r) + 1];
     const std::size_t count = end - begin;
     if (count == 0) continue;
@@ -290,8 +297,8 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
           if (pq < angleDistance2 && angleJoins(p, q, k, 1))
             emit(p, q, stats.angleLinks);
           else if (setBacks && pq < setback2 &&
-                   setBackAbove(runs[e], float(range(p)), runs[c], float(range(q)), float(params.setback),
-                                int(columns)))
+                   setBackAbove(runOf(r, e), float(range(p)), runOf(r + int(k), c), float(range(q)),
+                                float(params.setback), int(columns)))
             emit(p, q, stats.setBackLinks);
         }
         break;  // the nearest return decides, candidate or not
