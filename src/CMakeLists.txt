@@ -12,6 +12,7 @@ add_library(sieve_lib
   ground/break_points.cpp
   ground/column_ground.cpp
   ground/scan_links.cpp
+  ground/line_runs.cpp
   ground/ring_links.cpp
   ground/elevation_maps.cpp
   ground/gradient_field.cpp

@@ -187,6 +187,12 @@ CommandSpec groundCommand() {
         app.add_option("--segment-spacing-ratio", p.segmentSpacingRatio, "Most uneven spacing of such a line")
             ->check(CLI::Range(1.0, 100.0))
             ->capture_default_str();
+        app.add_option(
+               "--segment-setback", p.segmentSetback,
+               "m: range-image neighbours across the rings join when the upper one lies at most this much "
+               "farther on a ring run no wider than the lower one's (0: off)")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
         app.add_option("--min-segment-points", p.minSegmentPoints, "Smaller components stay unsegmented")
             ->check(CLI::Range(1, 1000000))
             ->capture_default_str();

@@ -9,6 +9,9 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <vector>
+
+#include "../range/range_image.h"
 
 namespace sieve {
 
@@ -54,6 +57,10 @@ void findLineRuns(int count, int columns, int maxGap, Column column, Range range
     done += length;
   }
 }
+
+// Each held return's run along its ring of a range image: returns at most maxColumnGap empty cells apart
+// that pass depth_clustering's angle test (theta: atan(tanTheta)) pairwise. runs is indexed by point.
+void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, std::vector<LineRun>& runs);
 
 // Whether an upper return (the line above) at upperRange lies set back above a lower one at lowerRange: at
 // most `setback` farther, on a closed run within the lower's closed run, to a column either side (the beams

@@ -11,6 +11,7 @@
 #include "../core/plane_fit.h"
 #include "../core/point_cloud.h"
 #include "../range/range_image.h"
+#include "line_runs.h"
 
 namespace sieve {
 
@@ -86,7 +87,10 @@ struct RangeGroundParams {
   // and the returns beside them lie evenly spaced on one line within this (a surface seen at a grazing angle)
   double segmentCollinearTolerance = 0.03;
   double segmentSpacingRatio = 1.5;  // segment-spacing-ratio: most uneven spacing of such a line
-  int minSegmentPoints = 10;         // min-segment-points: smaller components stay unsegmented (0)
+  // m, segment-setback (ours; 0 = off): neighbours across the rings that fail the angle test still join when
+  // the upper one lies at most this much farther, set back above the lower one (line_runs.h: a car's cabin)
+  double segmentSetback = 2.0;
+  int minSegmentPoints = 10;  // min-segment-points: smaller components stay unsegmented (0)
 };
 
 // [A]'s naive baseline from the given parameters: gradient threshold and region growing from the seed ring
@@ -172,6 +176,7 @@ class RangeGroundSegmenter {
   std::vector<std::int32_t> run_;
   std::vector<std::int32_t> bankChain_;  // a column's returns between two ground returns
   std::vector<std::uint32_t> segmentSizes_, segmentIdOfRoot_, segmentRenumber_, segmentParent_;
+  std::vector<LineRun> segmentRuns_;  // each point's run along its ring, for the set-back test
   std::vector<std::uint8_t> segmentObject_;
   // Window sums of ground heights: per ring a Fenwick tree over the columns (z sum and count), built from
   // ground_ when first needed after region growing; wherever ground_ changes afterwards,

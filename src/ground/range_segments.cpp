@@ -10,6 +10,7 @@
 
 #include "../core/union_find.h"
 #include "depth_clustering.h"
+#include "line_runs.h"
 #include "range_ground.h"
 
 namespace sieve {
@@ -35,6 +36,14 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   isObject.resize(n);
   for (std::size_t i = 0; i < n; ++i) isObject[i] = image_.holds(std::int32_t(i)) && !ground_[i];
   auto object = [&](std::int32_t p) { return p >= 0 && isObject[std::size_t(p)]; };
+  // Across the rings, a surface set back above another (segment-setback, line_runs.h: a car's cabin).
+  const bool setBacks = params_.segmentSetback > 0;
+  if (setBacks) findRingRuns(image_, params_.image.maxColumnGap, tanTheta, segmentRuns_);
+  auto setBack = [&](std::int32_t lower, std::int32_t upper) {
+    const std::size_t l = std::size_t(lower), u = std::size_t(upper);
+    return setBackAbove(segmentRuns_[l], image_.range[l], segmentRuns_[u], image_.range[u],
+                        float(params_.segmentSetback), image_.columns);
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t p = std::int32_t(i);
     if (!object(p)) continue;
@@ -46,7 +55,8 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
       angles_.between(image_, p, q, Direction(d), sine, cosine);
       if (!depthClusteringJoins(image_.range[i], image_.range[std::size_t(q)], sine, cosine, tanTheta) &&
           !(grazingLines && d == kRight &&
-            ringNeighboursOnGrazingLine(cloud, image_, p, q, collinear2, spacingRatio, false)))
+            ringNeighboursOnGrazingLine(cloud, image_, p, q, collinear2, spacingRatio, false)) &&
+          !(setBacks && d != kRight && setBack(d == kUp ? p : q, d == kUp ? q : p)))
         continue;
       unite(parent, std::uint32_t(p), std::uint32_t(q));  // the root is the component's first point
     }
