@@ -228,7 +228,7 @@ void segmentKitti(benchmark::State& state, bool onRangeGround) {
     sieve::organiseScan(cloud, sensor, "bench", organisation);
     if (onRangeGround) {
       ground.classify(cloud, organisation, sensor, classes);
-      sieve::findRingLinks(cloud, ground.image(), sensor, ring, scratch.angles, links);
+      sieve::findRingLinks(cloud, ground.image(), sensor, ring, scratch, links);
       sieve::segmentByColumns(cloud, params, result, &links, &classes);
     } else {
       sieve::findRingLinks(cloud, organisation, sensor, ring, scratch, links);

@@ -343,7 +343,7 @@ CommandSpec segmentCommand() {
               if (!rangeGround) rangeGround.emplace(o->rangeGround);
               rangeGround->classify(cloud, organisation, *sensor, rangeClasses);
               // The ground's own range image serves the ring links.
-              findRingLinks(cloud, rangeGround->image(), *sensor, o->ringLinks, scratch.angles, links);
+              findRingLinks(cloud, rangeGround->image(), *sensor, o->ringLinks, scratch, links);
               segmentByColumns(cloud, o->params, result, &links, &rangeClasses);
               return;
             }

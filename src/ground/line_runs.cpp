@@ -7,10 +7,10 @@
 
 namespace sieve {
 
-void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, std::vector<LineRun>& runs) {
+void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, std::vector<LineRun>& runs,
+                  std::vector<int>& held) {
   runs.assign(image.pointCell.size(), LineRun{});
   const int columns = image.columns;
-  std::vector<int> held;  // the columns of a ring that hold a return
   for (int ring = 0; ring < image.rings; ++ring) {
     const std::int32_t* row = &image.cellPoint[std::size_t(ring) * std::size_t(columns)];
     held.clear();

@@ -59,8 +59,10 @@ void findLineRuns(int count, int columns, int maxGap, Column column, Range range
 }
 
 // Each held return's run along its ring of a range image: returns at most maxColumnGap empty cells apart
-// that pass depth_clustering's angle test (theta: atan(tanTheta)) pairwise. runs is indexed by point.
-void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, std::vector<LineRun>& runs);
+// that pass depth_clustering's angle test (theta: atan(tanTheta)) pairwise. runs is indexed by point; held
+// is a buffer (a stream of frames reuses it).
+void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, std::vector<LineRun>& runs,
+                  std::vector<int>& held);
 
 // Whether an upper return (the line above) at upperRange lies set back above a lower one at lowerRange: at
 // most `setback` farther, on a closed run within the lower's closed run, to a column either side (the beams

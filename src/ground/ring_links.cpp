@@ -117,13 +117,14 @@ void findRingLinks(const PointCloud& cloud, const ScanOrganisation& organisation
   if ((params.distance <= 0 && params.shadowDistance <= 0) || organisation.rings <= 0) return;
   markUsablePoints(cloud, sensor, scratch.usable);
   buildRangeImage(cloud, organisation, scratch.usable, sensor, params.image, scratch.image);
-  findRingLinks(cloud, scratch.image, sensor, params, scratch.angles, links);
+  findRingLinks(cloud, scratch.image, sensor, params, scratch, links);
 }
 
 void findRingLinks(const PointCloud& cloud, const RangeImage& image, const SensorModel& sensor,
-                   const RingLinkParams& params, NeighbourAngles& angles,
+                   const RingLinkParams& params, RingLinkScratch& scratch,
                    std::vector<std::pair<std::uint32_t, std::uint32_t>>& links) {
   if (params.distance <= 0 && params.shadowDistance <= 0) return;
+  NeighbourAngles& angles = scratch.angles;
   angles.compute(image, sensor, params.image.maxColumnGap);
   const double tanTheta = std::tan(params.angleDeg * 3.14159265358979323846 / 180.0);
   const float distance2 = float(params.distance * params.distance);
@@ -144,8 +145,8 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   const float beamGapFactor = float(params.beamGapFactor);
   // A surface set back above another (ring-link-setback; line_runs.h): a car's cabin above its rear face.
   const bool setBacks = params.setback > 0;
-  std::vector<LineRun> runs;
-  if (setBacks) findRingRuns(image, params.image.maxColumnGap, tanTheta, runs);
+  std::vector<LineRun>& runs = scratch.runs;
+  if (setBacks) findRingRuns(image, params.image.maxColumnGap, tanTheta, runs, scratch.held);
   auto setBackAbove = [&](std::int32_t lower, std::int32_t upper) {
     const std::size_t l = std::size_t(lower), u = std::size_t(upper);
     return sieve::setBackAbove(runs[l], image.range[l], runs[u], image.range[u], float(params.setback),

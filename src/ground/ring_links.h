@@ -17,6 +17,7 @@
 #include "../core/config.h"
 #include "../core/point_cloud.h"
 #include "../range/range_image.h"
+#include "line_runs.h"
 
 namespace sieve {
 
@@ -47,15 +48,18 @@ struct RingLinkScratch {
   std::vector<std::uint8_t> usable;
   RangeImage image;
   NeighbourAngles angles;
+  std::vector<LineRun> runs;  // the set-back test's ring runs (line_runs.h)
+  std::vector<int> held;
 };
 
 // Appends (point, point) for every graph edge that joins; `organisation` is the scan's rings (organiseScan).
 void findRingLinks(const PointCloud& cloud, const ScanOrganisation& organisation, const SensorModel& sensor,
                    const RingLinkParams& params, RingLinkScratch& scratch,
                    std::vector<std::pair<std::uint32_t, std::uint32_t>>& links);
-// The same on a range image already built from the scan (the range ground's, with params.image's limits).
+// The same on a range image already built from the scan (the range ground's, with params.image's limits);
+// scratch.image is not used.
 void findRingLinks(const PointCloud& cloud, const RangeImage& image, const SensorModel& sensor,
-                   const RingLinkParams& params, NeighbourAngles& angles,
+                   const RingLinkParams& params, RingLinkScratch& scratch,
                    std::vector<std::pair<std::uint32_t, std::uint32_t>>& links);
 
 }  // namespace sieve
