@@ -440,8 +440,15 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
           ++count;
         }
         if (count == 0) continue;
+        // Only where the column's lowest run starts at that ground (its first voxel holds it, or the one
+        // above does): a column whose run starts lower stands beside a "ground" column on an object (a
+        // VLP-32C ring level along a wall), and taking its points would carry that error on.
+        const float elevation = float(sum / count);
+        const std::int64_t groundVoxel = std::int64_t(std::floor(double(elevation) / params.resolution));
+        const std::int64_t firstZ = voxels[c.firstVoxel].key.z;
+        if (firstZ < groundVoxel - 1 || firstZ > groundVoxel) continue;
         for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) {
-          groundElevationOfVoxel[v] = float(sum / count);
+          groundElevationOfVoxel[v] = elevation;
           edgeVoxel[v] = 1;
         }
       }
