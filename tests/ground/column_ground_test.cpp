@@ -31,16 +31,7 @@ eval::BinaryConfusion scoreColumns(const PointCloud& cloud, const std::vector<st
 }
 
 sim::SimulatedScan spinningFrame(const std::string& kind, std::uint64_t seed) {
-  sim::SceneOptions so;
-  so.kind = kind;
-  so.seed = seed;
-  so.duration = 0.3;
-  const sim::Scene scene = sim::generateScene(so);
-  sim::RayCaster caster(scene);
-  sim::SpinningOptions o;
-  o.sensor = loadSensorPreset("hdl32e");
-  o.columns = sim::columnsForRate(o.sensor, 10);
-  return sim::simulateSpinningScan(scene, caster, o, 1, seed);
+  return test::simulateDriveFrame(loadSensorPreset("hdl32e"), seed, kind);
 }
 
 // One terrestrial station on a scene of the given kind (extent 0: the scene's default).

@@ -12,6 +12,7 @@
 #include "sim/lidar_sim.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
+#include "support/test_support.h"
 
 namespace sieve {
 namespace {
@@ -38,21 +39,6 @@ void report(std::uint64_t seed, const eval::SegmentScores& before, const eval::S
       classAfter.at(70), classBefore.at(80), classAfter.at(80));
 }
 
-// The second frame of a simulated drive.
-sim::SimulatedScan simulateFrame(const SensorModel& sensor, std::uint64_t seed,
-                                 const std::string& kind = "urban") {
-  sim::SceneOptions so;
-  so.kind = kind;
-  so.seed = seed;
-  so.duration = 0.3;
-  const sim::Scene scene = sim::generateScene(so);
-  sim::RayCaster caster(scene);
-  sim::SpinningOptions o;
-  o.sensor = sensor;
-  o.columns = sim::columnsForRate(o.sensor, 10);
-  return sim::simulateSpinningScan(scene, caster, o, 1, seed);
-}
-
 // The rings of an HDL-32E lie 0.5 m and more apart on a wall 20 m away: voxel adjacency cuts walls, cars and
 // trees into their rings. Measured (seeds 41 / 42, one frame each): mean instance IoU 0.70 / 0.64 -> 0.88 /
 // 0.89; walls 0.53 / 0.50 -> 0.75 / 0.78, cars 0.75 / 0.66 -> 0.92 / 0.80, trees 0.65 / 0.51 -> 0.93 / 0.96,
@@ -61,7 +47,7 @@ sim::SimulatedScan simulateFrame(const SensorModel& sensor, std::uint64_t seed,
 TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   for (std::uint64_t seed : {41u, 42u}) {
-    const sim::SimulatedScan scan = simulateFrame(sensor, seed);
+    const sim::SimulatedScan scan = test::simulateDriveFrame(sensor, seed);
 
     ColumnGroundParams params;
     params.linkRadius = 2;  // the hdl32e preset's
@@ -95,9 +81,24 @@ TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
 // m; a VLP-32C's upper beams, up to 3 deg apart); a link across the rings may also reach
 // ring-link-beam-gap-factor times the gap the two beams leave on a vertical surface at that range.
 // Measured on scenes made after the factor was chosen (seeds 45 / 46), factor 0 -> 1.5, here (voxel-column
-// ground): VLP-16 park mean IoU 0.678 -> 0.728 (trees 0.69 -> 0.75), VLP-32C urban 0.820 -> 0.850 (walls 0.62
-// -> 0.76); with `sieve segment`'s range ground 0.797 -> 0.847 (trees 0.79 -> 0.84) and 0.897 -> 0.910 (walls
+// ground): VLP-16 park mean IoU 0.678 -> 0.728 (trees 0.69 -> 0.75), VLP-32C urban 0.819 -> 0.849 (walls 0.62
+// -> 0.75); with `sieve segment`'s range ground 0.797 -> 0.847 (trees 0.79 -> 0.84) and 0.897 -> 0.910 (walls
 // 0.87 -> 0.92); ARI no lower.
+// The voxel segments of a simulated frame (link radius 2, the presets') with the given ring links (distance
+// 1.5 m, the presets'), scored against its truth instances.
+eval::SegmentScores scoreWithRingLinks(const sim::SimulatedScan& scan, const SensorModel& sensor,
+                                       RingLinkParams ring) {
+  ring.distance = 1.5;
+  ColumnGroundParams params;
+  params.linkRadius = 2;
+  RingLinkScratch scratch;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+  findRingLinks(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, ring, scratch, links);
+  ColumnGroundResult result;
+  segmentByColumns(scan.cloud, params, result, &links);
+  return eval::evaluateSegments(scan.labels, result.segment, eval::kSemanticKittiMinInstancePoints);
+}
+
 TEST(RingLinks, SparseRingsJoinAcrossTheirBeamGaps) {
   struct Case {
     const char* kind;
@@ -107,21 +108,11 @@ TEST(RingLinks, SparseRingsJoinAcrossTheirBeamGaps) {
   };
   for (const Case& c : {Case{"park", "vlp16", 45, 70}, Case{"urban", "vlp32c", 46, 50}}) {
     const SensorModel sensor = loadSensorPreset(c.sensorName);
-    const sim::SimulatedScan scan = simulateFrame(sensor, c.seed, c.kind);
-    ColumnGroundParams params;
-    params.linkRadius = 2;
-    auto segmentWith = [&](double beamGapFactor) {
-      RingLinkParams ring;
-      ring.distance = 1.5;
-      ring.beamGapFactor = beamGapFactor;
-      RingLinkScratch scratch;
-      std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-      findRingLinks(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, ring, scratch, links);
-      ColumnGroundResult result;
-      segmentByColumns(scan.cloud, params, result, &links);
-      return eval::evaluateSegments(scan.labels, result.segment, eval::kSemanticKittiMinInstancePoints);
-    };
-    const auto before = segmentWith(0), after = segmentWith(1.5);
+    const sim::SimulatedScan scan = test::simulateDriveFrame(sensor, c.seed, c.kind);
+    RingLinkParams off, on;
+    off.beamGapFactor = 0;
+    on.beamGapFactor = 1.5;
+    const auto before = scoreWithRingLinks(scan, sensor, off), after = scoreWithRingLinks(scan, sensor, on);
     const double classBefore = iouByClass(before).at(c.semanticId),
                  classAfter = iouByClass(after).at(c.semanticId);
     std::printf("%s %s seed %d: ARI %.4f -> %.4f, mean IoU %.3f -> %.3f, class %d %.3f -> %.3f\n",
@@ -136,25 +127,15 @@ TEST(RingLinks, SparseRingsJoinAcrossTheirBeamGaps) {
 // A car seen end on 30-40 m away shows its rear face and, 1.4 m behind it with no return on the boot lid
 // between, its cabin: to the angle test that is a car in front of a wall. ring-link-setback joins the two
 // when the upper run along its ring is no wider than the lower one and neither run is hidden at its ends.
-// HDL-64E urban seed 47 (made after the choice), off -> on: cars 0.920 -> 0.961 here (voxel-column ground),
+// HDL-64E urban seed 47 (made after the choice), off -> on: cars 0.929 -> 0.969 here (voxel-column ground),
 // 0.921 -> 0.955 with `sieve segment`; ARI unchanged.
 TEST(RingLinks, CabinsSetBackAboveTheirCarsJoinThem) {
   const SensorModel sensor = loadSensorPreset("hdl64e");
-  const sim::SimulatedScan scan = simulateFrame(sensor, 47);
-  ColumnGroundParams params;
-  params.linkRadius = 2;
-  auto segmentWith = [&](double setback) {
-    RingLinkParams ring;
-    ring.distance = 1.5;
-    ring.setback = setback;
-    RingLinkScratch scratch;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-    findRingLinks(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, ring, scratch, links);
-    ColumnGroundResult result;
-    segmentByColumns(scan.cloud, params, result, &links);
-    return eval::evaluateSegments(scan.labels, result.segment, eval::kSemanticKittiMinInstancePoints);
-  };
-  const auto before = segmentWith(0), after = segmentWith(2);
+  const sim::SimulatedScan scan = test::simulateDriveFrame(sensor, 47);
+  RingLinkParams off, on;
+  off.setback = 0;
+  on.setback = 2;
+  const auto before = scoreWithRingLinks(scan, sensor, off), after = scoreWithRingLinks(scan, sensor, on);
   const double carsBefore = iouByClass(before).at(10), carsAfter = iouByClass(after).at(10);
   std::printf("hdl64e urban seed 47: ARI %.4f -> %.4f, mean IoU %.3f -> %.3f, cars %.3f -> %.3f\n",
               before.adjustedRandIndex, after.adjustedRandIndex, before.meanIou, after.meanIou, carsBefore,
@@ -319,7 +300,7 @@ TEST(RingLinks, GrazingSurfacesJoinAlongTheirRings) {
 TEST(RingLinks, ShadowLinksJoinWhatObjectsInFrontCut) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   for (std::uint64_t seed : {41u, 42u}) {
-    const sim::SimulatedScan scan = simulateFrame(sensor, seed);
+    const sim::SimulatedScan scan = test::simulateDriveFrame(sensor, seed);
     ColumnGroundParams params;
     params.linkRadius = 2;
     auto score = [&](double shadowDistance) {

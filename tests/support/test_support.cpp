@@ -1,5 +1,8 @@
 #include "test_support.h"
 
+#include "sim/ray_caster.h"
+#include "sim/scene.h"
+
 #include <unistd.h>
 #include <algorithm>
 #include <cmath>
@@ -145,6 +148,20 @@ std::pair<double, double> warpOntoHills(PointCloud& tile) {
     maxSlope = std::max(maxSlope, std::hypot(gx, gy));
   }
   return {std::atan(minSlope) * 180 / kPi, std::atan(maxSlope) * 180 / kPi};
+}
+
+sim::SimulatedScan simulateDriveFrame(const SensorModel& sensor, std::uint64_t seed,
+                                      const std::string& kind) {
+  sim::SceneOptions so;
+  so.kind = kind;
+  so.seed = seed;
+  so.duration = 0.3;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  sim::SpinningOptions o;
+  o.sensor = sensor;
+  o.columns = sim::columnsForRate(o.sensor, 10);
+  return sim::simulateSpinningScan(scene, caster, o, 1, seed);
 }
 
 }  // namespace sieve::test

@@ -8,6 +8,7 @@
 
 #include "core/point_cloud.h"
 #include "ground/column_ground.h"
+#include "sim/lidar_sim.h"
 
 namespace sieve::test {
 
@@ -51,5 +52,10 @@ ColumnGroundParams airborneColumnParams();
 // relief (1.5 m amplitude, 90 m x 110 m wavelengths), slopes of about 10-19 deg. Returns the smallest and
 // largest slope (deg) over the points.
 std::pair<double, double> warpOntoHills(PointCloud& tile);
+
+// The second frame (of three at 10 Hz) of a simulated drive through a scene of the given kind, with its
+// truth.
+sim::SimulatedScan simulateDriveFrame(const SensorModel& sensor, std::uint64_t seed,
+                                      const std::string& kind = "urban");
 
 }  // namespace sieve::test
