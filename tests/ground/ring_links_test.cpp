@@ -301,20 +301,9 @@ TEST(RingLinks, ShadowLinksJoinWhatObjectsInFrontCut) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   for (std::uint64_t seed : {41u, 42u}) {
     const sim::SimulatedScan scan = test::simulateDriveFrame(sensor, seed);
-    ColumnGroundParams params;
-    params.linkRadius = 2;
-    auto score = [&](double shadowDistance) {
-      RingLinkParams ring;
-      ring.distance = 1.5;
-      ring.shadowDistance = shadowDistance;
-      RingLinkScratch scratch;
-      std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-      findRingLinks(scan.cloud, organiseScan(scan.cloud, sensor, "sim"), sensor, ring, scratch, links);
-      ColumnGroundResult result;
-      segmentByColumns(scan.cloud, params, result, &links);
-      return eval::evaluateSegments(scan.labels, result.segment, eval::kSemanticKittiMinInstancePoints);
-    };
-    const auto before = score(0), after = score(3);
+    RingLinkParams off, on;
+    on.shadowDistance = 3;
+    const auto before = scoreWithRingLinks(scan, sensor, off), after = scoreWithRingLinks(scan, sensor, on);
     const auto classBefore = iouByClass(before), classAfter = iouByClass(after);
     report(seed, before, after);
     EXPECT_GE(after.adjustedRandIndex, before.adjustedRandIndex) << seed;
