@@ -147,10 +147,10 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   const bool setBacks = params.setback > 0;
   std::vector<LineRun>& runs = scratch.runs;
   if (setBacks) findRingRuns(image, params.image.maxColumnGap, tanTheta, runs, scratch.held);
-  auto setBackAbove = [&](std::int32_t lower, std::int32_t upper) {
+  auto setBack = [&](std::int32_t lower, std::int32_t upper) {
     const std::size_t l = std::size_t(lower), u = std::size_t(upper);
-    return sieve::setBackAbove(runs[l], image.range[l], runs[u], image.range[u], float(params.setback),
-                               image.columns);
+    return setBackAbove(runs[l], image.range[l], runs[u], image.range[u], float(params.setback),
+                        image.columns);
   };
   for (std::size_t i = 0; i < n && params.distance > 0; ++i) {
     const std::int32_t p = std::int32_t(i);
@@ -175,7 +175,7 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
       if (depthClusteringJoins(image.range[i], image.range[std::size_t(q)], sine, cosine, tanTheta) ||
           (grazingLines && d == kRight &&
            ringNeighboursOnGrazingLine(cloud, image, p, q, collinear2, spacingRatio, true)) ||
-          (setBacks && d != kRight && setBackAbove(d == kUp ? p : q, d == kUp ? q : p)))
+          (setBacks && d != kRight && setBack(d == kUp ? p : q, d == kUp ? q : p)))
         links.emplace_back(std::uint32_t(p), std::uint32_t(q));
     }
   }
