@@ -59,10 +59,22 @@ void findLineRuns(int count, int columns, int maxGap, Column column, Range range
 }
 
 // Each held return's run along its ring of a range image: returns at most maxColumnGap empty cells apart
-// that pass depth_clustering's angle test (theta: atan(tanTheta)) pairwise. runs is indexed by point; held
-// is a buffer (a stream of frames reuses it).
-void findRingRuns(const RangeImage& image, int maxColumnGap, double tanTheta, std::vector<LineRun>& runs,
-                  std::vector<int>& held);
+// that pass depth_clustering's angle test (theta: atan(tanTheta)) pairwise, with the ends' occlusion as in
+// findLineRuns. Found when first asked for, for the whole run at once: the set-back test asks for few of them
+// (finding every run of a KITTI frame took 1.7 ms). The buffers are kept from frame to frame.
+class RingRuns {
+ public:
+  void reset(const RangeImage& image, int maxColumnGap, double tanTheta);
+  const LineRun& of(std::int32_t point);
+
+ private:
+  const RangeImage* image_ = nullptr;
+  int maxGap_ = 1;  // columns from one return to the next within a run
+  double tanTheta_ = 0;
+  double sines_[66] = {}, cosines_[66] = {};  // of the angle across each gap
+  std::vector<LineRun> runs_;                 // per point; width 0: not found yet
+  std::vector<std::int32_t> members_;
+};
 
 // Whether an upper return (the line above) at upperRange lies set back above a lower one at lowerRange: at
 // most `setback` farther, on a closed run within the lower's closed run, to a column either side (the beams

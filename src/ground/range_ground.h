@@ -176,8 +176,7 @@ class RangeGroundSegmenter {
   std::vector<std::int32_t> run_;
   std::vector<std::int32_t> bankChain_;  // a column's returns between two ground returns
   std::vector<std::uint32_t> segmentSizes_, segmentIdOfRoot_, segmentRenumber_, segmentParent_;
-  std::vector<LineRun> segmentRuns_;  // each point's run along its ring, for the set-back test
-  std::vector<int> segmentHeld_;      // and its buffer
+  RingRuns segmentRuns_;  // the points' runs along their rings, for the set-back test
   std::vector<std::uint8_t> segmentObject_;
   // Window sums of ground heights: per ring a Fenwick tree over the columns (z sum and count), built from
   // ground_ when first needed after region growing; wherever ground_ changes afterwards,

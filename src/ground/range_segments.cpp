@@ -38,10 +38,10 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   auto object = [&](std::int32_t p) { return p >= 0 && isObject[std::size_t(p)]; };
   // Across the rings, a surface set back above another (segment-setback, line_runs.h: a car's cabin).
   const bool setBacks = params_.segmentSetback > 0;
-  if (setBacks) findRingRuns(image_, params_.image.maxColumnGap, tanTheta, segmentRuns_, segmentHeld_);
+  if (setBacks) segmentRuns_.reset(image_, params_.image.maxColumnGap, tanTheta);
   auto setBack = [&](std::int32_t lower, std::int32_t upper) {
     const std::size_t l = std::size_t(lower), u = std::size_t(upper);
-    return setBackAbove(segmentRuns_[l], image_.range[l], segmentRuns_[u], image_.range[u],
+    return setBackAbove(segmentRuns_.of(lower), image_.range[l], segmentRuns_.of(upper), image_.range[u],
                         float(params_.segmentSetback), image_.columns);
   };
   for (std::size_t i = 0; i < n; ++i) {

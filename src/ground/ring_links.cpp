@@ -145,12 +145,11 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   const float beamGapFactor = float(params.beamGapFactor);
   // A surface set back above another (ring-link-setback; line_runs.h): a car's cabin above its rear face.
   const bool setBacks = params.setback > 0;
-  std::vector<LineRun>& runs = scratch.runs;
-  if (setBacks) findRingRuns(image, params.image.maxColumnGap, tanTheta, runs, scratch.held);
+  if (setBacks) scratch.runs.reset(image, params.image.maxColumnGap, tanTheta);
   auto setBack = [&](std::int32_t lower, std::int32_t upper) {
     const std::size_t l = std::size_t(lower), u = std::size_t(upper);
-    return setBackAbove(runs[l], image.range[l], runs[u], image.range[u], float(params.setback),
-                        image.columns);
+    return setBackAbove(scratch.runs.of(lower), image.range[l], scratch.runs.of(upper), image.range[u],
+                        float(params.setback), image.columns);
   };
   for (std::size_t i = 0; i < n && params.distance > 0; ++i) {
     const std::int32_t p = std::int32_t(i);

@@ -48,8 +48,7 @@ struct RingLinkScratch {
   std::vector<std::uint8_t> usable;
   RangeImage image;
   NeighbourAngles angles;
-  std::vector<LineRun> runs;  // the set-back test's ring runs (line_runs.h)
-  std::vector<int> held;
+  RingRuns runs;  // the set-back test's ring runs (line_runs.h)
 };
 
 // Appends (point, point) for every graph edge that joins; `organisation` is the scan's rings (organiseScan).
