@@ -20,48 +20,58 @@ struct LineRun {
   bool closed = false;                // neither end meets a nearer return
 };
 
-// The `count` returns of one line in column order around a turn of `columns` columns, return k in column
-// column(k) at range range(k). Consecutive returns a, b (around the turn) are one surface when
-// linked(a, b, gap) for the gap in columns between them (0: the same cell); a run's end is open when the
-// return beyond it lies within maxGap columns and nearer by more than 0.3 m plus 5 % of the range (an
-// occluder). Calls assign(k, run) once for every return.
-template <typename Column, typename Range, typename Linked, typename Assign>
-void findLineRuns(int count, int columns, int maxGap, Column column, Range range, Linked linked,
-                  Assign assign) {
-  if (count <= 0) return;
-  auto gapBetween = [&](int a, int b) { return ((column(b) - column(a)) % columns + columns) % columns; };
-  auto joins = [&](int a, int b) { return linked(a, b, gapBetween(a, b)); };
-  int first = -1;  // a return that begins a run
-  for (int k = 0; k < count && first < 0; ++k)
-    if (count == 1 || !joins((k + count - 1) % count, k)) first = k;
-  if (first < 0) {  // one surface all round
-    for (int k = 0; k < count; ++k) assign(k, LineRun{0, columns, false});
-    return;
-  }
-  auto occludes = [&](int outside, int inside, int gap) {
+// The run of return k along its line, found by walking from it both ways. next(k, step, gap) gives the
+// return beside k (step +1: up the columns, -1: down) within the largest gap a run may span, with the gap in
+// columns, or -1; joins(a, b, gap) whether two returns side by side are one surface; range(k) its range. A
+// run's end is open when the return beyond it is nearer by more than 0.3 m plus 5 % of the range (an
+// occluder); a run around the whole turn is open. members receives the returns of the run.
+template <typename Next, typename Joins, typename Range>
+LineRun walkLineRun(int k, int column, int columns, Next next, Joins joins, Range range,
+                    std::vector<int>& members) {
+  auto occludes = [&](int outside, int inside) {
     const float a = float(range(outside)), b = float(range(inside));
-    return count > 1 && gap <= maxGap && a < b - (0.3f + 0.05f * std::min(a, b));
+    return a < b - (0.3f + 0.05f * std::min(a, b));
   };
-  for (int done = 0; done < count;) {
-    const int begin = (first + done) % count;
-    int length = 1;
-    while (done + length < count && joins((begin + length - 1) % count, (begin + length) % count)) ++length;
-    const int end = (begin + length - 1) % count, before = (begin + count - 1) % count,
-              after = (end + 1) % count;
-    LineRun run;
-    run.start = column(begin);
-    run.width = gapBetween(begin, end) + 1;
-    run.closed =
-        !occludes(before, begin, gapBetween(before, begin)) && !occludes(after, end, gapBetween(end, after));
-    for (int k = 0; k < length; ++k) assign((begin + k) % count, run);
-    done += length;
+  members.assign(1, k);
+  int left = column, span = 1;
+  bool closed = true, wholeTurn = false;
+  for (int at = k;;) {  // up the columns
+    int gap = 0;
+    const int q = next(at, 1, gap);
+    if (q < 0) break;
+    if (q == k) {
+      wholeTurn = true;
+      break;
+    }
+    if (!joins(at, q, gap)) {
+      closed = closed && !occludes(q, at);
+      break;
+    }
+    span += gap;
+    members.push_back(q);
+    at = q;
   }
+  for (int at = k; !wholeTurn;) {  // down the columns
+    int gap = 0;
+    const int q = next(at, -1, gap);
+    if (q < 0) break;
+    if (!joins(at, q, gap)) {
+      closed = closed && !occludes(q, at);
+      break;
+    }
+    left -= gap;
+    span += gap;
+    members.push_back(q);
+    at = q;
+  }
+  if (wholeTurn || span >= columns) return {0, columns, false};
+  return {((left % columns) + columns) % columns, span, closed};
 }
 
-// Each held return's run along its ring of a range image: returns at most maxColumnGap empty cells apart
-// that pass depth_clustering's angle test (theta: atan(tanTheta)) pairwise, with the ends' occlusion as in
-// findLineRuns. Found when first asked for, for the whole run at once: the set-back test asks for few of them
-// (finding every run of a KITTI frame took 1.7 ms). The buffers are kept from frame to frame.
+// Each held return's run along its ring of a range image (walkLineRun): returns at most maxColumnGap empty
+// cells apart that pass depth_clustering's angle test (theta: atan(tanTheta)) pairwise. Found when first
+// asked for, for the whole run at once: the set-back test asks for few of them (finding every run of a KITTI
+// frame took 1.7 ms). The buffers are kept from frame to frame.
 class RingRuns {
  public:
   void reset(const RangeImage& image, int maxColumnGap, double tanTheta);
@@ -73,7 +83,7 @@ class RingRuns {
   double tanTheta_ = 0;
   double sines_[66] = {}, cosines_[66] = {};  // of the angle across each gap
   std::vector<LineRun> runs_;                 // per point; width 0: not found yet
-  std::vector<std::int32_t> members_;
+  std::vector<int> members_;
 };
 
 // Whether an upper return (the line above) at upperRange lies set back above a lower one at lowerRange: at

@@ -208,37 +208,45 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
     return to >= from ? to - from : to + columns - from;
   };
 
-  // Each entry's run along its row, for the set-back test: returns at most reach cells apart that pass the
-  // angle test pairwise (a second return in the same cell as one step). Only rows r .. r + reach are read
-  // while row r is walked, so they are kept for that window of rows alone (all of a 1.7 M-point station's
-  // took 20 MB).
+  // Each entry's run along its row, for the set-back test (walkLineRun): returns at most reach cells apart
+  // that pass the angle test pairwise (a second return in the same cell as one step). Found when first asked
+  // for (finding every row's took the 1.7 M-point station 35 ms), and kept only for the rows r .. r + reach
+  // that the walk of row r reads.
   const bool setBacks = params.setback > 0;
   const std::size_t window = std::size_t(reach) + 1;
   std::vector<std::vector<LineRun>> runsOfRow(setBacks ? window : 0);
-  auto findRunsOfRow = [&](int r) {
-    const std::size_t begin = rowStart[std::size_t(r)];
-    auto& runs = runsOfRow[std::size_t(r) % window];
-    runs.assign(rowStart[std::size_t(r) + 1] - begin, LineRun{});
-    findLineRuns(
-        int(runs.size()), int(columns), int(reach),
-        [&](int k) { return int(entries[begin + std::size_t(k)].column); },
-        [&](int k) { return range(entries[begin + std::size_t(k)].point); },
-        [&](int a, int b, int gap) {
-          return gap <= int(reach) &&
-                 angleJoins(entries[begin + std::size_t(a)].point, entries[begin + std::size_t(b)].point,
-                            std::uint32_t(std::max(gap, 1)), 0);
-        },
-        [&](int k, const LineRun& run) { runs[std::size_t(k)] = run; });
-  };
+  std::vector<int> members;
   auto runOf = [&](int r, std::size_t entry) -> const LineRun& {
-    return runsOfRow[std::size_t(r) % window][entry - rowStart[std::size_t(r)]];
+    std::vector<LineRun>& runs = runsOfRow[std::size_t(r) % window];
+    const std::size_t begin = rowStart[std::size_t(r)], end = rowStart[std::size_t(r) + 1];
+    LineRun& found = runs[entry - begin];
+    if (found.width > 0) return found;
+    auto next = [&](int at, int step, int& gap) -> int {
+      const std::size_t e = std::size_t(at);
+      const std::size_t q = step > 0 ? (e + 1 == end ? begin : e + 1) : (e == begin ? end - 1 : e - 1);
+      if (q == e) return -1;
+      const std::uint32_t cells = step > 0 ? ahead(entries[e].column, entries[q].column)
+                                           : ahead(entries[q].column, entries[e].column);
+      gap = int(std::max<std::uint32_t>(cells, 1));
+      return cells <= reach ? int(q) : -1;
+    };
+    auto joins = [&](int a, int b, int gap) {
+      return angleJoins(entries[std::size_t(a)].point, entries[std::size_t(b)].point, std::uint32_t(gap), 0);
+    };
+    auto rangeOf = [&](int at) { return range(entries[std::size_t(at)].point); };
+    const LineRun run =
+        walkLineRun(int(entry), int(entries[entry].column), int(columns), next, joins, rangeOf, members);
+    for (const int member : members) runs[std::size_t(member) - begin] = run;
+    return found;
   };
   const float setback2 = float(params.setback * params.setback);
 
   std::vector<std::size_t> cursor(reach, 0);  // per row above: the first entry not left of the column
   for (int r = 0; r < rows; ++r) {
-    if (setBacks)
-      for (int k = r == 0 ? 0 : int(reach); k <= int(reach) && r + k < rows; ++k) findRunsOfRow(r + k);
+    if (setBacks)  // the window's rows not found yet
+      for (int k = r == 0 ? 0 : int(reach); k <= int(reach) && r + k < rows; ++k)
+        runsOfRow[std::size_t(r + k) % window].assign(
+            rowStart[std::size_t(r + k) + 1] - rowStart[std::size_t(r + k)], LineRun{});
     const std::size_t begin = rowStart[std::size_t(r)], end = rowStart[std::size_t(r) + 1];
     const std::size_t count = end - begin;
     if (count == 0) continue;
