@@ -20,7 +20,8 @@ struct LineRun {
   bool closed = false;                // neither end meets a nearer return
 };
 
-// The run of return k along its line, found by walking from it both ways. next(k, step, gap) gives the
+// The run of return k (in column `column` of a turn of `columns`) along its line, found by walking from it
+// both ways. next(k, step, gap) gives the
 // return beside k (step +1: up the columns, -1: down) within the largest gap a run may span, with the gap in
 // columns, or -1; joins(a, b, gap) whether two returns side by side are one surface; range(k) its range. A
 // run's end is open when the return beyond it is nearer by more than 0.3 m plus 5 % of the range (an
