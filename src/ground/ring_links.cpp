@@ -138,7 +138,8 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   // Across the rings a link may also reach beamGapFactor times the gap between the two beams on a vertical
   // surface at the pair's range: h |tan(theta') - tan(theta)|.
   const bool beamGaps = params.beamGapFactor > 0 && int(sensor.elevationDeg.size()) == image.rings;
-  std::vector<float> beamSlope;  // tan of each ring's beam elevation
+  std::vector<float>& beamSlope = scratch.beamSlope;  // tan of each ring's beam elevation
+  beamSlope.clear();
   if (beamGaps)
     for (const double degrees : sensor.elevationDeg)
       beamSlope.push_back(float(std::tan(degrees * 3.14159265358979323846 / 180.0)));

@@ -48,7 +48,8 @@ struct RingLinkScratch {
   std::vector<std::uint8_t> usable;
   RangeImage image;
   NeighbourAngles angles;
-  RingRuns runs;  // the set-back test's ring runs (line_runs.h)
+  RingRuns runs;                 // the set-back test's ring runs (line_runs.h)
+  std::vector<float> beamSlope;  // tan of each ring's beam elevation
 };
 
 // Appends (point, point) for every graph edge that joins; `organisation` is the scan's rings (organiseScan).
