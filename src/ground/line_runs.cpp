@@ -10,7 +10,7 @@ namespace sieve {
 
 void RingRuns::reset(const RangeImage& image, int maxColumnGap, double tanTheta) {
   image_ = &image;
-  maxGap_ = std::clamp(maxColumnGap + 1, 1, 65);
+  maxGap_ = std::clamp(std::min(maxColumnGap + 1, image.columns - 1), 1, 65);  // within the turn
   tanTheta_ = tanTheta;
   for (int gap = 0; gap <= maxGap_; ++gap) {
     sines_[gap] = std::sin(gap * image.azimuthStep);

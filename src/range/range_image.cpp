@@ -262,6 +262,8 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     const double r = image.range[std::size_t(p)];
     return float(params.ringSpacingFactor * (r * std::sin(low) / std::tan(high) - r * std::cos(low)));
   };
+  // A ring edge reaches round the turn at most (an organised cloud only a few columns wide).
+  const int columnGapLimit = std::min(params.maxColumnGap, columns - 1);
   for (int ring = 0; ring < rings; ++ring) {
     const std::size_t rowStart = std::size_t(ring) * std::size_t(columns);
     for (int column = 0; column < columns; ++column) {
@@ -271,7 +273,7 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
       std::int32_t* out = &neighbour[std::size_t(p) * 4];
       // Along the ring: the next return within max-column-gap columns; the edge serves both ways (the
       // return's own left search finds this one, the cells between being empty).
-      for (int k = 1; k <= params.maxColumnGap; ++k) {
+      for (int k = 1; k <= columnGapLimit; ++k) {
         const std::size_t other = rowStart + std::size_t(image.wrapColumn(column + k));
         const std::int32_t q = cellPoint[other];
         if (q < 0) continue;

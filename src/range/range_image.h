@@ -43,9 +43,13 @@ struct RangeImage {
     const std::int32_t cell = pointCell[std::size_t(point)];
     return cell >= 0 && cellPoint[std::size_t(cell)] == point;
   }
-  // Column c + delta wrapped around the turn (|delta| < columns), without a division.
+  // Column c + delta wrapped around the turn: without a division for |delta| < columns (every hot caller),
+  // with one beyond (a max-column-gap wider than an organised cloud a few columns wide).
   int wrapColumn(int column) const {
-    return column < 0 ? column + columns : column >= columns ? column - columns : column;
+    if (column >= -columns && column < 2 * columns)
+      return column < 0 ? column + columns : column >= columns ? column - columns : column;
+    const int wrapped = column % columns;
+    return wrapped < 0 ? wrapped + columns : wrapped;
   }
   std::int32_t neighbourOf(std::int32_t point, Direction d) const {
     return neighbour[std::size_t(point) * 4 + d];

@@ -430,6 +430,67 @@ TEST(RangeGround, SegmentsOfTheSampleSetsMatchTheInstances) {
   }
 }
 
+// An organised cloud a few columns wide, with a column gap wider than the turn: the ring edges, the
+// break-point walks, the ring runs and the links stayed within a row only for gaps below the width (column +
+// gap wrapped once; a read past the image crashed stage 3). Every valid return gets a class, and a box face
+// on the floor is not ground.
+TEST(RangeGround, NarrowOrganisedCloudWithAWideColumnGap) {
+  const SensorModel sensor = loadSensorPreset("vlp16");
+  PointCloud cloud;
+  cloud.width = 8;
+  cloud.height = std::uint32_t(sensor.rings);
+  std::size_t boxPoints = 0;
+  for (int r = 0; r < sensor.rings; ++r)
+    for (int c = 0; c < 8; ++c) {
+      const double elevation = sensor.elevationDeg[std::size_t(r)] * 3.14159265358979323846 / 180.0,
+                   azimuth = (c - 3.5) * 3.14159265358979323846 / 180.0;
+      // The floor 1.8 m below the sensor for the beams that reach it before a box face 16 m out, the box for
+      // the beams up to 0.6 m above the floor, nothing above that.
+      const double floorRange = elevation < 0 ? 1.8 / std::sin(-elevation) : 1e9;
+      const double boxRange = 16.0 / (std::cos(elevation) * std::cos(azimuth));
+      const double boxZ = boxRange * std::sin(elevation);
+      double t = -1;
+      if (floorRange < boxRange) {
+        t = floorRange;
+      } else if (boxZ > -1.8 && boxZ < -1.2) {
+        t = boxRange;
+        ++boxPoints;
+      }
+      if (t < 0) {
+        cloud.points.push_back({0, 0, 0});
+        continue;
+      }
+      cloud.points.push_back({float(t * std::cos(elevation) * std::cos(azimuth)),
+                              float(t * std::cos(elevation) * std::sin(azimuth)),
+                              float(t * std::sin(elevation))});
+    }
+  cloud.intensity.assign(cloud.size(), 0.0f);
+  ASSERT_TRUE(cloud.isOrganised());
+  RangeGroundParams params;
+  params.image.maxColumnGap = 64;
+  params.seedMinRun = 4;  // a ring holds 8 returns
+  RangeGroundSegmenter segmenter(params);
+  std::vector<std::uint8_t> classification;
+  std::vector<std::uint32_t> segment;
+  segmenter.segment(cloud, organiseScan(cloud, sensor, "narrow"), sensor, classification, segment);
+  std::size_t floorPoints = 0, classified = 0, boxGround = 0, valid = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!isValidPoint(cloud.points[i])) {
+      EXPECT_EQ(classification[i], 7) << i;  // noise
+      continue;
+    }
+    ++valid;
+    const bool onFloor = cloud.points[i].z < -1.79f;
+    floorPoints += onFloor;
+    classified += classification[i] == 1 || classification[i] == 2;
+    boxGround += !onFloor && classification[i] == 2;
+  }
+  EXPECT_EQ(floorPoints, 40u);  // the five lowest rings
+  EXPECT_EQ(boxPoints, 8u);
+  EXPECT_EQ(classified, valid);
+  EXPECT_EQ(boxGround, 0u);
+}
+
 TEST(RangeGround, FrameWithoutValidPointsIsAllNoise) {
   PointCloud cloud;
   cloud.points = {{0, 0, 0}, {NAN, 1, 2}, {0, 0, 0}};
