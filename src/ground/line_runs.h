@@ -2,9 +2,9 @@
 // angular grid), and the set-back test of the ring and scan links that reads them (ours). A car seen end on
 // 30-40 m away shows its rear face and, 1.3-1.5 m behind it with no return on the boot lid between, its
 // cabin: to depth_clustering's angle test that is a car in front of a wall. The two are one object when the
-// upper surface's run along its line is no wider than the lower one's and neither run is hidden at its ends:
-// a wall behind the car would go on past the car's ends, a crown behind a pole past the pole's, and an
-// object in front hides where a run ends.
+// upper surface's run along its line is no wider than the lower one's and their ends agree: a wall behind
+// the car would go on past the car's ends, a crown behind a pole past the pole's, and an object in front
+// hides where a run ends unless it cuts both at the same column.
 #pragma once
 
 #include <algorithm>
@@ -16,8 +16,8 @@
 namespace sieve {
 
 struct LineRun {
-  std::int32_t start = 0, width = 0;  // first column and width in columns (the whole turn: open)
-  bool closed = false;                // neither end meets a nearer return
+  std::int32_t start = 0, width = 0;           // first column and width in columns (the whole turn: open)
+  bool closedLow = false, closedHigh = false;  // its first, its last column's end meets no nearer return
 };
 
 // The run of return k (in column `column` of a turn of `columns`) along its line, found by walking from it
@@ -35,7 +35,7 @@ LineRun walkLineRun(int k, int column, int columns, Next next, Joins joins, Rang
   };
   members.assign(1, k);
   int left = column, span = 1;
-  bool closed = true, wholeTurn = false;
+  bool closedHigh = true, closedLow = true, wholeTurn = false;
   for (int at = k;;) {  // up the columns
     int gap = 0;
     const int q = next(at, 1, gap);
@@ -45,7 +45,7 @@ LineRun walkLineRun(int k, int column, int columns, Next next, Joins joins, Rang
       break;
     }
     if (!joins(at, q, gap)) {
-      closed = closed && !occludes(q, at);
+      closedHigh = !occludes(q, at);
       break;
     }
     span += gap;
@@ -57,7 +57,7 @@ LineRun walkLineRun(int k, int column, int columns, Next next, Joins joins, Rang
     const int q = next(at, -1, gap);
     if (q < 0) break;
     if (!joins(at, q, gap)) {
-      closed = closed && !occludes(q, at);
+      closedLow = !occludes(q, at);
       break;
     }
     left -= gap;
@@ -65,8 +65,8 @@ LineRun walkLineRun(int k, int column, int columns, Next next, Joins joins, Rang
     members.push_back(q);
     at = q;
   }
-  if (wholeTurn || span >= columns) return {0, columns, false};
-  return {((left % columns) + columns) % columns, span, closed};
+  if (wholeTurn || span >= columns) return {0, columns, false, false};
+  return {((left % columns) + columns) % columns, span, closedLow, closedHigh};
 }
 
 // Each held return's run along its ring of a range image (walkLineRun): returns at most maxColumnGap empty
@@ -88,22 +88,34 @@ class RingRuns {
 };
 
 // Whether an upper return (the line above) at upperRange lies set back above a lower one at lowerRange: at
-// most `setback` farther, on a closed run within the lower's closed run, to a column either side (the beams
-// of neighbouring lines fire at small offsets). The lower run spans at least 5 columns and the upper one 3:
+// most `setback` farther, on a run within the lower's run, to a column either side (the beams of neighbouring
+// lines fire at small offsets). At each end, either both runs end there with no nearer return beyond (the
+// upper one inside), or both are cut there by something in front, at the same column to one either side (the
+// same occluder cuts both: a car behind another). The lower run spans at least 5 columns and the upper one 3:
 // with that column of slack a blob of leaves 2 columns wide took the fence behind it (a station 2 m from a
 // fence). No share of the lower run is asked of the upper one: a car seen obliquely shows a cabin narrower
 // than its side and rear together (60 % cost the HDL-32E sample the cabins of 10 car frames).
 inline bool setBackAbove(const LineRun& lower, float lowerRange, const LineRun& upper, float upperRange,
                          float setback, int columns) {
   const float step = upperRange - lowerRange;
-  if (!(step > 0 && step <= setback) || !lower.closed || !upper.closed || lower.width < 5 || upper.width < 3)
+  if (!(step > 0 && step <= setback) || lower.width < 5 || upper.width < 3 || lower.width >= columns ||
+      upper.width >= columns)
     return false;
   auto aroundTurn = [columns](int c) {  // c into (-columns / 2, columns / 2]
     c = ((c % columns) + columns) % columns;
     return c > columns / 2 ? c - columns : c;
   };
-  return aroundTurn(upper.start - lower.start) >= -1 &&
-         aroundTurn(lower.start + lower.width - upper.start - upper.width) >= -1;
+  // Columns the upper run's ends lie inside the lower's (negative: outside).
+  const int low = aroundTurn(upper.start - lower.start),
+            high = aroundTurn(lower.start + lower.width - upper.start - upper.width);
+  // 2: both runs end there, the upper one inside; 1: both are cut there at the same column; 0: neither.
+  auto endAgrees = [](bool lowerClosed, bool upperClosed, int inside) {
+    if (lowerClosed && upperClosed) return inside >= -1 ? 2 : 0;
+    return !lowerClosed && !upperClosed && inside >= -1 && inside <= 1 ? 1 : 0;
+  };
+  const int lowEnd = endAgrees(lower.closedLow, upper.closedLow, low),
+            highEnd = endAgrees(lower.closedHigh, upper.closedHigh, high);
+  return lowEnd > 0 && highEnd > 0 && lowEnd + highEnd >= 3;  // one end at least seen whole
 }
 
 }  // namespace sieve

@@ -216,9 +216,8 @@ TEST(ColumnGround, ScanLinksJoinGrazingSurfacesAndKeepObjectsApart) {
 
 // A car 30-40 m from the station seen end on: its rear face and, 1.3 m behind it with no return on the boot
 // lid between, its cabin. scan-link-setback (line_runs.h) joins them. Station seed 22 (made after the
-// choice), 0.2 deg x 0.1 deg, setback off -> on: cars beyond 20 m 0.74 -> 0.81 (all cars 0.863 -> 0.896 with
-// `sieve
-// --sensor tls segment`); nothing else moves.
+// choice), 0.2 deg x 0.1 deg, setback off -> on: cars beyond 20 m 0.724 -> 0.904 (all cars 0.863 -> 0.941
+// with `sieve --sensor tls segment`); nothing else moves.
 TEST(ColumnGround, ScanLinksJoinCabinsSetBackAboveTheirCars) {
   const auto tls = urbanStation(22, 0.2, 0.1);
   ColumnGroundParams off, on;
@@ -227,7 +226,7 @@ TEST(ColumnGround, ScanLinksJoinCabinsSetBackAboveTheirCars) {
   off.scanLinks.setback = 0;
   const auto before = scoreStation(tls, off, "urban station seed 22, no set-back links");
   const auto after = scoreStation(tls, on, "urban station seed 22, set-back links");
-  EXPECT_GT(after.meanIou("car", false), before.meanIou("car", false) + 0.03);
+  EXPECT_GT(after.meanIou("car", false), before.meanIou("car", false) + 0.1);
   for (const auto& [key, v] : before.byClass) {
     if (key.first == "car") continue;
     EXPECT_GT(after.meanIou(key.first, key.second), before.meanIou(key.first, key.second) - 0.005)

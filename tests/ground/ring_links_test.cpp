@@ -126,7 +126,7 @@ TEST(RingLinks, SparseRingsJoinAcrossTheirBeamGaps) {
 
 // A car seen end on 30-40 m away shows its rear face and, 1.4 m behind it with no return on the boot lid
 // between, its cabin: to the angle test that is a car in front of a wall. ring-link-setback joins the two
-// when the upper run along its ring is no wider than the lower one and neither run is hidden at its ends.
+// when the upper run along its ring is no wider than the lower one and their ends agree (line_runs.h).
 // HDL-64E urban seed 47 (made after the choice), off -> on: cars 0.929 -> 0.969 here (voxel-column ground),
 // 0.921 -> 0.955 with `sieve segment`; ARI unchanged.
 TEST(RingLinks, CabinsSetBackAboveTheirCarsJoinThem) {
