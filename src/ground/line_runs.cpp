@@ -8,14 +8,10 @@
 
 namespace sieve {
 
-void RingRuns::reset(const RangeImage& image, int maxColumnGap, double tanTheta) {
+void RingRuns::reset(const RangeImage& image, const NeighbourAngles& angles, double tanTheta) {
   image_ = &image;
-  maxGap_ = std::clamp(std::min(maxColumnGap + 1, image.columns - 1), 1, 65);  // within the turn
+  angles_ = &angles;
   tanTheta_ = tanTheta;
-  for (int gap = 0; gap <= maxGap_; ++gap) {
-    sines_[gap] = std::sin(gap * image.azimuthStep);
-    cosines_[gap] = std::cos(gap * image.azimuthStep);
-  }
   runs_.assign(image.pointCell.size(), LineRun{});
 }
 
@@ -25,23 +21,41 @@ const LineRun& RingRuns::of(std::int32_t point) {
   const RangeImage& image = *image_;
   const std::int32_t* row =
       &image.cellPoint[std::size_t(image.pointRing[std::size_t(point)]) * std::size_t(image.columns)];
+  // The ring edge's reach (NeighbourAngles holds the angle of each gap up to it), within the turn.
+  const int reach = std::min(int(angles_->sinAlong.size()) - 1, image.columns - 1);
   auto next = [&](int at, int step, int& gap) -> int {
     const int column = image.pointColumn[std::size_t(at)];
-    for (gap = 1; gap <= maxGap_; ++gap) {
+    for (gap = 1; gap <= reach; ++gap) {
       const std::int32_t q = row[image.wrapColumn(column + step * gap)];
       if (q >= 0) return q;
     }
     return -1;
   };
   auto joins = [&](int a, int b, int gap) {
-    return depthClusteringJoins(image.range[std::size_t(a)], image.range[std::size_t(b)], sines_[gap],
-                                cosines_[gap], tanTheta_);
+    return depthClusteringJoins(image.range[std::size_t(a)], image.range[std::size_t(b)],
+                                angles_->sinAlong[std::size_t(gap)], angles_->cosAlong[std::size_t(gap)],
+                                tanTheta_);
   };
   auto range = [&](int at) { return image.range[std::size_t(at)]; };
   const LineRun run =
       walkLineRun(point, image.pointColumn[std::size_t(point)], image.columns, next, joins, range, members_);
   for (const int member : members_) runs_[std::size_t(member)] = run;
   return runs_[std::size_t(point)];
+}
+
+bool onOneSurface(const PointCloud& cloud, const RangeImage& image, const NeighbourAngles& angles,
+                  RingRuns& runs, std::int32_t p, std::int32_t q, Direction d, const OneSurfaceTests& tests) {
+  double sine, cosine;
+  angles.between(image, p, q, d, sine, cosine);
+  const std::size_t a = std::size_t(p), b = std::size_t(q);
+  if (depthClusteringJoins(image.range[a], image.range[b], sine, cosine, tests.tanTheta)) return true;
+  if (d == kRight)
+    return tests.collinear2 > 0 && ringNeighboursOnGrazingLine(cloud, image, p, q, tests.collinear2,
+                                                               tests.spacingRatio, tests.eitherSide);
+  if ((d != kUp && d != kDown) || tests.setback <= 0) return false;
+  const std::int32_t lower = d == kUp ? p : q, upper = d == kUp ? q : p;
+  return setBackAbove(runs.of(lower), image.range[std::size_t(lower)], runs.of(upper),
+                      image.range[std::size_t(upper)], tests.setback, image.columns);
 }
 
 }  // namespace sieve

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "../core/point_cloud.h"
 #include "../range/range_image.h"
 
 namespace sieve {
@@ -69,23 +70,38 @@ LineRun walkLineRun(int k, int column, int columns, Next next, Joins joins, Rang
   return {((left % columns) + columns) % columns, span, closedLow, closedHigh};
 }
 
-// Each held return's run along its ring of a range image (walkLineRun): returns at most maxColumnGap empty
-// cells apart that pass depth_clustering's angle test (theta: atan(tanTheta)) pairwise. Found when first
-// asked for, for the whole run at once: the set-back test asks for few of them (finding every run of a KITTI
-// frame took 1.7 ms). The buffers are kept from frame to frame.
+// Each held return's run along its ring of a range image (walkLineRun): returns as far apart as a ring edge
+// of the graph may reach (max-column-gap columns) that pass depth_clustering's angle test (theta:
+// atan(tanTheta)) pairwise, with the angles the caller computed for the graph. Found when first asked for,
+// for the whole run at once: the set-back test asks for few of them (finding every run of a KITTI frame took
+// 1.7 ms). The buffers are kept from frame to frame.
 class RingRuns {
  public:
-  void reset(const RangeImage& image, int maxColumnGap, double tanTheta);
+  // image and angles must outlive the calls to of() until the next reset.
+  void reset(const RangeImage& image, const NeighbourAngles& angles, double tanTheta);
   const LineRun& of(std::int32_t point);
 
  private:
   const RangeImage* image_ = nullptr;
-  int maxGap_ = 1;  // columns from one return to the next within a run
+  const NeighbourAngles* angles_ = nullptr;
   double tanTheta_ = 0;
-  double sines_[66] = {}, cosines_[66] = {};  // of the angle across each gap
-  std::vector<LineRun> runs_;                 // per point; width 0: not found yet
+  std::vector<LineRun> runs_;  // per point; width 0: not found yet
   std::vector<int> members_;
 };
+
+// The tests by which two neighbours on the range image graph are one surface, which the range-image segments
+// and the ring links share: depth_clustering's angle; to the right along a ring, a grazing line
+// (ringNeighboursOnGrazingLine; collinear2 0: off), on both sides of the pair or with eitherSide on one;
+// across the rings, a surface set back above the other (setBackAbove, with runs reset for the image; setback
+// 0: off).
+struct OneSurfaceTests {
+  double tanTheta = 0;
+  float collinear2 = 0, spacingRatio = 1.5;
+  bool eitherSide = false;
+  float setback = 0;
+};
+bool onOneSurface(const PointCloud& cloud, const RangeImage& image, const NeighbourAngles& angles,
+                  RingRuns& runs, std::int32_t p, std::int32_t q, Direction d, const OneSurfaceTests& tests);
 
 // Whether an upper return (the line above) at upperRange lies set back above a lower one at lowerRange: at
 // most `setback` farther, on a run within the lower's run, to a column either side (the beams of neighbouring

@@ -9,7 +9,6 @@
 #include <cmath>
 
 #include "../core/union_find.h"
-#include "depth_clustering.h"
 #include "line_runs.h"
 #include "range_ground.h"
 
@@ -26,9 +25,13 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   // columns for the HDL-64E sample's 2000 firings: adjacent cells cut every wall there). Edges are not all
   // symmetric (the cell below may point elsewhere up), so the components come from a union-find over every
   // edge, which does not depend on the order edges are seen in; ids follow each component's first point.
-  const bool grazingLines = params_.segmentCollinearTolerance > 0;
-  const float collinear2 = float(params_.segmentCollinearTolerance * params_.segmentCollinearTolerance),
-              spacingRatio = float(params_.segmentSpacingRatio);
+  OneSurfaceTests tests;  // line_runs.h
+  tests.tanTheta = tanTheta;
+  tests.collinear2 = float(params_.segmentCollinearTolerance * params_.segmentCollinearTolerance);
+  tests.spacingRatio = float(params_.segmentSpacingRatio);
+  tests.eitherSide = false;  // see above
+  tests.setback = float(params_.segmentSetback);
+  if (tests.setback > 0) segmentRuns_.reset(image_, angles_, tanTheta);
   std::vector<std::uint32_t>& parent = segmentParent_;
   resetUnionFind(parent, n);
   // Per point: it holds its cell and is not ground (edges only join points that hold their cells).
@@ -36,14 +39,6 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   isObject.resize(n);
   for (std::size_t i = 0; i < n; ++i) isObject[i] = image_.holds(std::int32_t(i)) && !ground_[i];
   auto object = [&](std::int32_t p) { return p >= 0 && isObject[std::size_t(p)]; };
-  // Across the rings, a surface set back above another (segment-setback, line_runs.h: a car's cabin).
-  const bool setBacks = params_.segmentSetback > 0;
-  if (setBacks) segmentRuns_.reset(image_, params_.image.maxColumnGap, tanTheta);
-  auto setBack = [&](std::int32_t lower, std::int32_t upper) {
-    const std::size_t l = std::size_t(lower), u = std::size_t(upper);
-    return setBackAbove(segmentRuns_.of(lower), image_.range[l], segmentRuns_.of(upper), image_.range[u],
-                        float(params_.segmentSetback), image_.columns);
-  };
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t p = std::int32_t(i);
     if (!object(p)) continue;
@@ -51,14 +46,8 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
     for (int d = kRight; d < 4; ++d) {
       const std::int32_t q = image_.neighbourOf(p, Direction(d));
       if (!object(q)) continue;
-      double sine, cosine;
-      angles_.between(image_, p, q, Direction(d), sine, cosine);
-      if (!depthClusteringJoins(image_.range[i], image_.range[std::size_t(q)], sine, cosine, tanTheta) &&
-          !(grazingLines && d == kRight &&
-            ringNeighboursOnGrazingLine(cloud, image_, p, q, collinear2, spacingRatio, false)) &&
-          !(setBacks && d != kRight && setBack(d == kUp ? p : q, d == kUp ? q : p)))
-        continue;
-      unite(parent, std::uint32_t(p), std::uint32_t(q));  // the root is the component's first point
+      if (onOneSurface(cloud, image_, angles_, segmentRuns_, p, q, Direction(d), tests))
+        unite(parent, std::uint32_t(p), std::uint32_t(q));  // the root is the component's first point
     }
   }
   std::vector<std::uint32_t>& label = segment;

@@ -132,9 +132,12 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   // Ring neighbours on a surface seen at a grazing angle join too (ring-link-collinear-tolerance and
   // ring-link-spacing-ratio; depth_clustering.h), on a line with the return beside either of them: urban seed
   // 35 cars VLP-32C 0.83 -> 0.87, HDL-64E 0.85 -> 0.91 against both sides (docs/ground.md).
-  const bool grazingLines = params.collinearTolerance > 0;
-  const float collinear2 = float(params.collinearTolerance * params.collinearTolerance),
-              spacingRatio = float(params.spacingRatio);
+  OneSurfaceTests tests;  // line_runs.h
+  tests.tanTheta = tanTheta;
+  tests.collinear2 = float(params.collinearTolerance * params.collinearTolerance);
+  tests.spacingRatio = float(params.spacingRatio);
+  tests.eitherSide = true;
+  tests.setback = float(params.setback);
   // Across the rings a link may also reach beamGapFactor times the gap between the two beams on a vertical
   // surface at the pair's range: h |tan(theta') - tan(theta)|.
   const bool beamGaps = params.beamGapFactor > 0 && int(sensor.elevationDeg.size()) == image.rings;
@@ -145,13 +148,7 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
       beamSlope.push_back(float(std::tan(degrees * 3.14159265358979323846 / 180.0)));
   const float beamGapFactor = float(params.beamGapFactor);
   // A surface set back above another (ring-link-setback; line_runs.h): a car's cabin above its rear face.
-  const bool setBacks = params.setback > 0;
-  if (setBacks) scratch.runs.reset(image, params.image.maxColumnGap, tanTheta);
-  auto setBack = [&](std::int32_t lower, std::int32_t upper) {
-    const std::size_t l = std::size_t(lower), u = std::size_t(upper);
-    return setBackAbove(scratch.runs.of(lower), image.range[l], scratch.runs.of(upper), image.range[u],
-                        float(params.setback), image.columns);
-  };
+  if (tests.setback > 0) scratch.runs.reset(image, angles, tanTheta);
   for (std::size_t i = 0; i < n && params.distance > 0; ++i) {
     const std::int32_t p = std::int32_t(i);
     if (!image.holds(p)) continue;
@@ -170,12 +167,7 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
             std::abs(beamSlope[image.pointRing[i]] - beamSlope[image.pointRing[std::size_t(q)]]);
         if (dx * dx + dy * dy + dz * dz >= gap * gap) continue;
       }
-      double sine, cosine;
-      angles.between(image, p, q, Direction(d), sine, cosine);
-      if (depthClusteringJoins(image.range[i], image.range[std::size_t(q)], sine, cosine, tanTheta) ||
-          (grazingLines && d == kRight &&
-           ringNeighboursOnGrazingLine(cloud, image, p, q, collinear2, spacingRatio, true)) ||
-          (setBacks && d != kRight && setBack(d == kUp ? p : q, d == kUp ? q : p)))
+      if (onOneSurface(cloud, image, angles, scratch.runs, p, q, Direction(d), tests))
         links.emplace_back(std::uint32_t(p), std::uint32_t(q));
     }
   }

@@ -25,8 +25,8 @@ struct RingLinkParams {
   double distance = 0;   // m, ring-link-distance: farthest link (0: no links)
   double angleDeg = 10;  // deg, ring-link-angle: depth_clustering's theta
   // m, ring-link-collinear-tolerance: ring neighbours that fail the angle test still join when they and the
-  // returns beside them make four evenly spaced returns on one line within this (0: off), a surface seen at a
-  // grazing angle
+  // return beside either of them make three evenly spaced returns on one line within this (0: off), a surface
+  // seen at a grazing angle
   double collinearTolerance = 0.03;
   double spacingRatio = 1.5;  // ring-link-spacing-ratio: most uneven spacing of such a line
   // m, shadow-link-distance: farthest link across an object's shadow on a ring (0: none); the returns
@@ -37,8 +37,8 @@ struct RingLinkParams {
   // beams on a vertical surface at the pair's range (0: off)
   double beamGapFactor = 1.5;
   // m, ring-link-setback: ring neighbours across the rings that fail the angle test still join when the upper
-  // one lies at most this much farther and its run along its ring is no wider than the lower one's, both runs
-  // closed at their ends (a car's cabin set back above its rear face; 0: off)
+  // one lies at most this much farther and its run along its ring lies within the lower one's, their ends
+  // agreeing (line_runs.h: a car's cabin set back above its rear face; 0: off)
   double setback = 2.0;
   RangeImageParams image;  // the graph's edge limits (the ground stage's max-edge-* options)
 };
