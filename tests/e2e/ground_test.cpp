@@ -88,8 +88,8 @@ TEST(GroundCli, DetectedSensorBringsItsPresetGroundValues) {
 // range-adaptive limit and growth from the seed ring stops there. Three ways across, each alone, on an urban
 // scene not used to choose them (seed 34): the plane seeds and the far seeds (both on by default) and the
 // longer up edges of the preset's ring-spacing-factor 1.2, with the steep banks off throughout (they join a
-// little across the gap too). Measured F1: none 0.935; plane seeds 0.973, far seeds 0.973, long edges 0.979;
-// the preset (all three, and the banks) 0.979.
+// little across the gap too). Measured F1 (session 8, with the occluder test): none 0.937; plane seeds 0.974,
+// far seeds 0.974, long edges 0.982; the preset (all three, and the banks) 0.982.
 TEST(GroundCli, Vlp32cWideLowBeamsAreCrossed) {
   test::ScratchDir dir;
   ASSERT_EQ(

@@ -74,8 +74,8 @@ Scored score(const SimulatedRun& run, const std::string& method) {
 }
 
 TEST(RangeGround, SimulatedScenesReachTheirFloors) {
-  // Measured (docs/ground.md, seed 21, 3 frames): urban 0.994, park 0.990, rural 0.972; issue 4 asks for
-  // 0.97 / 0.95 / 0.95.
+  // Measured (docs/ground.md, seed 21, 3 frames; session 8): urban 0.9937, park 0.9973, rural 0.9944; issue 4
+  // asks for 0.97 / 0.95 / 0.95.
   const std::vector<std::pair<std::string, double>> floors = {
       {"urban", 0.985}, {"park", 0.982}, {"rural", 0.96}};
   for (const auto& [kind, floor] : floors) {
@@ -172,7 +172,7 @@ TEST(RangeGround, HardCases) {
   EXPECT_GT(slope.fraction(), 0.9);
   EXPECT_GT(curb.fraction(), 0.9);
   EXPECT_GT(cars.total, 50u);
-  EXPECT_LT(cars.fraction(), 0.02);    // measured 0.007: a car on rolling ground stays an object
+  EXPECT_LT(cars.fraction(), 0.02);    // measured 0.002: a car on rolling ground stays an object
   EXPECT_LT(people.fraction(), 0.06);  // measured 0.009: the lowest returns of a foot are at ground height
 }
 
@@ -195,7 +195,7 @@ TEST(RangeGround, KittiFrameAndTiltedCopies) {
   };
   const double level = f1(cloud);
   std::printf("KITTI 00/000000 F1 %.4f (Patchwork++ protocol)\n", level);
-  EXPECT_GT(level, 0.988);  // measured 0.9908; Patchwork++ 0.991, RANSAC with margin 0.983 (data/README.md)
+  EXPECT_GT(level, 0.988);  // measured 0.9934; Patchwork++ 0.991, RANSAC with margin 0.983 (data/README.md)
   // A robot on a slope: the same frame tilted about x and y.
   for (double degrees : {3.0, 5.0}) {
     PointCloud tilted = cloud;
@@ -208,7 +208,7 @@ TEST(RangeGround, KittiFrameAndTiltedCopies) {
     }
     const double f = f1(tilted);
     std::printf("tilted %.0f deg about x and y: F1 %.4f\n", degrees, f);
-    EXPECT_GT(f, level - 0.01) << degrees;  // measured 0.9884 (3 deg), 0.9902 (5 deg)
+    EXPECT_GT(f, level - 0.01) << degrees;  // measured 0.9937 (3 deg), 0.9927 (5 deg)
   }
 }
 
@@ -301,7 +301,7 @@ TEST(RangeGround, FarSeedsReachHillsidesBetweenSparseRings) {
         after.far.precision());
     EXPECT_GT(after.far.recall(), before.far.recall() + 0.03) << seed;  // measured +0.100 / +0.051
     EXPECT_GT(after.all.precision(), before.all.precision() - 0.002) << seed;
-    EXPECT_GT(after.all.f1(), 0.98) << seed;  // measured 0.9861 / 0.9878
+    EXPECT_GT(after.all.f1(), 0.98) << seed;  // measured 0.9906 / 0.9908
   }
   // Where the rings are not sparse nothing much moves: a street with walls all round.
   SimulatedRun urban = simulate("urban", 1, 26, "vlp16");
@@ -425,8 +425,8 @@ TEST(RangeGround, SegmentsOfTheSampleSetsMatchTheInstances) {
     const auto scores = eval::evaluateSegments(labels, segment, eval::kSemanticKittiMinInstancePoints);
     std::printf("%s: %d columns, segments ARI %.4f, mean instance IoU %.3f\n", c.set,
                 segmenter.image().columns, scores.adjustedRandIndex, scores.meanIou);
-    EXPECT_GT(scores.adjustedRandIndex, c.ari) << c.set;  // measured 0.579, 0.912
-    EXPECT_GT(scores.meanIou, c.meanIou) << c.set;        // measured 0.849, 0.677
+    EXPECT_GT(scores.adjustedRandIndex, c.ari) << c.set;  // measured 0.606, 0.943
+    EXPECT_GT(scores.meanIou, c.meanIou) << c.set;        // measured 0.870, 0.774
   }
 }
 

@@ -40,10 +40,10 @@ void report(std::uint64_t seed, const eval::SegmentScores& before, const eval::S
 }
 
 // The rings of an HDL-32E lie 0.5 m and more apart on a wall 20 m away: voxel adjacency cuts walls, cars and
-// trees into their rings. Measured (seeds 41 / 42, one frame each): mean instance IoU 0.70 / 0.64 -> 0.88 /
-// 0.89; walls 0.53 / 0.50 -> 0.75 / 0.78, cars 0.75 / 0.66 -> 0.92 / 0.80, trees 0.65 / 0.51 -> 0.93 / 0.96,
-// poles 0.92 / 0.80 -> 0.97 / 0.97 (the angle test keeps them off the walls behind them); ARI 0.878 / 0.950
-// -> 0.888 / 0.952.
+// trees into their rings. Measured (seeds 41 / 42, one frame each; session 8, with the grazing lines, beam
+// gaps and set-back links on): mean instance IoU 0.70 / 0.65 -> 0.89 / 0.86; walls 0.53 / 0.50 -> 0.75 /
+// 0.78, cars 0.77 / 0.68 -> 0.96 / 0.84, trees 0.65 / 0.51 -> 0.93 / 0.96, poles 0.92 / 0.78 -> 0.97 / 0.95
+// (the angle test keeps them off the walls behind them); ARI 0.867 / 0.947 -> 0.880 / 0.943.
 TEST(RingLinks, JoinWallsCarsAndTreesAcrossRingsAndKeepPolesApart) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
   for (std::uint64_t seed : {41u, 42u}) {
@@ -293,9 +293,9 @@ TEST(RingLinks, GrazingSurfacesJoinAlongTheirRings) {
   for (const auto& [id, count] : after[1]) EXPECT_FALSE(id != 0 && after[0].count(id)) << "the two merged";
 }
 
-// Shadow links on simulated urban frames (seeds 41 / 42 as above). Measured: ARI 0.888 / 0.952 -> 0.977 /
-// 0.988, mean instance IoU 0.879 / 0.887 -> 0.894 / 0.921, walls 0.75 / 0.78 -> 0.80 / 0.94; cars, trees and
-// poles unchanged or better. The HDL-32E sample sequence in docs/ground.md: ARI 0.916 -> 0.968, walls 0.70 ->
+// Shadow links on simulated urban frames (seeds 41 / 42 as above). Measured (session 8): ARI 0.880 / 0.943 ->
+// 0.969 / 0.978, mean instance IoU 0.886 / 0.864 -> 0.901 / 0.899, walls 0.75 / 0.78 -> 0.80 / 0.93; cars,
+// trees and poles unchanged. The HDL-32E sample sequence in docs/ground.md: ARI 0.916 -> 0.968, walls 0.70 ->
 // 0.84.
 TEST(RingLinks, ShadowLinksJoinWhatObjectsInFrontCut) {
   const SensorModel sensor = loadSensorPreset("hdl32e");
