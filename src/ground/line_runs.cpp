@@ -43,19 +43,4 @@ const LineRun& RingRuns::of(std::int32_t point) {
   return runs_[std::size_t(point)];
 }
 
-bool onOneSurface(const PointCloud& cloud, const RangeImage& image, const NeighbourAngles& angles,
-                  RingRuns& runs, std::int32_t p, std::int32_t q, Direction d, const OneSurfaceTests& tests) {
-  double sine, cosine;
-  angles.between(image, p, q, d, sine, cosine);
-  const std::size_t a = std::size_t(p), b = std::size_t(q);
-  if (depthClusteringJoins(image.range[a], image.range[b], sine, cosine, tests.tanTheta)) return true;
-  if (d == kRight)
-    return tests.collinear2 > 0 && ringNeighboursOnGrazingLine(cloud, image, p, q, tests.collinear2,
-                                                               tests.spacingRatio, tests.eitherSide);
-  if ((d != kUp && d != kDown) || tests.setback <= 0) return false;
-  const std::int32_t lower = d == kUp ? p : q, upper = d == kUp ? q : p;
-  return setBackAbove(runs.of(lower), image.range[std::size_t(lower)], runs.of(upper),
-                      image.range[std::size_t(upper)], tests.setback, image.columns);
-}
-
 }  // namespace sieve

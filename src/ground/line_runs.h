@@ -13,6 +13,7 @@
 
 #include "../core/point_cloud.h"
 #include "../range/range_image.h"
+#include "depth_clustering.h"
 
 namespace sieve {
 
@@ -100,8 +101,6 @@ struct OneSurfaceTests {
   bool eitherSide = false;
   float setback = 0;
 };
-bool onOneSurface(const PointCloud& cloud, const RangeImage& image, const NeighbourAngles& angles,
-                  RingRuns& runs, std::int32_t p, std::int32_t q, Direction d, const OneSurfaceTests& tests);
 
 // Whether an upper return (the line above) at upperRange lies set back above a lower one at lowerRange: at
 // most `setback` farther, on a run within the lower's run, to a column either side (the beams of neighbouring
@@ -132,6 +131,23 @@ inline bool setBackAbove(const LineRun& lower, float lowerRange, const LineRun& 
   const int lowEnd = endAgrees(lower.closedLow, upper.closedLow, low),
             highEnd = endAgrees(lower.closedHigh, upper.closedHigh, high);
   return lowEnd > 0 && highEnd > 0 && lowEnd + highEnd >= 3;  // one end at least seen whole
+}
+
+// The tests of OneSurfaceTests (above), inline: they run for every graph edge of a frame.
+inline bool onOneSurface(const PointCloud& cloud, const RangeImage& image, const NeighbourAngles& angles,
+                         RingRuns& runs, std::int32_t p, std::int32_t q, Direction d,
+                         const OneSurfaceTests& tests) {
+  double sine, cosine;
+  angles.between(image, p, q, d, sine, cosine);
+  const std::size_t a = std::size_t(p), b = std::size_t(q);
+  if (depthClusteringJoins(image.range[a], image.range[b], sine, cosine, tests.tanTheta)) return true;
+  if (d == kRight)
+    return tests.collinear2 > 0 && ringNeighboursOnGrazingLine(cloud, image, p, q, tests.collinear2,
+                                                               tests.spacingRatio, tests.eitherSide);
+  if ((d != kUp && d != kDown) || tests.setback <= 0) return false;
+  const std::int32_t lower = d == kUp ? p : q, upper = d == kUp ? q : p;
+  return setBackAbove(runs.of(lower), image.range[std::size_t(lower)], runs.of(upper),
+                      image.range[std::size_t(upper)], tests.setback, image.columns);
 }
 
 }  // namespace sieve
