@@ -26,6 +26,73 @@ struct Column {
   std::int32_t partition = -1;
 };
 
+// The ground columns bucketed by blocks of kSize x kSize cells, for the nearest ground column to a cell: a
+// search ring by ring over blocks rather than cells, which on a frame with little ground (--fast) had
+// visited 16,000 empty cells for each segment.
+struct GroundBlocks {
+  static constexpr std::int64_t kSize = 8;
+  std::int64_t minX = 0, minY = 0, blocksX = 0, blocksY = 0;
+  std::vector<std::uint32_t> start;  // CSR over blocks (y-major) of indices into the member arrays
+  std::vector<std::int32_t> memberX, memberY, memberColumn;
+
+  void build(const std::vector<Column>& columns, const std::vector<std::uint8_t>& groundColumn,
+             std::int64_t lowX, std::int64_t lowY, std::int64_t highX, std::int64_t highY) {
+    minX = lowX;
+    minY = lowY;
+    blocksX = (highX - lowX) / kSize + 1;
+    blocksY = (highY - lowY) / kSize + 1;
+    start.assign(std::size_t(blocksX * blocksY + 1), 0);
+    auto blockOf = [&](const Column& c) {
+      return std::size_t(((c.y - minY) / kSize) * blocksX + (c.x - minX) / kSize);
+    };
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (groundColumn[k]) ++start[blockOf(columns[k]) + 1];
+    for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+    memberX.resize(start.back());
+    memberY.resize(start.back());
+    memberColumn.resize(start.back());
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (!groundColumn[k]) continue;
+      const std::uint32_t at = fill[blockOf(columns[k])]++;
+      memberX[at] = columns[k].x;
+      memberY[at] = columns[k].y;
+      memberColumn[at] = std::int32_t(k);
+    }
+  }
+
+  // The ground column nearest to cell (x, y) by chessboard distance, at most maxDistance, ties to the lower
+  // y and then the lower x; -1 if none.
+  std::int32_t nearest(std::int64_t x, std::int64_t y, std::int64_t maxDistance) const {
+    const std::int64_t bx = (x - minX) / kSize, by = (y - minY) / kSize;  // x, y lie inside the columns' box
+    std::int64_t bestDistance = maxDistance + 1, bestY = 0, bestX = 0;
+    std::int32_t best = -1;
+    // Every cell of a block at ring r (r >= 1) lies at least (r - 1) * kSize + 1 cells away.
+    for (std::int64_t r = 0; r == 0 || (r - 1) * kSize + 1 <= bestDistance - (best < 0 ? 1 : 0); ++r) {
+      if (bx - r < 0 && by - r < 0 && bx + r >= blocksX && by + r >= blocksY) break;
+      for (std::int64_t j = std::max<std::int64_t>(0, by - r); j <= std::min(blocksY - 1, by + r); ++j) {
+        const bool edgeRow = j == by - r || j == by + r;
+        const std::int64_t step = edgeRow || r == 0 ? 1 : 2 * r;
+        for (std::int64_t i = bx - r; i <= bx + r; i += step) {
+          if (i < 0 || i >= blocksX) continue;
+          const std::size_t b = std::size_t(j * blocksX + i);
+          for (std::uint32_t m = start[b]; m < start[b + 1]; ++m) {
+            const std::int64_t d = std::max(std::abs(memberX[m] - x), std::abs(memberY[m] - y));
+            if (d < bestDistance || (d == bestDistance && best >= 0 &&
+                                     (memberY[m] < bestY || (memberY[m] == bestY && memberX[m] < bestX)))) {
+              bestDistance = d;
+              bestY = memberY[m];
+              bestX = memberX[m];
+              best = memberColumn[m];
+            }
+          }
+        }
+      }
+    }
+    return best;
+  }
+};
+
 // Joins the other flat partitions to the ground nearest first ([B] Algorithm 1; design.md §4), in one
 // breadth-first sweep over the whole column index (gaps included) outward from the ground: each cell carries
 // its nearest ground column; when the sweep first reaches a cell of an undecided partition, the partition
@@ -579,30 +646,21 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
                             cloud.points[i].z - s.centroid[2]);
     scatter[result.segment[i] - 1] += d * d.transpose();
   }
+  GroundBlocks groundBlocks;
+  if (!params.noGround) groundBlocks.build(columns, groundColumn, minX, minY, maxX, maxY);
   for (std::uint32_t id = 1; id <= next; ++id) {
     auto& s = result.segments[id - 1];
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter[id - 1] /
                                                           double(std::max<std::size_t>(1, s.points)));
     const auto values = solver.eigenvalues();  // ascending
     s.eigenvalues = {values[2], values[1], values[0]};
-    // Ground under the centroid: the nearest ground column by a ring search around it.
+    // Ground under the centroid: the nearest ground column within 63 cells (chessboard), the first in row
+    // order among equally near ones.
     const std::int64_t cx = std::int64_t(std::floor(s.centroid[0] / params.resolution)),
                        cy = std::int64_t(std::floor(s.centroid[1] / params.resolution));
-    // The cells of each ring are visited row by row, left to right (only the ring's own cells: the first
-    // and last rows whole, the others at their two ends).
-    bool found = false;
-    for (int radius = 0; radius < 64 && !found && !params.noGround; ++radius)
-      for (std::int64_t y = cy - radius; y <= cy + radius && !found; ++y) {
-        const bool edgeRow = y == cy - radius || y == cy + radius;
-        const std::int64_t step = edgeRow || radius == 0 ? 1 : 2 * std::int64_t(radius);
-        for (std::int64_t x = cx - radius; x <= cx + radius && !found; x += step) {
-          if (x < minX || x > maxX || y < minY || y > maxY) continue;
-          const std::int32_t c = cell[cellIndex(x, y)];
-          if (c < 0 || !groundColumn[std::size_t(c)]) continue;
-          s.groundZ = columns[std::size_t(c)].elevation;
-          found = true;
-        }
-      }
+    const std::int32_t nearest = params.noGround ? -1 : groundBlocks.nearest(cx, cy, 63);
+    const bool found = nearest >= 0;
+    if (found) s.groundZ = columns[std::size_t(nearest)].elevation;
     if (!found) s.groundZ = s.boundsMin[2];
     s.heightAboveGround = s.boundsMax[2] - s.groundZ;
   }
