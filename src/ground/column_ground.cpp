@@ -547,25 +547,35 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   for (std::int64_t dx = 0; dx <= link; ++dx)
     for (std::int64_t dy = -link; dy <= link; ++dy)
       if (dx > 0 || dy > 0) ahead.push_back(std::ptrdiff_t(dx * height + dy));
+  // Each neighbouring column is walked once per column: the voxels go up both columns together, a cursor
+  // per neighbour at the lowest voxel not below z - link (a wall's columns hold tens of voxels each).
+  struct Window {
+    std::uint32_t low, end;
+  };
+  std::vector<Window> windows(ahead.size());
   for (std::size_t k = 0; k < columns.size(); ++k) {
     const Column& c = columns[k];
     const std::uint32_t end =
         k + 1 < columns.size() ? columns[k + 1].firstVoxel : std::uint32_t(voxels.size());
     const std::size_t at = cellIndex(c.x, c.y);
+    std::size_t open = 0;
+    for (const std::ptrdiff_t offset : ahead) {
+      const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
+      if (other < 0) continue;
+      windows[open++] = {columns[std::size_t(other)].firstVoxel,
+                         std::size_t(other) + 1 < columns.size() ? columns[std::size_t(other) + 1].firstVoxel
+                                                                 : std::uint32_t(voxels.size())};
+    }
     for (std::uint32_t v = c.firstVoxel; v < end; ++v) {
       if (!voxelHasObject[v]) continue;
       const std::int32_t z = voxels[v].key.z;
       for (std::uint32_t o = v + 1; o < end && voxels[o].key.z <= z + link; ++o)
         if (voxelHasObject[o]) unite(parent, v, o);
-      for (const std::ptrdiff_t offset : ahead) {
-        const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
-        if (other < 0) continue;
-        const std::uint32_t first = columns[std::size_t(other)].firstVoxel;
-        const std::uint32_t last = std::size_t(other) + 1 < columns.size()
-                                       ? columns[std::size_t(other) + 1].firstVoxel
-                                       : std::uint32_t(voxels.size());
-        for (std::uint32_t o = first; o < last && voxels[o].key.z <= z + link; ++o)
-          if (voxels[o].key.z >= z - link && voxelHasObject[o]) unite(parent, v, o);
+      for (std::size_t w = 0; w < open; ++w) {
+        Window& window = windows[w];
+        while (window.low < window.end && voxels[window.low].key.z < z - link) ++window.low;
+        for (std::uint32_t o = window.low; o < window.end && voxels[o].key.z <= z + link; ++o)
+          if (voxelHasObject[o]) unite(parent, v, o);
       }
     }
   }
