@@ -139,41 +139,68 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   std::vector<std::uint8_t> undecided(cells, 0);
   for (std::size_t k = 0; k < columns.size(); ++k)
     if (partitionOf[k] >= 0 && !groundPartition[std::size_t(partitionOf[k])]) undecided[columnCell[k]] = 1;
-  // The sweep only matters where it can still reach an undecided column within maxGapCells. A cell at least
-  // `far` cells from every undecided column is not worth entering at step maxGapCells - far + 1 or later,
-  // and neither is anything the sweep would reach through it then; so its distance starts at that step
-  // instead of "unreached" (the check that skips nearer cells skips it too). `far` is a lower bound from a
-  // chessboard distance transform over blocks of kBlock x kBlock cells (block distance b: at least
-  // (b - 1) * kBlock + 1 cells). The border is never entered (distance 0 is never beaten).
+  // The sweep only matters where it can still bring an undecided column nearer to the ground than it will be
+  // anyway. Every undecided column u has an upper bound reach(u) on its distance to the ground: maxGapCells,
+  // or less where the first ground lies near (below). A relaxation of cell c at step t can only improve u
+  // when t + cheb(c, u) < reach(u), so c is not worth entering at step start(c) = max over u of
+  // (reach(u) - cheb(c, u)) + 1 or later, and neither is anything the sweep would reach through it then
+  // (start falls by at most one a step); its distance starts at that step instead of "unreached" (the
+  // check that skips nearer cells skips it too). Both are bounded over blocks of kBlock x kBlock cells
+  // (block distance b: at least (b - 1) * kBlock + 1 and at most (b + 1) * kBlock - 1 cells), by chessboard
+  // transforms over the blocks. The border is never entered (distance 0 is never beaten). On a KITTI frame
+  // the bounds leave out the box's corners beyond the scan and the lee of the buildings.
   constexpr std::int64_t kBlock = 8;
   const std::int64_t blocksX = (width + kBlock - 1) / kBlock, blocksY = (height + kBlock - 1) / kBlock;
-  std::vector<std::int32_t> blockDistance(std::size_t(blocksX * blocksY),
-                                          std::numeric_limits<std::int32_t>::max() / 2);
+  const std::size_t blocks = std::size_t(blocksX * blocksY);
+  auto blockOfCell = [&](std::uint32_t at) {
+    const std::int64_t y = std::int64_t(at) % height, x = std::int64_t(at) / height;
+    return std::size_t((y / kBlock) * blocksX + x / kBlock);
+  };
+  // A two-pass chamfer over the blocks: value = best of (value of a neighbour + change) (change +1 for a
+  // distance, -kBlock for a bound that falls with distance).
+  auto chamfer = [&](std::vector<std::int32_t>& value, std::int32_t change) {
+    const bool rising = change > 0;
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::int64_t j = 0; j < blocksY; ++j) {
+        const std::int64_t by = pass == 0 ? j : blocksY - 1 - j, dy = pass == 0 ? -1 : 1;
+        for (std::int64_t i = 0; i < blocksX; ++i) {
+          const std::int64_t bx = pass == 0 ? i : blocksX - 1 - i, dx = pass == 0 ? -1 : 1;
+          std::int32_t& v = value[std::size_t(by * blocksX + bx)];
+          auto from = [&](std::int64_t x, std::int64_t y) {
+            if (x < 0 || y < 0 || x >= blocksX || y >= blocksY) return;
+            const std::int32_t candidate = value[std::size_t(y * blocksX + x)] + change;
+            v = rising ? std::min(v, candidate) : std::max(v, candidate);
+          };
+          from(bx + dx, by);
+          from(bx - 1, by + dy);
+          from(bx, by + dy);
+          from(bx + 1, by + dy);
+        }
+      }
+  };
+  constexpr std::int32_t kFar = std::numeric_limits<std::int32_t>::max() / 4;
+  // Blocks to the nearest block holding ground: an undecided column b blocks away lies at most
+  // (b + 1) * kBlock - 1 cells from the ground.
+  std::vector<std::int32_t> groundBlocks(blocks, kFar);
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (partitionOf[k] >= 0 && groundPartition[std::size_t(partitionOf[k])])
+      groundBlocks[blockOfCell(columnCell[k])] = 0;
+  chamfer(groundBlocks, 1);
+  // Per block the largest reach of its undecided columns, then the largest reach(u) - kBlock * b over the
+  // blocks b away: start is at most that + kBlock (b >= 1 blocks away lie at least (b - 1) * kBlock + 1
+  // cells away; the block itself is bounded by reach + 1 <= reach + kBlock).
+  std::vector<std::int32_t> bound(blocks, -kFar);
   for (std::size_t k = 0; k < columns.size(); ++k)
     if (undecided[columnCell[k]]) {
-      const std::int64_t y = std::int64_t(columnCell[k]) % height, x = std::int64_t(columnCell[k]) / height;
-      blockDistance[std::size_t((y / kBlock) * blocksX + x / kBlock)] = 0;
+      const std::size_t block = blockOfCell(columnCell[k]);
+      bound[block] = std::int32_t(
+          std::min<std::int64_t>(maxGapCells, (std::int64_t(groundBlocks[block]) + 1) * kBlock - 1));
     }
-  for (int pass = 0; pass < 2; ++pass)
-    for (std::int64_t j = 0; j < blocksY; ++j) {
-      const std::int64_t by = pass == 0 ? j : blocksY - 1 - j, dy = pass == 0 ? -1 : 1;
-      for (std::int64_t i = 0; i < blocksX; ++i) {
-        const std::int64_t bx = pass == 0 ? i : blocksX - 1 - i, dx = pass == 0 ? -1 : 1;
-        std::int32_t& d = blockDistance[std::size_t(by * blocksX + bx)];
-        auto from = [&](std::int64_t x, std::int64_t y) {
-          if (x >= 0 && y >= 0 && x < blocksX && y < blocksY)
-            d = std::min(d, blockDistance[std::size_t(y * blocksX + x)] + 1);
-        };
-        from(bx + dx, by);
-        from(bx - 1, by + dy);
-        from(bx, by + dy);
-        from(bx + 1, by + dy);
-      }
-    }
+  chamfer(bound, -std::int32_t(kBlock));
   for (std::int64_t x = 0; x < width; ++x)
     for (std::int64_t y = 0; y < height; ++y) {
-      const std::int64_t b = blockDistance[std::size_t((y / kBlock) * blocksX + x / kBlock)];
-      const std::int64_t far = b == 0 ? 0 : (b - 1) * kBlock + 1, start = std::int64_t(maxGapCells) - far + 1;
+      const std::int64_t start =
+          std::int64_t(bound[std::size_t((y / kBlock) * blocksX + x / kBlock)]) + kBlock;
       const bool inBorder = x < border || y < border || x >= width - border || y >= height - border;
       distance[std::size_t(x * height + y)] =
           inBorder || start <= 0 ? 0 : std::uint16_t(std::min<std::int64_t>(kUnreached, start));
