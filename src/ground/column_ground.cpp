@@ -297,8 +297,6 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   const auto& voxels = grid.voxels();
   const auto& order = grid.pointOrder();
   result.stats.voxels = voxels.size();
-  for (std::size_t i = 0; i < n; ++i)
-    if (grid.voxelOfPoint()[i] >= 0) result.classification[i] = code(PointClass::Unclassified);
   if (voxels.empty()) return;
 
   // Columns: voxels sorted by (x, y, z) come column after column, bottom up.
@@ -469,7 +467,8 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     }
   }
 
-  std::vector<std::uint8_t> voxelHasObject(voxels.size(), 0);
+  // Per voxel its object (non-ground) points: the voxels Algorithm 2 segments, and the size of each segment.
+  std::vector<std::uint32_t> objectPoints(voxels.size(), 0);
   const auto& voxelOfPoint = grid.voxelOfPoint();
   if (givenClasses) {
     // The given ground: each column's ground elevation is the mean height of its ground points.
@@ -491,7 +490,8 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
         groundSum[k] += cloud.points[i].z;
         ++groundCount[k];
       } else {
-        voxelHasObject[std::size_t(v)] = 1;
+        result.classification[i] = code(PointClass::Unclassified);
+        ++objectPoints[std::size_t(v)];
       }
     }
     for (std::size_t k = 0; k < columns.size(); ++k) {
@@ -557,7 +557,8 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
         result.classification[i] = code(PointClass::Ground);
         ++result.stats.groundPoints;
       } else {
-        voxelHasObject[std::size_t(v)] = 1;
+        result.classification[i] = code(PointClass::Unclassified);
+        ++objectPoints[std::size_t(v)];
       }
     }
   }
@@ -594,15 +595,15 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
                                                                  : std::uint32_t(voxels.size())};
     }
     for (std::uint32_t v = c.firstVoxel; v < end; ++v) {
-      if (!voxelHasObject[v]) continue;
+      if (!objectPoints[v]) continue;
       const std::int32_t z = voxels[v].key.z;
       for (std::uint32_t o = v + 1; o < end && voxels[o].key.z <= z + link; ++o)
-        if (voxelHasObject[o]) unite(parent, v, o);
+        if (objectPoints[o]) unite(parent, v, o);
       for (std::size_t w = 0; w < open; ++w) {
         Window& window = windows[w];
         while (window.low < window.end && voxels[window.low].key.z < z - link) ++window.low;
         for (std::uint32_t o = window.low; o < window.end && voxels[o].key.z <= z + link; ++o)
-          if (voxelHasObject[o]) unite(parent, v, o);
+          if (objectPoints[o]) unite(parent, v, o);
       }
     }
   }
@@ -611,7 +612,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     std::vector<std::int32_t> group(n, -1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::int32_t v = voxelOfPoint[i];
-      if (v >= 0 && voxelHasObject[std::size_t(v)] && result.classification[i] != code(PointClass::Ground))
+      if (v >= 0 && objectPoints[std::size_t(v)] && result.classification[i] != code(PointClass::Ground))
         group[i] = v;
     }
     std::vector<std::pair<std::int32_t, std::int32_t>> links;
@@ -624,7 +625,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     for (const auto& [a, b] : *pointLinks) {
       if (std::size_t(std::max(a, b)) >= n) continue;
       const std::int32_t va = voxelOfPoint[a], vb = voxelOfPoint[b];
-      if (va < 0 || vb < 0 || !voxelHasObject[std::size_t(va)] || !voxelHasObject[std::size_t(vb)] ||
+      if (va < 0 || vb < 0 || !objectPoints[std::size_t(va)] || !objectPoints[std::size_t(vb)] ||
           result.classification[a] == code(PointClass::Ground) ||
           result.classification[b] == code(PointClass::Ground))
         continue;
@@ -633,15 +634,11 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   // Segment ids by order of each component's first voxel; small ones stay 0.
   std::vector<std::size_t> componentPoints(voxels.size(), 0);
   for (std::uint32_t v = 0; v < voxels.size(); ++v)
-    if (voxelHasObject[v]) {
-      const std::uint32_t root = findRoot(parent, v);
-      for (std::uint32_t k = voxels[v].firstPoint; k < voxels[v].firstPoint + voxels[v].count; ++k)
-        if (result.classification[order[k]] != code(PointClass::Ground)) ++componentPoints[root];
-    }
+    if (objectPoints[v]) componentPoints[findRoot(parent, v)] += objectPoints[v];
   std::vector<std::uint32_t> idOfRoot(voxels.size(), 0);
   std::uint32_t next = 0;
   for (std::uint32_t v = 0; v < voxels.size(); ++v) {
-    if (!voxelHasObject[v]) continue;
+    if (!objectPoints[v]) continue;
     const std::uint32_t root = findRoot(parent, v);
     if (idOfRoot[root] == 0 && componentPoints[root] >= std::size_t(params.minSegmentPoints))
       idOfRoot[root] = ++next;
@@ -656,7 +653,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     s.boundsMax = {-1e300, -1e300, -1e300};
   }
   for (std::uint32_t v = 0; v < voxels.size(); ++v) {
-    if (!voxelHasObject[v]) continue;
+    if (!objectPoints[v]) continue;
     const std::uint32_t id = idOfRoot[findRoot(parent, v)];
     if (id == 0) continue;
     for (std::uint32_t k = voxels[v].firstPoint; k < voxels[v].firstPoint + voxels[v].count; ++k) {
