@@ -295,7 +295,6 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     grid.build(cloud, params.resolution);
   }
   const auto& voxels = grid.voxels();
-  const auto& order = grid.pointOrder();
   result.stats.voxels = voxels.size();
   if (voxels.empty()) return;
 
@@ -645,47 +644,66 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   }
   result.stats.segments = next;
   result.segments.resize(next);
-  std::vector<Eigen::Matrix3d> scatter(next, Eigen::Matrix3d::Zero());
   for (std::uint32_t id = 1; id <= next; ++id) {
     auto& s = result.segments[id - 1];
     s.id = id;
     s.boundsMin = {1e300, 1e300, 1e300};
     s.boundsMax = {-1e300, -1e300, -1e300};
   }
-  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
-    if (!objectPoints[v]) continue;
-    const std::uint32_t id = idOfRoot[findRoot(parent, v)];
-    if (id == 0) continue;
-    for (std::uint32_t k = voxels[v].firstPoint; k < voxels[v].firstPoint + voxels[v].count; ++k) {
-      const std::uint32_t i = order[k];
-      if (result.classification[i] == code(PointClass::Ground)) continue;
-      result.segment[i] = id;
-      auto& s = result.segments[id - 1];
-      const Point3f& p = cloud.points[i];
-      ++s.points;
-      const double q[3] = {p.x, p.y, p.z};
-      for (int a = 0; a < 3; ++a) {
-        s.centroid[std::size_t(a)] += q[a];
-        s.boundsMin[std::size_t(a)] = std::min(s.boundsMin[std::size_t(a)], q[a]);
-        s.boundsMax[std::size_t(a)] = std::max(s.boundsMax[std::size_t(a)], q[a]);
-      }
-    }
-  }
-  for (auto& s : result.segments)
-    for (int a = 0; a < 3; ++a) s.centroid[std::size_t(a)] /= double(std::max<std::size_t>(1, s.points));
+  std::vector<std::uint32_t> idOfVoxel(voxels.size(), 0);
+  for (std::uint32_t v = 0; v < voxels.size(); ++v)
+    if (objectPoints[v]) idOfVoxel[v] = idOfRoot[findRoot(parent, v)];
+  // One pass over the points in input order: each segment's sums of the offsets from its first point and of
+  // their products (offsets keep the sums' precision far from the origin), and its bounds.
+  struct Moments {
+    double origin[3] = {0, 0, 0}, sum[3] = {0, 0, 0}, products[6] = {0, 0, 0, 0, 0, 0};
+  };
+  std::vector<Moments> moments(next);
   for (std::size_t i = 0; i < n; ++i) {
-    if (!result.segment[i]) continue;
-    const auto& s = result.segments[result.segment[i] - 1];
-    const Eigen::Vector3d d(cloud.points[i].x - s.centroid[0], cloud.points[i].y - s.centroid[1],
-                            cloud.points[i].z - s.centroid[2]);
-    scatter[result.segment[i] - 1] += d * d.transpose();
+    const std::int32_t v = voxelOfPoint[i];
+    if (v < 0 || result.classification[i] == code(PointClass::Ground)) continue;
+    const std::uint32_t id = idOfVoxel[std::size_t(v)];
+    if (id == 0) continue;
+    result.segment[i] = id;
+    auto& s = result.segments[id - 1];
+    Moments& m = moments[id - 1];
+    const Point3f& p = cloud.points[i];
+    const double q[3] = {p.x, p.y, p.z};
+    if (s.points++ == 0)
+      for (int a = 0; a < 3; ++a) m.origin[a] = q[a];
+    const double d[3] = {q[0] - m.origin[0], q[1] - m.origin[1], q[2] - m.origin[2]};
+    for (int a = 0; a < 3; ++a) {
+      m.sum[a] += d[a];
+      s.boundsMin[std::size_t(a)] = std::min(s.boundsMin[std::size_t(a)], q[a]);
+      s.boundsMax[std::size_t(a)] = std::max(s.boundsMax[std::size_t(a)], q[a]);
+    }
+    m.products[0] += d[0] * d[0];
+    m.products[1] += d[0] * d[1];
+    m.products[2] += d[0] * d[2];
+    m.products[3] += d[1] * d[1];
+    m.products[4] += d[1] * d[2];
+    m.products[5] += d[2] * d[2];
+  }
+  std::vector<Eigen::Matrix3d> covariance(next);
+  for (std::uint32_t id = 1; id <= next; ++id) {
+    auto& s = result.segments[id - 1];
+    const Moments& m = moments[id - 1];
+    const double count = double(std::max<std::size_t>(1, s.points));
+    const double mean[3] = {m.sum[0] / count, m.sum[1] / count, m.sum[2] / count};
+    for (int a = 0; a < 3; ++a) s.centroid[std::size_t(a)] = m.origin[a] + mean[a];
+    Eigen::Matrix3d& c = covariance[id - 1];
+    c(0, 0) = m.products[0] / count - mean[0] * mean[0];
+    c(0, 1) = c(1, 0) = m.products[1] / count - mean[0] * mean[1];
+    c(0, 2) = c(2, 0) = m.products[2] / count - mean[0] * mean[2];
+    c(1, 1) = m.products[3] / count - mean[1] * mean[1];
+    c(1, 2) = c(2, 1) = m.products[4] / count - mean[1] * mean[2];
+    c(2, 2) = m.products[5] / count - mean[2] * mean[2];
   }
   GroundBlocks groundBlocks;
   if (!params.noGround) groundBlocks.build(columns, groundColumn, minX, minY, maxX, maxY);
   for (std::uint32_t id = 1; id <= next; ++id) {
     auto& s = result.segments[id - 1];
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter[id - 1] /
-                                                          double(std::max<std::size_t>(1, s.points)));
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance[id - 1]);
     const auto values = solver.eigenvalues();  // ascending
     s.eigenvalues = {values[2], values[1], values[0]};
     // Ground under the centroid: the nearest ground column within 63 cells (chessboard), the first in row
