@@ -92,35 +92,30 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     for (const Sortable& e : sorted) scratch[histogram[(e.key >> shift) & mask]++] = e;
     sorted.swap(scratch);
   }
-  // Voxels from the sorted runs, in one pass: each voxel's points are its runs' points in input order (the
-  // sort is stable), with the voxel of every point, the voxel's key, and sums of z for its mean and second
-  // moment, shifted to the voxel's floor so they keep their precision.
-  std::size_t voxelCount = 0, pointCount = 0;
+  // Voxels from the sorted runs, in one pass: the voxel of every point, the voxel's key, and sums of z for
+  // its mean and second moment (over its runs' points in input order: the sort is stable), shifted to the
+  // voxel's floor so they keep their precision.
+  std::size_t voxelCount = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) voxelCount += s == 0 || sorted[s].key != sorted[s - 1].key;
-  for (const Run& run : runs) pointCount += run.count;
   voxels_.assign(voxelCount, Voxel{});
-  pointOrder_.resize(pointCount);
   voxelOfPoint_.assign(n, -1);
   struct Sums {
     double z = 0, zz = 0;
   };
   std::vector<Sums> sums(voxels_.size());
-  std::uint32_t voxel = 0, placed = 0;
+  std::uint32_t voxel = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) {
     const Sortable& run = sorted[s];
     if (s > 0 && run.key != sorted[s - 1].key) ++voxel;
     Voxel& v = voxels_[voxel];
-    if (v.count == 0) {
-      v.firstPoint = placed;
+    if (v.count == 0)
       v.key = {std::int32_t(run.key >> (bits[1] + bits[2])) + low[0],
                std::int32_t((run.key >> bits[2]) & ((std::uint64_t(1) << bits[1]) - 1)) + low[1],
                std::int32_t(run.key & ((std::uint64_t(1) << bits[2]) - 1)) + low[2]};
-    }
     v.count += run.count;
     const double voxelFloor = v.key.z * resolution;
     Sums sum = sums[voxel];
     for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
-      pointOrder_[placed++] = i;
       voxelOfPoint_[i] = std::int32_t(voxel);
       const double z = double(cloud.points[i].z) - voxelFloor;
       sum.z += z;

@@ -1,6 +1,6 @@
 // A sparse voxel grid keyed by integer coordinates ([B] §2.2; design.md §4): per voxel the point count, the
-// mean and the second moment of z (accumulated from sums shifted to the voxel's floor), and the points it
-// holds.
+// mean and the second moment of z (accumulated from sums shifted to the voxel's floor), and the voxel of
+// each point.
 #pragma once
 
 #include <cstdint>
@@ -19,8 +19,7 @@ struct Voxel {
   VoxelKey key;
   std::uint32_t count = 0;
   float meanZ = 0;
-  float m2z = 0;                 // sum of squared deviations of z from the mean
-  std::uint32_t firstPoint = 0;  // the voxel's points are pointOrder[firstPoint .. firstPoint + count)
+  float m2z = 0;  // sum of squared deviations of z from the mean
 };
 
 class VoxelGrid {
@@ -30,14 +29,12 @@ class VoxelGrid {
   void build(const PointCloud& cloud, double resolution, const std::vector<std::uint8_t>& usable = {});
 
   double resolution() const { return resolution_; }
-  const std::vector<Voxel>& voxels() const { return voxels_; }  // sorted by (x, y, z)
-  const std::vector<std::uint32_t>& pointOrder() const { return pointOrder_; }
+  const std::vector<Voxel>& voxels() const { return voxels_; }                     // sorted by (x, y, z)
   const std::vector<std::int32_t>& voxelOfPoint() const { return voxelOfPoint_; }  // -1 for points left out
 
  private:
   double resolution_ = 0.2;
   std::vector<Voxel> voxels_;
-  std::vector<std::uint32_t> pointOrder_;
   std::vector<std::int32_t> voxelOfPoint_;
 };
 
