@@ -371,28 +371,36 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
         if (dx != 0 || dy != 0) around[std::size_t(k++)] = std::ptrdiff_t(dx * height + dy);
   }
 
-  // Flat partitions: 8-connected flat cells whose elevations differ by less than height-threshold.
+  // Flat partitions: 8-connected flat cells whose elevations differ by less than height-threshold. A
+  // union-find in column order over the half of the neighbourhood ahead (each pair is seen from one side)
+  // reads the column index front to back; partitions are numbered by their first column.
   std::vector<std::size_t> partitionSize;
-  std::vector<std::int32_t> queue;
-  for (std::size_t start = 0; start < columns.size() && extractGround; ++start) {
-    if (!columns[start].flat || columns[start].partition >= 0) continue;
-    const std::int32_t id = std::int32_t(partitionSize.size());
-    partitionSize.push_back(0);
-    queue.assign(1, std::int32_t(start));
-    columns[start].partition = id;
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const Column& c = columns[std::size_t(queue[head])];
-      ++partitionSize.back();
+  if (extractGround) {
+    std::vector<std::uint32_t> parent;
+    resetUnionFind(parent, columns.size());
+    const std::array<std::ptrdiff_t, 4> aheadCells = {1, height - 1, height, height + 1};
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      const Column& c = columns[k];
+      if (!c.flat) continue;
       const std::size_t at = cellIndex(c.x, c.y);
-      for (const std::ptrdiff_t offset : around) {
+      for (const std::ptrdiff_t offset : aheadCells) {
         const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
         if (other < 0) continue;
-        Column& o = columns[std::size_t(other)];
-        if (!o.flat || o.partition >= 0 || std::abs(o.elevation - c.elevation) >= params.heightThreshold)
-          continue;
-        o.partition = id;
-        queue.push_back(other);
+        const Column& o = columns[std::size_t(other)];
+        if (o.flat && std::abs(o.elevation - c.elevation) < params.heightThreshold)
+          unite(parent, std::uint32_t(k), std::uint32_t(other));
       }
+    }
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (!columns[k].flat) continue;
+      const std::uint32_t root = findRoot(parent, std::uint32_t(k));
+      if (root == k) {
+        columns[k].partition = std::int32_t(partitionSize.size());
+        partitionSize.push_back(0);
+      } else {
+        columns[k].partition = columns[root].partition;  // the root comes first
+      }
+      ++partitionSize[std::size_t(columns[k].partition)];
     }
   }
   result.stats.partitions = partitionSize.size();
