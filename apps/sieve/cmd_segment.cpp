@@ -158,6 +158,12 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
   app.add_option("--join-max-gap", p.joinMaxGap, "m: partitions farther than this from the ground never join")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
+  app.add_option("--join-slope-radius", p.joinSlopeRadius,
+                 "m: a partition also joins when within height-threshold of the plane through its nearest "
+                 "ground column's partition within this radius, extended to it (terrain keeps its slope across "
+                 "a gap; 0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   app.add_option("--surface-tolerance", p.surfaceTolerance,
                  "m: a ground column more than this above the plane through the ground columns around it is "
                  "not ground (0: off)")

@@ -109,6 +109,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
                                        std::int64_t width, std::int64_t height, std::int64_t border,
                                        const std::array<std::ptrdiff_t, 8>& around, std::size_t partitions,
                                        double heightThreshold, std::int32_t maxGapCells,
+                                       const std::vector<std::int32_t>* cellColumn, std::int32_t slopeReach,
                                        std::vector<std::uint8_t>& groundPartition) {
   // Each partition's columns, in column order.
   std::vector<std::uint32_t> memberStart(partitions + 1, 0), members;
@@ -128,7 +129,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   }
   // Per cell the breadth-first steps to its nearest source column, 2 bytes: the check made for every
   // neighbour reads only these (the distances of a KITTI frame's 400,000 cells fit in the L2 cache), and the
-  // source's elevation travels with the FIFO entries. A partition that joins later becomes a source at
+  // source column travels with the FIFO entries. A partition that joins later becomes a source at
   // distance 0, and the cells it is nearer to are relaxed again, so its neighbours are tried against it, as
   // repeated rounds would.
   // The 2-byte distances cap join-max-gap at 65,534 cells (13 km at 0.2 m; the CLI allows 10 km).
@@ -205,14 +206,57 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
       distance[std::size_t(x * height + y)] =
           inBorder || start <= 0 ? 0 : std::uint16_t(std::min<std::int64_t>(kUnreached, start));
     }
-  // A FIFO holding [head, tail). Each entry carries the steps and the source elevation it reached its cell
+  // An undecided cell joins when its elevation is within height-threshold of its nearest ground column's
+  // ([B]). With join-slope-radius (ours) it also joins when within height-threshold of the plane through that
+  // column's partition around it, extended to the cell: across a gap on a hillside [B]'s test takes a
+  // 20-degree slope's 0.36 m a metre for a step. A partition is flat and connected, so its columns near the
+  // source are the terrain there; the plane is fitted once a source column (least squares over its
+  // partition's columns within slopeReach cells, at least 6 of them; none with fewer).
+  struct SourcePlane {
+    float a = 0, b = 0, c = 0;  // z = a + b dx + c dy, dx and dy in cells from the source column
+    std::uint8_t state = 0;     // 0 not fitted yet, 1 fitted, 2 too few columns
+  };
+  std::vector<SourcePlane> planes(cellColumn && slopeReach > 0 ? columns.size() : 0);
+  auto joins = [&](std::uint32_t source, std::uint32_t at, std::size_t column) {
+    if (std::abs(elevation[column] - elevation[source]) < heightThreshold) return true;
+    if (planes.empty()) return false;
+    SourcePlane& plane = planes[source];
+    const std::int64_t sx = std::int64_t(columnCell[source]) / height,
+                       sy = std::int64_t(columnCell[source]) % height;
+    if (plane.state == 0) {
+      PlaneSums sums;
+      for (std::int64_t dx = -slopeReach; dx <= slopeReach; ++dx) {
+        if (sx + dx < 0 || sx + dx >= width) continue;
+        for (std::int64_t dy = -slopeReach; dy <= slopeReach; ++dy) {
+          if (sy + dy < 0 || sy + dy >= height) continue;
+          const std::int32_t other = (*cellColumn)[std::size_t((sx + dx) * height + sy + dy)];
+          if (other >= 0 && partitionOf[std::size_t(other)] == partitionOf[source])
+            sums.add(double(dx), double(dy), elevation[std::size_t(other)]);
+        }
+      }
+      constexpr double kMinPlaneColumns = 6;
+      double coefficients[3] = {0, 0, 0};
+      plane.state =
+          sums.count >= kMinPlaneColumns && sums.solve(coefficients[0], coefficients[1], coefficients[2]) ? 1
+                                                                                                          : 2;
+      plane.a = float(coefficients[0]);
+      plane.b = float(coefficients[1]);
+      plane.c = float(coefficients[2]);
+    }
+    if (plane.state != 1) return false;
+    const std::int64_t x = std::int64_t(at) / height, y = std::int64_t(at) % height;
+    const double expected =
+        double(plane.a) + double(plane.b) * double(x - sx) + double(plane.c) * double(y - sy);
+    return std::abs(double(elevation[column]) - expected) < heightThreshold;
+  };
+  // A FIFO holding [head, tail). Each entry carries the steps and the source column it reached its cell
   // with, so no cell stores its source. A cell is queued again when a nearer source reaches it; the older
   // entry is then stale (its steps are no longer the cell's) and is skipped. Room for the pushes ahead is
   // made before they happen.
   struct Entry {
     std::uint32_t cell;
     std::uint16_t steps;
-    float sourceElevation;
+    std::uint32_t sourceColumn;
   };
   std::vector<Entry> frontier(1 << 14);
   std::size_t head = 0, tail = 0;
@@ -234,7 +278,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
       const std::uint32_t k = members[m], at = columnCell[k];
       distance[at] = 0;
       undecided[at] = 0;
-      frontier[tail++] = {at, 0, elevation[k]};
+      frontier[tail++] = {at, 0, k};
     }
   };
   for (std::size_t p = 0; p < partitions; ++p)
@@ -247,7 +291,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
     if (entry.steps != distance[at]) continue;  // stale
     const std::int32_t step = entry.steps + 1;
     if (step > maxGapCells) continue;
-    const float source = entry.sourceElevation;
+    const std::uint32_t source = entry.sourceColumn;
     std::uint16_t* const steps = distance.data();
     Entry* queue = frontier.data();
     for (const std::ptrdiff_t offset : around) {
@@ -261,7 +305,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
           std::size_t(std::lower_bound(columnCell.begin(), columnCell.end(), to) - columnCell.begin());
       const std::int32_t partition = partitionOf[k];
       if (groundPartition[std::size_t(partition)]) continue;
-      if (std::abs(elevation[k] - source) < heightThreshold) {
+      if (joins(source, to, k)) {
         groundPartition[std::size_t(partition)] = 1;
         ++joined;
         addSources(std::size_t(partition));
@@ -419,12 +463,14 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       // The sweep finds columns through columnCell, so the column index is let go meanwhile: the sweep's
       // own per-cell arrays are the peak of a spinning frame's memory (KITTI: 396,000 cells for 20,000
       // columns).
-      std::vector<std::int32_t>().swap(cell);
+      // The slope-following test (join-slope-radius) fits planes through the index, so it keeps it.
+      const std::int32_t slopeReach = std::int32_t(std::ceil(params.joinSlopeRadius / params.resolution));
+      if (slopeReach == 0) std::vector<std::int32_t>().swap(cell);
       result.stats.joinedPartitions = joinPartitionsNearestFirst(
           columns, columnCell, cells, width, height, border, around, partitionSize.size(),
           params.heightThreshold, std::int32_t(std::ceil(params.joinMaxGap / params.resolution)),
-          groundPartition);
-      buildCellIndex();
+          slopeReach > 0 ? &cell : nullptr, slopeReach, groundPartition);
+      if (slopeReach == 0) buildCellIndex();
     }
   }
 

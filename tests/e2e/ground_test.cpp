@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <cstdio>
 
+#include "ground/column_ground.h"
 #include "io/cloud_io.h"
 #include "run_sieve.h"
 #include "support/test_support.h"
@@ -55,6 +56,26 @@ TEST(GroundCli, OutputContractScoresAndDeterminism) {
   auto naive =
       runSieve("evaluate ground --json --pred " + dir.path("naive") + " --truth " + dir.path("s/labels"));
   EXPECT_LT(jsonNumber(naive.out, "f1"), jsonNumber(score.out, "f1")) << naive.out;
+}
+
+// The airborne preset through the command line on the real tile: configs/als.toml is the library's airborne
+// parameter set that the ground tests measure (test::airborneColumnParams), point for point.
+TEST(GroundCli, AirbornePresetOnTheRealTile) {
+  SIEVE_REQUIRE_DATA("als/Megaplot.las");
+  test::ScratchDir dir;
+  const auto run = runSieve("--sensor als ground " + dataFile + " -o " + dir.path("g.ply"));
+  ASSERT_EQ(run.status, 0) << run.err;
+  const PointCloud tile = io::readCloud(dataFile), output = io::readCloud(dir.path("g.ply"));
+  ColumnGroundResult library;
+  segmentByColumns(tile, test::airborneColumnParams(), library);
+  ASSERT_EQ(output.size(), tile.size());
+  ASSERT_EQ(output.classification.size(), tile.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < tile.size(); ++i)
+    differ += (output.classification[i] == 2) != (library.classification[i] == 2);
+  EXPECT_EQ(differ, 0u);
+  const auto score = runSieve("evaluate ground --json --pred " + dir.path("g.ply") + " --truth " + dataFile);
+  EXPECT_LT(jsonNumber(score.out, "total_error"), 0.032) << score.out;  // measured 0.0293
 }
 
 // `sieve COMMAND -o OUT` (it must succeed), then the F1 of `sieve evaluate ground` against the truth.

@@ -408,7 +408,9 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   const auto hills = eval::scoreGround(predicted, eval::groundTruthFromClasses(als.truthClass));
   std::printf("simulated forest-hills (4 pts/m^2): F1 %.4f, total error %.4f\n", hills.f1(),
               hills.totalError());
-  EXPECT_GT(hills.f1(), 0.97);  // measured 0.9851 (0.9851 without the surface test)
+  // Measured F1 0.9911, total error 0.0051 (0.0079 without the slope-following join; the surface test
+  // leaves the F1 as it is here).
+  EXPECT_GT(hills.f1(), 0.98);
   const std::string megaplot = test::dataDir() + "/als/Megaplot.las";
   if (test::dataDir().empty() || !std::filesystem::exists(megaplot))
     GTEST_SKIP() << "real data absent: als/Megaplot.las";
@@ -418,8 +420,42 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
   std::printf("Megaplot.las: total error %.4f, kappa %.4f\n", real.totalError(), real.kappa());
-  // Measured 0.0286 (0.0405 without the surface test); CSF 0.024 best-tuned, 0.0405 with defaults.
+  // Measured 0.0293 (0.0292 without the slope-following join, 0.0414 without the surface test); CSF 0.024
+  // best-tuned, 0.0405 with defaults.
   EXPECT_LT(real.totalError(), 0.032);
+}
+
+// The slope-following join (join-slope-radius, ours) on a forest-hills tile of a seed no parameter was
+// chosen on: across the gaps trunks and shrubs leave on 10-20 deg slopes, [B]'s test of two elevations takes
+// the terrain's own rise for a step, and the ground beyond stays out.
+TEST(ColumnGround, SlopeFollowingJoinOnHeldOutHills) {
+  sim::SceneOptions so;
+  so.kind = "forest-hills";
+  so.seed = 70;
+  so.speed = 0;
+  so.extent = 80;
+  so.terrainCell = 0.5;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  const auto als = sim::simulateAirborneScan(scene, caster, sim::AirborneOptions{}, 70);
+  const auto truth = eval::groundTruthFromClasses(als.truthClass);
+  auto score = [&](double joinSlopeRadius) {
+    ColumnGroundParams params = test::airborneColumnParams();
+    params.joinSlopeRadius = joinSlopeRadius;
+    ColumnGroundResult r;
+    segmentByColumns(als.cloud, params, r);
+    std::vector<bool> predicted(als.cloud.size());
+    for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
+    return eval::scoreGround(predicted, truth);
+  };
+  const auto without = score(0), with = score(2);
+  std::printf("forest-hills seed 70: total error %.4f -> %.4f, recall %.4f -> %.4f, precision %.4f -> %.4f\n",
+              without.totalError(), with.totalError(), without.recall(), with.recall(), without.precision(),
+              with.precision());
+  // Measured: total error 0.0095 -> 0.0066, recall 0.9698 -> 0.9792, precision 0.9995 both.
+  EXPECT_LT(with.totalError(), 0.8 * without.totalError());
+  EXPECT_GT(with.recall(), without.recall() + 0.005);
+  EXPECT_GT(with.precision(), without.precision() - 0.001);
 }
 
 }  // namespace
@@ -456,10 +492,12 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
       "a 0.5 m height threshold %.4f / %.4f (on the flat tile %.4f / %.4f)\n",
       minSlope, maxSlope, warped.totalError(), warped.kappa(), warped.precision(), warped.recall(),
       bare.totalError(), bare.kappa(), bareFlat.totalError(), bareFlat.kappa());
-  // Measured 0.0522 / 0.679 (flat tile 0.0286 / 0.847; 0.0620 / 0.638 without the surface test): the slopes
-  // cost precision (low vegetation within the ground band of sloping columns).
-  EXPECT_LT(warped.totalError(), 0.058);
-  EXPECT_GT(warped.kappa(), 0.65);
+  // Measured 0.0480 / 0.709, P 0.735, R 0.735 (0.0501 / 0.693 without the slope-following join; flat tile
+  // 0.0293 / 0.844): the slopes cost recall (ground returns lie in 1 column in 10: the ground is partitions
+  // of a few columns joined across gaps) and precision (low vegetation within the ground band of sloping
+  // columns).
+  EXPECT_LT(warped.totalError(), 0.053);
+  EXPECT_GT(warped.kappa(), 0.68);
   EXPECT_LT(bare.kappa(), 0.1);  // ...finds nothing on the hills: the warp makes the test mean something
   EXPECT_GT(bareFlat.kappa(), 0.8);
 }

@@ -125,6 +125,7 @@ ColumnGroundParams airborneColumnParams() {
   p.surfaceTolerance = 0.1;
   p.surfaceRadius = 1.5;
   p.surfacePasses = 3;
+  p.joinSlopeRadius = 2;
   return p;
 }
 
