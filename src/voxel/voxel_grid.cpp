@@ -69,13 +69,13 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     while ((std::int64_t(high[a]) - low[a]) >> bits[a]) ++bits[a];
   struct Sortable {
     std::uint64_t key;
-    std::uint32_t first, count;  // the run's points
+    std::uint32_t run, count;  // the run's index and points
   };
   std::vector<Sortable> sorted(runs.size()), scratch(runs.size());
   for (std::size_t r = 0; r < runs.size(); ++r)
     sorted[r] = {(std::uint64_t(runs[r].x - low[0]) << (bits[1] + bits[2])) |
                      (std::uint64_t(runs[r].y - low[1]) << bits[2]) | std::uint64_t(runs[r].z - low[2]),
-                 runs[r].first, runs[r].count};
+                 std::uint32_t(r), runs[r].count};
   constexpr int kDigitBits = 11;
   std::vector<std::uint32_t> histogram(std::size_t(1) << kDigitBits);
   for (int shift = 0; shift < bits[0] + bits[1] + bits[2]; shift += kDigitBits) {
@@ -92,17 +92,11 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     for (const Sortable& e : sorted) scratch[histogram[(e.key >> shift) & mask]++] = e;
     sorted.swap(scratch);
   }
-  // Voxels from the sorted runs, in one pass: the voxel of every point, the voxel's key, and sums of z for
-  // its mean and second moment (over its runs' points in input order: the sort is stable), shifted to the
-  // voxel's floor so they keep their precision.
+  // Voxels from the sorted runs: each voxel's key and count, and each run's voxel.
   std::size_t voxelCount = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) voxelCount += s == 0 || sorted[s].key != sorted[s - 1].key;
   voxels_.assign(voxelCount, Voxel{});
-  voxelOfPoint_.assign(n, -1);
-  struct Sums {
-    double z = 0, zz = 0;
-  };
-  std::vector<Sums> sums(voxels_.size());
+  std::vector<std::uint32_t> voxelOfRun(runs.size());
   std::uint32_t voxel = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) {
     const Sortable& run = sorted[s];
@@ -113,15 +107,30 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
                std::int32_t((run.key >> bits[2]) & ((std::uint64_t(1) << bits[1]) - 1)) + low[1],
                std::int32_t(run.key & ((std::uint64_t(1) << bits[2]) - 1)) + low[2]};
     v.count += run.count;
-    const double voxelFloor = v.key.z * resolution;
-    Sums sum = sums[voxel];
+    voxelOfRun[run.run] = voxel;
+  }
+  std::vector<Sortable>().swap(sorted);
+  std::vector<Sortable>().swap(scratch);
+  // Then run by run in input order (the cloud read front to back): every point's voxel, and sums of z for its
+  // voxel's mean and second moment (over the voxel's points in input order, as the stable sort left its
+  // runs), shifted to the voxel's floor so they keep their precision.
+  voxelOfPoint_.assign(n, -1);
+  struct Sums {
+    double z = 0, zz = 0;
+  };
+  std::vector<Sums> sums(voxels_.size());
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const Run& run = runs[r];
+    const std::uint32_t v = voxelOfRun[r];
+    const double voxelFloor = run.z * resolution;
+    Sums sum = sums[v];
     for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
-      voxelOfPoint_[i] = std::int32_t(voxel);
+      voxelOfPoint_[i] = std::int32_t(v);
       const double z = double(cloud.points[i].z) - voxelFloor;
       sum.z += z;
       sum.zz += z * z;
     }
-    sums[voxel] = sum;
+    sums[v] = sum;
   }
   for (std::size_t v = 0; v < voxels_.size(); ++v) {
     const double count = voxels_[v].count, mean = sums[v].z / count;
