@@ -158,10 +158,11 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
   app.add_option("--join-max-gap", p.joinMaxGap, "m: partitions farther than this from the ground never join")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
-  app.add_option("--join-slope-radius", p.joinSlopeRadius,
-                 "m: a partition also joins when within height-threshold of the plane through its nearest "
-                 "ground column's partition within this radius, extended to it (terrain keeps its slope across "
-                 "a gap; 0: off)")
+  app.add_option(
+         "--join-slope-radius", p.joinSlopeRadius,
+         "m: a partition also joins when within height-threshold of the plane through its nearest "
+         "ground column's partition within this radius, extended to it (terrain keeps its slope across "
+         "a gap; 0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app.add_option("--surface-tolerance", p.surfaceTolerance,
@@ -174,6 +175,11 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
       ->capture_default_str();
   app.add_option("--surface-passes", p.surfacePasses, "Passes of the surface test at most")
       ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--surface-noise-factor", p.surfaceNoiseFactor,
+                 "The surface test's tolerance is the larger of surface-tolerance and this many times the "
+                 "robust spread of the ground columns below their planes (0: surface-tolerance alone)")
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app.add_option("--link-radius", p.linkRadius,
                  "Voxels on each axis within which object voxels join one segment (1 = [B]'s 26-adjacency; 2 "

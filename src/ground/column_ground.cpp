@@ -487,6 +487,10 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   if (params.surfaceTolerance > 0 && extractGround) {
     const int reach = int(std::ceil(params.surfaceRadius / params.resolution));
     std::vector<std::uint8_t> demoted(columns.size(), 0);
+    // Each ground column's height above the plane through the others (NaN: too few of them for a plane).
+    std::vector<float> residual(columns.size(), std::numeric_limits<float>::quiet_NaN());
+    double tolerance = params.surfaceTolerance;
+    result.stats.surfaceTolerance = tolerance;
     for (int pass = 0; pass < params.surfacePasses; ++pass) {
       std::size_t removed = 0;
       for (std::size_t k = 0; k < columns.size(); ++k) {
@@ -508,11 +512,29 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
         constexpr double kMinPlaneColumns = 6;  // fewer neighbours fit no trustworthy plane
         double plane[3];
         if (sums.count < kMinPlaneColumns || !sums.solve(plane[0], plane[1], plane[2])) continue;
-        if (double(c.elevation) - plane[0] > params.surfaceTolerance) {
-          demoted[k] = 1;
-          ++removed;
-        }
+        residual[k] = float(double(c.elevation) - plane[0]);
       }
+      // Ours, surface-noise-factor: the tolerance follows how far the terrain itself strays from the planes
+      // (range noise, and curvature a plane over surface-radius misses), measured in the first pass. Shrub
+      // tops lie above their planes, so only the columns below theirs measure it: a robust scale from the
+      // median depth below (1.4826 x the median absolute deviation is a normal law's sigma).
+      if (pass == 0 && params.surfaceNoiseFactor > 0) {
+        std::vector<float> depth;
+        for (std::size_t k = 0; k < columns.size(); ++k)
+          if (groundColumn[k] && residual[k] < 0) depth.push_back(-residual[k]);
+        if (!depth.empty()) {
+          std::nth_element(depth.begin(), depth.begin() + std::ptrdiff_t(depth.size() / 2), depth.end());
+          const double sigma = 1.4826 * double(depth[depth.size() / 2]);
+          tolerance = std::max(params.surfaceTolerance, params.surfaceNoiseFactor * sigma);
+        }
+        result.stats.surfaceTolerance = tolerance;
+      }
+      for (std::size_t k = 0; k < columns.size(); ++k) {
+        if (!groundColumn[k] || !(residual[k] > tolerance)) continue;
+        demoted[k] = 1;
+        ++removed;
+      }
+      std::fill(residual.begin(), residual.end(), std::numeric_limits<float>::quiet_NaN());
       for (std::size_t k = 0; k < columns.size(); ++k)
         if (demoted[k]) groundColumn[k] = 0;
       result.stats.surfaceRemovedColumns += removed;

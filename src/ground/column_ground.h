@@ -33,6 +33,9 @@ struct ColumnGroundParams {
   double surfaceTolerance = 0;  // m, surface-tolerance
   double surfaceRadius = 1.5;   // m, surface-radius
   int surfacePasses = 3;        // surface-passes
+  // surface-noise-factor (ours; 0 = off): the tolerance is the larger of surface-tolerance and this many
+  // times the robust spread of the ground columns below their planes (the terrain's noise and curvature)
+  double surfaceNoiseFactor = 0;
   bool fast =
       false;  // fast: keep only partitions of min-partition-cells cells, no joining ([B]: ~34x faster)
   int minPartitionCells = 50;  // min-partition-cells
@@ -61,6 +64,7 @@ struct SegmentSummary {
 struct ColumnGroundStats {
   std::size_t voxels = 0, columns = 0, flatColumns = 0, partitions = 0, groundColumns = 0,
               joinedPartitions = 0, surfaceRemovedColumns = 0;
+  double surfaceTolerance = 0;  // m, the surface test's tolerance (surface-noise-factor's when it is on)
   std::size_t groundPoints = 0, segments = 0;
   ScanLinkStats scanLinks;
 };

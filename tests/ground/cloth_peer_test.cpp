@@ -167,12 +167,12 @@ TEST(ClothPeer, SieveAgainstTunedCloth) {
     const auto ours = scoreSieve(c.cloud, c.truth), cloth = scoreCloth(c.cloud, c.truth, tuned);
     std::printf("%-20s total error / kappa: Sieve %.4f / %.3f, CSF tuned on Megaplot %.4f / %.3f\n",
                 c.name.c_str(), ours.totalError(), ours.kappa(), cloth.totalError(), cloth.kappa());
-    // Measured: forest-hills 0.71 % and 0.48 % / 21 %, Megaplot on hills 4.80 % / 6.83 %; on Megaplot itself
-    // the tuned cloth wins, 2.93 % / 1.80 %.
+    // Measured: forest-hills 0.53 % and 0.38 % / 21 %, Megaplot on hills 4.97 % / 6.83 %; on Megaplot itself
+    // the cloth tuned on it still wins, 1.89 % / 1.80 %.
     if (c.heldOut)
       EXPECT_LT(ours.totalError(), cloth.totalError()) << c.name;
     else
-      EXPECT_LT(ours.totalError(), 2.0 * cloth.totalError()) << c.name;
+      EXPECT_LT(ours.totalError(), 1.2 * cloth.totalError()) << c.name;
   }
 }
 

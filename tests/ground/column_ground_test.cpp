@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <random>
 #include <set>
 
 #include "core/classes.h"
@@ -390,6 +391,72 @@ TEST(ColumnGround, SurfaceTestRemovesShrubTopsAndKeepsSlopes) {
   EXPECT_GT(with.stats.surfaceRemovedColumns, 0u);
 }
 
+// The surface test's tolerance follows the terrain's own spread about its planes (surface-noise-factor): on
+// a smooth 15 deg slope, shrub tops 8 cm up leave the ground, which a fixed 0.1 m tolerance keeps; on a slope
+// with six times the noise the surface test leaves the ground be, where a fixed 0.05 m tolerance demotes
+// part of it.
+TEST(ColumnGround, SurfaceToleranceFollowsTheTerrainsSpread) {
+  const double slope = std::tan(15.0 * 3.14159265358979 / 180.0);
+  auto makeTile = [&](double noise, std::vector<bool>& shrub) {
+    std::mt19937 random(7);
+    std::normal_distribution<double> gauss(0.0, noise);
+    PointCloud tile;
+    shrub.clear();
+    for (double x = 0.05; x < 40; x += 0.25)
+      for (double y = 0.05; y < 40; y += 0.25) {
+        const bool onShrub = std::fmod(x, 8.0) > 3 && std::fmod(x, 8.0) < 4.5 && std::fmod(y, 8.0) > 3 &&
+                             std::fmod(y, 8.0) < 4.5;
+        tile.points.push_back(
+            {float(x), float(y), float(slope * x + (onShrub ? 0.08 : 0.0) + gauss(random))});
+        shrub.push_back(onShrub);
+      }
+    return tile;
+  };
+  struct Outcome {
+    double shrubGround = 0, slopeLost = 0, tolerance = 0;
+  };
+  auto run = [](const PointCloud& tile, const std::vector<bool>& shrub, double tolerance, double factor) {
+    ColumnGroundParams params = test::airborneColumnParams();
+    params.surfaceTolerance = tolerance;
+    params.surfaceNoiseFactor = factor;
+    ColumnGroundResult r;
+    segmentByColumns(tile, params, r);
+    std::size_t shrubPoints = 0, shrubGround = 0, slopePoints = 0, slopeLost = 0;
+    for (std::size_t i = 0; i < tile.size(); ++i) {
+      const bool ground = r.classification[i] == 2;
+      if (shrub[i]) {
+        ++shrubPoints;
+        shrubGround += ground;
+      } else {
+        ++slopePoints;
+        slopeLost += !ground;
+      }
+    }
+    return Outcome{double(shrubGround) / double(shrubPoints), double(slopeLost) / double(slopePoints),
+                   r.stats.surfaceTolerance};
+  };
+  std::vector<bool> smoothShrubs, noisyShrubs;
+  const PointCloud smooth = makeTile(0.01, smoothShrubs), noisy = makeTile(0.06, noisyShrubs);
+  const Outcome smoothAdaptive = run(smooth, smoothShrubs, 0.05, 2.5),
+                smoothFixed = run(smooth, smoothShrubs, 0.1, 0);
+  const Outcome noisyAdaptive = run(noisy, noisyShrubs, 0.05, 2.5),
+                noisyFixed = run(noisy, noisyShrubs, 0.05, 0), noisyOff = run(noisy, noisyShrubs, 0, 0);
+  std::printf(
+      "smooth: shrub tops ground %.3f adaptive (tolerance %.3f m) / %.3f fixed 0.1 m; noisy: slope lost %.4f "
+      "adaptive (tolerance %.3f m) / %.4f fixed 0.05 m / %.4f without the surface test\n",
+      smoothAdaptive.shrubGround, smoothAdaptive.tolerance, smoothFixed.shrubGround, noisyAdaptive.slopeLost,
+      noisyAdaptive.tolerance, noisyFixed.slopeLost, noisyOff.slopeLost);
+  // Measured: smooth, shrub tops ground 0.126 (tolerance 0.050 m, the floor) against 1.000 with a fixed 0.1
+  // m; noisy (tolerance 0.080 m), slope points lost 0.0483 against 0.0918 with a fixed 0.05 m and 0.0457
+  // without the surface test (the rest is the flat and ground-band tests on 6 cm noise).
+  EXPECT_LT(smoothAdaptive.shrubGround, 0.25);
+  EXPECT_GT(smoothFixed.shrubGround, 0.8);
+  EXPECT_LT(smoothAdaptive.slopeLost, 0.01);
+  EXPECT_LT(noisyAdaptive.slopeLost - noisyOff.slopeLost, 0.01);
+  EXPECT_GT(noisyFixed.slopeLost - noisyOff.slopeLost, 0.03);
+  EXPECT_GT(noisyAdaptive.tolerance, 0.07);  // above the 0.05 m floor the smooth slope keeps
+}
+
 TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   sim::SceneOptions so;
   so.kind = "forest-hills";
@@ -408,9 +475,9 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   const auto hills = eval::scoreGround(predicted, eval::groundTruthFromClasses(als.truthClass));
   std::printf("simulated forest-hills (4 pts/m^2): F1 %.4f, total error %.4f\n", hills.f1(),
               hills.totalError());
-  // Measured F1 0.9911, total error 0.0051 (0.0079 without the slope-following join; the surface test
-  // leaves the F1 as it is here).
-  EXPECT_GT(hills.f1(), 0.98);
+  // Measured F1 0.9936, total error 0.0037 (0.0051 with a fixed 0.1 m surface tolerance over 1.5 m, 0.0079
+  // also without the slope-following join).
+  EXPECT_GT(hills.f1(), 0.985);
   const std::string megaplot = test::dataDir() + "/als/Megaplot.las";
   if (test::dataDir().empty() || !std::filesystem::exists(megaplot))
     GTEST_SKIP() << "real data absent: als/Megaplot.las";
@@ -420,9 +487,9 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
   std::printf("Megaplot.las: total error %.4f, kappa %.4f\n", real.totalError(), real.kappa());
-  // Measured 0.0293 (0.0292 without the slope-following join, 0.0414 without the surface test); CSF 0.024
-  // best-tuned, 0.0405 with defaults.
-  EXPECT_LT(real.totalError(), 0.032);
+  // Measured 0.0189 (0.0293 with a fixed 0.1 m surface tolerance over 1.5 m, 0.0414 without the surface
+  // test); data/README.md's CSF 0.024 best-tuned, 0.0405 with defaults.
+  EXPECT_LT(real.totalError(), 0.022);
 }
 
 // The slope-following join (join-slope-radius, ours) on a forest-hills tile of a seed no parameter was
@@ -452,7 +519,7 @@ TEST(ColumnGround, SlopeFollowingJoinOnHeldOutHills) {
   std::printf("forest-hills seed 70: total error %.4f -> %.4f, recall %.4f -> %.4f, precision %.4f -> %.4f\n",
               without.totalError(), with.totalError(), without.recall(), with.recall(), without.precision(),
               with.precision());
-  // Measured: total error 0.0095 -> 0.0066, recall 0.9698 -> 0.9792, precision 0.9995 both.
+  // Measured: total error 0.0079 -> 0.0048, recall 0.9749 -> 0.9849, precision 0.9996 -> 0.9995.
   EXPECT_LT(with.totalError(), 0.8 * without.totalError());
   EXPECT_GT(with.recall(), without.recall() + 0.005);
   EXPECT_GT(with.precision(), without.precision() - 0.001);
@@ -492,10 +559,10 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
       "a 0.5 m height threshold %.4f / %.4f (on the flat tile %.4f / %.4f)\n",
       minSlope, maxSlope, warped.totalError(), warped.kappa(), warped.precision(), warped.recall(),
       bare.totalError(), bare.kappa(), bareFlat.totalError(), bareFlat.kappa());
-  // Measured 0.0480 / 0.709, P 0.735, R 0.735 (0.0501 / 0.693 without the slope-following join; flat tile
-  // 0.0293 / 0.844): the slopes cost recall (ground returns lie in 1 column in 10: the ground is partitions
-  // of a few columns joined across gaps) and precision (low vegetation within the ground band of sloping
-  // columns).
+  // Measured 0.0497 / 0.702, P 0.721, R 0.737 (0.0480 / 0.709 with a fixed 0.1 m surface tolerance over
+  // 1.5 m, 0.0501 / 0.693 also without the slope-following join; flat tile 0.0189 / 0.894): the slopes cost
+  // recall (ground returns lie in 1 column in 10: the ground is partitions of a few columns joined across
+  // gaps) and precision (low vegetation within the ground band of sloping columns).
   EXPECT_LT(warped.totalError(), 0.053);
   EXPECT_GT(warped.kappa(), 0.68);
   EXPECT_LT(bare.kappa(), 0.1);  // ...finds nothing on the hills: the warp makes the test mean something

@@ -122,8 +122,9 @@ ColumnGroundParams airborneColumnParams() {
   ColumnGroundParams p;
   p.resolution = 0.5;
   p.heightThreshold = 0.4;
-  p.surfaceTolerance = 0.1;
-  p.surfaceRadius = 1.5;
+  p.surfaceTolerance = 0.05;
+  p.surfaceNoiseFactor = 2.5;
+  p.surfaceRadius = 3;
   p.surfacePasses = 3;
   p.joinSlopeRadius = 2;
   return p;
