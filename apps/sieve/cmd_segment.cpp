@@ -160,9 +160,9 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
       ->capture_default_str();
   app.add_option(
          "--join-slope-radius", p.joinSlopeRadius,
-         "m: a partition also joins when within height-threshold of the plane through its nearest "
-         "ground column's partition within this radius, extended to it (terrain keeps its slope across "
-         "a gap; 0: off)")
+         "m: a partition also joins when one of its cells is within height-threshold of the plane "
+         "through the ground columns around it within this radius (terrain keeps its slope across a gap; "
+         "0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app.add_option("--surface-tolerance", p.surfaceTolerance,

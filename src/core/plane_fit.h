@@ -18,6 +18,18 @@ struct PlaneSums {
     sxz += x * z;
     syz += y * z;
   }
+  // Adds sums taken in coordinates whose origin lies at (dx, dy) in these: their points, moved by (dx, dy).
+  void addShifted(const PlaneSums& o, double dx, double dy) {
+    count += o.count;
+    sx += o.sx + o.count * dx;
+    sy += o.sy + o.count * dy;
+    sz += o.sz;
+    sxx += o.sxx + 2 * dx * o.sx + o.count * dx * dx;
+    sxy += o.sxy + dy * o.sx + dx * o.sy + o.count * dx * dy;
+    syy += o.syy + 2 * dy * o.sy + o.count * dy * dy;
+    sxz += o.sxz + dx * o.sz;
+    syz += o.syz + dy * o.sz;
+  }
   // The plane's coefficients through the normal equations; false when they are not finite (too few points or
   // all on a line). Callers keep x and y small (relative to a point near the data) for conditioning.
   bool solve(double& a, double& b, double& c) const;

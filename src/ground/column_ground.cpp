@@ -207,47 +207,34 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
           inBorder || start <= 0 ? 0 : std::uint16_t(std::min<std::int64_t>(kUnreached, start));
     }
   // An undecided cell joins when its elevation is within height-threshold of its nearest ground column's
-  // ([B]). With join-slope-radius (ours) it also joins when within height-threshold of the plane through that
-  // column's partition around it, extended to the cell: across a gap on a hillside [B]'s test takes a
-  // 20-degree slope's 0.36 m a metre for a step. A partition is flat and connected, so its columns near the
-  // source are the terrain there; the plane is fitted once a source column (least squares over its
-  // partition's columns within slopeReach cells, at least 6 of them; none with fewer).
-  struct SourcePlane {
-    float a = 0, b = 0, c = 0;  // z = a + b dx + c dy, dx and dy in cells from the source column
-    std::uint8_t state = 0;     // 0 not fitted yet, 1 fitted, 2 too few columns
-  };
-  std::vector<SourcePlane> planes(cellColumn && slopeReach > 0 ? columns.size() : 0);
+  // ([B]). With join-slope-radius (ours) it also joins when within height-threshold of the ground around it:
+  // the plane through the ground columns of the blocks within slopeReach cells of it (least squares, at
+  // least 6 columns). Across the gap a trunk or a shrub leaves on a 20-degree hillside the terrain rises
+  // 0.36 m a metre, which [B]'s test of two elevations takes for a step; the ground on the sides of the gap
+  // gives the slope, and a wrongly joined column among the many the plane spans moves it little (extending
+  // the plane of the nearest column's own partition instead let each wrong join decide the next ones:
+  // docs/ground.md). Each block keeps the plane sums of its ground columns (in cells from its corner), so a
+  // test adds up at most nine blocks' sums instead of reading every cell of its window.
+  std::vector<PlaneSums> groundSumsOfBlock;
+  const bool slopeTest = cellColumn && slopeReach > 0;
+  if (slopeTest) groundSumsOfBlock.assign(blocks, PlaneSums{});
   auto joins = [&](std::uint32_t source, std::uint32_t at, std::size_t column) {
     if (std::abs(elevation[column] - elevation[source]) < heightThreshold) return true;
-    if (planes.empty()) return false;
-    SourcePlane& plane = planes[source];
-    const std::int64_t sx = std::int64_t(columnCell[source]) / height,
-                       sy = std::int64_t(columnCell[source]) % height;
-    if (plane.state == 0) {
-      PlaneSums sums;
-      for (std::int64_t dx = -slopeReach; dx <= slopeReach; ++dx) {
-        if (sx + dx < 0 || sx + dx >= width) continue;
-        for (std::int64_t dy = -slopeReach; dy <= slopeReach; ++dy) {
-          if (sy + dy < 0 || sy + dy >= height) continue;
-          const std::int32_t other = (*cellColumn)[std::size_t((sx + dx) * height + sy + dy)];
-          if (other >= 0 && partitionOf[std::size_t(other)] == partitionOf[source])
-            sums.add(double(dx), double(dy), elevation[std::size_t(other)]);
-        }
-      }
-      constexpr double kMinPlaneColumns = 6;
-      double coefficients[3] = {0, 0, 0};
-      plane.state =
-          sums.count >= kMinPlaneColumns && sums.solve(coefficients[0], coefficients[1], coefficients[2]) ? 1
-                                                                                                          : 2;
-      plane.a = float(coefficients[0]);
-      plane.b = float(coefficients[1]);
-      plane.c = float(coefficients[2]);
-    }
-    if (plane.state != 1) return false;
+    if (!slopeTest) return false;
     const std::int64_t x = std::int64_t(at) / height, y = std::int64_t(at) % height;
-    const double expected =
-        double(plane.a) + double(plane.b) * double(x - sx) + double(plane.c) * double(y - sy);
-    return std::abs(double(elevation[column]) - expected) < heightThreshold;
+    const std::int64_t lowX = std::max<std::int64_t>(0, x - slopeReach) / kBlock,
+                       highX = std::min<std::int64_t>(width - 1, x + slopeReach) / kBlock,
+                       lowY = std::max<std::int64_t>(0, y - slopeReach) / kBlock,
+                       highY = std::min<std::int64_t>(height - 1, y + slopeReach) / kBlock;
+    PlaneSums sums;
+    for (std::int64_t by = lowY; by <= highY; ++by)
+      for (std::int64_t bx = lowX; bx <= highX; ++bx)
+        sums.addShifted(groundSumsOfBlock[std::size_t(by * blocksX + bx)], double(bx * kBlock - x),
+                        double(by * kBlock - y));
+    constexpr double kMinPlaneColumns = 6;
+    double plane[3];
+    return sums.count >= kMinPlaneColumns && sums.solve(plane[0], plane[1], plane[2]) &&
+           std::abs(double(elevation[column]) - plane[0]) < heightThreshold;
   };
   // A FIFO holding [head, tail). Each entry carries the steps and the source column it reached its cell
   // with, so no cell stores its source. A cell is queued again when a nearer source reaches it; the older
@@ -279,6 +266,10 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
       distance[at] = 0;
       undecided[at] = 0;
       frontier[tail++] = {at, 0, k};
+      if (slopeTest) {
+        const std::int64_t x = std::int64_t(at) / height, y = std::int64_t(at) % height;
+        groundSumsOfBlock[blockOfCell(at)].add(double(x % kBlock), double(y % kBlock), elevation[k]);
+      }
     }
   };
   for (std::size_t p = 0; p < partitions; ++p)

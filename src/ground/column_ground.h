@@ -23,9 +23,9 @@ struct ColumnGroundParams {
   // neighbours, the lowest run's points within this of their mean elevation are ground (an object's foot)
   double edgeBand = 0.02;
   double joinMaxGap = 40.0;  // m, join-max-gap: partitions farther than this from the ground never join
-  // m, join-slope-radius (ours; 0 = off, [B]'s test alone): a partition also joins when within
-  // height-threshold of the plane through its nearest ground column's partition within this radius, extended
-  // to it (terrain keeps its slope across a gap)
+  // m, join-slope-radius (ours; 0 = off, [B]'s test alone): a partition also joins when one of its cells is
+  // within height-threshold of the plane through the ground columns around it, in the blocks within this
+  // radius (terrain keeps its slope across a gap)
   double joinSlopeRadius = 0;
   // Surface test of the ground columns (surface-tolerance 0 = off): a ground column more than
   // surface-tolerance above the plane through the other ground columns within surface-radius is not ground;

@@ -75,7 +75,7 @@ TEST(GroundCli, AirbornePresetOnTheRealTile) {
     differ += (output.classification[i] == 2) != (library.classification[i] == 2);
   EXPECT_EQ(differ, 0u);
   const auto score = runSieve("evaluate ground --json --pred " + dir.path("g.ply") + " --truth " + dataFile);
-  EXPECT_LT(jsonNumber(score.out, "total_error"), 0.022) << score.out;  // measured 0.0189
+  EXPECT_LT(jsonNumber(score.out, "total_error"), 0.021) << score.out;  // measured 0.0186
 }
 
 // `sieve COMMAND -o OUT` (it must succeed), then the F1 of `sieve evaluate ground` against the truth.

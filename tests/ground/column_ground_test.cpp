@@ -475,9 +475,8 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   const auto hills = eval::scoreGround(predicted, eval::groundTruthFromClasses(als.truthClass));
   std::printf("simulated forest-hills (4 pts/m^2): F1 %.4f, total error %.4f\n", hills.f1(),
               hills.totalError());
-  // Measured F1 0.9936, total error 0.0037 (0.0051 with a fixed 0.1 m surface tolerance over 1.5 m, 0.0079
-  // also without the slope-following join).
-  EXPECT_GT(hills.f1(), 0.985);
+  // Measured F1 0.9985, total error 0.0009 (0.0065 without the slope-following join).
+  EXPECT_GT(hills.f1(), 0.995);
   const std::string megaplot = test::dataDir() + "/als/Megaplot.las";
   if (test::dataDir().empty() || !std::filesystem::exists(megaplot))
     GTEST_SKIP() << "real data absent: als/Megaplot.las";
@@ -487,9 +486,9 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
   std::printf("Megaplot.las: total error %.4f, kappa %.4f\n", real.totalError(), real.kappa());
-  // Measured 0.0189 (0.0293 with a fixed 0.1 m surface tolerance over 1.5 m, 0.0414 without the surface
-  // test); data/README.md's CSF 0.024 best-tuned, 0.0405 with defaults.
-  EXPECT_LT(real.totalError(), 0.022);
+  // Measured 0.0186 (0.0293 in session 8, with a fixed 0.1 m surface tolerance over 1.5 m; 0.0414 without the
+  // surface test); data/README.md's CSF 0.024 best-tuned, 0.0405 with defaults.
+  EXPECT_LT(real.totalError(), 0.021);
 }
 
 // The slope-following join (join-slope-radius, ours) on a forest-hills tile of a seed no parameter was
@@ -515,13 +514,13 @@ TEST(ColumnGround, SlopeFollowingJoinOnHeldOutHills) {
     for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
     return eval::scoreGround(predicted, truth);
   };
-  const auto without = score(0), with = score(2);
+  const auto without = score(0), with = score(4);
   std::printf("forest-hills seed 70: total error %.4f -> %.4f, recall %.4f -> %.4f, precision %.4f -> %.4f\n",
               without.totalError(), with.totalError(), without.recall(), with.recall(), without.precision(),
               with.precision());
-  // Measured: total error 0.0079 -> 0.0048, recall 0.9749 -> 0.9849, precision 0.9996 -> 0.9995.
-  EXPECT_LT(with.totalError(), 0.8 * without.totalError());
-  EXPECT_GT(with.recall(), without.recall() + 0.005);
+  // Measured: total error 0.0079 -> 0.0027, recall 0.9749 -> 0.9917, precision 0.9996 -> 0.9995.
+  EXPECT_LT(with.totalError(), 0.5 * without.totalError());
+  EXPECT_GT(with.recall(), without.recall() + 0.01);
   EXPECT_GT(with.precision(), without.precision() - 0.001);
 }
 
@@ -559,12 +558,12 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
       "a 0.5 m height threshold %.4f / %.4f (on the flat tile %.4f / %.4f)\n",
       minSlope, maxSlope, warped.totalError(), warped.kappa(), warped.precision(), warped.recall(),
       bare.totalError(), bare.kappa(), bareFlat.totalError(), bareFlat.kappa());
-  // Measured 0.0497 / 0.702, P 0.721, R 0.737 (0.0480 / 0.709 with a fixed 0.1 m surface tolerance over
-  // 1.5 m, 0.0501 / 0.693 also without the slope-following join; flat tile 0.0189 / 0.894): the slopes cost
-  // recall (ground returns lie in 1 column in 10: the ground is partitions of a few columns joined across
-  // gaps) and precision (low vegetation within the ground band of sloping columns).
-  EXPECT_LT(warped.totalError(), 0.053);
-  EXPECT_GT(warped.kappa(), 0.68);
+  // Measured 0.0428 / 0.755, P 0.733, R 0.829 (0.0507 without the slope-following join; 0.0501 / 0.693 in
+  // session 8; flat tile 0.0186 / 0.896): the slopes cost recall (ground returns lie in 1 column in 10: the
+  // ground is partitions of a few columns joined across gaps) and precision (low vegetation within the ground
+  // band of sloping columns).
+  EXPECT_LT(warped.totalError(), 0.047);
+  EXPECT_GT(warped.kappa(), 0.72);
   EXPECT_LT(bare.kappa(), 0.1);  // ...finds nothing on the hills: the warp makes the test mean something
   EXPECT_GT(bareFlat.kappa(), 0.8);
 }

@@ -126,7 +126,7 @@ ColumnGroundParams airborneColumnParams() {
   p.surfaceNoiseFactor = 2.5;
   p.surfaceRadius = 3;
   p.surfacePasses = 3;
-  p.joinSlopeRadius = 2;
+  p.joinSlopeRadius = 4;
   return p;
 }
 
