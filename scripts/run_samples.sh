@@ -15,8 +15,9 @@ for set in "$samples"/*/; do
   found=1
   layout=xyzi
   method=range
+  sensor=()  # the spinning sensors are detected from their rings; the station is named (its preset's [ground])
   case "$name" in hdl32e_*|vlp16_*) layout=xyzir ;; esac
-  case "$name" in tls_*) method=column ;; esac
+  case "$name" in tls_*) method=column sensor=(--sensor tls) ;; esac
   "$sieve" -q info --json --bin-layout "$layout" "$set/scans" > "$out/$name.info.jsonl"
   scans=$(wc -l < "$out/$name.info.jsonl")
   if grep -q '"format": "pcap"' "$out/$name.info.jsonl"; then
@@ -29,7 +30,7 @@ for set in "$samples"/*/; do
     *) "$sieve" info --bin-layout "$layout" "$first" | sed -n '3p;6,7p' | sed 's/^/   /' ;;
   esac
   mkdir -p "$out/$name"
-  "$sieve" -q ground --method "$method" --bin-layout "$layout" "$set/scans" -o "$out/$name"
+  "$sieve" -q "${sensor[@]}" ground --method "$method" --bin-layout "$layout" "$set/scans" -o "$out/$name"
   "$sieve" evaluate ground --pred "$out/$name" --truth "$set/labels" | tail -n 1 | sed "s/^ */   ground vs truth (P R F1 IoU acc err kappa): /"
   # Objects: for spinning sensors the range-image segments of `ground`, and the voxel segments of `segment` (with
   # the detected preset's ring links); for the station, `segment` with the preset's scan links. The voxel segments

@@ -78,6 +78,23 @@ TEST(GroundCli, AirbornePresetOnTheRealTile) {
   EXPECT_LT(jsonNumber(score.out, "total_error"), 0.021) << score.out;  // measured 0.0186
 }
 
+// The terrestrial preset's [ground]: the voxel columns (a station has no rings) with the slope-following
+// join.
+TEST(GroundCli, TerrestrialPresetGroundOnTheStationSample) {
+  test::ScratchDir dir;
+  const std::string set = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/tls_park";
+  const auto named = runSieve("--sensor tls ground " + set + "/scans -o " + dir.path("named"));
+  ASSERT_EQ(named.status, 0) << named.err;
+  ASSERT_EQ(
+      runSieve("ground --method column --join-slope-radius 3 " + set + "/scans -o " + dir.path("spelled"))
+          .status,
+      0);
+  EXPECT_EQ(test::readBytes(dir.path("named/000000.ply")), test::readBytes(dir.path("spelled/000000.ply")));
+  const auto score =
+      runSieve("evaluate ground --json --pred " + dir.path("named") + " --truth " + set + "/labels");
+  EXPECT_GT(jsonNumber(score.out, "f1"), 0.997) << score.out;  // measured 0.9973 (0.9956 without the join)
+}
+
 // `sieve COMMAND -o OUT` (it must succeed), then the F1 of `sieve evaluate ground` against the truth.
 double groundF1(const test::ScratchDir& dir, const std::string& command, const std::string& out,
                 const std::string& truth) {
