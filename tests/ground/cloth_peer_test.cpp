@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "eval/metrics.h"
 #include "ground/column_ground.h"
@@ -59,17 +60,9 @@ TEST(ClothPeer, FlatTileWithABush) {
 }
 
 PointCloud forestHills(std::uint64_t seed, std::vector<eval::GroundTruth>& truth) {
-  sim::SceneOptions so;
-  so.kind = "forest-hills";
-  so.seed = seed;
-  so.speed = 0;
-  so.extent = 80;
-  so.terrainCell = 0.5;
-  const sim::Scene scene = sim::generateScene(so);
-  sim::RayCaster caster(scene);
-  const auto als = sim::simulateAirborneScan(scene, caster, sim::AirborneOptions{}, seed);
+  auto als = test::forestHillsTile(seed);
   truth = eval::groundTruthFromClasses(als.truthClass);
-  return als.cloud;
+  return std::move(als.cloud);
 }
 
 // A grid of CSF parameters (the "best of a parameter grid" of data/README.md): the best total error over

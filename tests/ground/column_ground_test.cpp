@@ -458,16 +458,7 @@ TEST(ColumnGround, SurfaceToleranceFollowsTheTerrainsSpread) {
 }
 
 TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
-  sim::SceneOptions so;
-  so.kind = "forest-hills";
-  so.seed = 35;
-  so.speed = 0;
-  so.extent = 80;
-  so.terrainCell = 0.5;
-  const sim::Scene scene = sim::generateScene(so);
-  sim::RayCaster caster(scene);
-  sim::AirborneOptions air;
-  const auto als = sim::simulateAirborneScan(scene, caster, air, 35);
+  const auto als = test::forestHillsTile(35);
   ColumnGroundResult r;
   segmentByColumns(als.cloud, test::airborneColumnParams(), r);
   std::vector<bool> predicted(als.cloud.size());
@@ -495,15 +486,7 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
 // chosen on: across the gaps trunks and shrubs leave on 10-20 deg slopes, [B]'s test of two elevations takes
 // the terrain's own rise for a step, and the ground beyond stays out.
 TEST(ColumnGround, SlopeFollowingJoinOnHeldOutHills) {
-  sim::SceneOptions so;
-  so.kind = "forest-hills";
-  so.seed = 70;
-  so.speed = 0;
-  so.extent = 80;
-  so.terrainCell = 0.5;
-  const sim::Scene scene = sim::generateScene(so);
-  sim::RayCaster caster(scene);
-  const auto als = sim::simulateAirborneScan(scene, caster, sim::AirborneOptions{}, 70);
+  const auto als = test::forestHillsTile(70);
   const auto truth = eval::groundTruthFromClasses(als.truthClass);
   auto score = [&](double joinSlopeRadius) {
     ColumnGroundParams params = test::airborneColumnParams();

@@ -152,6 +152,18 @@ std::pair<double, double> warpOntoHills(PointCloud& tile) {
   return {std::atan(minSlope) * 180 / kPi, std::atan(maxSlope) * 180 / kPi};
 }
 
+sim::SimulatedScan forestHillsTile(std::uint64_t seed) {
+  sim::SceneOptions so;
+  so.kind = "forest-hills";
+  so.seed = seed;
+  so.speed = 0;
+  so.extent = 80;
+  so.terrainCell = 0.5;
+  const sim::Scene scene = sim::generateScene(so);
+  sim::RayCaster caster(scene);
+  return sim::simulateAirborneScan(scene, caster, sim::AirborneOptions{}, seed);
+}
+
 sim::SimulatedScan simulateDriveFrame(const SensorModel& sensor, std::uint64_t seed,
                                       const std::string& kind) {
   sim::SceneOptions so;

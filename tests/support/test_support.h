@@ -55,6 +55,10 @@ std::pair<double, double> warpOntoHills(PointCloud& tile);
 
 // The second frame (of three at 10 Hz) of a simulated drive through a scene of the given kind, with its
 // truth.
+// A simulated forest-hills airborne tile (80 m across, 0.5 m terrain cells) of the given seed: the airborne
+// tests' simulated tile.
+sim::SimulatedScan forestHillsTile(std::uint64_t seed);
+
 sim::SimulatedScan simulateDriveFrame(const SensorModel& sensor, std::uint64_t seed,
                                       const std::string& kind = "urban");
 
