@@ -110,6 +110,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
                                        const std::array<std::ptrdiff_t, 8>& around, std::size_t partitions,
                                        double heightThreshold, std::int32_t maxGapCells,
                                        const std::vector<std::int32_t>* cellColumn, std::int32_t slopeReach,
+                                       const std::vector<float>& offsetX, const std::vector<float>& offsetY,
                                        std::vector<std::uint8_t>& groundPartition) {
   // Each partition's columns, in column order.
   std::vector<std::uint32_t> memberStart(partitions + 1, 0), members;
@@ -229,8 +230,8 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
     PlaneSums sums;
     for (std::int64_t by = lowY; by <= highY; ++by)
       for (std::int64_t bx = lowX; bx <= highX; ++bx)
-        sums.addShifted(groundSumsOfBlock[std::size_t(by * blocksX + bx)], double(bx * kBlock - x),
-                        double(by * kBlock - y));
+        sums.addShifted(groundSumsOfBlock[std::size_t(by * blocksX + bx)],
+                        double(bx * kBlock - x) - offsetX[column], double(by * kBlock - y) - offsetY[column]);
     constexpr double kMinPlaneColumns = 6;
     double plane[3];
     return sums.count >= kMinPlaneColumns && sums.solve(plane[0], plane[1], plane[2]) &&
@@ -268,7 +269,8 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
       frontier[tail++] = {at, 0, k};
       if (slopeTest) {
         const std::int64_t x = std::int64_t(at) / height, y = std::int64_t(at) % height;
-        groundSumsOfBlock[blockOfCell(at)].add(double(x % kBlock), double(y % kBlock), elevation[k]);
+        groundSumsOfBlock[blockOfCell(at)].add(double(x % kBlock) + offsetX[k],
+                                               double(y % kBlock) + offsetY[k], elevation[k]);
       }
     }
   };
@@ -438,6 +440,36 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       ++partitionSize[std::size_t(columns[k].partition)];
     }
   }
+  // Where in its cell each column's lowest-run points lie (their mean, in cells from the cell's corner), for
+  // the planes the surface test and the slope-following join fit through the columns: on a 20-degree slope a
+  // cell's centre stands for positions up to a quarter metre off, 0.09 m of elevation at 0.5 m cells, which
+  // had doubled the spread the surface test measures (docs/ground.md). Airborne data hold about one return a
+  // column, so the mean is that return's place.
+  std::vector<float> offsetX, offsetY;
+  if (extractGround && (params.surfaceTolerance > 0 || params.joinSlopeRadius > 0)) {
+    constexpr std::uint32_t kNoColumn = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> lowestRunColumn(voxels.size(), kNoColumn);
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      for (std::uint32_t v = columns[k].firstVoxel; v < columns[k].runEnd; ++v)
+        lowestRunColumn[v] = std::uint32_t(k);
+    std::vector<double> sumX(columns.size(), 0.0), sumY(columns.size(), 0.0);
+    std::vector<std::uint32_t> count(columns.size(), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t v = grid.voxelOfPoint()[i];
+      if (v < 0 || lowestRunColumn[std::size_t(v)] == kNoColumn) continue;
+      const std::uint32_t k = lowestRunColumn[std::size_t(v)];
+      sumX[k] += cloud.points[i].x;
+      sumY[k] += cloud.points[i].y;
+      ++count[k];
+    }
+    offsetX.assign(columns.size(), 0.5f);
+    offsetY.assign(columns.size(), 0.5f);
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (!count[k]) continue;
+      offsetX[k] = float(sumX[k] / count[k] / params.resolution - columns[k].x);
+      offsetY[k] = float(sumY[k] / count[k] / params.resolution - columns[k].y);
+    }
+  }
   result.stats.partitions = partitionSize.size();
   for (const auto& c : columns) result.stats.flatColumns += c.flat;
   std::vector<std::uint8_t> groundPartition(partitionSize.size(), 0);
@@ -460,7 +492,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       result.stats.joinedPartitions = joinPartitionsNearestFirst(
           columns, columnCell, cells, width, height, border, around, partitionSize.size(),
           params.heightThreshold, std::int32_t(std::ceil(params.joinMaxGap / params.resolution)),
-          slopeReach > 0 ? &cell : nullptr, slopeReach, groundPartition);
+          slopeReach > 0 ? &cell : nullptr, slopeReach, offsetX, offsetY, groundPartition);
       if (slopeReach == 0) buildCellIndex();
     }
   }
@@ -497,7 +529,9 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
             if ((dx == 0 && dy == 0) || x < minX || x > maxX) continue;
             const std::int32_t other = cell[cellIndex(x, y)];
             if (other < 0 || !groundColumn[std::size_t(other)]) continue;
-            sums.add(dx, dy, columns[std::size_t(other)].elevation);
+            sums.add(double(dx) + offsetX[std::size_t(other)] - offsetX[k],
+                     double(dy) + offsetY[std::size_t(other)] - offsetY[k],
+                     columns[std::size_t(other)].elevation);
           }
         }
         constexpr double kMinPlaneColumns = 6;  // fewer neighbours fit no trustworthy plane

@@ -75,7 +75,7 @@ TEST(GroundCli, AirbornePresetOnTheRealTile) {
     differ += (output.classification[i] == 2) != (library.classification[i] == 2);
   EXPECT_EQ(differ, 0u);
   const auto score = runSieve("evaluate ground --json --pred " + dir.path("g.ply") + " --truth " + dataFile);
-  EXPECT_LT(jsonNumber(score.out, "total_error"), 0.021) << score.out;  // measured 0.0186
+  EXPECT_LT(jsonNumber(score.out, "total_error"), 0.021) << score.out;  // measured 0.0185
 }
 
 // The terrestrial preset's [ground]: the voxel columns (a station has no rings) with the slope-following
@@ -92,7 +92,7 @@ TEST(GroundCli, TerrestrialPresetGroundOnTheStationSample) {
   EXPECT_EQ(test::readBytes(dir.path("named/000000.ply")), test::readBytes(dir.path("spelled/000000.ply")));
   const auto score =
       runSieve("evaluate ground --json --pred " + dir.path("named") + " --truth " + set + "/labels");
-  EXPECT_GT(jsonNumber(score.out, "f1"), 0.997) << score.out;  // measured 0.9973 (0.9956 without the join)
+  EXPECT_GT(jsonNumber(score.out, "f1"), 0.997) << score.out;  // measured 0.9974 (0.9956 without the join)
 }
 
 // `sieve COMMAND -o OUT` (it must succeed), then the F1 of `sieve evaluate ground` against the truth.

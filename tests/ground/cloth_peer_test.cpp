@@ -160,8 +160,8 @@ TEST(ClothPeer, SieveAgainstTunedCloth) {
     const auto ours = scoreSieve(c.cloud, c.truth), cloth = scoreCloth(c.cloud, c.truth, tuned);
     std::printf("%-20s total error / kappa: Sieve %.4f / %.3f, CSF tuned on Megaplot %.4f / %.3f\n",
                 c.name.c_str(), ours.totalError(), ours.kappa(), cloth.totalError(), cloth.kappa());
-    // Measured: forest-hills 0.17 % and 0.17 % / 21 %, Megaplot on hills 4.28 % / 6.83 %; on Megaplot itself
-    // the cloth tuned on it still wins, 1.86 % / 1.80 %.
+    // Measured: forest-hills 0.12 % and 0.12 % / 21 %, Megaplot on hills 3.67 % / 6.83 %; on Megaplot itself
+    // the cloth tuned on it still wins, 1.85 % / 1.80 %.
     if (c.heldOut)
       EXPECT_LT(ours.totalError(), cloth.totalError()) << c.name;
     else

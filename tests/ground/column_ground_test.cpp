@@ -466,7 +466,7 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   const auto hills = eval::scoreGround(predicted, eval::groundTruthFromClasses(als.truthClass));
   std::printf("simulated forest-hills (4 pts/m^2): F1 %.4f, total error %.4f\n", hills.f1(),
               hills.totalError());
-  // Measured F1 0.9985, total error 0.0009 (0.0065 without the slope-following join).
+  // Measured F1 0.9989, total error 0.0007 (0.0063 without the slope-following join).
   EXPECT_GT(hills.f1(), 0.995);
   const std::string megaplot = test::dataDir() + "/als/Megaplot.las";
   if (test::dataDir().empty() || !std::filesystem::exists(megaplot))
@@ -477,7 +477,7 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
   std::printf("Megaplot.las: total error %.4f, kappa %.4f\n", real.totalError(), real.kappa());
-  // Measured 0.0186 (0.0293 in session 8, with a fixed 0.1 m surface tolerance over 1.5 m; 0.0414 without the
+  // Measured 0.0185 (0.0293 in session 8, with a fixed 0.1 m surface tolerance over 1.5 m; 0.0414 without the
   // surface test); data/README.md's CSF 0.024 best-tuned, 0.0405 with defaults.
   EXPECT_LT(real.totalError(), 0.021);
 }
@@ -501,7 +501,7 @@ TEST(ColumnGround, SlopeFollowingJoinOnHeldOutHills) {
   std::printf("forest-hills seed 70: total error %.4f -> %.4f, recall %.4f -> %.4f, precision %.4f -> %.4f\n",
               without.totalError(), with.totalError(), without.recall(), with.recall(), without.precision(),
               with.precision());
-  // Measured: total error 0.0079 -> 0.0027, recall 0.9749 -> 0.9917, precision 0.9996 -> 0.9995.
+  // Measured: total error 0.0072 -> 0.0020, recall 0.9771 -> 0.9939, precision 0.9997 -> 0.9996.
   EXPECT_LT(with.totalError(), 0.5 * without.totalError());
   EXPECT_GT(with.recall(), without.recall() + 0.01);
   EXPECT_GT(with.precision(), without.precision() - 0.001);
@@ -541,12 +541,12 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
       "a 0.5 m height threshold %.4f / %.4f (on the flat tile %.4f / %.4f)\n",
       minSlope, maxSlope, warped.totalError(), warped.kappa(), warped.precision(), warped.recall(),
       bare.totalError(), bare.kappa(), bareFlat.totalError(), bareFlat.kappa());
-  // Measured 0.0428 / 0.755, P 0.733, R 0.829 (0.0507 without the slope-following join; 0.0501 / 0.693 in
-  // session 8; flat tile 0.0186 / 0.896): the slopes cost recall (ground returns lie in 1 column in 10: the
+  // Measured 0.0367 / 0.785, P 0.776, R 0.836 (0.0446 without the slope-following join; 0.0501 / 0.693 in
+  // session 8; flat tile 0.0185 / 0.897): the slopes cost recall (ground returns lie in 1 column in 10: the
   // ground is partitions of a few columns joined across gaps) and precision (low vegetation within the ground
   // band of sloping columns).
-  EXPECT_LT(warped.totalError(), 0.047);
-  EXPECT_GT(warped.kappa(), 0.72);
+  EXPECT_LT(warped.totalError(), 0.041);
+  EXPECT_GT(warped.kappa(), 0.75);
   EXPECT_LT(bare.kappa(), 0.1);  // ...finds nothing on the hills: the warp makes the test mean something
   EXPECT_GT(bareFlat.kappa(), 0.8);
 }
