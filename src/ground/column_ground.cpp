@@ -675,35 +675,52 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   for (std::int64_t dx = 0; dx <= link; ++dx)
     for (std::int64_t dy = -link; dy <= link; ++dy)
       if (dx > 0 || dy > 0) ahead.push_back(std::ptrdiff_t(dx * height + dy));
-  // Each neighbouring column is walked once per column: the voxels go up both columns together, a cursor
-  // per neighbour at the lowest voxel not below z - link (a wall's columns hold tens of voxels each).
-  struct Window {
-    std::uint32_t low, end;
+  // Per column its runs of object voxels, bottom up, each run's voxels at most link apart in z: a run is one
+  // segment already (joined voxel to voxel as it is found), so columns are joined run to run. Two runs of
+  // neighbouring columns hold voxels at most link apart in z exactly when their z ranges, widened by link,
+  // overlap: a run's gaps are narrower than link, so the other run cannot fall between its voxels. A wall's
+  // columns hold one run of tens of voxels each, which had been tried voxel against voxel.
+  struct ObjectRun {
+    std::uint32_t first;     // its lowest voxel
+    std::int32_t low, high;  // z range (voxels)
   };
-  std::vector<Window> windows(ahead.size());
+  std::vector<ObjectRun> objectRuns;
+  // Column k's runs are objectRuns[runsOfColumn[k] .. runsOfColumn[k + 1]).
+  std::vector<std::uint32_t> runsOfColumn(columns.size() + 1, 0);
   for (std::size_t k = 0; k < columns.size(); ++k) {
-    const Column& c = columns[k];
+    runsOfColumn[k] = std::uint32_t(objectRuns.size());
     const std::uint32_t end =
         k + 1 < columns.size() ? columns[k + 1].firstVoxel : std::uint32_t(voxels.size());
-    const std::size_t at = cellIndex(c.x, c.y);
-    std::size_t open = 0;
+    for (std::uint32_t v = columns[k].firstVoxel; v < end; ++v) {
+      if (!objectPoints[v]) continue;
+      const std::int32_t z = voxels[v].key.z;
+      if (objectRuns.size() > runsOfColumn[k] && z - objectRuns.back().high <= link) {
+        objectRuns.back().high = z;
+        unite(parent, objectRuns.back().first, v);
+      } else {
+        objectRuns.push_back({v, z, z});
+      }
+    }
+  }
+  runsOfColumn[columns.size()] = std::uint32_t(objectRuns.size());
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    if (runsOfColumn[k] == runsOfColumn[k + 1]) continue;
+    const std::size_t at = cellIndex(columns[k].x, columns[k].y);
     for (const std::ptrdiff_t offset : ahead) {
       const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
       if (other < 0) continue;
-      windows[open++] = {columns[std::size_t(other)].firstVoxel,
-                         std::size_t(other) + 1 < columns.size() ? columns[std::size_t(other) + 1].firstVoxel
-                                                                 : std::uint32_t(voxels.size())};
-    }
-    for (std::uint32_t v = c.firstVoxel; v < end; ++v) {
-      if (!objectPoints[v]) continue;
-      const std::int32_t z = voxels[v].key.z;
-      for (std::uint32_t o = v + 1; o < end && voxels[o].key.z <= z + link; ++o)
-        if (objectPoints[o]) unite(parent, v, o);
-      for (std::size_t w = 0; w < open; ++w) {
-        Window& window = windows[w];
-        while (window.low < window.end && voxels[window.low].key.z < z - link) ++window.low;
-        for (std::uint32_t o = window.low; o < window.end && voxels[o].key.z <= z + link; ++o)
-          if (objectPoints[o]) unite(parent, v, o);
+      // The condition is that [low, high + link] of the two overlap, and those ranges are disjoint and rising
+      // within a column (runs lie more than link apart): a merge finds every overlapping pair.
+      std::uint32_t i = runsOfColumn[k], j = runsOfColumn[std::size_t(other)];
+      const std::uint32_t iEnd = runsOfColumn[k + 1], jEnd = runsOfColumn[std::size_t(other) + 1];
+      while (i < iEnd && j < jEnd) {
+        const ObjectRun &mine = objectRuns[i], &theirs = objectRuns[j];
+        if (mine.high + link >= theirs.low && theirs.high + link >= mine.low)
+          unite(parent, mine.first, theirs.first);
+        if (mine.high < theirs.high)
+          ++i;
+        else
+          ++j;
       }
     }
   }
