@@ -821,8 +821,11 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   if (!params.noGround) groundBlocks.build(columns, groundColumn, minX, minY, maxX, maxY);
   for (std::uint32_t id = 1; id <= next; ++id) {
     auto& s = result.segments[id - 1];
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance[id - 1]);
-    const auto values = solver.eigenvalues();  // ascending
+    // Closed form for a 3 x 3 matrix (eigenvalues only), a tenth of the iterative solver's time.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    solver.computeDirect(covariance[id - 1], Eigen::EigenvaluesOnly);
+    // Ascending; a covariance has none below zero, so a rounding's -1e-17 (a segment on a line) reads 0.
+    const auto values = solver.eigenvalues().cwiseMax(0.0);
     s.eigenvalues = {values[2], values[1], values[0]};
     // Ground under the centroid: the nearest ground column within 63 cells (chessboard), the first in row
     // order among equally near ones.
