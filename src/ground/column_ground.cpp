@@ -109,8 +109,8 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
                                        std::int64_t width, std::int64_t height, std::int64_t border,
                                        const std::array<std::ptrdiff_t, 8>& around, std::size_t partitions,
                                        double heightThreshold, std::int32_t maxGapCells,
-                                       const std::vector<std::int32_t>* cellColumn, std::int32_t slopeReach,
-                                       const std::vector<float>& offsetX, const std::vector<float>& offsetY,
+                                       std::int32_t slopeReach, const std::vector<float>& offsetX,
+                                       const std::vector<float>& offsetY,
                                        std::vector<std::uint8_t>& groundPartition) {
   // Each partition's columns, in column order.
   std::vector<std::uint32_t> memberStart(partitions + 1, 0), members;
@@ -217,7 +217,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   // docs/ground.md). Each block keeps the plane sums of its ground columns (in cells from its corner), so a
   // test adds up at most nine blocks' sums instead of reading every cell of its window.
   std::vector<PlaneSums> groundSumsOfBlock;
-  const bool slopeTest = cellColumn && slopeReach > 0;
+  const bool slopeTest = slopeReach > 0;
   if (slopeTest) groundSumsOfBlock.assign(blocks, PlaneSums{});
   auto joins = [&](std::uint32_t source, std::uint32_t at, std::size_t column) {
     if (std::abs(elevation[column] - elevation[source]) < heightThreshold) return true;
@@ -486,14 +486,13 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       // The sweep finds columns through columnCell, so the column index is let go meanwhile: the sweep's
       // own per-cell arrays are the peak of a spinning frame's memory (KITTI: 396,000 cells for 20,000
       // columns).
-      // The slope-following test (join-slope-radius) fits planes through the index, so it keeps it.
-      const std::int32_t slopeReach = std::int32_t(std::ceil(params.joinSlopeRadius / params.resolution));
-      if (slopeReach == 0) std::vector<std::int32_t>().swap(cell);
+      std::vector<std::int32_t>().swap(cell);
       result.stats.joinedPartitions = joinPartitionsNearestFirst(
           columns, columnCell, cells, width, height, border, around, partitionSize.size(),
           params.heightThreshold, std::int32_t(std::ceil(params.joinMaxGap / params.resolution)),
-          slopeReach > 0 ? &cell : nullptr, slopeReach, offsetX, offsetY, groundPartition);
-      if (slopeReach == 0) buildCellIndex();
+          std::int32_t(std::ceil(params.joinSlopeRadius / params.resolution)), offsetX, offsetY,
+          groundPartition);
+      buildCellIndex();
     }
   }
 
