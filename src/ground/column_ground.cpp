@@ -64,7 +64,8 @@ struct GroundBlocks {
   // The ground column nearest to cell (x, y) by chessboard distance, at most maxDistance, ties to the lower
   // y and then the lower x; -1 if none.
   std::int32_t nearest(std::int64_t x, std::int64_t y, std::int64_t maxDistance) const {
-    const std::int64_t bx = (x - minX) / kSize, by = (y - minY) / kSize;  // x, y lie inside the columns' box
+    // A centroid may round to a cell just outside the columns' box; the ring's bounds checks cover that.
+    const std::int64_t bx = (x - minX) / kSize, by = (y - minY) / kSize;
     std::int64_t bestDistance = maxDistance + 1, bestY = 0, bestX = 0;
     std::int32_t best = -1;
     // Every cell of a block at ring r (r >= 1) lies at least (r - 1) * kSize + 1 cells away.

@@ -6,6 +6,7 @@
 #include "core/classes.h"
 #include "core/config.h"
 #include "core/errors.h"
+#include "core/plane_fit.h"
 #include "core/point_cloud.h"
 #include "core/timing.h"
 #include "support/test_support.h"
@@ -60,6 +61,26 @@ TEST(Classes, TableOfDesign) {
     EXPECT_EQ(asprsFromSemanticKitti(semanticKittiFromAsprs(c)), c);
 }
 
+// Sums taken block by block, each in its own coordinates, and moved together (the slope-following join's
+// blocks) fit the same plane as the points summed in one frame.
+TEST(PlaneSums, ShiftedSumsFitTheSamePlane) {
+  auto z = [](double x, double y) { return 2.0 + 0.3 * x - 0.2 * y + 0.01 * x * y; };  // a warped plane
+  PlaneSums direct, blockA, blockB, moved;
+  for (int x = 0; x < 6; ++x)
+    for (int y = 0; y < 5; ++y) {
+      const double wx = 3.0 + x, wy = -7.0 + y;  // coordinates relative to the query point
+      direct.add(wx, wy, z(wx, wy));
+      (x < 3 ? blockA : blockB).add(x < 3 ? double(x) : double(x - 3), double(y), z(wx, wy));
+    }
+  moved.addShifted(blockA, 3.0, -7.0);  // block A's origin lies at (3, -7) from the query point
+  moved.addShifted(blockB, 6.0, -7.0);
+  double a[3], b[3];
+  ASSERT_TRUE(direct.solve(a[0], a[1], a[2]));
+  ASSERT_TRUE(moved.solve(b[0], b[1], b[2]));
+  EXPECT_EQ(moved.count, direct.count);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 1e-9);
+}
+
 TEST(AtomicFile, UncommittedWriteLeavesNothing) {
   test::ScratchDir dir;
   {
@@ -95,7 +116,8 @@ TEST(Config, PresetsLoadWithConsistentBeams) {
   auto presets = loadAllSensorPresets();
   std::vector<std::string> names;
   for (const auto& p : presets) names.push_back(p.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"als", "hdl32e", "hdl64e", "ouster128", "tls", "vlp16", "vlp32c", "vls128"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"als", "hdl32e", "hdl64e", "ouster128", "tls", "vlp16", "vlp32c",
+                                             "vls128"}));
   for (const auto& p : presets) {
     EXPECT_EQ(int(p.elevationDeg.size()), p.rings) << p.name;
     EXPECT_TRUE(std::is_sorted(p.elevationDeg.begin(), p.elevationDeg.end())) << p.name;
