@@ -97,8 +97,9 @@ struct GroundBlocks {
 // Joins the other flat partitions to the ground nearest first ([B] Algorithm 1; design.md §4), in one
 // breadth-first sweep over the whole column index (gaps included) outward from the ground: each cell carries
 // its nearest ground column; when the sweep first reaches a cell of an undecided partition, the partition
-// joins if that cell's elevation is within height-threshold of the nearest ground column's, and then all its
-// cells become sources themselves. Linear in the cells, where repeated rounds of a distance transform were
+// joins if that cell's elevation is within height-threshold of the nearest ground column's (or, with
+// slopeReach > 0, of the plane through the ground around it: see joins below), and then all its cells become
+// sources themselves. Linear in the cells, where repeated rounds of a distance transform were
 // quadratic in the partitions. Partitions farther than maxGapCells from the ground never join; that also
 // bounds each re-relaxation. Returns the partitions joined.
 //
@@ -184,11 +185,11 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   constexpr std::int32_t kFar = std::numeric_limits<std::int32_t>::max() / 4;
   // Blocks to the nearest block holding ground: an undecided column b blocks away lies at most
   // (b + 1) * kBlock - 1 cells from the ground.
-  std::vector<std::int32_t> groundBlocks(blocks, kFar);
+  std::vector<std::int32_t> blocksToGround(blocks, kFar);
   for (std::size_t k = 0; k < columns.size(); ++k)
     if (partitionOf[k] >= 0 && groundPartition[std::size_t(partitionOf[k])])
-      groundBlocks[blockOfCell(columnCell[k])] = 0;
-  chamfer(groundBlocks, 1);
+      blocksToGround[blockOfCell(columnCell[k])] = 0;
+  chamfer(blocksToGround, 1);
   // Per block the largest reach of its undecided columns, then the largest reach(u) - kBlock * b over the
   // blocks b away: start is at most that + kBlock (b >= 1 blocks away lie at least (b - 1) * kBlock + 1
   // cells away; the block itself is bounded by reach + 1 <= reach + kBlock).
@@ -197,7 +198,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
     if (undecided[columnCell[k]]) {
       const std::size_t block = blockOfCell(columnCell[k]);
       bound[block] = std::int32_t(
-          std::min<std::int64_t>(maxGapCells, (std::int64_t(groundBlocks[block]) + 1) * kBlock - 1));
+          std::min<std::int64_t>(maxGapCells, (std::int64_t(blocksToGround[block]) + 1) * kBlock - 1));
     }
   chamfer(bound, -std::int32_t(kBlock));
   for (std::int64_t x = 0; x < width; ++x)
