@@ -29,38 +29,73 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   std::vector<Run> runs;
   runs.reserve(n / 4 + 16);
   std::int32_t low[3] = {kKeyLimit, kKeyLimit, kKeyLimit}, high[3] = {-kKeyLimit, -kKeyLimit, -kKeyLimit};
-  bool open = false;  // whether the last run may still grow (the previous point was in it)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Point3f& p = cloud.points[i];
-    if (!isValidPoint(p) || (!usable.empty() && !usable[i])) {
-      open = false;
-      continue;
-    }
-    // floor(t) is within the key range exactly when t is in [-limit, limit + 1); there, truncation and a
-    // correction below zero is floor (GCC's inline std::floor for SSE2 is several branches a call).
-    const double tx = p.x * inverse, ty = p.y * inverse, tz = p.z * inverse;
-    constexpr double kLow = -double(kKeyLimit), kHigh = double(kKeyLimit) + 1.0;
-    if (!(tx >= kLow && tx < kHigh && ty >= kLow && ty < kHigh && tz >= kLow && tz < kHigh))
-      throw UsageError("the cloud spans more than 2^21 voxels of " + std::to_string(resolution) +
-                       " m along an axis; use a coarser resolution or crop it");
-    auto floorToInt = [](double t) {
-      const std::int32_t truncated = std::int32_t(t);
-      return truncated - std::int32_t(t < double(truncated));
-    };
-    const std::int32_t x = floorToInt(tx), y = floorToInt(ty), z = floorToInt(tz);
-    if (open && runs.back().x == x && runs.back().y == y && runs.back().z == z) {
-      ++runs.back().count;
-      continue;
-    }
-    runs.push_back({x, y, z, std::uint32_t(i), 1});
-    open = true;
+  // Chunk by chunk: first every point's voxel packed into one key (21 bits an axis, offset to be unsigned;
+  // kNoKey for a point left out); then the keys' changes, each the start of a run (or of a stretch of points
+  // left out), stored unconditionally and kept by advancing the count, with no branch on whether the voxel
+  // changed. In a KITTI frame the next point leaves its voxel about one time in three, unpredictably: the
+  // loop that branched on it took 1.5 ms of the grid's 2.7 (now 1.1).
+  constexpr std::uint64_t kNoKey = ~std::uint64_t(0);
+  constexpr std::int64_t kOffset = std::int64_t(1) << 20;
+  constexpr std::size_t kChunk = 1024;
+  std::uint64_t keys[kChunk];
+  struct Start {
+    std::uint64_t key;
+    std::uint32_t first;
+  };
+  Start starts[kChunk];
+  Start open{kNoKey, 0};                 // the run the last point is in (still growing)
+  auto close = [&](std::uint32_t end) {  // the open run ends before point end
+    if (open.key == kNoKey) return;
+    const std::int32_t x = std::int32_t(std::int64_t(open.key >> 42) - kOffset),
+                       y = std::int32_t(std::int64_t((open.key >> 21) & 0x1FFFFF) - kOffset),
+                       z = std::int32_t(std::int64_t(open.key & 0x1FFFFF) - kOffset);
+    runs.push_back({x, y, z, open.first, end - open.first});
     low[0] = std::min(low[0], x);
     high[0] = std::max(high[0], x);
     low[1] = std::min(low[1], y);
     high[1] = std::max(high[1], y);
     low[2] = std::min(low[2], z);
     high[2] = std::max(high[2], z);
+  };
+  for (std::size_t base = 0; base < n; base += kChunk) {
+    const std::size_t size = std::min(kChunk, n - base);
+    bool outside = false;
+    for (std::size_t j = 0; j < size; ++j) {
+      const Point3f& p = cloud.points[base + j];
+      const bool use = isValidPoint(p) && (usable.empty() || usable[base + j]);
+      // floor(t) is within the key range exactly when t is in [-limit, limit + 1); there, truncation and a
+      // correction below zero is floor (GCC's inline std::floor for SSE2 is several branches a call). Out of
+      // range (or left out) t is replaced by 0 before any conversion, which would be undefined.
+      const double tx = p.x * inverse, ty = p.y * inverse, tz = p.z * inverse;
+      constexpr double kLow = -double(kKeyLimit), kHigh = double(kKeyLimit) + 1.0;
+      const bool inside = tx >= kLow && tx < kHigh && ty >= kLow && ty < kHigh && tz >= kLow && tz < kHigh;
+      outside |= use && !inside;
+      auto floorToInt = [inside](double t) {
+        t = inside ? t : 0.0;
+        const std::int64_t truncated = std::int32_t(t);
+        return truncated - std::int64_t(t < double(truncated));
+      };
+      const std::uint64_t key = (std::uint64_t(floorToInt(tx) + kOffset) << 42) |
+                                (std::uint64_t(floorToInt(ty) + kOffset) << 21) |
+                                std::uint64_t(floorToInt(tz) + kOffset);
+      keys[j] = use && inside ? key : kNoKey;
+    }
+    if (outside)
+      throw UsageError("the cloud spans more than 2^21 voxels of " + std::to_string(resolution) +
+                       " m along an axis; use a coarser resolution or crop it");
+    std::size_t changes = 0;
+    std::uint64_t previous = open.key;
+    for (std::size_t j = 0; j < size; ++j) {
+      starts[changes] = {keys[j], std::uint32_t(base + j)};
+      changes += keys[j] != previous;
+      previous = keys[j];
+    }
+    for (std::size_t c = 0; c < changes; ++c) {
+      close(starts[c].first);
+      open = starts[c];
+    }
   }
+  close(std::uint32_t(n));
   // Runs in (x, y, z) order, which columns rely on, keeping input order among the runs of a voxel: an LSD
   // radix sort (stable) of keys packed from the offsets to the extent's minimum, 11 bits a pass; passes whose
   // digit is the same for all runs are skipped.
