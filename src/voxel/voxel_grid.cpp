@@ -24,10 +24,12 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   // it.
   struct Run {
     std::int32_t x, y, z;
-    std::uint32_t first, count;  // points first .. first + count - 1
+    std::uint32_t count;
   };
   std::vector<Run> runs;
   runs.reserve(n / 4 + 16);
+  // Until the voxels are known, each point's run (in the order the runs start); -1 for points left out.
+  voxelOfPoint_.assign(n, -1);
   std::int32_t low[3] = {kKeyLimit, kKeyLimit, kKeyLimit}, high[3] = {-kKeyLimit, -kKeyLimit, -kKeyLimit};
   // Chunk by chunk: first every point's voxel packed into one key (21 bits an axis, offset to be unsigned;
   // kNoKey for a point left out); then the keys' changes, each the start of a run (or of a stretch of points
@@ -44,12 +46,13 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   };
   Start starts[kChunk];
   Start open{kNoKey, 0};                 // the run the last point is in (still growing)
+  std::int32_t runsStarted = 0;          // runs begun so far, the open one included
   auto close = [&](std::uint32_t end) {  // the open run ends before point end
     if (open.key == kNoKey) return;
     const std::int32_t x = std::int32_t(std::int64_t(open.key >> 42) - kOffset),
                        y = std::int32_t(std::int64_t((open.key >> 21) & 0x1FFFFF) - kOffset),
                        z = std::int32_t(std::int64_t(open.key & 0x1FFFFF) - kOffset);
-    runs.push_back({x, y, z, open.first, end - open.first});
+    runs.push_back({x, y, z, end - open.first});
     low[0] = std::min(low[0], x);
     high[0] = std::max(high[0], x);
     low[1] = std::min(low[1], y);
@@ -86,8 +89,11 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     std::size_t changes = 0;
     std::uint64_t previous = open.key;
     for (std::size_t j = 0; j < size; ++j) {
+      const bool change = keys[j] != previous, kept = keys[j] != kNoKey;
       starts[changes] = {keys[j], std::uint32_t(base + j)};
-      changes += keys[j] != previous;
+      changes += change;
+      runsStarted += change & kept;
+      voxelOfPoint_[base + j] = kept ? runsStarted - 1 : -1;
       previous = keys[j];
     }
     for (std::size_t c = 0; c < changes; ++c) {
@@ -106,11 +112,13 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     std::uint64_t key;
     std::uint32_t run, count;  // the run's index and points
   };
-  std::vector<Sortable> sorted(runs.size()), scratch(runs.size());
+  std::vector<Sortable> sorted(runs.size());
   for (std::size_t r = 0; r < runs.size(); ++r)
     sorted[r] = {(std::uint64_t(runs[r].x - low[0]) << (bits[1] + bits[2])) |
                      (std::uint64_t(runs[r].y - low[1]) << bits[2]) | std::uint64_t(runs[r].z - low[2]),
                  std::uint32_t(r), runs[r].count};
+  std::vector<Run>().swap(runs);  // the sort's entries hold all the rest needs (a station's peak)
+  std::vector<Sortable> scratch(sorted.size());
   constexpr int kDigitBits = 11;
   std::vector<std::uint32_t> histogram(std::size_t(1) << kDigitBits);
   for (int shift = 0; shift < bits[0] + bits[1] + bits[2]; shift += kDigitBits) {
@@ -131,7 +139,7 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   std::size_t voxelCount = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) voxelCount += s == 0 || sorted[s].key != sorted[s - 1].key;
   voxels_.assign(voxelCount, Voxel{});
-  std::vector<std::uint32_t> voxelOfRun(runs.size());
+  std::vector<std::uint32_t> voxelOfRun(sorted.size());
   std::uint32_t voxel = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) {
     const Sortable& run = sorted[s];
@@ -146,26 +154,23 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   }
   std::vector<Sortable>().swap(sorted);
   std::vector<Sortable>().swap(scratch);
-  // Then run by run in input order (the cloud read front to back): every point's voxel, and sums of z for its
-  // voxel's mean and second moment (over the voxel's points in input order, as the stable sort left its
-  // runs), shifted to the voxel's floor so they keep their precision.
-  voxelOfPoint_.assign(n, -1);
+  // Then point by point in input order (the cloud read front to back): each point's voxel in place of its
+  // run, and sums of z for its voxel's mean and second moment (over the voxel's points in input order),
+  // shifted to the voxel's floor so they keep their precision. A loop over the runs' points had mispredicted
+  // the end of almost every run (a KITTI frame's runs hold 2.9 points on average).
   struct Sums {
-    double z = 0, zz = 0;
+    double floor = 0, z = 0, zz = 0;
   };
   std::vector<Sums> sums(voxels_.size());
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    const Run& run = runs[r];
-    const std::uint32_t v = voxelOfRun[r];
-    const double voxelFloor = run.z * resolution;
-    Sums sum = sums[v];
-    for (std::uint32_t i = run.first; i < run.first + run.count; ++i) {
-      voxelOfPoint_[i] = std::int32_t(v);
-      const double z = double(cloud.points[i].z) - voxelFloor;
-      sum.z += z;
-      sum.zz += z * z;
-    }
-    sums[v] = sum;
+  for (std::size_t v = 0; v < voxels_.size(); ++v) sums[v].floor = voxels_[v].key.z * resolution;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (voxelOfPoint_[i] < 0) continue;
+    const std::uint32_t v = voxelOfRun[std::size_t(voxelOfPoint_[i])];
+    voxelOfPoint_[i] = std::int32_t(v);
+    Sums& sum = sums[v];
+    const double z = double(cloud.points[i].z) - sum.floor;
+    sum.z += z;
+    sum.zz += z * z;
   }
   for (std::size_t v = 0; v < voxels_.size(); ++v) {
     const double count = voxels_[v].count, mean = sums[v].z / count;
