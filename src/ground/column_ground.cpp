@@ -355,9 +355,10 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
            voxels[end].key.z == voxels[end - 1].key.z + 1)
       ++end;
     c.runEnd = end;
-    // The run's points together: combine the voxels' counts, means and second moments (Chan et al.).
-    double count = 0, mean = 0, m2 = 0;
-    for (std::uint32_t k = v; k < end; ++k) {
+    // The run's points together: combine the voxels' counts, means and second moments (Chan et al.), from
+    // the first voxel's own (what the combination gives it, exactly, without its two divisions).
+    double count = voxels[v].count, mean = voxels[v].meanZ, m2 = voxels[v].m2z;
+    for (std::uint32_t k = v + 1; k < end; ++k) {
       const double nb = voxels[k].count, delta = voxels[k].meanZ - mean;
       const double total = count + nb;
       mean += delta * nb / total;
