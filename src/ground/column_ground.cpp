@@ -750,18 +750,25 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
         continue;
       unite(parent, std::uint32_t(va), std::uint32_t(vb));
     }
-  // Segment ids by order of each component's first voxel; small ones stay 0.
-  std::vector<std::size_t> componentPoints(voxels.size(), 0);
-  for (std::uint32_t v = 0; v < voxels.size(); ++v)
-    if (objectPoints[v]) componentPoints[findRoot(parent, v)] += objectPoints[v];
-  std::vector<std::uint32_t> idOfRoot(voxels.size(), 0);
+  // Segment ids by order of each component's first voxel (its root: unions keep the lower index); small ones
+  // stay 0. The first pass points every object voxel straight at its root, so the second, in voxel order,
+  // meets each root before its members and hands its id on to them.
+  std::vector<std::uint32_t> componentPoints(voxels.size(), 0);
+  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
+    if (!objectPoints[v]) continue;
+    parent[v] = findRoot(parent, v);
+    componentPoints[parent[v]] += objectPoints[v];
+  }
+  std::vector<std::uint32_t> idOfVoxel(voxels.size(), 0);
   std::uint32_t next = 0;
   for (std::uint32_t v = 0; v < voxels.size(); ++v) {
     if (!objectPoints[v]) continue;
-    const std::uint32_t root = findRoot(parent, v);
-    if (idOfRoot[root] == 0 && componentPoints[root] >= std::size_t(params.minSegmentPoints))
-      idOfRoot[root] = ++next;
+    if (parent[v] != v)
+      idOfVoxel[v] = idOfVoxel[parent[v]];
+    else if (componentPoints[v] >= std::uint32_t(params.minSegmentPoints))
+      idOfVoxel[v] = ++next;
   }
+  std::vector<std::uint32_t>().swap(componentPoints);
   result.stats.segments = next;
   result.segments.resize(next);
   for (std::uint32_t id = 1; id <= next; ++id) {
@@ -770,9 +777,6 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     s.boundsMin = {1e300, 1e300, 1e300};
     s.boundsMax = {-1e300, -1e300, -1e300};
   }
-  std::vector<std::uint32_t> idOfVoxel(voxels.size(), 0);
-  for (std::uint32_t v = 0; v < voxels.size(); ++v)
-    if (objectPoints[v]) idOfVoxel[v] = idOfRoot[findRoot(parent, v)];
   // One pass over the points in input order: each segment's sums of the offsets from its first point and of
   // their products (offsets keep the sums' precision far from the origin), and its bounds.
   struct Moments {
