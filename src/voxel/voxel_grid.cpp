@@ -29,7 +29,9 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   std::vector<Run> runs;
   runs.reserve(n / 4 + 16);
   // Until the voxels are known, each point's run (in the order the runs start); -1 for points left out.
-  voxelOfPoint_.assign(n, -1);
+  voxelOfPoint_.clear();
+  voxelOfPoint_.reserve(
+      n);  // appended a chunk at a time, not filled first: 7 MB of stores fewer on a station
   std::int32_t low[3] = {kKeyLimit, kKeyLimit, kKeyLimit}, high[3] = {-kKeyLimit, -kKeyLimit, -kKeyLimit};
   // Chunk by chunk: first every point's voxel packed into one key (21 bits an axis, offset to be unsigned;
   // kNoKey for a point left out); then the keys' changes, each the start of a run (or of a stretch of points
@@ -45,6 +47,7 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     std::uint32_t first;
   };
   Start starts[kChunk];
+  std::int32_t runOfPoint[kChunk];
   Start open{kNoKey, 0};                 // the run the last point is in (still growing)
   std::int32_t runsStarted = 0;          // runs begun so far, the open one included
   auto close = [&](std::uint32_t end) {  // the open run ends before point end
@@ -93,9 +96,10 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
       starts[changes] = {keys[j], std::uint32_t(base + j)};
       changes += change;
       runsStarted += change & kept;
-      voxelOfPoint_[base + j] = kept ? runsStarted - 1 : -1;
+      runOfPoint[j] = kept ? runsStarted - 1 : -1;
       previous = keys[j];
     }
+    voxelOfPoint_.insert(voxelOfPoint_.end(), runOfPoint, runOfPoint + size);
     for (std::size_t c = 0; c < changes; ++c) {
       close(starts[c].first);
       open = starts[c];
