@@ -29,9 +29,9 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   std::vector<Run> runs;
   runs.reserve(n / 4 + 16);
   // Until the voxels are known, each point's run (in the order the runs start); -1 for points left out.
+  // Appended a chunk at a time, not filled first: 7 MB of stores fewer on a station.
   voxelOfPoint_.clear();
-  voxelOfPoint_.reserve(
-      n);  // appended a chunk at a time, not filled first: 7 MB of stores fewer on a station
+  voxelOfPoint_.reserve(n);
   std::int32_t low[3] = {kKeyLimit, kKeyLimit, kKeyLimit}, high[3] = {-kKeyLimit, -kKeyLimit, -kKeyLimit};
   // Chunk by chunk: first every point's voxel packed into one key (21 bits an axis, offset to be unsigned;
   // kNoKey for a point left out); then the keys' changes, each the start of a run (or of a stretch of points
