@@ -419,15 +419,18 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     std::vector<std::uint32_t> parent;
     resetUnionFind(parent, columns.size());
     const std::array<std::ptrdiff_t, 4> aheadCells = {1, height - 1, height, height + 1};
+    // Per column, one place up (place 0: no column, as the index's -1), its elevation if flat and NaN if not,
+    // which fails the test below: one load and one branch a neighbour.
+    std::vector<float> flatElevationOfPlace(columns.size() + 1, std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (columns[k].flat) flatElevationOfPlace[k + 1] = columns[k].elevation;
     for (std::size_t k = 0; k < columns.size(); ++k) {
       const Column& c = columns[k];
       if (!c.flat) continue;
       const std::size_t at = cellIndex(c.x, c.y);
       for (const std::ptrdiff_t offset : aheadCells) {
         const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
-        if (other < 0) continue;
-        const Column& o = columns[std::size_t(other)];
-        if (o.flat && std::abs(o.elevation - c.elevation) < params.heightThreshold)
+        if (std::abs(flatElevationOfPlace[std::size_t(other + 1)] - c.elevation) < params.heightThreshold)
           unite(parent, std::uint32_t(k), std::uint32_t(other));
       }
     }
@@ -623,17 +626,26 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     std::vector<std::uint8_t> edgeVoxel;  // its elevation is its ground neighbours', tested against edge-band
     if (params.edgeBand > 0 && extractGround) {
       edgeVoxel.assign(voxels.size(), 0);
+      // Per column, one place up (place 0: no column, as the index's -1), its elevation if it is ground and
+      // 0 if not: the neighbours are summed without a branch on each (which of them are ground follows no
+      // pattern; the branches had cost a KITTI frame 0.27 ms).
+      std::vector<float> groundElevationOfPlace(columns.size() + 1, 0.0f);
+      std::vector<std::uint8_t> groundPlace(columns.size() + 1, 0);
+      for (std::size_t k = 0; k < columns.size(); ++k)
+        if (groundColumn[k]) {
+          groundElevationOfPlace[k + 1] = columns[k].elevation;
+          groundPlace[k + 1] = 1;
+        }
       for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
         if (groundColumn[columnIndex]) continue;
         const Column& c = columns[columnIndex];
-        double sum = 0;
+        double sum = 0;  // adding 0 for the others leaves it exactly as the ground columns' sum
         int count = 0;
         const std::size_t at = cellIndex(c.x, c.y);
         for (const std::ptrdiff_t offset : around) {  // the border keeps them inside the index
-          const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
-          if (other < 0 || !groundColumn[std::size_t(other)]) continue;
-          sum += columns[std::size_t(other)].elevation;
-          ++count;
+          const std::size_t place = std::size_t(cell[std::size_t(std::ptrdiff_t(at) + offset)] + 1);
+          sum += groundElevationOfPlace[place];
+          count += groundPlace[place];
         }
         if (count == 0) continue;
         // Only where the column's lowest run starts at that ground (its first voxel holds it, or the one
