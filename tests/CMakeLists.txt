@@ -24,6 +24,7 @@ add_executable(sieve_tests
   range/scan_structure_test.cpp
   sim/simulator_test.cpp
   velodyne/velodyne_test.cpp
+  voxel/voxel_grid_test.cpp
 )
 target_link_libraries(sieve_tests PRIVATE sieve_test_support sieve_peers GTest::gtest_main)
 target_compile_definitions(sieve_tests PRIVATE SIEVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # the sample sets

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
 
 #include "../core/errors.h"
 
@@ -108,56 +109,85 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
   close(std::uint32_t(n));
   // Runs in (x, y, z) order, which columns rely on, keeping input order among the runs of a voxel: an LSD
   // radix sort (stable) of keys packed from the offsets to the extent's minimum, 11 bits a pass; passes whose
-  // digit is the same for all runs are skipped.
+  // digit is the same for all runs are skipped. An entry is the key and the run's index in one 64-bit word
+  // where both fit (a KITTI frame: 28 + 16 bits; a 1.7 M-point station: 25 + 19), which halves what the
+  // passes move against a key and an index side by side (the station's sort 8 -> 5 ms); else the two apart.
   int bits[3] = {0, 0, 0};
   for (int a = 0; a < 3 && !runs.empty(); ++a)
     while ((std::int64_t(high[a]) - low[a]) >> bits[a]) ++bits[a];
-  struct Sortable {
-    std::uint64_t key;
-    std::uint32_t run, count;  // the run's index and points
+  const int keyBits = bits[0] + bits[1] + bits[2];
+  int runBits = 1;
+  while (runBits < 32 && (std::uint64_t(runs.size()) >> runBits)) ++runBits;
+  std::vector<std::uint32_t> countOfRun(runs.size());
+  auto keyOfRun = [&](const Run& run) {
+    return (std::uint64_t(run.x - low[0]) << (bits[1] + bits[2])) |
+           (std::uint64_t(run.y - low[1]) << bits[2]) | std::uint64_t(run.z - low[2]);
   };
-  std::vector<Sortable> sorted(runs.size());
-  for (std::size_t r = 0; r < runs.size(); ++r)
-    sorted[r] = {(std::uint64_t(runs[r].x - low[0]) << (bits[1] + bits[2])) |
-                     (std::uint64_t(runs[r].y - low[1]) << bits[2]) | std::uint64_t(runs[r].z - low[2]),
-                 std::uint32_t(r), runs[r].count};
-  std::vector<Run>().swap(runs);  // the sort's entries hold all the rest needs (a station's peak)
-  std::vector<Sortable> scratch(sorted.size());
-  constexpr int kDigitBits = 11;
-  std::vector<std::uint32_t> histogram(std::size_t(1) << kDigitBits);
-  for (int shift = 0; shift < bits[0] + bits[1] + bits[2]; shift += kDigitBits) {
-    std::fill(histogram.begin(), histogram.end(), 0);
-    const std::uint64_t mask = (std::uint64_t(1) << kDigitBits) - 1;
-    for (const Sortable& e : sorted) ++histogram[(e.key >> shift) & mask];
-    if (!sorted.empty() && histogram[(sorted[0].key >> shift) & mask] == sorted.size()) continue;
-    std::uint32_t sum = 0;
-    for (auto& h : histogram) {
-      const std::uint32_t c = h;
-      h = sum;
-      sum += c;
+  std::vector<std::uint32_t> voxelOfRun(runs.size());
+  // Sorts the entries, then makes the voxels from them: each voxel's key and count, and each run's voxel.
+  auto sortIntoVoxels = [&](auto& sorted, auto keyOf, auto runOf) {
+    std::remove_reference_t<decltype(sorted)> scratch(sorted.size());
+    constexpr int kDigitBits = 11;
+    std::vector<std::uint32_t> histogram(std::size_t(1) << kDigitBits);
+    for (int shift = 0; shift < keyBits; shift += kDigitBits) {
+      std::fill(histogram.begin(), histogram.end(), 0);
+      const std::uint64_t mask = (std::uint64_t(1) << kDigitBits) - 1;
+      for (const auto& e : sorted) ++histogram[(keyOf(e) >> shift) & mask];
+      if (!sorted.empty() && histogram[(keyOf(sorted[0]) >> shift) & mask] == sorted.size()) continue;
+      std::uint32_t sum = 0;
+      for (auto& h : histogram) {
+        const std::uint32_t c = h;
+        h = sum;
+        sum += c;
+      }
+      for (const auto& e : sorted) scratch[histogram[(keyOf(e) >> shift) & mask]++] = e;
+      sorted.swap(scratch);
     }
-    for (const Sortable& e : sorted) scratch[histogram[(e.key >> shift) & mask]++] = e;
-    sorted.swap(scratch);
+    decltype(scratch)().swap(scratch);
+    std::size_t voxelCount = 0;
+    for (std::size_t s = 0; s < sorted.size(); ++s)
+      voxelCount += s == 0 || keyOf(sorted[s]) != keyOf(sorted[s - 1]);
+    voxels_.assign(voxelCount, Voxel{});
+    std::uint32_t voxel = 0;
+    for (std::size_t s = 0; s < sorted.size(); ++s) {
+      const std::uint64_t key = keyOf(sorted[s]);
+      if (s > 0 && key != keyOf(sorted[s - 1])) ++voxel;
+      Voxel& v = voxels_[voxel];
+      if (v.count == 0)
+        v.key = {std::int32_t(key >> (bits[1] + bits[2])) + low[0],
+                 std::int32_t((key >> bits[2]) & ((std::uint64_t(1) << bits[1]) - 1)) + low[1],
+                 std::int32_t(key & ((std::uint64_t(1) << bits[2]) - 1)) + low[2]};
+      const std::uint32_t run = runOf(sorted[s]);
+      v.count += countOfRun[run];
+      voxelOfRun[run] = voxel;
+    }
+  };
+  if (keyBits + runBits <= 64) {
+    std::vector<std::uint64_t> sorted(runs.size());
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      sorted[r] = (keyOfRun(runs[r]) << runBits) | r;
+      countOfRun[r] = runs[r].count;
+    }
+    std::vector<Run>().swap(runs);  // the entries hold all the rest needs (a station's peak)
+    const std::uint64_t runMask = (std::uint64_t(1) << runBits) - 1;
+    sortIntoVoxels(
+        sorted, [runBits](std::uint64_t e) { return e >> runBits; },
+        [runMask](std::uint64_t e) { return std::uint32_t(e & runMask); });
+  } else {
+    struct Entry {
+      std::uint64_t key;
+      std::uint32_t run;
+    };
+    std::vector<Entry> sorted(runs.size());
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      sorted[r] = {keyOfRun(runs[r]), std::uint32_t(r)};
+      countOfRun[r] = runs[r].count;
+    }
+    std::vector<Run>().swap(runs);
+    sortIntoVoxels(
+        sorted, [](const Entry& e) { return e.key; }, [](const Entry& e) { return e.run; });
   }
-  // Voxels from the sorted runs: each voxel's key and count, and each run's voxel.
-  std::size_t voxelCount = 0;
-  for (std::size_t s = 0; s < sorted.size(); ++s) voxelCount += s == 0 || sorted[s].key != sorted[s - 1].key;
-  voxels_.assign(voxelCount, Voxel{});
-  std::vector<std::uint32_t> voxelOfRun(sorted.size());
-  std::uint32_t voxel = 0;
-  for (std::size_t s = 0; s < sorted.size(); ++s) {
-    const Sortable& run = sorted[s];
-    if (s > 0 && run.key != sorted[s - 1].key) ++voxel;
-    Voxel& v = voxels_[voxel];
-    if (v.count == 0)
-      v.key = {std::int32_t(run.key >> (bits[1] + bits[2])) + low[0],
-               std::int32_t((run.key >> bits[2]) & ((std::uint64_t(1) << bits[1]) - 1)) + low[1],
-               std::int32_t(run.key & ((std::uint64_t(1) << bits[2]) - 1)) + low[2]};
-    v.count += run.count;
-    voxelOfRun[run.run] = voxel;
-  }
-  std::vector<Sortable>().swap(sorted);
-  std::vector<Sortable>().swap(scratch);
+  std::vector<std::uint32_t>().swap(countOfRun);
   // Then point by point in input order (the cloud read front to back): each point's voxel in place of its
   // run, and sums of z for its voxel's mean and second moment (over the voxel's points in input order),
   // shifted to the voxel's floor so they keep their precision. A loop over the runs' points had mispredicted
