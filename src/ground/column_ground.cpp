@@ -312,6 +312,75 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   return joined;
 }
 
+// [B] Algorithm 2's adjacency: unites the object voxels (objectPoints > 0) within link voxels of each other
+// on every axis. Half of the neighbourhood suffices (each pair is seen from one side): the voxels above in
+// the same column, and the voxels within link in z of the columns ahead (dx > 0, or dx = 0 and dy > 0).
+// Columns are runs of the sorted voxels, found through the 2D column index (cell, the column at each cell or
+// -1; cellOf(column) its place), so no hashing is needed.
+//
+// Per column its runs of object voxels, bottom up, each run's voxels at most link apart in z: a run is one
+// segment already (joined voxel to voxel as it is found), so columns are joined run to run. Two runs of
+// neighbouring columns hold voxels at most link apart in z exactly when their z ranges, widened by link,
+// overlap: a run's gaps are narrower than link, so the other run cannot fall between its voxels. A wall's
+// columns hold one run of tens of voxels each, which had been tried voxel against voxel.
+//
+// Its own function, so the run lists are gone before the segments' arrays are made (a KITTI frame's peak heap
+// 2.51 -> 2.37 times the input).
+template <typename CellOf>
+void uniteAdjacentObjectVoxels(const std::vector<Column>& columns, const std::vector<Voxel>& voxels,
+                               const std::vector<std::uint32_t>& objectPoints,
+                               const std::vector<std::int32_t>& cell, std::int64_t height, std::int32_t link,
+                               CellOf cellOf, std::vector<std::uint32_t>& parent) {
+  std::vector<std::ptrdiff_t> ahead;
+  for (std::int64_t dx = 0; dx <= link; ++dx)
+    for (std::int64_t dy = -link; dy <= link; ++dy)
+      if (dx > 0 || dy > 0) ahead.push_back(std::ptrdiff_t(dx * height + dy));
+  struct ObjectRun {
+    std::uint32_t first;     // its lowest voxel
+    std::int32_t low, high;  // z range (voxels)
+  };
+  std::vector<ObjectRun> objectRuns;
+  // Column k's runs are objectRuns[runsOfColumn[k] .. runsOfColumn[k + 1]).
+  std::vector<std::uint32_t> runsOfColumn(columns.size() + 1, 0);
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    runsOfColumn[k] = std::uint32_t(objectRuns.size());
+    const std::uint32_t end =
+        k + 1 < columns.size() ? columns[k + 1].firstVoxel : std::uint32_t(voxels.size());
+    for (std::uint32_t v = columns[k].firstVoxel; v < end; ++v) {
+      if (!objectPoints[v]) continue;
+      const std::int32_t z = voxels[v].key.z;
+      if (objectRuns.size() > runsOfColumn[k] && z - objectRuns.back().high <= link) {
+        objectRuns.back().high = z;
+        unite(parent, objectRuns.back().first, v);
+      } else {
+        objectRuns.push_back({v, z, z});
+      }
+    }
+  }
+  runsOfColumn[columns.size()] = std::uint32_t(objectRuns.size());
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    if (runsOfColumn[k] == runsOfColumn[k + 1]) continue;
+    const std::size_t at = cellOf(columns[k]);
+    for (const std::ptrdiff_t offset : ahead) {
+      const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
+      if (other < 0) continue;
+      // The condition is that [low, high + link] of the two overlap, and those ranges are disjoint and rising
+      // within a column (runs lie more than link apart): a merge finds every overlapping pair.
+      std::uint32_t i = runsOfColumn[k], j = runsOfColumn[std::size_t(other)];
+      const std::uint32_t iEnd = runsOfColumn[k + 1], jEnd = runsOfColumn[std::size_t(other) + 1];
+      while (i < iEnd && j < jEnd) {
+        const ObjectRun &mine = objectRuns[i], &theirs = objectRuns[j];
+        if (mine.high + link >= theirs.low && theirs.high + link >= mine.low)
+          unite(parent, mine.first, theirs.first);
+        if (mine.high < theirs.high)
+          ++i;
+        else
+          ++j;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result,
@@ -679,65 +748,11 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
 
   // [B] Algorithm 2: voxels holding non-ground points, overhangs included, joined by 26-adjacency
   // (link-radius 1; a larger radius links voxels up to that many voxels apart on each axis, for sparse data).
-  // Half of the neighbourhood suffices (each pair is seen from one side): the voxels above in the same
-  // column, and the voxels within the radius in z of the columns ahead (dx > 0, or dx = 0 and dy > 0).
-  // Columns are runs of the sorted voxels, found through the 2D column index, so no hashing is needed.
   std::vector<std::uint32_t> parent;
   resetUnionFind(parent, voxels.size());
-  const std::int32_t link = std::max(1, params.linkRadius);
-  std::vector<std::ptrdiff_t> ahead;
-  for (std::int64_t dx = 0; dx <= link; ++dx)
-    for (std::int64_t dy = -link; dy <= link; ++dy)
-      if (dx > 0 || dy > 0) ahead.push_back(std::ptrdiff_t(dx * height + dy));
-  // Per column its runs of object voxels, bottom up, each run's voxels at most link apart in z: a run is one
-  // segment already (joined voxel to voxel as it is found), so columns are joined run to run. Two runs of
-  // neighbouring columns hold voxels at most link apart in z exactly when their z ranges, widened by link,
-  // overlap: a run's gaps are narrower than link, so the other run cannot fall between its voxels. A wall's
-  // columns hold one run of tens of voxels each, which had been tried voxel against voxel.
-  struct ObjectRun {
-    std::uint32_t first;     // its lowest voxel
-    std::int32_t low, high;  // z range (voxels)
-  };
-  std::vector<ObjectRun> objectRuns;
-  // Column k's runs are objectRuns[runsOfColumn[k] .. runsOfColumn[k + 1]).
-  std::vector<std::uint32_t> runsOfColumn(columns.size() + 1, 0);
-  for (std::size_t k = 0; k < columns.size(); ++k) {
-    runsOfColumn[k] = std::uint32_t(objectRuns.size());
-    const std::uint32_t end =
-        k + 1 < columns.size() ? columns[k + 1].firstVoxel : std::uint32_t(voxels.size());
-    for (std::uint32_t v = columns[k].firstVoxel; v < end; ++v) {
-      if (!objectPoints[v]) continue;
-      const std::int32_t z = voxels[v].key.z;
-      if (objectRuns.size() > runsOfColumn[k] && z - objectRuns.back().high <= link) {
-        objectRuns.back().high = z;
-        unite(parent, objectRuns.back().first, v);
-      } else {
-        objectRuns.push_back({v, z, z});
-      }
-    }
-  }
-  runsOfColumn[columns.size()] = std::uint32_t(objectRuns.size());
-  for (std::size_t k = 0; k < columns.size(); ++k) {
-    if (runsOfColumn[k] == runsOfColumn[k + 1]) continue;
-    const std::size_t at = cellIndex(columns[k].x, columns[k].y);
-    for (const std::ptrdiff_t offset : ahead) {
-      const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
-      if (other < 0) continue;
-      // The condition is that [low, high + link] of the two overlap, and those ranges are disjoint and rising
-      // within a column (runs lie more than link apart): a merge finds every overlapping pair.
-      std::uint32_t i = runsOfColumn[k], j = runsOfColumn[std::size_t(other)];
-      const std::uint32_t iEnd = runsOfColumn[k + 1], jEnd = runsOfColumn[std::size_t(other) + 1];
-      while (i < iEnd && j < jEnd) {
-        const ObjectRun &mine = objectRuns[i], &theirs = objectRuns[j];
-        if (mine.high + link >= theirs.low && theirs.high + link >= mine.low)
-          unite(parent, mine.first, theirs.first);
-        if (mine.high < theirs.high)
-          ++i;
-        else
-          ++j;
-      }
-    }
-  }
+  uniteAdjacentObjectVoxels(
+      columns, voxels, objectPoints, cell, height, std::max(1, params.linkRadius),
+      [&](const Column& c) { return cellIndex(c.x, c.y); }, parent);
   // Scan links join what voxel adjacency leaves apart on a surface seen at a grazing angle (scan_links.h).
   if (params.scanLinks.distance > 0 || params.scanLinks.lineDistance > 0) {
     std::vector<std::int32_t> group(n, -1);
