@@ -70,12 +70,12 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     for (std::size_t j = 0; j < size; ++j) {
       const Point3f& p = cloud.points[base + j];
       const bool use = isValidPoint(p) && (usable.empty() || usable[base + j]);
-      // floor(t) is within the key range exactly when t is in [-limit, limit + 1); there, truncation and a
-      // correction below zero is floor (GCC's inline std::floor for SSE2 is several branches a call). Out of
-      // range (or left out) t is replaced by 0 before any conversion, which would be undefined.
+      // floor(t) is within the key range when |t| <= limit (NaN is not); there, truncation and a correction
+      // below zero is floor (GCC's inline std::floor for SSE2 is several branches a call). Out of range (or
+      // left out) t is replaced by 0 before any conversion, which would be undefined.
       const double tx = p.x * inverse, ty = p.y * inverse, tz = p.z * inverse;
-      constexpr double kLow = -double(kKeyLimit), kHigh = double(kKeyLimit) + 1.0;
-      const bool inside = tx >= kLow && tx < kHigh && ty >= kLow && ty < kHigh && tz >= kLow && tz < kHigh;
+      constexpr double kLimit = kKeyLimit;
+      const bool inside = (std::abs(tx) <= kLimit) & (std::abs(ty) <= kLimit) & (std::abs(tz) <= kLimit);
       outside |= use && !inside;
       auto floorToInt = [inside](double t) {
         t = inside ? t : 0.0;
