@@ -315,8 +315,7 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
 // [B] Algorithm 2's adjacency: unites the object voxels (objectPoints > 0) within link voxels of each other
 // on every axis. Half of the neighbourhood suffices (each pair is seen from one side): the voxels above in
 // the same column, and the voxels within link in z of the columns ahead (dx > 0, or dx = 0 and dy > 0).
-// Columns are runs of the sorted voxels, found through the 2D column index (cell, the column at each cell or
-// -1; cellOf(column) its place), so no hashing is needed.
+// Columns are runs of the sorted voxels, so no hashing is needed.
 //
 // Per column its runs of object voxels, bottom up, each run's voxels at most link apart in z: a run is one
 // segment already (joined voxel to voxel as it is found), so columns are joined run to run. Two runs of
@@ -324,59 +323,70 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
 // overlap: a run's gaps are narrower than link, so the other run cannot fall between its voxels. A wall's
 // columns hold one run of tens of voxels each, which had been tried voxel against voxel.
 //
-// Its own function, so the run lists are gone before the segments' arrays are made (a KITTI frame's peak heap
-// 2.51 -> 2.37 times the input).
-template <typename CellOf>
+// The columns holding runs are in (x, y) order, so the neighbours ahead are found by walking them: the ones
+// after a column in its own row x up to y + link, and in each row x + dx (dx = 1 .. link) the ones from
+// y - link to y + link, from a cursor per row that only moves forward. It had read a dense index of every
+// cell of the cloud's box, which on a KITTI frame (396,000 cells for 20,000 columns) made the peak of the
+// segments' memory.
 void uniteAdjacentObjectVoxels(const std::vector<Column>& columns, const std::vector<Voxel>& voxels,
-                               const std::vector<std::uint32_t>& objectPoints,
-                               const std::vector<std::int32_t>& cell, std::int64_t height, std::int32_t link,
-                               CellOf cellOf, std::vector<std::uint32_t>& parent) {
-  std::vector<std::ptrdiff_t> ahead;
-  for (std::int64_t dx = 0; dx <= link; ++dx)
-    for (std::int64_t dy = -link; dy <= link; ++dy)
-      if (dx > 0 || dy > 0) ahead.push_back(std::ptrdiff_t(dx * height + dy));
+                               const std::vector<std::uint32_t>& objectPoints, std::int32_t link,
+                               std::vector<std::uint32_t>& parent) {
   struct ObjectRun {
     std::uint32_t first;     // its lowest voxel
     std::int32_t low, high;  // z range (voxels)
   };
+  struct ObjectColumn {
+    std::int32_t x, y;
+    std::uint32_t runs, runsEnd;  // its runs are objectRuns[runs .. runsEnd)
+  };
   std::vector<ObjectRun> objectRuns;
-  // Column k's runs are objectRuns[runsOfColumn[k] .. runsOfColumn[k + 1]).
-  std::vector<std::uint32_t> runsOfColumn(columns.size() + 1, 0);
+  std::vector<ObjectColumn> objectColumns;
   for (std::size_t k = 0; k < columns.size(); ++k) {
-    runsOfColumn[k] = std::uint32_t(objectRuns.size());
+    const std::uint32_t firstRun = std::uint32_t(objectRuns.size());
     const std::uint32_t end =
         k + 1 < columns.size() ? columns[k + 1].firstVoxel : std::uint32_t(voxels.size());
     for (std::uint32_t v = columns[k].firstVoxel; v < end; ++v) {
       if (!objectPoints[v]) continue;
       const std::int32_t z = voxels[v].key.z;
-      if (objectRuns.size() > runsOfColumn[k] && z - objectRuns.back().high <= link) {
+      if (objectRuns.size() > firstRun && z - objectRuns.back().high <= link) {
         objectRuns.back().high = z;
         unite(parent, objectRuns.back().first, v);
       } else {
         objectRuns.push_back({v, z, z});
       }
     }
+    if (objectRuns.size() > firstRun)
+      objectColumns.push_back({columns[k].x, columns[k].y, firstRun, std::uint32_t(objectRuns.size())});
   }
-  runsOfColumn[columns.size()] = std::uint32_t(objectRuns.size());
-  for (std::size_t k = 0; k < columns.size(); ++k) {
-    if (runsOfColumn[k] == runsOfColumn[k + 1]) continue;
-    const std::size_t at = cellOf(columns[k]);
-    for (const std::ptrdiff_t offset : ahead) {
-      const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
-      if (other < 0) continue;
-      // The condition is that [low, high + link] of the two overlap, and those ranges are disjoint and rising
-      // within a column (runs lie more than link apart): a merge finds every overlapping pair.
-      std::uint32_t i = runsOfColumn[k], j = runsOfColumn[std::size_t(other)];
-      const std::uint32_t iEnd = runsOfColumn[k + 1], jEnd = runsOfColumn[std::size_t(other) + 1];
-      while (i < iEnd && j < jEnd) {
-        const ObjectRun &mine = objectRuns[i], &theirs = objectRuns[j];
-        if (mine.high + link >= theirs.low && theirs.high + link >= mine.low)
-          unite(parent, mine.first, theirs.first);
-        if (mine.high < theirs.high)
-          ++i;
-        else
-          ++j;
-      }
+  // The condition is that [low, high + link] of the two overlap, and those ranges are disjoint and rising
+  // within a column (runs lie more than link apart): a merge finds every overlapping pair.
+  auto uniteRuns = [&](const ObjectColumn& a, const ObjectColumn& b) {
+    std::uint32_t i = a.runs, j = b.runs;
+    while (i < a.runsEnd && j < b.runsEnd) {
+      const ObjectRun &mine = objectRuns[i], &theirs = objectRuns[j];
+      if (mine.high + link >= theirs.low && theirs.high + link >= mine.low)
+        unite(parent, mine.first, theirs.first);
+      if (mine.high < theirs.high)
+        ++i;
+      else
+        ++j;
+    }
+  };
+  const std::size_t count = objectColumns.size();
+  auto inRow = [&](std::size_t b, std::int64_t x, std::int64_t highY) {
+    return b < count && objectColumns[b].x == x && objectColumns[b].y <= highY;
+  };
+  std::vector<std::size_t> cursor(std::size_t(link) + 1, 0);  // per row ahead (dx >= 1)
+  for (std::size_t a = 0; a < count; ++a) {
+    const ObjectColumn& c = objectColumns[a];
+    const std::int64_t lowY = std::int64_t(c.y) - link, highY = std::int64_t(c.y) + link;
+    for (std::size_t b = a + 1; inRow(b, c.x, highY); ++b) uniteRuns(c, objectColumns[b]);
+    for (std::int64_t dx = 1; dx <= link; ++dx) {
+      const std::int64_t x = std::int64_t(c.x) + dx;
+      std::size_t& b = cursor[std::size_t(dx)];
+      while (b < count && (objectColumns[b].x < x || (objectColumns[b].x == x && objectColumns[b].y < lowY)))
+        ++b;
+      for (std::size_t o = b; inRow(o, x, highY); ++o) uniteRuns(c, objectColumns[o]);
     }
   }
 }
@@ -452,9 +462,9 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     minY = std::min(minY, c.y);
     maxY = std::max(maxY, c.y);
   }
-  // Empty cells of border all round (link-radius, at least one), so the neighbours of a column's cell are
-  // always inside the index (offsets instead of coordinates and bounds checks in the sweeps below).
-  const std::int64_t border = std::max(1, params.linkRadius);
+  // Empty cells of border all round, so the 8 neighbours of a column's cell are always inside the index
+  // (offsets instead of coordinates and bounds checks in the sweeps below).
+  const std::int64_t border = 1;
   const std::int64_t width = std::int64_t(maxX) - minX + 1 + 2 * border,
                      height = std::int64_t(maxY) - minY + 1 + 2 * border;
   if (width * height > 400000000LL)  // also keeps cell indices within 32 bits
@@ -470,7 +480,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     for (std::size_t k = 0; k < columns.size(); ++k)
       cell[cellIndex(columns[k].x, columns[k].y)] = std::int32_t(k);
   };
-  buildCellIndex();
+  if (extractGround) buildCellIndex();  // what reads it: the partitions, the surface test and the edge band
   // The 8 neighbours in the order dy = -1..1, dx = -1..1.
   std::array<std::ptrdiff_t, 8> around{};
   {
@@ -746,13 +756,13 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     }
   }
 
+  std::vector<std::int32_t>().swap(cell);  // the segments walk the columns instead
+
   // [B] Algorithm 2: voxels holding non-ground points, overhangs included, joined by 26-adjacency
   // (link-radius 1; a larger radius links voxels up to that many voxels apart on each axis, for sparse data).
   std::vector<std::uint32_t> parent;
   resetUnionFind(parent, voxels.size());
-  uniteAdjacentObjectVoxels(
-      columns, voxels, objectPoints, cell, height, std::max(1, params.linkRadius),
-      [&](const Column& c) { return cellIndex(c.x, c.y); }, parent);
+  uniteAdjacentObjectVoxels(columns, voxels, objectPoints, std::max(1, params.linkRadius), parent);
   // Scan links join what voxel adjacency leaves apart on a surface seen at a grazing angle (scan_links.h).
   if (params.scanLinks.distance > 0 || params.scanLinks.lineDistance > 0) {
     std::vector<std::int32_t> group(n, -1);
