@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <type_traits>
 
@@ -19,6 +20,10 @@ void VoxelGrid::build(const PointCloud& cloud, double resolution, const std::vec
     throw UsageError("voxel resolution must be between 0.001 and 100 m, not " + std::to_string(resolution));
   resolution_ = resolution;
   const std::size_t n = cloud.size();
+  // Point, run and voxel indices are 32-bit (voxelOfPoint holds them signed).
+  if (n > std::size_t(std::numeric_limits<std::int32_t>::max()))
+    throw UsageError("the voxel grid takes at most 2^31 - 1 points, not " + std::to_string(n) +
+                     "; split the cloud");
   const double inverse = 1.0 / resolution;
   // Runs: stretches of consecutive points in one voxel. A scan visits each voxel in a few runs, so the runs
   // are sorted instead of the points. Each key is checked against the key range before anything depends on

@@ -25,7 +25,8 @@ struct Voxel {
 class VoxelGrid {
  public:
   // Voxelises the valid points (usable[i] != 0, or all valid points when usable is empty). Throws UsageError
-  // for a resolution outside 1 mm .. 100 m and when the cloud spans more voxels than the 21-bit keys hold.
+  // for a resolution outside 1 mm .. 100 m, when the cloud spans more voxels than the 21-bit keys hold, and
+  // for more than 2^31 - 1 points.
   void build(const PointCloud& cloud, double resolution, const std::vector<std::uint8_t>& usable = {});
 
   double resolution() const { return resolution_; }
