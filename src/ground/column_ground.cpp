@@ -26,50 +26,6 @@ struct Column {
   std::int32_t partition = -1;
 };
 
-// Walks over an array sorted by (x, y), such as the columns: moves cursor to the first element at or after
-// (x, y), and says whether element at lies in row x no farther than highY. A cursor per row only moves
-// forward while a walk visits the elements in order.
-template <typename Cell>
-void advanceTo(const std::vector<Cell>& sorted, std::size_t& cursor, std::int64_t x, std::int64_t y) {
-  while (cursor < sorted.size() && (sorted[cursor].x < x || (sorted[cursor].x == x && sorted[cursor].y < y)))
-    ++cursor;
-}
-template <typename Cell>
-bool inRowUpTo(const std::vector<Cell>& sorted, std::size_t at, std::int64_t x, std::int64_t highY) {
-  return at < sorted.size() && sorted[at].x == x && sorted[at].y <= highY;
-}
-
-// The 8 neighbours of each column in turn, from a walk over the columns with a cursor in each of the rows
-// x - 1 and x + 1, where a dense index of every cell of the cloud's box (396,000 cells for a KITTI frame's
-// 20,000 columns) had been built and read.
-class ColumnNeighbours {
- public:
-  explicit ColumnNeighbours(const std::vector<Column>& columns) : columns_(columns) {}
-  // Column k's neighbour at (x + dx, y + dy) as around[dy + 1][dx + 1] (-1: none; the centre is k itself).
-  // Calls must come in increasing k.
-  void of(std::size_t k, std::int32_t (&around)[3][3]) {
-    const Column& c = columns_[k];
-    fromRow(below_, std::int64_t(c.x) - 1, c.y, around, 0);
-    around[0][1] =
-        k > 0 && columns_[k - 1].x == c.x && columns_[k - 1].y == c.y - 1 ? std::int32_t(k - 1) : -1;
-    around[1][1] = std::int32_t(k);
-    around[2][1] =
-        inRowUpTo(columns_, k + 1, c.x, std::int64_t(c.y) + 1) ? std::int32_t(k + 1) : -1;  // y + 1
-    fromRow(above_, std::int64_t(c.x) + 1, c.y, around, 2);
-  }
-
- private:
-  // around[0 .. 2][dx] from row x at y - 1 .. y + 1.
-  void fromRow(std::size_t& cursor, std::int64_t x, std::int64_t y, std::int32_t (&around)[3][3], int dx) {
-    advanceTo(columns_, cursor, x, y - 1);
-    for (int dy = 0; dy < 3; ++dy) around[dy][dx] = -1;
-    for (std::size_t at = cursor; inRowUpTo(columns_, at, x, y + 1); ++at)
-      around[columns_[at].y - y + 1][dx] = std::int32_t(at);
-  }
-  const std::vector<Column>& columns_;
-  std::size_t below_ = 0, above_ = 0;
-};
-
 // The ground columns bucketed by blocks of kSize x kSize cells, for the nearest ground column to a cell: a
 // search ring by ring over blocks rather than cells, which on a frame with little ground (--fast) had
 // visited 16,000 empty cells for each segment.
@@ -416,16 +372,21 @@ void uniteAdjacentObjectVoxels(const std::vector<Column>& columns, const std::ve
         ++j;
     }
   };
+  const std::size_t count = objectColumns.size();
+  auto inRow = [&](std::size_t b, std::int64_t x, std::int64_t highY) {
+    return b < count && objectColumns[b].x == x && objectColumns[b].y <= highY;
+  };
   std::vector<std::size_t> cursor(std::size_t(link) + 1, 0);  // per row ahead (dx >= 1)
-  for (std::size_t a = 0; a < objectColumns.size(); ++a) {
+  for (std::size_t a = 0; a < count; ++a) {
     const ObjectColumn& c = objectColumns[a];
     const std::int64_t lowY = std::int64_t(c.y) - link, highY = std::int64_t(c.y) + link;
-    for (std::size_t b = a + 1; inRowUpTo(objectColumns, b, c.x, highY); ++b) uniteRuns(c, objectColumns[b]);
+    for (std::size_t b = a + 1; inRow(b, c.x, highY); ++b) uniteRuns(c, objectColumns[b]);
     for (std::int64_t dx = 1; dx <= link; ++dx) {
       const std::int64_t x = std::int64_t(c.x) + dx;
-      advanceTo(objectColumns, cursor[std::size_t(dx)], x, lowY);
-      for (std::size_t o = cursor[std::size_t(dx)]; inRowUpTo(objectColumns, o, x, highY); ++o)
-        uniteRuns(c, objectColumns[o]);
+      std::size_t& b = cursor[std::size_t(dx)];
+      while (b < count && (objectColumns[b].x < x || (objectColumns[b].x == x && objectColumns[b].y < lowY)))
+        ++b;
+      for (std::size_t o = b; inRow(o, x, highY); ++o) uniteRuns(c, objectColumns[o]);
     }
   }
 }
@@ -493,8 +454,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   }
   result.stats.columns = columns.size();
 
-  // The cells of the columns' bounding box, numbered x-major: the join's sweep runs over them, and the
-  // surface test reads a dense index of them.
+  // A dense 2D index of the columns over their bounding box.
   std::int32_t minX = columns[0].x, maxX = minX, minY = columns[0].y, maxY = minY;
   for (const auto& c : columns) {
     minX = std::min(minX, c.x);
@@ -514,7 +474,13 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   auto cellIndex = [&](std::int64_t x, std::int64_t y) {
     return std::size_t((x - minX + border) * height + (y - minY + border));
   };
-
+  std::vector<std::int32_t> cell;
+  auto buildCellIndex = [&] {
+    cell.assign(cells, -1);
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      cell[cellIndex(columns[k].x, columns[k].y)] = std::int32_t(k);
+  };
+  if (extractGround) buildCellIndex();  // what reads it: the partitions, the surface test and the edge band
   // The 8 neighbours in the order dy = -1..1, dx = -1..1.
   std::array<std::ptrdiff_t, 8> around{};
   {
@@ -531,21 +497,21 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   if (extractGround) {
     std::vector<std::uint32_t> parent;
     resetUnionFind(parent, columns.size());
-    // Per column, one place up (place 0: no column, the walk's -1), its elevation if flat and NaN if not,
+    const std::array<std::ptrdiff_t, 4> aheadCells = {1, height - 1, height, height + 1};
+    // Per column, one place up (place 0: no column, as the index's -1), its elevation if flat and NaN if not,
     // which fails the test below: one load and one branch a neighbour.
     std::vector<float> flatElevationOfPlace(columns.size() + 1, std::numeric_limits<float>::quiet_NaN());
     for (std::size_t k = 0; k < columns.size(); ++k)
       if (columns[k].flat) flatElevationOfPlace[k + 1] = columns[k].elevation;
-    ColumnNeighbours neighbours(columns);
-    std::int32_t around3[3][3];
     for (std::size_t k = 0; k < columns.size(); ++k) {
       const Column& c = columns[k];
       if (!c.flat) continue;
-      neighbours.of(k, around3);
-      // The half ahead: (x, y + 1), then (x + 1, y - 1 .. y + 1).
-      for (const std::int32_t other : {around3[2][1], around3[0][2], around3[1][2], around3[2][2]})
+      const std::size_t at = cellIndex(c.x, c.y);
+      for (const std::ptrdiff_t offset : aheadCells) {
+        const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
         if (std::abs(flatElevationOfPlace[std::size_t(other + 1)] - c.elevation) < params.heightThreshold)
           unite(parent, std::uint32_t(k), std::uint32_t(other));
+      }
     }
     for (std::size_t k = 0; k < columns.size(); ++k) {
       if (!columns[k].flat) continue;
@@ -602,13 +568,16 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       std::vector<std::uint32_t> columnCell(columns.size());
       for (std::size_t k = 0; k < columns.size(); ++k)
         columnCell[k] = std::uint32_t(cellIndex(columns[k].x, columns[k].y));
-      // The sweep finds columns through columnCell, and there is no dense column index beside its own
-      // per-cell arrays (the peak of a spinning frame's memory: KITTI's 396,000 cells for 20,000 columns).
+      // The sweep finds columns through columnCell, so the column index is let go meanwhile: the sweep's
+      // own per-cell arrays are the peak of a spinning frame's memory (KITTI: 396,000 cells for 20,000
+      // columns).
+      std::vector<std::int32_t>().swap(cell);
       result.stats.joinedPartitions = joinPartitionsNearestFirst(
           columns, columnCell, cells, width, height, border, around, partitionSize.size(),
           params.heightThreshold, std::int32_t(std::ceil(params.joinMaxGap / params.resolution)),
           std::int32_t(std::ceil(params.joinSlopeRadius / params.resolution)), offsetX, offsetY,
           groundPartition);
+      buildCellIndex();
     }
   }
 
@@ -623,10 +592,6 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   // (the shrubs it removed no longer lift the planes of their neighbours), to a fixed point or
   // surface-passes.
   if (params.surfaceTolerance > 0 && extractGround) {
-    // Its windows span surface-radius: the column at each cell of the box, or -1.
-    std::vector<std::int32_t> cell(cells, -1);
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      cell[cellIndex(columns[k].x, columns[k].y)] = std::int32_t(k);
     const int reach = int(std::ceil(params.surfaceRadius / params.resolution));
     std::vector<std::uint8_t> demoted(columns.size(), 0);
     // Each ground column's height above the plane through the others (NaN: too few of them for a plane).
@@ -750,21 +715,17 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
           groundElevationOfPlace[k + 1] = columns[k].elevation;
           groundPlace[k + 1] = 1;
         }
-      ColumnNeighbours neighbours(columns);
-      std::int32_t around3[3][3];
       for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
         if (groundColumn[columnIndex]) continue;
         const Column& c = columns[columnIndex];
         double sum = 0;  // adding 0 for the others leaves it exactly as the ground columns' sum
         int count = 0;
-        neighbours.of(columnIndex, around3);
-        for (int dy = 0; dy < 3; ++dy)  // in the sweeps' neighbour order: dy, then dx
-          for (int dx = 0; dx < 3; ++dx) {
-            if (dx == 1 && dy == 1) continue;
-            const std::size_t place = std::size_t(around3[dy][dx] + 1);
-            sum += groundElevationOfPlace[place];
-            count += groundPlace[place];
-          }
+        const std::size_t at = cellIndex(c.x, c.y);
+        for (const std::ptrdiff_t offset : around) {  // the border keeps them inside the index
+          const std::size_t place = std::size_t(cell[std::size_t(std::ptrdiff_t(at) + offset)] + 1);
+          sum += groundElevationOfPlace[place];
+          count += groundPlace[place];
+        }
         if (count == 0) continue;
         // Only where the column's lowest run starts at that ground (its first voxel holds it, or the one
         // above does): a column whose run starts lower stands beside a "ground" column on an object (a
@@ -794,6 +755,8 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
       }
     }
   }
+
+  std::vector<std::int32_t>().swap(cell);  // the segments walk the columns instead
 
   // [B] Algorithm 2: voxels holding non-ground points, overhangs included, joined by 26-adjacency
   // (link-radius 1; a larger radius links voxels up to that many voxels apart on each axis, for sparse data).
