@@ -376,14 +376,14 @@ void uniteAdjacentObjectVoxels(const std::vector<Column>& columns, const std::ve
   auto inRow = [&](std::size_t b, std::int64_t x, std::int64_t highY) {
     return b < count && objectColumns[b].x == x && objectColumns[b].y <= highY;
   };
-  std::vector<std::size_t> cursor(std::size_t(link) + 1, 0);  // per row ahead (dx >= 1)
+  std::vector<std::size_t> cursor(std::size_t(link), 0);  // per row ahead: cursor[dx - 1]
   for (std::size_t a = 0; a < count; ++a) {
     const ObjectColumn& c = objectColumns[a];
     const std::int64_t lowY = std::int64_t(c.y) - link, highY = std::int64_t(c.y) + link;
     for (std::size_t b = a + 1; inRow(b, c.x, highY); ++b) uniteRuns(c, objectColumns[b]);
     for (std::int64_t dx = 1; dx <= link; ++dx) {
       const std::int64_t x = std::int64_t(c.x) + dx;
-      std::size_t& b = cursor[std::size_t(dx)];
+      std::size_t& b = cursor[std::size_t(dx - 1)];
       while (b < count && (objectColumns[b].x < x || (objectColumns[b].x == x && objectColumns[b].y < lowY)))
         ++b;
       for (std::size_t o = b; inRow(o, x, highY); ++o) uniteRuns(c, objectColumns[o]);
