@@ -18,6 +18,7 @@
 #include "ground/column_ground.h"
 #include "ground/range_ground.h"
 #include "ground/ring_links.h"
+#include "ground/scan_segmenter.h"
 #include "io/cloud_io.h"
 #include "peers/cloth_simulation_filter.h"
 #include "sim/lidar_sim.h"
@@ -191,54 +192,36 @@ void BM_SieveColumnsKitti(benchmark::State& s) {
 void BM_SieveColumnsKittiFast(benchmark::State& s) {  // [B]'s fast mode: no nearest-first joining
   columns(s, kittiFrame(), true);
 }
-// The hdl64e preset's `sieve segment` values: link radius 2, ring and shadow links.
-struct Hdl64eSegment {
-  sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
-  sieve::ColumnGroundParams params;
-  sieve::RingLinkParams ring;
-  Hdl64eSegment() {
-    params.linkRadius = 2;
-    ring.distance = 1.5;
-    ring.shadowDistance = 3;
-  }
-};
+// The hdl64e preset's `sieve segment` values: link radius 2, ring and shadow links, and its range ground's
+// grazing face test.
+sieve::ScanSegmentationParams hdl64eSegmentation(bool onRangeGround) {
+  sieve::ScanSegmentationParams p;
+  p.groundMethod = onRangeGround ? "range" : "column";
+  p.columns.linkRadius = 2;
+  p.ringLinks.distance = 1.5;
+  p.ringLinks.shadowDistance = 3;
+  p.rangeGround.grazingFaceSlopeDeg = 45;
+  return p;
+}
 
-// `sieve segment` on a KITTI frame with the hdl64e preset, on the range image's ground (ground-method auto:
-// the range ground with the preset's grazing face test, ring links on its image, then the voxel segments of
-// the other points) or on the voxel columns' (column: the ring links' own range image, then Algorithm 1 and
-// 2).
+// `sieve segment` on a KITTI frame with the hdl64e preset (the library call both `segment` and `map` make), on
+// the range image's ground (ground-method auto: the range ground with the preset's grazing face test, ring
+// links on its image, then the voxel segments of the other points) or on the voxel columns' (column: the ring
+// links' own range image, then Algorithm 1 and 2).
 void segmentKitti(benchmark::State& state, bool onRangeGround) {
   const auto& cloud = kittiFrame();
   if (cloud.empty()) {
     state.SkipWithError("input not found");
     return;
   }
-  const Hdl64eSegment preset;
-  const auto& [sensor, params, ring] = preset;
-  sieve::RangeGroundParams groundParams;
-  groundParams.grazingFaceSlopeDeg = 45;  // the hdl64e preset's
-  sieve::RangeGroundSegmenter ground(groundParams);
-  sieve::RingLinkScratch scratch;
-  sieve::ScanOrganisation organisation;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-  std::vector<std::uint8_t> classes;
+  sieve::ScanSegmenter segmenter(hdl64eSegmentation(onRangeGround), sieve::loadSensorPreset("hdl64e"));
   sieve::ColumnGroundResult result;
   for (auto _ : state) {
-    links.clear();
-    sieve::organiseScan(cloud, sensor, "bench", organisation);
-    if (onRangeGround) {
-      ground.classify(cloud, organisation, sensor, classes);
-      sieve::findRingLinks(cloud, ground.image(), sensor, ring, scratch, links);
-      sieve::segmentByColumns(cloud, params, result, &links, &classes);
-    } else {
-      sieve::findRingLinks(cloud, organisation, sensor, ring, scratch, links);
-      sieve::segmentByColumns(cloud, params, result, &links);
-    }
+    segmenter.segment(cloud, "bench", result);
     benchmark::DoNotOptimize(result.segment.data());
   }
   state.counters["points"] = double(cloud.size());
   state.counters["segments"] = double(result.stats.segments);
-  state.counters["links"] = double(links.size());
 }
 void BM_SieveColumnsKittiRingLinks(benchmark::State& s) {
   segmentKitti(s, false);

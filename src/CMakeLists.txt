@@ -6,12 +6,14 @@ add_library(sieve_lib
   core/log.cpp
   core/plane_fit.cpp
   core/point_cloud.cpp
+  core/rigid_transform.cpp
   core/timing.cpp
   eval/evaluate.cpp
   eval/metrics.cpp
   ground/break_points.cpp
   ground/column_ground.cpp
   ground/scan_links.cpp
+  ground/scan_segmenter.cpp
   ground/line_runs.cpp
   ground/ring_links.cpp
   ground/elevation_maps.cpp
@@ -30,6 +32,7 @@ add_library(sieve_lib
   io/ply.cpp
   io/poses.cpp
   io/scan_source.cpp
+  io/segment_set.cpp
   io/text.cpp
   io/xyz.cpp
   range/range_image.cpp

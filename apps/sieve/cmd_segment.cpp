@@ -15,7 +15,9 @@
 #include "ground/column_ground.h"
 #include "ground/range_ground.h"
 #include "ground/ring_links.h"
+#include "ground/scan_segmenter.h"
 #include "io/scan_source.h"
+#include "io/segment_set.h"
 
 namespace sieve::cli {
 
@@ -24,111 +26,19 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SegmentOptions {
-  std::string input, output, segmentsDir, truth, groundMethod = "auto";
+  std::string input, output, segmentsDir, truth;
   io::ReadOptions read;
-  ColumnGroundParams params;
-  RingLinkParams ringLinks;
-  RangeGroundParams rangeGround;  // --ground-method range
+  ScanSegmentationParams segmentation;
 };
 
-std::string number(double v, int decimals = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
-// The class names of a segment set (design.md §7) for the truth classes that have one.
-std::string segmentSetClass(std::uint8_t asprs) {
-  switch (asprs) {
-    case 64:
-      return "car";
-    case 65:
-      return "pole";
-    case 5:
-      return "tree";
-    case 6:
-      return "wall";
-    case 66:
-      return "pedestrian";
-    case 67:
-      return "other";
-    default:
-      return "";
-  }
-}
-
+// OUT.segments.csv and OUT.segments.json beside the labelled cloud.
 void writeSegmentTables(const std::string& stem, const PointCloud& cloud, const ColumnGroundResult& r) {
-  std::string csv =
-      "segment,points,centroid_x,centroid_y,centroid_z,eigen_1,eigen_2,eigen_3,min_x,min_y,min_z,max_x,max_y,"
-      "max_z,ground_z,height_above_ground\n";
-  std::string json = "{\"origin\": [" + number(cloud.origin[0], 3) + ", " + number(cloud.origin[1], 3) +
-                     ", " + number(cloud.origin[2], 3) + "], \"segments\": [";
-  for (std::size_t k = 0; k < r.segments.size(); ++k) {
-    const auto& s = r.segments[k];
-    csv += std::to_string(s.id) + "," + std::to_string(s.points);
-    for (double v : s.centroid) csv += "," + number(v);
-    for (double v : s.eigenvalues) csv += "," + number(v, 6);
-    for (double v : s.boundsMin) csv += "," + number(v);
-    for (double v : s.boundsMax) csv += "," + number(v);
-    csv += "," + number(s.groundZ) + "," + number(s.heightAboveGround) + "\n";
-    json += std::string(k ? ", " : "") + "{\"segment\": " + std::to_string(s.id) +
-            ", \"points\": " + std::to_string(s.points) + ", \"centroid\": [" + number(s.centroid[0]) + ", " +
-            number(s.centroid[1]) + ", " + number(s.centroid[2]) + "], \"eigenvalues\": [" +
-            number(s.eigenvalues[0], 6) + ", " + number(s.eigenvalues[1], 6) + ", " +
-            number(s.eigenvalues[2], 6) + "], \"min\": [" + number(s.boundsMin[0]) + ", " +
-            number(s.boundsMin[1]) + ", " + number(s.boundsMin[2]) + "], \"max\": [" +
-            number(s.boundsMax[0]) + ", " + number(s.boundsMax[1]) + ", " + number(s.boundsMax[2]) +
-            "], \"ground_z\": " + number(s.groundZ) +
-            ", \"height_above_ground\": " + number(s.heightAboveGround) + "}";
-  }
-  json += "]}\n";
   AtomicFile c(stem + ".segments.csv");
-  c.write(csv);
+  c.write(io::segmentTableCsv(r.segments, nullptr));
   c.commit();
   AtomicFile j(stem + ".segments.json");
-  j.write(json);
+  j.write(io::segmentTableJson(cloud.origin, r.segments));
   j.commit();
-}
-
-void writeSegmentSet(const std::string& dir, const PointCloud& cloud, const ColumnGroundResult& r,
-                     const std::vector<std::uint32_t>* labels) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir, ec)) throw InputError(dir, "cannot create the segment folder");
-  std::vector<PointCloud> parts(r.segments.size());
-  std::vector<std::map<std::uint8_t, std::size_t>> votes(r.segments.size());
-  for (auto& p : parts) {
-    p.origin = cloud.origin;
-    if (!cloud.intensity.empty()) p.intensity.reserve(16);
-  }
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const std::uint32_t id = r.segment[i];
-    if (!id) continue;
-    PointCloud& p = parts[id - 1];
-    p.points.push_back(cloud.points[i]);
-    if (!cloud.intensity.empty()) p.intensity.push_back(cloud.intensity[i]);
-    if (labels) ++votes[id - 1][asprsFromSemanticKitti(std::uint16_t((*labels)[i] & 0xFFFF))];
-  }
-  std::string csv = "file,class,segment,ground_z\n";
-  for (std::size_t k = 0; k < parts.size(); ++k) {
-    char name[32];
-    std::snprintf(name, sizeof name, "segment_%06u.ply", r.segments[k].id);
-    io::writeCloud(parts[k], (fs::path(dir) / name).string());
-    std::string cls;
-    if (labels) {
-      std::size_t best = 0;
-      for (const auto& [c, count] : votes[k])
-        if (count > best) {
-          best = count;
-          cls = segmentSetClass(c);
-        }
-    }
-    csv += std::string(name) + "," + cls + "," + std::to_string(r.segments[k].id) + "," +
-           number(cloud.origin[2] + r.segments[k].groundZ) + "\n";
-  }
-  AtomicFile file((fs::path(dir) / "labels.csv").string());
-  file.write(csv);
-  file.commit();
 }
 
 }  // namespace
@@ -249,45 +159,45 @@ CommandSpec segmentCommand() {
                        "Also write each segment as its own PLY plus labels.csv");
         app.add_option("--truth", o->truth,
                        "SemanticKITTI .label of the input: fills the class of labels.csv");
-        app.add_option("--ground-method", o->groundMethod,
+        app.add_option("--ground-method", o->segmentation.groundMethod,
                        "Ground under the segments: range (the range image's, [A]: spinning sensors), column "
                        "([B]'s voxel columns), or auto (range when a spinning sensor's preset applies, named "
                        "or detected, and the scan has its rings; else column)")
             ->check(CLI::IsMember({"auto", "range", "column"}))
             ->capture_default_str();
-        addColumnOptions(app, o->params, true);
-        addRangeGroundOptions(app, o->rangeGround);
-        app.add_option("--ring-link-distance", o->ringLinks.distance,
+        addColumnOptions(app, o->segmentation.columns, true);
+        addRangeGroundOptions(app, o->segmentation.rangeGround);
+        app.add_option("--ring-link-distance", o->segmentation.ringLinks.distance,
                        "m: spinning sensors: range-image neighbours this near that pass the angle test join "
                        "(0: off)")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
-        app.add_option("--ring-link-beam-gap-factor", o->ringLinks.beamGapFactor,
+        app.add_option("--ring-link-beam-gap-factor", o->segmentation.ringLinks.beamGapFactor,
                        "Spinning sensors: across the rings a link may also reach this times the gap between "
                        "the two beams on a vertical surface at the pair's range (0: off)")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
         app.add_option(
-               "--ring-link-setback", o->ringLinks.setback,
+               "--ring-link-setback", o->segmentation.ringLinks.setback,
                "m: spinning sensors: ring neighbours across the rings join when the upper one lies at "
                "most this much farther on a run along its ring no wider than the lower one's (0: off)")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
-        app.add_option("--shadow-link-distance", o->ringLinks.shadowDistance,
+        app.add_option("--shadow-link-distance", o->segmentation.ringLinks.shadowDistance,
                        "m: spinning sensors: the two sides of an object's shadow on a ring this near that "
                        "pass the angle test join (0: off)")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
-        app.add_option("--ring-link-angle", o->ringLinks.angleDeg,
+        app.add_option("--ring-link-angle", o->segmentation.ringLinks.angleDeg,
                        "deg: depth_clustering's theta for ring links")
             ->check(CLI::Range(0.1, 89.0))
             ->capture_default_str();
-        app.add_option("--ring-link-collinear-tolerance", o->ringLinks.collinearTolerance,
+        app.add_option("--ring-link-collinear-tolerance", o->segmentation.ringLinks.collinearTolerance,
                        "m: ring neighbours that fail the angle test join when they and the returns beside "
                        "them lie on one evenly spaced line within this (0: off)")
             ->check(CLI::Range(0.0, 10.0))
             ->capture_default_str();
-        app.add_option("--ring-link-spacing-ratio", o->ringLinks.spacingRatio,
+        app.add_option("--ring-link-spacing-ratio", o->segmentation.ringLinks.spacingRatio,
                        "Most uneven spacing of such a line")
             ->check(CLI::Range(1.0, 100.0))
             ->capture_default_str();
@@ -301,68 +211,16 @@ CommandSpec segmentCommand() {
             throw UsageError("--truth labels one scan; " + o->input + " holds many");
           const auto files = expandInputs({o->input});
           if (many) fs::create_directories(o->output, ec);
-          if (o->params.noGround && o->groundMethod == "range")
+          if (o->segmentation.columns.noGround && o->segmentation.groundMethod == "range")
             throw UsageError("--no-ground clusters every point; it takes no --ground-method range");
           applySensorToRead(context, o->read);
-          applySensorToColumns(context, o->params);
           io::ScanSource source(files, o->read);
           io::ScanItem item;
           ColumnGroundResult result;
-          // Without --sensor, the preset the first scan fits (a spinning sensor's rings; a station or a map
-          // fits none) brings its [segment] values, as --sensor would (the command line and a config file
-          // still win). Ring links need the scan's rings.
-          std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
-          RingLinkScratch scratch;
-          ScanOrganisation organisation;
-          std::optional<SensorModel> detected;
-          bool detectionDone = context.sensor.has_value();
-          auto detect = [&](const PointCloud& cloud, const std::string& file) {
-            detectionDone = true;
-            detected = detectSensorPreset(cloud, file, *command, "segment");
-            if (detected) o->params.scanLinks.origin = detected->extrinsicTranslation;
-          };
-          // Built at the first scan that needs it, once the detected preset's values are in; the ring links
-          // use the same graph limits.
-          std::optional<RangeGroundSegmenter> rangeGround;
-          std::vector<std::uint8_t> rangeClasses;
-          // The scan's rings, when a spinning sensor's preset applies and they can be found.
-          auto organise = [&](const PointCloud& cloud, const std::string& file) -> const SensorModel* {
-            const SensorModel* sensor = context.sensor ? &*context.sensor : detected ? &*detected : nullptr;
-            if (!sensor || sensor->rings <= 0) {
-              logDebug(file + ": no spinning sensor's preset fits, so no rings");
-              return nullptr;
-            }
-            try {
-              organiseScan(cloud, *sensor, file, organisation);
-            } catch (const UsageError&) {
-              logDebug(file + ": no ring structure");
-              return nullptr;
-            }
-            return sensor;
-          };
-          auto segmentScan = [&](const PointCloud& cloud, const std::string& file) {
-            const bool wantsLinks = o->ringLinks.distance > 0 || o->ringLinks.shadowDistance > 0;
-            const SensorModel* sensor =
-                wantsLinks || o->groundMethod != "column" ? organise(cloud, file) : nullptr;
-            if (o->groundMethod == "range" && !sensor)
-              throw UsageError(file +
-                               ": --ground-method range needs a spinning sensor's rings; give --sensor "
-                               "NAME|FILE, or use --ground-method column");
-            // --no-ground clusters every point: no ground method runs.
-            const bool byRange = sensor && o->groundMethod != "column" && !o->params.noGround;
-            o->ringLinks.image = o->rangeGround.image;
-            if (byRange) {
-              if (!rangeGround) rangeGround.emplace(o->rangeGround);
-              rangeGround->classify(cloud, organisation, *sensor, rangeClasses);
-              // The ground's own range image serves the ring links.
-              findRingLinks(cloud, rangeGround->image(), *sensor, o->ringLinks, scratch, links);
-              segmentByColumns(cloud, o->params, result, &links, &rangeClasses);
-              return;
-            }
-            if (sensor && wantsLinks)
-              findRingLinks(cloud, organisation, *sensor, o->ringLinks, scratch, links);
-            segmentByColumns(cloud, o->params, result, &links);
-          };
+          // Built at the first scan: without --sensor, the preset that scan fits (a spinning sensor's rings;
+          // a station or a map fits none) brings its [segment] values first, as --sensor would (the command
+          // line and a config file still win).
+          std::optional<ScanSegmenter> segmenter;
           for (;;) {
             {
               ScopedStage stage(context.timing, "read");
@@ -374,9 +232,12 @@ CommandSpec segmentCommand() {
             const auto start = std::chrono::steady_clock::now();
             {
               ScopedStage stage(context.timing, "segment");
-              links.clear();
-              if (!detectionDone) detect(cloud, item.source);
-              segmentScan(cloud, item.source);
+              if (!segmenter) {
+                std::optional<SensorModel> sensor = context.sensor;
+                if (!sensor) sensor = detectSensorPreset(cloud, item.source, *command, "segment");
+                segmenter.emplace(o->segmentation, sensor);
+              }
+              segmenter->segment(cloud, item.source, result);
             }
             context.timing.frameMilliseconds.push_back(
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
@@ -387,16 +248,25 @@ CommandSpec segmentCommand() {
             io::writeCloud(io::labelledOutput(cloud, result.classification, result.segment), output);
             const fs::path stem = fs::path(output).parent_path() / fs::path(output).stem();
             writeSegmentTables(stem.string(), cloud, result);
-            if (!o->segmentsDir.empty())
-              writeSegmentSet(many ? (fs::path(o->segmentsDir) / item.name).string() : o->segmentsDir, cloud,
-                              result, labels.empty() ? nullptr : &labels);
+            if (!o->segmentsDir.empty()) {
+              std::vector<std::string> classes;
+              if (!labels.empty()) {
+                std::vector<std::uint8_t> truth(labels.size());
+                for (std::size_t i = 0; i < labels.size(); ++i)
+                  truth[i] = asprsFromSemanticKitti(std::uint16_t(labels[i] & 0xFFFF));
+                classes = io::majorityClasses(result.segment, result.segments, truth);
+              }
+              io::writeSegmentSet(many ? (fs::path(o->segmentsDir) / item.name).string() : o->segmentsDir, cloud,
+                                  result.segment, result.segments, classes);
+            }
             const auto& s = result.stats;
             logDebug(item.source + " " + item.name + ": " + std::to_string(s.voxels) + " voxels, " +
                      std::to_string(s.columns) + " columns (" + std::to_string(s.flatColumns) + " flat, " +
                      std::to_string(s.partitions) + " partitions, " + std::to_string(s.joinedPartitions) +
                      " joined), " + std::to_string(s.groundPoints) + " ground points, " +
                      std::to_string(s.segments) + " segments");
-            if (o->params.scanLinks.distance > 0 || o->params.scanLinks.lineDistance > 0) {
+            const ScanLinkParams& scanLinks = segmenter->params().columns.scanLinks;
+            if (scanLinks.distance > 0 || scanLinks.lineDistance > 0) {
               char line[200];
               std::snprintf(
                   line, sizeof line,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../core/point_cloud.h"
+#include "../core/segments.h"
 #include "scan_links.h"
 
 namespace sieve {
@@ -49,16 +50,6 @@ struct ColumnGroundParams {
   // Links between neighbours in a single station's scan grid, besides voxel adjacency (scan_links.h; off
   // unless scan-link-distance or scan-link-line-distance > 0; origin = the sensor's extrinsic-translation).
   ScanLinkParams scanLinks;
-};
-
-struct SegmentSummary {
-  std::uint32_t id = 0;
-  std::size_t points = 0;
-  std::array<double, 3> centroid{0, 0, 0};
-  std::array<double, 3> eigenvalues{0, 0, 0};  // of the covariance, descending (m^2)
-  std::array<double, 3> boundsMin{0, 0, 0}, boundsMax{0, 0, 0};
-  double heightAboveGround = 0;  // m, top of the segment above the ground elevation under its centroid
-  double groundZ = 0;            // m, that ground elevation
 };
 
 struct ColumnGroundStats {

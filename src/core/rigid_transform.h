@@ -1,0 +1,44 @@
+// A rigid motion in double precision, and moving a cloud with it while keeping its double origin (design.md
+// §1: coordinates are float32 relative to a double origin, so a UTM-sized map keeps millimetres).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+
+#include "point_cloud.h"
+
+namespace sieve {
+
+// x' = rotation * x + translation. Poses are sensor-to-map transforms of this kind (design.md §5).
+struct RigidTransform {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+
+  static RigidTransform fromMatrix(const Eigen::Matrix4d& m);
+  Eigen::Matrix4d matrix() const;
+
+  Eigen::Vector3d operator*(const Eigen::Vector3d& p) const { return rotation * p + translation; }
+  RigidTransform operator*(const RigidTransform& o) const;
+  RigidTransform inverse() const;
+
+  // The twist (v, w): translation part v (m), rotation vector w (rad), of the screw motion that this
+  // transform completes in unit time; exp is its inverse. exp(s * log()) is the motion after the fraction s,
+  // the constant-velocity model of deskewing.
+  Eigen::Matrix<double, 6, 1> log() const;
+  static RigidTransform exp(const Eigen::Matrix<double, 6, 1>& twist);
+  RigidTransform scaled(double fraction) const { return exp(fraction * log()); }
+
+  double angleRad() const;  // rotation angle, 0..pi
+  double distance() const { return translation.norm(); }
+};
+
+// A cloud's points in absolute coordinates of their frame are origin + p. Moved by `transform` and written
+// relative to `targetOrigin`, each point becomes R p + (R origin + t - targetOrigin), computed in double and
+// rounded once to float. Invalid points (NaN, padding) stay as they are. `out` may be `in`.
+void transformPoints(const PointCloud& in, const RigidTransform& transform,
+                     const std::array<double, 3>& targetOrigin, std::vector<Point3f>& out);
+// The whole cloud moved: every attribute kept, origin = targetOrigin.
+PointCloud transformedCloud(const PointCloud& in, const RigidTransform& transform,
+                            const std::array<double, 3>& targetOrigin);
+
+}  // namespace sieve

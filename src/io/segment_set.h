@@ -1,0 +1,39 @@
+// Segment tables and segment sets (design.md §7): what `sieve segment` writes beside a cloud and `sieve map`
+// into its map folder, and what classification reads.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "../core/point_cloud.h"
+#include "../core/segments.h"
+
+namespace sieve::io {
+
+// The class name a segment set uses for an ASPRS code (car, pole, tree, wall, pedestrian, other); empty for
+// codes that name no object class (ground, unclassified, ...).
+std::string segmentSetClassName(std::uint8_t asprsCode);
+
+// One row per segment: segment,[class,]points,centroid_x,centroid_y,centroid_z,eigen_1,eigen_2,eigen_3,
+// min_x,min_y,min_z,max_x,max_y,max_z,ground_z,height_above_ground (m, relative to the cloud's origin).
+// classes: one name per segment (may be empty strings) for the map folder's table, or nullptr for the table
+// without a class column.
+std::string segmentTableCsv(const std::vector<SegmentSummary>& segments, const std::vector<std::string>* classes);
+// The same as JSON, with the origin the coordinates are relative to.
+std::string segmentTableJson(const std::array<double, 3>& origin, const std::vector<SegmentSummary>& segments);
+
+// The majority class name (segmentSetClassName) of each segment's points under per-point ASPRS truth codes.
+std::vector<std::string> majorityClasses(const std::vector<std::uint32_t>& segmentOfPoint,
+                                         const std::vector<SegmentSummary>& segments,
+                                         const std::vector<std::uint8_t>& truthClasses);
+
+// A segment set in `dir` (created): segment_NNNNNN.ply per segment (its points and intensities in the cloud's
+// coordinates and origin) and labels.csv (file,class,segment,ground_z; ground_z absolute). classes: one per
+// segment, or empty for an unlabelled set.
+void writeSegmentSet(const std::string& dir, const PointCloud& cloud,
+                     const std::vector<std::uint32_t>& segmentOfPoint, const std::vector<SegmentSummary>& segments,
+                     const std::vector<std::string>& classes);
+
+}  // namespace sieve::io
