@@ -10,6 +10,9 @@ add_library(sieve_lib
   core/timing.cpp
   eval/evaluate.cpp
   eval/metrics.cpp
+  mapping/accumulated_map.cpp
+  mapping/map_folder.cpp
+  mapping/map_pipeline.cpp
   ground/break_points.cpp
   ground/column_ground.cpp
   ground/scan_links.cpp
@@ -31,12 +34,18 @@ add_library(sieve_lib
   io/pcd.cpp
   io/ply.cpp
   io/poses.cpp
+  io/ptx.cpp
   io/scan_source.cpp
   io/segment_set.cpp
   io/text.cpp
   io/xyz.cpp
   range/range_image.cpp
   range/scan_structure.cpp
+  registration/icp.cpp
+  registration/local_map.cpp
+  registration/scan_registration.cpp
+  registration/station_registration.cpp
+  registration/surface_points.cpp
   sim/lidar_sim.cpp
   voxel/voxel_grid.cpp
   sim/ray_caster.cpp

@@ -22,6 +22,7 @@ add_executable(sieve_tests
   io/real_data_test.cpp
   io/roundtrip_test.cpp
   range/scan_structure_test.cpp
+  registration/icp_test.cpp
   sim/simulator_test.cpp
   velodyne/velodyne_test.cpp
   voxel/voxel_grid_test.cpp

@@ -8,6 +8,7 @@ add_executable(sieve
   cmd_evaluate.cpp
   cmd_ground.cpp
   cmd_segment.cpp
+  cmd_map.cpp
 )
 target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
 target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")

@@ -3,9 +3,11 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
 #include "range/scan_structure.h"
@@ -18,10 +20,11 @@ CommandSpec simulateCommand();
 CommandSpec evaluateCommand();
 CommandSpec groundCommand();
 CommandSpec segmentCommand();
+CommandSpec mapCommand();
 
 std::vector<CommandSpec> allCommands() {
-  return {infoCommand(),   convertCommand(), simulateCommand(),
-          groundCommand(), segmentCommand(), evaluateCommand()};
+  return {infoCommand(),    convertCommand(), simulateCommand(), groundCommand(),
+          segmentCommand(), mapCommand(),     evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {
@@ -182,9 +185,17 @@ void applyPresetTable(CLI::App& command, const std::string& commandPath, const S
         throw UsageError(preset.sourcePath + ": unknown key '" + key + "' in [" + commandPath + "]");
       setIfUnset(*option, value, preset.sourcePath, key);
     }
-  // `segment` grounds a spinning sensor's scans by the range image: the preset's range-ground keys of its
-  // [ground] table reach it too (after its own [segment] keys, which win).
-  if (commandPath != "segment") return;
+  // `map` segments each scan as `segment` does: the preset's [segment] keys reach it (after its own [map]
+  // keys, which win).
+  if (commandPath == "map") {
+    auto segment = preset.methodTables.find("segment");
+    if (segment != preset.methodTables.end())
+      for (const auto& [key, value] : segment->second)
+        if (CLI::Option* option = findLongOption(command, key)) setIfUnset(*option, value, preset.sourcePath, key);
+  }
+  // `segment` and `map` ground a spinning sensor's scans by the range image: the preset's range-ground keys of
+  // its [ground] table reach them too (after their own keys, which win).
+  if (commandPath != "segment" && commandPath != "map") return;
   auto ground = preset.methodTables.find("ground");
   if (ground == preset.methodTables.end()) return;
   const auto& names = rangeGroundOptionNames();
@@ -195,11 +206,51 @@ void applyPresetTable(CLI::App& command, const std::string& commandPath, const S
   }
 }
 
-std::vector<std::string> expandInputs(const std::vector<std::string>& inputs) {
+namespace {
+
+// A list of scans (.lst): one path per line, relative to the list's folder; blank lines and # comments skipped.
+std::vector<std::string> readScanList(const std::string& list) {
+  namespace fs = std::filesystem;
+  const std::string text = readWholeFile(list);
+  std::vector<std::string> files;
+  std::size_t pos = 0, line = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string entry = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line;
+    if (entry.find('#') != std::string::npos) entry = entry.substr(0, entry.find('#'));
+    while (!entry.empty() && std::isspace(static_cast<unsigned char>(entry.back()))) entry.pop_back();
+    std::size_t first = 0;
+    while (first < entry.size() && std::isspace(static_cast<unsigned char>(entry[first]))) ++first;
+    entry = entry.substr(first);
+    if (entry.empty()) continue;
+    fs::path path(entry);
+    if (path.is_relative()) path = fs::path(list).parent_path() / path;
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec))
+      throw InputError(list, "line " + std::to_string(line) + ": " + path.string() + " is not a file");
+    if (io::formatFromPath(path.string()) == io::CloudFormat::Unknown)
+      throw InputError(list, "line " + std::to_string(line) + ": " + path.string() + " is not a scan file");
+    files.push_back(path.string());
+  }
+  if (files.empty()) throw InputError(list, "lists no scan");
+  return files;
+}
+
+}  // namespace
+
+std::vector<std::string> expandInputs(const std::vector<std::string>& inputs, std::size_t* skipped) {
   namespace fs = std::filesystem;
   std::vector<std::string> files;
   for (const auto& input : inputs) {
     std::error_code ec;
+    if (fs::path(input).extension() == ".lst" && !fs::is_directory(input, ec)) {
+      const auto listed = readScanList(input);
+      files.insert(files.end(), listed.begin(), listed.end());
+      continue;
+    }
     if (!fs::is_directory(input, ec)) {
       files.push_back(input);
       continue;
@@ -209,7 +260,10 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& inputs) {
       if (!entry.is_regular_file(ec)) continue;
       std::string path = entry.path().string();
       if (io::formatFromPath(path) == io::CloudFormat::Unknown) {
-        if (entry.path().extension() != ".label") logWarning(path + ": not a scan file, skipped");
+        if (entry.path().extension() != ".label") {
+          logWarning(path + ": not a scan file, skipped");
+          if (skipped) ++*skipped;
+        }
         continue;
       }
       found.push_back(path);
@@ -223,12 +277,13 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& inputs) {
 
 bool holdsManyScans(const std::string& input) {
   std::error_code ec;
-  return std::filesystem::is_directory(input, ec) || io::formatFromPath(input) == io::CloudFormat::Pcap;
+  return std::filesystem::is_directory(input, ec) || io::formatFromPath(input) == io::CloudFormat::Pcap ||
+         std::filesystem::path(input).extension() == ".lst";
 }
 
 std::size_t knownScanCount(const std::vector<std::string>& files) {
   for (const auto& f : files)
-    if (io::formatFromPath(f) == io::CloudFormat::Pcap) return 0;
+    if (io::formatFromPath(f) == io::CloudFormat::Pcap || io::formatFromPath(f) == io::CloudFormat::Ptx) return 0;
   return files.size();
 }
 

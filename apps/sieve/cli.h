@@ -13,6 +13,7 @@
 #include "core/timing.h"
 #include "ground/column_ground.h"
 #include "ground/range_ground.h"
+#include "ground/ring_links.h"
 #include "io/cloud_io.h"
 
 namespace CLI {
@@ -63,7 +64,11 @@ void addRangeGroundOptions(CLI::App& app, RangeGroundParams& params);
 const std::vector<std::string>& rangeGroundOptionNames();
 // Options of the voxel-column method, shared by `segment` and `ground --method column` (which has its own
 // --min-segment-points for both methods).
-void addColumnOptions(CLI::App& app, ColumnGroundParams& params, bool withSegmentPoints);
+// prefix: "" for a scan's options; "map-" for the merged map's (`sieve map`), which has no scan links.
+void addColumnOptions(CLI::App& app, ColumnGroundParams& params, bool withSegmentPoints,
+                      const std::string& prefix = "");
+// The ring links' options of `segment` and `map` (ring_links.h).
+void addRingLinkOptions(CLI::App& app, RingLinkParams& params);
 // The column method's inputs that come from the sensor preset (the station of the scan links).
 void applySensorToColumns(const Context& context, ColumnGroundParams& params);
 
@@ -86,8 +91,9 @@ std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std
 // (paths) are left out.
 std::string defaultsToml(CLI::App& root, const std::vector<const CLI::App*>& skip);
 
-// Expands folders into their scan files (sorted; non-scan files are skipped with a warning).
-std::vector<std::string> expandInputs(const std::vector<std::string>& inputs);
+// Expands folders into their scan files (sorted; non-scan files are skipped with a warning, counted in
+// *skipped) and list files (.lst: one path per line, relative to the list) into the files they name.
+std::vector<std::string> expandInputs(const std::vector<std::string>& inputs, std::size_t* skipped = nullptr);
 // Whether an input names many scans (a folder, or a Velodyne log of many turns): outputs then go to a folder.
 bool holdsManyScans(const std::string& input);
 // How many scans the files hold, for progress bars: 0 (unknown) when a Velodyne log is among them.

@@ -43,101 +43,142 @@ void writeSegmentTables(const std::string& stem, const PointCloud& cloud, const 
 
 }  // namespace
 
-void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoints) {
-  app.add_option("--res", p.resolution, "m: voxel edge (0.2 Velodyne/terrestrial, ~1 airborne)")
+void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoints, const std::string& prefix) {
+  const bool withScanLinks = prefix.empty();  // a single station's grid: not on a merged map
+  auto name = [&](const char* option) { return "--" + prefix + option; };
+  app.add_option(name("res"), p.resolution, "m: voxel edge (0.2 Velodyne/terrestrial, ~1 airborne)")
       ->check(CLI::Range(0.001, 100.0))
       ->capture_default_str();
-  app.add_option("--sd-threshold", p.sdThreshold, "m: max vertical std dev of a flat column")
+  app.add_option(name("sd-threshold"), p.sdThreshold, "m: max vertical std dev of a flat column")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  app.add_option("--height-threshold", p.heightThreshold, "m: max height step between joined flat cells")
+  app.add_option(name("height-threshold"), p.heightThreshold, "m: max height step between joined flat cells")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  app.add_option("--max-run-voxels", p.maxRunVoxels, "A thicker lowest run is not flat")
+  app.add_option(name("max-run-voxels"), p.maxRunVoxels, "A thicker lowest run is not flat")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  app.add_option("--ground-band", p.groundBand,
+  app.add_option(name("ground-band"), p.groundBand,
                  "m: ground points lie within this of their column's elevation")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  app.add_option("--edge-band", p.edgeBand,
+  app.add_option(name("edge-band"), p.edgeBand,
                  "m: in a column beside the ground that is not ground, points within this of the ground's "
                  "elevation are ground (0: off)")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  app.add_option("--join-max-gap", p.joinMaxGap, "m: partitions farther than this from the ground never join")
+  app.add_option(name("join-max-gap"), p.joinMaxGap, "m: partitions farther than this from the ground never join")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
   app.add_option(
-         "--join-slope-radius", p.joinSlopeRadius,
+         name("join-slope-radius"), p.joinSlopeRadius,
          "m: a partition also joins when one of its cells is within height-threshold of the plane "
          "through the ground columns around it within this radius (terrain keeps its slope across a gap; "
          "0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--surface-tolerance", p.surfaceTolerance,
+  app.add_option(name("surface-tolerance"), p.surfaceTolerance,
                  "m: a ground column more than this above the plane through the ground columns around it is "
                  "not ground (0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--surface-radius", p.surfaceRadius, "m: reach of the surface test's plane")
+  app.add_option(name("surface-radius"), p.surfaceRadius, "m: reach of the surface test's plane")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
-  app.add_option("--surface-passes", p.surfacePasses, "Passes of the surface test at most")
+  app.add_option(name("surface-passes"), p.surfacePasses, "Passes of the surface test at most")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  app.add_option("--surface-noise-factor", p.surfaceNoiseFactor,
+  app.add_option(name("surface-noise-factor"), p.surfaceNoiseFactor,
                  "The surface test's tolerance is the larger of surface-tolerance and this many times the "
                  "robust spread of the ground columns below their planes (0: surface-tolerance alone)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--link-radius", p.linkRadius,
+  app.add_option(name("link-radius"), p.linkRadius,
                  "Voxels on each axis within which object voxels join one segment (1 = [B]'s 26-adjacency; 2 "
                  "bridges the gaps of sparse far returns)")
       ->check(CLI::Range(1, 4))
       ->capture_default_str();
+  if (withScanLinks) {
   app.add_option(
-         "--scan-link-distance", p.scanLinks.distance,
+         name("scan-link-distance"), p.scanLinks.distance,
          "m: join neighbours in a single station's scan grid up to this far apart by depth_clustering's "
          "angle (0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app.add_option(
-         "--scan-link-line-distance", p.scanLinks.lineDistance,
+         name("scan-link-line-distance"), p.scanLinks.lineDistance,
          "m: join neighbours in a single station's scan grid up to this far apart when they continue an "
          "evenly spaced line (0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--scan-link-angle", p.scanLinks.angleDeg, "deg: depth_clustering's theta for scan links")
+  app.add_option(name("scan-link-angle"), p.scanLinks.angleDeg, "deg: depth_clustering's theta for scan links")
       ->check(CLI::Range(0.0, 90.0))
       ->capture_default_str();
-  app.add_option("--scan-link-collinear-tolerance", p.scanLinks.collinearTolerance,
+  app.add_option(name("scan-link-collinear-tolerance"), p.scanLinks.collinearTolerance,
                  "m: a return continues the line of its scan neighbours within this")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  app.add_option("--scan-link-spacing-ratio", p.scanLinks.spacingRatio,
+  app.add_option(name("scan-link-spacing-ratio"), p.scanLinks.spacingRatio,
                  "Most uneven spacing of three returns on a grazing line")
       ->check(CLI::Range(1.0, 100.0))
       ->capture_default_str();
-  app.add_option("--scan-link-setback", p.scanLinks.setback,
+  app.add_option(name("scan-link-setback"), p.scanLinks.setback,
                  "m: scan-grid neighbours up the elevation join when the upper one lies at most this much "
                  "farther on a run along its row no wider than the lower one's (0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--scan-link-cell-gap", p.scanLinks.maxCellGap, "Empty scan-grid cells a scan link may skip")
+  app.add_option(name("scan-link-cell-gap"), p.scanLinks.maxCellGap, "Empty scan-grid cells a scan link may skip")
       ->check(CLI::Range(0, 16))
       ->capture_default_str();
-  app.add_flag("--no-ground", p.noGround,
+  }
+  app.add_flag(name("no-ground"), p.noGround,
                "Cluster every point, without extracting ground first (the input has no ground left)");
-  app.add_flag("--fast", p.fast,
+  app.add_flag(name("fast"), p.fast,
                "Keep only large flat partitions, no nearest-first joining ([B]: ~34x faster)");
-  app.add_option("--min-partition-cells", p.minPartitionCells, "Cells of a partition kept by --fast")
+  app.add_option(name("min-partition-cells"), p.minPartitionCells, "Cells of a partition kept by --fast")
       ->check(CLI::Range(1, 100000000))
       ->capture_default_str();
   if (withSegmentPoints)
-    app.add_option("--min-segment-points", p.minSegmentPoints, "Smaller segments stay unsegmented")
+    app.add_option(name("min-segment-points"), p.minSegmentPoints, "Smaller segments stay unsegmented")
         ->check(CLI::Range(1, 100000000))
         ->capture_default_str();
+}
+
+void addRingLinkOptions(CLI::App& app, RingLinkParams& p) {
+  app.add_option("--ring-link-distance", p.distance,
+                 "m: spinning sensors: range-image neighbours this near that pass the angle test join "
+                 "(0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--ring-link-beam-gap-factor", p.beamGapFactor,
+                 "Spinning sensors: across the rings a link may also reach this times the gap between "
+                 "the two beams on a vertical surface at the pair's range (0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option(
+         "--ring-link-setback", p.setback,
+         "m: spinning sensors: ring neighbours across the rings join when the upper one lies at "
+         "most this much farther on a run along its ring no wider than the lower one's (0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--shadow-link-distance", p.shadowDistance,
+                 "m: spinning sensors: the two sides of an object's shadow on a ring this near that "
+                 "pass the angle test join (0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--ring-link-angle", p.angleDeg,
+                 "deg: depth_clustering's theta for ring links")
+      ->check(CLI::Range(0.1, 89.0))
+      ->capture_default_str();
+  app.add_option("--ring-link-collinear-tolerance", p.collinearTolerance,
+                 "m: ring neighbours that fail the angle test join when they and the returns beside "
+                 "them lie on one evenly spaced line within this (0: off)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--ring-link-spacing-ratio", p.spacingRatio,
+                 "Most uneven spacing of such a line")
+      ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
 }
 
 void applySensorToColumns(const Context& context, ColumnGroundParams& params) {
@@ -167,40 +208,7 @@ CommandSpec segmentCommand() {
             ->capture_default_str();
         addColumnOptions(app, o->segmentation.columns, true);
         addRangeGroundOptions(app, o->segmentation.rangeGround);
-        app.add_option("--ring-link-distance", o->segmentation.ringLinks.distance,
-                       "m: spinning sensors: range-image neighbours this near that pass the angle test join "
-                       "(0: off)")
-            ->check(CLI::Range(0.0, 100.0))
-            ->capture_default_str();
-        app.add_option("--ring-link-beam-gap-factor", o->segmentation.ringLinks.beamGapFactor,
-                       "Spinning sensors: across the rings a link may also reach this times the gap between "
-                       "the two beams on a vertical surface at the pair's range (0: off)")
-            ->check(CLI::Range(0.0, 100.0))
-            ->capture_default_str();
-        app.add_option(
-               "--ring-link-setback", o->segmentation.ringLinks.setback,
-               "m: spinning sensors: ring neighbours across the rings join when the upper one lies at "
-               "most this much farther on a run along its ring no wider than the lower one's (0: off)")
-            ->check(CLI::Range(0.0, 100.0))
-            ->capture_default_str();
-        app.add_option("--shadow-link-distance", o->segmentation.ringLinks.shadowDistance,
-                       "m: spinning sensors: the two sides of an object's shadow on a ring this near that "
-                       "pass the angle test join (0: off)")
-            ->check(CLI::Range(0.0, 100.0))
-            ->capture_default_str();
-        app.add_option("--ring-link-angle", o->segmentation.ringLinks.angleDeg,
-                       "deg: depth_clustering's theta for ring links")
-            ->check(CLI::Range(0.1, 89.0))
-            ->capture_default_str();
-        app.add_option("--ring-link-collinear-tolerance", o->segmentation.ringLinks.collinearTolerance,
-                       "m: ring neighbours that fail the angle test join when they and the returns beside "
-                       "them lie on one evenly spaced line within this (0: off)")
-            ->check(CLI::Range(0.0, 10.0))
-            ->capture_default_str();
-        app.add_option("--ring-link-spacing-ratio", o->segmentation.ringLinks.spacingRatio,
-                       "Most uneven spacing of such a line")
-            ->check(CLI::Range(1.0, 100.0))
-            ->capture_default_str();
+        addRingLinkOptions(app, o->segmentation.ringLinks);
         addReadOptions(app, o->read);
         return [o, command](Context& context) {
           std::error_code ec;

@@ -80,6 +80,12 @@ RigidTransform RigidTransform::exp(const Eigen::Matrix<double, 6, 1>& twist) {
   return t;
 }
 
+RigidTransform RigidTransform::orthonormalized() const {
+  RigidTransform t = *this;
+  t.rotation = Eigen::Quaterniond(rotation).normalized().toRotationMatrix();
+  return t;
+}
+
 double RigidTransform::angleRad() const {
   const double c = std::clamp(0.5 * (rotation.trace() - 1.0), -1.0, 1.0);
   return std::acos(c);

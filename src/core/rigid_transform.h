@@ -28,6 +28,10 @@ struct RigidTransform {
   static RigidTransform exp(const Eigen::Matrix<double, 6, 1>& twist);
   RigidTransform scaled(double fraction) const { return exp(fraction * log()); }
 
+  // The nearest rotation restored (through a unit quaternion): a pose composed frame after frame, and its
+  // inverse taken as a transpose, would otherwise let rounding grow without bound.
+  RigidTransform orthonormalized() const;
+
   double angleRad() const;  // rotation angle, 0..pi
   double distance() const { return translation.norm(); }
 };

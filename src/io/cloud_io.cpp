@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "../core/errors.h"
+#include "ptx.h"
 #include "scan_source.h"
 
 namespace sieve::io {
@@ -20,6 +21,7 @@ CloudFormat formatFromPath(const std::string& path) {
   if (ext == ".las" || ext == ".laz") return CloudFormat::Las;
   if (ext == ".xyz" || ext == ".txt" || ext == ".csv" || ext == ".asc" || ext == ".pts")
     return CloudFormat::Xyz;
+  if (ext == ".ptx") return CloudFormat::Ptx;
   if (ext == ".pcap" || ext == ".pcapng") return CloudFormat::Pcap;
   return CloudFormat::Unknown;
 }
@@ -36,6 +38,8 @@ const char* formatName(CloudFormat format) {
       return "LAS";
     case CloudFormat::Xyz:
       return "ASCII XYZ";
+    case CloudFormat::Ptx:
+      return "PTX";
     case CloudFormat::Pcap:
       return "pcap";
     case CloudFormat::Unknown:
@@ -67,10 +71,13 @@ PointCloud readCloud(const std::string& path, const ReadOptions& options) {
     case CloudFormat::Xyz:
       cloud = readXyz(path, options.xyzColumns);
       break;
+    case CloudFormat::Ptx:
+      cloud = readPtx(path);
+      break;
     case CloudFormat::Pcap:
       return readFirstLogFrame(path, options);
     case CloudFormat::Unknown:
-      throw InputError(path, "unknown file type (expected .bin .pcd .ply .las .xyz .txt .csv)");
+      throw InputError(path, "unknown file type (expected .bin .pcd .ply .las .xyz .txt .csv .ptx .pcap)");
   }
   cloud.checkConsistent();
   return cloud;
@@ -94,12 +101,15 @@ void writeCloud(const PointCloud& cloud, const std::string& path, const WriteOpt
     case CloudFormat::Xyz:
       writeXyz(cloud, path, options.xyzDelimiter);
       return;
+    case CloudFormat::Ptx:
+      writePtx(cloud, path);
+      return;
     case CloudFormat::Pcap:
       throw UsageError(path + ": cannot write pcap captures");
     case CloudFormat::Unknown:
       break;
   }
-  throw UsageError(path + ": unknown output type (expected .bin .pcd .ply .las .xyz .txt .csv)");
+  throw UsageError(path + ": unknown output type (expected .bin .pcd .ply .las .xyz .txt .csv .ptx)");
 }
 
 PointCloud labelledOutput(const PointCloud& input, const std::vector<std::uint8_t>& classification,

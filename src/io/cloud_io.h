@@ -13,9 +13,9 @@
 
 namespace sieve::io {
 
-enum class CloudFormat { KittiBin, Pcd, Ply, Las, Xyz, Pcap, Unknown };
+enum class CloudFormat { KittiBin, Pcd, Ply, Las, Xyz, Ptx, Pcap, Unknown };
 
-// By extension (case-insensitive): .bin .pcd .ply .las/.laz .xyz/.txt/.csv/.asc/.pts .pcap/.pcapng.
+// By extension (case-insensitive): .bin .pcd .ply .las/.laz .xyz/.txt/.csv/.asc/.pts .ptx .pcap/.pcapng.
 CloudFormat formatFromPath(const std::string& path);
 const char* formatName(CloudFormat format);
 

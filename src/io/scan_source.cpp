@@ -85,6 +85,22 @@ void ScanSource::finishLog() {
 
 bool ScanSource::next(ScanItem& item) {
   for (;;) {
+    if (!ptxScans_.empty()) {
+      // One item per scan of a PTX file, in its scanner frame with the header's matrix as its pose.
+      PtxScan& scan = ptxScans_.front();
+      item.source = ptxPath_;
+      item.fromLog = false;
+      item.frame = ptxNext_;
+      item.startTime = 0;
+      item.complete = true;
+      item.name = std::filesystem::path(ptxPath_).stem().string();
+      if (ptxCount_ > 1) item.name += "_" + frameName(ptxNext_);
+      item.cloud = std::move(scan.cloud);
+      item.givenPose = scan.registration;
+      ptxScans_.pop_front();
+      ++ptxNext_;
+      return true;
+    }
     if (log_) {
       velodyne::Frame frame;
       if (log_->next(frame)) {
@@ -95,6 +111,7 @@ bool ScanSource::next(ScanItem& item) {
         item.startTime = frame.startTime;
         item.complete = frame.complete;
         item.cloud = std::move(frame.cloud);
+        item.givenPose.reset();
         item.name = files_.size() > 1
                         ? std::filesystem::path(logPath_).stem().string() + "_" + frameName(frame.index)
                         : frameName(frame.index);
@@ -105,6 +122,15 @@ bool ScanSource::next(ScanItem& item) {
     }
     if (nextFile_ >= files_.size()) return false;
     const std::string& file = files_[nextFile_++];
+    lastSource_ = file;
+    if (formatFromPath(file) == CloudFormat::Ptx) {
+      auto scans = readPtxScans(file);
+      ptxScans_.assign(std::make_move_iterator(scans.begin()), std::make_move_iterator(scans.end()));
+      ptxPath_ = file;
+      ptxCount_ = ptxScans_.size();
+      ptxNext_ = 0;
+      continue;
+    }
     if (formatFromPath(file) == CloudFormat::Pcap) {
       log_ = std::make_unique<velodyne::LogReader>(file, decodeOptions(options_));
       logPath_ = file;
@@ -117,6 +143,7 @@ bool ScanSource::next(ScanItem& item) {
     item.startTime = 0;
     item.complete = true;
     item.name = std::filesystem::path(file).stem().string();
+    item.givenPose.reset();
     item.cloud = readCloud(file, options_);
     return true;
   }

@@ -2,11 +2,15 @@
 // through this, so a .pcap is streamed one revolution at a time like a folder of files (issue 6).
 #pragma once
 
+#include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "../core/rigid_transform.h"
 #include "cloud_io.h"
+#include "ptx.h"
 
 namespace sieve::io {
 
@@ -19,6 +23,9 @@ struct ScanItem {
   std::size_t frame = 0;  // frame index within its log
   double startTime = 0;   // s since the epoch of the frame's first firing (logs only)
   bool complete = true;   // logs: the frame covers a whole turn
+  // The pose the file gives the scan (a PTX scan's registration matrix: scanner to registered frame); the
+  // cloud is then in the scanner's own frame.
+  std::optional<RigidTransform> givenPose;
 };
 
 // Parses frames "A:B" (inclusive), "A:", ":B" or "A" into first/last; throws UsageError.
@@ -32,6 +39,8 @@ class ScanSource {
   bool next(ScanItem& item);
   // Statistics of the log read last (nullptr before any log); its warnings are printed when it ends.
   const velodyne::LogStatistics* logStatistics() const;
+  // The file read last (the one a read error came from).
+  const std::string& lastSource() const { return lastSource_; }
 
  private:
   void finishLog();
@@ -43,6 +52,10 @@ class ScanSource {
   std::size_t logFrames_ = 0;
   velodyne::LogStatistics lastStatistics_;
   bool haveStatistics_ = false;
+  std::string lastSource_;
+  std::deque<PtxScan> ptxScans_;  // the scans of a PTX file not handed out yet
+  std::string ptxPath_;
+  std::size_t ptxCount_ = 0, ptxNext_ = 0;
 };
 
 // The first frame of options.frames of a log (readCloud's answer for a .pcap).

@@ -1,0 +1,226 @@
+// sieve map INPUT... -o MAPDIR: segment every scan, register the sequence (or the stations) on the large
+// segments, merge into one map and re-extract its ground and objects ([B] §2.3.2; src/mapping). Parsing only.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <optional>
+#include <thread>
+
+#include "cli.h"
+#include "core/errors.h"
+#include "core/log.h"
+#include "io/poses.h"
+#include "io/scan_source.h"
+#include "mapping/map_folder.h"
+#include "mapping/map_pipeline.h"
+
+namespace sieve::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct MapOptions {
+  std::vector<std::string> inputs;
+  std::string output, initialPoses, fixedPoses, truth, metric = "point-to-plane", kernel = "geman-mcclure";
+  io::ReadOptions read;
+  MapParams params;
+  int threads = 0;  // 0: every core
+};
+
+void addRegistrationOptions(CLI::App& app, MapOptions& o) {
+  RegistrationParams& r = o.params.registration;
+  app.add_option("--register", r.pointSet,
+                 "Points each scan is registered on: segments ([B]: the large segments, and the ground thinned "
+                 "to --register-ground-spacing) or all")
+      ->check(CLI::IsMember({"segments", "all"}))
+      ->capture_default_str();
+  app.add_option("--large-segment-extent", r.largeSegmentExtent,
+                 "m: a segment is large when the square root of its largest covariance eigenvalue exceeds this")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--register-ground-spacing", r.groundSpacing,
+                 "m: ground points join the registration points one per cell of this edge (0: no ground)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--register-voxel", r.voxel, "m: registration points are thinned to one per voxel of this edge")
+      ->check(CLI::Range(0.01, 10.0))
+      ->capture_default_str();
+  app.add_option("--min-registration-points", r.minPoints,
+                 "Fewer large-segment points than this and the scan is registered on all its points")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  app.add_option("--icp-metric", o.metric, "ICP residual: point-to-point, point-to-plane or gicp")
+      ->check(CLI::IsMember({"point-to-point", "point-to-plane", "gicp"}))
+      ->capture_default_str();
+  app.add_option("--icp-kernel", o.kernel, "Robust kernel: none, huber, cauchy or geman-mcclure")
+      ->check(CLI::IsMember({"none", "huber", "cauchy", "geman-mcclure"}))
+      ->capture_default_str();
+  app.add_option("--icp-max-iterations", r.icp.maxIterations, "ICP iterations at most")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--icp-convergence", r.icp.convergence, "m and rad: ICP stops when a step is smaller")
+      ->check(CLI::Range(1e-9, 1.0))
+      ->capture_default_str();
+  app.add_option("--initial-threshold", r.initialThreshold,
+                 "m: how far off the first guesses are assumed to be (the correspondence distance is three "
+                 "times the guesses' RMS error)")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+  app.add_option("--icp-min-distance", r.minDistance, "m: the correspondence distance is at least this")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+  app.add_option("--max-correction", r.maxCorrection,
+                 "m: a registration farther than this from its guess is a jump: the scan falls back")
+      ->check(CLI::Range(0.0, 10000.0))
+      ->capture_default_str();
+  app.add_option("--max-correction-deg", r.maxCorrectionDeg, "deg: ... or one turned more than this")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  app.add_option("--local-map-voxel", r.localMap.voxel,
+                 "m: cell of the local map's neighbour search (the farthest correspondence)")
+      ->check(CLI::Range(0.05, 100.0))
+      ->capture_default_str();
+  app.add_option("--local-map-points-per-voxel", r.localMap.pointsPerVoxel, "Points a local-map cell holds")
+      ->check(CLI::Range(1, 255))
+      ->capture_default_str();
+  app.add_option("--local-map-radius", r.localMap.radius,
+                 "m: local-map cells farther than this from the sensor are dropped")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--normal-radius", r.surface.radius, "m: neighbours within this give a point its surface")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+  app.add_option("--normal-neighbours", r.surface.neighbours, "... the nearest this many of them")
+      ->check(CLI::Range(3, 100))
+      ->capture_default_str();
+  app.add_option("--deskew", o.params.deskew,
+                 "Move each point to the scan's reference time by the motion estimate: auto (when the points "
+                 "carry times) or off")
+      ->check(CLI::IsMember({"auto", "off"}))
+      ->capture_default_str();
+  app.add_option("--scan-rate", o.params.scanRateHz, "Hz: scans per second where no log times tell it")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
+  app.add_option("--station-voxels", o.params.stationVoxels,
+                 "m: the coarse-to-fine stages of a station survey's registration")
+      ->delimiter(',')
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+}
+
+void addMapOptions(CLI::App& app, MapOptions& o) {
+  app.add_option("--map-point-spacing", o.params.accumulation.pointSpacing,
+                 "m: the map keeps one point per cell of this edge (0: every point; a divisor of 0.1 keeps the "
+                 "sharpness exact)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  addColumnOptions(app, o.params.mapColumns, true, "map-");
+}
+
+// --truth: a simulator folder (labels/ and poses.txt) or a folder of .label files.
+std::optional<MapTruth> loadTruth(const std::string& dir) {
+  if (dir.empty()) return std::nullopt;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "--truth needs a folder (a simulator output or labels)");
+  MapTruth truth;
+  truth.labelsDir = fs::is_directory(fs::path(dir) / "labels", ec) ? (fs::path(dir) / "labels").string() : dir;
+  const fs::path poses = fs::path(dir) / "poses.txt";
+  if (fs::exists(poses, ec)) truth.poses = io::readPoses(poses.string());
+  return truth;
+}
+
+}  // namespace
+
+CommandSpec mapCommand() {
+  return {
+      "map",
+      "Register a sequence of scans (a log, a folder, a .lst list) or terrestrial stations into one map of "
+      "ground and numbered objects ([B] §2.3.2)",
+      [](CLI::App& app) -> CommandRunner {
+        auto o = std::make_shared<MapOptions>();
+        CLI::App* command = &app;
+        o->params.mapColumns.minSegmentPoints = 30;
+        app.option_defaults()->group("Input and output");
+        app.add_option("input", o->inputs, "A .pcap log, a folder of scans, a .lst list of scans, or station files")
+            ->required();
+        app.add_option("-o,--output", o->output, "The map folder to write (docs/map_folder.md)")->required();
+        app.add_option("--initial-poses", o->initialPoses,
+                       "Pose file (KITTI, TUM or 4x4): the motion prior of a sequence, the given pose of each "
+                       "station");
+        app.add_option("--fixed-poses", o->fixedPoses, "Pose file: merge with these poses, no registration");
+        app.add_option("--truth", o->truth,
+                       "Simulator folder (labels/, poses.txt) or labels: scores the map in summary.json");
+        app.add_option("--threads", o->threads, "Scans segmented at once (0: every core)")
+            ->check(CLI::Range(0, 256))
+            ->capture_default_str();
+        app.add_option("--survey", o->params.survey,
+                       "sequence (scan after scan), stations (each to all before, from its given pose) or auto "
+                       "(stations for the tls preset or PTX inputs)")
+            ->check(CLI::IsMember({"auto", "sequence", "stations"}))
+            ->capture_default_str();
+        addReadOptions(app, o->read);
+        app.option_defaults()->group("Per-scan segmentation (as sieve segment)");
+        app.add_option("--ground-method", o->params.segmentation.groundMethod,
+                       "Ground of each scan: range (the range image's: spinning sensors), column (voxel "
+                       "columns) or auto")
+            ->check(CLI::IsMember({"auto", "range", "column"}))
+            ->capture_default_str();
+        addColumnOptions(app, o->params.segmentation.columns, true);
+        addRangeGroundOptions(app, o->params.segmentation.rangeGround);
+        addRingLinkOptions(app, o->params.segmentation.ringLinks);
+        app.option_defaults()->group("Registration");
+        addRegistrationOptions(app, *o);
+        app.option_defaults()->group("The merged map's ground and segments");
+        addMapOptions(app, *o);
+        return [o, command](Context& context) {
+          checkMapFolderTarget(o->output);
+          if (!o->initialPoses.empty() && !o->fixedPoses.empty())
+            throw UsageError("give --initial-poses or --fixed-poses, not both");
+          applySensorToRead(context, o->read);
+          MapRunInfo info;
+          info.inputs = o->inputs;
+          info.initialPoses = o->initialPoses;
+          info.fixedPoses = o->fixedPoses;
+          info.truth = o->truth;
+          const auto files = expandInputs(o->inputs, &info.skippedFiles);
+          std::optional<PosePrior> prior;
+          if (!o->initialPoses.empty() || !o->fixedPoses.empty()) {
+            prior.emplace();
+            prior->fixed = !o->fixedPoses.empty();
+            prior->poses = io::readPoses(prior->fixed ? o->fixedPoses : o->initialPoses);
+          }
+          const std::optional<MapTruth> truth = loadTruth(o->truth);
+          // Without --sensor, the preset the first scan fits brings its [segment] values, as --sensor would.
+          std::optional<SensorModel> sensor = context.sensor;
+          if (!sensor) {
+            io::ScanSource first({files.front()}, o->read);
+            io::ScanItem item;
+            if (first.next(item)) sensor = detectSensorPreset(item.cloud, item.source, *command, "map");
+          }
+          o->params.registration.icp.metric = icpMetricFromName(o->metric);
+          o->params.registration.icp.kernel = robustKernelFromName(o->kernel);
+          o->params.threads =
+              o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
+          io::ScanSource source(files, o->read);
+          Progress progress("map", knownScanCount(files));
+          MapResult result = buildMap(source, o->params, sensor, prior, truth,
+                                      [&](std::size_t done) { progress.update(done); });
+          progress.finish();
+          {
+            ScopedStage stage(context.timing, "write");
+            writeMapFolder(o->output, result, o->params, info);
+          }
+          for (const auto& [name, seconds] : result.stageSeconds)
+            if (name != "total") context.timing.addStage(name, seconds);
+          context.timing.points = result.pointsRead;
+          std::size_t bad = 0;
+          for (const auto& f : result.frames) bad += f.registration.status != FrameStatus::Ok;
+          logInfo(o->output + ": " + std::to_string(result.frames.size()) + " scans (" + std::to_string(bad) +
+                  " not registered as asked), " + std::to_string(result.map.size()) + " map points, " +
+                  std::to_string(result.mapSegments.stats.segments) + " segments");
+          return 0;
+        };
+      }};
+}
+
+}  // namespace sieve::cli

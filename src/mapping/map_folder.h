@@ -1,0 +1,45 @@
+// The map folder (docs/map_folder.md): what `sieve map` writes and classification, export and report read.
+// Written as MAPDIR.partial/ and renamed into place when complete, so a folder named MAPDIR is always whole.
+//   poses.txt     KITTI, one line per scan (sensor to map; a skipped scan keeps its guess)
+//   frames.csv    one row per scan: source, time, points, registration points, iterations, residual, status
+//   map.ply       every kept map point: x y z intensity classification segment frame point (origin comment)
+//   segments.csv  one row per map segment (class empty until classified), segments/ the segment set
+//   crs.wkt       the input's coordinate reference (OGC WKT), when it carried one
+//   summary.json  inputs, origin, parameters, counts, warnings, sharpness (deterministic)
+//   timings.json  seconds per stage: the only file that differs between identical runs
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "../io/poses.h"
+#include "map_pipeline.h"
+
+namespace sieve {
+
+// What the summary records besides the result.
+struct MapRunInfo {
+  std::vector<std::string> inputs;
+  std::size_t skippedFiles = 0;  // files of input folders that are not scans
+  std::string initialPoses, fixedPoses, truth;
+};
+
+// The parameters that decide the map, as JSON (their config keys), for summary.json.
+std::string mapParamsJson(const MapParams& params);
+
+// Throws UsageError when `dir` exists and is not a map folder (nothing of the user's is replaced), InputError
+// when it cannot be written. Call before the work starts so that a bad output path fails fast.
+void checkMapFolderTarget(const std::string& dir);
+void writeMapFolder(const std::string& dir, const MapResult& result, const MapParams& params, const MapRunInfo& info);
+
+struct MapFolder {
+  std::string path;
+  io::PoseSequence poses;
+  PointCloud map;  // map.ply
+  std::string summaryJson;
+};
+// Reads poses.txt, map.ply and summary.json; throws InputError naming the folder and what is missing.
+MapFolder readMapFolder(const std::string& dir);
+bool isMapFolder(const std::string& dir);
+
+}  // namespace sieve

@@ -1,0 +1,100 @@
+// `sieve map` as a library call ([B] §2.3.2): scans from an io::ScanSource are segmented one by one (in
+// parallel), registered in order on their large segments against a local map of the scans before, merged
+// into one accumulated map, and the map's ground and objects re-extracted by [B] Algorithms 1-2.
+// A sequence (a spinning sensor's drive) is registered scan to local map from a constant-velocity guess;
+// terrestrial stations each to all stations before, from their given poses (coarse to fine).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "../core/config.h"
+#include "../core/point_cloud.h"
+#include "../core/rigid_transform.h"
+#include "../eval/metrics.h"
+#include "../ground/column_ground.h"
+#include "../ground/scan_segmenter.h"
+#include "../io/poses.h"
+#include "../io/scan_source.h"
+#include "../registration/scan_registration.h"
+#include "accumulated_map.h"
+
+namespace sieve {
+
+struct MapParams {
+  ScanSegmentationParams segmentation;  // per scan, as `sieve segment`
+  RegistrationParams registration;
+  // survey: sequence (scan after scan, constant velocity) | stations (each to all before, from its given
+  // pose) | auto (stations for a terrestrial preset or PTX inputs)
+  std::string survey = "auto";
+  // deskew: auto (when the points carry times) | on (times from the azimuth where the points have none) | off
+  std::string deskew = "auto";
+  double scanRateHz = 10.0;  // Hz, scan-rate: scans per second where neither log times nor point times say
+  AccumulatedMapParams accumulation;
+  ColumnGroundParams mapColumns;  // the map's ground and segments (map-res, map-sd-threshold, ...)
+  int threads = 2;                // threads: scans segmented at once
+  // Station surveys: the stages of the coarse-to-fine registration, voxel (m) of each (the correspondence
+  // distance is twice the voxel, the map's cell four times it).
+  std::vector<double> stationVoxels{1.0, 0.4, 0.15};
+};
+
+// Poses given with the scans (design.md §7 pose files): a motion prior, or the poses themselves.
+struct PosePrior {
+  io::PoseSequence poses;
+  bool fixed = false;  // fixed-poses: merge with these poses, no registration
+};
+
+struct FrameRecord {
+  std::string source, name;
+  double time = NAN;  // s since the epoch of the scan's first point (logs), NaN when unknown
+  std::size_t points = 0, mapPoints = 0;  // valid points read; of them offered to the map
+  FrameRegistration registration;
+  bool usedRangeGround = false;
+};
+
+// Optional truth for scoring the map where the scans come from the simulator: SemanticKITTI labels per scan
+// (paired by scan name) and the true poses.
+struct MapTruth {
+  std::string labelsDir;        // NAME.label per scan
+  io::PoseSequence poses;       // empty: no pose scores
+};
+
+struct MapTruthScores {
+  bool ground = false, poses = false;
+  std::size_t framesScored = 0;
+  double meanFrameGroundF1 = 0;    // the per-scan segmentation's ground F1, mean over scans (exact protocol)
+  eval::BinaryConfusion frameGround;  // summed over scans
+  eval::BinaryConfusion mapGround;    // the map's re-extracted ground over its kept points' truth
+  std::size_t movingPointsRead = 0, movingPointsKept = 0;  // returns of moving objects (SemanticKITTI 252-259)
+  eval::PoseErrors poseErrors;
+};
+
+struct MapResult {
+  std::vector<FrameRecord> frames;
+  std::array<double, 3> origin{0, 0, 0};
+  PointCloud map;               // x y z intensity classification segment, extras frame, point
+  ColumnGroundResult mapSegments;
+  std::string survey;           // sequence | stations
+  std::string sensor;           // preset name, empty when none
+  bool deskewed = false;
+  std::size_t pointsRead = 0, pointsOffered = 0;
+  std::size_t sharpnessCells = 0;  // occupied 10 cm cells of the map
+  std::vector<std::string> warnings;
+  std::vector<std::pair<std::string, double>> stageSeconds;
+  std::optional<MapTruthScores> truth;
+  std::vector<VariableLengthRecord> crs;  // the first input's coordinate reference records (LAS)
+};
+
+using MapProgress = std::function<void(std::size_t framesDone)>;
+
+// Throws UsageError for contradictory parameters and InputError when no scan can be used. Per-scan problems
+// (an empty or duplicated scan, one out of time order, one that cannot be read) skip that scan, warned and
+// counted.
+MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::optional<SensorModel>& sensor,
+                   const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth,
+                   const MapProgress& progress = {});
+
+}  // namespace sieve

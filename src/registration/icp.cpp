@@ -1,0 +1,166 @@
+#include "icp.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
+
+#include "../core/errors.h"
+
+namespace sieve {
+
+IcpMetric icpMetricFromName(const std::string& name) {
+  if (name == "point-to-point") return IcpMetric::PointToPoint;
+  if (name == "point-to-plane") return IcpMetric::PointToPlane;
+  if (name == "gicp") return IcpMetric::Gicp;
+  throw UsageError("icp-metric must be point-to-point, point-to-plane or gicp, not '" + name + "'");
+}
+
+const char* icpMetricName(IcpMetric metric) {
+  switch (metric) {
+    case IcpMetric::PointToPoint:
+      return "point-to-point";
+    case IcpMetric::PointToPlane:
+      return "point-to-plane";
+    case IcpMetric::Gicp:
+      return "gicp";
+  }
+  return "?";
+}
+
+RobustKernel robustKernelFromName(const std::string& name) {
+  if (name == "none") return RobustKernel::None;
+  if (name == "huber") return RobustKernel::Huber;
+  if (name == "cauchy") return RobustKernel::Cauchy;
+  if (name == "geman-mcclure") return RobustKernel::GemanMcClure;
+  throw UsageError("icp-kernel must be none, huber, cauchy or geman-mcclure, not '" + name + "'");
+}
+
+const char* robustKernelName(RobustKernel kernel) {
+  switch (kernel) {
+    case RobustKernel::None:
+      return "none";
+    case RobustKernel::Huber:
+      return "huber";
+    case RobustKernel::Cauchy:
+      return "cauchy";
+    case RobustKernel::GemanMcClure:
+      return "geman-mcclure";
+  }
+  return "?";
+}
+
+namespace {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+// Iteratively reweighted least squares weight of a residual of squared size e2 (m^2).
+double kernelWeight(RobustKernel kernel, double e2, double scale) {
+  const double s2 = scale * scale;
+  switch (kernel) {
+    case RobustKernel::None:
+      return 1.0;
+    case RobustKernel::Huber: {
+      const double e = std::sqrt(e2);
+      return e <= scale ? 1.0 : scale / e;
+    }
+    case RobustKernel::Cauchy:
+      return 1.0 / (1.0 + e2 / s2);
+    case RobustKernel::GemanMcClure: {
+      const double d = s2 + e2;
+      return s2 * s2 / (d * d);
+    }
+  }
+  return 1.0;
+}
+
+Eigen::Matrix3d covarianceMatrix(const std::array<float, 6>& c) {
+  Eigen::Matrix3d m;
+  m << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
+  return m;
+}
+
+// The information matrix of a correspondence: how much each direction of its residual counts, scaled so
+// that a residual along a surface's normal counts in metres for every metric.
+Eigen::Matrix3d information(IcpMetric metric, const SurfacePoint& source, const SurfacePoint& target,
+                            const Eigen::Matrix3d& rotation, double planeEpsilon) {
+  switch (metric) {
+    case IcpMetric::PointToPoint:
+      return Eigen::Matrix3d::Identity();
+    case IcpMetric::PointToPlane: {
+      const Eigen::Vector3d n(target.normal.x, target.normal.y, target.normal.z);
+      if (n.squaredNorm() < 0.5) return Eigen::Matrix3d::Identity();  // no plane: point-to-point
+      return n * n.transpose();
+    }
+    case IcpMetric::Gicp: {
+      // GICP's (C_target + R C_source R^T)^-1; both are plane-like with spread epsilon along the normal, so
+      // their sum is about 2 epsilon there: times 2 epsilon, a residual along the normal counts in metres.
+      const Eigen::Matrix3d sum = covarianceMatrix(target.covariance) +
+                                  rotation * covarianceMatrix(source.covariance) * rotation.transpose();
+      return (2 * planeEpsilon) * sum.inverse();
+    }
+  }
+  return Eigen::Matrix3d::Identity();
+}
+
+struct LinearSystem {
+  Matrix6d h = Matrix6d::Zero();
+  Vector6d b = Vector6d::Zero();
+  double squaredError = 0;
+  std::size_t count = 0;
+};
+
+// One pass of data association and linearisation at `pose`: each source point's nearest map point, its
+// residual r = pose * p - q, the Jacobian [I, -[x]x] of the left perturbation exp(delta) * pose at x.
+LinearSystem buildLinearSystem(const std::vector<SurfacePoint>& source, const LocalMap& map,
+                               const RigidTransform& pose, const IcpParams& params) {
+  LinearSystem system;
+  const float maxDistance2 = float(params.maxDistance * params.maxDistance);
+  for (const SurfacePoint& s : source) {
+    const Eigen::Vector3d x = pose * Eigen::Vector3d(s.position.x, s.position.y, s.position.z);
+    const SurfacePoint* target = map.nearest(x.cast<float>(), maxDistance2);
+    if (!target) continue;
+    const Eigen::Vector3d r = x - Eigen::Vector3d(target->position.x, target->position.y, target->position.z);
+    const Eigen::Matrix3d omega = information(params.metric, s, *target, pose.rotation, params.planeEpsilon);
+    const double e2 = r.dot(omega * r);
+    const double w = kernelWeight(params.kernel, e2, params.kernelScale);
+    Eigen::Matrix<double, 3, 6> j;
+    j.leftCols<3>().setIdentity();
+    j.rightCols<3>() << 0, x.z(), -x.y(), -x.z(), 0, x.x(), x.y(), -x.x(), 0;
+    const Eigen::Matrix<double, 6, 3> jtw = j.transpose() * (w * omega);
+    system.h.noalias() += jtw * j;
+    system.b.noalias() += jtw * r;
+    system.squaredError += e2;
+    ++system.count;
+  }
+  return system;
+}
+
+}  // namespace
+
+IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& map, const RigidTransform& initial,
+                     const IcpParams& params) {
+  IcpResult result;
+  result.transform = initial;
+  if (map.empty() || source.empty()) return result;
+  for (int iteration = 0; iteration < params.maxIterations; ++iteration) {
+    const LinearSystem system = buildLinearSystem(source, map, result.transform, params);
+    result.iterations = iteration + 1;
+    result.correspondences = system.count;
+    result.rmse = system.count ? std::sqrt(system.squaredError / double(system.count)) : 0.0;
+    if (system.count < params.minCorrespondences) return result;
+    // A little damping keeps directions the scene does not constrain (a corridor's axis) where they are.
+    Matrix6d h = system.h;
+    h.diagonal().array() += 1e-9 * h.trace() + 1e-12;
+    const Vector6d delta = h.ldlt().solve(-system.b);
+    if (!delta.allFinite()) return result;
+    result.transform = (RigidTransform::exp(delta) * result.transform).orthonormalized();
+    if (delta.head<3>().norm() < params.convergence && delta.tail<3>().norm() < params.convergence) {
+      result.converged = true;
+      break;
+    }
+  }
+  return result;
+}
+
+}  // namespace sieve

@@ -1,0 +1,48 @@
+// Iterative closest point against a LocalMap: correspondences to the nearest map point within a distance,
+// then one Gauss-Newton step on SE(3) of the robustly weighted residuals, until the step is negligible.
+// Three residuals, one solver: point-to-point (Besl & McKay 1992), point-to-plane (Chen & Medioni 1992: the
+// map point's normal), GICP (Segal et al. 2009: both points' plane-like covariances). [B] §2.3.2 registers
+// with ICP on the large segments; which variant and kernel Sieve uses was measured (docs/mapping.md).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "../core/rigid_transform.h"
+#include "local_map.h"
+#include "surface_points.h"
+
+namespace sieve {
+
+enum class IcpMetric { PointToPoint, PointToPlane, Gicp };
+enum class RobustKernel { None, Huber, Cauchy, GemanMcClure };
+IcpMetric icpMetricFromName(const std::string& name);  // point-to-point | point-to-plane | gicp
+const char* icpMetricName(IcpMetric metric);
+RobustKernel robustKernelFromName(const std::string& name);  // none | huber | cauchy | geman-mcclure
+const char* robustKernelName(RobustKernel kernel);
+
+struct IcpParams {
+  IcpMetric metric = IcpMetric::PointToPlane;  // icp-metric
+  RobustKernel kernel = RobustKernel::GemanMcClure;  // icp-kernel
+  double maxDistance = 1.0;     // m: correspondences farther apart are left out (at most the map's voxel)
+  double kernelScale = 0.2;     // m: the robust kernel's scale
+  int maxIterations = 50;       // icp-max-iterations
+  double convergence = 1e-4;    // icp-convergence: steps below this (m, and rad) end the iterations
+  std::size_t minCorrespondences = 30;  // fewer and the step is not taken (the result is not converged)
+  double planeEpsilon = 1e-3;   // GICP: the surfaces' spread along their normals (SurfaceParams::planeEpsilon)
+};
+
+struct IcpResult {
+  RigidTransform transform;  // source (sensor) frame to map frame
+  int iterations = 0;
+  bool converged = false;
+  std::size_t correspondences = 0;  // of the last iteration
+  double rmse = 0;                  // m, of the last iteration's residuals (in the metric's distance)
+};
+
+// Registers `source` (sensor frame) to `map`, starting from `initial`.
+IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& map, const RigidTransform& initial,
+                     const IcpParams& params);
+
+}  // namespace sieve

@@ -1,0 +1,140 @@
+// A sequence of scans registered one after another ([B] §2.3.2): each scan's large segments (and some of its
+// ground) against a local map of the scans before it, from a constant-velocity guess, with the fallbacks that
+// keep a failure visible: too few large-segment points or a failed alignment -> all points -> the guess.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "../core/point_cloud.h"
+#include "../core/rigid_transform.h"
+#include "../core/segments.h"
+#include "icp.h"
+#include "local_map.h"
+#include "surface_points.h"
+
+namespace sieve {
+
+struct RegistrationParams {
+  std::string pointSet = "segments";  // register: segments ([B]: the large segments and ground) | all
+  double largeSegmentExtent = 2.0;    // m, large-segment-extent: sqrt of a large segment's largest eigenvalue
+  double groundSpacing = 1.0;         // m, register-ground-spacing: ground kept one point per cell (0: none)
+  double voxel = 0.5;                 // m, register-voxel: the registration points, one per voxel
+  // m, normal-voxel: the surfaces of the registration points are fitted among the scan's chosen points
+  // thinned to this (denser than register-voxel: more neighbours within normal-radius)
+  double normalVoxel = 0.2;
+  std::size_t minPoints = 200;        // min-registration-points: fewer large-segment points -> all points
+  double initialThreshold = 1.0;      // m, initial-threshold: the guess's error assumed before any frame
+  double minDistance = 0.3;           // m, icp-min-distance: correspondence distance at least
+  double maxCorrection = 2.0;         // m, max-correction: a result farther than this from the guess is a jump
+  double maxCorrectionDeg = 10.0;     // deg, max-correction-deg: ... or turned more than this
+  SurfaceParams surface;
+  IcpParams icp;
+  LocalMapParams localMap;
+};
+
+// The points a scan is registered on. segments: every point of the large segments, thinned to one per
+// register-voxel, and the ground thinned to one per register-ground-spacing; all: every object and ground
+// point, one per register-voxel. Noise (class 7) and invalid points never.
+void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vector<std::uint8_t>& classification,
+                              const std::vector<std::uint32_t>& segment,
+                              const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
+                              bool allPoints, std::vector<std::uint32_t>& selected);
+// The same at another object voxel (the denser sample the surfaces are fitted among).
+void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vector<std::uint8_t>& classification,
+                              const std::vector<std::uint32_t>& segment,
+                              const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
+                              bool allPoints, double voxel, double groundVoxel, std::vector<std::uint32_t>& selected);
+
+enum class FrameStatus { Ok, AllPoints, Prior, Skipped };
+const char* frameStatusName(FrameStatus status);  // ok | all-points | prior | skipped
+
+struct FrameRegistration {
+  RigidTransform pose;  // sensor to map at the scan's reference time
+  FrameStatus status = FrameStatus::Ok;
+  std::size_t points = 0;  // registration points of the attempt that was kept
+  int iterations = 0;
+  double residual = 0;  // m, RMS of the last iteration's residuals
+  std::string note;     // why a fallback was taken
+  // The scan-to-scan motion its points were deskewed with (identity when not deskewed): the map merges the
+  // scan's points deskewed the same way.
+  RigidTransform deskewMotion;
+  bool deskewed = false;
+};
+
+// The per-scan data registration reads: points in the sensor frame as measured, with their labels and, for
+// deskewing, their times.
+struct RegistrationInput {
+  const std::vector<Point3f>* points = nullptr;
+  const std::vector<std::uint8_t>* classification = nullptr;
+  const std::vector<std::uint32_t>* segment = nullptr;
+  const std::vector<SegmentSummary>* segments = nullptr;
+  const std::vector<double>* time = nullptr;  // s since the scan's reference time; null: no deskewing
+  double interval = 0.1;                      // s from this scan to the next (the motion's duration)
+};
+
+class ScanRegistration {
+ public:
+  explicit ScanRegistration(RegistrationParams params);
+
+  // The guess for the next scan: the last pose moved by the last motion (constant velocity), or by
+  // `priorMotion` when a trajectory gives it.
+  RigidTransform predict(const RigidTransform* priorMotion) const;
+  // The last accepted motion from one scan to the next (the deskew model).
+  const RigidTransform& lastMotion() const { return lastMotion_; }
+  std::size_t registered() const { return frames_; }
+
+  // Registers a scan from `guess` and adds it to the local map. With times, its points are deskewed with the
+  // guessed motion (`priorMotion`, else the last), registered, deskewed again with the motion just found and
+  // the registration refined; the first scan, kept aside until then, is deskewed with the motion the second
+  // one gives.
+  FrameRegistration registerScan(const RegistrationInput& input, const RigidTransform& guess,
+                                 const RigidTransform* priorMotion = nullptr);
+  // A scan taken at `pose` without registering it (given poses; the first scan). `motion`: the motion to
+  // deskew it with, when known.
+  FrameRegistration addScan(const RegistrationInput& input, const RigidTransform& pose, FrameStatus status,
+                            const RigidTransform* motion = nullptr);
+  // A scan left out: its pose is the guess, nothing enters the map; the motion model carries on.
+  FrameRegistration skipScan(const RigidTransform& guess, const std::string& note);
+
+ private:
+  // A scan's registration points, as measured, and their deskewed surfaces.
+  struct Selection {
+    std::vector<Point3f> chosen, neighbourhood;
+    std::vector<double> chosenTime, neighbourhoodTime;
+    std::vector<SurfacePoint> surfaces;
+    bool timed = false;
+  };
+  struct Attempt {
+    IcpResult icp;
+    std::size_t points = 0;
+    std::string failure;  // empty when accepted
+  };
+  void select(const RegistrationInput& input, bool allPoints, Selection& out);
+  void fitSurfaces(Selection& selection, const RigidTransform& motion, double interval);
+  Attempt attempt(Selection& selection, const RigidTransform& guess);
+  std::string check(const IcpResult& icp, const RigidTransform& guess) const;
+  IcpParams icpParams() const;
+  void accept(const RigidTransform& pose, const RigidTransform& guess, bool registeredNow);
+  void rebuildWithFirstScan(const RigidTransform& motion, double interval);
+
+  RegistrationParams params_;
+  LocalMap map_;
+  RigidTransform lastPose_, lastMotion_, firstPose_;
+  std::size_t frames_ = 0;
+  double deviationSquaredSum_ = 0;
+  std::size_t deviations_ = 0;
+  bool firstPending_ = false;  // the first scan waits in first_ for the motion that deskews it
+  Selection first_, segments_, all_;
+  std::vector<std::uint32_t> selected_;
+  std::vector<Point3f> deskewed_;
+};
+
+// Moves each point from the sensor pose at its own time to the pose at the scan's reference time, under a
+// constant motion `motion` over `interval` seconds (the scan-to-scan motion): point i at time t_i becomes
+// exp(t_i / interval * log(motion)) * p_i. Points without a time stay.
+void deskewPoints(const std::vector<Point3f>& points, const std::vector<double>& time, const RigidTransform& motion,
+                  double interval, std::vector<Point3f>& out);
+
+}  // namespace sieve

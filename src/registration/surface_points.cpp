@@ -1,0 +1,128 @@
+#include "surface_points.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+
+#include "../voxel/voxel_hash.h"
+
+namespace sieve {
+
+void thinToVoxels(const std::vector<Point3f>& points, const std::vector<std::uint32_t>& indices, double voxel,
+                  std::vector<std::uint32_t>& kept) {
+  kept.clear();
+  VoxelHash seen;
+  seen.reserve(indices.size() / 2 + 16);
+  const double inverse = 1.0 / voxel;
+  for (std::uint32_t i : indices) {
+    const Point3f& p = points[i];
+    if (!isValidPoint(p)) continue;
+    const std::uint64_t key = packVoxelKey(voxelCoordinate(p.x, inverse), voxelCoordinate(p.y, inverse),
+                                           voxelCoordinate(p.z, inverse));
+    if (seen.insert(key, i) == i) kept.push_back(i);
+  }
+}
+
+namespace {
+
+// Points bucketed by voxels of edge `radius`: the neighbours of a point within radius are in the 27 voxels
+// around its own.
+struct Buckets {
+  VoxelHash index;
+  std::vector<std::uint32_t> start, items;  // CSR over the voxels in first-seen order
+  double inverse = 1;
+
+  void build(const std::vector<Point3f>& points, double radius) {
+    inverse = 1.0 / radius;
+    index.clear();
+    std::vector<std::uint32_t> voxelOf(points.size());
+    std::vector<std::uint32_t> counts;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Point3f& p = points[i];
+      const std::uint64_t key = packVoxelKey(voxelCoordinate(p.x, inverse), voxelCoordinate(p.y, inverse),
+                                             voxelCoordinate(p.z, inverse));
+      const std::uint32_t v = index.insert(key, std::uint32_t(counts.size()));
+      if (v == counts.size()) counts.push_back(0);
+      ++counts[v];
+      voxelOf[i] = v;
+    }
+    start.assign(counts.size() + 1, 0);
+    for (std::size_t v = 0; v < counts.size(); ++v) start[v + 1] = start[v] + counts[v];
+    items.resize(points.size());
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < points.size(); ++i) items[fill[voxelOf[i]]++] = std::uint32_t(i);
+  }
+};
+
+}  // namespace
+
+void fitSurface(const std::vector<Point3f>& offsets, const SurfaceParams& params, SurfacePoint& s) {
+  s.normal = {0, 0, 0};
+  s.covariance = {1, 0, 0, 1, 0, 1};
+  if (offsets.size() < 5) return;  // too few to tell a plane
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Point3f& o : offsets) mean += Eigen::Vector3d(o.x, o.y, o.z);
+  mean /= double(offsets.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Point3f& o : offsets) {
+    const Eigen::Vector3d d = Eigen::Vector3d(o.x, o.y, o.z) - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(cov);
+  const Eigen::Vector3d spread = solver.eigenvalues();  // ascending
+  if (!(spread(1) >= params.minPlanarity * spread(2)) || spread(2) <= 0) return;
+  const Eigen::Matrix3d axes = solver.eigenvectors();  // column 0 = the normal
+  const Eigen::Vector3d shape(params.planeEpsilon, 1.0, 1.0);
+  const Eigen::Matrix3d c = axes * shape.asDiagonal() * axes.transpose();
+  s.normal = {float(axes(0, 0)), float(axes(1, 0)), float(axes(2, 0))};
+  s.covariance = {float(c(0, 0)), float(c(0, 1)), float(c(0, 2)), float(c(1, 1)), float(c(1, 2)), float(c(2, 2))};
+}
+
+void estimateSurfaces(const std::vector<Point3f>& points, const SurfaceParams& params,
+                      std::vector<SurfacePoint>& out) {
+  estimateSurfaces(points, points, params, out);
+}
+
+void estimateSurfaces(const std::vector<Point3f>& points, const std::vector<Point3f>& neighbourhood,
+                      const SurfaceParams& params, std::vector<SurfacePoint>& out) {
+  out.resize(points.size());
+  Buckets buckets;
+  buckets.build(neighbourhood, params.radius);
+  const double radius2 = params.radius * params.radius;
+  const std::size_t k = std::size_t(std::max(3, params.neighbours));
+  std::vector<std::pair<float, std::uint32_t>> candidates;
+  std::vector<Point3f> offsets;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Point3f& p = points[i];
+    SurfacePoint& s = out[i];
+    s = SurfacePoint{};
+    s.position = p;
+    candidates.clear();
+    const std::int64_t cx = voxelCoordinate(p.x, buckets.inverse), cy = voxelCoordinate(p.y, buckets.inverse),
+                       cz = voxelCoordinate(p.z, buckets.inverse);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const std::uint32_t v = buckets.index.find(packVoxelKey(cx + dx, cy + dy, cz + dz));
+          if (v == VoxelHash::kAbsent) continue;
+          for (std::uint32_t j = buckets.start[v]; j < buckets.start[v + 1]; ++j) {
+            const Point3f& q = neighbourhood[buckets.items[j]];
+            const float ex = q.x - p.x, ey = q.y - p.y, ez = q.z - p.z;
+            const float d2 = ex * ex + ey * ey + ez * ez;
+            if (d2 <= radius2) candidates.emplace_back(d2, buckets.items[j]);
+          }
+        }
+    if (candidates.size() > k) {
+      std::nth_element(candidates.begin(), candidates.begin() + std::ptrdiff_t(k), candidates.end());
+      candidates.resize(k);
+    }
+    offsets.clear();
+    for (const auto& c : candidates) {
+      const Point3f& q = neighbourhood[c.second];
+      offsets.push_back({q.x - p.x, q.y - p.y, q.z - p.z});
+    }
+    fitSurface(offsets, params, s);
+  }
+}
+
+}  // namespace sieve

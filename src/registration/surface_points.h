@@ -1,0 +1,48 @@
+// The points ICP works on: a scan's chosen points thinned to one per voxel, each with the shape of the
+// surface around it (its neighbours' covariance), which the point-to-plane and GICP variants weigh residuals
+// by (Segal et al., Generalized-ICP, 2009: a plane-like covariance per point).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "../core/point_cloud.h"
+
+namespace sieve {
+
+struct SurfacePoint {
+  Point3f position;  // m
+  Point3f normal;    // unit, direction of least spread of the neighbours (0 0 0 when unknown)
+  // Plane-regularised covariance (GICP): the neighbours' principal axes with spreads (1, 1, epsilon), epsilon
+  // along the normal; upper triangle xx xy xz yy yz zz. The identity where too few neighbours were found.
+  std::array<float, 6> covariance{1, 0, 0, 1, 0, 1};
+};
+
+struct SurfaceParams {
+  double radius = 1.0;          // m, normal-radius: neighbours within this shape a point's surface
+  int neighbours = 12;          // normal-neighbours: the nearest this many of them
+  double planeEpsilon = 1e-3;   // GICP's spread along the normal, relative to the in-plane spreads
+  // A neighbourhood whose second spread (eigenvalue) is below this fraction of its first is a line (a single
+  // ring on the ground, a wire), whose normal means nothing: such a point gets no normal.
+  double minPlanarity = 0.05;
+};
+
+// The surface of a point from its neighbours (the point itself among them, coordinates relative to it):
+// normal and plane-like covariance when they span a plane, none (identity covariance) otherwise.
+void fitSurface(const std::vector<Point3f>& offsets, const SurfaceParams& params, SurfacePoint& out);
+
+// The first point (in the order of `indices`) of each voxel of edge `voxel` m: a deterministic thinning that
+// keeps real returns (not voxel centres). Indices of invalid points are skipped.
+void thinToVoxels(const std::vector<Point3f>& points, const std::vector<std::uint32_t>& indices, double voxel,
+                  std::vector<std::uint32_t>& kept);
+
+// The surface of each point from its nearest neighbours among `points` themselves (a scan's own points; the
+// local map refits its points' surfaces among the points of several scans, local_map.h).
+void estimateSurfaces(const std::vector<Point3f>& points, const SurfaceParams& params,
+                      std::vector<SurfacePoint>& out);
+// The same with the neighbours searched among `neighbourhood` (a denser sample of the same scan).
+void estimateSurfaces(const std::vector<Point3f>& points, const std::vector<Point3f>& neighbourhood,
+                      const SurfaceParams& params, std::vector<SurfacePoint>& out);
+
+}  // namespace sieve
