@@ -69,6 +69,9 @@ void addRegistrationOptions(CLI::App& app, MapOptions& o) {
   app.add_option("--icp-min-distance", r.minDistance, "m: the correspondence distance is at least this")
       ->check(CLI::Range(0.01, 100.0))
       ->capture_default_str();
+  app.add_option("--icp-max-distance", r.maxDistance, "m: ... and at most this")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
   app.add_option("--max-correction", r.maxCorrection,
                  "m: a registration farther than this from its guess is a jump: the scan falls back")
       ->check(CLI::Range(0.0, 10000.0))
@@ -76,8 +79,7 @@ void addRegistrationOptions(CLI::App& app, MapOptions& o) {
   app.add_option("--max-correction-deg", r.maxCorrectionDeg, "deg: ... or one turned more than this")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
-  app.add_option("--local-map-voxel", r.localMap.voxel,
-                 "m: cell of the local map's neighbour search (the farthest correspondence)")
+  app.add_option("--local-map-voxel", r.localMap.voxel, "m: cell of the local map's neighbour search")
       ->check(CLI::Range(0.05, 100.0))
       ->capture_default_str();
   app.add_option("--local-map-points-per-voxel", r.localMap.pointsPerVoxel, "Points a local-map cell holds")

@@ -164,6 +164,7 @@ std::string mapParamsJson(const MapParams& p) {
                      ", \"icp-convergence\": " + fixed(g.icp.convergence, 8) +
                      ", \"initial-threshold\": " + fixed(g.initialThreshold, 3) +
                      ", \"icp-min-distance\": " + fixed(g.minDistance, 3) +
+                     ", \"icp-max-distance\": " + fixed(g.maxDistance, 3) +
                      ", \"max-correction\": " + fixed(g.maxCorrection, 3) +
                      ", \"max-correction-deg\": " + fixed(g.maxCorrectionDeg, 3) +
                      ", \"local-map-voxel\": " + fixed(g.localMap.voxel, 3) +

@@ -89,7 +89,10 @@ Eigen::Matrix3d information(IcpMetric metric, const SurfacePoint& source, const 
       return Eigen::Matrix3d::Identity();
     case IcpMetric::PointToPlane: {
       const Eigen::Vector3d n(target.normal.x, target.normal.y, target.normal.z);
-      if (n.squaredNorm() < 0.5) return Eigen::Matrix3d::Identity();  // no plane: point-to-point
+      // No plane around the map point (vegetation, a far ring seen as a line): the pair says nothing. As a
+      // point-to-point pair it would pull the scan's rings onto the map's, which move with the sensor: a
+      // bias towards no motion.
+      if (n.squaredNorm() < 0.5) return Eigen::Matrix3d::Zero();
       return n * n.transpose();
     }
     case IcpMetric::Gicp: {
@@ -143,6 +146,9 @@ IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& ma
   IcpResult result;
   result.transform = initial;
   if (map.empty() || source.empty()) return result;
+  // The pose two iterations back: when a correspondence flips between two maps points, the iterations
+  // alternate between two poses a fraction of a millimetre apart and never take a small step.
+  RigidTransform twoBack = initial, oneBack = initial;
   for (int iteration = 0; iteration < params.maxIterations; ++iteration) {
     const LinearSystem system = buildLinearSystem(source, map, result.transform, params);
     result.iterations = iteration + 1;
@@ -155,10 +161,14 @@ IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& ma
     const Vector6d delta = h.ldlt().solve(-system.b);
     if (!delta.allFinite()) return result;
     result.transform = (RigidTransform::exp(delta) * result.transform).orthonormalized();
-    if (delta.head<3>().norm() < params.convergence && delta.tail<3>().norm() < params.convergence) {
+    const RigidTransform cycle = twoBack.inverse() * result.transform;
+    if ((delta.head<3>().norm() < params.convergence && delta.tail<3>().norm() < params.convergence) ||
+        (iteration >= 2 && cycle.distance() < params.convergence && cycle.angleRad() < params.convergence)) {
       result.converged = true;
       break;
     }
+    twoBack = oneBack;
+    oneBack = result.transform;
   }
   return result;
 }

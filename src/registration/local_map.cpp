@@ -76,12 +76,16 @@ void LocalMap::add(const std::vector<SurfacePoint>& points, const RigidTransform
     out.position = q;
     out.normal = toPoint(pose.rotation * Eigen::Vector3d(s.normal.x, s.normal.y, s.normal.z));
     out.covariance = rotateCovariance(s.covariance, pose.rotation);
+    out.ground = s.ground;
     added_.emplace_back(slot, std::uint8_t(count));
     ++counts_[slot];
     ++stored_;
   }
   if (!refit) return;
-  for (const auto& [slot, index] : added_) refitSurface(points_[std::size_t(slot) * capacity + index], *refit);
+  for (const auto& [slot, index] : added_) {
+    SurfacePoint& point = points_[std::size_t(slot) * capacity + index];
+    if (!point.ground) refitSurface(point, *refit);
+  }
 }
 
 void LocalMap::refitSurface(SurfacePoint& point, const SurfaceParams& params) {
@@ -139,19 +143,15 @@ const SurfacePoint* LocalMap::nearest(const Eigen::Vector3f& q, float maxDistanc
   const double x = q.x() * inverse_, y = q.y() * inverse_, z = q.z() * inverse_;
   const std::int64_t cx = std::int64_t(std::floor(x)), cy = std::int64_t(std::floor(y)),
                      cz = std::int64_t(std::floor(z));
-  // Within half a voxel, the ball around q lies in the 2 x 2 x 2 block towards q's nearest corner.
-  const bool near = maxDistance2 * inverse_ * inverse_ <= 0.25;
+  // The voxels the ball of radius sqrt(maxDistance2) around q touches, axis by axis: within half a voxel
+  // the 2 x 2 x 2 block towards q's nearest corner, within a voxel at most 3 x 3 x 3.
+  const double reach = std::sqrt(double(maxDistance2)) * inverse_;
+  const std::int64_t c[3] = {cx, cy, cz};
+  const double f[3] = {x - double(cx), y - double(cy), z - double(cz)};
   std::int64_t lo[3], hi[3];
-  if (near) {
-    const std::int64_t c[3] = {cx, cy, cz};
-    const double f[3] = {x - double(cx), y - double(cy), z - double(cz)};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = f[a] < 0.5 ? c[a] - 1 : c[a];
-      hi[a] = lo[a] + 1;
-    }
-  } else {
-    lo[0] = cx - 1, lo[1] = cy - 1, lo[2] = cz - 1;
-    hi[0] = cx + 1, hi[1] = cy + 1, hi[2] = cz + 1;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = c[a] + std::int64_t(std::floor(f[a] - reach));
+    hi[a] = c[a] + std::int64_t(std::floor(f[a] + reach));
   }
   const std::size_t capacity = std::size_t(params_.pointsPerVoxel);
   const SurfacePoint* best = nullptr;

@@ -1,7 +1,7 @@
 // The map a scan is registered against: the registration points of the recent scans (or of every station
 // before) in a voxel hash, a bounded number per voxel, dropped once they lie beyond a radius of the sensor.
-// The nearest stored point of a query is among the 27 voxels around it (the 8 of the nearest corner when the
-// search distance is at most half a voxel).
+// The nearest stored point of a query is among the voxels its search ball touches (the 8 of the nearest
+// corner when the search distance is at most half a voxel, 27 within a voxel).
 #pragma once
 
 #include <Eigen/Core>
@@ -37,7 +37,7 @@ class LocalMap {
   // Drops the voxels whose centre lies farther than params.radius from `position`.
   void removeFarFrom(const Eigen::Vector3d& position);
 
-  // The stored point nearest to q within sqrt(maxDistance2) (at most one voxel), or nullptr.
+  // The stored point nearest to q within sqrt(maxDistance2), or nullptr.
   const SurfacePoint* nearest(const Eigen::Vector3f& q, float maxDistance2) const;
 
  private:

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "../core/angles.h"
 
@@ -25,14 +27,17 @@ void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vec
                               const std::vector<std::uint32_t>& segment,
                               const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
                               bool allPoints, std::vector<std::uint32_t>& selected) {
+  RegistrationIndices indices;
   selectRegistrationPoints(points, classification, segment, segments, params, allPoints, params.voxel,
-                           params.groundSpacing, selected);
+                           allPoints ? params.voxel : params.groundSpacing, indices);
+  selected = std::move(indices.objects);
+  selected.insert(selected.end(), indices.ground.begin(), indices.ground.end());
 }
 
 void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vector<std::uint8_t>& classification,
                               const std::vector<std::uint32_t>& segment,
                               const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
-                              bool allPoints, double voxel, double groundVoxel, std::vector<std::uint32_t>& selected) {
+                              bool allPoints, double objectVoxel, double groundVoxel, RegistrationIndices& out) {
   constexpr std::uint8_t kGround = 2, kNoise = 7;
   std::vector<std::uint8_t> large(segments.size() + 1, 0);
   const double extent2 = params.largeSegmentExtent * params.largeSegmentExtent;
@@ -49,12 +54,9 @@ void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vec
     const std::uint32_t id = segment[i];
     if (allPoints || (id < large.size() && large[id])) objects.push_back(std::uint32_t(i));
   }
-  thinToVoxels(points, objects, voxel, selected);
-  if (allPoints || groundVoxel > 0) {
-    std::vector<std::uint32_t> thinnedGround;
-    thinToVoxels(points, ground, allPoints ? voxel : groundVoxel, thinnedGround);
-    selected.insert(selected.end(), thinnedGround.begin(), thinnedGround.end());
-  }
+  thinToVoxels(points, objects, objectVoxel, out.objects);
+  out.ground.clear();
+  if (groundVoxel > 0) thinToVoxels(points, ground, groundVoxel, out.ground);
 }
 
 ScanRegistration::ScanRegistration(RegistrationParams params)
@@ -68,42 +70,50 @@ void ScanRegistration::select(const RegistrationInput& input, bool allPoints, Se
   const auto& points = *input.points;
   const bool timed = input.time && input.time->size() == points.size();
   out.timed = timed;
-  auto take = [&](std::vector<Point3f>& p, std::vector<double>& t) {
-    p.resize(selected_.size());
-    t.resize(timed ? selected_.size() : 0);
-    for (std::size_t k = 0; k < selected_.size(); ++k) {
-      p[k] = points[selected_[k]];
-      if (timed) t[k] = (*input.time)[selected_[k]];
+  auto take = [&](const std::vector<std::uint32_t>& indices, TimedPoints& to) {
+    to.points.resize(indices.size());
+    to.time.resize(timed ? indices.size() : 0);
+    for (std::size_t k = 0; k < indices.size(); ++k) {
+      to.points[k] = points[indices[k]];
+      if (timed) to.time[k] = (*input.time)[indices[k]];
     }
   };
+  const double groundVoxel = allPoints ? params_.voxel : params_.groundSpacing;
   selectRegistrationPoints(points, *input.classification, *input.segment, *input.segments, params_, allPoints,
-                           selected_);
-  take(out.chosen, out.chosenTime);
-  // The surfaces are fitted among a denser sample of the same points (ground included at that density).
-  const double dense = std::min(params_.normalVoxel, params_.voxel);
-  selectRegistrationPoints(points, *input.classification, *input.segment, *input.segments, params_, allPoints, dense,
-                           params_.groundSpacing > 0 ? std::min(dense, params_.groundSpacing) : 0, selected_);
-  take(out.neighbourhood, out.neighbourhoodTime);
+                           params_.voxel, groundVoxel, indices_);
+  take(indices_.objects, out.objects);
+  take(indices_.ground, out.ground);
+  // The surfaces are fitted among denser samples of the same points.
+  selectRegistrationPoints(points, *input.classification, *input.segment, *input.segments, params_, allPoints,
+                           std::min(params_.normalVoxel, params_.voxel),
+                           groundVoxel > 0 ? std::min(params_.groundNormalVoxel, groundVoxel) : 0, indices_);
+  take(indices_.objects, out.objectNeighbourhood);
+  take(indices_.ground, out.groundNeighbourhood);
 }
 
 void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, double interval) {
-  if (!s.timed) {
-    estimateSurfaces(s.chosen, s.neighbourhood, params_.surface, s.surfaces);
-    return;
-  }
-  std::vector<Point3f> chosen;
-  deskewPoints(s.chosen, s.chosenTime, motion, interval, chosen);
-  deskewPoints(s.neighbourhood, s.neighbourhoodTime, motion, interval, deskewed_);
-  estimateSurfaces(chosen, deskewed_, params_.surface, s.surfaces);
+  auto deskewed = [&](const TimedPoints& t, std::vector<Point3f>& out) -> const std::vector<Point3f>& {
+    if (!s.timed) return t.points;
+    deskewPoints(t.points, t.time, motion, interval, out);
+    return out;
+  };
+  estimateSurfaces(deskewed(s.objects, deskewed_), deskewed(s.objectNeighbourhood, deskewedNeighbourhood_),
+                   params_.surface, s.surfaces);
+  SurfaceParams ground = params_.surface;
+  ground.radius = params_.groundNormalRadius;
+  estimateSurfaces(deskewed(s.ground, deskewed_), deskewed(s.groundNeighbourhood, deskewedNeighbourhood_), ground,
+                   groundSurfaces_);
+  for (SurfacePoint& g : groundSurfaces_) g.ground = true;
+  s.surfaces.insert(s.surfaces.end(), groundSurfaces_.begin(), groundSurfaces_.end());
 }
 
 IcpParams ScanRegistration::icpParams() const {
   // The correspondence distance follows how far the guesses have been off so far (three of their RMS
-  // deviations), within icp-min-distance and the map's voxel; the kernel is a third of it.
+  // deviations), within icp-min-distance and icp-max-distance; the kernel is a third of it.
   const double sigma = std::sqrt((params_.initialThreshold * params_.initialThreshold + deviationSquaredSum_) /
                                  double(1 + deviations_));
   IcpParams icp = params_.icp;
-  icp.maxDistance = std::clamp(3 * sigma, params_.minDistance, params_.localMap.voxel);
+  icp.maxDistance = std::clamp(3 * sigma, params_.minDistance, std::max(params_.minDistance, params_.maxDistance));
   icp.kernelScale = icp.maxDistance / 3;
   icp.planeEpsilon = params_.surface.planeEpsilon;
   return icp;
@@ -130,6 +140,14 @@ ScanRegistration::Attempt ScanRegistration::attempt(Selection& selection, const 
   Attempt a;
   a.points = selection.surfaces.size();
   a.icp = alignToMap(selection.surfaces, map_, guess, icpParams());
+  if (std::getenv("SIEVE_DEBUG_ICP")) {
+    std::size_t normals = 0;
+    for (const auto& s : selection.surfaces) normals += s.normal.x != 0 || s.normal.y != 0 || s.normal.z != 0;
+    const RigidTransform c = guess.inverse() * a.icp.transform;
+    std::fprintf(stderr, "icp: %zu points, %zu with normals, neighbourhood %zu, dist %.2f, %zu corr, %d it, rmse %.3f, correction %.3f %.3f %.3f\n",
+                 a.points, normals, selection.objectNeighbourhood.points.size(), icpParams().maxDistance, a.icp.correspondences,
+                 a.icp.iterations, a.icp.rmse, c.translation.x(), c.translation.y(), c.translation.z());
+  }
   a.failure = check(a.icp, guess);
   return a;
 }
@@ -171,9 +189,9 @@ FrameRegistration ScanRegistration::registerScan(const RegistrationInput& input,
   select(input, !segmentsFirst, *used);
   fitSurfaces(*used, guessedMotion, input.interval);
   Attempt a;
-  if (segmentsFirst && used->surfaces.size() < params_.minPoints) {
-    a.failure = std::to_string(used->surfaces.size()) + " large-segment points (fewer than min-registration-points " +
-                std::to_string(params_.minPoints) + ")";
+  if (segmentsFirst && used->objects.points.size() < params_.minPoints) {
+    a.failure = std::to_string(used->objects.points.size()) +
+                " large-segment points (fewer than min-registration-points " + std::to_string(params_.minPoints) + ")";
   } else {
     a = attempt(*used, guess);
   }
@@ -225,7 +243,9 @@ FrameRegistration ScanRegistration::addScan(const RegistrationInput& input, cons
   const bool timed = input.time && input.time->size() == input.points->size();
   Selection& s = map_.empty() ? first_ : segments_;
   const bool firstScan = map_.empty();
+  // As registerScan would: all points when the large segments are too few.
   select(input, params_.pointSet == "all", s);
+  if (params_.pointSet != "all" && s.objects.points.size() < params_.minPoints) select(input, true, s);
   // The first scan of a timed sequence waits for the second to tell its motion (unless it is given).
   const RigidTransform deskew = motion ? *motion : lastMotion_;
   const bool deskewNow = timed && (motion || !firstScan);

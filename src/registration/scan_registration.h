@@ -24,9 +24,14 @@ struct RegistrationParams {
   // m, normal-voxel: the surfaces of the registration points are fitted among the scan's chosen points
   // thinned to this (denser than register-voxel: more neighbours within normal-radius)
   double normalVoxel = 0.2;
+  // m, ground-normal-radius: a ground point's surface is fitted among the ground points within this (one
+  // scan samples far ground in rings metres apart: within a metre it sees a line)
+  double groundNormalRadius = 3.0;
+  double groundNormalVoxel = 0.5;  // m, ground-normal-voxel: ... thinned to this
   std::size_t minPoints = 200;        // min-registration-points: fewer large-segment points -> all points
-  double initialThreshold = 1.0;      // m, initial-threshold: the guess's error assumed before any frame
+  double initialThreshold = 2.0;      // m, initial-threshold: the guess's error assumed before any frame
   double minDistance = 0.3;           // m, icp-min-distance: correspondence distance at least
+  double maxDistance = 3.0;           // m, icp-max-distance: ... and at most
   double maxCorrection = 2.0;         // m, max-correction: a result farther than this from the guess is a jump
   double maxCorrectionDeg = 10.0;     // deg, max-correction-deg: ... or turned more than this
   SurfaceParams surface;
@@ -41,11 +46,14 @@ void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vec
                               const std::vector<std::uint32_t>& segment,
                               const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
                               bool allPoints, std::vector<std::uint32_t>& selected);
-// The same at another object voxel (the denser sample the surfaces are fitted among).
+// The same kept apart: object points thinned to objectVoxel, ground points to groundVoxel (0: none).
+struct RegistrationIndices {
+  std::vector<std::uint32_t> objects, ground;
+};
 void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vector<std::uint8_t>& classification,
                               const std::vector<std::uint32_t>& segment,
                               const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
-                              bool allPoints, double voxel, double groundVoxel, std::vector<std::uint32_t>& selected);
+                              bool allPoints, double objectVoxel, double groundVoxel, RegistrationIndices& out);
 
 enum class FrameStatus { Ok, AllPoints, Prior, Skipped };
 const char* frameStatusName(FrameStatus status);  // ok | all-points | prior | skipped
@@ -99,10 +107,15 @@ class ScanRegistration {
   FrameRegistration skipScan(const RigidTransform& guess, const std::string& note);
 
  private:
-  // A scan's registration points, as measured, and their deskewed surfaces.
+  // Points as measured, with their times.
+  struct TimedPoints {
+    std::vector<Point3f> points;
+    std::vector<double> time;
+  };
+  // A scan's registration points (objects, ground), the denser samples their surfaces are fitted among, and
+  // the deskewed surfaces (objects first).
   struct Selection {
-    std::vector<Point3f> chosen, neighbourhood;
-    std::vector<double> chosenTime, neighbourhoodTime;
+    TimedPoints objects, ground, objectNeighbourhood, groundNeighbourhood;
     std::vector<SurfacePoint> surfaces;
     bool timed = false;
   };
@@ -127,8 +140,9 @@ class ScanRegistration {
   std::size_t deviations_ = 0;
   bool firstPending_ = false;  // the first scan waits in first_ for the motion that deskews it
   Selection first_, segments_, all_;
-  std::vector<std::uint32_t> selected_;
-  std::vector<Point3f> deskewed_;
+  RegistrationIndices indices_;
+  std::vector<Point3f> deskewed_, deskewedNeighbourhood_;
+  std::vector<SurfacePoint> groundSurfaces_;
 };
 
 // Moves each point from the sensor pose at its own time to the pose at the scan's reference time, under a

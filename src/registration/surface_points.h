@@ -17,6 +17,9 @@ struct SurfacePoint {
   // Plane-regularised covariance (GICP): the neighbours' principal axes with spreads (1, 1, epsilon), epsilon
   // along the normal; upper triangle xx xy xz yy yz zz. The identity where too few neighbours were found.
   std::array<float, 6> covariance{1, 0, 0, 1, 0, 1};
+  // A ground point: its surface was fitted among the ground's points over a wider radius (a scan sees far
+  // ground in rings metres apart), and the local map keeps it instead of refitting it among all its points.
+  bool ground = false;
 };
 
 struct SurfaceParams {
