@@ -87,14 +87,11 @@ Eigen::Matrix3d information(IcpMetric metric, const SurfacePoint& source, const 
   switch (metric) {
     case IcpMetric::PointToPoint:
       return Eigen::Matrix3d::Identity();
-    case IcpMetric::PointToPlane: {
-      const Eigen::Vector3d n(target.normal.x, target.normal.y, target.normal.z);
-      // No plane around the map point (vegetation, a far ring seen as a line): the pair says nothing. As a
-      // point-to-point pair it would pull the scan's rings onto the map's, which move with the sensor: a
+    case IcpMetric::PointToPlane:
+      // The map point's plane (or trusted directions of its line); nothing where it has no shape: as a
+      // point-to-point pair it would pull the scan's rings onto the map's, which move with the sensor, a
       // bias towards no motion.
-      if (n.squaredNorm() < 0.5) return Eigen::Matrix3d::Zero();
-      return n * n.transpose();
-    }
+      return covarianceMatrix(target.information);
     case IcpMetric::Gicp: {
       // GICP's (C_target + R C_source R^T)^-1; both are plane-like with spread epsilon along the normal, so
       // their sum is about 2 epsilon there: times 2 epsilon, a residual along the normal counts in metres.

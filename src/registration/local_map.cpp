@@ -76,6 +76,7 @@ void LocalMap::add(const std::vector<SurfacePoint>& points, const RigidTransform
     out.position = q;
     out.normal = toPoint(pose.rotation * Eigen::Vector3d(s.normal.x, s.normal.y, s.normal.z));
     out.covariance = rotateCovariance(s.covariance, pose.rotation);
+    out.information = rotateCovariance(s.information, pose.rotation);
     out.ground = s.ground;
     added_.emplace_back(slot, std::uint8_t(count));
     ++counts_[slot];

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include "../core/angles.h"
 
@@ -98,12 +97,24 @@ void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, d
     return out;
   };
   estimateSurfaces(deskewed(s.objects, deskewed_), deskewed(s.objectNeighbourhood, deskewedNeighbourhood_),
-                   params_.surface, s.surfaces);
+                   params_.surface, s.surfaces, false);
   SurfaceParams ground = params_.surface;
   ground.radius = params_.groundNormalRadius;
-  estimateSurfaces(deskewed(s.ground, deskewed_), deskewed(s.groundNeighbourhood, deskewedNeighbourhood_), ground,
-                   groundSurfaces_);
-  for (SurfacePoint& g : groundSurfaces_) g.ground = true;
+  const std::vector<Point3f>& groundPoints = deskewed(s.ground, deskewed_);
+  estimateSurfaces(groundPoints, deskewed(s.groundNeighbourhood, deskewedNeighbourhood_), ground, groundSurfaces_,
+                   true);
+  // Where the rings are farther apart than that, the ground's surface again among its registration points
+  // over three times the radius.
+  wideGround_.clear();
+  wideIndex_.clear();
+  for (std::size_t k = 0; k < groundSurfaces_.size(); ++k)
+    if (groundSurfaces_[k].normal.x == 0 && groundSurfaces_[k].normal.y == 0 && groundSurfaces_[k].normal.z == 0)
+      wideGround_.push_back(groundPoints[k]), wideIndex_.push_back(std::uint32_t(k));
+  if (!wideGround_.empty()) {
+    ground.radius = 3 * params_.groundNormalRadius;
+    estimateSurfaces(wideGround_, groundPoints, ground, wideSurfaces_, true);
+    for (std::size_t j = 0; j < wideSurfaces_.size(); ++j) groundSurfaces_[wideIndex_[j]] = wideSurfaces_[j];
+  }
   s.surfaces.insert(s.surfaces.end(), groundSurfaces_.begin(), groundSurfaces_.end());
 }
 
@@ -140,14 +151,6 @@ ScanRegistration::Attempt ScanRegistration::attempt(Selection& selection, const 
   Attempt a;
   a.points = selection.surfaces.size();
   a.icp = alignToMap(selection.surfaces, map_, guess, icpParams());
-  if (std::getenv("SIEVE_DEBUG_ICP")) {
-    std::size_t normals = 0;
-    for (const auto& s : selection.surfaces) normals += s.normal.x != 0 || s.normal.y != 0 || s.normal.z != 0;
-    const RigidTransform c = guess.inverse() * a.icp.transform;
-    std::fprintf(stderr, "icp: %zu points, %zu with normals, neighbourhood %zu, dist %.2f, %zu corr, %d it, rmse %.3f, correction %.3f %.3f %.3f\n",
-                 a.points, normals, selection.objectNeighbourhood.points.size(), icpParams().maxDistance, a.icp.correspondences,
-                 a.icp.iterations, a.icp.rmse, c.translation.x(), c.translation.y(), c.translation.z());
-  }
   a.failure = check(a.icp, guess);
   return a;
 }

@@ -142,7 +142,9 @@ class ScanRegistration {
   Selection first_, segments_, all_;
   RegistrationIndices indices_;
   std::vector<Point3f> deskewed_, deskewedNeighbourhood_;
-  std::vector<SurfacePoint> groundSurfaces_;
+  std::vector<SurfacePoint> groundSurfaces_, wideSurfaces_;
+  std::vector<Point3f> wideGround_;
+  std::vector<std::uint32_t> wideIndex_;
 };
 
 // Moves each point from the sensor pose at its own time to the pose at the scan's reference time, under a

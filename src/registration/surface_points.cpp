@@ -55,10 +55,31 @@ struct Buckets {
 
 }  // namespace
 
+namespace {
+
+std::array<float, 6> upperTriangle(const Eigen::Matrix3d& m) {
+  return {float(m(0, 0)), float(m(0, 1)), float(m(0, 2)), float(m(1, 1)), float(m(1, 2)), float(m(2, 2))};
+}
+
+}  // namespace
+
+Eigen::Matrix3d lineInformation(const Eigen::Vector3d& d, bool ground) {
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  // A ring on the ground says nothing across it: the true normal on a slope is not the vertical (measured:
+  // the vertical across the ring tilted the estimate on a park's 15 degree hillside).
+  if (ground) return Eigen::Matrix3d::Zero();
+  if (std::abs(d.z()) >= 0.7) return Eigen::Matrix3d::Identity() - d * d.transpose();
+  Eigen::Vector3d m = d.cross(up);
+  if (m.squaredNorm() < 1e-12) return Eigen::Matrix3d::Zero();
+  m.normalize();
+  return m * m.transpose();
+}
+
 void fitSurface(const std::vector<Point3f>& offsets, const SurfaceParams& params, SurfacePoint& s) {
   s.normal = {0, 0, 0};
+  s.information = {0, 0, 0, 0, 0, 0};
   s.covariance = {1, 0, 0, 1, 0, 1};
-  if (offsets.size() < 5) return;  // too few to tell a plane
+  if (offsets.size() < 5) return;  // too few to tell a shape
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const Point3f& o : offsets) mean += Eigen::Vector3d(o.x, o.y, o.z);
   mean /= double(offsets.size());
@@ -70,21 +91,26 @@ void fitSurface(const std::vector<Point3f>& offsets, const SurfaceParams& params
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
   solver.computeDirect(cov);
   const Eigen::Vector3d spread = solver.eigenvalues();  // ascending
-  if (!(spread(1) >= params.minPlanarity * spread(2)) || spread(2) <= 0) return;
-  const Eigen::Matrix3d axes = solver.eigenvectors();  // column 0 = the normal
+  if (!(spread(2) > 0)) return;
+  const Eigen::Matrix3d axes = solver.eigenvectors();  // column 0: least spread, column 2: most
+  if (!(spread(1) >= params.minPlanarity * spread(2))) {
+    s.information = upperTriangle(lineInformation(axes.col(2), s.ground));
+    return;
+  }
+  const Eigen::Vector3d n = axes.col(0);
   const Eigen::Vector3d shape(params.planeEpsilon, 1.0, 1.0);
-  const Eigen::Matrix3d c = axes * shape.asDiagonal() * axes.transpose();
-  s.normal = {float(axes(0, 0)), float(axes(1, 0)), float(axes(2, 0))};
-  s.covariance = {float(c(0, 0)), float(c(0, 1)), float(c(0, 2)), float(c(1, 1)), float(c(1, 2)), float(c(2, 2))};
+  s.normal = {float(n.x()), float(n.y()), float(n.z())};
+  s.information = upperTriangle(n * n.transpose());
+  s.covariance = upperTriangle(axes * shape.asDiagonal() * axes.transpose());
 }
 
 void estimateSurfaces(const std::vector<Point3f>& points, const SurfaceParams& params,
                       std::vector<SurfacePoint>& out) {
-  estimateSurfaces(points, points, params, out);
+  estimateSurfaces(points, points, params, out, false);
 }
 
 void estimateSurfaces(const std::vector<Point3f>& points, const std::vector<Point3f>& neighbourhood,
-                      const SurfaceParams& params, std::vector<SurfacePoint>& out) {
+                      const SurfaceParams& params, std::vector<SurfacePoint>& out, bool ground) {
   out.resize(points.size());
   Buckets buckets;
   buckets.build(neighbourhood, params.radius);
@@ -97,6 +123,7 @@ void estimateSurfaces(const std::vector<Point3f>& points, const std::vector<Poin
     SurfacePoint& s = out[i];
     s = SurfacePoint{};
     s.position = p;
+    s.ground = ground;
     candidates.clear();
     const std::int64_t cx = voxelCoordinate(p.x, buckets.inverse), cy = voxelCoordinate(p.y, buckets.inverse),
                        cz = voxelCoordinate(p.z, buckets.inverse);

@@ -3,6 +3,7 @@
 // by (Segal et al., Generalized-ICP, 2009: a plane-like covariance per point).
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -13,7 +14,11 @@ namespace sieve {
 
 struct SurfacePoint {
   Point3f position;  // m
-  Point3f normal;    // unit, direction of least spread of the neighbours (0 0 0 when unknown)
+  Point3f normal;    // unit, direction of least spread of the neighbours (0 0 0 when they span no plane)
+  // What point-to-plane ICP weighs a residual by (upper triangle xx xy xz yy yz zz): n n^T on a plane; on a
+  // line, the directions across it that a scan's line can be trusted in (line_information); zero when the
+  // neighbours are scattered (vegetation) or too few.
+  std::array<float, 6> information{0, 0, 0, 0, 0, 0};
   // Plane-regularised covariance (GICP): the neighbours' principal axes with spreads (1, 1, epsilon), epsilon
   // along the normal; upper triangle xx xy xz yy yz zz. The identity where too few neighbours were found.
   std::array<float, 6> covariance{1, 0, 0, 1, 0, 1};
@@ -32,8 +37,18 @@ struct SurfaceParams {
 };
 
 // The surface of a point from its neighbours (the point itself among them, coordinates relative to it):
-// normal and plane-like covariance when they span a plane, none (identity covariance) otherwise.
+// normal, point-to-plane information and plane-like covariance when they span a plane; on a line, the
+// information of line_information; none (identity covariance, no information) otherwise. `out.ground` says
+// which line rule applies.
 void fitSurface(const std::vector<Point3f>& offsets, const SurfaceParams& params, SurfacePoint& out);
+
+// A line-like neighbourhood along d is either a real line (a pole, a trunk, a post: vertical, |d_z| >= 0.7,
+// trusted across both its perpendiculars) or the trace of one scan line on a surface, which a spinning sensor
+// draws where its rings are farther apart than the neighbourhood (far ground, a far wall). A trace slides
+// with the sensor along the surface, so only the surface's own normal is trusted: off the ground the
+// horizontal across d (a wall's); on the ground nothing (a slope's normal is not the vertical). Returns the
+// information matrix (symmetric).
+Eigen::Matrix3d lineInformation(const Eigen::Vector3d& direction, bool ground);
 
 // The first point (in the order of `indices`) of each voxel of edge `voxel` m: a deterministic thinning that
 // keeps real returns (not voxel centres). Indices of invalid points are skipped.
@@ -44,8 +59,9 @@ void thinToVoxels(const std::vector<Point3f>& points, const std::vector<std::uin
 // local map refits its points' surfaces among the points of several scans, local_map.h).
 void estimateSurfaces(const std::vector<Point3f>& points, const SurfaceParams& params,
                       std::vector<SurfacePoint>& out);
-// The same with the neighbours searched among `neighbourhood` (a denser sample of the same scan).
+// The same with the neighbours searched among `neighbourhood` (a denser sample of the same scan); `ground`
+// marks the points ground (the line rule of lineInformation).
 void estimateSurfaces(const std::vector<Point3f>& points, const std::vector<Point3f>& neighbourhood,
-                      const SurfaceParams& params, std::vector<SurfacePoint>& out);
+                      const SurfaceParams& params, std::vector<SurfacePoint>& out, bool ground);
 
 }  // namespace sieve
