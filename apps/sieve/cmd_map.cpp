@@ -95,6 +95,22 @@ void addRegistrationOptions(CLI::App& app, MapOptions& o) {
   app.add_option("--normal-neighbours", r.surface.neighbours, "... the nearest this many of them")
       ->check(CLI::Range(3, 100))
       ->capture_default_str();
+  app.add_option("--normal-voxel", r.normalVoxel,
+                 "m: surfaces are fitted among the scan's registration points thinned to this")
+      ->check(CLI::Range(0.01, 10.0))
+      ->capture_default_str();
+  app.add_option("--ground-normal-radius", r.groundNormalRadius,
+                 "m: a ground point's surface from the ground points within this (three times it where the "
+                 "rings are farther apart)")
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str();
+  app.add_option("--ground-normal-voxel", r.groundNormalVoxel, "m: ... thinned to this")
+      ->check(CLI::Range(0.01, 10.0))
+      ->capture_default_str();
+  app.add_option("--min-planarity", r.surface.minPlanarity,
+                 "Neighbours whose second spread is below this fraction of the first are a line, not a plane")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--deskew", o.params.deskew,
                  "Move each point to the scan's reference time by the motion estimate: auto (when the points "
                  "carry times) or off")

@@ -96,26 +96,36 @@ void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, d
     deskewPoints(t.points, t.time, motion, interval, out);
     return out;
   };
-  estimateSurfaces(deskewed(s.objects, deskewed_), deskewed(s.objectNeighbourhood, deskewedNeighbourhood_),
-                   params_.surface, s.surfaces, false);
-  SurfaceParams ground = params_.surface;
-  ground.radius = params_.groundNormalRadius;
-  const std::vector<Point3f>& groundPoints = deskewed(s.ground, deskewed_);
-  estimateSurfaces(groundPoints, deskewed(s.groundNeighbourhood, deskewedNeighbourhood_), ground, groundSurfaces_,
-                   true);
+  const auto& objects = deskewed(s.objects, deskewedObjects_);
+  const auto& ground = deskewed(s.ground, deskewedGround_);
+  const auto& objectSample = deskewed(s.objectNeighbourhood, deskewedObjectSample_);
+  const auto& groundSample = deskewed(s.groundNeighbourhood, deskewedGroundSample_);
+  fitPoints(objects, objectSample, ground, groundSample, ground, s.surfaces);
+  // The map takes the denser samples: a scan matched against them finds its correspondences closer, where a
+  // plane through a sparse neighbour stands for the surface less well.
+  fitPoints(objectSample, objectSample, groundSample, groundSample, ground, s.mapSurfaces);
+}
+
+void ScanRegistration::fitPoints(const std::vector<Point3f>& objects, const std::vector<Point3f>& objectSample,
+                                 const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample,
+                                 const std::vector<Point3f>& wideSample, std::vector<SurfacePoint>& out) {
+  estimateSurfaces(objects, objectSample, params_.surface, out, false);
+  SurfaceParams groundParams = params_.surface;
+  groundParams.radius = params_.groundNormalRadius;
+  estimateSurfaces(ground, groundSample, groundParams, groundSurfaces_, true);
   // Where the rings are farther apart than that, the ground's surface again among its registration points
   // over three times the radius.
   wideGround_.clear();
   wideIndex_.clear();
   for (std::size_t k = 0; k < groundSurfaces_.size(); ++k)
     if (groundSurfaces_[k].normal.x == 0 && groundSurfaces_[k].normal.y == 0 && groundSurfaces_[k].normal.z == 0)
-      wideGround_.push_back(groundPoints[k]), wideIndex_.push_back(std::uint32_t(k));
+      wideGround_.push_back(ground[k]), wideIndex_.push_back(std::uint32_t(k));
   if (!wideGround_.empty()) {
-    ground.radius = 3 * params_.groundNormalRadius;
-    estimateSurfaces(wideGround_, groundPoints, ground, wideSurfaces_, true);
+    groundParams.radius = 3 * params_.groundNormalRadius;
+    estimateSurfaces(wideGround_, wideSample, groundParams, wideSurfaces_, true);
     for (std::size_t j = 0; j < wideSurfaces_.size(); ++j) groundSurfaces_[wideIndex_[j]] = wideSurfaces_[j];
   }
-  s.surfaces.insert(s.surfaces.end(), groundSurfaces_.begin(), groundSurfaces_.end());
+  out.insert(out.end(), groundSurfaces_.begin(), groundSurfaces_.end());
 }
 
 IcpParams ScanRegistration::icpParams() const {
@@ -175,7 +185,7 @@ void ScanRegistration::rebuildWithFirstScan(const RigidTransform& motion, double
   firstPending_ = false;
   map_.clear();
   fitSurfaces(first_, motion, interval);
-  map_.add(first_.surfaces, firstPose_, &params_.surface);
+  map_.add(first_.mapSurfaces, firstPose_, &params_.surface);
 }
 
 FrameRegistration ScanRegistration::registerScan(const RegistrationInput& input, const RigidTransform& guess,
@@ -232,7 +242,7 @@ FrameRegistration ScanRegistration::registerScan(const RegistrationInput& input,
   out.iterations = a.icp.iterations;
   out.residual = a.icp.rmse;
   if (firstPending_) rebuildWithFirstScan(out.deskewMotion, input.interval);
-  map_.add(used->surfaces, out.pose, &params_.surface);
+  map_.add(used->mapSurfaces, out.pose, &params_.surface);
   map_.removeFarFrom(out.pose.translation);
   accept(out.pose, guess, out.status != FrameStatus::Prior);
   return out;
@@ -260,7 +270,7 @@ FrameRegistration ScanRegistration::addScan(const RegistrationInput& input, cons
   out.deskewed = deskewNow;
   out.deskewMotion = deskewNow ? deskew : RigidTransform{};
   out.points = s.surfaces.size();
-  map_.add(s.surfaces, pose, &params_.surface);
+  map_.add(s.mapSurfaces, pose, &params_.surface);
   map_.removeFarFrom(pose.translation);
   accept(pose, pose, false);
   return out;

@@ -116,7 +116,8 @@ class ScanRegistration {
   // the deskewed surfaces (objects first).
   struct Selection {
     TimedPoints objects, ground, objectNeighbourhood, groundNeighbourhood;
-    std::vector<SurfacePoint> surfaces;
+    std::vector<SurfacePoint> surfaces;     // what is registered
+    std::vector<SurfacePoint> mapSurfaces;  // what enters the local map: the denser samples
     bool timed = false;
   };
   struct Attempt {
@@ -126,6 +127,9 @@ class ScanRegistration {
   };
   void select(const RegistrationInput& input, bool allPoints, Selection& out);
   void fitSurfaces(Selection& selection, const RigidTransform& motion, double interval);
+  void fitPoints(const std::vector<Point3f>& objects, const std::vector<Point3f>& objectSample,
+                 const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample,
+                 const std::vector<Point3f>& wideSample, std::vector<SurfacePoint>& out);
   Attempt attempt(Selection& selection, const RigidTransform& guess);
   std::string check(const IcpResult& icp, const RigidTransform& guess) const;
   IcpParams icpParams() const;
@@ -141,7 +145,7 @@ class ScanRegistration {
   bool firstPending_ = false;  // the first scan waits in first_ for the motion that deskews it
   Selection first_, segments_, all_;
   RegistrationIndices indices_;
-  std::vector<Point3f> deskewed_, deskewedNeighbourhood_;
+  std::vector<Point3f> deskewedObjects_, deskewedGround_, deskewedObjectSample_, deskewedGroundSample_;
   std::vector<SurfacePoint> groundSurfaces_, wideSurfaces_;
   std::vector<Point3f> wideGround_;
   std::vector<std::uint32_t> wideIndex_;
