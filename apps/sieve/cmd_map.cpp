@@ -29,10 +29,10 @@ struct MapOptions {
 
 void addRegistrationOptions(CLI::App& app, MapOptions& o) {
   RegistrationParams& r = o.params.registration;
-  app.add_option("--register", r.pointSet,
+  app.add_option("--register", o.params.pointSet,
                  "Points each scan is registered on: segments ([B]: the large segments, and the ground thinned "
-                 "to --register-ground-spacing) or all")
-      ->check(CLI::IsMember({"segments", "all"}))
+                 "to --register-ground-spacing), all, or auto (segments for a sequence, all for stations)")
+      ->check(CLI::IsMember({"auto", "segments", "all"}))
       ->capture_default_str();
   app.add_option("--large-segment-extent", r.largeSegmentExtent,
                  "m: a segment is large when the square root of its largest covariance eigenvalue exceeds this")

@@ -103,6 +103,22 @@ CommandSpec simulateCommand() {
                        "Terrestrial scanner elevation step, deg")
             ->check(CLI::Range(0.01, 5.0))
             ->capture_default_str();
+        app.add_option("--stations", s.stations,
+                       "Terrestrial survey: this many stations along the path (poses.txt the truth, "
+                       "initial_poses.txt perturbed)")
+            ->check(CLI::Range(1, 1000))
+            ->capture_default_str();
+        app.add_option("--station-spacing", s.stationSpacing, "m between a survey's stations")
+            ->check(CLI::Range(1.0, 1000.0))
+            ->capture_default_str();
+        app.add_option("--station-perturb", s.stationPerturb,
+                       "m: initial_poses.txt places each station but the first up to this far off")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
+        app.add_option("--station-perturb-deg", s.stationPerturbDeg,
+                       "deg: ... and turned up to this about a random axis")
+            ->check(CLI::Range(0.0, 180.0))
+            ->capture_default_str();
         app.add_option("--density", s.airborne.density, "Airborne point density, points/m^2")
             ->check(CLI::Range(0.1, 100.0))
             ->capture_default_str();

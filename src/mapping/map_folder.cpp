@@ -95,7 +95,7 @@ std::string summaryJson(const MapResult& r, const MapParams& params, const MapRu
   std::string json = "{\n  \"inputs\": [";
   for (std::size_t k = 0; k < info.inputs.size(); ++k) json += (k ? ", " : "") + jsonString(info.inputs[k]);
   json += "],\n  \"initial_poses\": " + jsonString(info.initialPoses) + ",\n  \"fixed_poses\": " +
-          jsonString(info.fixedPoses) + ",\n  \"survey\": " + jsonString(r.survey) + ",\n  \"sensor\": " +
+          jsonString(info.fixedPoses) + ",\n  \"survey\": " + jsonString(r.survey) + ",\n  \"registered_on\": " + jsonString(r.pointSet) + ",\n  \"sensor\": " +
           jsonString(r.sensor) + ",\n  \"deskewed\": " + (r.deskewed ? "true" : "false") + ",\n  \"origin\": [" +
           fixed(r.origin[0], 3) + ", " + fixed(r.origin[1], 3) + ", " + fixed(r.origin[2], 3) + "]" +
           ",\n  \"parameters\": " + mapParamsJson(params);
@@ -153,7 +153,7 @@ std::string mapParamsJson(const MapParams& p) {
   const auto& c = p.mapColumns;
   std::string json = "{\"survey\": " + jsonString(p.survey) + ", \"deskew\": " + jsonString(p.deskew) +
                      ", \"scan-rate\": " + fixed(p.scanRateHz, 3) + ", \"ground-method\": " +
-                     jsonString(p.segmentation.groundMethod) + ", \"register\": " + jsonString(g.pointSet) +
+                     jsonString(p.segmentation.groundMethod) + ", \"register\": " + jsonString(p.pointSet) +
                      ", \"large-segment-extent\": " + fixed(g.largeSegmentExtent, 3) +
                      ", \"register-ground-spacing\": " + fixed(g.groundSpacing, 3) +
                      ", \"register-voxel\": " + fixed(g.voxel, 3) +

@@ -132,6 +132,13 @@ class MapBuilder {
       : params_(params), sensor_(sensor), prior_(prior), truth_(truth), sequence_(params.registration),
         stations_(params.registration, params.stationVoxels) {}
 
+  // The points registered on, once the survey is known.
+  static RegistrationParams resolved(const MapParams& params, const std::string& survey) {
+    RegistrationParams r = params.registration;
+    r.pointSet = params.pointSet != "auto" ? params.pointSet : survey == "stations" ? "all" : "segments";
+    return r;
+  }
+
   void decideSurvey(const io::ScanItem& first) {
     std::string survey = params_.survey;
     if (survey == "auto") {
@@ -142,6 +149,9 @@ class MapBuilder {
     if (survey != "sequence" && survey != "stations")
       throw UsageError("survey must be auto, sequence or stations, not '" + params_.survey + "'");
     result_.survey = survey;
+    sequence_ = ScanRegistration(resolved(params_, survey));
+    stations_ = StationRegistration(resolved(params_, survey), params_.stationVoxels);
+    result_.pointSet = resolved(params_, survey).pointSet;
   }
 
   void process(const std::shared_ptr<ScanJob>& job);

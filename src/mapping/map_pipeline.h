@@ -38,7 +38,10 @@ struct MapParams {
   int threads = 2;                // threads: scans segmented at once
   // Station surveys: the stages of the coarse-to-fine registration, voxel (m) of each (the correspondence
   // distance is twice the voxel, the map's cell four times it).
-  std::vector<double> stationVoxels{1.0, 0.4, 0.15};
+  std::vector<double> stationVoxels{2.0, 0.8, 0.3, 0.1};
+  // register: auto (segments for a sequence; all for stations, whose large segments in a park are mostly
+  // canopies: measured in docs/mapping.md) | segments | all; overrides registration.pointSet unless auto.
+  std::string pointSet = "auto";
 };
 
 // Poses given with the scans (design.md §7 pose files): a motion prior, or the poses themselves.
@@ -78,6 +81,7 @@ struct MapResult {
   PointCloud map;               // x y z intensity classification segment, extras frame, point
   ColumnGroundResult mapSegments;
   std::string survey;           // sequence | stations
+  std::string pointSet;         // what was registered on: segments | all
   std::string sensor;           // preset name, empty when none
   bool deskewed = false;
   std::size_t pointsRead = 0, pointsOffered = 0;

@@ -17,7 +17,9 @@
 namespace sieve {
 
 struct RegistrationParams {
-  std::string pointSet = "segments";  // register: segments ([B]: the large segments and ground) | all
+  // register: segments ([B]: the large segments and ground) | all. (sieve map's auto: segments for a
+  // sequence, all for stations.)
+  std::string pointSet = "segments";
   double largeSegmentExtent = 2.0;    // m, large-segment-extent: sqrt of a large segment's largest eigenvalue
   double groundSpacing = 1.0;         // m, register-ground-spacing: ground kept one point per cell (0: none)
   double voxel = 0.5;                 // m, register-voxel: the registration points, one per voxel

@@ -28,6 +28,8 @@ StationRegistration::StationRegistration(RegistrationParams params, std::vector<
 }
 
 StationRegistration::~StationRegistration() = default;
+StationRegistration::StationRegistration(StationRegistration&&) noexcept = default;
+StationRegistration& StationRegistration::operator=(StationRegistration&&) noexcept = default;
 
 FrameRegistration StationRegistration::registerStation(const RegistrationInput& input, const RigidTransform& given) {
   // The station's registration points, as a scan's: large segments and thinned ground (or all points).

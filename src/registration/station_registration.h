@@ -16,6 +16,8 @@ class StationRegistration {
   // voxels: the stages, coarse to fine (m).
   StationRegistration(RegistrationParams params, std::vector<double> voxels);
   ~StationRegistration();
+  StationRegistration(StationRegistration&&) noexcept;
+  StationRegistration& operator=(StationRegistration&&) noexcept;
 
   // Registers a station from its given pose and adds it to the map; the first station is taken as given.
   FrameRegistration registerStation(const RegistrationInput& input, const RigidTransform& given);

@@ -152,8 +152,13 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
 
 SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caster,
                                       const TerrestrialOptions& options, std::uint64_t seed) {
+  return simulateTerrestrialScan(caster, options, seed, scene.sensorPose(0.0));
+}
+
+SimulatedScan simulateTerrestrialScan(const RayCaster& caster, const TerrestrialOptions& options,
+                                      std::uint64_t seed, const Eigen::Matrix4d& pose) {
   SimulatedScan scan;
-  scan.referencePose = scene.sensorPose(0.0);
+  scan.referencePose = pose;
   const Eigen::Matrix3d rotation = scan.referencePose.topLeftCorner<3, 3>();
   const Eigen::Vector3d origin = scan.referencePose.topRightCorner<3, 1>();
   const int columns = int(std::lround(360.0 / options.azimuthStepDeg));

@@ -56,6 +56,9 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
                                    const SpinningOptions& options, int frame, std::uint64_t seed);
 SimulatedScan simulateTerrestrialScan(const Scene& scene, const RayCaster& caster,
                                       const TerrestrialOptions& options, std::uint64_t seed);
+// A station at `pose` (scanner to world): a survey's stations, each with its own place and heading.
+SimulatedScan simulateTerrestrialScan(const RayCaster& caster, const TerrestrialOptions& options,
+                                      std::uint64_t seed, const Eigen::Matrix4d& pose);
 SimulatedScan simulateAirborneScan(const Scene& scene, const RayCaster& caster,
                                    const AirborneOptions& options, std::uint64_t seed);
 

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 
+#include "../core/angles.h"
 #include "../core/atomic_file.h"
 #include "../core/errors.h"
 #include "../core/log.h"
@@ -87,6 +88,38 @@ void addToPcap(const SimulatedScan& scan, const SpinningOptions& spinning,
   for (const auto& f : firings) writer.add(f);
 }
 
+using PoseList = std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>>;
+
+// Stations along the path: at time k of the drive (spacing m apart), levelled, with a random heading.
+PoseList surveyStations(const Scene& scene, const SimulationOptions& options) {
+  PoseList poses;
+  for (int k = 0; k < options.stations; ++k) {
+    const Eigen::Matrix4d along = scene.sensorPose(double(k));
+    const double yaw = 2 * kPi * uniform01(mixBits(options.scene.seed ^ 0x57A7109EULL) + std::uint64_t(k));
+    Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+    pose.topLeftCorner<3, 3>() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    pose.topRightCorner<3, 1>() = along.topRightCorner<3, 1>();
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
+// A rough placement's error: a translation uniform in the ball of station-perturb m, a rotation of up to
+// station-perturb-deg about a uniformly random axis (applied in the station's frame).
+Eigen::Matrix4d perturbation(const SimulationOptions& options, std::uint64_t station) {
+  const std::uint64_t key = mixBits(options.scene.seed ^ 0xBADC0FFEEULL) ^ mixBits(station);
+  auto unit = [&](std::uint64_t k) {
+    Eigen::Vector3d v(gaussian(key + 3 * k), gaussian(key + 3 * k + 1), gaussian(key + 3 * k + 2));
+    return Eigen::Vector3d(v.normalized());
+  };
+  const double radius = options.stationPerturb * std::cbrt(uniform01(key ^ 0x11ULL));
+  const double angle = options.stationPerturbDeg * kDegToRad * uniform01(key ^ 0x22ULL);
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(angle, unit(1)).toRotationMatrix();
+  m.topRightCorner<3, 1>() = radius * unit(2);
+  return m;
+}
+
 }  // namespace
 
 SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir) {
@@ -131,16 +164,23 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
     throw UsageError("organised output needs format pcd or ply");
   if (kind == "spinning" && options.sensor.rings <= 0)
     throw UsageError("sensor '" + options.sensor.name + "' has no beams");
-  const int frames = kind == "spinning" ? options.frames : 1;
+  if (options.stations < 1 || options.stations > 1000) throw UsageError("stations must be between 1 and 1000");
+  if (options.stations > 1 && kind != "terrestrial")
+    throw UsageError("stations are for the terrestrial sensor (--sensor tls)");
+  const bool survey = kind == "terrestrial" && options.stations > 1;
+  const int frames = kind == "spinning" ? options.frames : survey ? options.stations : 1;
   TerrestrialOptions terrestrial = options.terrestrial;
   terrestrial.threads = options.threads;
 
   SceneOptions sceneOptions = options.scene;
-  sceneOptions.duration = kind == "spinning" ? (frames + 1) / options.rateHz : 1.0;
+  sceneOptions.duration = kind == "spinning" ? (frames + 1) / options.rateHz : survey ? frames : 1.0;
   sceneOptions.mountingHeight = kind == "airborne" ? 1.0 : options.sensor.mountingHeight;
-  if (kind != "spinning") sceneOptions.speed = 0;  // one static station or flight over a still scene
+  // One static station or flight over a still scene; a survey's stations one spacing apart along the path
+  // (station k at time k of a drive at spacing m/s).
+  if (kind != "spinning") sceneOptions.speed = survey ? options.stationSpacing : 0;
   const Scene scene = generateScene(sceneOptions);
   const RayCaster caster(scene);
+  const auto stationPoses = survey ? surveyStations(scene, options) : PoseList{};
 
   std::error_code ec;
   fs::create_directories(fs::path(outputDir) / "scans", ec);
@@ -167,6 +207,9 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
         SimulatedScan scan;
         if (kind == "spinning")
           scan = simulateSpinningScan(scene, caster, spinning, frame, options.scene.seed);
+        else if (survey)
+          scan = simulateTerrestrialScan(caster, terrestrial, options.scene.seed ^ mixBits(std::uint64_t(frame) + 1),
+                                         stationPoses[std::size_t(frame)]);
         else if (kind == "terrestrial")
           scan = simulateTerrestrialScan(scene, caster, terrestrial, options.scene.seed);
         else
@@ -225,6 +268,14 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
     poses.timestamps.push_back(frame / options.rateHz);
   }
   io::writePoses((fs::path(outputDir) / "poses.txt").string(), poses, io::PoseFormat::Kitti);
+  if (survey) {
+    io::PoseSequence initial;
+    for (int frame = 0; frame < frames; ++frame)
+      initial.poses.push_back(frame == 0 ? poses.poses[0]
+                                         : Eigen::Matrix4d(poses.poses[std::size_t(frame)] *
+                                                           perturbation(options, std::uint64_t(frame))));
+    io::writePoses((fs::path(outputDir) / "initial_poses.txt").string(), initial, io::PoseFormat::Kitti);
+  }
   AtomicFile description((fs::path(outputDir) / "scene.toml").string());
   description.write(options.sceneDescription);
   description.commit();

@@ -22,6 +22,13 @@ struct SimulationOptions {
   double dropout = 0.002;
   int columns = 0;  // 0: from the preset and the rate
   TerrestrialOptions terrestrial;
+  // A terrestrial survey: stations along the drive's path, station-spacing m apart, each levelled with a
+  // random heading; initial_poses.txt gives each (but the first) perturbed by up to station-perturb m and
+  // station-perturb-deg degrees about a random axis, as a field survey's rough placement would.
+  int stations = 1;
+  double stationSpacing = 15.0;     // m
+  double stationPerturb = 1.0;      // m
+  double stationPerturbDeg = 5.0;   // deg
   AirborneOptions airborne;
   int threads = 2;
   std::string sceneDescription;  // written as DIR/scene.toml (the CLI writes its own options there)
