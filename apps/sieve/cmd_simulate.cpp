@@ -103,6 +103,14 @@ CommandSpec simulateCommand() {
                        "Terrestrial scanner elevation step, deg")
             ->check(CLI::Range(0.01, 5.0))
             ->capture_default_str();
+        app.add_option("--moving-cars", s.scene.movingCars,
+                       "Cars driving along the road through the scene (truth: SemanticKITTI moving-car 252)")
+            ->check(CLI::Range(0, 1000))
+            ->capture_default_str();
+        app.add_option("--moving-people", s.scene.movingPeople,
+                       "People walking along the sidewalks or the path (truth: moving-person 254)")
+            ->check(CLI::Range(0, 1000))
+            ->capture_default_str();
         app.add_option("--stations", s.stations,
                        "Terrestrial survey: this many stations along the path (poses.txt the truth, "
                        "initial_poses.txt perturbed)")

@@ -96,7 +96,7 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
         hit.semanticId = 1;  // outlier: the robot itself
         hit.reflectivity = 0.5f;
       } else {
-        hit = caster.cast(origin, rotation * dir, sensor.maxRange + 1.0, key);
+        hit = caster.cast(origin, rotation * dir, sensor.maxRange + 1.0, key, time + delay);
         if (hit.hit) hit.normal = rotation.transpose() * hit.normal;
       }
       if (!hit.hit) continue;

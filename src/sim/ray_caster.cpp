@@ -176,10 +176,37 @@ bool RayCaster::terrainHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
   return false;
 }
 
+// The moving objects where they are at `time`: the ray moved back by each object's displacement against its
+// parts as they were at time 0, after a test against the sphere that holds them.
+void RayCaster::castMovers(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double time, double& best,
+                           RayHit& result) const {
+  for (const Mover& m : scene_.movers) {
+    const Eigen::Vector3d shifted = o - time * m.velocity;
+    const Eigen::Vector3d toCenter = m.center - shifted;
+    const double along = toCenter.dot(d);
+    if (along + m.radius < 0 || (toCenter - along * d).squaredNorm() > m.radius * m.radius) continue;
+    for (const Primitive& p : m.parts) {
+      double t;
+      Eigen::Vector3d n;
+      if (intersectPrimitive(p, shifted, d, t, n) && t < best) {
+        best = t;
+        result.hit = true;
+        result.range = t;
+        result.normal = n;
+        result.semanticId = p.semanticId;
+        result.instanceId = p.instanceId;
+        result.asprsClass = p.asprsClass;
+        result.reflectivity = p.reflectivity;
+      }
+    }
+  }
+}
+
 RayHit RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double maxRange,
-                       std::uint64_t rayKey) const {
+                       std::uint64_t rayKey, double time) const {
   RayHit result;
   double best = maxRange;
+  if (!scene_.movers.empty()) castMovers(o, d, time, best, result);
   // The part of the ray within the scene's height band.
   double t0 = 0, t1 = maxRange;
   if (std::abs(d.z()) > 1e-12) {

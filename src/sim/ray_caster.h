@@ -23,11 +23,14 @@ struct RayHit {
 class RayCaster {
  public:
   explicit RayCaster(const Scene& scene, double gridCell = 4.0);
-  // `rayKey` decides, deterministically, whether the ray passes through porous primitives.
+  // `rayKey` decides, deterministically, whether the ray passes through porous primitives; `time` (s) is
+  // where the scene's moving objects are.
   RayHit cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double maxRange,
-              std::uint64_t rayKey) const;
+              std::uint64_t rayKey, double time = 0) const;
 
  private:
+  void castMovers(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double time, double& best,
+                  RayHit& result) const;
   bool terrainHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t0, double t1, double& t) const;
 
   const Scene& scene_;

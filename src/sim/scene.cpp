@@ -27,7 +27,9 @@ enum SemanticId : std::uint16_t {
   kBuilding = 50,
   kPerson = 30,
   kFence = 51,
-  kOtherObject = 99
+  kOtherObject = 99,
+  kMovingCar = 252,
+  kMovingPerson = 254
 };
 
 class Random {
@@ -164,6 +166,8 @@ Eigen::Matrix3d alignedToTerrain(const Eigen::Vector3d& normal, double yaw) {
 class SceneBuilder {
  public:
   SceneBuilder(Scene& scene, Random& random) : scene_(scene), random_(random) {}
+  SceneBuilder(const SceneBuilder&) = delete;
+  SceneBuilder& operator=(const SceneBuilder&) = delete;
 
   std::uint32_t newInstance() { return ++scene_.instanceCount; }
 
@@ -181,8 +185,28 @@ class SceneBuilder {
     p.reflectivity = reflectivity;
     p.porosity = porosity;
     p.updateBounds();
-    scene_.primitives.push_back(p);
-    return scene_.primitives.back();
+    std::vector<Primitive>& into = mover_ ? mover_->parts : scene_.primitives;
+    into.push_back(p);
+    return into.back();
+  }
+
+  // Parts added between beginMover and endMover make one object moving at `velocity`.
+  void beginMover() { mover_ = &moving_; moving_ = Mover{}; }
+  void endMover(const Eigen::Vector3d& velocity, std::uint16_t semantic) {
+    Mover m = std::move(moving_);
+    mover_ = nullptr;
+    if (m.parts.empty()) return;
+    Eigen::Vector3d lo = m.parts[0].boundsMin, hi = m.parts[0].boundsMax;
+    for (Primitive& p : m.parts) {
+      p.semanticId = semantic;
+      p.asprsClass = asprsFromSemanticKitti(semantic);
+      lo = lo.cwiseMin(p.boundsMin);
+      hi = hi.cwiseMax(p.boundsMax);
+    }
+    m.velocity = velocity;
+    m.center = 0.5 * (lo + hi);
+    m.radius = 0.5 * (hi - lo).norm();
+    scene_.movers.push_back(std::move(m));
   }
 
   double ground(const Eigen::Vector2d& p) const {
@@ -363,6 +387,8 @@ class SceneBuilder {
  private:
   Scene& scene_;
   Random& random_;
+  Mover moving_;
+  Mover* mover_ = nullptr;  // the object being built moves
 };
 
 // Whether p keeps `clearance` from every sample of the drive.
@@ -445,6 +471,45 @@ void scatter(Random& rnd, const std::vector<PathSample>& path, const Eigen::Vect
     ++k;
   }
 }
+
+// Cars driving in the lanes beside the drive's path (right-hand traffic: the right lane with the drive, the
+// left against it) and people walking along the sidewalks or the path, each at a constant velocity that
+// follows the ground's height along its way. Their own random stream, so a scene without them is unchanged.
+void layoutMovers(SceneBuilder& b, const SceneOptions& options, const std::vector<PathSample>& path,
+                  double startArc, double endArc) {
+  Random rnd(options.seed ^ 0x4D0F1A5EULL);
+  const bool road = options.kind == "urban" || options.kind == "rural";
+  const double lane = options.kind == "urban" ? 2.0 : options.kind == "rural" ? 1.5 : 0.0;
+  const double walkway = options.kind == "urban" ? 5.5 : 0.4;
+  auto sampleAt = [&](double arc) -> const PathSample& {
+    return *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
+  };
+  auto launch = [&](const Eigen::Vector2d& at, const Eigen::Vector2d& direction, double speed) {
+    const Eigen::Vector2d end = at + speed * options.duration * direction;
+    const double rise = b.ground(end) - b.ground(at);
+    return Eigen::Vector3d(speed * direction.x(), speed * direction.y(), rise / std::max(options.duration, 1e-6));
+  };
+  for (int k = 0; k < options.movingCars; ++k) {
+    const PathSample& s = sampleAt(rnd.uniform(startArc, endArc));
+    const double side = road ? (rnd.uniform() < 0.5 ? -1.0 : 1.0) : 0.0;
+    const Eigen::Vector2d direction = side > 0 ? Eigen::Vector2d(-s.tangent) : s.tangent;
+    const Eigen::Vector2d at = s.position + side * lane * s.left;
+    const double speed = rnd.uniform(4.0, 12.0);
+    b.beginMover();
+    b.car(at, std::atan2(direction.y(), direction.x()));
+    b.endMover(launch(at, direction, speed), kMovingCar);
+  }
+  for (int k = 0; k < options.movingPeople; ++k) {
+    const PathSample& s = sampleAt(rnd.uniform(startArc, endArc));
+    const double side = rnd.uniform() < 0.5 ? -1.0 : 1.0;
+    const Eigen::Vector2d direction = rnd.uniform() < 0.5 ? Eigen::Vector2d(-s.tangent) : s.tangent;
+    const Eigen::Vector2d at = s.position + side * walkway * s.left;
+    b.beginMover();
+    b.pedestrian(at);
+    b.endMover(launch(at, direction, rnd.uniform(1.0, 1.7)), kMovingPerson);
+  }
+}
+
 
 }  // namespace
 
@@ -674,6 +739,8 @@ Scene generateScene(const SceneOptions& options) {
     scatter(rnd, path, areaLo, areaHi, int(120 * areaScale), 0.0,
             [&](const Eigen::Vector2d& p) { b.bush(p); });
   }
+
+  if (options.movingCars > 0 || options.movingPeople > 0) layoutMovers(b, options, path, startArc, endArc);
 
   // Sensor poses: on the ground under the robot plus the mounting height, tilted with the terrain.
   const std::size_t n = planar.position.size();

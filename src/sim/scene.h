@@ -46,6 +46,15 @@ struct Primitive {
   void updateBounds();
 };
 
+// An object moving through the scene at constant velocity: its parts at time 0 and their motion (cars
+// driving along the road, people walking; truth ids SemanticKITTI's moving-car 252 and moving-person 254).
+struct Mover {
+  std::vector<Primitive> parts;  // at time 0
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // m/s
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();    // of a sphere holding the parts at time 0
+  double radius = 0;                                   // m
+};
+
 struct ScenePose {
   double time = 0;  // s
   Eigen::Matrix4d sensorToWorld = Eigen::Matrix4d::Identity();
@@ -60,12 +69,15 @@ struct SceneOptions {
   double mountingHeight = 1.8;          // m, sensor above the ground
   double extent = 130.0;                // m of scene beyond the trajectory in every direction
   double terrainCell = 0.2;             // m
+  int movingCars = 0;                   // cars driving along the road (urban, rural) or the path
+  int movingPeople = 0;                 // people walking along the sidewalks or the path
 };
 
 struct Scene {
   SceneOptions options;
   HeightField terrain;
   std::vector<Primitive> primitives;
+  std::vector<Mover> movers;
   std::vector<ScenePose> trajectory;  // sensor poses sampled every 1 ms along the drive
   std::uint32_t instanceCount = 0;
 
