@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# `make run`: the pipeline as far as it exists, on sample_scans/: describe every sample set, label ground, noise and
-# objects (range-image method for the spinning sensors, voxel columns for the terrestrial station), and score the
-# labels against the simulator's exact truth.
+# `make run`: the pipeline on sample_scans/: describe every sample set, label ground, noise and objects (range-image
+# method for the spinning sensors, voxel columns for the terrestrial station), build a map of each sequence, and
+# score labels, poses and the map against the simulator's exact truth.
 set -euo pipefail
 sieve=${1:?sieve binary}
 samples=${2:?sample folder}
@@ -49,6 +49,27 @@ if [ "$found" = 0 ]; then
   echo "no sample scans in $samples (scripts/make_sample_scans.sh makes them)" >&2
   exit 2
 fi
+# Maps: a sequence's scans segmented, registered on their large segments, merged into one map whose ground
+# and objects are re-extracted (sieve map, docs/mapping.md); scored against the simulator's truth.
+for set in hdl32e_urban vlp16_log; do
+  [ -d "$samples/$set/scans" ] || continue
+  layout=xyzi
+  case "$set" in hdl32e_*) layout=xyzir ;; esac
+  input="$samples/$set/scans"
+  [ -f "$input/log.pcap" ] && input="$input/log.pcap"
+  echo "== map of $set: $(ls "$samples/$set/labels" | wc -l) scans registered and merged"
+  "$sieve" -q map --bin-layout "$layout" "$input" -o "$out/${set}_map" --truth "$samples/$set"
+  grep -o '"frames_[a-z_]*": [0-9]*' "$out/${set}_map/summary.json" | tr -d '"' | tr '\n' ' ' | sed 's/^/   frames: /'
+  echo
+  "$sieve" evaluate poses --pred "$out/${set}_map" --truth "$samples/$set" | sed 's/^/   /'
+  "$sieve" evaluate ground --pred "$out/${set}_map" --truth "$samples/$set" | tail -n 1 |
+    sed "s/^ *map */   map ground vs merged truth (P R F1 IoU acc err kappa): /"
+  grep -o '"mean_frame_ground_f1": [0-9.]*' "$out/${set}_map/summary.json" | tr -d '"' | sed 's/^/   per-scan ground, /'
+  grep -o '"map_segments": [0-9]*\|"map_points": [0-9]*' "$out/${set}_map/summary.json" | tr -d '"' | tr '\n' ' ' |
+    sed 's/^/   /'
+  echo
+done
 echo
 echo "outputs: $out/<set>/*.ply (x y z intensity classification segment per point), $out/*_segments/ (voxel"
-echo "segments with their tables, *.segments.csv/json), $out/*.info.jsonl"
+echo "segments with their tables, *.segments.csv/json), $out/*.info.jsonl, and the map folders $out/*_map/"
+echo "(poses.txt, frames.csv, map.ply, segments.csv, segments/, summary.json; docs/map_folder.md)"

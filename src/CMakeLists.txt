@@ -13,6 +13,7 @@ add_library(sieve_lib
   mapping/accumulated_map.cpp
   mapping/map_folder.cpp
   mapping/map_pipeline.cpp
+  mapping/map_quality.cpp
   ground/break_points.cpp
   ground/column_ground.cpp
   ground/scan_links.cpp

@@ -1,4 +1,4 @@
-// sieve evaluate ground|poses|segments: scores against the truth (issue 3).
+// sieve evaluate ground|poses|segments|sharpness|terrain: scores against the truth (issue 3), of maps too.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
@@ -7,6 +7,8 @@
 #include "eval/evaluate.h"
 #include "ground/elevation_maps.h"
 #include "io/cloud_io.h"
+#include "mapping/map_folder.h"
+#include "mapping/map_quality.h"
 
 namespace sieve::cli {
 
@@ -14,6 +16,8 @@ namespace {
 struct EvaluateOptions {
   std::string predicted, truth, protocol = "auto";
   double resolution = 0.2;
+  double cell = 0.1;
+  std::vector<std::string> inputs;
   std::size_t minInstancePoints = eval::kSemanticKittiMinInstancePoints;
   bool json = false;
 };
@@ -32,12 +36,12 @@ CommandSpec evaluateCommand() {
         app.require_subcommand(1);
         CLI::App* ground =
             app.add_subcommand("ground", "Ground precision, recall, F1, IoU, accuracy, total error, kappa");
-        addPair(*ground, *o, "labelled clouds (classification 2 = ground)");
+        addPair(*ground, *o, "labelled clouds (classification 2 = ground), or a map folder");
         ground->add_option("--protocol", o->protocol, "exact, patchworkpp, patchwork or auto")
             ->check(CLI::IsMember({"auto", "exact", "patchworkpp", "patchwork"}))
             ->capture_default_str();
         CLI::App* poses = app.add_subcommand("poses", "ATE and relative translation/rotation errors");
-        addPair(*poses, *o, "pose file (KITTI, TUM or 4x4)");
+        addPair(*poses, *o, "pose file (KITTI, TUM or 4x4), or a map or simulator folder (its poses.txt)");
         CLI::App* segments =
             app.add_subcommand("segments", "Per-instance IoU and adjusted Rand index of segments");
         addPair(*segments, *o, "clouds with a segment field");
@@ -46,6 +50,13 @@ CommandSpec evaluateCommand() {
                 "--min-instance-points", o->minInstancePoints,
                 "points: truth instances with fewer get no IoU (SemanticKITTI panoptic protocol: 30)")
             ->capture_default_str();
+        CLI::App* sharpness = app.add_subcommand(
+            "sharpness", "[B]'s map sharpness: occupied cells of one shared grid (fewer = sharper)");
+        sharpness->add_option("input", o->inputs, "Map folders or clouds (the first is the reference)")->required();
+        sharpness->add_option("--cell", o->cell, "m: the grid's cell")
+            ->check(CLI::Range(0.001, 100.0))
+            ->capture_default_str();
+        sharpness->add_flag("--json", o->json, "JSON instead of text");
         CLI::App* terrain = app.add_subcommand(
             "terrain", "[B] Table 1 RMSE of the mean map, the min-max map and the voxel model");
         terrain->add_option("input", o->predicted, "Scan or map")->required();
@@ -53,15 +64,20 @@ CommandSpec evaluateCommand() {
             ->check(CLI::Range(0.001, 100.0))
             ->capture_default_str();
         terrain->add_flag("--json", o->json, "JSON instead of text");
-        return [o, ground, poses, terrain](Context& context) {
+        return [o, ground, poses, terrain, sharpness](Context& context) {
           ScopedStage stage(context.timing, "evaluate");
           std::string text;
           if (ground->parsed()) {
-            auto report = eval::evaluateGround(o->predicted, o->truth, o->protocol);
+            // A map folder: its points scored against the labels of the scans they came from.
+            auto report = isMapFolder(o->predicted) ? evaluateMapGround(o->predicted, o->truth)
+                                                    : eval::evaluateGround(o->predicted, o->truth, o->protocol);
             text = o->json ? eval::toJson(report) + "\n" : eval::toText(report);
           } else if (poses->parsed()) {
-            auto errors = eval::evaluatePoseFiles(o->predicted, o->truth);
+            auto errors = eval::evaluatePoseFiles(poseFileOf(o->predicted), poseFileOf(o->truth));
             text = o->json ? eval::toJson(errors) + "\n" : eval::toText(errors);
+          } else if (sharpness->parsed()) {
+            const auto s = evaluateSharpness(o->inputs, o->cell);
+            text = o->json ? toJson(s, o->cell) + "\n" : toText(s, o->cell);
           } else if (terrain->parsed()) {
             const PointCloud cloud = io::readCloud(o->predicted);
             const TerrainRmse r = terrainRmse(cloud, o->resolution);

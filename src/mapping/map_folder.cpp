@@ -146,6 +146,42 @@ std::string wktOf(const std::vector<VariableLengthRecord>& vlrs) {
   return "";
 }
 
+// The name column of frames.csv (the third: frame,source,name,...), fields quoted as csvField writes them.
+std::vector<std::string> frameNamesOf(const std::string& path) {
+  const std::string text = readWholeFile(path);
+  std::vector<std::string> names;
+  std::size_t pos = text.find('\n');
+  if (pos == std::string::npos || text.compare(0, 18, "frame,source,name,") != 0)
+    throw InputError(path, "not a map folder's frames.csv (header frame,source,name,...)");
+  ++pos;
+  while (pos < text.size()) {
+    std::vector<std::string> fields(1);
+    bool quoted = false;
+    for (; pos < text.size(); ++pos) {
+      const char c = text[pos];
+      if (quoted) {
+        if (c == '"' && pos + 1 < text.size() && text[pos + 1] == '"') fields.back() += '"', ++pos;
+        else if (c == '"') quoted = false;
+        else fields.back() += c;
+      } else if (c == '"') {
+        quoted = true;
+      } else if (c == ',') {
+        fields.emplace_back();
+      } else if (c == '\n') {
+        ++pos;
+        break;
+      } else {
+        fields.back() += c;
+      }
+    }
+    if (fields.size() < 3) throw InputError(path, "row " + std::to_string(names.size() + 1) + " has too few fields");
+    if (fields[0] != std::to_string(names.size()))
+      throw InputError(path, "row " + std::to_string(names.size() + 1) + " is frame '" + fields[0] + "'");
+    names.push_back(fields[2]);
+  }
+  return names;
+}
+
 }  // namespace
 
 std::string mapParamsJson(const MapParams& p) {
@@ -235,6 +271,7 @@ MapFolder readMapFolder(const std::string& dir) {
   MapFolder folder;
   folder.path = dir;
   folder.poses = io::readPoses((fs::path(dir) / "poses.txt").string());
+  folder.frameNames = frameNamesOf((fs::path(dir) / "frames.csv").string());
   folder.map = io::readCloud((fs::path(dir) / "map.ply").string());
   folder.summaryJson = readWholeFile((fs::path(dir) / "summary.json").string());
   return folder;

@@ -35,10 +35,12 @@ void writeMapFolder(const std::string& dir, const MapResult& result, const MapPa
 struct MapFolder {
   std::string path;
   io::PoseSequence poses;
+  std::vector<std::string> frameNames;  // frames.csv's name column, by frame
   PointCloud map;  // map.ply
   std::string summaryJson;
 };
-// Reads poses.txt, map.ply and summary.json; throws InputError naming the folder and what is missing.
+// Reads poses.txt, frames.csv, map.ply and summary.json; throws InputError naming the folder and what is
+// missing or malformed.
 MapFolder readMapFolder(const std::string& dir);
 bool isMapFolder(const std::string& dir);
 

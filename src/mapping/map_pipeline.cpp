@@ -12,6 +12,7 @@
 #include "../core/errors.h"
 #include "../core/log.h"
 #include "../registration/station_registration.h"
+#include "map_quality.h"
 
 namespace sieve {
 
@@ -173,7 +174,7 @@ class MapBuilder {
   void start(const io::ScanItem& first);
   void relativeToFirst(const PointCloud& cloud, std::vector<Point3f>& out) const;
   void merge(const ScanJob& job, std::size_t frame, const RigidTransform& deskewMotion, double interval, bool deskew);
-  void scoreFrameTruth(const ScanJob& job, std::size_t keptBefore);
+  void scoreFrameTruth(const ScanJob& job);
   FrameRegistration registerFrame(const RegistrationInput& input, std::size_t frame);
   RigidTransform priorMotion(std::size_t frame) const;
   RigidTransform guess(std::size_t frame) const;
@@ -194,7 +195,6 @@ class MapBuilder {
   double lastTime_ = NAN;
   std::vector<Point3f> local_, deskewed_, moved_;
   std::vector<std::uint8_t> keep_;
-  std::vector<std::uint32_t> keptTruth_;  // truth label of each kept map point (with truth)
   MapTruthScores scores_;
   double registerSeconds_ = 0, mergeSeconds_ = 0;
   std::shared_ptr<ScanJob> pending_;  // the first timed scan, until the motion that deskews it is known
@@ -380,16 +380,15 @@ void MapBuilder::merge(const ScanJob& job, std::size_t frame, const RigidTransfo
     const Eigen::Vector3d q = t * Eigen::Vector3d(p.x, p.y, p.z);
     moved_[i] = {float(q.x()), float(q.y()), float(q.z())};
   }
-  const std::size_t keptBefore = map_->size();
   const std::size_t offeredBefore = map_->offered();
   map_->add(moved_, cloud.intensity, keep_, std::uint32_t(frame));
   result_.frames[frame].mapPoints = map_->offered() - offeredBefore;
   result_.pointsOffered += result_.frames[frame].mapPoints;
   mergeSeconds_ += secondsSince(mergeStart);
-  if (truth_) scoreFrameTruth(job, keptBefore);
+  if (truth_) scoreFrameTruth(job);
 }
 
-void MapBuilder::scoreFrameTruth(const ScanJob& job, std::size_t keptBefore) {
+void MapBuilder::scoreFrameTruth(const ScanJob& job) {
   if (truth_->labelsDir.empty()) return;
   const std::string path = (fs::path(truth_->labelsDir) / (job.item.name + ".label")).string();
   std::error_code ec;
@@ -408,8 +407,6 @@ void MapBuilder::scoreFrameTruth(const ScanJob& job, std::size_t keptBefore) {
   ++scores_.framesScored;
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (isMovingSemanticKitti(labels[i]) && isValidPoint(cloud.points[i])) ++scores_.movingPointsRead;
-  const auto& indices = map_->pointIndices();
-  for (std::size_t k = keptBefore; k < map_->size(); ++k) keptTruth_.push_back(labels[indices[k]]);
 }
 
 MapResult MapBuilder::finish() {
@@ -430,12 +427,16 @@ MapResult MapBuilder::finish() {
   result_.map.segment = result_.mapSegments.segment;
   result_.stageSeconds.emplace_back("map-segment", secondsSince(start));
   if (truth_) {
-    if (scores_.ground && keptTruth_.size() == result_.map.size()) {
-      const auto truth = eval::groundTruthFromLabels(keptTruth_, eval::GroundProtocol::Exact);
+    if (scores_.ground) {
+      // The map's points traced back to their scans' labels (as `sieve evaluate ground` does on the folder).
+      std::vector<std::string> names;
+      for (const auto& f : result_.frames) names.push_back(f.name);
+      const auto labels = mapTruthLabels(result_.map, names, truth_->labelsDir);
+      const auto truth = eval::groundTruthFromLabels(labels, eval::GroundProtocol::Exact);
       std::vector<bool> predicted(result_.map.size());
       for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = result_.map.classification[i] == 2;
       scores_.mapGround = eval::scoreGround(predicted, truth);
-      for (std::uint32_t label : keptTruth_) scores_.movingPointsKept += isMovingSemanticKitti(label) ? 1 : 0;
+      for (std::uint32_t label : labels) scores_.movingPointsKept += isMovingSemanticKitti(label) ? 1 : 0;
       if (scores_.framesScored) scores_.meanFrameGroundF1 /= double(scores_.framesScored);
     } else {
       scores_.ground = false;
