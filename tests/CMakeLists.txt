@@ -19,6 +19,7 @@ add_executable(sieve_tests
   ground/range_ground_test.cpp
   io/bad_input_test.cpp
   io/format_details_test.cpp
+  io/ptx_test.cpp
   io/real_data_test.cpp
   io/roundtrip_test.cpp
   range/scan_structure_test.cpp

@@ -157,7 +157,6 @@ CommandSpec mapCommand() {
       [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<MapOptions>();
         CLI::App* command = &app;
-        o->params.mapColumns.minSegmentPoints = 30;
         app.option_defaults()->group("Input and output");
         app.add_option("input", o->inputs, "A .pcap log, a folder of scans, a .lst list of scans, or station files")
             ->required();

@@ -130,7 +130,8 @@ class MapBuilder {
  public:
   MapBuilder(const MapParams& params, const std::optional<SensorModel>& sensor,
              const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth)
-      : params_(params), sensor_(sensor), prior_(prior), truth_(truth), sequence_(params.registration),
+      : params_(params), sensor_(sensor), prior_(prior ? &*prior : nullptr), truth_(truth),
+        sequence_(params.registration),
         stations_(params.registration, params.stationVoxels) {}
 
   // The points registered on, once the survey is known.
@@ -182,7 +183,10 @@ class MapBuilder {
 
   const MapParams& params_;
   const std::optional<SensorModel>& sensor_;
-  const std::optional<PosePrior>& prior_;
+  // The poses given with the scans: --initial-poses / --fixed-poses, or those the files carry (PTX
+  // registration matrices), gathered scan by scan into filePoses_.
+  const PosePrior* prior_;
+  PosePrior filePoses_;
   const std::optional<MapTruth>& truth_;
   MapResult result_;
   ScanRegistration sequence_;
@@ -297,6 +301,13 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
   const PointCloud& cloud = job.item.cloud;
   record.points = job.readError.empty() ? countPoints(cloud).valid : 0;
   result_.pointsRead += record.points;
+  // A PTX scan's registration matrix is its given pose, unless a pose file was given.
+  if (frame == 0 && !prior_ && job.item.givenPose) prior_ = &filePoses_;
+  if (prior_ == &filePoses_) {
+    if (!job.item.givenPose && job.readError.empty())
+      throw InputError(record.source, "carries no registration matrix like the scans before it; give --initial-poses");
+    filePoses_.poses.poses.push_back(job.item.givenPose ? job.item.givenPose->matrix() : Eigen::Matrix4d::Identity());
+  }
   if (prior_ && frame >= prior_->poses.poses.size())
     throw InputError(record.source, "no pose for scan " + std::to_string(frame) + " in the given poses (" +
                                         std::to_string(prior_->poses.poses.size()) + " poses)");

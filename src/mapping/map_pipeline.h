@@ -24,6 +24,16 @@
 
 namespace sieve {
 
+// The merged map's column parameters: [B]'s, with partitions also joining along the terrain's slope across
+// gaps (join-slope-radius 3 m: a VLP-16 park's hillside map ground F1 0.88 -> 0.99, neutral on urban and rural
+// maps; docs/mapping.md) and segments of at least 30 points (a map holds many scans' returns of an object).
+inline ColumnGroundParams defaultMapColumns() {
+  ColumnGroundParams p;
+  p.joinSlopeRadius = 3.0;
+  p.minSegmentPoints = 30;
+  return p;
+}
+
 struct MapParams {
   ScanSegmentationParams segmentation;  // per scan, as `sieve segment`
   RegistrationParams registration;
@@ -34,7 +44,7 @@ struct MapParams {
   std::string deskew = "auto";
   double scanRateHz = 10.0;  // Hz, scan-rate: scans per second where neither log times nor point times say
   AccumulatedMapParams accumulation;
-  ColumnGroundParams mapColumns;  // the map's ground and segments (map-res, map-sd-threshold, ...)
+  ColumnGroundParams mapColumns = defaultMapColumns();  // the map's ground and segments (map-res, ...)
   int threads = 2;                // threads: scans segmented at once
   // Station surveys: the stages of the coarse-to-fine registration, voxel (m) of each (the correspondence
   // distance is twice the voxel, the map's cell four times it).
