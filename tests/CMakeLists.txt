@@ -22,6 +22,7 @@ add_executable(sieve_tests
   io/ptx_test.cpp
   io/real_data_test.cpp
   io/roundtrip_test.cpp
+  mapping/map_pipeline_test.cpp
   range/scan_structure_test.cpp
   registration/icp_test.cpp
   sim/simulator_test.cpp
@@ -30,6 +31,10 @@ add_executable(sieve_tests
 )
 target_link_libraries(sieve_tests PRIVATE sieve_test_support sieve_peers GTest::gtest_main)
 target_compile_definitions(sieve_tests PRIVATE SIEVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # the sample sets
+if(SIEVE_SANITIZE)
+  # The quality tests' sequences, shorter under the sanitizers (same floors, fewer scans).
+  target_compile_definitions(sieve_tests PRIVATE SIEVE_SHORT_QUALITY_TESTS=1)
+endif()
 sieve_warnings(sieve_tests)
 gtest_discover_tests(sieve_tests DISCOVERY_MODE PRE_TEST)
 

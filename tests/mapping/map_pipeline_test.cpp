@@ -1,0 +1,257 @@
+// sieve map's library call on simulated sequences and surveys with exact truth: registration error, the map's
+// re-extracted ground against the merged truth, fallbacks, skips and determinism. The sanitizer tree runs
+// shorter sequences (SIEVE_SHORT_QUALITY_TESTS) with the same floors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/angles.h"
+#include "core/config.h"
+#include "io/cloud_io.h"
+#include "io/poses.h"
+#include "io/scan_source.h"
+#include "mapping/map_folder.h"
+#include "mapping/map_pipeline.h"
+#include "sim/simulate.h"
+#include "support/test_support.h"
+
+namespace sieve {
+namespace {
+
+namespace fs = std::filesystem;
+
+#ifdef SIEVE_SHORT_QUALITY_TESTS
+constexpr int kFrames = 8;
+#else
+constexpr int kFrames = 30;
+#endif
+
+struct Sequence {
+  std::string scene = "urban";
+  double speed = 10;
+  int frames = kFrames;
+  std::uint64_t seed = 31;
+  std::string format = "ply";  // with per-point times
+  int movingCars = 0, movingPeople = 0;
+};
+
+std::string simulate(const test::ScratchDir& dir, const Sequence& s, const std::string& name = "seq") {
+  sim::SimulationOptions o;
+  o.sensor = loadSensorPreset("hdl32e");
+  o.scene.kind = s.scene;
+  o.scene.speed = s.speed;
+  o.scene.seed = s.seed;
+  o.scene.extent = 80;
+  o.scene.movingCars = s.movingCars;
+  o.scene.movingPeople = s.movingPeople;
+  o.frames = s.frames;
+  o.format = s.format;
+  const std::string out = dir.path(name);
+  sim::runSimulation(o, out);
+  return out;
+}
+
+std::vector<std::string> scanFiles(const std::string& folder) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(fs::path(folder) / "scans")) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+MapResult map(const std::vector<std::string>& files, const MapParams& params, const std::string& truthDir,
+              const std::optional<PosePrior>& prior = std::nullopt, const std::string& sensor = "hdl32e") {
+  const io::ReadOptions read;
+  io::ScanSource source(files, read);
+  MapTruth truth;
+  truth.labelsDir = truthDir + "/labels";
+  truth.poses = io::readPoses(truthDir + "/poses.txt");
+  return buildMap(source, params, loadSensorPreset(sensor), prior, truth);
+}
+
+// The hdl32e preset's [segment] values, as sieve map takes them.
+MapParams hdl32eParams() {
+  MapParams p;
+  p.segmentation.columns.linkRadius = 2;
+  p.segmentation.ringLinks.distance = 1.5;
+  p.segmentation.ringLinks.shadowDistance = 3;
+  p.threads = 2;
+  return p;
+}
+
+double relativeError(const MapResult& r, double length) {
+  for (const auto& e : r.truth->poseErrors.relative)
+    if (e.segmentLength == length) return e.translationPercent;
+  return -1;
+}
+
+std::size_t countStatus(const MapResult& r, FrameStatus status) {
+  std::size_t n = 0;
+  for (const auto& f : r.frames) n += f.registration.status == status;
+  return n;
+}
+
+TEST(MapPipeline, UrbanDriveAtTenMetresPerSecondRegistersOnItsLargeSegments) {
+  test::ScratchDir dir;
+  const std::string seq = simulate(dir, {});
+  const MapResult r = map(scanFiles(seq), hdl32eParams(), seq);
+  ASSERT_TRUE(r.truth && r.truth->poses && r.truth->ground);
+  EXPECT_EQ(r.survey, "sequence");
+  EXPECT_EQ(r.pointSet, "segments");
+  EXPECT_TRUE(r.deskewed);
+  EXPECT_EQ(countStatus(r, FrameStatus::Ok), r.frames.size());
+  // Measured: ATE 4 mm, 0.07-0.1 % over 10 m at 30 frames (docs/mapping.md).
+  EXPECT_LT(r.truth->poseErrors.ateRmse, 0.03);
+  if (kFrames >= 20) {
+    EXPECT_LT(relativeError(r, 10.0), 0.4);
+  }
+  EXPECT_LT(relativeError(r, 1.0), 0.8);
+  // The map's ground, re-extracted on the merged points, at least as good as the scans' own.
+  EXPECT_GE(r.truth->mapGround.f1(), r.truth->meanFrameGroundF1 - 0.001);
+  EXPECT_GT(r.truth->mapGround.f1(), 0.98);
+  EXPECT_GT(r.mapSegments.stats.segments, 20u);
+  EXPECT_EQ(r.map.size(), r.map.findExtra("frame")->values.size());
+}
+
+TEST(MapPipeline, ParkWithFewLargeSegmentsFallsBackToAllPoints) {
+  test::ScratchDir dir;
+  Sequence s;
+  s.scene = "park";
+  s.speed = 5;
+  const std::string seq = simulate(dir, s);
+  const MapResult r = map(scanFiles(seq), hdl32eParams(), seq);
+  // Trees and bushes are rarely 2 m in extent within one scan: most scans fall back, visibly.
+  EXPECT_GT(countStatus(r, FrameStatus::AllPoints), r.frames.size() / 2);
+  bool noted = false;
+  for (const auto& f : r.frames)
+    noted |= f.registration.note.find("fewer than min-registration-points") != std::string::npos;
+  EXPECT_TRUE(noted);
+  EXPECT_LT(r.truth->poseErrors.ateRmse, 0.06);  // measured 0.02 m over 50 frames
+  EXPECT_GT(r.truth->mapGround.f1(), 0.98);
+}
+
+TEST(MapPipeline, MovingCarsAndPeopleStayInTheMapAndRegistrationHolds) {
+  test::ScratchDir dir;
+  Sequence s;
+  s.movingCars = 6;
+  s.movingPeople = 8;
+  s.seed = 21;
+  const std::string seq = simulate(dir, s);
+  const MapResult r = map(scanFiles(seq), hdl32eParams(), seq);
+  EXPECT_GT(r.truth->movingPointsRead, 1000u);
+  EXPECT_GT(r.truth->movingPointsKept, 0u);
+  EXPECT_LT(r.truth->movingPointsKept, r.truth->movingPointsRead);  // thinned, as the rest
+  EXPECT_LT(r.truth->poseErrors.ateRmse, 0.03);
+}
+
+// A four-station survey whose given poses are up to 1 m and 5 degrees off: every station within 2 cm and
+// 0.05 deg of the truth (design.md §5: each registered to the stations before it).
+TEST(MapPipeline, StationsFromPerturbedPosesLandWithinTwoCentimetres) {
+  test::ScratchDir dir;
+  sim::SimulationOptions o;
+  o.sensor = loadSensorPreset("tls");
+  o.scene.kind = "park";
+  o.scene.seed = 4;
+  o.stations = 4;
+  o.terrestrial.azimuthStepDeg = 0.4;
+  o.terrestrial.elevationStepDeg = 0.25;
+  o.terrestrial.maxRange = o.sensor.maxRange;
+  o.terrestrial.rangeNoiseSigma = o.sensor.rangeNoiseSigma;
+  o.format = "ply";
+  const std::string out = dir.path("survey");
+  sim::runSimulation(o, out);
+  PosePrior prior;
+  prior.poses = io::readPoses(out + "/initial_poses.txt");
+  MapParams params;
+  params.segmentation.groundMethod = "column";
+  params.segmentation.columns.joinSlopeRadius = 3;  // the tls preset's
+  const MapResult r = map(scanFiles(out), params, out, prior, "tls");
+  EXPECT_EQ(r.survey, "stations");
+  EXPECT_EQ(r.pointSet, "all");
+  const auto truth = io::readPoses(out + "/poses.txt");
+  ASSERT_EQ(r.frames.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const RigidTransform error =
+        RigidTransform::fromMatrix(truth.poses[k]).inverse() * r.frames[k].registration.pose;
+    EXPECT_LT(error.distance(), 0.02) << "station " << k;
+    EXPECT_LT(error.angleRad() * kRadToDeg, 0.05) << "station " << k;
+    EXPECT_EQ(r.frames[k].registration.status, FrameStatus::Ok) << r.frames[k].registration.note;
+  }
+  EXPECT_GT(r.truth->mapGround.f1(), 0.98);
+}
+
+TEST(MapPipeline, EmptyAndDuplicatedScansAreSkippedAndKeepTheirLines) {
+  test::ScratchDir dir;
+  Sequence s;
+  s.frames = 6;
+  s.format = "bin";
+  const std::string seq = simulate(dir, s);
+  auto files = scanFiles(seq);
+  // Scan 3 replaced by a copy of scan 2, scan 4 emptied.
+  fs::copy_file(files[2], files[3], fs::copy_options::overwrite_existing);
+  test::writeBytes(files[4], "");
+  io::ReadOptions read;
+  read.binLayout = "xyzir";
+  io::ScanSource source(files, read);
+  MapParams params = hdl32eParams();
+  params.scanRateHz = 10;
+  const MapResult r = buildMap(source, params, loadSensorPreset("hdl32e"), std::nullopt, std::nullopt);
+  ASSERT_EQ(r.frames.size(), 6u);
+  EXPECT_EQ(r.frames[3].registration.status, FrameStatus::Skipped);
+  EXPECT_NE(r.frames[3].registration.note.find("duplicated"), std::string::npos);
+  EXPECT_EQ(r.frames[4].registration.status, FrameStatus::Skipped);
+  EXPECT_NE(r.frames[4].registration.note.find("no valid points"), std::string::npos);
+  EXPECT_EQ(r.frames[5].registration.status, FrameStatus::Ok);
+  // The skipped scans keep the guess, between their neighbours along the drive.
+  const double x2 = r.frames[2].registration.pose.translation.x(), x3 = r.frames[3].registration.pose.translation.x(),
+               x5 = r.frames[5].registration.pose.translation.x();
+  EXPECT_GT(x3, x2);
+  EXPECT_GT(x5, x3);
+  for (const auto& f : r.frames) {
+    if (f.registration.status == FrameStatus::Skipped) {
+      EXPECT_EQ(f.mapPoints, 0u);
+    }
+  }
+}
+
+TEST(MapPipeline, FixedPosesMergeWithoutRegistering) {
+  test::ScratchDir dir;
+  Sequence s;
+  s.frames = 5;
+  const std::string seq = simulate(dir, s);
+  PosePrior prior;
+  prior.fixed = true;
+  prior.poses = io::readPoses(seq + "/poses.txt");
+  const MapResult r = map(scanFiles(seq), hdl32eParams(), seq, prior);
+  for (std::size_t k = 0; k < r.frames.size(); ++k) {
+    EXPECT_EQ(r.frames[k].registration.iterations, 0);
+    EXPECT_LT((r.frames[k].registration.pose.matrix() - prior.poses.poses[k]).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  EXPECT_LT(r.truth->poseErrors.ateRmse, 1e-6);
+}
+
+// The same scans give byte-identical map folders, whatever the thread count (timings.json aside).
+TEST(MapPipeline, OneAndTwoThreadsWriteTheSameMapFolder) {
+  test::ScratchDir dir;
+  Sequence s;
+  s.frames = 6;
+  const std::string seq = simulate(dir, s);
+  auto build = [&](int threads, const std::string& out) {
+    MapParams params = hdl32eParams();
+    params.threads = threads;
+    const io::ReadOptions read;
+    io::ScanSource source(scanFiles(seq), read);
+    const MapResult r = buildMap(source, params, loadSensorPreset("hdl32e"), std::nullopt, std::nullopt);
+    writeMapFolder(dir.path(out), r, params, MapRunInfo{{seq}, 0, "", "", ""});
+  };
+  build(1, "one");
+  build(2, "two");
+  for (const char* file : {"poses.txt", "frames.csv", "map.ply", "segments.csv", "summary.json",
+                           "segments/labels.csv", "segments/segment_000001.ply"})
+    EXPECT_EQ(test::readBytes(dir.path(std::string("one/") + file)), test::readBytes(dir.path(std::string("two/") + file)))
+        << file;
+  EXPECT_FALSE(fs::exists(dir.path("one.partial")));
+  EXPECT_TRUE(isMapFolder(dir.path("two")));
+}
+
+}  // namespace
+}  // namespace sieve
