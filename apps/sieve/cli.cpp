@@ -252,6 +252,7 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& inputs, st
       continue;
     }
     if (!fs::is_directory(input, ec)) {
+      if (!fs::exists(input, ec)) throw InputError(input, "no such file or folder");
       files.push_back(input);
       continue;
     }
