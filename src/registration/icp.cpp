@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "../core/errors.h"
@@ -106,7 +107,8 @@ Eigen::Matrix3d information(IcpMetric metric, const SurfacePoint& source, const 
 struct LinearSystem {
   Matrix6d h = Matrix6d::Zero();
   Vector6d b = Vector6d::Zero();
-  double squaredError = 0;
+  double squaredError = 0;   // in the metric's distance
+  double squaredDistance = 0;  // between the corresponding points
   std::size_t count = 0;
 };
 
@@ -131,6 +133,7 @@ LinearSystem buildLinearSystem(const std::vector<SurfacePoint>& source, const Lo
     system.h.noalias() += jtw * j;
     system.b.noalias() += jtw * r;
     system.squaredError += e2;
+    system.squaredDistance += r.squaredNorm();
     ++system.count;
   }
   return system;
@@ -146,8 +149,9 @@ IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& ma
   // The pose two iterations back: when a correspondence flips between two maps points, the iterations
   // alternate between two poses a fraction of a millimetre apart and never take a small step.
   RigidTransform twoBack = initial, oneBack = initial;
+  IcpParams current = params;
   for (int iteration = 0; iteration < params.maxIterations; ++iteration) {
-    const LinearSystem system = buildLinearSystem(source, map, result.transform, params);
+    const LinearSystem system = buildLinearSystem(source, map, result.transform, current);
     result.iterations = iteration + 1;
     result.correspondences = system.count;
     result.rmse = system.count ? std::sqrt(system.squaredError / double(system.count)) : 0.0;
@@ -166,6 +170,11 @@ IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& ma
     }
     twoBack = oneBack;
     oneBack = result.transform;
+    if (params.minDistance > 0) {
+      const double spread = 3 * std::sqrt(system.squaredDistance / double(system.count));
+      current.maxDistance = std::clamp(spread, params.minDistance, current.maxDistance);
+      current.kernelScale = params.kernelScale * current.maxDistance / params.maxDistance;
+    }
   }
   return result;
 }

@@ -25,8 +25,12 @@ const char* robustKernelName(RobustKernel kernel);
 struct IcpParams {
   IcpMetric metric = IcpMetric::PointToPlane;  // icp-metric
   RobustKernel kernel = RobustKernel::GemanMcClure;  // icp-kernel
-  double maxDistance = 1.0;     // m: correspondences farther apart are left out (at most the map's voxel)
+  double maxDistance = 1.0;     // m: correspondences farther apart are left out
   double kernelScale = 0.2;     // m: the robust kernel's scale
+  // m: with minDistance > 0 the distance shrinks as the fit tightens, to three times the RMS distance between
+  // corresponding points but not below this (and the kernel with it, a third of the distance): the wide
+  // first search a poor guess needs, without its outliers and its cost once the scan has locked on.
+  double minDistance = 0;
   int maxIterations = 50;       // icp-max-iterations
   double convergence = 1e-4;    // icp-convergence: steps below this (m, and rad) end the iterations
   std::size_t minCorrespondences = 30;  // fewer and the step is not taken (the result is not converged)

@@ -136,6 +136,7 @@ IcpParams ScanRegistration::icpParams() const {
   IcpParams icp = params_.icp;
   icp.maxDistance = std::clamp(3 * sigma, params_.minDistance, std::max(params_.minDistance, params_.maxDistance));
   icp.kernelScale = icp.maxDistance / 3;
+  icp.minDistance = params_.minDistance;
   icp.planeEpsilon = params_.surface.planeEpsilon;
   return icp;
 }

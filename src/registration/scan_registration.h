@@ -21,7 +21,7 @@ struct RegistrationParams {
   // sequence, all for stations.)
   std::string pointSet = "segments";
   double largeSegmentExtent = 2.0;    // m, large-segment-extent: sqrt of a large segment's largest eigenvalue
-  double groundSpacing = 1.0;         // m, register-ground-spacing: ground kept one point per cell (0: none)
+  double groundSpacing = 0.5;         // m, register-ground-spacing: ground kept one point per cell (0: none)
   double voxel = 0.5;                 // m, register-voxel: the registration points, one per voxel
   // m, normal-voxel: the surfaces of the registration points are fitted among the scan's chosen points
   // thinned to this (denser than register-voxel: more neighbours within normal-radius)

@@ -1,0 +1,239 @@
+// Registration of one scan against the scan before it, one thread, side by side with PCL's ICP and GICP on the
+// same frames (target: <= 15 ms per KITTI-sized frame, >= 2x faster than pcl::GeneralizedIterativeClosestPoint
+// at equal or lower error). Frames: the real registration pair (HDL-32E, error against relative.txt) and two
+// consecutive simulated HDL-64E scans in KITTI order at 10 m/s (124 k points, error against the exact truth).
+// Sieve's time is ScanRegistration::registerScan as sieve map calls it once the scan is segmented: the choice
+// of registration points, their surfaces, ICP and the local map's update (counters: error_mm, error_deg).
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+
+#include "core/angles.h"
+#include "core/config.h"
+#include "ground/scan_segmenter.h"
+#include "io/cloud_io.h"
+#include "io/poses.h"
+#include "registration/scan_registration.h"
+#include "sim/lidar_sim.h"
+#include "sim/ray_caster.h"
+#include "sim/scene.h"
+
+#ifdef SIEVE_WITH_PCL
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/icp.h>
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string dataDir() {
+  if (const char* env = std::getenv("SIEVE_DATA_DIR")) return env;
+  return SIEVE_DEFAULT_DATA_DIR;
+}
+
+// Two scans, the first one's frame as the map, and the true motion from the second into the first.
+struct Pair {
+  std::string name;
+  sieve::PointCloud target, source;
+  sieve::RigidTransform truth;  // source sensor -> target sensor
+  sieve::SensorModel sensor;
+  sieve::ScanSegmentationParams segmentation;
+  sieve::ColumnGroundResult targetSegments, sourceSegments;
+  bool ok = false;
+};
+
+sieve::ScanSegmentationParams presetSegmentation() {
+  sieve::ScanSegmentationParams p;  // the hdl32e / hdl64e presets' [segment] values
+  p.columns.linkRadius = 2;
+  p.ringLinks.distance = 1.5;
+  p.ringLinks.shadowDistance = 3;
+  return p;
+}
+
+void segment(Pair& p) {
+  sieve::ScanSegmenter segmenter(p.segmentation, p.sensor);
+  segmenter.segment(p.target, "target", p.targetSegments);
+  segmenter.segment(p.source, "source", p.sourceSegments);
+  p.ok = true;
+}
+
+const Pair& realPair() {
+  static Pair pair = [] {
+    Pair p;
+    p.name = "registration_pair";
+    const std::string dir = dataDir() + "/registration_pair";
+    if (!fs::exists(dir + "/relative.txt")) return p;
+    p.target = sieve::io::readCloud(dir + "/251370668.pcd");
+    p.source = sieve::io::readCloud(dir + "/251371071.pcd");
+    p.truth = sieve::RigidTransform::fromMatrix(sieve::io::readPoses(dir + "/relative.txt").poses[0]);
+    p.sensor = sieve::loadSensorPreset("hdl32e");
+    p.segmentation = presetSegmentation();
+    segment(p);
+    return p;
+  }();
+  return pair;
+}
+
+const Pair& kittiSizedPair() {
+  static Pair pair = [] {
+    Pair p;
+    p.name = "hdl64e_sim";
+    p.sensor = sieve::loadSensorPreset("hdl64e");
+    sieve::sim::SceneOptions so;
+    so.kind = "urban";
+    so.seed = 3;
+    so.speed = 10;
+    so.duration = 0.4;
+    const sieve::sim::Scene scene = sieve::sim::generateScene(so);
+    const sieve::sim::RayCaster caster(scene);
+    sieve::sim::SpinningOptions o;
+    o.sensor = p.sensor;
+    o.columns = sieve::sim::columnsForRate(p.sensor, 10);
+    o.order = "kitti";
+    const auto a = sieve::sim::simulateSpinningScan(scene, caster, o, 1, 3);
+    const auto b = sieve::sim::simulateSpinningScan(scene, caster, o, 2, 3);
+    p.target = a.cloud;
+    p.source = b.cloud;
+    p.target.time.clear();  // KITTI .bin files carry no times
+    p.source.time.clear();
+    p.truth = sieve::RigidTransform::fromMatrix(a.referencePose).inverse() *
+              sieve::RigidTransform::fromMatrix(b.referencePose);
+    p.segmentation = presetSegmentation();
+    p.segmentation.rangeGround.grazingFaceSlopeDeg = 45;  // the hdl64e preset's
+    segment(p);
+    return p;
+  }();
+  return pair;
+}
+
+void setError(benchmark::State& state, const sieve::RigidTransform& estimate, const sieve::RigidTransform& truth) {
+  const sieve::RigidTransform error = truth.inverse() * estimate;
+  state.counters["error_mm"] = 1000 * error.distance();
+  state.counters["error_deg"] = error.angleRad() * sieve::kRadToDeg;
+}
+
+void sieveRegistration(benchmark::State& state, const Pair& p, const std::string& pointSet) {
+  if (!p.ok) {
+    state.SkipWithError("input not found");
+    return;
+  }
+  sieve::RegistrationParams params;
+  params.pointSet = pointSet;
+  sieve::ScanRegistration prepared(params);
+  const sieve::RegistrationInput target{&p.target.points, &p.targetSegments.classification,
+                                        &p.targetSegments.segment, &p.targetSegments.segments, nullptr, 0.1};
+  const sieve::RegistrationInput source{&p.source.points, &p.sourceSegments.classification,
+                                        &p.sourceSegments.segment, &p.sourceSegments.segments, nullptr, 0.1};
+  prepared.addScan(target, sieve::RigidTransform{}, sieve::FrameStatus::Ok);
+  sieve::FrameRegistration result;
+  for (auto _ : state) {
+    state.PauseTiming();
+    sieve::ScanRegistration registration = prepared;  // the map of the scan before, fresh each time
+    state.ResumeTiming();
+    result = registration.registerScan(source, sieve::RigidTransform{});
+    benchmark::DoNotOptimize(result.pose.translation.data());
+  }
+  setError(state, result.pose, p.truth);
+  state.counters["points"] = double(p.source.size());
+  state.counters["registration_points"] = double(result.points);
+  state.counters["iterations"] = result.iterations;
+}
+
+void BM_SieveRegistrationPair(benchmark::State& s) {
+  sieveRegistration(s, realPair(), "segments");
+}
+void BM_SieveRegistrationPairAllPoints(benchmark::State& s) {
+  sieveRegistration(s, realPair(), "all");
+}
+void BM_SieveRegistrationKittiSized(benchmark::State& s) {
+  sieveRegistration(s, kittiSizedPair(), "segments");
+}
+void BM_SieveRegistrationKittiSizedAllPoints(benchmark::State& s) {
+  sieveRegistration(s, kittiSizedPair(), "all");
+}
+BENCHMARK(BM_SieveRegistrationPair)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SieveRegistrationPairAllPoints)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SieveRegistrationKittiSized)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SieveRegistrationKittiSizedAllPoints)->Unit(benchmark::kMillisecond);
+
+#ifdef SIEVE_WITH_PCL
+pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const sieve::PointCloud& c) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : c.points)
+    if (sieve::isValidPoint(p)) out->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+  return out;
+}
+
+// PCL's registrations with their defaults on the valid points (as data/README.md measured them), and on the
+// points thinned to a 0.25 m voxel grid, each from the identity.
+template <class Registration>
+void pclRegistration(benchmark::State& state, const Pair& p, double leaf) {
+  if (!p.ok) {
+    state.SkipWithError("input not found");
+    return;
+  }
+  auto target = toPcl(p.target), source = toPcl(p.source);
+  if (leaf > 0) {
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setLeafSize(float(leaf), float(leaf), float(leaf));
+    pcl::PointCloud<pcl::PointXYZ>::Ptr t(new pcl::PointCloud<pcl::PointXYZ>), s(new pcl::PointCloud<pcl::PointXYZ>);
+    grid.setInputCloud(target);
+    grid.filter(*t);
+    grid.setInputCloud(source);
+    grid.filter(*s);
+    target = t;
+    source = s;
+  }
+  Eigen::Matrix4f estimate = Eigen::Matrix4f::Identity();
+  for (auto _ : state) {
+    Registration registration;
+    registration.setInputSource(source);
+    registration.setInputTarget(target);
+    pcl::PointCloud<pcl::PointXYZ> aligned;
+    registration.align(aligned);
+    estimate = registration.getFinalTransformation();
+    benchmark::DoNotOptimize(aligned.data());
+  }
+  setError(state, sieve::RigidTransform::fromMatrix(estimate.cast<double>()), p.truth);
+  state.counters["points"] = double(source->size());
+}
+
+using Gicp = pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>;
+using Icp = pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>;
+void BM_Peer_PclGicpPair(benchmark::State& s) {
+  pclRegistration<Gicp>(s, realPair(), 0);
+}
+void BM_Peer_PclIcpPair(benchmark::State& s) {
+  pclRegistration<Icp>(s, realPair(), 0);
+}
+void BM_Peer_PclGicpKittiSized(benchmark::State& s) {
+  pclRegistration<Gicp>(s, kittiSizedPair(), 0);
+}
+void BM_Peer_PclGicpKittiSizedVoxel025(benchmark::State& s) {
+  pclRegistration<Gicp>(s, kittiSizedPair(), 0.25);
+}
+void BM_Peer_PclIcpKittiSized(benchmark::State& s) {
+  pclRegistration<Icp>(s, kittiSizedPair(), 0);
+}
+BENCHMARK(BM_Peer_PclGicpPair)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Peer_PclIcpPair)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Peer_PclGicpKittiSized)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Peer_PclGicpKittiSizedVoxel025)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Peer_PclIcpKittiSized)->Unit(benchmark::kMillisecond);
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);  // as the CLI: no fresh page faults per run
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
