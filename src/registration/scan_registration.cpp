@@ -100,31 +100,26 @@ void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, d
   const auto& ground = deskewed(s.ground, deskewedGround_);
   const auto& objectSample = deskewed(s.objectNeighbourhood, deskewedObjectSample_);
   const auto& groundSample = deskewed(s.groundNeighbourhood, deskewedGroundSample_);
-  fitPoints(objects, objectSample, ground, groundSample, ground, s.surfaces);
+  fitPoints(objects, objectSample, ground, groundSample, params_.icp.metric == IcpMetric::Gicp, s.surfaces);
   // The map takes the denser samples: a scan matched against them finds its correspondences closer, where a
   // plane through a sparse neighbour stands for the surface less well.
-  fitPoints(objectSample, objectSample, groundSample, groundSample, ground, s.mapSurfaces);
+  fitPoints(objectSample, objectSample, groundSample, groundSample, false, s.mapSurfaces);
 }
 
 void ScanRegistration::fitPoints(const std::vector<Point3f>& objects, const std::vector<Point3f>& objectSample,
                                  const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample,
-                                 const std::vector<Point3f>& wideSample, std::vector<SurfacePoint>& out) {
-  estimateSurfaces(objects, objectSample, params_.surface, out, false);
+                                 bool objectSurfaces, std::vector<SurfacePoint>& out) {
+  // Objects' surfaces only where the metric reads them on the scan's side (GICP); the local map fits its
+  // own points' among all its points (LocalMap::add).
+  if (objectSurfaces) {
+    estimateSurfaces(objects, objectSample, params_.surface, out, false);
+  } else {
+    out.assign(objects.size(), SurfacePoint{});
+    for (std::size_t k = 0; k < objects.size(); ++k) out[k].position = objects[k];
+  }
   SurfaceParams groundParams = params_.surface;
   groundParams.radius = params_.groundNormalRadius;
-  estimateSurfaces(ground, groundSample, groundParams, groundSurfaces_, true);
-  // Where the rings are farther apart than that, the ground's surface again among its registration points
-  // over three times the radius.
-  wideGround_.clear();
-  wideIndex_.clear();
-  for (std::size_t k = 0; k < groundSurfaces_.size(); ++k)
-    if (groundSurfaces_[k].normal.x == 0 && groundSurfaces_[k].normal.y == 0 && groundSurfaces_[k].normal.z == 0)
-      wideGround_.push_back(ground[k]), wideIndex_.push_back(std::uint32_t(k));
-  if (!wideGround_.empty()) {
-    groundParams.radius = 3 * params_.groundNormalRadius;
-    estimateSurfaces(wideGround_, wideSample, groundParams, wideSurfaces_, true);
-    for (std::size_t j = 0; j < wideSurfaces_.size(); ++j) groundSurfaces_[wideIndex_[j]] = wideSurfaces_[j];
-  }
+  fitGroundSurfaces(ground, groundSample, groundParams, groundSurfaces_);
   out.insert(out.end(), groundSurfaces_.begin(), groundSurfaces_.end());
 }
 

@@ -130,8 +130,8 @@ class ScanRegistration {
   void select(const RegistrationInput& input, bool allPoints, Selection& out);
   void fitSurfaces(Selection& selection, const RigidTransform& motion, double interval);
   void fitPoints(const std::vector<Point3f>& objects, const std::vector<Point3f>& objectSample,
-                 const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample,
-                 const std::vector<Point3f>& wideSample, std::vector<SurfacePoint>& out);
+                 const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample, bool objectSurfaces,
+                 std::vector<SurfacePoint>& out);
   Attempt attempt(Selection& selection, const RigidTransform& guess);
   std::string check(const IcpResult& icp, const RigidTransform& guess) const;
   IcpParams icpParams() const;
@@ -148,9 +148,7 @@ class ScanRegistration {
   Selection first_, segments_, all_;
   RegistrationIndices indices_;
   std::vector<Point3f> deskewedObjects_, deskewedGround_, deskewedObjectSample_, deskewedGroundSample_;
-  std::vector<SurfacePoint> groundSurfaces_, wideSurfaces_;
-  std::vector<Point3f> wideGround_;
-  std::vector<std::uint32_t> wideIndex_;
+  std::vector<SurfacePoint> groundSurfaces_;
 };
 
 // Moves each point from the sensor pose at its own time to the pose at the scan's reference time, under a

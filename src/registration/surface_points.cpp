@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 
+#include "../core/plane_fit.h"
 #include "../voxel/voxel_hash.h"
 
 namespace sieve {
@@ -149,6 +150,93 @@ void estimateSurfaces(const std::vector<Point3f>& points, const std::vector<Poin
       offsets.push_back({q.x - p.x, q.y - p.y, q.z - p.z});
     }
     fitSurface(offsets, params, s);
+  }
+}
+
+namespace {
+
+// Per-cell plane sums over a 2D grid, each in coordinates relative to its cell's corner.
+struct GroundCells {
+  double cell = 1, inverse = 1;
+  VoxelHash index;
+  std::vector<PlaneSums> sums;
+  std::vector<std::int64_t> cx, cy;
+
+  void build(const std::vector<Point3f>& sample, double cellSize) {
+    cell = cellSize;
+    inverse = 1.0 / cellSize;
+    index.clear();
+    sums.clear();
+    cx.clear();
+    cy.clear();
+    for (const Point3f& p : sample) {
+      const std::int64_t i = voxelCoordinate(p.x, inverse), j = voxelCoordinate(p.y, inverse);
+      const std::uint32_t k = index.insert(packVoxelKey(i, j, 0), std::uint32_t(sums.size()));
+      if (k == sums.size()) {
+        sums.emplace_back();
+        cx.push_back(i);
+        cy.push_back(j);
+      }
+      sums[k].add(p.x - double(i) * cell, p.y - double(j) * cell, p.z);
+    }
+  }
+  // The sums of the (2 reach + 1)^2 cells around (i, j), relative to the point (x, y).
+  PlaneSums around(double x, double y, int reach) const {
+    const std::int64_t i = voxelCoordinate(x, inverse), j = voxelCoordinate(y, inverse);
+    PlaneSums total;
+    for (std::int64_t di = -reach; di <= reach; ++di)
+      for (std::int64_t dj = -reach; dj <= reach; ++dj) {
+        const std::uint32_t k = index.find(packVoxelKey(i + di, j + dj, 0));
+        if (k == VoxelHash::kAbsent) continue;
+        total.addShifted(sums[k], double(i + di) * cell - x, double(j + dj) * cell - y);
+      }
+    return total;
+  }
+};
+
+// Whether the sums' points spread in two horizontal directions (not a ring's line), as the spreads of their
+// x y covariance compare.
+bool spreadsInTwoDirections(const PlaneSums& s, double minPlanarity) {
+  if (s.count < 8) return false;
+  const double n = s.count;
+  const double xx = s.sxx - s.sx * s.sx / n, yy = s.syy - s.sy * s.sy / n, xy = s.sxy - s.sx * s.sy / n;
+  const double mean = 0.5 * (xx + yy), half = std::sqrt(0.25 * (xx - yy) * (xx - yy) + xy * xy);
+  const double large = mean + half, small = mean - half;
+  return large > 0 && small >= minPlanarity * large;
+}
+
+}  // namespace
+
+void fitGroundSurfaces(const std::vector<Point3f>& points, const std::vector<Point3f>& sample,
+                       const SurfaceParams& params, std::vector<SurfacePoint>& out) {
+  // Cells of a sixth of the radius; the smallest window of (2 reach + 1)^2 cells around the point whose points
+  // spread both ways: near the sensor half the radius, where the rings are sparse up to one and a half times
+  // it. Windows up to four times the radius (rural hills) registered a park's rolling ground worse: 0.9 % over
+  // 10 m against 0.4 % (docs/mapping.md).
+  GroundCells cells;
+  cells.build(sample, params.radius / 6);
+  constexpr int kReaches[] = {1, 2, 4};
+  out.resize(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    SurfacePoint& s = out[k];
+    s = SurfacePoint{};
+    s.position = points[k];
+    s.ground = true;
+    bool found = false;
+    double a = 0, b = 0, c = 0;
+    for (int reach : kReaches) {
+      const PlaneSums around = cells.around(points[k].x, points[k].y, reach);
+      if (around.count >= 8 && (!around.solve(a, b, c) || around.residual(a, b, c) > params.groundPlaneTolerance))
+        break;  // the ground bends within this window: a larger one would bend more
+      if ((found = spreadsInTwoDirections(around, params.minPlanarity))) break;
+    }
+    if (!found) continue;
+    const Eigen::Vector3d n = Eigen::Vector3d(-b, -c, 1).normalized();
+    s.normal = {float(n.x()), float(n.y()), float(n.z())};
+    s.information = upperTriangle(n * n.transpose());
+    const Eigen::Matrix3d covariance =
+        Eigen::Matrix3d::Identity() - (1.0 - params.planeEpsilon) * (n * n.transpose());
+    s.covariance = upperTriangle(covariance);
   }
 }
 

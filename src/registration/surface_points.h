@@ -34,6 +34,9 @@ struct SurfaceParams {
   // A neighbourhood whose second spread (eigenvalue) is below this fraction of its first is a line (a single
   // ring on the ground, a wire), whose normal means nothing: such a point gets no normal.
   double minPlanarity = 0.05;
+  // m, ground-plane-tolerance: a ground window is a plane only when its points lie within this (RMS) of the
+  // plane fitted to them; a window over curved ground is not grown further (its normal would be wrong).
+  double groundPlaneTolerance = 0.05;
 };
 
 // The surface of a point from its neighbours (the point itself among them, coordinates relative to it):
@@ -41,6 +44,13 @@ struct SurfaceParams {
 // information of line_information; none (identity covariance, no information) otherwise. `out.ground` says
 // which line rule applies.
 void fitSurface(const std::vector<Point3f>& offsets, const SurfaceParams& params, SurfacePoint& out);
+
+// The surfaces of ground points, the ground being a height field: planes z = a + b x + c y fitted to the
+// points of `sample` in the 3 x 3 cells (of 2/3 the radius) around each point, from per-cell sums, so the cost
+// does not grow with the radius; where those points lie along a line (one ring), the 7 x 7 cells around.
+// Points whose neighbourhood stays a line or holds fewer than 5 points get no surface.
+void fitGroundSurfaces(const std::vector<Point3f>& points, const std::vector<Point3f>& sample,
+                       const SurfaceParams& params, std::vector<SurfacePoint>& out);
 
 // A line-like neighbourhood along d is either a real line (a pole, a trunk, a post: vertical, |d_z| >= 0.7,
 // trusted across both its perpendiculars) or the trace of one scan line on a surface, which a spinning sensor

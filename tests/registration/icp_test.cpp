@@ -211,7 +211,9 @@ TEST(RegistrationPoints, LargeSegmentsAndThinnedGround) {
   std::vector<SegmentSummary> segments(2);
   segments[0].id = 1, segments[0].eigenvalues = {8.3, 0, 0};  // sqrt = 2.9 m > 2 m
   segments[1].id = 2, segments[1].eigenvalues = {0.08, 0, 0};
-  RegistrationParams params;  // voxel 0.5, ground 1 m
+  RegistrationParams params;
+  params.voxel = 0.5;
+  params.groundSpacing = 1.0;
   std::vector<std::uint32_t> selected;
   selectRegistrationPoints(points, classes, segment, segments, params, false, selected);
   std::size_t large = 0, small = 0, ground = 0, noise = 0;
