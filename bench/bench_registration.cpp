@@ -144,6 +144,72 @@ void sieveRegistration(benchmark::State& state, const Pair& p, const std::string
   state.counters["iterations"] = result.iterations;
 }
 
+// A KITTI-sized drive: ten simulated HDL-64E scans in KITTI order at 10 m/s, each registered to the local map
+// of the scans before as sieve map does (the steady state: the guess from the constant velocity, the
+// correspondence distance from the guesses' errors so far). The time is that of nine registrations.
+struct Drive {
+  std::vector<sieve::PointCloud> scans;
+  std::vector<sieve::ColumnGroundResult> segments;
+  std::vector<sieve::RigidTransform> truth;
+};
+
+const Drive& kittiSizedDrive() {
+  static Drive drive = [] {
+    Drive d;
+    const sieve::SensorModel sensor = sieve::loadSensorPreset("hdl64e");
+    sieve::sim::SceneOptions so;
+    so.kind = "urban";
+    so.seed = 5;
+    so.speed = 10;
+    so.duration = 1.2;
+    const sieve::sim::Scene scene = sieve::sim::generateScene(so);
+    const sieve::sim::RayCaster caster(scene);
+    sieve::sim::SpinningOptions o;
+    o.sensor = sensor;
+    o.columns = sieve::sim::columnsForRate(sensor, 10);
+    o.order = "kitti";
+    auto segmentation = presetSegmentation();
+    segmentation.rangeGround.grazingFaceSlopeDeg = 45;
+    sieve::ScanSegmenter segmenter(segmentation, sensor);
+    for (int k = 0; k < 10; ++k) {
+      auto scan = sieve::sim::simulateSpinningScan(scene, caster, o, k, 5);
+      scan.cloud.time.clear();
+      d.truth.push_back(sieve::RigidTransform::fromMatrix(scan.referencePose));
+      d.segments.emplace_back();
+      segmenter.segment(scan.cloud, "sim", d.segments.back());
+      d.scans.push_back(std::move(scan.cloud));
+    }
+    return d;
+  }();
+  return drive;
+}
+
+void BM_SieveRegistrationKittiSizedDrive(benchmark::State& state) {
+  const Drive& d = kittiSizedDrive();
+  double last = 0;
+  for (auto _ : state) {
+    sieve::ScanRegistration registration{sieve::RegistrationParams{}};
+    for (std::size_t k = 0; k < d.scans.size(); ++k) {
+      const sieve::RegistrationInput input{&d.scans[k].points, &d.segments[k].classification, &d.segments[k].segment,
+                                           &d.segments[k].segments, nullptr, 0.1};
+      if (k == 0) {
+        registration.addScan(input, sieve::RigidTransform{}, sieve::FrameStatus::Ok);
+        continue;
+      }
+      const auto result = registration.registerScan(input, registration.predict(nullptr));
+      if (k + 1 == d.scans.size()) {
+        const sieve::RigidTransform truth = d.truth[0].inverse() * d.truth[k];
+        const sieve::RigidTransform error = truth.inverse() * result.pose;
+        last = 1000 * error.distance();
+      }
+    }
+  }
+  // Time per iteration is that of nine registrations: divide by scans_registered.
+  state.counters["scans_registered"] = double(d.scans.size() - 1);
+  state.counters["final_error_mm"] = last;
+}
+BENCHMARK(BM_SieveRegistrationKittiSizedDrive)->Unit(benchmark::kMillisecond);
+
 void BM_SieveRegistrationPair(benchmark::State& s) {
   sieveRegistration(s, realPair(), "segments");
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace sieve {
 
@@ -140,39 +141,79 @@ void LocalMap::removeFarFrom(const Eigen::Vector3d& position) {
   }
 }
 
+namespace {
+
+// Voxel offsets (dx, dy, dz) within Chebyshev distance kMaxRing of a voxel, ring by ring (ring r: max |d| = r).
+constexpr int kMaxRing = 8;
+struct Offset {
+  std::int8_t d[3];
+};
+struct RingTable {
+  std::vector<Offset> offsets;
+  std::size_t end[kMaxRing + 1];  // ring r is offsets[end[r - 1] .. end[r])
+  RingTable() {
+    for (int r = 0; r <= kMaxRing; ++r) {
+      for (int x = -r; x <= r; ++x)
+        for (int y = -r; y <= r; ++y)
+          for (int z = -r; z <= r; ++z)
+            if (std::max({std::abs(x), std::abs(y), std::abs(z)}) == r)
+              offsets.push_back({{std::int8_t(x), std::int8_t(y), std::int8_t(z)}});
+      end[r] = offsets.size();
+    }
+  }
+};
+const RingTable& rings() {
+  static const RingTable table;
+  return table;
+}
+
+// How far (in voxels) a point at fraction f of its voxel is from the voxel d along one axis.
+inline double gap(int d, double f) {
+  return d > 0 ? double(d) - f : d < 0 ? double(-d) - 1.0 + f : 0.0;
+}
+
+}  // namespace
+
 const SurfacePoint* LocalMap::nearest(const Eigen::Vector3f& q, float maxDistance2) const {
   const double x = q.x() * inverse_, y = q.y() * inverse_, z = q.z() * inverse_;
-  const std::int64_t cx = std::int64_t(std::floor(x)), cy = std::int64_t(std::floor(y)),
-                     cz = std::int64_t(std::floor(z));
-  // The voxels the ball of radius sqrt(maxDistance2) around q touches, axis by axis: within half a voxel
+  const std::int64_t c[3] = {std::int64_t(std::floor(x)), std::int64_t(std::floor(y)), std::int64_t(std::floor(z))};
+  const double f[3] = {x - double(c[0]), y - double(c[1]), z - double(c[2])};
+  // The voxels the search ball touches, visited ring by ring outwards: a ring whose nearest face lies beyond
+  // the best point found so far, and every ring after it, hold nothing nearer. Within half a voxel that is
   // the 2 x 2 x 2 block towards q's nearest corner, within a voxel at most 3 x 3 x 3.
   const double reach = std::sqrt(double(maxDistance2)) * inverse_;
-  const std::int64_t c[3] = {cx, cy, cz};
-  const double f[3] = {x - double(cx), y - double(cy), z - double(cz)};
-  std::int64_t lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = c[a] + std::int64_t(std::floor(f[a] - reach));
-    hi[a] = c[a] + std::int64_t(std::floor(f[a] + reach));
-  }
+  const int lastRing = std::min(kMaxRing, int(std::ceil(reach)) + 1);
+  const double face = std::min({f[0], 1 - f[0], f[1], 1 - f[1], f[2], 1 - f[2]});
+  const double v2 = 1.0 / (inverse_ * inverse_);
   const std::size_t capacity = std::size_t(params_.pointsPerVoxel);
+  const RingTable& table = rings();
   const SurfacePoint* best = nullptr;
   float bestDistance2 = maxDistance2;
-  for (std::int64_t ix = lo[0]; ix <= hi[0]; ++ix)
-    for (std::int64_t iy = lo[1]; iy <= hi[1]; ++iy)
-      for (std::int64_t iz = lo[2]; iz <= hi[2]; ++iz) {
-        const std::uint32_t slot = index_.find(packVoxelKey(ix, iy, iz));
-        if (slot == VoxelHash::kAbsent) continue;
-        const SurfacePoint* stored = &points_[std::size_t(slot) * capacity];
-        for (std::size_t j = 0, n = counts_[slot]; j < n; ++j) {
-          const float dx = stored[j].position.x - q.x(), dy = stored[j].position.y - q.y(),
-                      dz = stored[j].position.z - q.z();
-          const float d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 < bestDistance2) {
-            bestDistance2 = d2;
-            best = &stored[j];
-          }
+  std::size_t begin = 0;
+  for (int ring = 0; ring <= lastRing; ++ring) {
+    if (ring > 0) {
+      const double bound = double(ring - 1) + face;
+      if (bound * bound * v2 >= double(bestDistance2)) break;
+    }
+    for (std::size_t k = begin; k < table.end[ring]; ++k) {
+      const Offset& o = table.offsets[k];
+      const double gx = gap(o.d[0], f[0]), gy = gap(o.d[1], f[1]), gz = gap(o.d[2], f[2]);
+      if ((gx * gx + gy * gy + gz * gz) * v2 >= double(bestDistance2)) continue;
+      const std::uint32_t slot = index_.find(packVoxelKey(c[0] + o.d[0], c[1] + o.d[1], c[2] + o.d[2]));
+      if (slot == VoxelHash::kAbsent) continue;
+      const SurfacePoint* stored = &points_[std::size_t(slot) * capacity];
+      for (std::size_t j = 0, n = counts_[slot]; j < n; ++j) {
+        const float dx = stored[j].position.x - q.x(), dy = stored[j].position.y - q.y(),
+                    dz = stored[j].position.z - q.z();
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 < bestDistance2) {
+          bestDistance2 = d2;
+          best = &stored[j];
         }
       }
+    }
+    begin = table.end[ring];
+  }
   return best;
 }
 
