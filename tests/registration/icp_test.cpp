@@ -13,6 +13,7 @@
 #include "support/test_support.h"
 #include "voxel/voxel_hash.h"
 
+#include <algorithm>
 #include <map>
 
 namespace sieve {
@@ -97,7 +98,12 @@ TEST_P(IcpMetrics, RecoverAKnownMotionOfAScan) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMetrics, IcpMetrics,
-                         ::testing::Values(IcpMetric::PointToPoint, IcpMetric::PointToPlane, IcpMetric::Gicp));
+                         ::testing::Values(IcpMetric::PointToPoint, IcpMetric::PointToPlane, IcpMetric::Gicp),
+                         [](const ::testing::TestParamInfo<IcpMetric>& metric) {
+                           std::string name = icpMetricName(metric.param);
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
 
 TEST(VoxelHash, AgreesWithAMapThroughInsertsAndErases) {
   VoxelHash hash;
