@@ -20,7 +20,13 @@
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
 
+#if __has_include(<nanoflann.hpp>)
+#include <nanoflann.hpp>
+#define SIEVE_WITH_NANOFLANN
+#endif
+
 #ifdef SIEVE_WITH_PCL
+#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
@@ -210,6 +216,116 @@ void BM_SieveRegistrationKittiSizedDrive(benchmark::State& state) {
 }
 BENCHMARK(BM_SieveRegistrationKittiSizedDrive)->Unit(benchmark::kMillisecond);
 
+// The neighbour structure of the local map, measured on what registration asks of it: the dense samples of
+// five KITTI-sized scans placed by their true poses (the map), and the next scan's registration points (the
+// queries), one nearest neighbour each within 1 m. The voxel hash is updated in place scan by scan; a k-d tree
+// (nanoflann, FLANN) is rebuilt over the whole map for each scan.
+struct NeighbourProblem {
+  std::vector<sieve::SurfacePoint> map;
+  std::vector<Eigen::Vector3f> queries;
+};
+
+const NeighbourProblem& neighbourProblem() {
+  static NeighbourProblem problem = [] {
+    NeighbourProblem n;
+    const Drive& d = kittiSizedDrive();
+    auto place = [&](std::size_t k, double voxel, std::vector<Eigen::Vector3f>& out) {
+      std::vector<std::uint32_t> all, kept;
+      for (std::uint32_t i = 0; i < d.scans[k].size(); ++i) all.push_back(i);
+      sieve::thinToVoxels(d.scans[k].points, all, voxel, kept);
+      const sieve::RigidTransform pose = d.truth[0].inverse() * d.truth[k];
+      for (auto i : kept) {
+        const auto& p = d.scans[k].points[i];
+        out.push_back((pose * Eigen::Vector3d(p.x, p.y, p.z)).cast<float>());
+      }
+    };
+    std::vector<Eigen::Vector3f> map;
+    for (std::size_t k = 0; k < 5; ++k) place(k, 0.2, map);
+    for (const auto& p : map) {
+      sieve::SurfacePoint s;
+      s.position = {p.x(), p.y(), p.z()};
+      n.map.push_back(s);
+    }
+    place(5, 0.5, n.queries);
+    return n;
+  }();
+  return problem;
+}
+
+void BM_NeighboursVoxelHash(benchmark::State& state) {
+  const NeighbourProblem& n = neighbourProblem();
+  sieve::LocalMap map(sieve::LocalMapParams{1.0, 255, 0.0, 1e9});
+  map.add(n.map, sieve::RigidTransform{});
+  std::size_t found = 0;
+  for (auto _ : state) {
+    found = 0;
+    for (const auto& q : n.queries) found += map.nearest(q, 1.0f) != nullptr;
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["map_points"] = double(n.map.size());
+  state.counters["queries"] = double(n.queries.size());
+  state.counters["found"] = double(found);
+}
+BENCHMARK(BM_NeighboursVoxelHash)->Unit(benchmark::kMillisecond);
+
+void BM_NeighboursVoxelHashWithUpdate(benchmark::State& state) {  // one scan's insertion of its samples too
+  const NeighbourProblem& n = neighbourProblem();
+  const std::vector<sieve::SurfacePoint> scan(n.map.begin(), n.map.begin() + std::ptrdiff_t(n.map.size() / 5));
+  std::size_t found = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    sieve::LocalMap map(sieve::LocalMapParams{1.0, 255, 0.0, 1e9});
+    map.add(std::vector<sieve::SurfacePoint>(n.map.begin() + std::ptrdiff_t(n.map.size() / 5), n.map.end()),
+            sieve::RigidTransform{});
+    state.ResumeTiming();
+    map.add(scan, sieve::RigidTransform{});
+    found = 0;
+    for (const auto& q : n.queries) found += map.nearest(q, 1.0f) != nullptr;
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["found"] = double(found);
+}
+BENCHMARK(BM_NeighboursVoxelHashWithUpdate)->Unit(benchmark::kMillisecond);
+
+#ifdef SIEVE_WITH_NANOFLANN
+struct NanoflannCloud {
+  const std::vector<sieve::SurfacePoint>* points;
+  std::size_t kdtree_get_point_count() const { return points->size(); }
+  float kdtree_get_pt(std::size_t i, std::size_t dim) const {
+    const auto& p = (*points)[i].position;
+    return dim == 0 ? p.x : dim == 1 ? p.y : p.z;
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+void BM_Peer_NeighboursNanoflannRebuilt(benchmark::State& state) {
+  const NeighbourProblem& n = neighbourProblem();
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, NanoflannCloud>,
+                                                   NanoflannCloud, 3>;
+  NanoflannCloud cloud{&n.map};
+  std::size_t found = 0;
+  for (auto _ : state) {
+    Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    tree.buildIndex();
+    found = 0;
+    for (const auto& q : n.queries) {
+      std::size_t index;
+      float d2;
+      nanoflann::KNNResultSet<float> result(1);
+      result.init(&index, &d2);
+      tree.findNeighbors(result, q.data(), nanoflann::SearchParams());
+      found += d2 <= 1.0f;
+    }
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["found"] = double(found);
+}
+BENCHMARK(BM_Peer_NeighboursNanoflannRebuilt)->Unit(benchmark::kMillisecond);
+#endif
+
 void BM_SieveRegistrationPair(benchmark::State& s) {
   sieveRegistration(s, realPair(), "segments");
 }
@@ -268,6 +384,25 @@ void pclRegistration(benchmark::State& state, const Pair& p, double leaf) {
   setError(state, sieve::RigidTransform::fromMatrix(estimate.cast<double>()), p.truth);
   state.counters["points"] = double(source->size());
 }
+
+void BM_Peer_NeighboursFlannRebuilt(benchmark::State& state) {
+  const NeighbourProblem& n = neighbourProblem();
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : n.map) cloud->push_back(pcl::PointXYZ(p.position.x, p.position.y, p.position.z));
+  std::size_t found = 0;
+  std::vector<int> index(1);
+  std::vector<float> d2(1);
+  for (auto _ : state) {
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(cloud);
+    found = 0;
+    for (const auto& q : n.queries)
+      if (tree.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, index, d2) > 0) found += d2[0] <= 1.0f;
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["found"] = double(found);
+}
+BENCHMARK(BM_Peer_NeighboursFlannRebuilt)->Unit(benchmark::kMillisecond);
 
 using Gicp = pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>;
 using Icp = pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>;
