@@ -133,6 +133,11 @@ void addMapOptions(CLI::App& app, MapOptions& o) {
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   addColumnOptions(app, o.params.mapColumns, true, "map-");
+  app.add_option("--scan-ground-vote", o.params.scanGroundVote,
+                 "A map segment whose points their own scans called ground, at least this fraction, is ground, as "
+                 "is an unsegmented point its scan called ground (0: off)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
 }
 
 // --truth: a simulator folder (labels/ and poses.txt) or a folder of .label files.

@@ -17,7 +17,8 @@ AccumulatedMap::AccumulatedMap(AccumulatedMapParams params, std::array<double, 3
     : params_(params), origin_(origin), inverse_(params.pointSpacing > 0 ? 1.0 / params.pointSpacing : 0) {}
 
 void AccumulatedMap::add(const std::vector<Point3f>& points, const std::vector<float>& intensity,
-                         const std::vector<std::uint8_t>& keep, std::uint32_t frame) {
+                         const std::vector<std::uint8_t>& keep, const std::vector<std::uint8_t>& scanClass,
+                         std::uint32_t frame) {
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!keep[i]) continue;
     const Point3f& p = points[i];
@@ -34,6 +35,7 @@ void AccumulatedMap::add(const std::vector<Point3f>& points, const std::vector<f
     intensity_.push_back(intensity.empty() ? 0.0f : intensity[i]);
     frames_.push_back(frame);
     pointIndices_.push_back(std::uint32_t(i));
+    scanClasses_.push_back(scanClass[i]);
   }
 }
 
@@ -47,7 +49,9 @@ PointCloud AccumulatedMap::release() {
   point.values.assign(pointIndices_.begin(), pointIndices_.end());
   cloud.extras.push_back(std::move(frame));
   cloud.extras.push_back(std::move(point));
+  std::vector<std::uint8_t> classes = std::move(scanClasses_);
   *this = AccumulatedMap(params_, origin_);
+  scanClasses_ = std::move(classes);
   return cloud;
 }
 

@@ -24,9 +24,10 @@ class AccumulatedMap {
   // origin: the map frame's origin (the map's coordinates are float32 relative to it).
   AccumulatedMap(AccumulatedMapParams params, std::array<double, 3> origin);
 
-  // Adds points already in the map frame (relative to the origin) where keep[i] != 0; intensity may be empty.
+  // Adds points already in the map frame (relative to the origin) where keep[i] != 0; intensity may be empty;
+  // scanClass: the class the scan's own segmentation gave each point (kept beside the map's points).
   void add(const std::vector<Point3f>& points, const std::vector<float>& intensity,
-           const std::vector<std::uint8_t>& keep, std::uint32_t frame);
+           const std::vector<std::uint8_t>& keep, const std::vector<std::uint8_t>& scanClass, std::uint32_t frame);
 
   std::size_t size() const { return points_.size(); }
   std::size_t offered() const { return offered_; }  // points given to add() and kept by `keep`
@@ -35,8 +36,11 @@ class AccumulatedMap {
   const std::vector<std::uint32_t>& frames() const { return frames_; }
   const std::vector<std::uint32_t>& pointIndices() const { return pointIndices_; }
 
+  // The class each kept point had in its own scan.
+  const std::vector<std::uint8_t>& scanClasses() const { return scanClasses_; }
+
   // The map as a cloud: x y z intensity, and the extras frame and point (uint32: the scan and its point).
-  // Moves the points out: the map is empty afterwards.
+  // Moves the points out (the scan classes stay until the next add).
   PointCloud release();
 
  private:
@@ -47,6 +51,7 @@ class AccumulatedMap {
   std::vector<Point3f> points_;
   std::vector<float> intensity_;
   std::vector<std::uint32_t> frames_, pointIndices_;
+  std::vector<std::uint8_t> scanClasses_;
   std::size_t offered_ = 0;
 };
 

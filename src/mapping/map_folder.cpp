@@ -212,7 +212,8 @@ std::string mapParamsJson(const MapParams& p) {
                      fixed(c.sdThreshold, 4) + ", \"map-height-threshold\": " + fixed(c.heightThreshold, 4) +
                      ", \"map-ground-band\": " + fixed(c.groundBand, 4) + ", \"map-link-radius\": " +
                      std::to_string(c.linkRadius) + ", \"map-min-segment-points\": " +
-                     std::to_string(c.minSegmentPoints) + ", \"station-voxels\": [";
+                     std::to_string(c.minSegmentPoints) + ", \"map-join-slope-radius\": " + fixed(c.joinSlopeRadius, 3) +
+                     ", \"scan-ground-vote\": " + fixed(p.scanGroundVote, 3) + ", \"station-voxels\": [";
   for (std::size_t k = 0; k < p.stationVoxels.size(); ++k) json += (k ? ", " : "") + fixed(p.stationVoxels[k], 3);
   return json + "]}";
 }

@@ -125,6 +125,45 @@ RigidTransform translation(const std::array<double, 3>& t) {
   return r;
 }
 
+// The scans' own ground as evidence for the map's (ours): a map segment whose points their scans called ground
+// (at least `vote` of them) is ground, as is an unsegmented object point its scan called ground. [B]'s columns
+// on a merged map miss ground that one scan's range image finds, chiefly a hillside's patches that no
+// partition join reaches (a park drive: map ground F1 0.985 -> 0.99x). Segment ids are renumbered 1..n.
+void applyScanGroundVotes(const std::vector<std::uint8_t>& scanClass, double vote, ColumnGroundResult& r) {
+  constexpr std::uint8_t kGround = 2, kObject = 1;
+  std::vector<std::size_t> ground(r.segments.size() + 1, 0), total(r.segments.size() + 1, 0);
+  for (std::size_t i = 0; i < r.segment.size(); ++i) {
+    const std::uint32_t id = r.segment[i];
+    if (id == 0 || id > r.segments.size()) continue;
+    ++total[id];
+    ground[id] += scanClass[i] == kGround;
+  }
+  std::vector<std::uint32_t> renumber(r.segments.size() + 1, 0);
+  std::vector<SegmentSummary> kept;
+  for (const SegmentSummary& s : r.segments) {
+    if (total[s.id] > 0 && double(ground[s.id]) >= vote * double(total[s.id])) continue;
+    renumber[s.id] = std::uint32_t(kept.size() + 1);
+    kept.push_back(s);
+    kept.back().id = renumber[s.id];
+  }
+  std::size_t groundPoints = 0;
+  for (std::size_t i = 0; i < r.segment.size(); ++i) {
+    const std::uint32_t id = r.segment[i];
+    if (id > 0 && id <= r.segments.size() && renumber[id] == 0) {
+      r.classification[i] = kGround;
+      r.segment[i] = 0;
+    } else if (id == 0 && r.classification[i] == kObject && scanClass[i] == kGround) {
+      r.classification[i] = kGround;
+    } else if (id > 0) {
+      r.segment[i] = renumber[id];
+    }
+    groundPoints += r.classification[i] == kGround;
+  }
+  r.segments = std::move(kept);
+  r.stats.segments = r.segments.size();
+  r.stats.groundPoints = groundPoints;
+}
+
 // Everything the ordered part of the pipeline keeps between scans.
 class MapBuilder {
  public:
@@ -392,7 +431,7 @@ void MapBuilder::merge(const ScanJob& job, std::size_t frame, const RigidTransfo
     moved_[i] = {float(q.x()), float(q.y()), float(q.z())};
   }
   const std::size_t offeredBefore = map_->offered();
-  map_->add(moved_, cloud.intensity, keep_, std::uint32_t(frame));
+  map_->add(moved_, cloud.intensity, keep_, classes, std::uint32_t(frame));
   result_.frames[frame].mapPoints = map_->offered() - offeredBefore;
   result_.pointsOffered += result_.frames[frame].mapPoints;
   mergeSeconds_ += secondsSince(mergeStart);
@@ -427,15 +466,17 @@ MapResult MapBuilder::finish() {
   pending_.reset();
   const auto start = Clock::now();
   result_.map = map_->release();
-  map_.reset();
   result_.stageSeconds.emplace_back("register", registerSeconds_);
   result_.stageSeconds.emplace_back("merge", mergeSeconds_);
   result_.sharpnessCells = occupiedCells(result_.map);
   // [B] Algorithms 1-2 on the merged map: its ground (under canopies: the lowest run of each column), its
   // overhangs kept, its objects numbered.
   segmentByColumns(result_.map, params_.mapColumns, result_.mapSegments);
+  if (params_.scanGroundVote > 0)
+    applyScanGroundVotes(map_->scanClasses(), params_.scanGroundVote, result_.mapSegments);
   result_.map.classification = result_.mapSegments.classification;
   result_.map.segment = result_.mapSegments.segment;
+  map_.reset();
   result_.stageSeconds.emplace_back("map-segment", secondsSince(start));
   if (truth_) {
     if (scores_.ground) {

@@ -45,6 +45,9 @@ struct MapParams {
   double scanRateHz = 10.0;  // Hz, scan-rate: scans per second where neither log times nor point times say
   AccumulatedMapParams accumulation;
   ColumnGroundParams mapColumns = defaultMapColumns();  // the map's ground and segments (map-res, ...)
+  // scan-ground-vote (ours; 0 = off): a map segment whose points their scans called ground, at least this
+  // fraction of them, is ground, and so is an unsegmented map point its scan called ground
+  double scanGroundVote = 0.8;
   int threads = 2;                // threads: scans segmented at once
   // Station surveys: the stages of the coarse-to-fine registration, voxel (m) of each (the correspondence
   // distance is twice the voxel, the map's cell four times it).
