@@ -102,9 +102,17 @@ void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, d
   const auto& groundSample = deskewed(s.groundNeighbourhood, deskewedGroundSample_);
   fitPoints(objects, objectSample, ground, groundSample, params_.icp.metric == IcpMetric::Gicp, s.surfaces);
   // The map takes the denser samples: a scan matched against them finds its correspondences closer, where a
-  // plane through a sparse neighbour stands for the surface less well.
-  fitPoints(objectSample, objectSample, groundSample, groundSample, false, s.mapSurfaces);
+  // plane through a sparse neighbour stands for the surface less well. Where the ground is sampled alike for
+  // both (register-ground-spacing = ground-normal-voxel), its surfaces are the same.
+  if (ground.size() == groundSample.size()) {
+    s.mapSurfaces.assign(objectSample.size(), SurfacePoint{});
+    for (std::size_t k = 0; k < objectSample.size(); ++k) s.mapSurfaces[k].position = objectSample[k];
+    s.mapSurfaces.insert(s.mapSurfaces.end(), s.surfaces.end() - std::ptrdiff_t(ground.size()), s.surfaces.end());
+  } else {
+    fitPoints(objectSample, objectSample, groundSample, groundSample, false, s.mapSurfaces);
+  }
 }
+
 
 void ScanRegistration::fitPoints(const std::vector<Point3f>& objects, const std::vector<Point3f>& objectSample,
                                  const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample,
@@ -196,12 +204,12 @@ FrameRegistration ScanRegistration::registerScan(const RegistrationInput& input,
   const bool segmentsFirst = params_.pointSet != "all";
   Selection* used = segmentsFirst ? &segments_ : &all_;
   select(input, !segmentsFirst, *used);
-  fitSurfaces(*used, guessedMotion, input.interval);
   Attempt a;
   if (segmentsFirst && used->objects.points.size() < params_.minPoints) {
     a.failure = std::to_string(used->objects.points.size()) +
                 " large-segment points (fewer than min-registration-points " + std::to_string(params_.minPoints) + ")";
   } else {
+    fitSurfaces(*used, guessedMotion, input.interval);
     a = attempt(*used, guess);
   }
   if (!a.failure.empty() && segmentsFirst) {
