@@ -18,7 +18,7 @@ seq="$work/drive$max"
 echo "| scans | points read | map points | segments | wall s | peak RSS MB | s per scan |"
 echo "|---|---|---|---|---|---|---|"
 for n in "${counts[@]}"; do
-  ls "$seq"/scans/*.bin | head -n "$n" > "$work/first$n.lst"
+  printf "%s\n" "$seq"/scans/*.bin | sed -n "1,${n}p" > "$work/first$n.lst"
   out="$work/map$n"
   /usr/bin/time -f "%e %M" -o "$work/time$n" "$sieve" -q map --bin-layout xyzir "$work/first$n.lst" -o "$out"
   read -r seconds kb < "$work/time$n"

@@ -128,7 +128,8 @@ RigidTransform translation(const std::array<double, 3>& t) {
 // The scans' own ground as evidence for the map's (ours): a map segment whose points their scans called ground
 // (at least `vote` of them) is ground, as is an unsegmented object point its scan called ground. [B]'s columns
 // on a merged map miss ground that one scan's range image finds, chiefly a hillside's patches that no
-// partition join reaches (a park drive: map ground F1 0.985 -> 0.99x). Segment ids are renumbered 1..n.
+// partition join reaches (a park drive at 10 m/s: map ground F1 0.985 -> 0.996, the scans' own 0.996). Segment
+// ids are renumbered 1..n.
 void applyScanGroundVotes(const std::vector<std::uint8_t>& scanClass, double vote, ColumnGroundResult& r) {
   constexpr std::uint8_t kGround = 2, kObject = 1;
   std::vector<std::size_t> ground(r.segments.size() + 1, 0), total(r.segments.size() + 1, 0);
