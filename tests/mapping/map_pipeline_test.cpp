@@ -179,6 +179,32 @@ TEST(MapPipeline, StationsFromPerturbedPosesLandWithinTwoCentimetres) {
   EXPECT_GT(r.truth->mapGround.f1(), 0.98);
 }
 
+// A station given a pose 400 m away from the others overlaps nothing: it keeps its given pose, visibly.
+TEST(MapPipeline, AStationThatOverlapsNothingKeepsItsGivenPoseAndSaysWhy) {
+  test::ScratchDir dir;
+  sim::SimulationOptions o;
+  o.sensor = loadSensorPreset("tls");
+  o.scene.kind = "park";
+  o.scene.seed = 6;
+  o.stations = 2;
+  o.terrestrial.azimuthStepDeg = 0.8;
+  o.terrestrial.elevationStepDeg = 0.5;
+  o.terrestrial.maxRange = 60;
+  o.format = "ply";
+  const std::string out = dir.path("survey");
+  sim::runSimulation(o, out);
+  PosePrior prior;
+  prior.poses = io::readPoses(out + "/poses.txt");
+  prior.poses.poses[1](0, 3) += 400;
+  MapParams params;
+  params.segmentation.groundMethod = "column";
+  const MapResult r = map(scanFiles(out), params, out, prior, "tls");
+  ASSERT_EQ(r.frames.size(), 2u);
+  EXPECT_EQ(r.frames[1].registration.status, FrameStatus::Prior);
+  EXPECT_NE(r.frames[1].registration.note.find("overlap"), std::string::npos) << r.frames[1].registration.note;
+  EXPECT_LT((r.frames[1].registration.pose.matrix() - prior.poses.poses[1]).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 TEST(MapPipeline, EmptyAndDuplicatedScansAreSkippedAndKeepTheirLines) {
   test::ScratchDir dir;
   Sequence s;
