@@ -116,7 +116,7 @@ for variant in default segments; do
   end=$(date +%s.%N)
   echo "| 4 stations | $variant | $(errors "$work/survey.$variant/poses.txt" "$survey/poses.txt" 0) | $(awk "BEGIN{print $end - $start}") |"
 done
-data=${SIEVE_DATA_DIR:-$(dirname "$0")/../../shared/data}
+data=${SIEVE_DATA_DIR:-$(cd "$(dirname "$0")/../.." && pwd)/shared/data}
 if [ -f "$data/registration_pair/relative.txt" ]; then
   printf "%s\n%s\n" "$data/registration_pair/251370668.pcd" "$data/registration_pair/251371071.pcd" > "$work/pair.lst"
   for variant in default all gicp p2p; do

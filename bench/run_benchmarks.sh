@@ -16,6 +16,18 @@ echo
 echo "== Velodyne log decoding, one thread (target >= 20 M points/s; BM_Floor_* is libpcap alone on the records)"
 "$build/bench/bench_velodyne" --benchmark_min_time=0.5
 echo
+echo "== Registration of one scan against the scan before, one thread (BM_Peer_* are PCL's ICP and GICP on the same"
+echo "   frames, and nanoflann / FLANN k-d trees rebuilt per scan against the local map's voxel hash; target <= 15 ms"
+echo "   per KITTI-sized scan in a drive: BM_SieveRegistrationKittiSizedDrive's time over its 9 scans)"
+"$build/bench/bench_registration" --benchmark_min_time=0.5
+echo
+echo "== sieve map: time and peak memory against the number of scans (targets: 50 scans <= 3 s, 1000 scans < 4 GB)"
+./bench/map_scaling.sh "$build" 50 1000
+echo
+echo "== sieve map: registration and map quality on simulated drives with exact truth (defaults; every variant:"
+echo "   bench/map_quality.sh $build)"
+./bench/map_quality.sh "$build" default
+echo
 echo "== Simulator: one frame per sensor, one thread"
 "$build/bench/bench_sim" --benchmark_min_time=0.5
 echo
