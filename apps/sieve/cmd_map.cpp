@@ -213,11 +213,18 @@ CommandSpec mapCommand() {
           }
           const std::optional<MapTruth> truth = loadTruth(o->truth);
           // Without --sensor, the preset the first scan fits brings its [segment] values, as --sensor would.
+          // (The first scan that can be read: an unreadable one is skipped later, as the run would.)
           std::optional<SensorModel> sensor = context.sensor;
-          if (!sensor) {
-            io::ScanSource first({files.front()}, o->read);
-            io::ScanItem item;
-            if (first.next(item)) sensor = detectSensorPreset(item.cloud, item.source, *command, "map");
+          for (std::size_t k = 0; !sensor && k < files.size(); ++k) {
+            try {
+              io::ScanSource first({files[k]}, o->read);
+              io::ScanItem item;
+              if (first.next(item) && !item.cloud.empty()) {
+                sensor = detectSensorPreset(item.cloud, item.source, *command, "map");
+                break;
+              }
+            } catch (const InputError&) {
+            }
           }
           o->params.registration.icp.metric = icpMetricFromName(o->metric);
           o->params.registration.icp.kernel = robustKernelFromName(o->kernel);

@@ -110,6 +110,7 @@ struct LinearSystem {
   double squaredError = 0;   // in the metric's distance
   double squaredDistance = 0;  // between the corresponding points
   std::size_t count = 0;
+  std::size_t informative = 0;  // pairs whose information is not zero (a map point with a shape)
 };
 
 // One pass of data association and linearisation at `pose`: each source point's nearest map point, its
@@ -135,6 +136,7 @@ LinearSystem buildLinearSystem(const std::vector<SurfacePoint>& source, const Lo
     system.squaredError += e2;
     system.squaredDistance += r.squaredNorm();
     ++system.count;
+    system.informative += omega.trace() > 0 ? 1 : 0;
   }
   return system;
 }
@@ -153,9 +155,10 @@ IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& ma
   for (int iteration = 0; iteration < params.maxIterations; ++iteration) {
     const LinearSystem system = buildLinearSystem(source, map, result.transform, current);
     result.iterations = iteration + 1;
-    result.correspondences = system.count;
+    // Pairs that say something: a scan matched only to shapeless map points (vegetation) is not registered.
+    result.correspondences = system.informative;
     result.rmse = system.count ? std::sqrt(system.squaredError / double(system.count)) : 0.0;
-    if (system.count < params.minCorrespondences) return result;
+    if (system.informative < params.minCorrespondences) return result;
     // A little damping keeps directions the scene does not constrain (a corridor's axis) where they are.
     Matrix6d h = system.h;
     h.diagonal().array() += 1e-9 * h.trace() + 1e-12;

@@ -41,7 +41,7 @@ struct IcpResult {
   RigidTransform transform;  // source (sensor) frame to map frame
   int iterations = 0;
   bool converged = false;
-  std::size_t correspondences = 0;  // of the last iteration
+  std::size_t correspondences = 0;  // of the last iteration, those with a non-zero information
   double rmse = 0;                  // m, of the last iteration's residuals (in the metric's distance)
 };
 

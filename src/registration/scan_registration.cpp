@@ -88,6 +88,7 @@ void ScanRegistration::select(const RegistrationInput& input, bool allPoints, Se
                            groundVoxel > 0 ? std::min(params_.groundNormalVoxel, groundVoxel) : 0, indices_);
   take(indices_.objects, out.objectNeighbourhood);
   take(indices_.ground, out.groundNeighbourhood);
+  out.groundShared = groundVoxel > 0 && std::min(params_.groundNormalVoxel, groundVoxel) == groundVoxel;
 }
 
 void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, double interval) {
@@ -104,7 +105,7 @@ void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, d
   // The map takes the denser samples: a scan matched against them finds its correspondences closer, where a
   // plane through a sparse neighbour stands for the surface less well. Where the ground is sampled alike for
   // both (register-ground-spacing = ground-normal-voxel), its surfaces are the same.
-  if (ground.size() == groundSample.size()) {
+  if (s.groundShared) {
     s.mapSurfaces.assign(objectSample.size(), SurfacePoint{});
     for (std::size_t k = 0; k < objectSample.size(); ++k) s.mapSurfaces[k].position = objectSample[k];
     s.mapSurfaces.insert(s.mapSurfaces.end(), s.surfaces.end() - std::ptrdiff_t(ground.size()), s.surfaces.end());
@@ -112,7 +113,6 @@ void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, d
     fitPoints(objectSample, objectSample, groundSample, groundSample, false, s.mapSurfaces);
   }
 }
-
 
 void ScanRegistration::fitPoints(const std::vector<Point3f>& objects, const std::vector<Point3f>& objectSample,
                                  const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample,

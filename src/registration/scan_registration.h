@@ -121,6 +121,7 @@ class ScanRegistration {
     std::vector<SurfacePoint> surfaces;     // what is registered
     std::vector<SurfacePoint> mapSurfaces;  // what enters the local map: the denser samples
     bool timed = false;
+    bool groundShared = false;  // the ground sample is the ground registered on (the same thinning)
   };
   struct Attempt {
     IcpResult icp;
