@@ -1,9 +1,10 @@
-// Registration of one scan against the scan before it, one thread, side by side with PCL's ICP and GICP on the
-// same frames (target: <= 15 ms per KITTI-sized frame, >= 2x faster than pcl::GeneralizedIterativeClosestPoint
-// at equal or lower error). Frames: the real registration pair (HDL-32E, error against relative.txt) and two
-// consecutive simulated HDL-64E scans in KITTI order at 10 m/s (124 k points, error against the exact truth).
-// Sieve's time is ScanRegistration::registerScan as sieve map calls it once the scan is segmented: the choice
-// of registration points, their surfaces, ICP and the local map's update (counters: error_mm, error_deg).
+// Registration of one scan against the scan before it, one thread, side by side with PCL's ICP and GICP on
+// the same frames (target: <= 15 ms per KITTI-sized frame, >= 2x faster than
+// pcl::GeneralizedIterativeClosestPoint at equal or lower error). Frames: the real registration pair
+// (HDL-32E, error against relative.txt) and two consecutive simulated HDL-64E scans in KITTI order at 10 m/s
+// (124 k points, error against the exact truth). Sieve's time is ScanRegistration::registerScan as sieve map
+// calls it once the scan is segmented: the choice of registration points, their surfaces, ICP and the local
+// map's update (counters: error_mm, error_deg).
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -26,8 +27,8 @@
 #endif
 
 #ifdef SIEVE_WITH_PCL
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
@@ -117,7 +118,8 @@ const Pair& kittiSizedPair() {
   return pair;
 }
 
-void setError(benchmark::State& state, const sieve::RigidTransform& estimate, const sieve::RigidTransform& truth) {
+void setError(benchmark::State& state, const sieve::RigidTransform& estimate,
+              const sieve::RigidTransform& truth) {
   const sieve::RigidTransform error = truth.inverse() * estimate;
   state.counters["error_mm"] = 1000 * error.distance();
   state.counters["error_deg"] = error.angleRad() * sieve::kRadToDeg;
@@ -131,10 +133,18 @@ void sieveRegistration(benchmark::State& state, const Pair& p, const std::string
   sieve::RegistrationParams params;
   params.pointSet = pointSet;
   sieve::ScanRegistration prepared(params);
-  const sieve::RegistrationInput target{&p.target.points, &p.targetSegments.classification,
-                                        &p.targetSegments.segment, &p.targetSegments.segments, nullptr, 0.1};
-  const sieve::RegistrationInput source{&p.source.points, &p.sourceSegments.classification,
-                                        &p.sourceSegments.segment, &p.sourceSegments.segments, nullptr, 0.1};
+  const sieve::RegistrationInput target{&p.target.points,
+                                        &p.targetSegments.classification,
+                                        &p.targetSegments.segment,
+                                        &p.targetSegments.segments,
+                                        nullptr,
+                                        0.1};
+  const sieve::RegistrationInput source{&p.source.points,
+                                        &p.sourceSegments.classification,
+                                        &p.sourceSegments.segment,
+                                        &p.sourceSegments.segments,
+                                        nullptr,
+                                        0.1};
   prepared.addScan(target, sieve::RigidTransform{}, sieve::FrameStatus::Ok);
   sieve::FrameRegistration result;
   for (auto _ : state) {
@@ -196,8 +206,12 @@ void BM_SieveRegistrationKittiSizedDrive(benchmark::State& state) {
   for (auto _ : state) {
     sieve::ScanRegistration registration{sieve::RegistrationParams{}};
     for (std::size_t k = 0; k < d.scans.size(); ++k) {
-      const sieve::RegistrationInput input{&d.scans[k].points, &d.segments[k].classification, &d.segments[k].segment,
-                                           &d.segments[k].segments, nullptr, 0.1};
+      const sieve::RegistrationInput input{&d.scans[k].points,
+                                           &d.segments[k].classification,
+                                           &d.segments[k].segment,
+                                           &d.segments[k].segments,
+                                           nullptr,
+                                           0.1};
       if (k == 0) {
         registration.addScan(input, sieve::RigidTransform{}, sieve::FrameStatus::Ok);
         continue;
@@ -218,8 +232,8 @@ BENCHMARK(BM_SieveRegistrationKittiSizedDrive)->Unit(benchmark::kMillisecond);
 
 // The neighbour structure of the local map, measured on what registration asks of it: the dense samples of
 // five KITTI-sized scans placed by their true poses (the map), and the next scan's registration points (the
-// queries), one nearest neighbour each within 1 m. The voxel hash is updated in place scan by scan; a k-d tree
-// (nanoflann, FLANN) is rebuilt over the whole map for each scan.
+// queries), one nearest neighbour each within 1 m. The voxel hash is updated in place scan by scan; a k-d
+// tree (nanoflann, FLANN) is rebuilt over the whole map for each scan.
 struct NeighbourProblem {
   std::vector<sieve::SurfacePoint> map;
   std::vector<Eigen::Vector3f> queries;
@@ -270,7 +284,8 @@ BENCHMARK(BM_NeighboursVoxelHash)->Unit(benchmark::kMillisecond);
 
 void BM_NeighboursVoxelHashWithUpdate(benchmark::State& state) {  // one scan's insertion of its samples too
   const NeighbourProblem& n = neighbourProblem();
-  const std::vector<sieve::SurfacePoint> scan(n.map.begin(), n.map.begin() + std::ptrdiff_t(n.map.size() / 5));
+  const std::vector<sieve::SurfacePoint> scan(n.map.begin(),
+                                              n.map.begin() + std::ptrdiff_t(n.map.size() / 5));
   std::size_t found = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -363,7 +378,8 @@ void pclRegistration(benchmark::State& state, const Pair& p, double leaf) {
   if (leaf > 0) {
     pcl::VoxelGrid<pcl::PointXYZ> grid;
     grid.setLeafSize(float(leaf), float(leaf), float(leaf));
-    pcl::PointCloud<pcl::PointXYZ>::Ptr t(new pcl::PointCloud<pcl::PointXYZ>), s(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr t(new pcl::PointCloud<pcl::PointXYZ>),
+        s(new pcl::PointCloud<pcl::PointXYZ>);
     grid.setInputCloud(target);
     grid.filter(*t);
     grid.setInputCloud(source);

@@ -204,8 +204,8 @@ sieve::ScanSegmentationParams hdl64eSegmentation(bool onRangeGround) {
   return p;
 }
 
-// `sieve segment` on a KITTI frame with the hdl64e preset (the library call both `segment` and `map` make), on
-// the range image's ground (ground-method auto: the range ground with the preset's grazing face test, ring
+// `sieve segment` on a KITTI frame with the hdl64e preset (the library call both `segment` and `map` make),
+// on the range image's ground (ground-method auto: the range ground with the preset's grazing face test, ring
 // links on its image, then the voxel segments of the other points) or on the voxel columns' (column: the ring
 // links' own range image, then Algorithm 1 and 2).
 void segmentKitti(benchmark::State& state, bool onRangeGround) {

@@ -191,10 +191,11 @@ void applyPresetTable(CLI::App& command, const std::string& commandPath, const S
     auto segment = preset.methodTables.find("segment");
     if (segment != preset.methodTables.end())
       for (const auto& [key, value] : segment->second)
-        if (CLI::Option* option = findLongOption(command, key)) setIfUnset(*option, value, preset.sourcePath, key);
+        if (CLI::Option* option = findLongOption(command, key))
+          setIfUnset(*option, value, preset.sourcePath, key);
   }
-  // `segment` and `map` ground a spinning sensor's scans by the range image: the preset's range-ground keys of
-  // its [ground] table reach them too (after their own keys, which win).
+  // `segment` and `map` ground a spinning sensor's scans by the range image: the preset's range-ground keys
+  // of its [ground] table reach them too (after their own keys, which win).
   if (commandPath != "segment" && commandPath != "map") return;
   auto ground = preset.methodTables.find("ground");
   if (ground == preset.methodTables.end()) return;
@@ -208,7 +209,8 @@ void applyPresetTable(CLI::App& command, const std::string& commandPath, const S
 
 namespace {
 
-// A list of scans (.lst): one path per line, relative to the list's folder; blank lines and # comments skipped.
+// A list of scans (.lst): one path per line, relative to the list's folder; blank lines and # comments
+// skipped.
 std::vector<std::string> readScanList(const std::string& list) {
   namespace fs = std::filesystem;
   const std::string text = readWholeFile(list);
@@ -284,7 +286,8 @@ bool holdsManyScans(const std::string& input) {
 
 std::size_t knownScanCount(const std::vector<std::string>& files) {
   for (const auto& f : files)
-    if (io::formatFromPath(f) == io::CloudFormat::Pcap || io::formatFromPath(f) == io::CloudFormat::Ptx) return 0;
+    if (io::formatFromPath(f) == io::CloudFormat::Pcap || io::formatFromPath(f) == io::CloudFormat::Ptx)
+      return 0;
   return files.size();
 }
 

@@ -52,7 +52,8 @@ CommandSpec evaluateCommand() {
             ->capture_default_str();
         CLI::App* sharpness = app.add_subcommand(
             "sharpness", "[B]'s map sharpness: occupied cells of one shared grid (fewer = sharper)");
-        sharpness->add_option("input", o->inputs, "Map folders or clouds (the first is the reference)")->required();
+        sharpness->add_option("input", o->inputs, "Map folders or clouds (the first is the reference)")
+            ->required();
         sharpness->add_option("--cell", o->cell, "m: the grid's cell")
             ->check(CLI::Range(0.001, 100.0))
             ->capture_default_str();
@@ -69,8 +70,9 @@ CommandSpec evaluateCommand() {
           std::string text;
           if (ground->parsed()) {
             // A map folder: its points scored against the labels of the scans they came from.
-            auto report = isMapFolder(o->predicted) ? evaluateMapGround(o->predicted, o->truth)
-                                                    : eval::evaluateGround(o->predicted, o->truth, o->protocol);
+            auto report = isMapFolder(o->predicted)
+                              ? evaluateMapGround(o->predicted, o->truth)
+                              : eval::evaluateGround(o->predicted, o->truth, o->protocol);
             text = o->json ? eval::toJson(report) + "\n" : eval::toText(report);
           } else if (poses->parsed()) {
             auto errors = eval::evaluatePoseFiles(poseFileOf(o->predicted), poseFileOf(o->truth));

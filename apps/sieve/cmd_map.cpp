@@ -29,20 +29,23 @@ struct MapOptions {
 
 void addRegistrationOptions(CLI::App& app, MapOptions& o) {
   RegistrationParams& r = o.params.registration;
-  app.add_option("--register", o.params.pointSet,
-                 "Points each scan is registered on: segments ([B]: the large segments, and the ground thinned "
-                 "to --register-ground-spacing), all, or auto (segments for a sequence, all for stations)")
+  app.add_option(
+         "--register", o.params.pointSet,
+         "Points each scan is registered on: segments ([B]: the large segments, and the ground thinned "
+         "to --register-ground-spacing), all, or auto (segments for a sequence, all for stations)")
       ->check(CLI::IsMember({"auto", "segments", "all"}))
       ->capture_default_str();
-  app.add_option("--large-segment-extent", r.largeSegmentExtent,
-                 "m: a segment is large when the square root of its largest covariance eigenvalue exceeds this")
+  app.add_option(
+         "--large-segment-extent", r.largeSegmentExtent,
+         "m: a segment is large when the square root of its largest covariance eigenvalue exceeds this")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   app.add_option("--register-ground-spacing", r.groundSpacing,
                  "m: ground points join the registration points one per cell of this edge (0: no ground)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--register-voxel", r.voxel, "m: registration points are thinned to one per voxel of this edge")
+  app.add_option("--register-voxel", r.voxel,
+                 "m: registration points are thinned to one per voxel of this edge")
       ->check(CLI::Range(0.01, 10.0))
       ->capture_default_str();
   app.add_option("--min-registration-points", r.minPoints,
@@ -127,15 +130,17 @@ void addRegistrationOptions(CLI::App& app, MapOptions& o) {
 }
 
 void addMapOptions(CLI::App& app, MapOptions& o) {
-  app.add_option("--map-point-spacing", o.params.accumulation.pointSpacing,
-                 "m: the map keeps one point per cell of this edge (0: every point; a divisor of 0.1 keeps the "
-                 "sharpness exact)")
+  app.add_option(
+         "--map-point-spacing", o.params.accumulation.pointSpacing,
+         "m: the map keeps one point per cell of this edge (0: every point; a divisor of 0.1 keeps the "
+         "sharpness exact)")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   addColumnOptions(app, o.params.mapColumns, true, "map-");
-  app.add_option("--scan-ground-vote", o.params.scanGroundVote,
-                 "A map segment whose points their own scans called ground, at least this fraction, is ground, as "
-                 "is an unsegmented point its scan called ground (0: off)")
+  app.add_option(
+         "--scan-ground-vote", o.params.scanGroundVote,
+         "A map segment whose points their own scans called ground, at least this fraction, is ground, as "
+         "is an unsegmented point its scan called ground (0: off)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
 }
@@ -144,9 +149,11 @@ void addMapOptions(CLI::App& app, MapOptions& o) {
 std::optional<MapTruth> loadTruth(const std::string& dir) {
   if (dir.empty()) return std::nullopt;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(dir, "--truth needs a folder (a simulator output or labels)");
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir, "--truth needs a folder (a simulator output or labels)");
   MapTruth truth;
-  truth.labelsDir = fs::is_directory(fs::path(dir) / "labels", ec) ? (fs::path(dir) / "labels").string() : dir;
+  truth.labelsDir =
+      fs::is_directory(fs::path(dir) / "labels", ec) ? (fs::path(dir) / "labels").string() : dir;
   const fs::path poses = fs::path(dir) / "poses.txt";
   if (fs::exists(poses, ec)) truth.poses = io::readPoses(poses.string());
   return truth;
@@ -163,21 +170,24 @@ CommandSpec mapCommand() {
         auto o = std::make_shared<MapOptions>();
         CLI::App* command = &app;
         app.option_defaults()->group("Input and output");
-        app.add_option("input", o->inputs, "A .pcap log, a folder of scans, a .lst list of scans, or station files")
+        app.add_option("input", o->inputs,
+                       "A .pcap log, a folder of scans, a .lst list of scans, or station files")
             ->required();
         app.add_option("-o,--output", o->output, "The map folder to write (docs/map_folder.md)")->required();
-        app.add_option("--initial-poses", o->initialPoses,
-                       "Pose file (KITTI, TUM or 4x4): the motion prior of a sequence, the given pose of each "
-                       "station");
+        app.add_option(
+            "--initial-poses", o->initialPoses,
+            "Pose file (KITTI, TUM or 4x4): the motion prior of a sequence, the given pose of each "
+            "station");
         app.add_option("--fixed-poses", o->fixedPoses, "Pose file: merge with these poses, no registration");
         app.add_option("--truth", o->truth,
                        "Simulator folder (labels/, poses.txt) or labels: scores the map in summary.json");
         app.add_option("--threads", o->threads, "Scans segmented at once (0: every core)")
             ->check(CLI::Range(0, 256))
             ->capture_default_str();
-        app.add_option("--survey", o->params.survey,
-                       "sequence (scan after scan), stations (each to all before, from its given pose) or auto "
-                       "(stations for the tls preset or PTX inputs)")
+        app.add_option(
+               "--survey", o->params.survey,
+               "sequence (scan after scan), stations (each to all before, from its given pose) or auto "
+               "(stations for the tls preset or PTX inputs)")
             ->check(CLI::IsMember({"auto", "sequence", "stations"}))
             ->capture_default_str();
         addReadOptions(app, o->read);

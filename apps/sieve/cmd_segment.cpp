@@ -43,7 +43,8 @@ void writeSegmentTables(const std::string& stem, const PointCloud& cloud, const 
 
 }  // namespace
 
-void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoints, const std::string& prefix) {
+void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoints,
+                      const std::string& prefix) {
   const bool withScanLinks = prefix.empty();  // a single station's grid: not on a merged map
   auto name = [&](const char* option) { return "--" + prefix + option; };
   app.add_option(name("res"), p.resolution, "m: voxel edge (0.2 Velodyne/terrestrial, ~1 airborne)")
@@ -67,7 +68,8 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
                  "elevation are ground (0: off)")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  app.add_option(name("join-max-gap"), p.joinMaxGap, "m: partitions farther than this from the ground never join")
+  app.add_option(name("join-max-gap"), p.joinMaxGap,
+                 "m: partitions farther than this from the ground never join")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
   app.add_option(
@@ -99,37 +101,39 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
       ->check(CLI::Range(1, 4))
       ->capture_default_str();
   if (withScanLinks) {
-  app.add_option(
-         name("scan-link-distance"), p.scanLinks.distance,
-         "m: join neighbours in a single station's scan grid up to this far apart by depth_clustering's "
-         "angle (0: off)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  app.add_option(
-         name("scan-link-line-distance"), p.scanLinks.lineDistance,
-         "m: join neighbours in a single station's scan grid up to this far apart when they continue an "
-         "evenly spaced line (0: off)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  app.add_option(name("scan-link-angle"), p.scanLinks.angleDeg, "deg: depth_clustering's theta for scan links")
-      ->check(CLI::Range(0.0, 90.0))
-      ->capture_default_str();
-  app.add_option(name("scan-link-collinear-tolerance"), p.scanLinks.collinearTolerance,
-                 "m: a return continues the line of its scan neighbours within this")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option(name("scan-link-spacing-ratio"), p.scanLinks.spacingRatio,
-                 "Most uneven spacing of three returns on a grazing line")
-      ->check(CLI::Range(1.0, 100.0))
-      ->capture_default_str();
-  app.add_option(name("scan-link-setback"), p.scanLinks.setback,
-                 "m: scan-grid neighbours up the elevation join when the upper one lies at most this much "
-                 "farther on a run along its row no wider than the lower one's (0: off)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  app.add_option(name("scan-link-cell-gap"), p.scanLinks.maxCellGap, "Empty scan-grid cells a scan link may skip")
-      ->check(CLI::Range(0, 16))
-      ->capture_default_str();
+    app.add_option(
+           name("scan-link-distance"), p.scanLinks.distance,
+           "m: join neighbours in a single station's scan grid up to this far apart by depth_clustering's "
+           "angle (0: off)")
+        ->check(CLI::Range(0.0, 100.0))
+        ->capture_default_str();
+    app.add_option(
+           name("scan-link-line-distance"), p.scanLinks.lineDistance,
+           "m: join neighbours in a single station's scan grid up to this far apart when they continue an "
+           "evenly spaced line (0: off)")
+        ->check(CLI::Range(0.0, 100.0))
+        ->capture_default_str();
+    app.add_option(name("scan-link-angle"), p.scanLinks.angleDeg,
+                   "deg: depth_clustering's theta for scan links")
+        ->check(CLI::Range(0.0, 90.0))
+        ->capture_default_str();
+    app.add_option(name("scan-link-collinear-tolerance"), p.scanLinks.collinearTolerance,
+                   "m: a return continues the line of its scan neighbours within this")
+        ->check(CLI::Range(0.0, 10.0))
+        ->capture_default_str();
+    app.add_option(name("scan-link-spacing-ratio"), p.scanLinks.spacingRatio,
+                   "Most uneven spacing of three returns on a grazing line")
+        ->check(CLI::Range(1.0, 100.0))
+        ->capture_default_str();
+    app.add_option(name("scan-link-setback"), p.scanLinks.setback,
+                   "m: scan-grid neighbours up the elevation join when the upper one lies at most this much "
+                   "farther on a run along its row no wider than the lower one's (0: off)")
+        ->check(CLI::Range(0.0, 100.0))
+        ->capture_default_str();
+    app.add_option(name("scan-link-cell-gap"), p.scanLinks.maxCellGap,
+                   "Empty scan-grid cells a scan link may skip")
+        ->check(CLI::Range(0, 16))
+        ->capture_default_str();
   }
   app.add_flag(name("no-ground"), p.noGround,
                "Cluster every point, without extracting ground first (the input has no ground left)");
@@ -155,10 +159,9 @@ void addRingLinkOptions(CLI::App& app, RingLinkParams& p) {
                  "the two beams on a vertical surface at the pair's range (0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  app.add_option(
-         "--ring-link-setback", p.setback,
-         "m: spinning sensors: ring neighbours across the rings join when the upper one lies at "
-         "most this much farther on a run along its ring no wider than the lower one's (0: off)")
+  app.add_option("--ring-link-setback", p.setback,
+                 "m: spinning sensors: ring neighbours across the rings join when the upper one lies at "
+                 "most this much farther on a run along its ring no wider than the lower one's (0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app.add_option("--shadow-link-distance", p.shadowDistance,
@@ -166,8 +169,7 @@ void addRingLinkOptions(CLI::App& app, RingLinkParams& p) {
                  "pass the angle test join (0: off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--ring-link-angle", p.angleDeg,
-                 "deg: depth_clustering's theta for ring links")
+  app.add_option("--ring-link-angle", p.angleDeg, "deg: depth_clustering's theta for ring links")
       ->check(CLI::Range(0.1, 89.0))
       ->capture_default_str();
   app.add_option("--ring-link-collinear-tolerance", p.collinearTolerance,
@@ -175,8 +177,7 @@ void addRingLinkOptions(CLI::App& app, RingLinkParams& p) {
                  "them lie on one evenly spaced line within this (0: off)")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  app.add_option("--ring-link-spacing-ratio", p.spacingRatio,
-                 "Most uneven spacing of such a line")
+  app.add_option("--ring-link-spacing-ratio", p.spacingRatio, "Most uneven spacing of such a line")
       ->check(CLI::Range(1.0, 100.0))
       ->capture_default_str();
 }
@@ -264,8 +265,8 @@ CommandSpec segmentCommand() {
                   truth[i] = asprsFromSemanticKitti(std::uint16_t(labels[i] & 0xFFFF));
                 classes = io::majorityClasses(result.segment, result.segments, truth);
               }
-              io::writeSegmentSet(many ? (fs::path(o->segmentsDir) / item.name).string() : o->segmentsDir, cloud,
-                                  result.segment, result.segments, classes);
+              io::writeSegmentSet(many ? (fs::path(o->segmentsDir) / item.name).string() : o->segmentsDir,
+                                  cloud, result.segment, result.segments, classes);
             }
             const auto& s = result.stats;
             logDebug(item.source + " " + item.name + ": " + std::to_string(s.voxels) + " voxels, " +

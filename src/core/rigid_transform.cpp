@@ -94,9 +94,8 @@ double RigidTransform::angleRad() const {
 void transformPoints(const PointCloud& in, const RigidTransform& transform,
                      const std::array<double, 3>& targetOrigin, std::vector<Point3f>& out) {
   const Eigen::Vector3d origin(in.origin[0], in.origin[1], in.origin[2]);
-  const Eigen::Vector3d shift =
-      transform.rotation * origin + transform.translation - Eigen::Vector3d(targetOrigin[0], targetOrigin[1],
-                                                                            targetOrigin[2]);
+  const Eigen::Vector3d shift = transform.rotation * origin + transform.translation -
+                                Eigen::Vector3d(targetOrigin[0], targetOrigin[1], targetOrigin[2]);
   const Eigen::Matrix3d& r = transform.rotation;
   out.resize(in.points.size());
   for (std::size_t i = 0; i < in.points.size(); ++i) {

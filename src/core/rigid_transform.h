@@ -1,5 +1,5 @@
-// A rigid motion in double precision, and moving a cloud with it while keeping its double origin (design.md
-// §1: coordinates are float32 relative to a double origin, so a UTM-sized map keeps millimetres).
+// A rigid motion in double precision, and moving a cloud with it while keeping its double origin: coordinates
+// are float32 relative to a double origin (docs/architecture.md), so a UTM-sized map keeps millimetres.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,7 +9,7 @@
 
 namespace sieve {
 
-// x' = rotation * x + translation. Poses are sensor-to-map transforms of this kind (design.md §5).
+// x' = rotation * x + translation. Poses are sensor-to-map transforms of this kind (docs/map_folder.md).
 struct RigidTransform {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();

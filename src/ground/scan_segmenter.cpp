@@ -40,9 +40,10 @@ void ScanSegmenter::segment(const PointCloud& cloud, const std::string& file, Co
   const SensorModel* sensor =
       wantsLinks || params_.groundMethod != "column" ? organise(cloud, file) : nullptr;
   if (params_.groundMethod == "range" && !sensor)
-    throw UsageError(file +
-                     ": --ground-method range needs a spinning sensor's rings; give --sensor NAME|FILE, or use "
-                     "--ground-method column");
+    throw UsageError(
+        file +
+        ": --ground-method range needs a spinning sensor's rings; give --sensor NAME|FILE, or use "
+        "--ground-method column");
   // --no-ground clusters every point: no ground method runs.
   const bool byRange = sensor && params_.groundMethod != "column" && !params_.columns.noGround;
   if (byRange) {

@@ -20,9 +20,9 @@ struct ScanSegmentationParams {
   // ground-method: auto (range when a spinning sensor's preset applies and the scan has its rings, else
   // column) | range | column
   std::string groundMethod = "auto";
-  ColumnGroundParams columns;   // the voxel columns and segments (Algorithms 1-2)
+  ColumnGroundParams columns;     // the voxel columns and segments (Algorithms 1-2)
   RangeGroundParams rangeGround;  // the range image's ground ([A])
-  RingLinkParams ringLinks;     // links between range-image neighbours (0 distances: off)
+  RingLinkParams ringLinks;       // links between range-image neighbours (0 distances: off)
 };
 
 // One per stream of frames (its buffers are reused); not shared between threads.

@@ -35,9 +35,11 @@ class LineReader {
       if (i >= end) break;
       const std::size_t start = i;
       while (i < end && data_[i] != ' ' && data_[i] != '\t' && data_[i] != '\r' && data_[i] != ',') ++i;
-      if (count == most) throw fail(std::string("more than ") + std::to_string(most) + " numbers in the " + what);
+      if (count == most)
+        throw fail(std::string("more than ") + std::to_string(most) + " numbers in the " + what);
       if (!parseDouble(std::string_view(data_).substr(start, i - start), out[count]))
-        throw fail("bad number '" + data_.substr(start, std::min<std::size_t>(i - start, 30)) + "' in the " + what);
+        throw fail("bad number '" + data_.substr(start, std::min<std::size_t>(i - start, 30)) + "' in the " +
+                   what);
       ++count;
     }
     pos_ = end < data_.size() ? end + 1 : end;
@@ -54,7 +56,8 @@ class LineReader {
       std::size_t end = data_.find('\n', pos_);
       if (end == std::string::npos) end = data_.size();
       bool blank = true;
-      for (std::size_t i = pos_; i < end && blank; ++i) blank = std::isspace(static_cast<unsigned char>(data_[i]));
+      for (std::size_t i = pos_; i < end && blank; ++i)
+        blank = std::isspace(static_cast<unsigned char>(data_[i]));
       if (!blank) return;
       pos_ = end < data_.size() ? end + 1 : end;
       ++line_;
@@ -89,8 +92,10 @@ PtxScan readScan(LineReader& lines, const std::string& path) {
   // Written for row vectors: p' = p M, so the column-vector transform is M^T.
   const Eigen::Matrix4d t = m.transpose();
   const Eigen::Matrix3d rotation = t.topLeftCorner<3, 3>();
-  if (!t.allFinite() || (rotation * rotation.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 ||
-      rotation.determinant() < 0 || std::abs(t(3, 3) - 1) > 1e-6 || t.bottomLeftCorner<1, 3>().cwiseAbs().maxCoeff() > 1e-6)
+  if (!t.allFinite() ||
+      (rotation * rotation.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 ||
+      rotation.determinant() < 0 || std::abs(t(3, 3) - 1) > 1e-6 ||
+      t.bottomLeftCorner<1, 3>().cwiseAbs().maxCoeff() > 1e-6)
     throw lines.fail("the registration matrix is not a rigid motion");
   scan.registration.rotation = rotation;
   scan.registration.translation = t.topRightCorner<3, 1>();
@@ -99,7 +104,8 @@ PtxScan readScan(LineReader& lines, const std::string& path) {
   // before anything is allocated for it.
   if (count > lines.bytesLeft() / 8 + 1)
     throw InputError(path, "header says " + std::to_string(scan.columns) + " x " + std::to_string(scan.rows) +
-                               " points; the " + std::to_string(lines.bytesLeft()) + " bytes left cannot hold them");
+                               " points; the " + std::to_string(lines.bytesLeft()) +
+                               " bytes left cannot hold them");
   PointCloud& cloud = scan.cloud;
   cloud.points.resize(count);
   cloud.intensity.resize(count);
@@ -108,17 +114,20 @@ PtxScan readScan(LineReader& lines, const std::string& path) {
   for (std::uint64_t i = 0; i < count; ++i) {
     double p[7];
     if (lines.atEnd())
-      throw InputError(path, "header says " + std::to_string(scan.columns) + " x " + std::to_string(scan.rows) +
-                                 " = " + std::to_string(count) + " points; the file ends after " + std::to_string(i));
+      throw InputError(path, "header says " + std::to_string(scan.columns) + " x " +
+                                 std::to_string(scan.rows) + " = " + std::to_string(count) +
+                                 " points; the file ends after " + std::to_string(i));
     const std::size_t n = lines.numbers(p, 7, "point line");
     if (i == 0) {
-      if (n != 4 && n != 7) throw lines.fail("a point line holds x y z intensity [r g b], not " + std::to_string(n) + " numbers");
+      if (n != 4 && n != 7)
+        throw lines.fail("a point line holds x y z intensity [r g b], not " + std::to_string(n) + " numbers");
       fields = n;
       if (fields == 7) {
         red.resize(count), green.resize(count), blue.resize(count);
       }
     } else if (n != fields) {
-      throw lines.fail("a point line of " + std::to_string(n) + " numbers after lines of " + std::to_string(fields));
+      throw lines.fail("a point line of " + std::to_string(n) + " numbers after lines of " +
+                       std::to_string(fields));
     }
     cloud.points[i] = {float(p[0]), float(p[1]), float(p[2])};
     cloud.intensity[i] = float(p[3]);
@@ -177,7 +186,8 @@ void writePtx(const PointCloud& cloud, const std::string& path) {
   text += "1 0 0\n0 1 0\n0 0 1\n1 0 0 0\n0 1 0 0\n0 0 1 0\n";
   for (int k = 0; k < 3; ++k) number(cloud.origin[std::size_t(k)]), text += ' ';
   text += "1\n";
-  const ExtraField *red = cloud.findExtra("red"), *green = cloud.findExtra("green"), *blue = cloud.findExtra("blue");
+  const ExtraField *red = cloud.findExtra("red"), *green = cloud.findExtra("green"),
+                   *blue = cloud.findExtra("blue");
   const bool colour = red && green && blue;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     Point3f p = cloud.points[i];
@@ -187,7 +197,8 @@ void writePtx(const PointCloud& cloud, const std::string& path) {
     appendFloat(text, p.z), text += ' ';
     appendFloat(text, cloud.intensity.empty() ? 0.0f : cloud.intensity[i]);
     if (colour)
-      for (const ExtraField* c : {red, green, blue}) text += ' ', text += std::to_string(int(std::lround(c->values[i])));
+      for (const ExtraField* c : {red, green, blue})
+        text += ' ', text += std::to_string(int(std::lround(c->values[i])));
     text += '\n';
   }
   AtomicFile file(path);

@@ -1,5 +1,5 @@
-// PTX, the ASCII export of Leica Cyclone, Riegl RiSCAN and FARO software (design.md §5): per scan a header of
-// columns, rows, the scanner's position and axes and a 4 x 4 registration matrix written for row vectors
+// PTX, the ASCII export of Leica Cyclone, Riegl RiSCAN and FARO software (README, formats): per scan a header
+// of columns, rows, the scanner's position and axes and a 4 x 4 registration matrix written for row vectors
 // (translation in the last row), then columns x rows point lines "x y z intensity [r g b]", one column of
 // `rows` points after another, "0 0 0" where a cell has no return. A file may hold several scans.
 #pragma once
@@ -21,8 +21,8 @@ struct PtxScan {
   std::uint32_t columns = 0, rows = 0;
 };
 
-// Throws InputError naming the file and line when a header is malformed, lies about the number of point lines,
-// or a matrix is not a rigid motion.
+// Throws InputError naming the file and line when a header is malformed, lies about the number of point
+// lines, or a matrix is not a rigid motion.
 std::vector<PtxScan> readPtxScans(const std::string& path);
 // Every scan of the file moved into the registered frame, one cloud (its origin near the data).
 PointCloud readPtx(const std::string& path);

@@ -41,10 +41,12 @@ std::string segmentSetClassName(std::uint8_t asprs) {
   }
 }
 
-std::string segmentTableCsv(const std::vector<SegmentSummary>& segments, const std::vector<std::string>* classes) {
-  std::string csv = std::string("segment,") + (classes ? "class," : "") +
-                    "points,centroid_x,centroid_y,centroid_z,eigen_1,eigen_2,eigen_3,min_x,min_y,min_z,max_x,max_y,"
-                    "max_z,ground_z,height_above_ground\n";
+std::string segmentTableCsv(const std::vector<SegmentSummary>& segments,
+                            const std::vector<std::string>* classes) {
+  std::string csv =
+      std::string("segment,") + (classes ? "class," : "") +
+      "points,centroid_x,centroid_y,centroid_z,eigen_1,eigen_2,eigen_3,min_x,min_y,min_z,max_x,max_y,"
+      "max_z,ground_z,height_above_ground\n";
   for (std::size_t k = 0; k < segments.size(); ++k) {
     const auto& s = segments[k];
     csv += std::to_string(s.id);
@@ -59,7 +61,8 @@ std::string segmentTableCsv(const std::vector<SegmentSummary>& segments, const s
   return csv;
 }
 
-std::string segmentTableJson(const std::array<double, 3>& origin, const std::vector<SegmentSummary>& segments) {
+std::string segmentTableJson(const std::array<double, 3>& origin,
+                             const std::vector<SegmentSummary>& segments) {
   std::string json = "{\"origin\": [" + number(origin[0], 3) + ", " + number(origin[1], 3) + ", " +
                      number(origin[2], 3) + "], \"segments\": [";
   for (std::size_t k = 0; k < segments.size(); ++k) {
@@ -69,10 +72,10 @@ std::string segmentTableJson(const std::array<double, 3>& origin, const std::vec
             number(s.centroid[1]) + ", " + number(s.centroid[2]) + "], \"eigenvalues\": [" +
             number(s.eigenvalues[0], 6) + ", " + number(s.eigenvalues[1], 6) + ", " +
             number(s.eigenvalues[2], 6) + "], \"min\": [" + number(s.boundsMin[0]) + ", " +
-            number(s.boundsMin[1]) + ", " + number(s.boundsMin[2]) + "], \"max\": [" + number(s.boundsMax[0]) +
-            ", " + number(s.boundsMax[1]) + ", " + number(s.boundsMax[2]) +
-            "], \"ground_z\": " + number(s.groundZ) + ", \"height_above_ground\": " + number(s.heightAboveGround) +
-            "}";
+            number(s.boundsMin[1]) + ", " + number(s.boundsMin[2]) + "], \"max\": [" +
+            number(s.boundsMax[0]) + ", " + number(s.boundsMax[1]) + ", " + number(s.boundsMax[2]) +
+            "], \"ground_z\": " + number(s.groundZ) +
+            ", \"height_above_ground\": " + number(s.heightAboveGround) + "}";
   }
   return json + "]}\n";
 }
@@ -98,8 +101,8 @@ std::vector<std::string> majorityClasses(const std::vector<std::uint32_t>& segme
 }
 
 void writeSegmentSet(const std::string& dir, const PointCloud& cloud,
-                     const std::vector<std::uint32_t>& segmentOfPoint, const std::vector<SegmentSummary>& segments,
-                     const std::vector<std::string>& classes) {
+                     const std::vector<std::uint32_t>& segmentOfPoint,
+                     const std::vector<SegmentSummary>& segments, const std::vector<std::string>& classes) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir, ec)) throw InputError(dir, "cannot create the segment folder");

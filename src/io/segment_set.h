@@ -1,5 +1,5 @@
-// Segment tables and segment sets (design.md §7): what `sieve segment` writes beside a cloud and `sieve map`
-// into its map folder, and what classification reads.
+// Segment tables and segment sets (docs/map_folder.md): what `sieve segment` writes beside a cloud and `sieve
+// map` into its map folder, and what classification reads.
 #pragma once
 
 #include <array>
@@ -20,9 +20,11 @@ std::string segmentSetClassName(std::uint8_t asprsCode);
 // min_x,min_y,min_z,max_x,max_y,max_z,ground_z,height_above_ground (m, relative to the cloud's origin).
 // classes: one name per segment (may be empty strings) for the map folder's table, or nullptr for the table
 // without a class column.
-std::string segmentTableCsv(const std::vector<SegmentSummary>& segments, const std::vector<std::string>* classes);
+std::string segmentTableCsv(const std::vector<SegmentSummary>& segments,
+                            const std::vector<std::string>* classes);
 // The same as JSON, with the origin the coordinates are relative to.
-std::string segmentTableJson(const std::array<double, 3>& origin, const std::vector<SegmentSummary>& segments);
+std::string segmentTableJson(const std::array<double, 3>& origin,
+                             const std::vector<SegmentSummary>& segments);
 
 // The majority class name (segmentSetClassName) of each segment's points under per-point ASPRS truth codes.
 std::vector<std::string> majorityClasses(const std::vector<std::uint32_t>& segmentOfPoint,
@@ -33,7 +35,7 @@ std::vector<std::string> majorityClasses(const std::vector<std::uint32_t>& segme
 // coordinates and origin) and labels.csv (file,class,segment,ground_z; ground_z absolute). classes: one per
 // segment, or empty for an unlabelled set.
 void writeSegmentSet(const std::string& dir, const PointCloud& cloud,
-                     const std::vector<std::uint32_t>& segmentOfPoint, const std::vector<SegmentSummary>& segments,
-                     const std::vector<std::string>& classes);
+                     const std::vector<std::uint32_t>& segmentOfPoint,
+                     const std::vector<SegmentSummary>& segments, const std::vector<std::string>& classes);
 
 }  // namespace sieve::io

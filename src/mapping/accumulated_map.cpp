@@ -24,10 +24,12 @@ void AccumulatedMap::add(const std::vector<Point3f>& points, const std::vector<f
     const Point3f& p = points[i];
     ++offered_;
     if (inverse_ > 0) {
-      const double x = std::floor(p.x * inverse_), y = std::floor(p.y * inverse_), z = std::floor(p.z * inverse_);
+      const double x = std::floor(p.x * inverse_), y = std::floor(p.y * inverse_),
+                   z = std::floor(p.z * inverse_);
       if (std::abs(x) > kKeyReach || std::abs(y) > kKeyReach || std::abs(z) > kKeyReach)
-        throw UsageError("the map spans more than 2^20 cells of map-point-spacing from its origin; use a larger "
-                         "spacing");
+        throw UsageError(
+            "the map spans more than 2^20 cells of map-point-spacing from its origin; use a larger "
+            "spacing");
       const std::uint64_t key = packVoxelKey(std::int64_t(x), std::int64_t(y), std::int64_t(z));
       if (cells_.insert(key, std::uint32_t(points_.size())) != points_.size()) continue;
     }

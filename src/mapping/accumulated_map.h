@@ -15,7 +15,7 @@ namespace sieve {
 
 struct AccumulatedMapParams {
   // m, map-point-spacing: one point kept per cell of this edge (0: every point). A divisor of 0.1 m keeps
-  // the sharpness of design.md §5 (occupied 10 cm cells) exactly that of all the points.
+  // [B]'s sharpness (occupied 10 cm cells) exactly that of all the points.
   double pointSpacing = 0.05;
 };
 
@@ -27,7 +27,8 @@ class AccumulatedMap {
   // Adds points already in the map frame (relative to the origin) where keep[i] != 0; intensity may be empty;
   // scanClass: the class the scan's own segmentation gave each point (kept beside the map's points).
   void add(const std::vector<Point3f>& points, const std::vector<float>& intensity,
-           const std::vector<std::uint8_t>& keep, const std::vector<std::uint8_t>& scanClass, std::uint32_t frame);
+           const std::vector<std::uint8_t>& keep, const std::vector<std::uint8_t>& scanClass,
+           std::uint32_t frame);
 
   std::size_t size() const { return points_.size(); }
   std::size_t offered() const { return offered_; }  // points given to add() and kept by `keep`

@@ -43,14 +43,15 @@ void writeText(const fs::path& path, const std::string& text) {
 }
 
 std::string framesCsv(const MapResult& r) {
-  std::string csv = "frame,source,name,time,points,map_points,registration_points,iterations,residual,status,note\n";
+  std::string csv =
+      "frame,source,name,time,points,map_points,registration_points,iterations,residual,status,note\n";
   for (std::size_t k = 0; k < r.frames.size(); ++k) {
     const FrameRecord& f = r.frames[k];
     const FrameRegistration& g = f.registration;
     csv += std::to_string(k) + "," + csvField(f.source) + "," + csvField(f.name) + "," +
            (std::isfinite(f.time) ? fixed(f.time, 6) : std::string()) + "," + std::to_string(f.points) + "," +
-           std::to_string(f.mapPoints) + "," + std::to_string(g.points) + "," + std::to_string(g.iterations) + "," +
-           fixed(g.residual, 4) + "," + frameStatusName(g.status) + "," + csvField(g.note) + "\n";
+           std::to_string(f.mapPoints) + "," + std::to_string(g.points) + "," + std::to_string(g.iterations) +
+           "," + fixed(g.residual, 4) + "," + frameStatusName(g.status) + "," + csvField(g.note) + "\n";
   }
   return csv;
 }
@@ -70,8 +71,9 @@ std::string truthJson(const MapTruthScores& t) {
   std::string json = "{";
   if (t.ground) {
     json += "\"ground_protocol\": \"exact\", \"frames_scored\": " + std::to_string(t.framesScored) +
-            ", \"mean_frame_ground_f1\": " + fixed(t.meanFrameGroundF1, 6) + ", \"frame_ground\": " +
-            confusionJson(t.frameGround) + ", \"map_ground\": " + confusionJson(t.mapGround) +
+            ", \"mean_frame_ground_f1\": " + fixed(t.meanFrameGroundF1, 6) +
+            ", \"frame_ground\": " + confusionJson(t.frameGround) +
+            ", \"map_ground\": " + confusionJson(t.mapGround) +
             ", \"moving_points_read\": " + std::to_string(t.movingPointsRead) +
             ", \"moving_points_kept\": " + std::to_string(t.movingPointsKept);
   }
@@ -83,8 +85,9 @@ std::string truthJson(const MapTruthScores& t) {
     for (std::size_t k = 0; k < e.relative.size(); ++k) {
       const auto& r = e.relative[k];
       json += std::string(k ? ", " : "") + "{\"length_m\": " + fixed(r.segmentLength, 1) +
-              ", \"pairs\": " + std::to_string(r.pairs) + ", \"translation_percent\": " +
-              fixed(r.translationPercent, 6) + ", \"rotation_deg_per_m\": " + fixed(r.rotationDegPerMeter, 8) + "}";
+              ", \"pairs\": " + std::to_string(r.pairs) +
+              ", \"translation_percent\": " + fixed(r.translationPercent, 6) +
+              ", \"rotation_deg_per_m\": " + fixed(r.rotationDegPerMeter, 8) + "}";
     }
     json += "]}";
   }
@@ -94,9 +97,11 @@ std::string truthJson(const MapTruthScores& t) {
 std::string summaryJson(const MapResult& r, const MapParams& params, const MapRunInfo& info) {
   std::string json = "{\n  \"inputs\": [";
   for (std::size_t k = 0; k < info.inputs.size(); ++k) json += (k ? ", " : "") + jsonString(info.inputs[k]);
-  json += "],\n  \"initial_poses\": " + jsonString(info.initialPoses) + ",\n  \"fixed_poses\": " +
-          jsonString(info.fixedPoses) + ",\n  \"survey\": " + jsonString(r.survey) + ",\n  \"registered_on\": " + jsonString(r.pointSet) + ",\n  \"sensor\": " +
-          jsonString(r.sensor) + ",\n  \"deskewed\": " + (r.deskewed ? "true" : "false") + ",\n  \"origin\": [" +
+  json += "],\n  \"initial_poses\": " + jsonString(info.initialPoses) +
+          ",\n  \"fixed_poses\": " + jsonString(info.fixedPoses) +
+          ",\n  \"survey\": " + jsonString(r.survey) + ",\n  \"registered_on\": " + jsonString(r.pointSet) +
+          ",\n  \"sensor\": " + jsonString(r.sensor) +
+          ",\n  \"deskewed\": " + (r.deskewed ? "true" : "false") + ",\n  \"origin\": [" +
           fixed(r.origin[0], 3) + ", " + fixed(r.origin[1], 3) + ", " + fixed(r.origin[2], 3) + "]" +
           ",\n  \"parameters\": " + mapParamsJson(params);
   const auto& s = r.mapSegments.stats;
@@ -109,20 +114,25 @@ std::string summaryJson(const MapResult& r, const MapParams& params, const MapRu
           ", \"frames_skipped\": " + std::to_string(countStatus(r, FrameStatus::Skipped)) +
           ", \"files_not_scans\": " + std::to_string(info.skippedFiles) +
           ", \"points_read\": " + std::to_string(r.pointsRead) +
-          ", \"points_merged\": " + std::to_string(r.pointsOffered) + ", \"map_points\": " +
-          std::to_string(r.map.size()) + ", \"map_ground_points\": " + std::to_string(ground) +
-          ", \"map_noise_points\": " + std::to_string(noise) + ", \"map_segments\": " + std::to_string(s.segments) +
-          ", \"map_voxels\": " + std::to_string(s.voxels) + ", \"map_columns\": " + std::to_string(s.columns) + "}";
-  json += ",\n  \"sharpness\": {\"cell_m\": 0.1, \"occupied_cells\": " + std::to_string(r.sharpnessCells) + "}";
+          ", \"points_merged\": " + std::to_string(r.pointsOffered) +
+          ", \"map_points\": " + std::to_string(r.map.size()) +
+          ", \"map_ground_points\": " + std::to_string(ground) +
+          ", \"map_noise_points\": " + std::to_string(noise) +
+          ", \"map_segments\": " + std::to_string(s.segments) +
+          ", \"map_voxels\": " + std::to_string(s.voxels) +
+          ", \"map_columns\": " + std::to_string(s.columns) + "}";
+  json +=
+      ",\n  \"sharpness\": {\"cell_m\": 0.1, \"occupied_cells\": " + std::to_string(r.sharpnessCells) + "}";
   std::vector<std::string> warnings = r.warnings;
   for (std::size_t k = 0; k < r.frames.size(); ++k) {
     const auto& f = r.frames[k];
     if (f.registration.status != FrameStatus::Ok)
-      warnings.push_back("frame " + std::to_string(k) + " (" + f.name + "): " + frameStatusName(f.registration.status) +
-                         ": " + f.registration.note);
+      warnings.push_back("frame " + std::to_string(k) + " (" + f.name +
+                         "): " + frameStatusName(f.registration.status) + ": " + f.registration.note);
   }
   json += ",\n  \"warnings\": [";
-  for (std::size_t k = 0; k < warnings.size(); ++k) json += (k ? ",\n    " : "\n    ") + jsonString(warnings[k]);
+  for (std::size_t k = 0; k < warnings.size(); ++k)
+    json += (k ? ",\n    " : "\n    ") + jsonString(warnings[k]);
   json += warnings.empty() ? "]" : "\n  ]";
   if (r.truth) json += ",\n  \"truth\": " + truthJson(*r.truth);
   return json + "\n}\n";
@@ -160,9 +170,12 @@ std::vector<std::string> frameNamesOf(const std::string& path) {
     for (; pos < text.size(); ++pos) {
       const char c = text[pos];
       if (quoted) {
-        if (c == '"' && pos + 1 < text.size() && text[pos + 1] == '"') fields.back() += '"', ++pos;
-        else if (c == '"') quoted = false;
-        else fields.back() += c;
+        if (c == '"' && pos + 1 < text.size() && text[pos + 1] == '"')
+          fields.back() += '"', ++pos;
+        else if (c == '"')
+          quoted = false;
+        else
+          fields.back() += c;
       } else if (c == '"') {
         quoted = true;
       } else if (c == ',') {
@@ -174,7 +187,8 @@ std::vector<std::string> frameNamesOf(const std::string& path) {
         fields.back() += c;
       }
     }
-    if (fields.size() < 3) throw InputError(path, "row " + std::to_string(names.size() + 1) + " has too few fields");
+    if (fields.size() < 3)
+      throw InputError(path, "row " + std::to_string(names.size() + 1) + " has too few fields");
     if (fields[0] != std::to_string(names.size()))
       throw InputError(path, "row " + std::to_string(names.size() + 1) + " is frame '" + fields[0] + "'");
     names.push_back(fields[2]);
@@ -188,8 +202,9 @@ std::string mapParamsJson(const MapParams& p) {
   const auto& g = p.registration;
   const auto& c = p.mapColumns;
   std::string json = "{\"survey\": " + jsonString(p.survey) + ", \"deskew\": " + jsonString(p.deskew) +
-                     ", \"scan-rate\": " + fixed(p.scanRateHz, 3) + ", \"ground-method\": " +
-                     jsonString(p.segmentation.groundMethod) + ", \"register\": " + jsonString(p.pointSet) +
+                     ", \"scan-rate\": " + fixed(p.scanRateHz, 3) +
+                     ", \"ground-method\": " + jsonString(p.segmentation.groundMethod) +
+                     ", \"register\": " + jsonString(p.pointSet) +
                      ", \"large-segment-extent\": " + fixed(g.largeSegmentExtent, 3) +
                      ", \"register-ground-spacing\": " + fixed(g.groundSpacing, 3) +
                      ", \"register-voxel\": " + fixed(g.voxel, 3) +
@@ -208,13 +223,16 @@ std::string mapParamsJson(const MapParams& p) {
                      ", \"local-map-radius\": " + fixed(g.localMap.radius, 3) +
                      ", \"surface-neighbours\": " + std::to_string(g.surface.neighbours) +
                      ", \"map-point-spacing\": " + fixed(p.accumulation.pointSpacing, 4) +
-                     ", \"map-res\": " + fixed(c.resolution, 4) + ", \"map-sd-threshold\": " +
-                     fixed(c.sdThreshold, 4) + ", \"map-height-threshold\": " + fixed(c.heightThreshold, 4) +
-                     ", \"map-ground-band\": " + fixed(c.groundBand, 4) + ", \"map-link-radius\": " +
-                     std::to_string(c.linkRadius) + ", \"map-min-segment-points\": " +
-                     std::to_string(c.minSegmentPoints) + ", \"map-join-slope-radius\": " + fixed(c.joinSlopeRadius, 3) +
+                     ", \"map-res\": " + fixed(c.resolution, 4) +
+                     ", \"map-sd-threshold\": " + fixed(c.sdThreshold, 4) +
+                     ", \"map-height-threshold\": " + fixed(c.heightThreshold, 4) +
+                     ", \"map-ground-band\": " + fixed(c.groundBand, 4) +
+                     ", \"map-link-radius\": " + std::to_string(c.linkRadius) +
+                     ", \"map-min-segment-points\": " + std::to_string(c.minSegmentPoints) +
+                     ", \"map-join-slope-radius\": " + fixed(c.joinSlopeRadius, 3) +
                      ", \"scan-ground-vote\": " + fixed(p.scanGroundVote, 3) + ", \"station-voxels\": [";
-  for (std::size_t k = 0; k < p.stationVoxels.size(); ++k) json += (k ? ", " : "") + fixed(p.stationVoxels[k], 3);
+  for (std::size_t k = 0; k < p.stationVoxels.size(); ++k)
+    json += (k ? ", " : "") + fixed(p.stationVoxels[k], 3);
   return json + "]}";
 }
 
@@ -227,12 +245,15 @@ bool isMapFolder(const std::string& dir) {
 void checkMapFolderTarget(const std::string& dir) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) return;
-  if (!fs::is_directory(dir, ec)) throw UsageError(dir + ": exists and is not a folder; give a new map folder");
+  if (!fs::is_directory(dir, ec))
+    throw UsageError(dir + ": exists and is not a folder; give a new map folder");
   if (!isMapFolder(dir) && !fs::is_empty(dir, ec))
-    throw UsageError(dir + ": exists and is not a map folder (no summary.json); give a new or an empty folder");
+    throw UsageError(dir +
+                     ": exists and is not a map folder (no summary.json); give a new or an empty folder");
 }
 
-void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams& params, const MapRunInfo& info) {
+void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams& params,
+                    const MapRunInfo& info) {
   checkMapFolderTarget(dir);
   std::error_code ec;
   fs::path target = fs::path(dir);
@@ -249,7 +270,8 @@ void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams&
     io::writeCloud(r.map, (partial / "map.ply").string());
     const std::vector<std::string> classes(r.mapSegments.segments.size());
     writeText(partial / "segments.csv", io::segmentTableCsv(r.mapSegments.segments, &classes));
-    io::writeSegmentSet((partial / "segments").string(), r.map, r.mapSegments.segment, r.mapSegments.segments, {});
+    io::writeSegmentSet((partial / "segments").string(), r.map, r.mapSegments.segment, r.mapSegments.segments,
+                        {});
     const std::string wkt = wktOf(r.crs);
     if (!wkt.empty()) writeText(partial / "crs.wkt", wkt + "\n");
     writeText(partial / "summary.json", summaryJson(r, params, info));
@@ -263,7 +285,8 @@ void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams&
   fs::remove_all(old, ec);
   if (fs::exists(target, ec)) fs::rename(target, old, ec);
   fs::rename(partial, target, ec);
-  if (ec) throw InputError(target.string(), "cannot rename " + partial.string() + " into place: " + ec.message());
+  if (ec)
+    throw InputError(target.string(), "cannot rename " + partial.string() + " into place: " + ec.message());
   fs::remove_all(old, ec);
 }
 

@@ -30,13 +30,14 @@ std::string mapParamsJson(const MapParams& params);
 // Throws UsageError when `dir` exists and is not a map folder (nothing of the user's is replaced), InputError
 // when it cannot be written. Call before the work starts so that a bad output path fails fast.
 void checkMapFolderTarget(const std::string& dir);
-void writeMapFolder(const std::string& dir, const MapResult& result, const MapParams& params, const MapRunInfo& info);
+void writeMapFolder(const std::string& dir, const MapResult& result, const MapParams& params,
+                    const MapRunInfo& info);
 
 struct MapFolder {
   std::string path;
   io::PoseSequence poses;
   std::vector<std::string> frameNames;  // frames.csv's name column, by frame
-  PointCloud map;  // map.ply
+  PointCloud map;                       // map.ply
   std::string summaryJson;
 };
 // Reads poses.txt, frames.csv, map.ply and summary.json; throws InputError naming the folder and what is

@@ -40,7 +40,8 @@ struct ScanJob {
 // Workers segmenting scans in parallel, each with its own ScanSegmenter (their buffers are per stream).
 class SegmentationPool {
  public:
-  SegmentationPool(const ScanSegmentationParams& params, const std::optional<SensorModel>& sensor, int threads)
+  SegmentationPool(const ScanSegmentationParams& params, const std::optional<SensorModel>& sensor,
+                   int threads)
       : params_(params), sensor_(sensor) {
     for (int k = 0; k < threads; ++k) workers_.emplace_back([this] { work(); });
   }
@@ -110,7 +111,8 @@ class SegmentationPool {
 std::uint64_t pointsHash(const std::vector<Point3f>& points) {
   std::uint64_t h = 1469598103934665603ULL;
   const auto* bytes = reinterpret_cast<const unsigned char*>(points.data());
-  for (std::size_t i = 0, n = points.size() * sizeof(Point3f); i < n; ++i) h = (h ^ bytes[i]) * 1099511628211ULL;
+  for (std::size_t i = 0, n = points.size() * sizeof(Point3f); i < n; ++i)
+    h = (h ^ bytes[i]) * 1099511628211ULL;
   return h;
 }
 
@@ -125,11 +127,11 @@ RigidTransform translation(const std::array<double, 3>& t) {
   return r;
 }
 
-// The scans' own ground as evidence for the map's (ours): a map segment whose points their scans called ground
-// (at least `vote` of them) is ground, as is an unsegmented object point its scan called ground. [B]'s columns
-// on a merged map miss ground that one scan's range image finds, chiefly a hillside's patches that no
-// partition join reaches (a park drive at 10 m/s: map ground F1 0.985 -> 0.996, the scans' own 0.996). Segment
-// ids are renumbered 1..n.
+// The scans' own ground as evidence for the map's (ours): a map segment whose points their scans called
+// ground (at least `vote` of them) is ground, as is an unsegmented object point its scan called ground. [B]'s
+// columns on a merged map miss ground that one scan's range image finds, chiefly a hillside's patches that no
+// partition join reaches (a park drive at 10 m/s: map ground F1 0.985 -> 0.996, the scans' own 0.996).
+// Segment ids are renumbered 1..n.
 void applyScanGroundVotes(const std::vector<std::uint8_t>& scanClass, double vote, ColumnGroundResult& r) {
   constexpr std::uint8_t kGround = 2, kObject = 1;
   std::vector<std::size_t> ground(r.segments.size() + 1, 0), total(r.segments.size() + 1, 0);
@@ -170,7 +172,10 @@ class MapBuilder {
  public:
   MapBuilder(const MapParams& params, const std::optional<SensorModel>& sensor,
              const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth)
-      : params_(params), sensor_(sensor), prior_(prior ? &*prior : nullptr), truth_(truth),
+      : params_(params),
+        sensor_(sensor),
+        prior_(prior ? &*prior : nullptr),
+        truth_(truth),
         sequence_(params.registration),
         stations_(params.registration, params.stationVoxels) {}
 
@@ -210,11 +215,13 @@ class MapBuilder {
     return translation({-origin_[0], -origin_[1], -origin_[2]}) * pose * translation(firstOrigin_);
   }
   RigidTransform toPose(const RigidTransform& internal) const {
-    return translation(origin_) * internal * translation({-firstOrigin_[0], -firstOrigin_[1], -firstOrigin_[2]});
+    return translation(origin_) * internal *
+           translation({-firstOrigin_[0], -firstOrigin_[1], -firstOrigin_[2]});
   }
   void start(const io::ScanItem& first);
   void relativeToFirst(const PointCloud& cloud, std::vector<Point3f>& out) const;
-  void merge(const ScanJob& job, std::size_t frame, const RigidTransform& deskewMotion, double interval, bool deskew);
+  void merge(const ScanJob& job, std::size_t frame, const RigidTransform& deskewMotion, double interval,
+             bool deskew);
   void scoreFrameTruth(const ScanJob& job);
   FrameRegistration registerFrame(const RegistrationInput& input, std::size_t frame);
   RigidTransform priorMotion(std::size_t frame) const;
@@ -313,7 +320,8 @@ FrameRegistration MapBuilder::registerFrame(const RegistrationInput& input, std:
   std::optional<RigidTransform> motion;
   if (prior_ && frame > 0) motion = priorMotion(frame);
   if (prior_ && frame == 0 && prior_->poses.poses.size() > 1) motion = priorMotion(1);
-  if (prior_ && prior_->fixed) return sequence_.addScan(input, start, FrameStatus::Ok, motion ? &*motion : nullptr);
+  if (prior_ && prior_->fixed)
+    return sequence_.addScan(input, start, FrameStatus::Ok, motion ? &*motion : nullptr);
   if (sequence_.registered() == 0)
     return sequence_.addScan(input, start, FrameStatus::Ok, motion ? &*motion : nullptr);
   return sequence_.registerScan(input, start, motion ? &*motion : nullptr);
@@ -326,7 +334,8 @@ void MapBuilder::relativeToFirst(const PointCloud& cloud, std::vector<Point3f>& 
                            cloud.origin[2] - firstOrigin_[2]};
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Point3f& p = cloud.points[i];
-    out[i] = isValidPoint(p) ? Point3f{float(p.x + shift[0]), float(p.y + shift[1]), float(p.z + shift[2])} : p;
+    out[i] =
+        isValidPoint(p) ? Point3f{float(p.x + shift[0]), float(p.y + shift[1]), float(p.z + shift[2])} : p;
   }
 }
 
@@ -345,8 +354,10 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
   if (frame == 0 && !prior_ && job.item.givenPose) prior_ = &filePoses_;
   if (prior_ == &filePoses_) {
     if (!job.item.givenPose && job.readError.empty())
-      throw InputError(record.source, "carries no registration matrix like the scans before it; give --initial-poses");
-    filePoses_.poses.poses.push_back(job.item.givenPose ? job.item.givenPose->matrix() : Eigen::Matrix4d::Identity());
+      throw InputError(record.source,
+                       "carries no registration matrix like the scans before it; give --initial-poses");
+    filePoses_.poses.poses.push_back(job.item.givenPose ? job.item.givenPose->matrix()
+                                                        : Eigen::Matrix4d::Identity());
   }
   if (prior_ && frame >= prior_->poses.poses.size())
     throw InputError(record.source, "no pose for scan " + std::to_string(frame) + " in the given poses (" +
@@ -366,18 +377,23 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
     firstUsedRange_ = job.usedRangeGround;
   } else if (job.usedRangeGround != firstUsedRange_) {
     throw InputError(record.source, std::string("this scan ") +
-                                        (job.usedRangeGround ? "fits" : "does not fit") + " the rings of the " +
-                                        (sensor_ ? sensor_->name : std::string("?")) + " preset and the first did " +
-                                        (firstUsedRange_ ? "" : "not") +
+                                        (job.usedRangeGround ? "fits" : "does not fit") +
+                                        " the rings of the " + (sensor_ ? sensor_->name : std::string("?")) +
+                                        " preset and the first did " + (firstUsedRange_ ? "" : "not") +
                                         ": frames of different sensors cannot be mapped in one run");
   }
   record.usedRangeGround = job.usedRangeGround;
   relativeToFirst(cloud, local_);
-  const bool timed = cloud.time.size() == cloud.size() && params_.deskew != "off" && result_.survey == "sequence";
+  const bool timed =
+      cloud.time.size() == cloud.size() && params_.deskew != "off" && result_.survey == "sequence";
   const auto registerStart = Clock::now();
   const double interval = frameInterval(job);
-  RegistrationInput input{&local_, &job.segmentation.classification, &job.segmentation.segment,
-                          &job.segmentation.segments, timed ? &cloud.time : nullptr, interval};
+  RegistrationInput input{&local_,
+                          &job.segmentation.classification,
+                          &job.segmentation.segment,
+                          &job.segmentation.segments,
+                          timed ? &cloud.time : nullptr,
+                          interval};
   const FrameRegistration registration = registerFrame(input, frame);
   registerSeconds_ += secondsSince(registerStart);
   record.registration = registration;
@@ -386,8 +402,8 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
     const Eigen::Vector3d t = record.registration.pose.translation;
     char line[200];
     std::snprintf(line, sizeof line, "%s: %s, %zu points, %d iterations, residual %.3f m, at %.3f %.3f %.3f",
-                  record.name.c_str(), frameStatusName(registration.status), registration.points, registration.iterations,
-                  registration.residual, t.x(), t.y(), t.z());
+                  record.name.c_str(), frameStatusName(registration.status), registration.points,
+                  registration.iterations, registration.residual, t.x(), t.y(), t.z());
     logDebug(line);
   }
   if (registration.status != FrameStatus::Ok)
@@ -410,8 +426,8 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
 
 // Into the map: every valid point of the scan that is not noise, deskewed as registration deskewed it, moved
 // by its pose.
-void MapBuilder::merge(const ScanJob& job, std::size_t frame, const RigidTransform& deskewMotion, double interval,
-                       bool deskew) {
+void MapBuilder::merge(const ScanJob& job, std::size_t frame, const RigidTransform& deskewMotion,
+                       double interval, bool deskew) {
   const auto mergeStart = Clock::now();
   const PointCloud& cloud = job.item.cloud;
   relativeToFirst(cloud, local_);
@@ -461,8 +477,8 @@ void MapBuilder::scoreFrameTruth(const ScanJob& job) {
 }
 
 MapResult MapBuilder::finish() {
-  if (!started_) throw InputError(result_.frames.empty() ? "input" : result_.frames.front().source,
-                                  "not one usable scan");
+  if (!started_)
+    throw InputError(result_.frames.empty() ? "input" : result_.frames.front().source, "not one usable scan");
   if (pending_) merge(*pending_, pendingFrame_, RigidTransform{}, 0.1, false);  // a single timed scan
   pending_.reset();
   const auto start = Clock::now();

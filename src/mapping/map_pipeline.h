@@ -25,8 +25,9 @@
 namespace sieve {
 
 // The merged map's column parameters: [B]'s, with partitions also joining along the terrain's slope across
-// gaps (join-slope-radius 3 m: a VLP-16 park's hillside map ground F1 0.88 -> 0.99, neutral on urban and rural
-// maps; docs/mapping.md) and segments of at least 30 points (a map holds many scans' returns of an object).
+// gaps (join-slope-radius 3 m: a VLP-16 park's hillside map ground F1 0.88 -> 0.99, neutral on urban and
+// rural maps; docs/mapping.md) and segments of at least 30 points (a map holds many scans' returns of an
+// object).
 inline ColumnGroundParams defaultMapColumns() {
   ColumnGroundParams p;
   p.joinSlopeRadius = 3.0;
@@ -48,7 +49,7 @@ struct MapParams {
   // scan-ground-vote (ours; 0 = off): a map segment whose points their scans called ground, at least this
   // fraction of them, is ground, and so is an unsegmented map point its scan called ground
   double scanGroundVote = 0.8;
-  int threads = 2;                // threads: scans segmented at once
+  int threads = 2;  // threads: scans segmented at once
   // Station surveys: the stages of the coarse-to-fine registration, voxel (m) of each (the correspondence
   // distance is twice the voxel, the map's cell four times it).
   std::vector<double> stationVoxels{2.0, 0.8, 0.3, 0.1};
@@ -57,7 +58,7 @@ struct MapParams {
   std::string pointSet = "auto";
 };
 
-// Poses given with the scans (design.md §7 pose files): a motion prior, or the poses themselves.
+// Poses given with the scans (pose files: KITTI, TUM, 4 x 4): a motion prior, or the poses themselves.
 struct PosePrior {
   io::PoseSequence poses;
   bool fixed = false;  // fixed-poses: merge with these poses, no registration
@@ -74,28 +75,29 @@ struct FrameRecord {
 // Optional truth for scoring the map where the scans come from the simulator: SemanticKITTI labels per scan
 // (paired by scan name) and the true poses.
 struct MapTruth {
-  std::string labelsDir;        // NAME.label per scan
-  io::PoseSequence poses;       // empty: no pose scores
+  std::string labelsDir;   // NAME.label per scan
+  io::PoseSequence poses;  // empty: no pose scores
 };
 
 struct MapTruthScores {
   bool ground = false, poses = false;
   std::size_t framesScored = 0;
-  double meanFrameGroundF1 = 0;    // the per-scan segmentation's ground F1, mean over scans (exact protocol)
+  double meanFrameGroundF1 = 0;  // the per-scan segmentation's ground F1, mean over scans (exact protocol)
   eval::BinaryConfusion frameGround;  // summed over scans
   eval::BinaryConfusion mapGround;    // the map's re-extracted ground over its kept points' truth
-  std::size_t movingPointsRead = 0, movingPointsKept = 0;  // returns of moving objects (SemanticKITTI 252-259)
+  std::size_t movingPointsRead = 0,
+              movingPointsKept = 0;  // returns of moving objects (SemanticKITTI 252-259)
   eval::PoseErrors poseErrors;
 };
 
 struct MapResult {
   std::vector<FrameRecord> frames;
   std::array<double, 3> origin{0, 0, 0};
-  PointCloud map;               // x y z intensity classification segment, extras frame, point
+  PointCloud map;  // x y z intensity classification segment, extras frame, point
   ColumnGroundResult mapSegments;
-  std::string survey;           // sequence | stations
-  std::string pointSet;         // what was registered on: segments | all
-  std::string sensor;           // preset name, empty when none
+  std::string survey;    // sequence | stations
+  std::string pointSet;  // what was registered on: segments | all
+  std::string sensor;    // preset name, empty when none
   bool deskewed = false;
   std::size_t pointsRead = 0, pointsOffered = 0;
   std::size_t sharpnessCells = 0;  // occupied 10 cm cells of the map

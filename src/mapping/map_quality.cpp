@@ -45,8 +45,9 @@ std::vector<std::uint32_t> mapTruthLabels(const PointCloud& map, const std::vect
 eval::GroundReport evaluateMapGround(const std::string& mapDir, const std::string& truthDir) {
   const MapFolder folder = readMapFolder(mapDir);
   std::error_code ec;
-  const std::string labelsDir =
-      fs::is_directory(fs::path(truthDir) / "labels", ec) ? (fs::path(truthDir) / "labels").string() : truthDir;
+  const std::string labelsDir = fs::is_directory(fs::path(truthDir) / "labels", ec)
+                                    ? (fs::path(truthDir) / "labels").string()
+                                    : truthDir;
   const auto labels = mapTruthLabels(folder.map, folder.frameNames, labelsDir);
   const auto truth = eval::groundTruthFromLabels(labels, eval::GroundProtocol::Exact);
   std::vector<bool> predicted(folder.map.size());
@@ -83,11 +84,12 @@ std::string toText(const std::vector<Sharpness>& s, double cell) {
   std::string text;
   char line[512];
   for (const auto& e : s) {
-    std::snprintf(line, sizeof line, "%s: %zu occupied %.3f m cells (%zu points)", e.input.c_str(), e.cells, cell,
-                  e.points);
+    std::snprintf(line, sizeof line, "%s: %zu occupied %.3f m cells (%zu points)", e.input.c_str(), e.cells,
+                  cell, e.points);
     text += line;
     if (&e != &s.front() && s.front().cells > 0) {
-      std::snprintf(line, sizeof line, ", %.2f %% %s than %s", 100.0 * std::abs(double(s.front().cells) - double(e.cells)) / double(s.front().cells),
+      std::snprintf(line, sizeof line, ", %.2f %% %s than %s",
+                    100.0 * std::abs(double(s.front().cells) - double(e.cells)) / double(s.front().cells),
                     e.cells <= s.front().cells ? "sharper" : "blurrier", s.front().input.c_str());
       text += line;
     }
@@ -99,8 +101,9 @@ std::string toText(const std::vector<Sharpness>& s, double cell) {
 std::string toJson(const std::vector<Sharpness>& s, double cell) {
   std::string json = "{\"cell_m\": " + std::to_string(cell) + ", \"inputs\": [";
   for (std::size_t k = 0; k < s.size(); ++k)
-    json += std::string(k ? ", " : "") + "{\"input\": \"" + s[k].input + "\", \"points\": " +
-            std::to_string(s[k].points) + ", \"occupied_cells\": " + std::to_string(s[k].cells) + "}";
+    json += std::string(k ? ", " : "") + "{\"input\": \"" + s[k].input +
+            "\", \"points\": " + std::to_string(s[k].points) +
+            ", \"occupied_cells\": " + std::to_string(s[k].cells) + "}";
   return json + "]}";
 }
 

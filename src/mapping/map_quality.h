@@ -26,8 +26,8 @@ struct Sharpness {
   std::string input;
   std::size_t points = 0, cells = 0;  // valid points; occupied cells
 };
-// [B]'s sharpness of maps or clouds (a map folder's map.ply, or any cloud): occupied cells of one shared grid of
-// `cell` m anchored in absolute coordinates (fewer = sharper, for maps of the same scans).
+// [B]'s sharpness of maps or clouds (a map folder's map.ply, or any cloud): occupied cells of one shared grid
+// of `cell` m anchored in absolute coordinates (fewer = sharper, for maps of the same scans).
 std::vector<Sharpness> evaluateSharpness(const std::vector<std::string>& inputs, double cell);
 std::string toText(const std::vector<Sharpness>& s, double cell);
 std::string toJson(const std::vector<Sharpness>& s, double cell);

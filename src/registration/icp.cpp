@@ -107,7 +107,7 @@ Eigen::Matrix3d information(IcpMetric metric, const SurfacePoint& source, const 
 struct LinearSystem {
   Matrix6d h = Matrix6d::Zero();
   Vector6d b = Vector6d::Zero();
-  double squaredError = 0;   // in the metric's distance
+  double squaredError = 0;     // in the metric's distance
   double squaredDistance = 0;  // between the corresponding points
   std::size_t count = 0;
   std::size_t informative = 0;  // pairs whose information is not zero (a map point with a shape)
@@ -143,8 +143,8 @@ LinearSystem buildLinearSystem(const std::vector<SurfacePoint>& source, const Lo
 
 }  // namespace
 
-IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& map, const RigidTransform& initial,
-                     const IcpParams& params) {
+IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& map,
+                     const RigidTransform& initial, const IcpParams& params) {
   IcpResult result;
   result.transform = initial;
   if (map.empty() || source.empty()) return result;

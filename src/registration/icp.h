@@ -23,18 +23,18 @@ RobustKernel robustKernelFromName(const std::string& name);  // none | huber | c
 const char* robustKernelName(RobustKernel kernel);
 
 struct IcpParams {
-  IcpMetric metric = IcpMetric::PointToPlane;  // icp-metric
+  IcpMetric metric = IcpMetric::PointToPlane;        // icp-metric
   RobustKernel kernel = RobustKernel::GemanMcClure;  // icp-kernel
-  double maxDistance = 1.0;     // m: correspondences farther apart are left out
-  double kernelScale = 0.2;     // m: the robust kernel's scale
+  double maxDistance = 1.0;                          // m: correspondences farther apart are left out
+  double kernelScale = 0.2;                          // m: the robust kernel's scale
   // m: with minDistance > 0 the distance shrinks as the fit tightens, to three times the RMS distance between
   // corresponding points but not below this (and the kernel with it, a third of the distance): the wide
   // first search a poor guess needs, without its outliers and its cost once the scan has locked on.
   double minDistance = 0;
-  int maxIterations = 50;       // icp-max-iterations
-  double convergence = 1e-4;    // icp-convergence: steps below this (m, and rad) end the iterations
+  int maxIterations = 50;               // icp-max-iterations
+  double convergence = 1e-4;            // icp-convergence: steps below this (m, and rad) end the iterations
   std::size_t minCorrespondences = 30;  // fewer and the step is not taken (the result is not converged)
-  double planeEpsilon = 1e-3;   // GICP: the surfaces' spread along their normals (SurfaceParams::planeEpsilon)
+  double planeEpsilon = 1e-3;  // GICP: the surfaces' spread along their normals (SurfaceParams::planeEpsilon)
 };
 
 struct IcpResult {
@@ -46,7 +46,7 @@ struct IcpResult {
 };
 
 // Registers `source` (sensor frame) to `map`, starting from `initial`.
-IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& map, const RigidTransform& initial,
-                     const IcpParams& params);
+IcpResult alignToMap(const std::vector<SurfacePoint>& source, const LocalMap& map,
+                     const RigidTransform& initial, const IcpParams& params);
 
 }  // namespace sieve

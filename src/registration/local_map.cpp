@@ -53,7 +53,8 @@ std::uint32_t LocalMap::voxelSlot(std::uint64_t key) {
   return slot;
 }
 
-void LocalMap::add(const std::vector<SurfacePoint>& points, const RigidTransform& pose, const SurfaceParams* refit) {
+void LocalMap::add(const std::vector<SurfacePoint>& points, const RigidTransform& pose,
+                   const SurfaceParams* refit) {
   const float spacing2 = float(params_.minSpacing * params_.minSpacing);
   const std::size_t capacity = std::size_t(params_.pointsPerVoxel);
   added_.clear();
@@ -92,7 +93,8 @@ void LocalMap::add(const std::vector<SurfacePoint>& points, const RigidTransform
 
 void LocalMap::refitSurface(SurfacePoint& point, const SurfaceParams& params) {
   const Point3f p = point.position;
-  const float radius2 = float(std::min(params.radius, params_.voxel) * std::min(params.radius, params_.voxel));
+  const float radius2 =
+      float(std::min(params.radius, params_.voxel) * std::min(params.radius, params_.voxel));
   const std::int64_t cx = voxelCoordinate(p.x, inverse_), cy = voxelCoordinate(p.y, inverse_),
                      cz = voxelCoordinate(p.z, inverse_);
   const std::size_t capacity = std::size_t(params_.pointsPerVoxel);
@@ -114,7 +116,9 @@ void LocalMap::refitSurface(SurfacePoint& point, const SurfaceParams& params) {
   if (candidates_.size() > k) {
     // Ties broken by the stored order, so the fit does not depend on pointer values.
     std::nth_element(candidates_.begin(), candidates_.begin() + std::ptrdiff_t(k), candidates_.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first || (a.first == b.first && a.second < b.second); });
+                     [](const auto& a, const auto& b) {
+                       return a.first < b.first || (a.first == b.first && a.second < b.second);
+                     });
     candidates_.resize(k);
   }
   offsets_.clear();
@@ -143,7 +147,8 @@ void LocalMap::removeFarFrom(const Eigen::Vector3d& position) {
 
 namespace {
 
-// Voxel offsets (dx, dy, dz) within Chebyshev distance kMaxRing of a voxel, ring by ring (ring r: max |d| = r).
+// Voxel offsets (dx, dy, dz) within Chebyshev distance kMaxRing of a voxel, ring by ring (ring r: max |d| =
+// r).
 constexpr int kMaxRing = 8;
 struct Offset {
   std::int8_t d[3];
@@ -176,7 +181,8 @@ inline double gap(int d, double f) {
 
 const SurfacePoint* LocalMap::nearest(const Eigen::Vector3f& q, float maxDistance2) const {
   const double x = q.x() * inverse_, y = q.y() * inverse_, z = q.z() * inverse_;
-  const std::int64_t c[3] = {std::int64_t(std::floor(x)), std::int64_t(std::floor(y)), std::int64_t(std::floor(z))};
+  const std::int64_t c[3] = {std::int64_t(std::floor(x)), std::int64_t(std::floor(y)),
+                             std::int64_t(std::floor(z))};
   const double f[3] = {x - double(c[0]), y - double(c[1]), z - double(c[2])};
   // The voxels the search ball touches, visited ring by ring outwards: a ring whose nearest face lies beyond
   // the best point found so far, and every ring after it, hold nothing nearer. Within half a voxel that is

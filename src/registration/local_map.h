@@ -15,10 +15,10 @@
 namespace sieve {
 
 struct LocalMapParams {
-  double voxel = 1.0;        // m, local-map-voxel: cell of the neighbour search (the farthest correspondence)
-  int pointsPerVoxel = 20;   // local-map-points-per-voxel: a full voxel takes no more points
-  double minSpacing = 0.1;   // m: a new point this close to one already in its voxel is not added
-  double radius = 100.0;     // m, local-map-radius: voxels farther than this from the latest sensor position go
+  double voxel = 1.0;       // m, local-map-voxel: cell of the neighbour search (the farthest correspondence)
+  int pointsPerVoxel = 20;  // local-map-points-per-voxel: a full voxel takes no more points
+  double minSpacing = 0.1;  // m: a new point this close to one already in its voxel is not added
+  double radius = 100.0;  // m, local-map-radius: voxels farther than this from the latest sensor position go
 };
 
 class LocalMap {
@@ -33,7 +33,8 @@ class LocalMap {
   // turned with it. With `refit`, the surfaces of the points added are fitted anew among their neighbours in
   // the map (within refit->radius, at most a voxel): several scans sample a surface in rings at different
   // places, where one scan alone sees a far ground as lines and tilts its normals.
-  void add(const std::vector<SurfacePoint>& points, const RigidTransform& pose, const SurfaceParams* refit = nullptr);
+  void add(const std::vector<SurfacePoint>& points, const RigidTransform& pose,
+           const SurfaceParams* refit = nullptr);
   // Drops the voxels whose centre lies farther than params.radius from `position`.
   void removeFarFrom(const Eigen::Vector3d& position);
 

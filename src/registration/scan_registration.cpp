@@ -22,7 +22,8 @@ const char* frameStatusName(FrameStatus status) {
   return "?";
 }
 
-void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vector<std::uint8_t>& classification,
+void selectRegistrationPoints(const std::vector<Point3f>& points,
+                              const std::vector<std::uint8_t>& classification,
                               const std::vector<std::uint32_t>& segment,
                               const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
                               bool allPoints, std::vector<std::uint32_t>& selected) {
@@ -33,10 +34,12 @@ void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vec
   selected.insert(selected.end(), indices.ground.begin(), indices.ground.end());
 }
 
-void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vector<std::uint8_t>& classification,
+void selectRegistrationPoints(const std::vector<Point3f>& points,
+                              const std::vector<std::uint8_t>& classification,
                               const std::vector<std::uint32_t>& segment,
                               const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
-                              bool allPoints, double objectVoxel, double groundVoxel, RegistrationIndices& out) {
+                              bool allPoints, double objectVoxel, double groundVoxel,
+                              RegistrationIndices& out) {
   constexpr std::uint8_t kGround = 2, kNoise = 7;
   std::vector<std::uint8_t> large(segments.size() + 1, 0);
   const double extent2 = params.largeSegmentExtent * params.largeSegmentExtent;
@@ -108,15 +111,17 @@ void ScanRegistration::fitSurfaces(Selection& s, const RigidTransform& motion, d
   if (s.groundShared) {
     s.mapSurfaces.assign(objectSample.size(), SurfacePoint{});
     for (std::size_t k = 0; k < objectSample.size(); ++k) s.mapSurfaces[k].position = objectSample[k];
-    s.mapSurfaces.insert(s.mapSurfaces.end(), s.surfaces.end() - std::ptrdiff_t(ground.size()), s.surfaces.end());
+    s.mapSurfaces.insert(s.mapSurfaces.end(), s.surfaces.end() - std::ptrdiff_t(ground.size()),
+                         s.surfaces.end());
   } else {
     fitPoints(objectSample, objectSample, groundSample, groundSample, false, s.mapSurfaces);
   }
 }
 
-void ScanRegistration::fitPoints(const std::vector<Point3f>& objects, const std::vector<Point3f>& objectSample,
-                                 const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample,
-                                 bool objectSurfaces, std::vector<SurfacePoint>& out) {
+void ScanRegistration::fitPoints(const std::vector<Point3f>& objects,
+                                 const std::vector<Point3f>& objectSample, const std::vector<Point3f>& ground,
+                                 const std::vector<Point3f>& groundSample, bool objectSurfaces,
+                                 std::vector<SurfacePoint>& out) {
   // Objects' surfaces only where the metric reads them on the scan's side (GICP); the local map fits its
   // own points' among all its points (LocalMap::add).
   if (objectSurfaces) {
@@ -134,10 +139,11 @@ void ScanRegistration::fitPoints(const std::vector<Point3f>& objects, const std:
 IcpParams ScanRegistration::icpParams() const {
   // The correspondence distance follows how far the guesses have been off so far (three of their RMS
   // deviations), within icp-min-distance and icp-max-distance; the kernel is a third of it.
-  const double sigma = std::sqrt((params_.initialThreshold * params_.initialThreshold + deviationSquaredSum_) /
-                                 double(1 + deviations_));
+  const double sigma = std::sqrt(
+      (params_.initialThreshold * params_.initialThreshold + deviationSquaredSum_) / double(1 + deviations_));
   IcpParams icp = params_.icp;
-  icp.maxDistance = std::clamp(3 * sigma, params_.minDistance, std::max(params_.minDistance, params_.maxDistance));
+  icp.maxDistance =
+      std::clamp(3 * sigma, params_.minDistance, std::max(params_.minDistance, params_.maxDistance));
   icp.kernelScale = icp.maxDistance / 3;
   icp.minDistance = params_.minDistance;
   icp.planeEpsilon = params_.surface.planeEpsilon;
@@ -207,7 +213,8 @@ FrameRegistration ScanRegistration::registerScan(const RegistrationInput& input,
   Attempt a;
   if (segmentsFirst && used->objects.points.size() < params_.minPoints) {
     a.failure = std::to_string(used->objects.points.size()) +
-                " large-segment points (fewer than min-registration-points " + std::to_string(params_.minPoints) + ")";
+                " large-segment points (fewer than min-registration-points " +
+                std::to_string(params_.minPoints) + ")";
   } else {
     fitSurfaces(*used, guessedMotion, input.interval);
     a = attempt(*used, guess);
@@ -290,8 +297,8 @@ FrameRegistration ScanRegistration::skipScan(const RigidTransform& guess, const 
   return out;
 }
 
-void deskewPoints(const std::vector<Point3f>& points, const std::vector<double>& time, const RigidTransform& motion,
-                  double interval, std::vector<Point3f>& out) {
+void deskewPoints(const std::vector<Point3f>& points, const std::vector<double>& time,
+                  const RigidTransform& motion, double interval, std::vector<Point3f>& out) {
   out.resize(points.size());
   if (time.size() != points.size() || !(interval > 0)) {
     std::copy(points.begin(), points.end(), out.begin());

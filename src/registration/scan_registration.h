@@ -20,9 +20,9 @@ struct RegistrationParams {
   // register: segments ([B]: the large segments and ground) | all. (sieve map's auto: segments for a
   // sequence, all for stations.)
   std::string pointSet = "segments";
-  double largeSegmentExtent = 2.0;    // m, large-segment-extent: sqrt of a large segment's largest eigenvalue
-  double groundSpacing = 0.5;         // m, register-ground-spacing: ground kept one point per cell (0: none)
-  double voxel = 0.5;                 // m, register-voxel: the registration points, one per voxel
+  double largeSegmentExtent = 2.0;  // m, large-segment-extent: sqrt of a large segment's largest eigenvalue
+  double groundSpacing = 0.5;       // m, register-ground-spacing: ground kept one point per cell (0: none)
+  double voxel = 0.5;               // m, register-voxel: the registration points, one per voxel
   // m, normal-voxel: the surfaces of the registration points are fitted among the scan's chosen points
   // thinned to this (denser than register-voxel: more neighbours within normal-radius)
   double normalVoxel = 0.2;
@@ -30,12 +30,12 @@ struct RegistrationParams {
   // scan samples far ground in rings metres apart: within a metre it sees a line)
   double groundNormalRadius = 3.0;
   double groundNormalVoxel = 0.5;  // m, ground-normal-voxel: ... thinned to this
-  std::size_t minPoints = 200;        // min-registration-points: fewer large-segment points -> all points
-  double initialThreshold = 2.0;      // m, initial-threshold: the guess's error assumed before any frame
-  double minDistance = 0.3;           // m, icp-min-distance: correspondence distance at least
-  double maxDistance = 3.0;           // m, icp-max-distance: ... and at most
-  double maxCorrection = 2.0;         // m, max-correction: a result farther than this from the guess is a jump
-  double maxCorrectionDeg = 10.0;     // deg, max-correction-deg: ... or turned more than this
+  std::size_t minPoints = 200;     // min-registration-points: fewer large-segment points -> all points
+  double initialThreshold = 2.0;   // m, initial-threshold: the guess's error assumed before any frame
+  double minDistance = 0.3;        // m, icp-min-distance: correspondence distance at least
+  double maxDistance = 3.0;        // m, icp-max-distance: ... and at most
+  double maxCorrection = 2.0;      // m, max-correction: a result farther than this from the guess is a jump
+  double maxCorrectionDeg = 10.0;  // deg, max-correction-deg: ... or turned more than this
   SurfaceParams surface;
   IcpParams icp;
   LocalMapParams localMap;
@@ -44,7 +44,8 @@ struct RegistrationParams {
 // The points a scan is registered on. segments: every point of the large segments, thinned to one per
 // register-voxel, and the ground thinned to one per register-ground-spacing; all: every object and ground
 // point, one per register-voxel. Noise (class 7) and invalid points never.
-void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vector<std::uint8_t>& classification,
+void selectRegistrationPoints(const std::vector<Point3f>& points,
+                              const std::vector<std::uint8_t>& classification,
                               const std::vector<std::uint32_t>& segment,
                               const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
                               bool allPoints, std::vector<std::uint32_t>& selected);
@@ -52,10 +53,12 @@ void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vec
 struct RegistrationIndices {
   std::vector<std::uint32_t> objects, ground;
 };
-void selectRegistrationPoints(const std::vector<Point3f>& points, const std::vector<std::uint8_t>& classification,
+void selectRegistrationPoints(const std::vector<Point3f>& points,
+                              const std::vector<std::uint8_t>& classification,
                               const std::vector<std::uint32_t>& segment,
                               const std::vector<SegmentSummary>& segments, const RegistrationParams& params,
-                              bool allPoints, double objectVoxel, double groundVoxel, RegistrationIndices& out);
+                              bool allPoints, double objectVoxel, double groundVoxel,
+                              RegistrationIndices& out);
 
 enum class FrameStatus { Ok, AllPoints, Prior, Skipped };
 const char* frameStatusName(FrameStatus status);  // ok | all-points | prior | skipped
@@ -131,8 +134,8 @@ class ScanRegistration {
   void select(const RegistrationInput& input, bool allPoints, Selection& out);
   void fitSurfaces(Selection& selection, const RigidTransform& motion, double interval);
   void fitPoints(const std::vector<Point3f>& objects, const std::vector<Point3f>& objectSample,
-                 const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample, bool objectSurfaces,
-                 std::vector<SurfacePoint>& out);
+                 const std::vector<Point3f>& ground, const std::vector<Point3f>& groundSample,
+                 bool objectSurfaces, std::vector<SurfacePoint>& out);
   Attempt attempt(Selection& selection, const RigidTransform& guess);
   std::string check(const IcpResult& icp, const RigidTransform& guess) const;
   IcpParams icpParams() const;
@@ -155,7 +158,7 @@ class ScanRegistration {
 // Moves each point from the sensor pose at its own time to the pose at the scan's reference time, under a
 // constant motion `motion` over `interval` seconds (the scan-to-scan motion): point i at time t_i becomes
 // exp(t_i / interval * log(motion)) * p_i. Points without a time stay.
-void deskewPoints(const std::vector<Point3f>& points, const std::vector<double>& time, const RigidTransform& motion,
-                  double interval, std::vector<Point3f>& out);
+void deskewPoints(const std::vector<Point3f>& points, const std::vector<double>& time,
+                  const RigidTransform& motion, double interval, std::vector<Point3f>& out);
 
 }  // namespace sieve

@@ -31,22 +31,23 @@ StationRegistration::~StationRegistration() = default;
 StationRegistration::StationRegistration(StationRegistration&&) noexcept = default;
 StationRegistration& StationRegistration::operator=(StationRegistration&&) noexcept = default;
 
-FrameRegistration StationRegistration::registerStation(const RegistrationInput& input, const RigidTransform& given) {
+FrameRegistration StationRegistration::registerStation(const RegistrationInput& input,
+                                                       const RigidTransform& given) {
   // The station's registration points, as a scan's: large segments and thinned ground (or all points).
   RegistrationParams selection = params_;
   selection.voxel = stages_.empty() ? params_.voxel : stages_.back()->voxel;
   selection.groundSpacing = params_.groundSpacing > 0 ? std::min(params_.groundSpacing, selection.voxel) : 0;
   const bool all = params_.pointSet == "all";
-  selectRegistrationPoints(*input.points, *input.classification, *input.segment, *input.segments, selection, all,
-                           selected_);
+  selectRegistrationPoints(*input.points, *input.classification, *input.segment, *input.segments, selection,
+                           all, selected_);
   FrameRegistration out;
   out.pose = given;
   out.status = FrameStatus::Ok;
   if (!all && selected_.size() < params_.minPoints) {
     out.note = "large segments: " + std::to_string(selected_.size()) + " points; all points used";
     out.status = FrameStatus::AllPoints;
-    selectRegistrationPoints(*input.points, *input.classification, *input.segment, *input.segments, selection, true,
-                             selected_);
+    selectRegistrationPoints(*input.points, *input.classification, *input.segment, *input.segments, selection,
+                             true, selected_);
   }
   // Each stage's source: the selection thinned to the stage's voxel, with surfaces at its scale.
   for (auto& stage : stages_) {
@@ -67,8 +68,8 @@ FrameRegistration StationRegistration::registerStation(const RegistrationInput& 
       last = alignToMap(stage->source, stage->map, pose, icp);
       out.iterations += last.iterations;
       if (last.correspondences < icp.minCorrespondences) {
-        failure = std::to_string(last.correspondences) + " correspondences at the " + std::to_string(stage->voxel) +
-                  " m stage (does it overlap the stations before?)";
+        failure = std::to_string(last.correspondences) + " correspondences at the " +
+                  std::to_string(stage->voxel) + " m stage (does it overlap the stations before?)";
         break;
       }
       pose = last.transform;
@@ -77,8 +78,8 @@ FrameRegistration StationRegistration::registerStation(const RegistrationInput& 
     if (failure.empty() && (correction.distance() > params_.maxCorrection ||
                             correction.angleRad() * kRadToDeg > params_.maxCorrectionDeg)) {
       char text[120];
-      std::snprintf(text, sizeof text, "a jump of %.2f m, %.2f deg from the given pose", correction.distance(),
-                    correction.angleRad() * kRadToDeg);
+      std::snprintf(text, sizeof text, "a jump of %.2f m, %.2f deg from the given pose",
+                    correction.distance(), correction.angleRad() * kRadToDeg);
       failure = text;
     }
     if (failure.empty()) {

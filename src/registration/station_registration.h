@@ -1,7 +1,7 @@
-// Terrestrial stations registered one at a time to all the stations before them (design.md §5), each from its
-// given pose (a PTX header's matrix, --initial-poses): coarse to fine, ICP at each voxel size of a schedule
-// with correspondences up to twice that voxel, so a given pose a metre and a few degrees off is pulled in by
-// the coarse stages and refined to millimetres by the fine ones.
+// Terrestrial stations registered one at a time to all the stations before them (docs/mapping.md), each from
+// its given pose (a PTX header's matrix, --initial-poses): coarse to fine, ICP at each voxel size of a
+// schedule with correspondences up to twice that voxel, so a given pose a metre and a few degrees off is
+// pulled in by the coarse stages and refined to millimetres by the fine ones.
 #pragma once
 
 #include <memory>

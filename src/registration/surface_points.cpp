@@ -209,10 +209,10 @@ bool spreadsInTwoDirections(const PlaneSums& s, double minPlanarity) {
 
 void fitGroundSurfaces(const std::vector<Point3f>& points, const std::vector<Point3f>& sample,
                        const SurfaceParams& params, std::vector<SurfacePoint>& out) {
-  // Cells of a sixth of the radius; the smallest window of (2 reach + 1)^2 cells around the point whose points
-  // spread both ways: near the sensor half the radius, where the rings are sparse up to one and a half times
-  // it. Windows up to four times the radius (rural hills) registered a park's rolling ground worse: 0.9 % over
-  // 10 m against 0.4 % (docs/mapping.md).
+  // Cells of a sixth of the radius; the smallest window of (2 reach + 1)^2 cells around the point whose
+  // points spread both ways: near the sensor half the radius, where the rings are sparse up to one and a half
+  // times it. Windows up to four times the radius (rural hills) registered a park's rolling ground worse: 0.9
+  // % over 10 m against 0.4 % (docs/mapping.md).
   GroundCells cells;
   cells.build(sample, params.radius / 6);
   constexpr int kReaches[] = {1, 2, 4};
@@ -226,7 +226,8 @@ void fitGroundSurfaces(const std::vector<Point3f>& points, const std::vector<Poi
     double a = 0, b = 0, c = 0;
     for (int reach : kReaches) {
       const PlaneSums around = cells.around(points[k].x, points[k].y, reach);
-      if (around.count >= 8 && (!around.solve(a, b, c) || around.residual(a, b, c) > params.groundPlaneTolerance))
+      if (around.count >= 8 &&
+          (!around.solve(a, b, c) || around.residual(a, b, c) > params.groundPlaneTolerance))
         break;  // the ground bends within this window: a larger one would bend more
       if ((found = spreadsInTwoDirections(around, params.minPlanarity))) break;
     }

@@ -28,9 +28,9 @@ struct SurfacePoint {
 };
 
 struct SurfaceParams {
-  double radius = 1.0;          // m, normal-radius: neighbours within this shape a point's surface
-  int neighbours = 12;          // normal-neighbours: the nearest this many of them
-  double planeEpsilon = 1e-3;   // GICP's spread along the normal, relative to the in-plane spreads
+  double radius = 1.0;         // m, normal-radius: neighbours within this shape a point's surface
+  int neighbours = 12;         // normal-neighbours: the nearest this many of them
+  double planeEpsilon = 1e-3;  // GICP's spread along the normal, relative to the in-plane spreads
   // A neighbourhood whose second spread (eigenvalue) is below this fraction of its first is a line (a single
   // ring on the ground, a wire), whose normal means nothing: such a point gets no normal.
   double minPlanarity = 0.05;
@@ -46,8 +46,8 @@ struct SurfaceParams {
 void fitSurface(const std::vector<Point3f>& offsets, const SurfaceParams& params, SurfacePoint& out);
 
 // The surfaces of ground points, the ground being a height field: planes z = a + b x + c y fitted to the
-// points of `sample` in the 3 x 3 cells (of 2/3 the radius) around each point, from per-cell sums, so the cost
-// does not grow with the radius; where those points lie along a line (one ring), the 7 x 7 cells around.
+// points of `sample` in the 3 x 3 cells (of 2/3 the radius) around each point, from per-cell sums, so the
+// cost does not grow with the radius; where those points lie along a line (one ring), the 7 x 7 cells around.
 // Points whose neighbourhood stays a line or holds fewer than 5 points get no surface.
 void fitGroundSurfaces(const std::vector<Point3f>& points, const std::vector<Point3f>& sample,
                        const SurfaceParams& params, std::vector<SurfacePoint>& out);

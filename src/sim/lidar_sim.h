@@ -42,10 +42,10 @@ struct AirborneOptions {
 };
 
 struct SimulatedScan {
-  PointCloud cloud;                   // sensor frame at each point's own firing time (raw, not deskewed)
-  std::vector<std::uint32_t> labels;  // SemanticKITTI layout: class | instance << 16
+  PointCloud cloud;                      // sensor frame at each point's own firing time (raw, not deskewed)
+  std::vector<std::uint32_t> labels;     // SemanticKITTI layout: class | instance << 16
   std::vector<std::uint8_t> truthClass;  // the same truth in Sieve (ASPRS) classes, bushes as 3
-  double referenceTime = 0;           // s, time of the scan's first point
+  double referenceTime = 0;              // s, time of the scan's first point
   Eigen::Matrix4d referencePose = Eigen::Matrix4d::Identity();  // sensor to world at referenceTime
 };
 

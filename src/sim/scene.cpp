@@ -191,7 +191,10 @@ class SceneBuilder {
   }
 
   // Parts added between beginMover and endMover make one object moving at `velocity`.
-  void beginMover() { mover_ = &moving_; moving_ = Mover{}; }
+  void beginMover() {
+    mover_ = &moving_;
+    moving_ = Mover{};
+  }
   void endMover(const Eigen::Vector3d& velocity, std::uint16_t semantic) {
     Mover m = std::move(moving_);
     mover_ = nullptr;
@@ -487,7 +490,8 @@ void layoutMovers(SceneBuilder& b, const SceneOptions& options, const std::vecto
   auto launch = [&](const Eigen::Vector2d& at, const Eigen::Vector2d& direction, double speed) {
     const Eigen::Vector2d end = at + speed * options.duration * direction;
     const double rise = b.ground(end) - b.ground(at);
-    return Eigen::Vector3d(speed * direction.x(), speed * direction.y(), rise / std::max(options.duration, 1e-6));
+    return Eigen::Vector3d(speed * direction.x(), speed * direction.y(),
+                           rise / std::max(options.duration, 1e-6));
   };
   for (int k = 0; k < options.movingCars; ++k) {
     const PathSample& s = sampleAt(rnd.uniform(startArc, endArc));
@@ -509,7 +513,6 @@ void layoutMovers(SceneBuilder& b, const SceneOptions& options, const std::vecto
     b.endMover(launch(at, direction, rnd.uniform(1.0, 1.7)), kMovingPerson);
   }
 }
-
 
 }  // namespace
 

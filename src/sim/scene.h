@@ -49,7 +49,7 @@ struct Primitive {
 // An object moving through the scene at constant velocity: its parts at time 0 and their motion (cars
 // driving along the road, people walking; truth ids SemanticKITTI's moving-car 252 and moving-person 254).
 struct Mover {
-  std::vector<Primitive> parts;  // at time 0
+  std::vector<Primitive> parts;                        // at time 0
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // m/s
   Eigen::Vector3d center = Eigen::Vector3d::Zero();    // of a sphere holding the parts at time 0
   double radius = 0;                                   // m

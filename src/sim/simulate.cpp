@@ -164,7 +164,8 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
     throw UsageError("organised output needs format pcd or ply");
   if (kind == "spinning" && options.sensor.rings <= 0)
     throw UsageError("sensor '" + options.sensor.name + "' has no beams");
-  if (options.stations < 1 || options.stations > 1000) throw UsageError("stations must be between 1 and 1000");
+  if (options.stations < 1 || options.stations > 1000)
+    throw UsageError("stations must be between 1 and 1000");
   if (options.stations > 1 && kind != "terrestrial")
     throw UsageError("stations are for the terrestrial sensor (--sensor tls)");
   const bool survey = kind == "terrestrial" && options.stations > 1;
@@ -208,7 +209,8 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
         if (kind == "spinning")
           scan = simulateSpinningScan(scene, caster, spinning, frame, options.scene.seed);
         else if (survey)
-          scan = simulateTerrestrialScan(caster, terrestrial, options.scene.seed ^ mixBits(std::uint64_t(frame) + 1),
+          scan = simulateTerrestrialScan(caster, terrestrial,
+                                         options.scene.seed ^ mixBits(std::uint64_t(frame) + 1),
                                          stationPoses[std::size_t(frame)]);
         else if (kind == "terrestrial")
           scan = simulateTerrestrialScan(scene, caster, terrestrial, options.scene.seed);

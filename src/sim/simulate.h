@@ -26,9 +26,9 @@ struct SimulationOptions {
   // random heading; initial_poses.txt gives each (but the first) perturbed by up to station-perturb m and
   // station-perturb-deg degrees about a random axis, as a field survey's rough placement would.
   int stations = 1;
-  double stationSpacing = 15.0;     // m
-  double stationPerturb = 1.0;      // m
-  double stationPerturbDeg = 5.0;   // deg
+  double stationSpacing = 15.0;    // m
+  double stationPerturb = 1.0;     // m
+  double stationPerturbDeg = 5.0;  // deg
   AirborneOptions airborne;
   int threads = 2;
   std::string sceneDescription;  // written as DIR/scene.toml (the CLI writes its own options there)

@@ -34,8 +34,8 @@ double jsonNumberIn(const std::string& json, const std::string& within, const st
 TEST(MapCli, SampleSequenceMapsWithItsTruthScoredTheSameWayTwice) {
   test::ScratchDir dir;
   const std::string set = kSamples + "/hdl32e_urban";
-  const auto r = runSieve("map --bin-layout xyzir " + set + "/scans -o " + dir.path("map") + " --truth " + set +
-                          " --timing");
+  const auto r = runSieve("map --bin-layout xyzir " + set + "/scans -o " + dir.path("map") + " --truth " +
+                          set + " --timing");
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* file : {"poses.txt", "frames.csv", "map.ply", "segments.csv", "segments/labels.csv",
                            "summary.json", "timings.json"})
@@ -60,15 +60,17 @@ TEST(MapCli, SampleSequenceMapsWithItsTruthScoredTheSameWayTwice) {
   EXPECT_NEAR(jsonNumber(poses.out, "ate_rmse_m"), jsonNumber(summary, "ate_rmse_m"), 1e-5);
   // The segments map against the all-points map of the same scans ([B]: 7 % sharper on its data; here within
   // 0.1 % of each other, docs/mapping.md).
-  ASSERT_EQ(runSieve("-q map --bin-layout xyzir " + set + "/scans -o " + dir.path("all") + " --register all").status, 0);
+  ASSERT_EQ(runSieve("-q map --bin-layout xyzir " + set + "/scans -o " + dir.path("all") + " --register all")
+                .status,
+            0);
   const auto sharp = runSieve("evaluate sharpness --json " + dir.path("map") + " " + dir.path("all"));
   ASSERT_EQ(sharp.status, 0) << sharp.err;
   const auto first = sharp.out.find("occupied_cells"), second = sharp.out.find("occupied_cells", first + 1);
   EXPECT_LT(jsonNumber(sharp.out.substr(first - 1), "occupied_cells"),
             1.01 * jsonNumber(sharp.out.substr(second - 1), "occupied_cells"));
   // Only timings.json differs between identical runs.
-  ASSERT_EQ(runSieve("-q map --bin-layout xyzir " + set + "/scans -o " + dir.path("again") + " --truth " + set +
-                     " --threads 1")
+  ASSERT_EQ(runSieve("-q map --bin-layout xyzir " + set + "/scans -o " + dir.path("again") + " --truth " +
+                     set + " --threads 1")
                 .status,
             0);
   for (const char* file : {"poses.txt", "frames.csv", "map.ply", "segments.csv", "summary.json"})
@@ -88,13 +90,13 @@ TEST(MapCli, VelodyneLogMapsFrameByFrame) {
   EXPECT_EQ(jsonNumber(summary, "frames"), 10);
   EXPECT_NE(summary.find("\"deskewed\": true"), std::string::npos);  // a log's points carry their times
   EXPECT_LT(jsonNumber(summary, "ate_rmse_m"), 0.06);                // measured 0.026 m
-  EXPECT_GT(jsonNumberIn(summary, "map_ground", "f1"), 0.97);       // measured 0.986
+  EXPECT_GT(jsonNumberIn(summary, "map_ground", "f1"), 0.97);        // measured 0.986
   const std::string frames = test::readBytes(dir.path("map/frames.csv"));
   EXPECT_NE(frames.find(",000009,"), std::string::npos);  // frames named by their log index
 }
 
-// design.md's real pair: two consecutive HDL-32E scans and the authors' alignment (good to about 2 cm; the
-// peers land 7-26 mm and 0.24-0.32 deg from it).
+// The real pair of ../shared/data: two consecutive HDL-32E scans and the authors' alignment (good to about 2
+// cm; the peers land 7-26 mm and 0.24-0.32 deg from it).
 TEST(MapCli, RealRegistrationPairLandsNearTheReference) {
   SIEVE_REQUIRE_DATA("registration_pair/relative.txt");
   test::ScratchDir dir;

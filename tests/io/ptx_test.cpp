@@ -93,10 +93,11 @@ TEST(Ptx, RefusesHeadersThatLie) {
       EXPECT_NE(std::string(e.what()).find("bad.ptx"), std::string::npos) << e.what();
     }
   };
-  refuse(header + "1 2 3 0.5\n", "cannot hold them");                                        // 3000 claimed
-  refuse("2\n2\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n1 2 3 0\n"  //
-         "1 2 3 0\n1 2 3 0\n",
-         "the file ends after 3");
+  refuse(header + "1 2 3 0.5\n", "cannot hold them");  // 3000 claimed
+  refuse(
+      "2\n2\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n1 2 3 0\n"  //
+      "1 2 3 0\n1 2 3 0\n",
+      "the file ends after 3");
   refuse("2\n1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n2 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n1 2 3 0\n1 2 3 0\n",
          "not a rigid motion");
   refuse("2.5\n1\n", "whole number");

@@ -144,7 +144,7 @@ TEST(MapPipeline, MovingCarsAndPeopleStayInTheMapAndRegistrationHolds) {
 }
 
 // A four-station survey whose given poses are up to 1 m and 5 degrees off: every station within 2 cm and
-// 0.05 deg of the truth (design.md §5: each registered to the stations before it).
+// 0.05 deg of the truth (each registered to the stations before it).
 TEST(MapPipeline, StationsFromPerturbedPosesLandWithinTwoCentimetres) {
   test::ScratchDir dir;
   sim::SimulationOptions o;
@@ -201,7 +201,8 @@ TEST(MapPipeline, AStationThatOverlapsNothingKeepsItsGivenPoseAndSaysWhy) {
   const MapResult r = map(scanFiles(out), params, out, prior, "tls");
   ASSERT_EQ(r.frames.size(), 2u);
   EXPECT_EQ(r.frames[1].registration.status, FrameStatus::Prior);
-  EXPECT_NE(r.frames[1].registration.note.find("overlap"), std::string::npos) << r.frames[1].registration.note;
+  EXPECT_NE(r.frames[1].registration.note.find("overlap"), std::string::npos)
+      << r.frames[1].registration.note;
   EXPECT_LT((r.frames[1].registration.pose.matrix() - prior.poses.poses[1]).cwiseAbs().maxCoeff(), 1e-9);
 }
 
@@ -228,7 +229,8 @@ TEST(MapPipeline, EmptyAndDuplicatedScansAreSkippedAndKeepTheirLines) {
   EXPECT_NE(r.frames[4].registration.note.find("no valid points"), std::string::npos);
   EXPECT_EQ(r.frames[5].registration.status, FrameStatus::Ok);
   // The skipped scans keep the guess, between their neighbours along the drive.
-  const double x2 = r.frames[2].registration.pose.translation.x(), x3 = r.frames[3].registration.pose.translation.x(),
+  const double x2 = r.frames[2].registration.pose.translation.x(),
+               x3 = r.frames[3].registration.pose.translation.x(),
                x5 = r.frames[5].registration.pose.translation.x();
   EXPECT_GT(x3, x2);
   EXPECT_GT(x5, x3);
@@ -273,7 +275,8 @@ TEST(MapPipeline, OneAndTwoThreadsWriteTheSameMapFolder) {
   build(2, "two");
   for (const char* file : {"poses.txt", "frames.csv", "map.ply", "segments.csv", "summary.json",
                            "segments/labels.csv", "segments/segment_000001.ply"})
-    EXPECT_EQ(test::readBytes(dir.path(std::string("one/") + file)), test::readBytes(dir.path(std::string("two/") + file)))
+    EXPECT_EQ(test::readBytes(dir.path(std::string("one/") + file)),
+              test::readBytes(dir.path(std::string("two/") + file)))
         << file;
   EXPECT_FALSE(fs::exists(dir.path("one.partial")));
   EXPECT_TRUE(isMapFolder(dir.path("two")));

@@ -40,7 +40,8 @@ TEST(RigidTransform, ExpInvertsLogAndScalesAlongTheScrew) {
 }
 
 TEST(RigidTransform, MovesACloudKeepingItsDoubleOrigin) {
-  // A UTM-sized cloud: float alone would be 0.5 m coarse at y = 5e6; relative to a near origin it stays exact.
+  // A UTM-sized cloud: float alone would be 0.5 m coarse at y = 5e6; relative to a near origin it stays
+  // exact.
   PointCloud cloud;
   cloud.origin = {500000, 5000000, 100};
   cloud.points = {{0.25f, -0.5f, 1.0f}, {0, 0, 0}, {NAN, 0, 0}};
@@ -153,7 +154,8 @@ TEST(LocalMap, NearestMatchesBruteForceAtEveryReach) {
   ASSERT_EQ(map.size(), points.size());
   for (double reach : {0.3, 0.5, 0.9, 1.7, 3.0})
     for (int q = 0; q < 300; ++q) {
-      const Eigen::Vector3f query(float(uniform() * 22 - 11), float(uniform() * 22 - 11), float(uniform() * 5 - 2.5));
+      const Eigen::Vector3f query(float(uniform() * 22 - 11), float(uniform() * 22 - 11),
+                                  float(uniform() * 5 - 2.5));
       const float r2 = float(reach * reach);
       const SurfacePoint* best = nullptr;
       float bestDistance = r2;
@@ -208,11 +210,14 @@ TEST(RegistrationPoints, LargeSegmentsAndThinnedGround) {
   std::vector<Point3f> points;
   std::vector<std::uint8_t> classes;
   std::vector<std::uint32_t> segment;
-  for (int i = 0; i < 200; ++i) points.push_back({float(i * 0.05), 5, 1}), classes.push_back(1), segment.push_back(1);
-  for (int i = 0; i < 20; ++i) points.push_back({float(i * 0.05), -5, 1}), classes.push_back(1), segment.push_back(2);
+  for (int i = 0; i < 200; ++i)
+    points.push_back({float(i * 0.05), 5, 1}), classes.push_back(1), segment.push_back(1);
+  for (int i = 0; i < 20; ++i)
+    points.push_back({float(i * 0.05), -5, 1}), classes.push_back(1), segment.push_back(2);
   for (int x = 0; x < 100; ++x)
     for (int y = 0; y < 100; ++y)
-      points.push_back({float(x * 0.2 - 10), float(y * 0.2 - 10), -1.7f}), classes.push_back(2), segment.push_back(0);
+      points.push_back({float(x * 0.2 - 10), float(y * 0.2 - 10), -1.7f}), classes.push_back(2),
+          segment.push_back(0);
   points.push_back({0, 0, 0.5f}), classes.push_back(7), segment.push_back(0);
   std::vector<SegmentSummary> segments(2);
   segments[0].id = 1, segments[0].eigenvalues = {8.3, 0, 0};  // sqrt = 2.9 m > 2 m
