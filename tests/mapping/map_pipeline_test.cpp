@@ -206,6 +206,47 @@ TEST(MapPipeline, AStationThatOverlapsNothingKeepsItsGivenPoseAndSaysWhy) {
   EXPECT_LT((r.frames[1].registration.pose.matrix() - prior.poses.poses[1]).cwiseAbs().maxCoeff(), 1e-9);
 }
 
+// A georeferenced station (LAS with an OGC WKT record, UTM coordinates) keeps its coordinate reference in
+// crs.wkt and its coordinates to the millimetre through the map's double origin.
+TEST(MapPipeline, GeoreferencedStationsKeepTheirCoordinateReference) {
+  test::ScratchDir dir;
+  sim::SimulationOptions o;
+  o.sensor = loadSensorPreset("tls");
+  o.scene.kind = "park";
+  o.scene.seed = 8;
+  o.terrestrial.azimuthStepDeg = 1.0;
+  o.terrestrial.elevationStepDeg = 0.6;
+  o.terrestrial.maxRange = 50;
+  o.format = "ply";
+  sim::runSimulation(o, dir.path("station"));
+  PointCloud cloud = io::readCloud(dir.path("station/scans/000000.ply"));
+  cloud.origin = {512345, 5201234, 250};  // the station placed in UTM
+  const std::string wkt = "PROJCS[\"WGS 84 / UTM zone 32N\"]";
+  VariableLengthRecord record;
+  record.userId = "LASF_Projection";
+  record.recordId = 2112;
+  record.data.assign(wkt.begin(), wkt.end());
+  record.data.push_back(0);
+  cloud.metadata.vlrs.push_back(record);
+  io::writeCloud(cloud, dir.path("station.las"));
+  const io::ReadOptions read;
+  io::ScanSource source({dir.path("station.las")}, read);
+  MapParams params;
+  params.segmentation.groundMethod = "column";
+  const MapResult r = buildMap(source, params, loadSensorPreset("tls"), std::nullopt, std::nullopt);
+  writeMapFolder(dir.path("map"), r, params, MapRunInfo{{"station.las"}, 0, "", "", ""});
+  EXPECT_EQ(test::readBytes(dir.path("map/crs.wkt")), wkt + "\n");
+  const PointCloud map = io::readCloud(dir.path("map/map.ply"));
+  EXPECT_GT(map.origin[0], 500000);
+  ASSERT_GT(map.size(), 1000u);
+  // The first map point at its absolute place (LAS keeps millimetres; the map's float32 relative to its
+  // origin keeps them too).
+  const auto& f = map.findExtra("point")->values;
+  const Point3f p = cloud.points[std::size_t(f[0])];
+  EXPECT_NEAR(map.origin[0] + map.points[0].x, cloud.origin[0] + p.x, 0.002);
+  EXPECT_NEAR(map.origin[1] + map.points[0].y, cloud.origin[1] + p.y, 0.002);
+}
+
 TEST(MapPipeline, EmptyAndDuplicatedScansAreSkippedAndKeepTheirLines) {
   test::ScratchDir dir;
   Sequence s;
