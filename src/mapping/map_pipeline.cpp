@@ -182,6 +182,9 @@ class MapBuilder {
   // The points registered on, once the survey is known.
   static RegistrationParams resolved(const MapParams& params, const std::string& survey) {
     RegistrationParams r = params.registration;
+    // Registration runs in scan order on one thread while the others segment scans ahead, which takes a
+    // fraction of the time: the ICP's correspondences are shared out among all of them.
+    r.icp.threads = params.threads;
     r.pointSet = params.pointSet != "auto" ? params.pointSet : survey == "stations" ? "all" : "segments";
     return r;
   }

@@ -3,7 +3,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 #include "../core/errors.h"
 
@@ -113,13 +115,13 @@ struct LinearSystem {
   std::size_t informative = 0;  // pairs whose information is not zero (a map point with a shape)
 };
 
-// One pass of data association and linearisation at `pose`: each source point's nearest map point, its
-// residual r = pose * p - q, the Jacobian [I, -[x]x] of the left perturbation exp(delta) * pose at x.
-LinearSystem buildLinearSystem(const std::vector<SurfacePoint>& source, const LocalMap& map,
-                               const RigidTransform& pose, const IcpParams& params) {
-  LinearSystem system;
+// Data association and linearisation at `pose` of source points [begin, end): each one's nearest map point,
+// its residual r = pose * p - q, the Jacobian [I, -[x]x] of the left perturbation exp(delta) * pose at x.
+void accumulate(const std::vector<SurfacePoint>& source, std::size_t begin, std::size_t end, const LocalMap& map,
+                const RigidTransform& pose, const IcpParams& params, LinearSystem& system) {
   const float maxDistance2 = float(params.maxDistance * params.maxDistance);
-  for (const SurfacePoint& s : source) {
+  for (std::size_t k = begin; k < end; ++k) {
+    const SurfacePoint& s = source[k];
     const Eigen::Vector3d x = pose * Eigen::Vector3d(s.position.x, s.position.y, s.position.z);
     const SurfacePoint* target = map.nearest(x.cast<float>(), maxDistance2);
     if (!target) continue;
@@ -137,6 +139,34 @@ LinearSystem buildLinearSystem(const std::vector<SurfacePoint>& source, const Lo
     system.squaredDistance += r.squaredNorm();
     ++system.count;
     system.informative += omega.trace() > 0 ? 1 : 0;
+  }
+}
+
+// The whole linear system, in fixed chunks of the source summed in chunk order: the same sums, bit for bit,
+// whether one thread or several take the chunks.
+LinearSystem buildLinearSystem(const std::vector<SurfacePoint>& source, const LocalMap& map,
+                               const RigidTransform& pose, const IcpParams& params) {
+  constexpr std::size_t kChunk = 512;
+  const std::size_t chunks = (source.size() + kChunk - 1) / kChunk;
+  std::vector<LinearSystem> partial(chunks);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t c = next++; c < chunks; c = next++)
+      accumulate(source, c * kChunk, std::min(source.size(), (c + 1) * kChunk), map, pose, params, partial[c]);
+  };
+  const std::size_t threads = std::min<std::size_t>(std::size_t(std::max(1, params.threads)), chunks);
+  std::vector<std::thread> helpers;
+  for (std::size_t t = 1; t < threads; ++t) helpers.emplace_back(work);
+  work();
+  for (auto& h : helpers) h.join();
+  LinearSystem system;
+  for (const LinearSystem& p : partial) {
+    system.h += p.h;
+    system.b += p.b;
+    system.squaredError += p.squaredError;
+    system.squaredDistance += p.squaredDistance;
+    system.count += p.count;
+    system.informative += p.informative;
   }
   return system;
 }

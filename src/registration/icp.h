@@ -35,6 +35,7 @@ struct IcpParams {
   double convergence = 1e-4;            // icp-convergence: steps below this (m, and rad) end the iterations
   std::size_t minCorrespondences = 30;  // fewer and the step is not taken (the result is not converged)
   double planeEpsilon = 1e-3;  // GICP: the surfaces' spread along their normals (SurfaceParams::planeEpsilon)
+  int threads = 1;  // threads sharing each iteration's correspondences (the result does not depend on it)
 };
 
 struct IcpResult {
