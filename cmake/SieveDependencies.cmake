@@ -11,6 +11,9 @@ if(NOT CLI11_FOUND)
   target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
 endif()
 find_package(Threads REQUIRED)
+# FLANN (Debian libflann-dev): the spin images' nearest-descriptor search, header-only C++ API with LZ4.
+find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 
 # PCL, for the peers in benchmarks and tests and for the algorithms that call it. Debian 12's VTK 9.1 package
 # config (which PCL's config loads) names MPI::MPI_C in a link interface even when no MPI is installed, and

@@ -1,5 +1,10 @@
 # libsieve: one library, one folder per stage (docs/architecture.md).
 add_library(sieve_lib
+  classify/classifier.cpp
+  classify/object_cloud.cpp
+  classify/segment_classification.cpp
+  classify/spin_images.cpp
+  classify/template_icp.cpp
   core/atomic_file.cpp
   core/classes.cpp
   core/config.cpp
@@ -61,11 +66,15 @@ set_target_properties(sieve_lib PROPERTIES OUTPUT_NAME sieve EXPORT_NAME sieve)
 target_include_directories(sieve_lib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)  # consumers write <sieve/io/cloud_io.h>
-target_link_libraries(sieve_lib PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPLUSPLUS PkgConfig::PCAP Threads::Threads)
+target_link_libraries(sieve_lib PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPLUSPLUS PkgConfig::PCAP PkgConfig::LZ4
+                      Threads::Threads)
+target_include_directories(sieve_lib SYSTEM PRIVATE ${FLANN_INCLUDE_DIR})  # spin images' descriptor search
 target_compile_definitions(sieve_lib PRIVATE
   SIEVE_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
   SIEVE_INSTALL_CONFIG_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sieve/configs"
-  SIEVE_VERSION="${PROJECT_VERSION}")
+  SIEVE_VERSION="${PROJECT_VERSION}"
+  SIEVE_SOURCE_TEMPLATE_DIR="${PROJECT_SOURCE_DIR}/templates/default"
+  SIEVE_INSTALL_TEMPLATE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sieve/templates/default")
 sieve_warnings(sieve_lib)
 # The scan links' angle loop vectorises only when sqrt need not set errno and a float comparison may be
 # evaluated speculatively (it never reads floating-point exception flags); results are unchanged.

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "classify/classifier.h"
 #include "core/config.h"
 #include "core/timing.h"
 #include "ground/column_ground.h"
@@ -67,6 +68,8 @@ const std::vector<std::string>& rangeGroundOptionNames();
 // prefix: "" for a scan's options; "map-" for the merged map's (`sieve map`), which has no scan links.
 void addColumnOptions(CLI::App& app, ColumnGroundParams& params, bool withSegmentPoints,
                       const std::string& prefix = "");
+// Classification's options (`classify`, `evaluate classify`, `map`): template ICP, spin images, KNN.
+void addClassifyOptions(CLI::App& app, ClassifyParams& params);
 // The ring links' options of `segment` and `map` (ring_links.h).
 void addRingLinkOptions(CLI::App& app, RingLinkParams& params);
 // The column method's inputs that come from the sensor preset (the station of the scan links).

@@ -9,6 +9,7 @@
 #include "io/cloud_io.h"
 #include "mapping/map_folder.h"
 #include "mapping/map_quality.h"
+#include "classify/segment_classification.h"
 
 namespace sieve::cli {
 
@@ -18,6 +19,10 @@ struct EvaluateOptions {
   double resolution = 0.2;
   double cell = 0.1;
   std::vector<std::string> inputs;
+  std::string segments, method = "all";
+  std::size_t minClassSegments = 3;
+  std::vector<int> ks{1, 11, 101, 1001};
+  ClassifyParams classify;
   std::size_t minInstancePoints = eval::kSemanticKittiMinInstancePoints;
   bool json = false;
 };
@@ -58,6 +63,22 @@ CommandSpec evaluateCommand() {
             ->check(CLI::Range(0.001, 100.0))
             ->capture_default_str();
         sharpness->add_flag("--json", o->json, "JSON instead of text");
+        CLI::App* classify = app.add_subcommand(
+            "classify", "Leave-one-out classification of a labelled segment set ([B] §4: template ICP, spin images, PCA)");
+        classify->add_option("--segments", o->segments, "Labelled segment set (labels.csv + one file per segment)")
+            ->required();
+        classify->add_option("--method", o->method, "icp, spin, pca or all")
+            ->check(CLI::IsMember({"icp", "spin", "pca", "all"}))
+            ->capture_default_str();
+        classify->add_option("--min-class-segments", o->minClassSegments,
+                             "Only the classes with at least this many segments are scored ([B]: 3)")
+            ->check(CLI::Range(2, 100000))
+            ->capture_default_str();
+        classify->add_option("--knn", o->ks, "K of the KNN methods ([B] Table 3), capped at the set's size")
+            ->delimiter(',')
+            ->capture_default_str();
+        addClassifyOptions(*classify, o->classify);
+        classify->add_flag("--json", o->json, "JSON instead of text");
         CLI::App* terrain = app.add_subcommand(
             "terrain", "[B] Table 1 RMSE of the mean map, the min-max map and the voxel model");
         terrain->add_option("input", o->predicted, "Scan or map")->required();
@@ -65,7 +86,7 @@ CommandSpec evaluateCommand() {
             ->check(CLI::Range(0.001, 100.0))
             ->capture_default_str();
         terrain->add_flag("--json", o->json, "JSON instead of text");
-        return [o, ground, poses, terrain, sharpness](Context& context) {
+        return [o, ground, poses, terrain, sharpness, classify](Context& context) {
           ScopedStage stage(context.timing, "evaluate");
           std::string text;
           if (ground->parsed()) {
@@ -77,6 +98,10 @@ CommandSpec evaluateCommand() {
           } else if (poses->parsed()) {
             auto errors = eval::evaluatePoseFiles(poseFileOf(o->predicted), poseFileOf(o->truth));
             text = o->json ? eval::toJson(errors) + "\n" : eval::toText(errors);
+          } else if (classify->parsed()) {
+            const auto report =
+                evaluateClassification(o->segments, o->method, o->classify, o->minClassSegments, o->ks);
+            text = o->json ? toJson(report) + "\n" : toText(report);
           } else if (sharpness->parsed()) {
             const auto s = evaluateSharpness(o->inputs, o->cell);
             text = o->json ? toJson(s, o->cell) + "\n" : toText(s, o->cell);

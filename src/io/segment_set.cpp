@@ -2,11 +2,14 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "../core/atomic_file.h"
 #include "../core/errors.h"
 #include "cloud_io.h"
+#include "text.h"
 
 namespace sieve::io {
 
@@ -129,6 +132,91 @@ void writeSegmentSet(const std::string& dir, const PointCloud& cloud,
   AtomicFile file((fs::path(dir) / "labels.csv").string());
   file.write(csv);
   file.commit();
+}
+
+const std::vector<std::string>& segmentSetClasses() {
+  static const std::vector<std::string> classes{"car", "pole", "tree", "wall", "pedestrian", "other"};
+  return classes;
+}
+
+std::uint8_t segmentSetClassCode(const std::string& name) {
+  static const std::map<std::string, std::uint8_t> codes{{"car", 64}, {"pole", 65}, {"tree", 5},
+                                                         {"wall", 6}, {"pedestrian", 66}, {"other", 67}};
+  const auto it = codes.find(name);
+  return it == codes.end() ? std::uint8_t(1) : it->second;
+}
+
+namespace {
+
+std::vector<std::string> csvFields(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') fields.back() += '"', ++i;
+      else if (c == '"') quoted = false;
+      else fields.back() += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields.emplace_back();
+    } else if (c != '\r') {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+}  // namespace
+
+std::vector<SetSegment> readSegmentSet(const std::string& dir) {
+  const fs::path labels = fs::path(dir) / "labels.csv";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "not a folder (a segment set is a folder with labels.csv)");
+  if (!fs::exists(labels, ec)) throw InputError(dir, "holds no labels.csv: not a segment set");
+  const std::string text = readWholeFile(labels.string());
+  std::vector<SetSegment> set;
+  std::size_t pos = 0, row = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    if (row++ == 0) {
+      if (line.rfind("file,class,segment", 0) != 0)
+        throw InputError(labels.string(), "header must begin file,class,segment (found '" + line.substr(0, 40) + "')");
+      continue;
+    }
+    if (line.empty() || line == "\r") continue;
+    const auto f = csvFields(line);
+    const std::string where = "row " + std::to_string(row);
+    if (f.size() < 3) throw InputError(labels.string(), where + ": expected file,class,segment[,ground_z]");
+    SetSegment s;
+    s.file = f[0];
+    s.label = f[1];
+    if (!s.label.empty()) {
+      const auto& known = segmentSetClasses();
+      if (std::find(known.begin(), known.end(), s.label) == known.end())
+        throw InputError(labels.string(), where + ": unknown class '" + s.label +
+                                              "' (car, pole, tree, wall, pedestrian, other, or empty)");
+    }
+    std::size_t id = 0;
+    if (!f[2].empty() && !parseUnsigned(f[2], id))
+      throw InputError(labels.string(), where + ": bad segment id '" + f[2] + "'");
+    s.id = std::uint32_t(id);
+    if (f.size() > 3 && !f[3].empty()) {
+      if (!parseDouble(f[3], s.groundZ) || !std::isfinite(s.groundZ))
+        throw InputError(labels.string(), where + ": bad ground_z '" + f[3] + "'");
+      s.hasGroundZ = true;
+    }
+    const fs::path file = fs::path(dir) / s.file;
+    if (!fs::is_regular_file(file, ec))
+      throw InputError(labels.string(), where + ": names " + s.file + ", which is not a file in " + dir);
+    s.cloud = readCloud(file.string());
+    set.push_back(std::move(s));
+  }
+  return set;
 }
 
 }  // namespace sieve::io

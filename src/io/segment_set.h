@@ -38,4 +38,23 @@ void writeSegmentSet(const std::string& dir, const PointCloud& cloud,
                      const std::vector<std::uint32_t>& segmentOfPoint,
                      const std::vector<SegmentSummary>& segments, const std::vector<std::string>& classes);
 
+// The object classes a segment set may name, in the order reports list them.
+const std::vector<std::string>& segmentSetClasses();  // car, pole, tree, wall, pedestrian, other
+// The ASPRS code of a segment set class name (car 64, pole 65, tree 5, wall 6, pedestrian 66, other 67).
+std::uint8_t segmentSetClassCode(const std::string& name);
+
+struct SetSegment {
+  std::string file;           // as labels.csv names it (relative to the set's folder)
+  std::string label;          // one of segmentSetClasses(), or empty (unlabelled)
+  std::uint32_t id = 0;       // the segment's id in the map it came from (0: none)
+  double groundZ = 0;         // m, absolute: the ground under the segment
+  bool hasGroundZ = false;    // false: take it from the segment's lowest points
+  PointCloud cloud;
+};
+
+// Reads a segment set: labels.csv (file,class,segment,ground_z) and every file it names. Throws InputError
+// naming the folder (and the row) for a missing labels.csv, a row naming a missing or unreadable file, an
+// unknown class or a malformed number.
+std::vector<SetSegment> readSegmentSet(const std::string& dir);
+
 }  // namespace sieve::io

@@ -1,0 +1,174 @@
+#include "template_icp.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <vector>
+
+#include "../core/angles.h"
+
+namespace sieve {
+
+namespace {
+
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+struct Planar {
+  double c = 1, s = 0;  // cos, sin of the yaw
+  Eigen::Vector2d t = Eigen::Vector2d::Zero();
+  Eigen::Vector3f apply(const Eigen::Vector3f& p) const {
+    return Eigen::Vector3f(float(c * p.x() - s * p.y() + t.x()), float(s * p.x() + c * p.y() + t.y()), p.z());
+  }
+  Eigen::Vector3f applyInverse(const Eigen::Vector3f& q) const {
+    const double x = q.x() - t.x(), y = q.y() - t.y();
+    return Eigen::Vector3f(float(c * x + s * y), float(-s * x + c * y), q.z());
+  }
+  double yaw() const { return std::atan2(s, c); }
+};
+
+Planar fromYaw(double yaw, const Eigen::Vector2d& t = Eigen::Vector2d::Zero()) {
+  Planar p;
+  p.c = std::cos(yaw);
+  p.s = std::sin(yaw);
+  p.t = t;
+  return p;
+}
+
+// The closed-form least-squares 2D rigid motion a -> b of paired points (2D Kabsch / Umeyama without scale).
+bool solvePlanar(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b, Planar& out) {
+  const std::size_t n = a.size();
+  if (n < 3) return false;
+  Eigen::Vector2d ma = Eigen::Vector2d::Zero(), mb = Eigen::Vector2d::Zero();
+  for (std::size_t k = 0; k < n; ++k) ma += a[k], mb += b[k];
+  ma /= double(n);
+  mb /= double(n);
+  double sxx = 0, sxy = 0, syx = 0, syy = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector2d da = a[k] - ma, db = b[k] - mb;
+    sxx += da.x() * db.x(), sxy += da.x() * db.y(), syx += da.y() * db.x(), syy += da.y() * db.y();
+  }
+  const double yaw = std::atan2(sxy - syx, sxx + syy);
+  out = fromYaw(yaw);
+  out.t = mb - Eigen::Vector2d(out.c * ma.x() - out.s * ma.y(), out.s * ma.x() + out.c * ma.y());
+  return true;
+}
+
+// One ICP from an initial yaw: `iterations` steps, each on a fresh uniform sample of the test points.
+Planar align(const ObjectCloud& test, const ObjectCloud& tmpl, const TemplateIcpParams& params, Planar pose,
+             std::uint64_t stream) {
+  const float cutoff2 = float(params.cutoff * params.cutoff);
+  std::vector<Eigen::Vector2d> a, b;
+  const std::size_t n = test.points.size();
+  for (int iteration = 0; iteration < params.iterations; ++iteration) {
+    a.clear();
+    b.clear();
+    for (int k = 0; k < params.samples; ++k) {
+      const std::size_t i = std::size_t(mix(stream ^ (std::uint64_t(iteration) << 32) ^ std::uint64_t(k)) % n);
+      const Eigen::Vector3f q = pose.apply(test.points[i]);
+      const int j = tmpl.grid.nearest(q, cutoff2);
+      if (j < 0) continue;
+      const Eigen::Vector3f& m = tmpl.grid.points()[std::size_t(j)];
+      a.emplace_back(test.points[i].x(), test.points[i].y());
+      b.emplace_back(m.x(), m.y());
+    }
+    Planar next;
+    if (!solvePlanar(a, b, next)) break;
+    pose = next;
+  }
+  return pose;
+}
+
+// eq. 1 over the error samples of both sides, each distance capped at the cut-off.
+void symmetricError(const ObjectCloud& test, const ObjectCloud& tmpl, const Planar& pose, double cutoff,
+                    double& sum, double& mean) {
+  const float cutoff2 = float(cutoff * cutoff);
+  sum = 0;
+  for (std::uint32_t i : test.errorSample) {
+    float d2;
+    tmpl.grid.nearest(pose.apply(test.points[i]), cutoff2, &d2);
+    sum += std::sqrt(double(d2));
+  }
+  for (std::uint32_t j : tmpl.errorSample) {
+    float d2;
+    test.grid.nearest(pose.applyInverse(tmpl.points[j]), cutoff2, &d2);
+    sum += std::sqrt(double(d2));
+  }
+  const std::size_t count = test.errorSample.size() + tmpl.errorSample.size();
+  mean = count ? sum / double(count) : cutoff;
+}
+
+}  // namespace
+
+double overlapFraction(const ObjectCloud& larger, const ObjectCloud& other, double yaw, const Eigen::Vector2d& t,
+                       double radius) {
+  if (larger.errorSample.empty()) return 0;
+  const Planar toOther = fromYaw(yaw, t);
+  const float radius2 = float(radius * radius);
+  std::size_t inside = 0;
+  for (std::uint32_t i : larger.errorSample) {
+    const Eigen::Vector3f& p = larger.points[i];
+    const std::uint32_t plane = larger.overlapIndex.find(
+        packVoxelKey(voxelCoordinate(p.x(), larger.overlapInverse), voxelCoordinate(p.y(), larger.overlapInverse),
+                     voxelCoordinate(p.z(), larger.overlapInverse)));
+    const Eigen::Vector3f n = plane == VoxelHash::kAbsent ? Eigen::Vector3f::UnitZ() : larger.overlapNormals[plane];
+    // Two planes through p, normal to p's plane and to each other: the four quadrants about the normal.
+    Eigen::Vector3f u = n.unitOrthogonal();
+    Eigen::Vector3f v = n.cross(u);
+    const Eigen::Vector3f q = toOther.apply(p);
+    const Eigen::Vector3f nu = toOther.apply(u) - toOther.apply(Eigen::Vector3f::Zero());
+    const Eigen::Vector3f nv = toOther.apply(v) - toOther.apply(Eigen::Vector3f::Zero());
+    int seen = 0;
+    other.grid.forEachAround(q, [&](std::uint32_t j) {
+      if (seen == 15) return;
+      const Eigen::Vector3f d = other.grid.points()[j] - q;
+      if (d.squaredNorm() > radius2) return;
+      seen |= 1 << ((d.dot(nu) >= 0 ? 1 : 0) + (d.dot(nv) >= 0 ? 2 : 0));
+    });
+    inside += seen == 15;
+  }
+  return double(inside) / double(larger.errorSample.size());
+}
+
+TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl, const TemplateIcpParams& params) {
+  TemplateMatch best;
+  best.errorMean = best.errorSum = 1e300;
+  if (test.points.empty() || tmpl.points.empty()) {
+    best.errorMean = best.errorSum = params.cutoff;
+    return best;
+  }
+  // The initial yaws: the major axes brought together, the same turned over, and a coarse sweep.
+  std::vector<double> yaws{tmpl.principalYaw - test.principalYaw, tmpl.principalYaw - test.principalYaw + kPi};
+  for (int k = 0; k < params.sweepYaws; ++k) yaws.push_back(2 * kPi * (double(k) + 0.5) / double(params.sweepYaws));
+  const std::uint64_t stream = mix(params.seed ^ test.key ^ (tmpl.key * 0x9E3779B97F4A7C15ULL));
+  for (std::size_t k = 0; k < yaws.size(); ++k) {
+    const Planar pose = align(test, tmpl, params, fromYaw(yaws[k]), mix(stream + k));
+    double sum, mean;
+    symmetricError(test, tmpl, pose, params.cutoff, sum, mean);
+    if (mean < best.errorMean) {
+      best.errorMean = mean;
+      best.errorSum = sum;
+      best.yaw = pose.yaw();
+      best.translation = pose.t;
+    }
+  }
+  best.initialYaws = int(yaws.size());
+  // The overlap of the larger cloud (sum of its covariance's eigenvalues) with the other.
+  const bool testLarger = test.eigenvalues.sum() >= tmpl.eigenvalues.sum();
+  if (testLarger) {
+    best.overlap = overlapFraction(test, tmpl, best.yaw, best.translation, params.cutoff);
+  } else {
+    // The template's frame into the test's: the inverse of test -> template.
+    const Planar inverse = fromYaw(-best.yaw);
+    const Eigen::Vector2d t(-(inverse.c * best.translation.x() - inverse.s * best.translation.y()),
+                            -(inverse.s * best.translation.x() + inverse.c * best.translation.y()));
+    best.overlap = overlapFraction(tmpl, test, -best.yaw, t, params.cutoff);
+  }
+  best.accepted = best.overlap > params.minOverlap;
+  return best;
+}
+
+}  // namespace sieve
