@@ -11,6 +11,8 @@ if(NOT CLI11_FOUND)
   target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
 endif()
 find_package(Threads REQUIRED)
+# zlib (Debian zlib1g-dev): the report's PNG pictures are deflated with it.
+find_package(ZLIB REQUIRED)
 # FLANN (Debian libflann-dev): the spin images' nearest-descriptor search, header-only C++ API with LZ4.
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)

@@ -10,6 +10,7 @@ install(TARGETS sieve_lib EXPORT sieveTargets
 install(TARGETS sieve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sieve FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sieve/configs FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY templates/default/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sieve/templates/default OPTIONAL)
 install(EXPORT sieveTargets NAMESPACE sieve:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sieve)
 configure_package_config_file(cmake/sieveConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/sieveConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sieve)

@@ -1,14 +1,18 @@
 # libsieve: one library, one folder per stage (docs/architecture.md).
 add_library(sieve_lib
+  classify/batch_classification.cpp
+  classify/classification_report.cpp
   classify/classifier.cpp
   classify/object_cloud.cpp
   classify/segment_classification.cpp
   classify/spin_images.cpp
   classify/template_icp.cpp
+  classify/template_library.cpp
   core/atomic_file.cpp
   core/classes.cpp
   core/config.cpp
   core/log.cpp
+  core/partial_folder.cpp
   core/plane_fit.cpp
   core/point_cloud.cpp
   core/rigid_transform.cpp
@@ -46,6 +50,8 @@ add_library(sieve_lib
   io/text.cpp
   io/xyz.cpp
   range/range_image.cpp
+  report/alignment_picture.cpp
+  report/png.cpp
   range/scan_structure.cpp
   registration/icp.cpp
   registration/local_map.cpp
@@ -67,7 +73,7 @@ target_include_directories(sieve_lib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)  # consumers write <sieve/io/cloud_io.h>
 target_link_libraries(sieve_lib PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPLUSPLUS PkgConfig::PCAP PkgConfig::LZ4
-                      Threads::Threads)
+                      ZLIB::ZLIB Threads::Threads)
 target_include_directories(sieve_lib SYSTEM PRIVATE ${FLANN_INCLUDE_DIR})  # spin images' descriptor search
 target_compile_definitions(sieve_lib PRIVATE
   SIEVE_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"

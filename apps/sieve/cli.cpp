@@ -21,10 +21,12 @@ CommandSpec evaluateCommand();
 CommandSpec groundCommand();
 CommandSpec segmentCommand();
 CommandSpec mapCommand();
+CommandSpec classifyCommand();
+CommandSpec templatesCommand();
 
 std::vector<CommandSpec> allCommands() {
-  return {infoCommand(),    convertCommand(), simulateCommand(), groundCommand(),
-          segmentCommand(), mapCommand(),     evaluateCommand()};
+  return {infoCommand(),     convertCommand(),   simulateCommand(), groundCommand(), segmentCommand(),
+          mapCommand(),      classifyCommand(),  templatesCommand(), evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {

@@ -70,6 +70,8 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& params, bool withSegmen
                       const std::string& prefix = "");
 // Classification's options (`classify`, `evaluate classify`, `map`): template ICP, spin images, KNN.
 void addClassifyOptions(CLI::App& app, ClassifyParams& params);
+// --templates and --threads of the commands that classify (`classify`, `map`).
+void addClassifyRunOptions(CLI::App& app, std::string& templates, int& threads);
 // The ring links' options of `segment` and `map` (ring_links.h).
 void addRingLinkOptions(CLI::App& app, RingLinkParams& params);
 // The column method's inputs that come from the sensor preset (the station of the scan links).

@@ -1,6 +1,7 @@
 // sieve evaluate ground|poses|segments|sharpness|terrain: scores against the truth (issue 3), of maps too.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <thread>
 
 #include "cli.h"
 #include "core/timing.h"
@@ -9,7 +10,9 @@
 #include "io/cloud_io.h"
 #include "mapping/map_folder.h"
 #include "mapping/map_quality.h"
+#include "classify/classification_report.h"
 #include "classify/segment_classification.h"
+#include "core/partial_folder.h"
 
 namespace sieve::cli {
 
@@ -19,7 +22,8 @@ struct EvaluateOptions {
   double resolution = 0.2;
   double cell = 0.1;
   std::vector<std::string> inputs;
-  std::string segments, method = "all";
+  std::string segments, labels, method = "all", report;
+  int threads = 0;
   std::size_t minClassSegments = 3;
   std::vector<int> ks{1, 11, 101, 1001};
   ClassifyParams classify;
@@ -65,8 +69,13 @@ CommandSpec evaluateCommand() {
         sharpness->add_flag("--json", o->json, "JSON instead of text");
         CLI::App* classify = app.add_subcommand(
             "classify", "Leave-one-out classification of a labelled segment set ([B] §4: template ICP, spin images, PCA)");
-        classify->add_option("--segments", o->segments, "Labelled segment set (labels.csv + one file per segment)")
+        classify
+            ->add_option("--segments", o->segments,
+                         "Labelled segment set (labels.csv + one file per segment), or a map folder mapped with "
+                         "--truth (its segments/ with truth.csv)")
             ->required();
+        classify->add_option("--labels", o->labels,
+                             "The set's table of classes (default: labels.csv; a map folder's truth.csv)");
         classify->add_option("--method", o->method, "icp, spin, pca or all")
             ->check(CLI::IsMember({"icp", "spin", "pca", "all"}))
             ->capture_default_str();
@@ -76,6 +85,11 @@ CommandSpec evaluateCommand() {
             ->capture_default_str();
         classify->add_option("--knn", o->ks, "K of the KNN methods ([B] Table 3), capped at the set's size")
             ->delimiter(',')
+            ->capture_default_str();
+        classify->add_option("--report", o->report,
+                             "Also write report.json, report.csv and report.html (pictures embedded) here");
+        classify->add_option("--threads", o->threads, "Pairs matched at once (0: every core)")
+            ->check(CLI::Range(0, 256))
             ->capture_default_str();
         addClassifyOptions(*classify, o->classify);
         classify->add_flag("--json", o->json, "JSON instead of text");
@@ -99,8 +113,16 @@ CommandSpec evaluateCommand() {
             auto errors = eval::evaluatePoseFiles(poseFileOf(o->predicted), poseFileOf(o->truth));
             text = o->json ? eval::toJson(errors) + "\n" : eval::toText(errors);
           } else if (classify->parsed()) {
+            if (!o->report.empty()) checkClassifyOutputTarget(o->report, {o->segments});
+            o->classify.threads =
+                o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
             const auto report =
-                evaluateClassification(o->segments, o->method, o->classify, o->minClassSegments, o->ks);
+                evaluateClassification(o->segments, o->labels, o->method, o->classify, o->minClassSegments, o->ks);
+            if (!o->report.empty()) {
+              PartialFolder folder(o->report);
+              writeReportFiles(reportOf(report), folder.path());
+              folder.commit();
+            }
             text = o->json ? toJson(report) + "\n" : toText(report);
           } else if (sharpness->parsed()) {
             const auto s = evaluateSharpness(o->inputs, o->cell);

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <map>
 #include <thread>
+#include <cstdio>
+#include <cstdlib>
 
 #include "../core/errors.h"
 #include "../io/segment_set.h"
@@ -207,6 +209,13 @@ Evaluation leaveOneOut(const std::vector<ClassObject>& set, ClassifyMethod metho
       bestError[test] = m.errorMean;
       e.predictions[test] = fromMatch(m, int(ref), set[ref].label);
     };
+    if (std::getenv("SIEVE_DEBUG_PAIRS"))
+      for (std::size_t k = 0; k < pairs.size(); ++k)
+        std::fprintf(stderr, "PAIR %s %s %s %s %.4f %.4f %.4f %zu %zu\n", set[pairs[k].first].name.c_str(),
+                     set[pairs[k].second].name.c_str(), set[pairs[k].first].label.c_str(),
+                     set[pairs[k].second].label.c_str(), matches[k].errorMean, matches[k].errorSum,
+                     matches[k].overlap, set[pairs[k].first].cloud.errorSample.size(),
+                     set[pairs[k].second].cloud.errorSample.size());
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       offer(pairs[k].first, pairs[k].second, matches[k]);
       offer(pairs[k].second, pairs[k].first, swapped(matches[k]));
@@ -230,10 +239,15 @@ std::vector<Evaluation> leaveOneOutKnn(const std::vector<ClassObject>& set, Clas
   parallelFor(n, params.threads, [&](std::size_t i) { ranked[i] = rankReferences(set[i], set, &indices, method, int(i)); });
   const double rankingSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::vector<Evaluation> out;
+  std::vector<int> capped;  // K capped at the references there are, each K once
   for (int k : ks) {
+    const int c = std::max(1, std::min<int>(k, int(n > 1 ? n - 1 : 1)));
+    if (std::find(capped.begin(), capped.end(), c) == capped.end()) capped.push_back(c);
+  }
+  for (int k : capped) {
     Evaluation e;
     e.method = classifyMethodName(method);
-    e.k = std::max(1, std::min<int>(k, int(n > 1 ? n - 1 : 1)));
+    e.k = k;
     e.predictions.resize(n);
     for (std::size_t i = 0; i < n; ++i) e.predictions[i] = vote(ranked[i], set, e.k);
     scoreEvaluation(set, e);

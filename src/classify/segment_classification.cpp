@@ -28,8 +28,21 @@ std::string methodTitle(const Evaluation& e) {
 
 }  // namespace
 
-std::vector<ClassObject> loadSegmentSet(const std::string& dir, const ClassifyParams& params, bool withSpin) {
-  const auto set = io::readSegmentSet(dir);
+LabelledSetPath resolveLabelledSet(const std::string& path, const std::string& labels) {
+  std::error_code ec;
+  LabelledSetPath r{path, labels.empty() ? "labels.csv" : labels};
+  const fs::path p(path);
+  if (fs::exists(p / "summary.json", ec) && fs::is_directory(p / "segments", ec)) {
+    // A map folder: its segment set, with the true classes when it was mapped with --truth.
+    r.dir = (p / "segments").string();
+    if (labels.empty() && fs::exists(p / "segments" / "truth.csv", ec)) r.labels = "truth.csv";
+  }
+  return r;
+}
+
+std::vector<ClassObject> loadSegmentSet(const std::string& dir, const ClassifyParams& params, bool withSpin,
+                                        const std::string& labelsFile) {
+  const auto set = io::readSegmentSet(dir, labelsFile);
   std::vector<ClassObject> objects(set.size());
   for (std::size_t k = 0; k < set.size(); ++k) {
     const auto& s = set[k];
@@ -64,15 +77,18 @@ std::string defaultTemplateDir() {
                    " places); give --templates DIR");
 }
 
-LeaveOneOutReport evaluateClassification(const std::string& segmentsDir, const std::string& method,
-                                         const ClassifyParams& params, std::size_t minClassSegments,
-                                         const std::vector<int>& ks) {
+LeaveOneOutReport evaluateClassification(const std::string& segmentsPath, const std::string& labelsFile,
+                                         const std::string& method, const ClassifyParams& params,
+                                         std::size_t minClassSegments, const std::vector<int>& ks) {
   if (method != "icp" && method != "spin" && method != "pca" && method != "all")
     throw UsageError("method must be icp, spin, pca or all, not '" + method + "'");
   LeaveOneOutReport report;
+  const LabelledSetPath where = resolveLabelledSet(segmentsPath, labelsFile);
+  const std::string& segmentsDir = where.dir;
   report.segments = segmentsDir;
+  report.labels = where.labels;
   const bool spin = method == "spin" || method == "all";
-  auto objects = loadSegmentSet(segmentsDir, params, spin);
+  auto objects = loadSegmentSet(segmentsDir, params, spin, where.labels);
   // [B]'s protocol: only the classes with enough segments to leave one out of.
   std::map<std::string, std::size_t> counts;
   for (const auto& o : objects)

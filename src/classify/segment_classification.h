@@ -9,8 +9,16 @@
 
 namespace sieve {
 
+// Where a labelled set is: a segment set folder as given, or a map folder's segments/ (its truth.csv when it
+// was mapped with --truth and no other table is named). labels: the table's file name, empty for the default.
+struct LabelledSetPath {
+  std::string dir, labels;
+};
+LabelledSetPath resolveLabelledSet(const std::string& path, const std::string& labels = "");
+
 // The objects of a segment set (io::readSegmentSet), prepared; spin images when `withSpin`.
-std::vector<ClassObject> loadSegmentSet(const std::string& dir, const ClassifyParams& params, bool withSpin);
+std::vector<ClassObject> loadSegmentSet(const std::string& dir, const ClassifyParams& params, bool withSpin,
+                                        const std::string& labelsFile = "labels.csv");
 
 // A template library: a segment set with every class filled. Throws InputError for an empty library or a
 // template without a class.
@@ -21,6 +29,7 @@ std::string defaultTemplateDir();
 
 struct LeaveOneOutReport {
   std::string segments;                 // the set's folder
+  std::string labels;                   // the table read in it (labels.csv, truth.csv)
   std::vector<std::string> classes;     // kept: those with at least min-class-segments segments
   std::size_t leftOut = 0;              // segments of the other classes (or unlabelled), not scored
   std::vector<ClassObject> objects;     // the scored ones
@@ -28,9 +37,10 @@ struct LeaveOneOutReport {
 };
 
 // `sieve evaluate classify`: methods icp, spin, pca or all; the KNN methods at K in ks.
-LeaveOneOutReport evaluateClassification(const std::string& segmentsDir, const std::string& method,
-                                         const ClassifyParams& params, std::size_t minClassSegments,
-                                         const std::vector<int>& ks);
+// segmentsPath: a segment set or a map folder (resolveLabelledSet); labelsFile: empty for the default.
+LeaveOneOutReport evaluateClassification(const std::string& segmentsPath, const std::string& labelsFile,
+                                         const std::string& method, const ClassifyParams& params,
+                                         std::size_t minClassSegments, const std::vector<int>& ks);
 std::string toText(const LeaveOneOutReport& report);
 std::string toJson(const LeaveOneOutReport& report);
 

@@ -121,17 +121,26 @@ void writeSegmentSet(const std::string& dir, const PointCloud& cloud,
     p.points.push_back(cloud.points[i]);
     if (!cloud.intensity.empty()) p.intensity.push_back(cloud.intensity[i]);
   }
-  std::string csv = "file,class,segment,ground_z\n";
-  for (std::size_t k = 0; k < parts.size(); ++k) {
-    char name[32];
-    std::snprintf(name, sizeof name, "segment_%06u.ply", segments[k].id);
-    writeCloud(parts[k], (fs::path(dir) / name).string());
-    csv += std::string(name) + "," + (k < classes.size() ? classes[k] : std::string()) + "," +
-           std::to_string(segments[k].id) + "," + number(cloud.origin[2] + segments[k].groundZ) + "\n";
-  }
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    writeCloud(parts[k], (fs::path(dir) / segmentFileName(segments[k].id)).string());
   AtomicFile file((fs::path(dir) / "labels.csv").string());
-  file.write(csv);
+  file.write(segmentLabelsCsv(segments, classes, cloud.origin[2]));
   file.commit();
+}
+
+std::string segmentFileName(std::uint32_t id) {
+  char name[32];
+  std::snprintf(name, sizeof name, "segment_%06u.ply", id);
+  return name;
+}
+
+std::string segmentLabelsCsv(const std::vector<SegmentSummary>& segments, const std::vector<std::string>& classes,
+                             double originZ) {
+  std::string csv = "file,class,segment,ground_z\n";
+  for (std::size_t k = 0; k < segments.size(); ++k)
+    csv += segmentFileName(segments[k].id) + "," + (k < classes.size() ? classes[k] : std::string()) + "," +
+           std::to_string(segments[k].id) + "," + number(originZ + segments[k].groundZ) + "\n";
+  return csv;
 }
 
 const std::vector<std::string>& segmentSetClasses() {
@@ -170,11 +179,11 @@ std::vector<std::string> csvFields(const std::string& line) {
 
 }  // namespace
 
-std::vector<SetSegment> readSegmentSet(const std::string& dir) {
-  const fs::path labels = fs::path(dir) / "labels.csv";
+std::vector<SetSegment> readSegmentSet(const std::string& dir, const std::string& labelsFile) {
+  const fs::path labels = fs::path(dir) / labelsFile;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(dir, "not a folder (a segment set is a folder with labels.csv)");
-  if (!fs::exists(labels, ec)) throw InputError(dir, "holds no labels.csv: not a segment set");
+  if (!fs::exists(labels, ec)) throw InputError(dir, "holds no " + labelsFile + ": not a segment set");
   const std::string text = readWholeFile(labels.string());
   std::vector<SetSegment> set;
   std::size_t pos = 0, row = 0;

@@ -38,6 +38,12 @@ void writeSegmentSet(const std::string& dir, const PointCloud& cloud,
                      const std::vector<std::uint32_t>& segmentOfPoint,
                      const std::vector<SegmentSummary>& segments, const std::vector<std::string>& classes);
 
+// segment_NNNNNN.ply: the file of segment `id` in a segment set.
+std::string segmentFileName(std::uint32_t id);
+// labels.csv's text: file,class,segment,ground_z, one row per segment (ground_z absolute: originZ added).
+std::string segmentLabelsCsv(const std::vector<SegmentSummary>& segments, const std::vector<std::string>& classes,
+                             double originZ);
+
 // The object classes a segment set may name, in the order reports list them.
 const std::vector<std::string>& segmentSetClasses();  // car, pole, tree, wall, pedestrian, other
 // The ASPRS code of a segment set class name (car 64, pole 65, tree 5, wall 6, pedestrian 66, other 67).
@@ -55,6 +61,8 @@ struct SetSegment {
 // Reads a segment set: labels.csv (file,class,segment,ground_z) and every file it names. Throws InputError
 // naming the folder (and the row) for a missing labels.csv, a row naming a missing or unreadable file, an
 // unknown class or a malformed number.
-std::vector<SetSegment> readSegmentSet(const std::string& dir);
+// labelsFile: the table to read in the folder (a map folder's segments/ also holds truth.csv, the true
+// classes when it was mapped with --truth).
+std::vector<SetSegment> readSegmentSet(const std::string& dir, const std::string& labelsFile = "labels.csv");
 
 }  // namespace sieve::io

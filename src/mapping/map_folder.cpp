@@ -7,6 +7,7 @@
 #include "../core/angles.h"
 #include "../core/atomic_file.h"
 #include "../core/errors.h"
+#include "../core/partial_folder.h"
 #include "../core/timing.h"
 #include "../io/cloud_io.h"
 #include "../io/segment_set.h"
@@ -252,42 +253,28 @@ void checkMapFolderTarget(const std::string& dir) {
                      ": exists and is not a map folder (no summary.json); give a new or an empty folder");
 }
 
-void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams& params,
-                    const MapRunInfo& info) {
+void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams& params, const MapRunInfo& info,
+                    const std::function<void(const std::string&)>& beforeCommit) {
   checkMapFolderTarget(dir);
-  std::error_code ec;
-  fs::path target = fs::path(dir);
-  if (target.filename().empty()) target = target.parent_path();  // "out/" names the folder out
-  const fs::path partial = target.string() + ".partial";
-  fs::remove_all(partial, ec);
-  fs::create_directories(partial, ec);
-  if (ec || !fs::is_directory(partial)) throw InputError(partial.string(), "cannot create the map folder");
-  try {
-    io::PoseSequence poses;
-    for (const auto& f : r.frames) poses.poses.push_back(f.registration.pose.matrix());
-    io::writePoses((partial / "poses.txt").string(), poses, io::PoseFormat::Kitti);
-    writeText(partial / "frames.csv", framesCsv(r));
-    io::writeCloud(r.map, (partial / "map.ply").string());
-    const std::vector<std::string> classes(r.mapSegments.segments.size());
-    writeText(partial / "segments.csv", io::segmentTableCsv(r.mapSegments.segments, &classes));
-    io::writeSegmentSet((partial / "segments").string(), r.map, r.mapSegments.segment, r.mapSegments.segments,
-                        {});
-    const std::string wkt = wktOf(r.crs);
-    if (!wkt.empty()) writeText(partial / "crs.wkt", wkt + "\n");
-    writeText(partial / "summary.json", summaryJson(r, params, info));
-    writeText(partial / "timings.json", timingsJson(r, params));
-  } catch (...) {
-    fs::remove_all(partial, ec);
-    throw;
-  }
-  // The finished folder takes the place of an older map folder in two renames.
-  const fs::path old = target.string() + ".old";
-  fs::remove_all(old, ec);
-  if (fs::exists(target, ec)) fs::rename(target, old, ec);
-  fs::rename(partial, target, ec);
-  if (ec)
-    throw InputError(target.string(), "cannot rename " + partial.string() + " into place: " + ec.message());
-  fs::remove_all(old, ec);
+  PartialFolder folder(dir);
+  const fs::path partial(folder.path());
+  io::PoseSequence poses;
+  for (const auto& f : r.frames) poses.poses.push_back(f.registration.pose.matrix());
+  io::writePoses((partial / "poses.txt").string(), poses, io::PoseFormat::Kitti);
+  writeText(partial / "frames.csv", framesCsv(r));
+  io::writeCloud(r.map, (partial / "map.ply").string());
+  const std::vector<std::string> classes(r.mapSegments.segments.size());
+  writeText(partial / "segments.csv", io::segmentTableCsv(r.mapSegments.segments, &classes));
+  io::writeSegmentSet((partial / "segments").string(), r.map, r.mapSegments.segment, r.mapSegments.segments, {});
+  if (!r.segmentTruthClasses.empty())
+    writeText(partial / "segments" / "truth.csv",
+              io::segmentLabelsCsv(r.mapSegments.segments, r.segmentTruthClasses, r.map.origin[2]));
+  const std::string wkt = wktOf(r.crs);
+  if (!wkt.empty()) writeText(partial / "crs.wkt", wkt + "\n");
+  writeText(partial / "summary.json", summaryJson(r, params, info));
+  writeText(partial / "timings.json", timingsJson(r, params));
+  if (beforeCommit) beforeCommit(folder.path());
+  folder.commit();  // the finished folder takes the place of an older map folder
 }
 
 MapFolder readMapFolder(const std::string& dir) {

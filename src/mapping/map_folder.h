@@ -9,6 +9,7 @@
 //   timings.json  seconds per stage: the only file that differs between identical runs
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,8 +31,10 @@ std::string mapParamsJson(const MapParams& params);
 // Throws UsageError when `dir` exists and is not a map folder (nothing of the user's is replaced), InputError
 // when it cannot be written. Call before the work starts so that a bad output path fails fast.
 void checkMapFolderTarget(const std::string& dir);
+// beforeCommit: called with the complete folder's temporary path before it is renamed into place (sieve map
+// classifies the segments there, so that the folder appears only once they carry their classes).
 void writeMapFolder(const std::string& dir, const MapResult& result, const MapParams& params,
-                    const MapRunInfo& info);
+                    const MapRunInfo& info, const std::function<void(const std::string&)>& beforeCommit = {});
 
 struct MapFolder {
   std::string path;

@@ -104,6 +104,9 @@ struct MapResult {
   std::vector<std::string> warnings;
   std::vector<std::pair<std::string, double>> stageSeconds;
   std::optional<MapTruthScores> truth;
+  // With truth labels: each map segment's majority true class (segment set names, empty for none), the
+  // labelled segment set segments/truth.csv lists for leave-one-out and template building.
+  std::vector<std::string> segmentTruthClasses;
   std::vector<VariableLengthRecord> crs;  // the first input's coordinate reference records (LAS)
 };
 
