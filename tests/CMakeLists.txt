@@ -9,6 +9,7 @@ sieve_warnings(sieve_test_support)
 
 # Unit tests, mirroring src/.
 add_executable(sieve_tests
+  classify/classify_test.cpp
   core/core_test.cpp
   eval/metrics_test.cpp
   ground/cloth_peer_test.cpp
@@ -29,7 +30,7 @@ add_executable(sieve_tests
   velodyne/velodyne_test.cpp
   voxel/voxel_grid_test.cpp
 )
-target_link_libraries(sieve_tests PRIVATE sieve_test_support sieve_peers GTest::gtest_main)
+target_link_libraries(sieve_tests PRIVATE sieve_test_support sieve_peers GTest::gtest_main ZLIB::ZLIB)
 target_compile_definitions(sieve_tests PRIVATE SIEVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # the sample sets
 if(SIEVE_SANITIZE)
   # The quality tests' sequences, shorter under the sanitizers (same floors, fewer scans).

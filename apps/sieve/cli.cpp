@@ -25,8 +25,8 @@ CommandSpec classifyCommand();
 CommandSpec templatesCommand();
 
 std::vector<CommandSpec> allCommands() {
-  return {infoCommand(),     convertCommand(),   simulateCommand(), groundCommand(), segmentCommand(),
-          mapCommand(),      classifyCommand(),  templatesCommand(), evaluateCommand()};
+  return {infoCommand(), convertCommand(),  simulateCommand(),  groundCommand(),  segmentCommand(),
+          mapCommand(),  classifyCommand(), templatesCommand(), evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {
@@ -71,34 +71,59 @@ void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
   app.add_option("--icp-iterations", p.icp.iterations, "Template ICP: iterations from each initial yaw")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  app.add_option("--icp-cutoff", p.icp.cutoff, "m: template ICP pairs farther apart are left out; eq. 1's cap")
+  app.add_option("--icp-cutoff", p.icp.cutoff,
+                 "m: template ICP pairs farther apart are left out; eq. 1's cap")
       ->check(CLI::Range(0.01, 10.0))
       ->each([&p](const std::string&) { p.object.searchRadius = p.icp.cutoff; })
       ->capture_default_str();
-  app.add_option("--sweep-yaws", p.icp.sweepYaws, "Initial yaws of the coarse sweep besides the principal axes")
+  app.add_option("--sweep-yaws", p.icp.sweepYaws,
+                 "Initial yaws of the coarse sweep besides the principal axes")
       ->check(CLI::Range(0, 360))
+      ->capture_default_str();
+  app.add_option("--icp-coarse-iterations", p.icp.coarseIterations,
+                 "Template ICP iterations from every initial yaw before only the best go on")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--icp-refine-yaws", p.icp.refineYaws, "Initial yaws that go on after the coarse iterations")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--icp-coarse-samples", p.icp.coarseSamples, "Test points drawn per coarse iteration")
+      ->check(CLI::Range(3, 100000))
+      ->capture_default_str();
+  app.add_option("--match-voxel", p.object.matchVoxel,
+                 "m: nearest neighbours are searched among one point per voxel of this (0: every point)")
+      ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   app.add_option("--min-overlap", p.icp.minOverlap,
                  "Fraction of the larger cloud's points in the overlap for a template to be accepted")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  app.add_option("--error-voxel", p.object.errorVoxel, "m: eq. 1 sums over one random point per voxel of this")
+  app.add_option("--error-voxel", p.object.errorVoxel,
+                 "m: eq. 1 sums over one random point per voxel of this")
       ->check(CLI::Range(0.01, 10.0))
       ->capture_default_str();
-  app.add_option("--height-tolerance", p.heightTolerance,
-                 "m: templates whose height differs more than this (or height-ratio of the taller) are not tried")
+  app.add_option(
+         "--height-tolerance", p.heightTolerance,
+         "m: templates whose height differs more than this (or height-ratio of the taller) are not tried")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   app.add_option("--height-ratio", p.heightRatio, "... or than this fraction of the taller one's height")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  app.add_option("--spin-voxel", p.spin.voxel, "m: spin images at the centroids of voxels of this; their bin size")
+  app.add_option(
+         "--candidates-per-class", p.candidatesPerClass,
+         "Template ICP tries, of each class, this many templates nearest in shape and height (0: all)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  app.add_option("--spin-voxel", p.spin.voxel,
+                 "m: spin images at the centroids of voxels of this; their bin size")
       ->check(CLI::Range(0.01, 10.0))
       ->capture_default_str();
   app.add_option("--spin-width", p.spin.imageWidth, "Spin image width in bins ((w+1) x (2w+1) bins)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
-  app.add_option("--spin-support-angle", p.spin.supportAngleDeg, "deg: spin images count points whose normal is within this")
+  app.add_option("--spin-support-angle", p.spin.supportAngleDeg,
+                 "deg: spin images count points whose normal is within this")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   app.add_option("--seed", p.icp.seed, "Seed of the random choices (error points, ICP samples)")

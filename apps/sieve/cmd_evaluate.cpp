@@ -3,16 +3,16 @@
 #include <cstdio>
 #include <thread>
 
+#include "classify/classification_report.h"
+#include "classify/segment_classification.h"
 #include "cli.h"
+#include "core/partial_folder.h"
 #include "core/timing.h"
 #include "eval/evaluate.h"
 #include "ground/elevation_maps.h"
 #include "io/cloud_io.h"
 #include "mapping/map_folder.h"
 #include "mapping/map_quality.h"
-#include "classify/classification_report.h"
-#include "classify/segment_classification.h"
-#include "core/partial_folder.h"
 
 namespace sieve::cli {
 
@@ -67,20 +67,23 @@ CommandSpec evaluateCommand() {
             ->check(CLI::Range(0.001, 100.0))
             ->capture_default_str();
         sharpness->add_flag("--json", o->json, "JSON instead of text");
-        CLI::App* classify = app.add_subcommand(
-            "classify", "Leave-one-out classification of a labelled segment set ([B] §4: template ICP, spin images, PCA)");
+        CLI::App* classify = app.add_subcommand("classify",
+                                                "Leave-one-out classification of a labelled segment set ([B] "
+                                                "§4: template ICP, spin images, PCA)");
         classify
-            ->add_option("--segments", o->segments,
-                         "Labelled segment set (labels.csv + one file per segment), or a map folder mapped with "
-                         "--truth (its segments/ with truth.csv)")
+            ->add_option(
+                "--segments", o->segments,
+                "Labelled segment set (labels.csv + one file per segment), or a map folder mapped with "
+                "--truth (its segments/ with truth.csv)")
             ->required();
         classify->add_option("--labels", o->labels,
                              "The set's table of classes (default: labels.csv; a map folder's truth.csv)");
         classify->add_option("--method", o->method, "icp, spin, pca or all")
             ->check(CLI::IsMember({"icp", "spin", "pca", "all"}))
             ->capture_default_str();
-        classify->add_option("--min-class-segments", o->minClassSegments,
-                             "Only the classes with at least this many segments are scored ([B]: 3)")
+        classify
+            ->add_option("--min-class-segments", o->minClassSegments,
+                         "Only the classes with at least this many segments are scored ([B]: 3)")
             ->check(CLI::Range(2, 100000))
             ->capture_default_str();
         classify->add_option("--knn", o->ks, "K of the KNN methods ([B] Table 3), capped at the set's size")
@@ -116,8 +119,8 @@ CommandSpec evaluateCommand() {
             if (!o->report.empty()) checkClassifyOutputTarget(o->report, {o->segments});
             o->classify.threads =
                 o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
-            const auto report =
-                evaluateClassification(o->segments, o->labels, o->method, o->classify, o->minClassSegments, o->ks);
+            const auto report = evaluateClassification(o->segments, o->labels, o->method, o->classify,
+                                                       o->minClassSegments, o->ks);
             if (!o->report.empty()) {
               PartialFolder folder(o->report);
               writeReportFiles(reportOf(report), folder.path());

@@ -5,6 +5,7 @@
 #include <optional>
 #include <thread>
 
+#include "classify/batch_classification.h"
 #include "cli.h"
 #include "core/errors.h"
 #include "core/log.h"
@@ -25,6 +26,9 @@ struct MapOptions {
   io::ReadOptions read;
   MapParams params;
   int threads = 0;  // 0: every core
+  bool noClassify = false;
+  std::string templates, classifyMethod = "icp";
+  ClassifyParams classify;
 };
 
 void addRegistrationOptions(CLI::App& app, MapOptions& o) {
@@ -204,6 +208,14 @@ CommandSpec mapCommand() {
         addRegistrationOptions(app, *o);
         app.option_defaults()->group("The merged map's ground and segments");
         addMapOptions(app, *o);
+        app.option_defaults()->group("Classification of the map's segments (as sieve classify)");
+        app.add_flag("--no-classify", o->noClassify, "Leave the segments unclassified");
+        app.add_option("--classify-method", o->classifyMethod, "icp (template ICP), spin or pca")
+            ->check(CLI::IsMember({"icp", "spin", "pca"}))
+            ->capture_default_str();
+        app.add_option("--templates", o->templates,
+                       "Template library (default: the shipped templates/default)");
+        addClassifyOptions(app, o->classify);
         return [o, command](Context& context) {
           checkMapFolderTarget(o->output);
           if (!o->initialPoses.empty() && !o->fixedPoses.empty())
@@ -245,9 +257,16 @@ CommandSpec mapCommand() {
           MapResult result = buildMap(source, o->params, sensor, prior, truth,
                                       [&](std::size_t done) { progress.update(done); });
           progress.finish();
+          std::string classes;
           {
             ScopedStage stage(context.timing, "write");
-            writeMapFolder(o->output, result, o->params, info);
+            writeMapFolder(o->output, result, o->params, info, [&](const std::string& folder) {
+              if (o->noClassify) return;
+              ScopedStage classifyStage(context.timing, "classify");
+              o->classify.threads = o->params.threads;
+              classes = classifyMapFolder(folder, o->templates, classifyMethodFromName(o->classifyMethod),
+                                          o->classify);
+            });
           }
           for (const auto& [name, seconds] : result.stageSeconds)
             if (name != "total") context.timing.addStage(name, seconds);
@@ -256,7 +275,8 @@ CommandSpec mapCommand() {
           for (const auto& f : result.frames) bad += f.registration.status != FrameStatus::Ok;
           logInfo(o->output + ": " + std::to_string(result.frames.size()) + " scans (" + std::to_string(bad) +
                   " not registered as asked), " + std::to_string(result.map.size()) + " map points, " +
-                  std::to_string(result.mapSegments.stats.segments) + " segments");
+                  std::to_string(result.mapSegments.stats.segments) + " segments" +
+                  (classes.empty() ? std::string() : " (" + classes + ")"));
           return 0;
         };
       }};

@@ -76,7 +76,8 @@ ClassifiedInput readInput(const std::string& input, const ClassifyParams& params
   if (in.mapFolder) truth = truthByFile(in.dir);
   for (auto& s : set) {
     const std::string label = in.mapFolder ? (truth.count(s.file) ? truth[s.file] : std::string()) : s.label;
-    in.objects.push_back(makeClassObject(s.file, label, s.cloud, s.hasGroundZ ? s.groundZ : NAN, params, withSpin));
+    in.objects.push_back(
+        makeClassObject(s.file, label, s.cloud, s.hasGroundZ ? s.groundZ : NAN, params, withSpin));
     in.segments.push_back(s.id);
   }
   return in;
@@ -95,8 +96,10 @@ std::string replaceColumn(const std::string& text, std::size_t keyColumn, std::s
     if (row++ > 0 && !line.empty()) {
       std::vector<std::string> fields(1);
       for (char c : line) {
-        if (c == ',') fields.emplace_back();
-        else fields.back().push_back(c);
+        if (c == ',')
+          fields.emplace_back();
+        else
+          fields.back().push_back(c);
       }
       if (fields.size() <= std::max(keyColumn, column))
         throw InputError(path, "row " + std::to_string(row) + " has too few columns");
@@ -140,11 +143,12 @@ std::string resultsCsv(const ClassifyBatch& batch, const ClassifiedInput& in) {
   for (std::size_t k = 0; k < in.objects.size(); ++k) {
     const Prediction& p = in.predictions[k];
     const bool matched = p.reference >= 0;
-    csv += in.objects[k].name + "," + std::to_string(in.segments[k]) + "," + p.predicted + "," +
-           (matched ? formatFixed(p.score, 4) : std::string()) + "," +
-           (matched ? batch.templates[std::size_t(p.reference)].name : std::string()) + "," +
-           (matched && batch.method == ClassifyMethod::TemplateIcp ? formatFixed(p.overlap, 3) : std::string()) +
-           "," + classifyMethodName(batch.method) + "\n";
+    csv +=
+        in.objects[k].name + "," + std::to_string(in.segments[k]) + "," + p.predicted + "," +
+        (matched ? formatFixed(p.score, 4) : std::string()) + "," +
+        (matched ? batch.templates[std::size_t(p.reference)].name : std::string()) + "," +
+        (matched && batch.method == ClassifyMethod::TemplateIcp ? formatFixed(p.overlap, 3) : std::string()) +
+        "," + classifyMethodName(batch.method) + "\n";
   }
   return csv;
 }
@@ -191,8 +195,8 @@ void writeMapClasses(const std::string& mapDir, const std::vector<std::uint32_t>
   labelsFile.commit();
 }
 
-std::string classifyMapFolder(const std::string& mapDir, const std::string& templatesDir, ClassifyMethod method,
-                              const ClassifyParams& params) {
+std::string classifyMapFolder(const std::string& mapDir, const std::string& templatesDir,
+                              ClassifyMethod method, const ClassifyParams& params) {
   const ClassifyBatch batch = classifyBatch({mapDir}, templatesDir, method, params);
   const ClassifiedInput& in = batch.inputs.front();
   std::vector<std::string> classes;

@@ -1,5 +1,5 @@
-// `sieve classify` as a library call (docs/classification.md): segment sets and map folders classified against
-// one template library, results.csv per input, and a map folder's classes written back in place.
+// `sieve classify` as a library call (docs/classification.md): segment sets and map folders classified
+// against one template library, results.csv per input, and a map folder's classes written back in place.
 #pragma once
 
 #include <string>
@@ -38,14 +38,14 @@ ClassifyBatch classifyBatch(const std::vector<std::string>& inputs, const std::s
 std::string resultsCsv(const ClassifyBatch& batch, const ClassifiedInput& input);
 
 // Writes a map folder's classes: map.ply's classification of each classified segment's object points (the
-// class code, design.md §1; unknown stays 1), segments.csv's class column and segments/labels.csv's, each file
-// replaced by an atomic rename.
+// class code, design.md §1; unknown stays 1), segments.csv's class column and segments/labels.csv's, each
+// file replaced by an atomic rename.
 void writeMapClasses(const std::string& mapDir, const std::vector<std::uint32_t>& segments,
                      const std::vector<std::string>& classes);
 
 // `sieve map`'s step: the map folder's segments classified against the default library (or templatesDir) and
 // written back. Returns the counts per class as "N car, M pole, ...".
-std::string classifyMapFolder(const std::string& mapDir, const std::string& templatesDir, ClassifyMethod method,
-                              const ClassifyParams& params);
+std::string classifyMapFolder(const std::string& mapDir, const std::string& templatesDir,
+                              ClassifyMethod method, const ClassifyParams& params);
 
 }  // namespace sieve

@@ -18,17 +18,28 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string quoted(const std::string& s) { return "\"" + jsonEscape(s) + "\""; }
+std::string quoted(const std::string& s) {
+  return "\"" + jsonEscape(s) + "\"";
+}
 
 std::string htmlEscape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -85,15 +96,17 @@ std::string confusionJson(const Evaluation& e) {
   json += "], \"confusion\": [";
   for (std::size_t i = 0; i < e.confusion.size(); ++i) {
     json += i ? ", [" : "[";
-    for (std::size_t j = 0; j < e.confusion[i].size(); ++j) json += (j ? ", " : "") + std::to_string(e.confusion[i][j]);
+    for (std::size_t j = 0; j < e.confusion[i].size(); ++j)
+      json += (j ? ", " : "") + std::to_string(e.confusion[i][j]);
     json += "]";
   }
   json += "], \"per_class\": [";
   for (std::size_t k = 0; k < e.classes.size(); ++k) {
     const auto& c = e.classes[k];
-    json += std::string(k ? ", " : "") + "{\"class\": " + quoted(c.label) + ", \"precision\": " +
-            formatFixed(c.precision(), 4) + ", \"recall\": " + formatFixed(c.recall(), 4) +
-            ", \"segments\": " + std::to_string(c.truth) + "}";
+    json += std::string(k ? ", " : "") + "{\"class\": " + quoted(c.label) +
+            ", \"precision\": " + formatFixed(c.precision(), 4) +
+            ", \"recall\": " + formatFixed(c.recall(), 4) + ", \"segments\": " + std::to_string(c.truth) +
+            "}";
   }
   return json + "]";
 }
@@ -129,20 +142,22 @@ window.addEventListener('load', function () {
 )";
 
 std::string confusionHtml(const Evaluation& e) {
-  std::string h = "<div><h4>" + htmlEscape(methodTitle(e)) + ": accuracy " + formatFixed(100 * e.accuracy, 1) +
-                  " %</h4><table><tr><th class=l>true \\ predicted</th>";
+  std::string h = "<div><h4>" + htmlEscape(methodTitle(e)) + ": accuracy " +
+                  formatFixed(100 * e.accuracy, 1) + " %</h4><table><tr><th class=l>true \\ predicted</th>";
   for (const auto& l : e.labels) h += "<th>" + htmlEscape(l) + "</th>";
   h += "<th>recall</th></tr>";
   for (std::size_t i = 0; i + 1 < e.labels.size(); ++i) {
     h += "<tr><th class=l>" + htmlEscape(e.labels[i]) + "</th>";
     for (std::size_t j = 0; j < e.labels.size(); ++j) {
       const std::size_t n = e.confusion[i][j];
-      h += std::string("<td") + (n ? (i == j ? " class=diag" : " class=off") : "") + ">" + std::to_string(n) + "</td>";
+      h += std::string("<td") + (n ? (i == j ? " class=diag" : " class=off") : "") + ">" + std::to_string(n) +
+           "</td>";
     }
     h += "<td>" + formatFixed(e.classes[i].recall(), 3) + "</td></tr>";
   }
   h += "<tr><th class=l>precision</th>";
-  for (std::size_t j = 0; j + 1 < e.labels.size(); ++j) h += "<td>" + formatFixed(e.classes[j].precision(), 3) + "</td>";
+  for (std::size_t j = 0; j + 1 < e.labels.size(); ++j)
+    h += "<td>" + formatFixed(e.classes[j].precision(), 3) + "</td>";
   return h + "<td></td><td></td></tr></table></div>";
 }
 
@@ -201,12 +216,13 @@ std::string reportJson(const ClassificationReport& r) {
   std::size_t segments = 0;
   for (std::size_t k = 0; k < r.sections.size(); ++k) {
     const ReportSection& s = r.sections[k];
-    json += std::string(k ? "," : "") + "\n    {\"name\": " + quoted(s.name) + ", \"input\": " + quoted(s.input) +
-            ", \"segments\": " + std::to_string(s.objects->size()) + ", \"methods\": [";
+    json += std::string(k ? "," : "") + "\n    {\"name\": " + quoted(s.name) +
+            ", \"input\": " + quoted(s.input) + ", \"segments\": " + std::to_string(s.objects->size()) +
+            ", \"methods\": [";
     for (std::size_t m = 0; m < s.methods.size(); ++m) {
       const Evaluation& e = s.methods[m].evaluation;
-      json += std::string(m ? ", " : "") + "\n      {\"method\": " + quoted(e.method) + ", \"k\": " +
-              std::to_string(e.k) + ", \"counts\": {";
+      json += std::string(m ? ", " : "") + "\n      {\"method\": " + quoted(e.method) +
+              ", \"k\": " + std::to_string(e.k) + ", \"counts\": {";
       const auto counts = countsOf(e.predictions);
       bool first = true;
       for (const auto& c : reportClasses())
@@ -216,17 +232,20 @@ std::string reportJson(const ClassificationReport& r) {
           if (m == 0) totals[c] += counts.at(c);
         }
       json += "}";
-      if (s.methods[m].scored) json += ", \"accuracy\": " + formatFixed(e.accuracy, 4) + ", " + confusionJson(e);
+      if (s.methods[m].scored)
+        json += ", \"accuracy\": " + formatFixed(e.accuracy, 4) + ", " + confusionJson(e);
       json += ", \"per_segment\": [";
       for (std::size_t i = 0; i < e.predictions.size(); ++i) {
         const Prediction& p = e.predictions[i];
         const ClassObject& o = (*s.objects)[i];
-        json += std::string(i ? "," : "") + "\n        {\"file\": " + quoted(o.name) + ", \"segment\": " +
-                std::to_string(s.segments[i]) + ", \"points\": " + std::to_string(o.cloud.points.size()) +
-                ", \"truth\": " + quoted(o.label) + ", \"predicted\": " + quoted(p.predicted) +
-                ", \"template\": " + quoted(referenceName(s, p)) + ", \"score\": " + formatFixed(p.score, 4);
+        json += std::string(i ? "," : "") + "\n        {\"file\": " + quoted(o.name) +
+                ", \"segment\": " + std::to_string(s.segments[i]) +
+                ", \"points\": " + std::to_string(o.cloud.points.size()) + ", \"truth\": " + quoted(o.label) +
+                ", \"predicted\": " + quoted(p.predicted) + ", \"template\": " + quoted(referenceName(s, p)) +
+                ", \"score\": " + formatFixed(p.score, 4);
         if (e.method == "icp")
-          json += ", \"error_sum\": " + formatFixed(p.errorSum, 3) + ", \"overlap\": " + formatFixed(p.overlap, 3);
+          json += ", \"error_sum\": " + formatFixed(p.errorSum, 3) +
+                  ", \"overlap\": " + formatFixed(p.overlap, 3);
         json += "}";
       }
       json += "]}";
@@ -254,8 +273,8 @@ std::string reportCsv(const ClassificationReport& r) {
         const Prediction& p = e.predictions[i];
         const ClassObject& o = (*s.objects)[i];
         csv += csvField(s.name) + "," + csvField(o.name) + "," + std::to_string(s.segments[i]) + "," +
-               std::to_string(o.cloud.points.size()) + "," + o.label + "," + e.method + "," + std::to_string(e.k) +
-               "," + p.predicted + "," + csvField(referenceName(s, p)) + "," +
+               std::to_string(o.cloud.points.size()) + "," + o.label + "," + e.method + "," +
+               std::to_string(e.k) + "," + p.predicted + "," + csvField(referenceName(s, p)) + "," +
                (p.reference >= 0 ? formatFixed(p.score, 4) : std::string()) + "," +
                (p.reference >= 0 && e.method == "icp" ? formatFixed(p.overlap, 3) : std::string()) + "\n";
       }
@@ -264,14 +283,19 @@ std::string reportCsv(const ClassificationReport& r) {
 }
 
 std::string reportHtml(const ClassificationReport& r) {
-  std::string h = "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8><title>Sieve classification report</title>"
-                  "<style>" + std::string(kStyle) + "</style></head><body>\n";
+  std::string h =
+      "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8><title>Sieve classification report</title>"
+      "<style>" +
+      std::string(kStyle) + "</style></head><body>\n";
   h += "<h1>Sieve classification report</h1>\n<p>" +
        std::string(r.kind == "classify" ? "Classified against the templates in " : "Leave-one-out over ") +
-       "<code>" + htmlEscape(r.templates) + "</code>. <span id=image-check>pictures not checked</span>.</p>\n";
+       "<code>" + htmlEscape(r.templates) +
+       "</code>. <span id=image-check>pictures not checked</span>.</p>\n";
   h += "<p class=legend>Pictures: top view (x y) and side view (x z, ground grey) of each segment "
-       "<span style='background:#e64628'></span>test over <span style='background:#3c6edc'></span>its template, "
-       "in the template's frame after template ICP (for the KNN methods: the nearest reference, unaligned).</p>\n";
+       "<span style='background:#e64628'></span>test over <span style='background:#3c6edc'></span>its "
+       "template, "
+       "in the template's frame after template ICP (for the KNN methods: the nearest reference, "
+       "unaligned).</p>\n";
   // The batch at a glance: per input the classes found.
   h += "<h2>Summary</h2><table><tr><th class=l>input</th><th>segments</th>";
   for (const auto& c : reportClasses()) h += "<th>" + c + "</th>";
@@ -280,7 +304,8 @@ std::string reportHtml(const ClassificationReport& r) {
     const Evaluation& e = s.methods.front().evaluation;
     const auto counts = countsOf(e.predictions);
     h += "<tr><td class=l>" + htmlEscape(s.name) + "</td><td>" + std::to_string(s.objects->size()) + "</td>";
-    for (const auto& c : reportClasses()) h += "<td>" + std::to_string(counts.count(c) ? counts.at(c) : 0) + "</td>";
+    for (const auto& c : reportClasses())
+      h += "<td>" + std::to_string(counts.count(c) ? counts.at(c) : 0) + "</td>";
     h += "<td>" + (s.methods.front().scored ? formatFixed(100 * e.accuracy, 1) + " %" : std::string("-")) +
          "</td></tr>";
   }
@@ -289,8 +314,8 @@ std::string reportHtml(const ClassificationReport& r) {
     h += "<tr><td class=l>" + htmlEscape(stage) + "</td><td>" + formatFixed(seconds, 3) + "</td></tr>";
   h += "</table>\n";
   for (const auto& s : r.sections) {
-    h += "<h2>" + htmlEscape(s.name) + "</h2><p><code>" + htmlEscape(s.input) + "</code>: " +
-         std::to_string(s.objects->size()) + " segments.</p>\n";
+    h += "<h2>" + htmlEscape(s.name) + "</h2><p><code>" + htmlEscape(s.input) +
+         "</code>: " + std::to_string(s.objects->size()) + " segments.</p>\n";
     bool scored = false;
     for (const auto& m : s.methods) scored = scored || m.scored;
     if (scored) {
@@ -300,27 +325,30 @@ std::string reportHtml(const ClassificationReport& r) {
       h += "</div>\n";
     }
     const ReportMethod& pictured = s.methods.front();
-    h += "<h3>Segments (" + htmlEscape(methodTitle(pictured.evaluation)) + ")</h3><table><tr><th class=l>segment</th>"
+    h += "<h3>Segments (" + htmlEscape(methodTitle(pictured.evaluation)) +
+         ")</h3><table><tr><th class=l>segment</th>"
          "<th>points</th><th class=l>true</th><th class=l>predicted</th>";
     for (std::size_t m = 1; m < s.methods.size(); ++m)
       h += "<th class=l>" + htmlEscape(methodTitle(s.methods[m].evaluation)) + "</th>";
-    h += "<th class=l>template</th><th>error (m)</th><th>overlap</th><th class=l>alignment: top, side</th></tr>\n";
+    h += "<th class=l>template</th><th>error (m)</th><th>overlap</th><th class=l>alignment: top, "
+         "side</th></tr>\n";
     for (std::size_t i = 0; i < s.objects->size(); ++i) {
       const ClassObject& o = (*s.objects)[i];
       const Prediction& p = pictured.evaluation.predictions[i];
       const bool wrong = !o.label.empty() && o.label != p.predicted;
-      h += std::string(wrong ? "<tr class=wrong>" : "<tr>") + "<td class=l>" + htmlEscape(o.name) + "</td><td>" +
-           std::to_string(o.cloud.points.size()) + "</td><td class=l>" + htmlEscape(o.label) + "</td><td class=l>" +
-           htmlEscape(p.predicted) + "</td>";
+      h += std::string(wrong ? "<tr class=wrong>" : "<tr>") + "<td class=l>" + htmlEscape(o.name) +
+           "</td><td>" + std::to_string(o.cloud.points.size()) + "</td><td class=l>" + htmlEscape(o.label) +
+           "</td><td class=l>" + htmlEscape(p.predicted) + "</td>";
       for (std::size_t m = 1; m < s.methods.size(); ++m)
         h += "<td class=l>" + htmlEscape(s.methods[m].evaluation.predictions[i].predicted) + "</td>";
       const bool matched = p.reference >= 0;
       h += "<td class=l>" + htmlEscape(referenceName(s, p)) + "</td><td>" +
            (matched ? formatFixed(p.score, 3) : std::string()) + "</td><td>" +
-           (matched && pictured.evaluation.method == "icp" ? formatFixed(p.overlap, 2) : std::string()) + "</td>";
+           (matched && pictured.evaluation.method == "icp" ? formatFixed(p.overlap, 2) : std::string()) +
+           "</td>";
       h += "<td class=l><img alt='" + htmlEscape(o.name) + "' width=" + std::to_string(2 * r.pictureSize) +
-           " height=" + std::to_string(r.pictureSize) + " src='" + pngDataUri(pictureOf(s, i, pictured, r.pictureSize)) +
-           "'></td></tr>\n";
+           " height=" + std::to_string(r.pictureSize) + " src='" +
+           pngDataUri(pictureOf(s, i, pictured, r.pictureSize)) + "'></td></tr>\n";
     }
     h += "</table>\n";
   }
@@ -352,9 +380,11 @@ void checkClassifyOutputTarget(const std::string& dir, const std::vector<std::st
     if (fs::exists(in, ec) && fs::exists(dir, ec) && fs::equivalent(in, dir, ec))
       throw UsageError(dir + ": is an input; give another output folder");
   if (!fs::exists(dir, ec)) return;
-  if (!fs::is_directory(dir, ec)) throw UsageError(dir + ": exists and is not a folder; give a new output folder");
+  if (!fs::is_directory(dir, ec))
+    throw UsageError(dir + ": exists and is not a folder; give a new output folder");
   if (!fs::exists(fs::path(dir) / "report.json", ec) && !fs::is_empty(dir, ec))
-    throw UsageError(dir + ": exists and is not a classify output (no report.json); give a new or an empty folder");
+    throw UsageError(dir +
+                     ": exists and is not a classify output (no report.json); give a new or an empty folder");
 }
 
 void writeClassifyOutput(const ClassifyBatch& batch, const std::string& dir) {

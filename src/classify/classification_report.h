@@ -1,8 +1,8 @@
 // The classification report (docs/classification.md): report.json, report.csv and a self-contained
-// report.html (pictures embedded as PNG data URIs) for a `sieve classify` batch or a leave-one-out evaluation:
-// per input the classes found, for labelled inputs each method's confusion matrix side by side with precision
-// and recall, and per segment its best alignment pictured from above and from the side ([B] Fig. 4).
-// report.json and report.csv are deterministic; timings go to timings.json and to the page.
+// report.html (pictures embedded as PNG data URIs) for a `sieve classify` batch or a leave-one-out
+// evaluation: per input the classes found, for labelled inputs each method's confusion matrix side by side
+// with precision and recall, and per segment its best alignment pictured from above and from the side ([B]
+// Fig. 4). report.json and report.csv are deterministic; timings go to timings.json and to the page.
 #pragma once
 
 #include <string>
@@ -20,10 +20,10 @@ struct ReportMethod {
 
 struct ReportSection {
   std::string name, input;
-  const std::vector<ClassObject>* objects = nullptr;  // the tests
-  std::vector<std::uint32_t> segments;                // their segment ids
+  const std::vector<ClassObject>* objects = nullptr;     // the tests
+  std::vector<std::uint32_t> segments;                   // their segment ids
   const std::vector<ClassObject>* references = nullptr;  // what they were matched to (templates, or the set)
-  std::vector<ReportMethod> methods;  // the first with alignments (icp) is pictured
+  std::vector<ReportMethod> methods;                     // the first with alignments (icp) is pictured
   double seconds = 0;
 };
 
@@ -32,7 +32,7 @@ struct ClassificationReport {
   std::string templates;  // the library's folder (classify), or the set's (leave-one-out)
   std::vector<ReportSection> sections;
   std::vector<std::pair<std::string, double>> timings;  // stage -> s
-  int pictureSize = 120;  // px: each of the two views of a segment
+  int pictureSize = 120;                                // px: each of the two views of a segment
 };
 
 ClassificationReport reportOf(const ClassifyBatch& batch);

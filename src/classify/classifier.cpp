@@ -6,8 +6,6 @@
 #include <cmath>
 #include <map>
 #include <thread>
-#include <cstdio>
-#include <cstdlib>
 
 #include "../core/errors.h"
 #include "../io/segment_set.h"
@@ -53,6 +51,36 @@ bool heightsCompatible(const ObjectCloud& a, const ObjectCloud& b, const Classif
   return std::abs(a.height - b.height) <= tolerance;
 }
 
+double pcaDistance(const ObjectCloud& a, const ObjectCloud& b) {
+  // The covariance's eigenvalues as spreads (m), so a distance weighs size in metres on every axis.
+  return (a.eigenvalues.cwiseSqrt() - b.eigenvalues.cwiseSqrt()).norm();
+}
+
+// The references template ICP tries for a test: those of a compatible height and, of each class, the
+// candidates-per-class nearest in shape (the spreads along the covariance's axes and the height), so that a
+// large library costs a bounded number of alignments per segment. `skip`: the test itself (leave-one-out).
+std::vector<std::uint32_t> candidateReferences(const ClassObject& test, const std::vector<ClassObject>& refs,
+                                               const ClassifyParams& params, int skip) {
+  std::map<std::string, std::vector<std::pair<double, std::uint32_t>>> byClass;
+  for (std::size_t j = 0; j < refs.size(); ++j) {
+    if (int(j) == skip || refs[j].label.empty() || !heightsCompatible(test.cloud, refs[j].cloud, params))
+      continue;
+    const double d =
+        std::hypot(pcaDistance(test.cloud, refs[j].cloud), test.cloud.height - refs[j].cloud.height);
+    byClass[refs[j].label].emplace_back(d, std::uint32_t(j));
+  }
+  std::vector<std::uint32_t> out;
+  for (auto& [label, ranked] : byClass) {
+    std::sort(ranked.begin(), ranked.end());
+    const std::size_t n = params.candidatesPerClass > 0
+                              ? std::min<std::size_t>(ranked.size(), std::size_t(params.candidatesPerClass))
+                              : ranked.size();
+    for (std::size_t k = 0; k < n; ++k) out.push_back(ranked[k].second);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 Prediction fromMatch(const TemplateMatch& m, int reference, const std::string& label) {
   Prediction p;
   p.predicted = label;
@@ -76,7 +104,8 @@ TemplateMatch swapped(const TemplateMatch& m) {
 }
 
 // The class most of the k nearest references hold (ties: the class of the nearest among them).
-Prediction vote(const std::vector<std::pair<double, int>>& ranked, const std::vector<ClassObject>& refs, int k) {
+Prediction vote(const std::vector<std::pair<double, int>>& ranked, const std::vector<ClassObject>& refs,
+                int k) {
   Prediction p;
   if (ranked.empty()) return p;
   const std::size_t n = std::min<std::size_t>(std::size_t(std::max(1, k)), ranked.size());
@@ -98,15 +127,11 @@ Prediction vote(const std::vector<std::pair<double, int>>& ranked, const std::ve
   return p;
 }
 
-double pcaDistance(const ObjectCloud& a, const ObjectCloud& b) {
-  // The covariance's eigenvalues as spreads (m), so a distance weighs size in metres on every axis.
-  return (a.eigenvalues.cwiseSqrt() - b.eigenvalues.cwiseSqrt()).norm();
-}
-
 // references[j] -> distance from test i, for the KNN methods.
-std::vector<std::pair<double, int>> rankReferences(const ClassObject& test, const std::vector<ClassObject>& refs,
-                                                   const std::vector<SpinImageIndex>* indices, ClassifyMethod method,
-                                                   int skip) {
+std::vector<std::pair<double, int>> rankReferences(const ClassObject& test,
+                                                   const std::vector<ClassObject>& refs,
+                                                   const std::vector<SpinImageIndex>* indices,
+                                                   ClassifyMethod method, int skip) {
   std::vector<std::pair<double, int>> ranked;
   for (std::size_t j = 0; j < refs.size(); ++j) {
     if (int(j) == skip || refs[j].label.empty()) continue;
@@ -130,8 +155,9 @@ ClassObject makeClassObject(const std::string& name, const std::string& label, c
   return o;
 }
 
-std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests, const std::vector<ClassObject>& refs,
-                                        ClassifyMethod method, const ClassifyParams& params) {
+std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests,
+                                        const std::vector<ClassObject>& refs, ClassifyMethod method,
+                                        const ClassifyParams& params) {
   std::vector<Prediction> out(tests.size());
   std::vector<SpinImageIndex> indices;
   if (method == ClassifyMethod::SpinImages)
@@ -144,8 +170,7 @@ std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests, c
     // The best accepted template by eq. 1's mean error; unknown when none is accepted.
     Prediction best;
     double bestError = 1e300;
-    for (std::size_t j = 0; j < refs.size(); ++j) {
-      if (refs[j].label.empty() || !heightsCompatible(tests[i].cloud, refs[j].cloud, params)) continue;
+    for (const std::uint32_t j : candidateReferences(tests[i], refs, params, -1)) {
       const TemplateMatch m = matchTemplate(tests[i].cloud, refs[j].cloud, params.icp);
       if (m.accepted && m.errorMean < bestError) {
         bestError = m.errorMean;
@@ -160,7 +185,8 @@ std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests, c
 void scoreEvaluation(const std::vector<ClassObject>& set, Evaluation& e) {
   std::vector<std::string> labels;
   for (const auto& c : io::segmentSetClasses())
-    if (std::any_of(set.begin(), set.end(), [&](const ClassObject& o) { return o.label == c; })) labels.push_back(c);
+    if (std::any_of(set.begin(), set.end(), [&](const ClassObject& o) { return o.label == c; }))
+      labels.push_back(c);
   labels.push_back("unknown");
   const auto indexOf = [&](const std::string& l) {
     const auto it = std::find(labels.begin(), labels.end(), l);
@@ -180,13 +206,15 @@ void scoreEvaluation(const std::vector<ClassObject>& set, Evaluation& e) {
   for (std::size_t c = 0; c + 1 < labels.size(); ++c) {
     ClassScores s;
     s.label = labels[c];
-    for (std::size_t k = 0; k < labels.size(); ++k) s.truth += e.confusion[c][k], s.predicted += e.confusion[k][c];
+    for (std::size_t k = 0; k < labels.size(); ++k)
+      s.truth += e.confusion[c][k], s.predicted += e.confusion[k][c];
     s.correct = e.confusion[c][c];
     e.classes.push_back(s);
   }
 }
 
-Evaluation leaveOneOut(const std::vector<ClassObject>& set, ClassifyMethod method, const ClassifyParams& params) {
+Evaluation leaveOneOut(const std::vector<ClassObject>& set, ClassifyMethod method,
+                       const ClassifyParams& params) {
   const auto start = std::chrono::steady_clock::now();
   Evaluation e;
   e.method = classifyMethodName(method);
@@ -196,26 +224,28 @@ Evaluation leaveOneOut(const std::vector<ClassObject>& set, ClassifyMethod metho
   if (method == ClassifyMethod::TemplateIcp) {
     // The cache of pairwise matches: each unordered pair once (eq. 1 and the overlap test are symmetric; the
     // motion of the other order is the inverse), the pairs in parallel.
+    // Each test's candidates as classifyObjects would choose them among the others; a pair is matched once
+    // when either side is a candidate of the other.
+    std::vector<std::vector<std::uint32_t>> candidates(n);
     std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j)
-        if (heightsCompatible(set[i].cloud, set[j].cloud, params)) pairs.emplace_back(std::uint32_t(i), std::uint32_t(j));
+    for (std::size_t i = 0; i < n; ++i) {
+      candidates[i] = candidateReferences(set[i], set, params, int(i));
+      for (const std::uint32_t j : candidates[i])
+        pairs.emplace_back(std::min(std::uint32_t(i), j), std::max(std::uint32_t(i), j));
+    }
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     std::vector<TemplateMatch> matches(pairs.size());
-    parallelFor(pairs.size(), params.threads,
-                [&](std::size_t k) { matches[k] = matchTemplate(set[pairs[k].first].cloud, set[pairs[k].second].cloud, params.icp); });
+    parallelFor(pairs.size(), params.threads, [&](std::size_t k) {
+      matches[k] = matchTemplate(set[pairs[k].first].cloud, set[pairs[k].second].cloud, params.icp);
+    });
     std::vector<double> bestError(n, 1e300);
     auto offer = [&](std::size_t test, std::size_t ref, const TemplateMatch& m) {
       if (set[ref].label.empty() || !m.accepted || m.errorMean >= bestError[test]) return;
+      if (!std::binary_search(candidates[test].begin(), candidates[test].end(), std::uint32_t(ref))) return;
       bestError[test] = m.errorMean;
       e.predictions[test] = fromMatch(m, int(ref), set[ref].label);
     };
-    if (std::getenv("SIEVE_DEBUG_PAIRS"))
-      for (std::size_t k = 0; k < pairs.size(); ++k)
-        std::fprintf(stderr, "PAIR %s %s %s %s %.4f %.4f %.4f %zu %zu\n", set[pairs[k].first].name.c_str(),
-                     set[pairs[k].second].name.c_str(), set[pairs[k].first].label.c_str(),
-                     set[pairs[k].second].label.c_str(), matches[k].errorMean, matches[k].errorSum,
-                     matches[k].overlap, set[pairs[k].first].cloud.errorSample.size(),
-                     set[pairs[k].second].cloud.errorSample.size());
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       offer(pairs[k].first, pairs[k].second, matches[k]);
       offer(pairs[k].second, pairs[k].first, swapped(matches[k]));
@@ -236,8 +266,10 @@ std::vector<Evaluation> leaveOneOutKnn(const std::vector<ClassObject>& set, Clas
   if (method == ClassifyMethod::SpinImages)
     for (const auto& o : set) indices.emplace_back(o.spin);
   std::vector<std::vector<std::pair<double, int>>> ranked(n);
-  parallelFor(n, params.threads, [&](std::size_t i) { ranked[i] = rankReferences(set[i], set, &indices, method, int(i)); });
-  const double rankingSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  parallelFor(n, params.threads,
+              [&](std::size_t i) { ranked[i] = rankReferences(set[i], set, &indices, method, int(i)); });
+  const double rankingSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::vector<Evaluation> out;
   std::vector<int> capped;  // K capped at the references there are, each K once
   for (int k : ks) {

@@ -1,7 +1,7 @@
 // Classification of segments ([B] §3-4, docs/classification.md): each test segment against a template library
-// by ground-constrained template ICP (the best accepted template's class, `unknown` when none is accepted), or
-// by K nearest neighbours over spin images or over the covariance's eigenvalues (PCA); and leave-one-out over a
-// labelled set with a cache of the pairwise matches (each pair once, pairs in parallel).
+// by ground-constrained template ICP (the best accepted template's class, `unknown` when none is accepted),
+// or by K nearest neighbours over spin images or over the covariance's eigenvalues (PCA); and leave-one-out
+// over a labelled set with a cache of the pairwise matches (each pair once, pairs in parallel).
 #pragma once
 
 #include <string>
@@ -27,6 +27,8 @@ struct ClassifyParams {
   // wall's worth of templates; a far, partly seen object keeps its chance)
   double heightTolerance = 1.0;
   double heightRatio = 0.5;
+  // candidates-per-class: template ICP tries, of each class, this many templates nearest in shape (0: all)
+  int candidatesPerClass = 8;
   int threads = 2;
 };
 
@@ -45,16 +47,17 @@ ClassObject makeClassObject(const std::string& name, const std::string& label, c
 struct Prediction {
   std::string predicted = "unknown";
   int reference = -1;  // the template (or nearest neighbour) it was matched to, -1 none
-  double score = 0;    // icp: eq. 1's mean error (m); spin: the mean descriptor distance; pca: feature distance
-  double errorSum = 0;  // icp: eq. 1's sum (m)
-  double overlap = 0;   // icp: the accepted overlap fraction
-  double yaw = 0;       // icp: rad, test -> template
+  double score = 0;  // icp: eq. 1's mean error (m); spin: the mean descriptor distance; pca: feature distance
+  double errorSum = 0;                                    // icp: eq. 1's sum (m)
+  double overlap = 0;                                     // icp: the accepted overlap fraction
+  double yaw = 0;                                         // icp: rad, test -> template
   Eigen::Vector2d translation = Eigen::Vector2d::Zero();  // icp: m, test -> template
 };
 
 // Each test against the references (templates), the given method. Deterministic with any thread count.
-std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests, const std::vector<ClassObject>& references,
-                                        ClassifyMethod method, const ClassifyParams& params);
+std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests,
+                                        const std::vector<ClassObject>& references, ClassifyMethod method,
+                                        const ClassifyParams& params);
 
 struct ClassScores {
   std::string label;
@@ -67,7 +70,7 @@ struct Evaluation {
   std::string method;  // icp, spin (K), pca (K)
   int k = 0;
   std::vector<Prediction> predictions;  // one per object of the set
-  std::vector<std::string> labels;      // the confusion matrix's rows and columns (true classes, then unknown)
+  std::vector<std::string> labels;  // the confusion matrix's rows and columns (true classes, then unknown)
   std::vector<std::vector<std::size_t>> confusion;  // [true][predicted]
   std::vector<ClassScores> classes;
   double accuracy = 0;
@@ -75,7 +78,8 @@ struct Evaluation {
 };
 
 // Leave-one-out over a labelled set: each object classified against all the others.
-Evaluation leaveOneOut(const std::vector<ClassObject>& set, ClassifyMethod method, const ClassifyParams& params);
+Evaluation leaveOneOut(const std::vector<ClassObject>& set, ClassifyMethod method,
+                       const ClassifyParams& params);
 // The KNN methods at several K at once (the distances computed once; K capped at the set's size - 1).
 std::vector<Evaluation> leaveOneOutKnn(const std::vector<ClassObject>& set, ClassifyMethod method,
                                        const ClassifyParams& params, const std::vector<int>& ks);

@@ -55,7 +55,8 @@ std::vector<ClassObject> loadTemplates(const std::string& dir, const ClassifyPar
   auto templates = loadSegmentSet(dir, params, withSpin);
   if (templates.empty()) throw InputError(dir, "holds no templates");
   for (const auto& t : templates)
-    if (t.label.empty()) throw InputError(dir, "template " + t.name + " has no class (a library names every one)");
+    if (t.label.empty())
+      throw InputError(dir, "template " + t.name + " has no class (a library names every one)");
   return templates;
 }
 
@@ -116,16 +117,18 @@ LeaveOneOutReport evaluateClassification(const std::string& segmentsPath, const 
 }
 
 std::string toText(const LeaveOneOutReport& r) {
-  std::string text = "leave-one-out over " + std::to_string(r.objects.size()) + " segments of " + r.segments + " (";
+  std::string text =
+      "leave-one-out over " + std::to_string(r.objects.size()) + " segments of " + r.segments + " (";
   for (std::size_t k = 0; k < r.classes.size(); ++k) text += (k ? ", " : "") + r.classes[k];
   text += "; " + std::to_string(r.leftOut) + " of other classes left out)\n";
   for (const auto& e : r.evaluations) {
-    text += "\n" + methodTitle(e) + ": accuracy " + fixed(100 * e.accuracy, 1) + " % (" + fixed(e.seconds, 3) + " s)\n";
+    text += "\n" + methodTitle(e) + ": accuracy " + fixed(100 * e.accuracy, 1) + " % (" +
+            fixed(e.seconds, 3) + " s)\n";
     text += "  class        precision  recall   segments\n";
     for (const auto& c : e.classes) {
       char line[160];
-      std::snprintf(line, sizeof line, "  %-12s %-10s %-8s %zu\n", c.label.c_str(), fixed(c.precision(), 3).c_str(),
-                    fixed(c.recall(), 3).c_str(), c.truth);
+      std::snprintf(line, sizeof line, "  %-12s %-10s %-8s %zu\n", c.label.c_str(),
+                    fixed(c.precision(), 3).c_str(), fixed(c.recall(), 3).c_str(), c.truth);
       text += line;
     }
     text += "  confusion (rows true, columns predicted):\n  " + std::string(12, ' ');
@@ -152,35 +155,38 @@ std::string toText(const LeaveOneOutReport& r) {
 
 std::string toJson(const LeaveOneOutReport& r) {
   auto quoted = [](const std::string& s) { return "\"" + jsonEscape(s) + "\""; };
-  std::string json = "{\"segments\": " + quoted(r.segments) + ", \"scored\": " + std::to_string(r.objects.size()) +
+  std::string json = "{\"segments\": " + quoted(r.segments) +
+                     ", \"scored\": " + std::to_string(r.objects.size()) +
                      ", \"left_out\": " + std::to_string(r.leftOut) + ", \"classes\": [";
   for (std::size_t k = 0; k < r.classes.size(); ++k) json += (k ? ", " : "") + quoted(r.classes[k]);
   json += "], \"methods\": [";
   for (std::size_t m = 0; m < r.evaluations.size(); ++m) {
     const auto& e = r.evaluations[m];
-    json += std::string(m ? ", " : "") + "{\"method\": " + quoted(e.method) + ", \"k\": " + std::to_string(e.k) +
-            ", \"accuracy\": " + fixed(e.accuracy, 6) + ", \"seconds\": " + fixed(e.seconds, 4) + ", \"labels\": [";
+    json += std::string(m ? ", " : "") + "{\"method\": " + quoted(e.method) +
+            ", \"k\": " + std::to_string(e.k) + ", \"accuracy\": " + fixed(e.accuracy, 6) +
+            ", \"seconds\": " + fixed(e.seconds, 4) + ", \"labels\": [";
     for (std::size_t k = 0; k < e.labels.size(); ++k) json += (k ? ", " : "") + quoted(e.labels[k]);
     json += "], \"confusion\": [";
     for (std::size_t i = 0; i < e.confusion.size(); ++i) {
       json += i ? ", [" : "[";
-      for (std::size_t j = 0; j < e.confusion[i].size(); ++j) json += (j ? ", " : "") + std::to_string(e.confusion[i][j]);
+      for (std::size_t j = 0; j < e.confusion[i].size(); ++j)
+        json += (j ? ", " : "") + std::to_string(e.confusion[i][j]);
       json += "]";
     }
     json += "], \"per_class\": [";
     for (std::size_t k = 0; k < e.classes.size(); ++k) {
       const auto& c = e.classes[k];
-      json += std::string(k ? ", " : "") + "{\"class\": " + quoted(c.label) + ", \"precision\": " +
-              fixed(c.precision(), 6) + ", \"recall\": " + fixed(c.recall(), 6) + ", \"segments\": " +
-              std::to_string(c.truth) + "}";
+      json += std::string(k ? ", " : "") + "{\"class\": " + quoted(c.label) +
+              ", \"precision\": " + fixed(c.precision(), 6) + ", \"recall\": " + fixed(c.recall(), 6) +
+              ", \"segments\": " + std::to_string(c.truth) + "}";
     }
     json += "], \"per_segment\": [";
     for (std::size_t i = 0; i < e.predictions.size(); ++i) {
       const auto& p = e.predictions[i];
-      json += std::string(i ? ", " : "") + "{\"file\": " + quoted(r.objects[i].name) + ", \"true\": " +
-              quoted(r.objects[i].label) + ", \"predicted\": " + quoted(p.predicted) + ", \"reference\": " +
-              quoted(p.reference >= 0 ? r.objects[std::size_t(p.reference)].name : "") + ", \"score\": " +
-              fixed(p.score, 6) + ", \"overlap\": " + fixed(p.overlap, 4) + "}";
+      json += std::string(i ? ", " : "") + "{\"file\": " + quoted(r.objects[i].name) +
+              ", \"true\": " + quoted(r.objects[i].label) + ", \"predicted\": " + quoted(p.predicted) +
+              ", \"reference\": " + quoted(p.reference >= 0 ? r.objects[std::size_t(p.reference)].name : "") +
+              ", \"score\": " + fixed(p.score, 6) + ", \"overlap\": " + fixed(p.overlap, 4) + "}";
     }
     json += "]}";
   }

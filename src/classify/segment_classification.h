@@ -1,5 +1,6 @@
 // Classification as the commands run it: segment sets and map folders read, prepared and classified against
-// a template library, leave-one-out over a labelled set with every method, and their tables (text, JSON, CSV).
+// a template library, leave-one-out over a labelled set with every method, and their tables (text, JSON,
+// CSV).
 #pragma once
 
 #include <string>

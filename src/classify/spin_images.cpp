@@ -62,9 +62,10 @@ SpinImageSet computeSpinImages(const ObjectCloud& object, const SpinImageParams&
   std::vector<std::uint32_t> voxelOf(object.points.size());
   for (std::size_t i = 0; i < object.points.size(); ++i) {
     const Eigen::Vector3f& p = object.points[i];
-    const std::uint32_t v = voxels.insert(
-        packVoxelKey(voxelCoordinate(p.x(), inverse), voxelCoordinate(p.y(), inverse), voxelCoordinate(p.z(), inverse)),
-        std::uint32_t(sums.size()));
+    const std::uint32_t v =
+        voxels.insert(packVoxelKey(voxelCoordinate(p.x(), inverse), voxelCoordinate(p.y(), inverse),
+                                   voxelCoordinate(p.z(), inverse)),
+                      std::uint32_t(sums.size()));
     if (v == sums.size()) sums.emplace_back(Eigen::Vector3d::Zero()), counts.push_back(0);
     sums[v] += p.cast<double>();
     ++counts[v];
@@ -134,7 +135,8 @@ SpinImageIndex::SpinImageIndex(SpinImageIndex&&) noexcept = default;
 SpinImageIndex& SpinImageIndex::operator=(SpinImageIndex&&) noexcept = default;
 
 double SpinImageIndex::meanNearestDistance(const SpinImageSet& query) const {
-  if (!impl_->index || query.count() == 0 || query.dims != impl_->dims) return std::numeric_limits<double>::infinity();
+  if (!impl_->index || query.count() == 0 || query.dims != impl_->dims)
+    return std::numeric_limits<double>::infinity();
   std::vector<float> images = query.images;
   flann::Matrix<float> q(images.data(), query.count(), query.dims);
   std::vector<int> indices(query.count());

@@ -68,7 +68,8 @@ Planar align(const ObjectCloud& test, const ObjectCloud& tmpl, const TemplateIcp
     a.clear();
     b.clear();
     for (int k = 0; k < params.samples; ++k) {
-      const std::size_t i = std::size_t(mix(stream ^ (std::uint64_t(iteration) << 32) ^ std::uint64_t(k)) % n);
+      const std::size_t i =
+          std::size_t(mix(stream ^ (std::uint64_t(iteration) << 32) ^ std::uint64_t(k)) % n);
       const Eigen::Vector3f q = pose.apply(test.points[i]);
       const int j = tmpl.grid.nearest(q, cutoff2);
       if (j < 0) continue;
@@ -84,38 +85,50 @@ Planar align(const ObjectCloud& test, const ObjectCloud& tmpl, const TemplateIcp
 }
 
 // eq. 1 over the error samples of both sides, each distance capped at the cut-off.
+// eq. 1 over the error samples of both sides, each distance capped at the cut-off; with `most` > 0, over at
+// most that many evenly strided samples of each side (the coarse ranking of initial yaws).
 void symmetricError(const ObjectCloud& test, const ObjectCloud& tmpl, const Planar& pose, double cutoff,
-                    double& sum, double& mean) {
+                    double& sum, double& mean, std::size_t most = 0) {
   const float cutoff2 = float(cutoff * cutoff);
-  sum = 0;
-  for (std::uint32_t i : test.errorSample) {
+  const auto strideOf = [most](std::size_t n) { return most > 0 && n > most ? (n + most - 1) / most : 1; };
+  const std::size_t testStride = strideOf(test.errorSample.size()),
+                    tmplStride = strideOf(tmpl.errorSample.size());
+  double testSum = 0, tmplSum = 0;
+  std::size_t testCount = 0, tmplCount = 0;
+  for (std::size_t k = 0; k < test.errorSample.size(); k += testStride, ++testCount) {
     float d2;
-    tmpl.grid.nearest(pose.apply(test.points[i]), cutoff2, &d2);
-    sum += std::sqrt(double(d2));
+    tmpl.grid.nearest(pose.apply(test.points[test.errorSample[k]]), cutoff2, &d2);
+    testSum += std::sqrt(double(d2));
   }
-  for (std::uint32_t j : tmpl.errorSample) {
+  for (std::size_t k = 0; k < tmpl.errorSample.size(); k += tmplStride, ++tmplCount) {
     float d2;
-    test.grid.nearest(pose.applyInverse(tmpl.points[j]), cutoff2, &d2);
-    sum += std::sqrt(double(d2));
+    test.grid.nearest(pose.applyInverse(tmpl.points[tmpl.errorSample[k]]), cutoff2, &d2);
+    tmplSum += std::sqrt(double(d2));
   }
+  // A strided side stands for all its samples.
+  sum = testSum * double(test.errorSample.size()) / double(std::max<std::size_t>(1, testCount)) +
+        tmplSum * double(tmpl.errorSample.size()) / double(std::max<std::size_t>(1, tmplCount));
   const std::size_t count = test.errorSample.size() + tmpl.errorSample.size();
   mean = count ? sum / double(count) : cutoff;
 }
 
+constexpr std::size_t kCoarseErrorPoints = 64;  // per side, for ranking the initial yaws
+
 }  // namespace
 
-double overlapFraction(const ObjectCloud& larger, const ObjectCloud& other, double yaw, const Eigen::Vector2d& t,
-                       double radius) {
+double overlapFraction(const ObjectCloud& larger, const ObjectCloud& other, double yaw,
+                       const Eigen::Vector2d& t, double radius) {
   if (larger.errorSample.empty()) return 0;
   const Planar toOther = fromYaw(yaw, t);
   const float radius2 = float(radius * radius);
   std::size_t inside = 0;
   for (std::uint32_t i : larger.errorSample) {
     const Eigen::Vector3f& p = larger.points[i];
-    const std::uint32_t plane = larger.overlapIndex.find(
-        packVoxelKey(voxelCoordinate(p.x(), larger.overlapInverse), voxelCoordinate(p.y(), larger.overlapInverse),
-                     voxelCoordinate(p.z(), larger.overlapInverse)));
-    const Eigen::Vector3f n = plane == VoxelHash::kAbsent ? Eigen::Vector3f::UnitZ() : larger.overlapNormals[plane];
+    const std::uint32_t plane = larger.overlapIndex.find(packVoxelKey(
+        voxelCoordinate(p.x(), larger.overlapInverse), voxelCoordinate(p.y(), larger.overlapInverse),
+        voxelCoordinate(p.z(), larger.overlapInverse)));
+    const Eigen::Vector3f n =
+        plane == VoxelHash::kAbsent ? Eigen::Vector3f::UnitZ() : larger.overlapNormals[plane];
     // Two planes through p, normal to p's plane and to each other: the four quadrants about the normal.
     Eigen::Vector3f u = n.unitOrthogonal();
     Eigen::Vector3f v = n.cross(u);
@@ -134,7 +147,8 @@ double overlapFraction(const ObjectCloud& larger, const ObjectCloud& other, doub
   return double(inside) / double(larger.errorSample.size());
 }
 
-TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl, const TemplateIcpParams& params) {
+TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl,
+                            const TemplateIcpParams& params) {
   TemplateMatch best;
   best.errorMean = best.errorSum = 1e300;
   if (test.points.empty() || tmpl.points.empty()) {
@@ -142,11 +156,33 @@ TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl, co
     return best;
   }
   // The initial yaws: the major axes brought together, the same turned over, and a coarse sweep.
-  std::vector<double> yaws{tmpl.principalYaw - test.principalYaw, tmpl.principalYaw - test.principalYaw + kPi};
-  for (int k = 0; k < params.sweepYaws; ++k) yaws.push_back(2 * kPi * (double(k) + 0.5) / double(params.sweepYaws));
+  std::vector<double> yaws{tmpl.principalYaw - test.principalYaw,
+                           tmpl.principalYaw - test.principalYaw + kPi};
+  for (int k = 0; k < params.sweepYaws; ++k)
+    yaws.push_back(2 * kPi * (double(k) + 0.5) / double(params.sweepYaws));
   const std::uint64_t stream = mix(params.seed ^ test.key ^ (tmpl.key * 0x9E3779B97F4A7C15ULL));
+  // Coarse to fine: a few iterations from every initial yaw, ranked by a thinned eq. 1; the best refine-yaws
+  // of them run the remaining iterations and are scored in full.
+  TemplateIcpParams coarse = params;
+  coarse.iterations = std::min(params.coarseIterations, params.iterations);
+  coarse.samples = std::min(params.coarseSamples, params.samples);
+  std::vector<std::pair<double, Planar>> started;
   for (std::size_t k = 0; k < yaws.size(); ++k) {
-    const Planar pose = align(test, tmpl, params, fromYaw(yaws[k]), mix(stream + k));
+    const Planar pose = align(test, tmpl, coarse, fromYaw(yaws[k]), mix(stream + k));
+    double sum, mean;
+    symmetricError(test, tmpl, pose, params.cutoff, sum, mean, kCoarseErrorPoints);
+    started.emplace_back(mean, pose);
+  }
+  std::stable_sort(started.begin(), started.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  TemplateIcpParams fine = params;
+  fine.iterations = params.iterations - coarse.iterations;
+  const std::size_t refined =
+      std::min<std::size_t>(started.size(), std::size_t(std::max(1, params.refineYaws)));
+  for (std::size_t k = 0; k < refined; ++k) {
+    const Planar pose = fine.iterations > 0
+                            ? align(test, tmpl, fine, started[k].second, mix(stream + yaws.size() + k))
+                            : started[k].second;
     double sum, mean;
     symmetricError(test, tmpl, pose, params.cutoff, sum, mean);
     if (mean < best.errorMean) {

@@ -20,9 +20,9 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Candidate {
-  std::string source;  // input/file, for the library's source column
+  std::string source;  // the input's name/file, for the library's source column
   std::string label;
-  PointCloud cloud;    // recentred: centroid x y at 0, the ground at z = 0
+  PointCloud cloud;  // recentred: centroid x y at 0, the ground at z = 0
 };
 
 // The segment moved so that its centroid is at x = y = 0 and the ground under it at z = 0 (the lowest points'
@@ -67,8 +67,8 @@ PointCloud recentred(const io::SetSegment& s, double voxel) {
 }
 
 // At most `cap` of a class, spread evenly over its size order, so small, far and large ones all stay.
-std::vector<std::size_t> spreadOverSizes(const std::vector<Candidate>& all, const std::vector<std::size_t>& ofClass,
-                                         std::size_t cap) {
+std::vector<std::size_t> spreadOverSizes(const std::vector<Candidate>& all,
+                                         const std::vector<std::size_t>& ofClass, std::size_t cap) {
   std::vector<std::size_t> order = ofClass;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return all[a].cloud.size() < all[b].cloud.size(); });
@@ -83,13 +83,18 @@ std::vector<std::size_t> spreadOverSizes(const std::vector<Candidate>& all, cons
 
 }  // namespace
 
-TemplateLibrarySummary buildTemplateLibrary(const std::vector<std::string>& inputs, const std::string& labelsFile,
+TemplateLibrarySummary buildTemplateLibrary(const std::vector<std::string>& inputs,
+                                            const std::string& labelsFile,
                                             const TemplateLibraryParams& params, const std::string& outDir) {
   if (inputs.empty()) throw UsageError("templates build needs at least one --segments input");
   TemplateLibrarySummary summary;
   std::vector<Candidate> all;
   for (const auto& input : inputs) {
     const LabelledSetPath where = resolveLabelledSet(input, labelsFile);
+    // The input's own name, not where it was: the library's bytes do not depend on the build's folders.
+    fs::path inputName = fs::path(input).lexically_normal();
+    if (inputName.filename().empty()) inputName = inputName.parent_path();
+    inputName = inputName.filename();
     for (auto& s : io::readSegmentSet(where.dir, where.labels)) {
       ++summary.read;
       if (s.label.empty()) {
@@ -101,7 +106,7 @@ TemplateLibrarySummary buildTemplateLibrary(const std::vector<std::string>& inpu
         ++summary.tooSmall;
         continue;
       }
-      all.push_back({(fs::path(input) / s.file).string(), s.label, std::move(cloud)});
+      all.push_back({(inputName / s.file).string(), s.label, std::move(cloud)});
     }
   }
   if (all.empty())

@@ -25,7 +25,8 @@ struct TemplateLibrarySummary {
 // inputs: segment sets or map folders (resolveLabelledSet); labelsFile: empty for each input's default.
 // Writes the library to `outDir` as a whole (a partial folder renamed into place). Throws InputError when the
 // inputs hold no labelled segment large enough.
-TemplateLibrarySummary buildTemplateLibrary(const std::vector<std::string>& inputs, const std::string& labelsFile,
+TemplateLibrarySummary buildTemplateLibrary(const std::vector<std::string>& inputs,
+                                            const std::string& labelsFile,
                                             const TemplateLibraryParams& params, const std::string& outDir);
 
 std::string toText(const TemplateLibrarySummary& summary, const std::string& outDir);

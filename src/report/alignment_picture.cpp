@@ -39,8 +39,8 @@ void drawFrame(RgbImage& image, int left, int panel) {
 
 }  // namespace
 
-RgbImage drawAlignment(const std::vector<Eigen::Vector3f>& testInTemplate, const std::vector<Eigen::Vector3f>& tmpl,
-                       int panel) {
+RgbImage drawAlignment(const std::vector<Eigen::Vector3f>& testInTemplate,
+                       const std::vector<Eigen::Vector3f>& tmpl, int panel) {
   RgbImage image(2 * panel, panel, 255, 255, 255);
   Eigen::Vector3f lo(1e9f, 1e9f, 0), hi(-1e9f, -1e9f, 0.5f);
   for (const auto* cloud : {&testInTemplate, &tmpl})
@@ -48,14 +48,16 @@ RgbImage drawAlignment(const std::vector<Eigen::Vector3f>& testInTemplate, const
   if (lo.x() > hi.x()) lo.x() = lo.y() = -1, hi.x() = hi.y() = 1;
   lo.z() = std::min(lo.z(), 0.0f);  // the ground (z = 0) always in the side view
   // One scale for both views, so that a metre looks the same in each; a 6 % margin.
-  const double span = std::max({double(hi.x() - lo.x()), double(hi.y() - lo.y()), double(hi.z() - lo.z()), 0.5});
+  const double span =
+      std::max({double(hi.x() - lo.x()), double(hi.y() - lo.y()), double(hi.z() - lo.z()), 0.5});
   const double scale = double(panel - 2) / (span * 1.12);
   const double cx = 0.5 * (lo.x() + hi.x()), cy = 0.5 * (lo.y() + hi.y());
   const double half = 0.5 * double(panel - 2) / scale;
   const View top{0, panel, cx - half, cy - half, scale};
   const View side{panel, panel, cx - half, double(lo.z()) - 0.06 * span, scale};
   for (double u = side.minU; u < side.minU + 2 * half; u += 0.5 / scale) side.plot(image, u, 0, kGround);
-  for (const Eigen::Vector3f& p : tmpl) top.plot(image, p.x(), p.y(), kTemplate), side.plot(image, p.x(), p.z(), kTemplate);
+  for (const Eigen::Vector3f& p : tmpl)
+    top.plot(image, p.x(), p.y(), kTemplate), side.plot(image, p.x(), p.z(), kTemplate);
   for (const Eigen::Vector3f& p : testInTemplate)
     top.plot(image, p.x(), p.y(), kTest), side.plot(image, p.x(), p.z(), kTest);
   drawFrame(image, 0, panel);

@@ -11,7 +11,7 @@ namespace sieve {
 
 // testInTemplate: the test's points already moved into the template's frame; either may be empty (a test
 // without an accepted template is drawn alone). Two square panels of `panel` pixels side by side.
-RgbImage drawAlignment(const std::vector<Eigen::Vector3f>& testInTemplate, const std::vector<Eigen::Vector3f>& tmpl,
-                       int panel = 160);
+RgbImage drawAlignment(const std::vector<Eigen::Vector3f>& testInTemplate,
+                       const std::vector<Eigen::Vector3f>& tmpl, int panel = 160);
 
 }  // namespace sieve
