@@ -115,6 +115,11 @@ void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
          "Template ICP tries, of each class, this many templates nearest in shape and height (0: all)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
+  app.add_option(
+         "--min-object-points", p.minObjectPoints,
+         "Segments with fewer valid points are unknown (no shape to match); smaller references are skipped")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   app.add_option("--spin-voxel", p.spin.voxel,
                  "m: spin images at the centroids of voxels of this; their bin size")
       ->check(CLI::Range(0.01, 10.0))

@@ -98,6 +98,11 @@ CommandSpec templatesCommand() {
             ->check(CLI::Range(0.0, 10.0))
             ->capture_default_str();
         build
+            ->add_option("--max-template-points", o->library.maxPoints,
+                         "Larger templates are thinned further, 1.25 x the voxel at a time (0: no limit)")
+            ->check(CLI::Range(0, 100000000))
+            ->capture_default_str();
+        build
             ->add_option("--max-per-class", o->library.maxPerClass,
                          "At most this many templates of a class, spread over sizes (0: all)")
             ->check(CLI::Range(0, 100000000))

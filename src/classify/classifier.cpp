@@ -56,14 +56,20 @@ double pcaDistance(const ObjectCloud& a, const ObjectCloud& b) {
   return (a.eigenvalues.cwiseSqrt() - b.eigenvalues.cwiseSqrt()).norm();
 }
 
+bool hasShape(const ClassObject& o, const ClassifyParams& params) {
+  return o.cloud.points.size() >= std::size_t(std::max(1, params.minObjectPoints));
+}
+
 // The references template ICP tries for a test: those of a compatible height and, of each class, the
 // candidates-per-class nearest in shape (the spreads along the covariance's axes and the height), so that a
 // large library costs a bounded number of alignments per segment. `skip`: the test itself (leave-one-out).
 std::vector<std::uint32_t> candidateReferences(const ClassObject& test, const std::vector<ClassObject>& refs,
                                                const ClassifyParams& params, int skip) {
   std::map<std::string, std::vector<std::pair<double, std::uint32_t>>> byClass;
+  if (!hasShape(test, params)) return {};
   for (std::size_t j = 0; j < refs.size(); ++j) {
-    if (int(j) == skip || refs[j].label.empty() || !heightsCompatible(test.cloud, refs[j].cloud, params))
+    if (int(j) == skip || refs[j].label.empty() || !hasShape(refs[j], params) ||
+        !heightsCompatible(test.cloud, refs[j].cloud, params))
       continue;
     const double d =
         std::hypot(pcaDistance(test.cloud, refs[j].cloud), test.cloud.height - refs[j].cloud.height);
@@ -131,10 +137,12 @@ Prediction vote(const std::vector<std::pair<double, int>>& ranked, const std::ve
 std::vector<std::pair<double, int>> rankReferences(const ClassObject& test,
                                                    const std::vector<ClassObject>& refs,
                                                    const std::vector<SpinImageIndex>* indices,
-                                                   ClassifyMethod method, int skip) {
+                                                   const ClassifyParams& params, ClassifyMethod method,
+                                                   int skip) {
   std::vector<std::pair<double, int>> ranked;
+  if (!hasShape(test, params)) return ranked;
   for (std::size_t j = 0; j < refs.size(); ++j) {
-    if (int(j) == skip || refs[j].label.empty()) continue;
+    if (int(j) == skip || refs[j].label.empty() || !hasShape(refs[j], params)) continue;
     const double d = method == ClassifyMethod::Pca ? pcaDistance(test.cloud, refs[j].cloud)
                                                    : (*indices)[j].meanNearestDistance(test.spin);
     ranked.emplace_back(d, int(j));
@@ -164,7 +172,7 @@ std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests,
     for (const auto& r : refs) indices.emplace_back(r.spin);
   parallelFor(tests.size(), params.threads, [&](std::size_t i) {
     if (method != ClassifyMethod::TemplateIcp) {
-      out[i] = vote(rankReferences(tests[i], refs, &indices, method, -1), refs, params.k);
+      out[i] = vote(rankReferences(tests[i], refs, &indices, params, method, -1), refs, params.k);
       return;
     }
     // The best accepted template by eq. 1's mean error; unknown when none is accepted.
@@ -266,8 +274,9 @@ std::vector<Evaluation> leaveOneOutKnn(const std::vector<ClassObject>& set, Clas
   if (method == ClassifyMethod::SpinImages)
     for (const auto& o : set) indices.emplace_back(o.spin);
   std::vector<std::vector<std::pair<double, int>>> ranked(n);
-  parallelFor(n, params.threads,
-              [&](std::size_t i) { ranked[i] = rankReferences(set[i], set, &indices, method, int(i)); });
+  parallelFor(n, params.threads, [&](std::size_t i) {
+    ranked[i] = rankReferences(set[i], set, &indices, params, method, int(i));
+  });
   const double rankingSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::vector<Evaluation> out;

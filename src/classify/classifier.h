@@ -29,6 +29,9 @@ struct ClassifyParams {
   double heightRatio = 0.5;
   // candidates-per-class: template ICP tries, of each class, this many templates nearest in shape (0: all)
   int candidatesPerClass = 8;
+  // min-object-points: a segment with fewer valid points is unknown by every method (an empty or one-point
+  // segment has no shape), and a smaller reference is never matched
+  int minObjectPoints = 3;
   int threads = 2;
 };
 

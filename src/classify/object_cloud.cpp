@@ -53,22 +53,6 @@ std::vector<std::uint32_t> randomPerVoxel(const std::vector<Eigen::Vector3f>& po
   return chosen;
 }
 
-// The first point of each voxel, in the points' order (all of them for voxel <= 0).
-std::vector<std::uint32_t> firstPerVoxel(const std::vector<Eigen::Vector3f>& points, double voxel) {
-  std::vector<std::uint32_t> chosen;
-  if (voxel <= 0) {
-    for (std::uint32_t i = 0; i < points.size(); ++i) chosen.push_back(i);
-    return chosen;
-  }
-  VoxelHash seen;
-  seen.reserve(points.size() / 2 + 16);
-  const double inverse = 1.0 / voxel;
-  for (std::uint32_t i = 0; i < points.size(); ++i)
-    if (seen.insert(voxelKey(points[i], inverse), std::uint32_t(chosen.size())) == chosen.size())
-      chosen.push_back(i);
-  return chosen;
-}
-
 // Normal of the points around p (at least 5 of them, else the vertical).
 Eigen::Vector3f normalOf(const std::vector<Eigen::Vector3f>& points,
                          const std::vector<std::uint32_t>& around) {
@@ -87,6 +71,21 @@ Eigen::Vector3f normalOf(const std::vector<Eigen::Vector3f>& points,
 }
 
 }  // namespace
+
+std::vector<std::uint32_t> firstPerVoxel(const std::vector<Eigen::Vector3f>& points, double voxel) {
+  std::vector<std::uint32_t> chosen;
+  if (voxel <= 0) {
+    for (std::uint32_t i = 0; i < points.size(); ++i) chosen.push_back(i);
+    return chosen;
+  }
+  VoxelHash seen;
+  seen.reserve(points.size() / 2 + 16);
+  const double inverse = 1.0 / voxel;
+  for (std::uint32_t i = 0; i < points.size(); ++i)
+    if (seen.insert(voxelKey(points[i], inverse), std::uint32_t(chosen.size())) == chosen.size())
+      chosen.push_back(i);
+  return chosen;
+}
 
 void PointGrid::build(const std::vector<Eigen::Vector3f>& points, double cell) {
   points_ = points;

@@ -74,6 +74,9 @@ struct ObjectCloud {
   double overlapInverse = 1;
 };
 
+// Indices of the first point of each voxel (m), in the points' order (all of them for voxel <= 0).
+std::vector<std::uint32_t> firstPerVoxel(const std::vector<Eigen::Vector3f>& points, double voxel);
+
 // groundZ: the ground under the segment in the cloud's absolute coordinates (NaN: its lowest points', the
 // 2nd percentile of z). Invalid points are left out; an empty result for a segment without valid points.
 ObjectCloud prepareObject(const PointCloud& cloud, double groundZ, const ObjectCloudParams& params);

@@ -20,7 +20,7 @@ struct TemplateIcpParams {
   int coarseIterations = 3;  // icp-coarse-iterations: from every initial yaw, before the best are refined
   int refineYaws = 2;       // icp-refine-yaws: the best initial yaws after the coarse iterations run the rest
   int coarseSamples = 64;   // icp-coarse-samples: test points drawn per coarse iteration
-  double minOverlap = 0.2;  // min-overlap: fraction of the larger cloud's points in the overlap to accept
+  double minOverlap = 0.1;  // min-overlap: fraction of the larger cloud's points in the overlap to accept
   std::uint64_t seed = 1;   // seed
 };
 

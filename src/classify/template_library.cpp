@@ -11,6 +11,7 @@
 #include "../io/cloud_io.h"
 #include "../io/segment_set.h"
 #include "../voxel/voxel_hash.h"
+#include "object_cloud.h"
 #include "segment_classification.h"
 
 namespace sieve {
@@ -26,15 +27,23 @@ struct Candidate {
 };
 
 // The segment moved so that its centroid is at x = y = 0 and the ground under it at z = 0 (the lowest points'
-// 2nd percentile without a ground_z), and thinned to the first point of each voxel in file order.
-PointCloud recentred(const io::SetSegment& s, double voxel) {
+// 2nd percentile without a ground_z), and thinned to the first point of each voxel in file order. Only x y z
+// are kept: no method reads a template's other attributes, and the shipped library stays small.
+// The points of `indices`.
+std::vector<Point3f> pick(const std::vector<Eigen::Vector3f>& points,
+                          const std::vector<std::uint32_t>& indices) {
+  std::vector<Point3f> out;
+  out.reserve(indices.size());
+  for (const std::uint32_t i : indices) out.push_back({points[i].x(), points[i].y(), points[i].z()});
+  return out;
+}
+
+PointCloud recentred(const io::SetSegment& s, double voxel, std::size_t maxPoints) {
   std::vector<std::array<double, 3>> absolute;
-  std::vector<float> intensity;
   for (std::size_t i = 0; i < s.cloud.size(); ++i) {
     const Point3f& p = s.cloud.points[i];
     if (!isValidPoint(p)) continue;
     absolute.push_back({s.cloud.origin[0] + p.x, s.cloud.origin[1] + p.y, s.cloud.origin[2] + p.z});
-    intensity.push_back(s.cloud.intensity.empty() ? 0.0f : s.cloud.intensity[i]);
   }
   PointCloud out;
   if (absolute.empty()) return out;
@@ -50,19 +59,16 @@ PointCloud recentred(const io::SetSegment& s, double voxel) {
     std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(k), z.end());
     ground = z[k];
   }
-  VoxelHash seen;
-  const double inverse = voxel > 0 ? 1.0 / voxel : 0;
-  for (std::size_t i = 0; i < absolute.size(); ++i) {
-    const Point3f q{float(absolute[i][0] - cx), float(absolute[i][1] - cy), float(absolute[i][2] - ground)};
-    if (voxel > 0) {
-      const std::uint64_t key = packVoxelKey(voxelCoordinate(q.x, inverse), voxelCoordinate(q.y, inverse),
-                                             voxelCoordinate(q.z, inverse));
-      if (seen.find(key) != VoxelHash::kAbsent) continue;
-      seen.insert(key, 0);
-    }
-    out.points.push_back(q);
-    out.intensity.push_back(intensity[i]);
-  }
+  std::vector<Eigen::Vector3f> moved;
+  moved.reserve(absolute.size());
+  for (const auto& p : absolute) moved.emplace_back(float(p[0] - cx), float(p[1] - cy), float(p[2] - ground));
+  out.points = pick(moved, firstPerVoxel(moved, voxel));
+  // A large template (a long wall, a big crown) is thinned further, in steps of 1.25 x the voxel, until it
+  // has at most maxPoints: it is then still far denser than the overlap test's voxels, and the library stays
+  // small.
+  for (double coarser = voxel * 1.25; maxPoints > 0 && voxel > 0 && out.points.size() > maxPoints;
+       coarser *= 1.25)
+    out.points = pick(moved, firstPerVoxel(moved, coarser));
   return out;
 }
 
@@ -101,7 +107,7 @@ TemplateLibrarySummary buildTemplateLibrary(const std::vector<std::string>& inpu
         ++summary.unlabelled;
         continue;
       }
-      PointCloud cloud = recentred(s, params.voxel);
+      PointCloud cloud = recentred(s, params.voxel, params.maxPoints);
       if (cloud.size() < params.minPoints) {
         ++summary.tooSmall;
         continue;

@@ -13,6 +13,7 @@ namespace sieve {
 struct TemplateLibraryParams {
   std::size_t minPoints = 50;   // min-template-points: smaller segments are left out (too sparse to match)
   double voxel = 0.1;           // m, template-voxel: one point per voxel is kept (0: all)
+  std::size_t maxPoints = 800;  // max-template-points: larger ones are thinned further (0: no limit)
   std::size_t maxPerClass = 0;  // max-per-class: at most this many of a class, spread over sizes (0: all)
 };
 
