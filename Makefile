@@ -4,7 +4,7 @@
 
 PACKAGES := cmake g++ make pkg-config ccache libpcl-dev libeigen3-dev liboctomap-dev libceres-dev \
             libflann-dev libcli11-dev libpcap-dev libgtest-dev libgmock-dev libbenchmark-dev \
-            libtomlplusplus-dev zlib1g-dev libnanoflann-dev
+            libtomlplusplus-dev zlib1g-dev libnanoflann-dev chromium
 JOBS     ?= $(shell nproc)
 BUILD    ?= build
 ASAN     ?= build-asan
