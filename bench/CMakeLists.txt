@@ -48,3 +48,13 @@ if(PCL_FOUND)
   target_include_directories(bench_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_link_libraries(bench_registration PRIVATE ${PCL_LIBRARIES})
 endif()
+
+add_executable(bench_classify bench_classify.cpp)
+target_link_libraries(bench_classify PRIVATE sieve_lib benchmark::benchmark)
+sieve_find_pcl(common search kdtree features)
+if(PCL_FOUND)
+  # The peer: PCL's SpinImageEstimation on the same segment.
+  target_compile_definitions(bench_classify PRIVATE SIEVE_WITH_PCL EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  target_include_directories(bench_classify SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(bench_classify PRIVATE ${PCL_LIBRARIES})
+endif()

@@ -28,6 +28,10 @@ echo "== sieve map: registration and map quality on simulated drives with exact 
 echo "   bench/map_quality.sh $build)"
 ./bench/map_quality.sh "$build" default
 echo
+echo "== Classification: a 50-scan map's segments against the shipped templates (target <= 1 s), leave-one-out over"
+echo "   40 segments with template ICP (<= 2 s), one segment's spin images (<= 20 ms; BM_Peer_* is PCL's)"
+./bench/classify_speed.sh "$build"
+echo
 echo "== Simulator: one frame per sensor, one thread"
 "$build/bench/bench_sim" --benchmark_min_time=0.5
 echo

@@ -115,6 +115,10 @@ void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
          "Template ICP tries, of each class, this many templates nearest in shape and height (0: all)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
+  app.add_option("--icp-refine-templates", p.refineTemplates,
+                 "Of a segment's candidates, this many with the lowest coarse error are refined (0: all)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   app.add_option(
          "--min-object-points", p.minObjectPoints,
          "Segments with fewer valid points are unknown (no shape to match); smaller references are skipped")

@@ -175,11 +175,25 @@ std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests,
       out[i] = vote(rankReferences(tests[i], refs, &indices, params, method, -1), refs, params.k);
       return;
     }
-    // The best accepted template by eq. 1's mean error; unknown when none is accepted.
+    // The best accepted template by eq. 1's mean error; unknown when none is accepted. A cascade: every
+    // candidate gets the coarse stage, the icp-refine-templates best of them by its coarse error the rest.
+    const std::vector<std::uint32_t> candidates = candidateReferences(tests[i], refs, params, -1);
+    std::vector<CoarseAlignment> coarse(candidates.size());
+    std::vector<std::size_t> order(candidates.size());
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      coarse[k] = coarseAlign(tests[i].cloud, refs[candidates[k]].cloud, params.icp);
+      order[k] = k;
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return coarse[a].error < coarse[b].error; });
+    if (params.refineTemplates > 0 && order.size() > std::size_t(params.refineTemplates))
+      order.resize(std::size_t(params.refineTemplates));
+    std::sort(order.begin(), order.end());  // ties go to the first candidate, as without the cascade
     Prediction best;
     double bestError = 1e300;
-    for (const std::uint32_t j : candidateReferences(tests[i], refs, params, -1)) {
-      const TemplateMatch m = matchTemplate(tests[i].cloud, refs[j].cloud, params.icp);
+    for (const std::size_t k : order) {
+      const std::uint32_t j = candidates[k];
+      const TemplateMatch m = refineAlignment(tests[i].cloud, refs[j].cloud, params.icp, coarse[k]);
       if (m.accepted && m.errorMean < bestError) {
         bestError = m.errorMean;
         best = fromMatch(m, int(j), refs[j].label);

@@ -28,7 +28,10 @@ struct ClassifyParams {
   double heightTolerance = 1.0;
   double heightRatio = 0.5;
   // candidates-per-class: template ICP tries, of each class, this many templates nearest in shape (0: all)
-  int candidatesPerClass = 8;
+  int candidatesPerClass = 12;
+  // icp-refine-templates: of a test's candidates, this many with the lowest coarse error run the fine stage
+  // of template ICP (0: all; leave-one-out always runs all of them)
+  int refineTemplates = 4;
   // min-object-points: a segment with fewer valid points is unknown by every method (an empty or one-point
   // segment has no shape), and a smaller reference is never matched
   int minObjectPoints = 3;

@@ -18,18 +18,7 @@ std::uint64_t mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-struct Planar {
-  double c = 1, s = 0;  // cos, sin of the yaw
-  Eigen::Vector2d t = Eigen::Vector2d::Zero();
-  Eigen::Vector3f apply(const Eigen::Vector3f& p) const {
-    return Eigen::Vector3f(float(c * p.x() - s * p.y() + t.x()), float(s * p.x() + c * p.y() + t.y()), p.z());
-  }
-  Eigen::Vector3f applyInverse(const Eigen::Vector3f& q) const {
-    const double x = q.x() - t.x(), y = q.y() - t.y();
-    return Eigen::Vector3f(float(c * x + s * y), float(-s * x + c * y), q.z());
-  }
-  double yaw() const { return std::atan2(s, c); }
-};
+using Planar = PlanarMotion;
 
 Planar fromYaw(double yaw, const Eigen::Vector2d& t = Eigen::Vector2d::Zero()) {
   Planar p;
@@ -84,7 +73,6 @@ Planar align(const ObjectCloud& test, const ObjectCloud& tmpl, const TemplateIcp
   return pose;
 }
 
-// eq. 1 over the error samples of both sides, each distance capped at the cut-off.
 // eq. 1 over the error samples of both sides, each distance capped at the cut-off; with `most` > 0, over at
 // most that many evenly strided samples of each side (the coarse ranking of initial yaws).
 void symmetricError(const ObjectCloud& test, const ObjectCloud& tmpl, const Planar& pose, double cutoff,
@@ -147,42 +135,57 @@ double overlapFraction(const ObjectCloud& larger, const ObjectCloud& other, doub
   return double(inside) / double(larger.errorSample.size());
 }
 
-TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl,
+namespace {
+std::uint64_t pairStream(const ObjectCloud& test, const ObjectCloud& tmpl, const TemplateIcpParams& params) {
+  return mix(params.seed ^ test.key ^ (tmpl.key * 0x9E3779B97F4A7C15ULL));
+}
+}  // namespace
+
+CoarseAlignment coarseAlign(const ObjectCloud& test, const ObjectCloud& tmpl,
                             const TemplateIcpParams& params) {
-  TemplateMatch best;
-  best.errorMean = best.errorSum = 1e300;
-  if (test.points.empty() || tmpl.points.empty()) {
-    best.errorMean = best.errorSum = params.cutoff;
-    return best;
-  }
+  CoarseAlignment coarse;
+  if (test.points.empty() || tmpl.points.empty()) return coarse;
   // The initial yaws: the major axes brought together, the same turned over, and a coarse sweep.
   std::vector<double> yaws{tmpl.principalYaw - test.principalYaw,
                            tmpl.principalYaw - test.principalYaw + kPi};
   for (int k = 0; k < params.sweepYaws; ++k)
     yaws.push_back(2 * kPi * (double(k) + 0.5) / double(params.sweepYaws));
-  const std::uint64_t stream = mix(params.seed ^ test.key ^ (tmpl.key * 0x9E3779B97F4A7C15ULL));
+  const std::uint64_t stream = pairStream(test, tmpl, params);
   // Coarse to fine: a few iterations from every initial yaw, ranked by a thinned eq. 1; the best refine-yaws
-  // of them run the remaining iterations and are scored in full.
-  TemplateIcpParams coarse = params;
-  coarse.iterations = std::min(params.coarseIterations, params.iterations);
-  coarse.samples = std::min(params.coarseSamples, params.samples);
-  std::vector<std::pair<double, Planar>> started;
+  // of them run the remaining iterations and are scored in full (refineAlignment).
+  TemplateIcpParams few = params;
+  few.iterations = std::min(params.coarseIterations, params.iterations);
+  few.samples = std::min(params.coarseSamples, params.samples);
   for (std::size_t k = 0; k < yaws.size(); ++k) {
-    const Planar pose = align(test, tmpl, coarse, fromYaw(yaws[k]), mix(stream + k));
+    const Planar pose = align(test, tmpl, few, fromYaw(yaws[k]), mix(stream + k));
     double sum, mean;
     symmetricError(test, tmpl, pose, params.cutoff, sum, mean, kCoarseErrorPoints);
-    started.emplace_back(mean, pose);
+    coarse.starts.emplace_back(mean, pose);
   }
-  std::stable_sort(started.begin(), started.end(),
+  std::stable_sort(coarse.starts.begin(), coarse.starts.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
+  coarse.error = coarse.starts.front().first;
+  coarse.initialYaws = int(yaws.size());
+  return coarse;
+}
+
+TemplateMatch refineAlignment(const ObjectCloud& test, const ObjectCloud& tmpl,
+                              const TemplateIcpParams& params, const CoarseAlignment& coarse) {
+  TemplateMatch best;
+  best.errorMean = best.errorSum = 1e300;
+  if (coarse.starts.empty()) {
+    best.errorMean = best.errorSum = params.cutoff;
+    return best;
+  }
+  const std::uint64_t stream = pairStream(test, tmpl, params);
   TemplateIcpParams fine = params;
-  fine.iterations = params.iterations - coarse.iterations;
+  fine.iterations = params.iterations - std::min(params.coarseIterations, params.iterations);
   const std::size_t refined =
-      std::min<std::size_t>(started.size(), std::size_t(std::max(1, params.refineYaws)));
+      std::min<std::size_t>(coarse.starts.size(), std::size_t(std::max(1, params.refineYaws)));
   for (std::size_t k = 0; k < refined; ++k) {
-    const Planar pose = fine.iterations > 0
-                            ? align(test, tmpl, fine, started[k].second, mix(stream + yaws.size() + k))
-                            : started[k].second;
+    const Planar pose = fine.iterations > 0 ? align(test, tmpl, fine, coarse.starts[k].second,
+                                                    mix(stream + std::size_t(coarse.initialYaws) + k))
+                                            : coarse.starts[k].second;
     double sum, mean;
     symmetricError(test, tmpl, pose, params.cutoff, sum, mean);
     if (mean < best.errorMean) {
@@ -192,7 +195,7 @@ TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl,
       best.translation = pose.t;
     }
   }
-  best.initialYaws = int(yaws.size());
+  best.initialYaws = coarse.initialYaws;
   // The overlap of the larger cloud (sum of its covariance's eigenvalues) with the other.
   const bool testLarger = test.eigenvalues.sum() >= tmpl.eigenvalues.sum();
   if (testLarger) {
@@ -206,6 +209,11 @@ TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl,
   }
   best.accepted = best.overlap > params.minOverlap;
   return best;
+}
+
+TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl,
+                            const TemplateIcpParams& params) {
+  return refineAlignment(test, tmpl, params, coarseAlign(test, tmpl, params));
 }
 
 }  // namespace sieve

@@ -7,6 +7,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <utility>
+#include <vector>
 
 #include "object_cloud.h"
 
@@ -16,8 +19,8 @@ struct TemplateIcpParams {
   int samples = 200;    // icp-samples: test points drawn per iteration (uniform, seeded)
   int iterations = 10;  // icp-iterations
   double cutoff = 0.5;  // m, icp-cutoff: pairs farther apart are left out (at most the grids' cell)
-  int sweepYaws = 4;    // sweep-yaws: initial yaws of the coarse sweep, besides the principal axes and flip
-  int coarseIterations = 3;  // icp-coarse-iterations: from every initial yaw, before the best are refined
+  int sweepYaws = 2;    // sweep-yaws: initial yaws of the coarse sweep, besides the principal axes and flip
+  int coarseIterations = 2;  // icp-coarse-iterations: from every initial yaw, before the best are refined
   int refineYaws = 2;       // icp-refine-yaws: the best initial yaws after the coarse iterations run the rest
   int coarseSamples = 64;   // icp-coarse-samples: test points drawn per coarse iteration
   double minOverlap = 0.1;  // min-overlap: fraction of the larger cloud's points in the overlap to accept
@@ -35,6 +38,34 @@ struct TemplateMatch {
   bool accepted = false;
   int initialYaws = 0;
 };
+
+// A motion in the ground plane: x y turned by the yaw (its cosine and sine) and moved by t; z kept.
+struct PlanarMotion {
+  double c = 1, s = 0;
+  Eigen::Vector2d t = Eigen::Vector2d::Zero();
+  Eigen::Vector3f apply(const Eigen::Vector3f& p) const {
+    return Eigen::Vector3f(float(c * p.x() - s * p.y() + t.x()), float(s * p.x() + c * p.y() + t.y()), p.z());
+  }
+  Eigen::Vector3f applyInverse(const Eigen::Vector3f& q) const {
+    const double x = q.x() - t.x(), y = q.y() - t.y();
+    return Eigen::Vector3f(float(c * x + s * y), float(-s * x + c * y), q.z());
+  }
+  double yaw() const { return std::atan2(s, c); }
+};
+
+// The coarse stage of a match: icp-coarse-iterations from every initial yaw, each start scored by eq. 1 over
+// a thinned sample (m); `error` is the best start's, which ranks the candidate templates of a test.
+struct CoarseAlignment {
+  double error = 1e300;
+  std::vector<std::pair<double, PlanarMotion>> starts;  // best first
+  int initialYaws = 0;
+};
+CoarseAlignment coarseAlign(const ObjectCloud& test, const ObjectCloud& tmpl,
+                            const TemplateIcpParams& params);
+// The fine stage: the best icp-refine-yaws starts run the remaining iterations, scored by eq. 1 in full, and
+// the best of them tested for overlap.
+TemplateMatch refineAlignment(const ObjectCloud& test, const ObjectCloud& tmpl,
+                              const TemplateIcpParams& params, const CoarseAlignment& coarse);
 
 // Test and template as prepareObject made them (the same ObjectCloudParams for both).
 TemplateMatch matchTemplate(const ObjectCloud& test, const ObjectCloud& tmpl,

@@ -96,7 +96,7 @@ TEST_F(ClassifyCli, AMapFolderIsClassifiedInPlaceAndScoredAgainstItsTruth) {
   }
   EXPECT_GT(checked, 10000u);
   EXPECT_EQ(mismatched, 0u);
-  // Scored against segments/truth.csv with the shipped library: measured 66.9 % (the sample's many small wall
+  // Scored against segments/truth.csv with the shipped library: measured 66.2 % (the sample's many small wall
   // fragments; docs/classification.md).
   const std::string report = readBytes(dir.path("out/report.json"));
   EXPECT_GE(jsonNumber(report, "accuracy"), 0.6) << report.substr(0, 400);
@@ -115,7 +115,7 @@ TEST_F(ClassifyCli, LeaveOneOutScoresEveryMethod) {
     const auto at = r.out.find("{\"method\": \"" + method + "\", \"k\": " + std::to_string(k) + ",");
     return at == std::string::npos ? -1.0 : jsonNumber(r.out.substr(at), "accuracy");
   };
-  // Measured on the 151 segments: icp 82.8 %, spin K = 1 83.4 %, pca K = 1 77.5 %.
+  // Measured on the 151 segments: icp 84.1 %, spin K = 1 83.4 %, pca K = 1 77.5 %.
   EXPECT_GE(accuracyOf("icp", 0), 0.78);
   EXPECT_GE(accuracyOf("spin", 1), 0.78);
   EXPECT_GE(accuracyOf("pca", 1), 0.72);
@@ -238,9 +238,9 @@ TEST_F(ClassifyCli, RealKittiSegmentsAndObjectBoxes) {
     return at == std::string::npos ? -1.0 : jsonNumber(r.out.substr(at), "accuracy");
   };
   EXPECT_EQ(jsonNumber(r.out, "scored"), 54);
-  // Measured: icp 44.4 %, spin K = 11 64.8 %, pca K = 1 53.7 % (docs/classification.md: far below [B]'s
+  // Measured: icp 51.9 %, spin K = 11 64.8 %, pca K = 1 53.7 % (docs/classification.md: far below [B]'s
   // 92.1 %; the scan's trees come in fragments that look like walls).
-  EXPECT_GE(accuracyOf("icp", 0), 0.40);
+  EXPECT_GE(accuracyOf("icp", 0), 0.45);
   EXPECT_GE(accuracyOf("spin", 11), 0.58);
   EXPECT_GE(accuracyOf("pca", 1), 0.48);
   // The Waymo car box (x y z intensity elongation) and the KITTI pedestrian box, object-centred: the ground
