@@ -68,8 +68,15 @@ for set in hdl32e_urban vlp16_log; do
   grep -o '"map_segments": [0-9]*\|"map_points": [0-9]*' "$out/${set}_map/summary.json" | tr -d '"' | tr '\n' ' ' |
     sed 's/^/   /'
   echo
+  # The map's segments were classified by `sieve map` against the shipped templates; `sieve classify` writes the
+  # batch report, scored against the segments' true classes (segments/truth.csv, from --truth).
+  "$sieve" -q classify "$out/${set}_map" -o "$out/${set}_classes"
+  echo "   classes: $(cut -d, -f2 "$out/${set}_map/segments.csv" | tail -n +2 | sort | uniq -c | awk '{printf "%s%d %s", (NR>1?", ":""), $1, $2}')"
+  grep -o '"accuracy": [0-9.]*' "$out/${set}_classes/report.json" | head -n 1 | tr -d '"' |
+    sed 's/^/   template ICP vs the true classes, /'
 done
 echo
 echo "outputs: $out/<set>/*.ply (x y z intensity classification segment per point), $out/*_segments/ (voxel"
 echo "segments with their tables, *.segments.csv/json), $out/*.info.jsonl, and the map folders $out/*_map/"
-echo "(poses.txt, frames.csv, map.ply, segments.csv, segments/, summary.json; docs/map_folder.md)"
+echo "(poses.txt, frames.csv, map.ply, segments.csv, segments/, summary.json; docs/map_folder.md), classified, with"
+echo "their classification reports in $out/*_classes/ (report.html, report.json, report.csv; docs/classification.md)"
