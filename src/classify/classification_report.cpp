@@ -90,27 +90,6 @@ RgbImage pictureOf(const ReportSection& s, std::size_t i, const ReportMethod& m,
   return drawAlignment(moved, reference, size);
 }
 
-std::string confusionJson(const Evaluation& e) {
-  std::string json = "\"labels\": [";
-  for (std::size_t k = 0; k < e.labels.size(); ++k) json += (k ? ", " : "") + quoted(e.labels[k]);
-  json += "], \"confusion\": [";
-  for (std::size_t i = 0; i < e.confusion.size(); ++i) {
-    json += i ? ", [" : "[";
-    for (std::size_t j = 0; j < e.confusion[i].size(); ++j)
-      json += (j ? ", " : "") + std::to_string(e.confusion[i][j]);
-    json += "]";
-  }
-  json += "], \"per_class\": [";
-  for (std::size_t k = 0; k < e.classes.size(); ++k) {
-    const auto& c = e.classes[k];
-    json += std::string(k ? ", " : "") + "{\"class\": " + quoted(c.label) +
-            ", \"precision\": " + formatFixed(c.precision(), 4) +
-            ", \"recall\": " + formatFixed(c.recall(), 4) + ", \"segments\": " + std::to_string(c.truth) +
-            "}";
-  }
-  return json + "]";
-}
-
 std::map<std::string, std::size_t> countsOf(const std::vector<Prediction>& predictions) {
   std::map<std::string, std::size_t> counts;
   for (const auto& p : predictions) ++counts[p.predicted];
@@ -233,7 +212,7 @@ std::string reportJson(const ClassificationReport& r) {
         }
       json += "}";
       if (s.methods[m].scored)
-        json += ", \"accuracy\": " + formatFixed(e.accuracy, 4) + ", " + confusionJson(e);
+        json += ", \"accuracy\": " + formatFixed(e.accuracy, 4) + ", " + confusionJson(e, 4);
       json += ", \"per_segment\": [";
       for (std::size_t i = 0; i < e.predictions.size(); ++i) {
         const Prediction& p = e.predictions[i];

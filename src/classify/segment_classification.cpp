@@ -7,6 +7,7 @@
 #include <map>
 
 #include "../core/errors.h"
+#include "../core/format.h"
 #include "../core/timing.h"
 #include "../io/segment_set.h"
 
@@ -15,12 +16,6 @@ namespace sieve {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
 
 std::string methodTitle(const Evaluation& e) {
   return e.k > 0 ? std::string(e.method) + " (K = " + std::to_string(e.k) + ")" : std::string(e.method);
@@ -122,13 +117,13 @@ std::string toText(const LeaveOneOutReport& r) {
   for (std::size_t k = 0; k < r.classes.size(); ++k) text += (k ? ", " : "") + r.classes[k];
   text += "; " + std::to_string(r.leftOut) + " of other classes left out)\n";
   for (const auto& e : r.evaluations) {
-    text += "\n" + methodTitle(e) + ": accuracy " + fixed(100 * e.accuracy, 1) + " % (" +
-            fixed(e.seconds, 3) + " s)\n";
+    text += "\n" + methodTitle(e) + ": accuracy " + formatFixed(100 * e.accuracy, 1) + " % (" +
+            formatFixed(e.seconds, 3) + " s)\n";
     text += "  class        precision  recall   segments\n";
     for (const auto& c : e.classes) {
       char line[160];
       std::snprintf(line, sizeof line, "  %-12s %-10s %-8s %zu\n", c.label.c_str(),
-                    fixed(c.precision(), 3).c_str(), fixed(c.recall(), 3).c_str(), c.truth);
+                    formatFixed(c.precision(), 3).c_str(), formatFixed(c.recall(), 3).c_str(), c.truth);
       text += line;
     }
     text += "  confusion (rows true, columns predicted):\n  " + std::string(12, ' ');
@@ -153,8 +148,34 @@ std::string toText(const LeaveOneOutReport& r) {
   return text;
 }
 
+namespace {
+std::string quoted(const std::string& s) {
+  return "\"" + jsonEscape(s) + "\"";
+}
+}  // namespace
+
+std::string confusionJson(const Evaluation& e, int decimals) {
+  std::string json = "\"labels\": [";
+  for (std::size_t k = 0; k < e.labels.size(); ++k) json += (k ? ", " : "") + quoted(e.labels[k]);
+  json += "], \"confusion\": [";
+  for (std::size_t i = 0; i < e.confusion.size(); ++i) {
+    json += i ? ", [" : "[";
+    for (std::size_t j = 0; j < e.confusion[i].size(); ++j)
+      json += (j ? ", " : "") + std::to_string(e.confusion[i][j]);
+    json += "]";
+  }
+  json += "], \"per_class\": [";
+  for (std::size_t k = 0; k < e.classes.size(); ++k) {
+    const auto& c = e.classes[k];
+    json += std::string(k ? ", " : "") + "{\"class\": " + quoted(c.label) +
+            ", \"precision\": " + formatFixed(c.precision(), decimals) +
+            ", \"recall\": " + formatFixed(c.recall(), decimals) +
+            ", \"segments\": " + std::to_string(c.truth) + "}";
+  }
+  return json + "]";
+}
+
 std::string toJson(const LeaveOneOutReport& r) {
-  auto quoted = [](const std::string& s) { return "\"" + jsonEscape(s) + "\""; };
   std::string json = "{\"segments\": " + quoted(r.segments) +
                      ", \"scored\": " + std::to_string(r.objects.size()) +
                      ", \"left_out\": " + std::to_string(r.leftOut) + ", \"classes\": [";
@@ -163,30 +184,15 @@ std::string toJson(const LeaveOneOutReport& r) {
   for (std::size_t m = 0; m < r.evaluations.size(); ++m) {
     const auto& e = r.evaluations[m];
     json += std::string(m ? ", " : "") + "{\"method\": " + quoted(e.method) +
-            ", \"k\": " + std::to_string(e.k) + ", \"accuracy\": " + fixed(e.accuracy, 6) +
-            ", \"seconds\": " + fixed(e.seconds, 4) + ", \"labels\": [";
-    for (std::size_t k = 0; k < e.labels.size(); ++k) json += (k ? ", " : "") + quoted(e.labels[k]);
-    json += "], \"confusion\": [";
-    for (std::size_t i = 0; i < e.confusion.size(); ++i) {
-      json += i ? ", [" : "[";
-      for (std::size_t j = 0; j < e.confusion[i].size(); ++j)
-        json += (j ? ", " : "") + std::to_string(e.confusion[i][j]);
-      json += "]";
-    }
-    json += "], \"per_class\": [";
-    for (std::size_t k = 0; k < e.classes.size(); ++k) {
-      const auto& c = e.classes[k];
-      json += std::string(k ? ", " : "") + "{\"class\": " + quoted(c.label) +
-              ", \"precision\": " + fixed(c.precision(), 6) + ", \"recall\": " + fixed(c.recall(), 6) +
-              ", \"segments\": " + std::to_string(c.truth) + "}";
-    }
-    json += "], \"per_segment\": [";
+            ", \"k\": " + std::to_string(e.k) + ", \"accuracy\": " + formatFixed(e.accuracy, 6) +
+            ", \"seconds\": " + formatFixed(e.seconds, 4) + ", " + confusionJson(e, 6);
+    json += ", \"per_segment\": [";
     for (std::size_t i = 0; i < e.predictions.size(); ++i) {
       const auto& p = e.predictions[i];
       json += std::string(i ? ", " : "") + "{\"file\": " + quoted(r.objects[i].name) +
               ", \"true\": " + quoted(r.objects[i].label) + ", \"predicted\": " + quoted(p.predicted) +
               ", \"reference\": " + quoted(p.reference >= 0 ? r.objects[std::size_t(p.reference)].name : "") +
-              ", \"score\": " + fixed(p.score, 6) + ", \"overlap\": " + fixed(p.overlap, 4) + "}";
+              ", \"score\": " + formatFixed(p.score, 6) + ", \"overlap\": " + formatFixed(p.overlap, 4) + "}";
     }
     json += "]}";
   }

@@ -43,6 +43,9 @@ LeaveOneOutReport evaluateClassification(const std::string& segmentsPath, const 
                                          const std::string& method, const ClassifyParams& params,
                                          std::size_t minClassSegments, const std::vector<int>& ks);
 std::string toText(const LeaveOneOutReport& report);
+// An evaluation's "labels", "confusion" (rows true, columns predicted) and "per_class" JSON members, the
+// scores at `decimals`: what evaluate classify's JSON and the classify report share.
+std::string confusionJson(const Evaluation& e, int decimals);
 std::string toJson(const LeaveOneOutReport& report);
 
 }  // namespace sieve
