@@ -76,6 +76,11 @@ void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
       ->check(CLI::Range(0.01, 10.0))
       ->each([&p](const std::string&) { p.object.searchRadius = p.icp.cutoff; })
       ->capture_default_str();
+  app.add_option(
+         "--icp-robust-scale", p.icp.robustScale,
+         "m: 0 plain least squares; else template ICP pairs weighted by a Geman-McClure kernel of this scale")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   app.add_option("--sweep-yaws", p.icp.sweepYaws,
                  "Initial yaws of the coarse sweep besides the principal axes")
       ->check(CLI::Range(0, 360))

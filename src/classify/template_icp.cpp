@@ -28,18 +28,23 @@ Planar fromYaw(double yaw, const Eigen::Vector2d& t = Eigen::Vector2d::Zero()) {
   return p;
 }
 
-// The closed-form least-squares 2D rigid motion a -> b of paired points (2D Kabsch / Umeyama without scale).
-bool solvePlanar(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b, Planar& out) {
+// The closed-form weighted least-squares 2D rigid motion a -> b of paired points (2D Kabsch / Umeyama without
+// scale): yaw = atan2(Sxy - Syx, Sxx + Syy) of the centred cross-covariance, then the means' translation.
+bool solvePlanar(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
+                 const std::vector<double>& w, Planar& out) {
   const std::size_t n = a.size();
   if (n < 3) return false;
   Eigen::Vector2d ma = Eigen::Vector2d::Zero(), mb = Eigen::Vector2d::Zero();
-  for (std::size_t k = 0; k < n; ++k) ma += a[k], mb += b[k];
-  ma /= double(n);
-  mb /= double(n);
+  double total = 0;
+  for (std::size_t k = 0; k < n; ++k) ma += w[k] * a[k], mb += w[k] * b[k], total += w[k];
+  if (!(total > 0)) return false;
+  ma /= total;
+  mb /= total;
   double sxx = 0, sxy = 0, syx = 0, syy = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const Eigen::Vector2d da = a[k] - ma, db = b[k] - mb;
-    sxx += da.x() * db.x(), sxy += da.x() * db.y(), syx += da.y() * db.x(), syy += da.y() * db.y();
+    sxx += w[k] * da.x() * db.x(), sxy += w[k] * da.x() * db.y(), syx += w[k] * da.y() * db.x(),
+        syy += w[k] * da.y() * db.y();
   }
   const double yaw = std::atan2(sxy - syx, sxx + syy);
   out = fromYaw(yaw);
@@ -52,22 +57,30 @@ Planar align(const ObjectCloud& test, const ObjectCloud& tmpl, const TemplateIcp
              std::uint64_t stream) {
   const float cutoff2 = float(params.cutoff * params.cutoff);
   std::vector<Eigen::Vector2d> a, b;
+  std::vector<double> w;
   const std::size_t n = test.points.size();
+  const double scale2 = params.robustScale * params.robustScale;
   for (int iteration = 0; iteration < params.iterations; ++iteration) {
     a.clear();
     b.clear();
+    w.clear();
     for (int k = 0; k < params.samples; ++k) {
       const std::size_t i =
           std::size_t(mix(stream ^ (std::uint64_t(iteration) << 32) ^ std::uint64_t(k)) % n);
       const Eigen::Vector3f q = pose.apply(test.points[i]);
-      const int j = tmpl.grid.nearest(q, cutoff2);
+      float d2 = 0;
+      const int j = tmpl.grid.nearest(q, cutoff2, &d2);
       if (j < 0) continue;
       const Eigen::Vector3f& m = tmpl.grid.points()[std::size_t(j)];
       a.emplace_back(test.points[i].x(), test.points[i].y());
       b.emplace_back(m.x(), m.y());
+      // Plain least squares, or the Geman-McClure kernel's weight as one step of iteratively reweighted least
+      // squares (the robust variant: what a Ceres solve of the same kernel would converge to, step by step).
+      const double r = scale2 / (scale2 + double(d2));
+      w.push_back(scale2 > 0 ? r * r : 1.0);
     }
     Planar next;
-    if (!solvePlanar(a, b, next)) break;
+    if (!solvePlanar(a, b, w, next)) break;
     pose = next;
   }
   return pose;

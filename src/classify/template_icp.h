@@ -18,6 +18,9 @@ namespace sieve {
 struct TemplateIcpParams {
   int samples = 200;    // icp-samples: test points drawn per iteration (uniform, seeded)
   int iterations = 10;  // icp-iterations
+  // m, icp-robust-scale: 0 plain least squares; else each pair weighted by the Geman-McClure kernel of this
+  // scale (iteratively reweighted)
+  double robustScale = 0;
   double cutoff = 0.5;  // m, icp-cutoff: pairs farther apart are left out (at most the grids' cell)
   int sweepYaws = 2;    // sweep-yaws: initial yaws of the coarse sweep, besides the principal axes and flip
   int coarseIterations = 2;  // icp-coarse-iterations: from every initial yaw, before the best are refined
