@@ -80,8 +80,12 @@ TEST(TemplateIcp, RecoversTheYawBetweenTwoViewsOfACar) {
   const ObjectCloudParams params;
   const PointCloud car = shapes.car(4.2, 1.8, 1.5);
   const ObjectCloud tmpl = prepareObject(car, 0.0, params);
+  TemplateIcpParams robust;
+  robust.robustScale = 0.2;
   for (const double yaw : {0.4, -1.3, 2.6}) {
     const ObjectCloud test = prepareObject(placed(shapes.car(4.2, 1.8, 1.5), yaw, 35.0, -12.0), 0.0, params);
+    const TemplateMatch r = matchTemplate(test, tmpl, robust);
+    EXPECT_LT(std::abs(wrapAngle(r.yaw + yaw)), 0.05) << "robust, " << yaw;
     const TemplateMatch m = matchTemplate(test, tmpl, TemplateIcpParams{});
     EXPECT_TRUE(m.accepted) << yaw;
     EXPECT_LT(std::abs(wrapAngle(m.yaw + yaw)), 0.05) << "test -> template undoes the turn of " << yaw;
