@@ -16,6 +16,8 @@ find_package(ZLIB REQUIRED)
 # FLANN (Debian libflann-dev): the spin images' nearest-descriptor search, header-only C++ API with LZ4.
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+# OctoMap (Debian liboctomap-dev): the occupancy trees of sieve export, only in src/export/octomap_tree.cpp.
+find_package(octomap REQUIRED)
 
 # PCL, for the peers in benchmarks and tests and for the algorithms that call it. Debian 12's VTK 9.1 package
 # config (which PCL's config loads) names MPI::MPI_C in a link interface even when no MPI is installed, and

@@ -8,6 +8,8 @@ add_library(sieve_lib
   classify/spin_images.cpp
   classify/template_icp.cpp
   classify/template_library.cpp
+  export/map_export.cpp
+  export/octomap_tree.cpp
   core/atomic_file.cpp
   core/classes.cpp
   core/config.cpp
@@ -73,7 +75,7 @@ target_include_directories(sieve_lib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)  # consumers write <sieve/io/cloud_io.h>
 target_link_libraries(sieve_lib PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPLUSPLUS PkgConfig::PCAP PkgConfig::LZ4
-                      ZLIB::ZLIB Threads::Threads)
+                      ZLIB::ZLIB Threads::Threads octomap)
 target_include_directories(sieve_lib SYSTEM PRIVATE ${FLANN_INCLUDE_DIR})  # spin images' descriptor search
 target_compile_definitions(sieve_lib PRIVATE
   SIEVE_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"

@@ -10,6 +10,7 @@ add_executable(sieve
   cmd_segment.cpp
   cmd_map.cpp
   cmd_classify.cpp
+  cmd_export.cpp
 )
 target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
 target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")

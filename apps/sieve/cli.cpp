@@ -23,10 +23,11 @@ CommandSpec segmentCommand();
 CommandSpec mapCommand();
 CommandSpec classifyCommand();
 CommandSpec templatesCommand();
+CommandSpec exportCommand();
 
 std::vector<CommandSpec> allCommands() {
   return {infoCommand(), convertCommand(),  simulateCommand(),  groundCommand(),  segmentCommand(),
-          mapCommand(),  classifyCommand(), templatesCommand(), evaluateCommand()};
+          mapCommand(),  classifyCommand(), templatesCommand(), exportCommand(), evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {

@@ -1,0 +1,60 @@
+// sieve export MAPDIR --to las|ply|pcd|octomap|all -o DIR: the map's files for planners and GIS tools
+// (src/export, docs/export.md). Parsing only.
+#include <CLI/CLI.hpp>
+
+#include "cli.h"
+#include "core/log.h"
+#include "core/timing.h"
+#include "export/map_export.h"
+
+namespace sieve::cli {
+
+namespace {
+
+struct ExportOptions {
+  std::string map, output;
+  ExportParams params;
+};
+
+}  // namespace
+
+CommandSpec exportCommand() {
+  return {
+      "export",
+      "Export a map folder: labelled clouds (LAS 1.4 with its CRS, PLY, PCD) and OctoMap trees (.bt, .ot)",
+      [](CLI::App& app) -> CommandRunner {
+        auto o = std::make_shared<ExportOptions>();
+        o->params.targets = {"all"};
+        app.option_defaults()->group("Input and output");
+        app.add_option("map", o->map, "Map folder (sieve map)")->required();
+        app.add_option("-o,--output", o->output, "Folder of the exported files (replaced as a whole)")
+            ->required();
+        std::vector<std::string> choices = exportTargets();
+        choices.push_back("all");
+        app.add_option("--to", o->params.targets,
+                       "What to write: las, ply, pcd, octomap or all (several allowed)")
+            ->check(CLI::IsMember(choices))
+            ->capture_default_str();
+        app.option_defaults()->group("OctoMap");
+        app.add_option("--octomap-resolution", o->params.octomap.resolution, "m: the trees' leaf edge")
+            ->check(CLI::Range(0.01, 10.0))
+            ->capture_default_str();
+        app.add_flag("--carve-free-space,!--no-carve-free-space", o->params.octomap.carveFreeSpace,
+                     "Carve free space along each frame's rays from its sensor pose (slower)")
+            ->capture_default_str();
+        app.add_option("--octomap-max-range", o->params.octomap.maxRange,
+                       "m: rays longer than this are cut there when carving (< 0: no limit)")
+            ->capture_default_str();
+        return [o](Context& context) {
+          ExportSummary summary;
+          {
+            ScopedStage stage(context.timing, "export");
+            summary = exportMapFolder(o->map, o->params, o->output);
+          }
+          logInfo(toText(summary, o->output));
+          return 0;
+        };
+      }};
+}
+
+}  // namespace sieve::cli

@@ -1,0 +1,50 @@
+// Exports of a map folder (docs/export.md): the labelled points as LAS 1.4, PLY or PCD with every field, and
+// the occupancy as OctoMap trees (.bt occupancy, .ot colour by class), for planners and GIS tools.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace sieve {
+
+struct OctomapParams {
+  double resolution = 0.1;      // m, octomap-resolution: the leaves' edge
+  bool carveFreeSpace = false;  // carve-free-space: free cells along each frame's rays from its sensor pose
+  double maxRange = -1;         // m, octomap-max-range: rays longer than this are cut there (< 0: no limit)
+};
+
+struct ExportParams {
+  std::vector<std::string> targets;  // las, ply, pcd, octomap (all: every one)
+  OctomapParams octomap;
+};
+
+struct ExportedFile {
+  std::string name;  // in the output folder
+  std::string what;
+};
+
+struct ExportSummary {
+  std::array<double, 3> origin{0, 0, 0};  // what every file's coordinates are relative to (m)
+  std::size_t points = 0;
+  std::size_t occupiedLeaves = 0, freeLeaves = 0;  // of the OctoMap, when written
+  bool hasCrs = false;
+  std::vector<ExportedFile> files;
+};
+
+// The export targets there are, in the order `all` writes them.
+const std::vector<std::string>& exportTargets();
+
+// Throws UsageError when `dir` exists and is neither an export folder (export.json) nor empty.
+void checkExportTarget(const std::string& dir);
+
+// Reads the map folder and writes the targets into `outDir` as a whole (a partial folder renamed into place),
+// with export.json (origin, CRS, resolution, files). Throws InputError naming a missing or malformed map
+// folder.
+ExportSummary exportMapFolder(const std::string& mapDir, const ExportParams& params,
+                              const std::string& outDir);
+
+std::string toText(const ExportSummary& summary, const std::string& outDir);
+
+}  // namespace sieve
