@@ -5,7 +5,7 @@
 PACKAGES := cmake g++ make pkg-config ccache libpcl-dev libeigen3-dev liboctomap-dev libceres-dev \
             libflann-dev libcli11-dev libpcap-dev libgtest-dev libgmock-dev libbenchmark-dev \
             libtomlplusplus-dev zlib1g-dev libnanoflann-dev chromium \
-            octomap-tools python3
+            octomap-tools gdal-bin python3
 JOBS     ?= $(shell nproc)
 BUILD    ?= build
 ASAN     ?= build-asan

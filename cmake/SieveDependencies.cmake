@@ -18,6 +18,8 @@ find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 # OctoMap (Debian liboctomap-dev): the occupancy trees of sieve export, only in src/export/octomap_tree.cpp.
 find_package(octomap REQUIRED)
+# GDAL (Debian libgdal-dev): the GeoTIFF rasters of sieve export, only in src/export/geotiff.cpp.
+find_package(GDAL CONFIG REQUIRED)
 
 # PCL, for the peers in benchmarks and tests and for the algorithms that call it. Debian 12's VTK 9.1 package
 # config (which PCL's config loads) names MPI::MPI_C in a link interface even when no MPI is installed, and

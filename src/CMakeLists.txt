@@ -8,8 +8,10 @@ add_library(sieve_lib
   classify/spin_images.cpp
   classify/template_icp.cpp
   classify/template_library.cpp
+  export/geotiff.cpp
   export/map_export.cpp
   export/octomap_tree.cpp
+  export/rasters.cpp
   core/atomic_file.cpp
   core/classes.cpp
   core/config.cpp
@@ -75,7 +77,7 @@ target_include_directories(sieve_lib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)  # consumers write <sieve/io/cloud_io.h>
 target_link_libraries(sieve_lib PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPLUSPLUS PkgConfig::PCAP PkgConfig::LZ4
-                      ZLIB::ZLIB Threads::Threads octomap)
+                      ZLIB::ZLIB Threads::Threads octomap GDAL::GDAL)
 target_include_directories(sieve_lib SYSTEM PRIVATE ${FLANN_INCLUDE_DIR})  # spin images' descriptor search
 target_compile_definitions(sieve_lib PRIVATE
   SIEVE_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"

@@ -19,42 +19,59 @@ struct ExportOptions {
 }  // namespace
 
 CommandSpec exportCommand() {
-  return {
-      "export",
-      "Export a map folder: labelled clouds (LAS 1.4 with its CRS, PLY, PCD) and OctoMap trees (.bt, .ot)",
-      [](CLI::App& app) -> CommandRunner {
-        auto o = std::make_shared<ExportOptions>();
-        o->params.targets = {"all"};
-        app.option_defaults()->group("Input and output");
-        app.add_option("map", o->map, "Map folder (sieve map)")->required();
-        app.add_option("-o,--output", o->output, "Folder of the exported files (replaced as a whole)")
-            ->required();
-        std::vector<std::string> choices = exportTargets();
-        choices.push_back("all");
-        app.add_option("--to", o->params.targets,
-                       "What to write: las, ply, pcd, octomap or all (several allowed)")
-            ->check(CLI::IsMember(choices))
-            ->capture_default_str();
-        app.option_defaults()->group("OctoMap");
-        app.add_option("--octomap-resolution", o->params.octomap.resolution, "m: the trees' leaf edge")
-            ->check(CLI::Range(0.01, 10.0))
-            ->capture_default_str();
-        app.add_flag("--carve-free-space,!--no-carve-free-space", o->params.octomap.carveFreeSpace,
-                     "Carve free space along each frame's rays from its sensor pose (slower)")
-            ->capture_default_str();
-        app.add_option("--octomap-max-range", o->params.octomap.maxRange,
-                       "m: rays longer than this are cut there when carving (< 0: no limit)")
-            ->capture_default_str();
-        return [o](Context& context) {
-          ExportSummary summary;
-          {
-            ScopedStage stage(context.timing, "export");
-            summary = exportMapFolder(o->map, o->params, o->output);
-          }
-          logInfo(toText(summary, o->output));
-          return 0;
-        };
-      }};
+  return {"export",
+          "Export a map folder: labelled clouds (LAS 1.4 with its CRS, PLY, PCD), OctoMap trees (.bt, .ot), "
+          "GeoTIFF "
+          "rasters and a ROS traversability grid",
+          [](CLI::App& app) -> CommandRunner {
+            auto o = std::make_shared<ExportOptions>();
+            o->params.targets = {"all"};
+            app.option_defaults()->group("Input and output");
+            app.add_option("map", o->map, "Map folder (sieve map)")->required();
+            app.add_option("-o,--output", o->output, "Folder of the exported files (replaced as a whole)")
+                ->required();
+            std::vector<std::string> choices = exportTargets();
+            choices.push_back("all");
+            app.add_option("--to", o->params.targets,
+                           "What to write: las, ply, pcd, octomap, raster or all (several allowed)")
+                ->check(CLI::IsMember(choices))
+                ->capture_default_str();
+            app.option_defaults()->group("Rasters");
+            app.add_option("--cell-size", o->params.raster.cellSize, "m: the rasters' pixel edge")
+                ->check(CLI::Range(0.01, 1000.0))
+                ->capture_default_str();
+            app.add_option("--max-raster-cells", o->params.raster.maxCells,
+                           "A map whose rasters would have more cells is refused")
+                ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 40))
+                ->capture_default_str();
+            app.add_option("--robot-height", o->params.raster.robotHeight,
+                           "m: a cell whose lowest object return is lower than this is not traversable")
+                ->check(CLI::Range(0.0, 100.0))
+                ->capture_default_str();
+            app.add_option("--max-slope", o->params.raster.maxSlopeDeg,
+                           "deg: steeper ground is not traversable")
+                ->check(CLI::Range(0.0, 90.0))
+                ->capture_default_str();
+            app.option_defaults()->group("OctoMap");
+            app.add_option("--octomap-resolution", o->params.octomap.resolution, "m: the trees' leaf edge")
+                ->check(CLI::Range(0.01, 10.0))
+                ->capture_default_str();
+            app.add_flag("--carve-free-space,!--no-carve-free-space", o->params.octomap.carveFreeSpace,
+                         "Carve free space along each frame's rays from its sensor pose (slower)")
+                ->capture_default_str();
+            app.add_option("--octomap-max-range", o->params.octomap.maxRange,
+                           "m: rays longer than this are cut there when carving (< 0: no limit)")
+                ->capture_default_str();
+            return [o](Context& context) {
+              ExportSummary summary;
+              {
+                ScopedStage stage(context.timing, "export");
+                summary = exportMapFolder(o->map, o->params, o->output);
+              }
+              logInfo(toText(summary, o->output));
+              return 0;
+            };
+          }};
 }
 
 }  // namespace sieve::cli

@@ -59,7 +59,7 @@ std::vector<std::uint32_t> framesOfPoints(const PointCloud& map, const std::stri
 }
 
 std::string exportJson(const ExportSummary& s, const std::string& mapDir, const ExportParams& params,
-                       bool octomap) {
+                       bool octomap, bool raster) {
   std::string json = "{\n  \"map\": \"" + jsonEscape(mapDir) + "\",\n  \"origin\": [" +
                      formatFixed(s.origin[0], 6) + ", " + formatFixed(s.origin[1], 6) + ", " +
                      formatFixed(s.origin[2], 6) + "],\n  \"crs\": " + (s.hasCrs ? "\"crs.wkt\"" : "null") +
@@ -74,6 +74,12 @@ std::string exportJson(const ExportSummary& s, const std::string& mapDir, const 
             ", \"max_range\": " + formatFixed(params.octomap.maxRange, 3) +
             ", \"occupied_leaves\": " + std::to_string(s.occupiedLeaves) +
             ", \"free_leaves\": " + std::to_string(s.freeLeaves) + "}";
+  if (raster)
+    json += ",\n  \"raster\": {\"cell_size\": " + formatFixed(params.raster.cellSize, 4) +
+            ", \"width\": " + std::to_string(s.rasterWidth) +
+            ", \"height\": " + std::to_string(s.rasterHeight) +
+            ", \"robot_height\": " + formatFixed(params.raster.robotHeight, 3) +
+            ", \"max_slope\": " + formatFixed(params.raster.maxSlopeDeg, 2) + "}";
   return json + "\n}\n";
 }
 
@@ -86,7 +92,7 @@ bool wants(const std::vector<std::string>& targets, const std::string& t) {
 }  // namespace
 
 const std::vector<std::string>& exportTargets() {
-  static const std::vector<std::string> targets{"las", "ply", "pcd", "octomap"};
+  static const std::vector<std::string> targets{"las", "ply", "pcd", "octomap", "raster"};
   return targets;
 }
 
@@ -141,11 +147,29 @@ ExportSummary exportMapFolder(const std::string& mapDir, const ExportParams& par
     s.files.push_back(
         {"map.ot", "OctoMap ColorOcTree (colour by class), coordinates relative to the origin"});
   }
+  const bool raster = wants(params.targets, "raster");
+  if (raster) {
+    const MapRasters r = computeRasters(map.map, params.raster, mapDir + "/map.ply");
+    writeGeoTiff((out / "elevation.tif").string(), r, r.elevation, s.origin, wkt, "ground elevation (m)");
+    writeGeoTiff((out / "slope.tif").string(), r, r.slope, s.origin, wkt, "ground slope (deg)");
+    writeGeoTiff((out / "clearance.tif").string(), r, r.clearance, s.origin, wkt,
+                 "clearance under the lowest object return (m)");
+    writeFile(out / "traversability.pgm", traversabilityPgm(r));
+    writeFile(out / "traversability.yaml", traversabilityYaml(r, "traversability.pgm"));
+    s.rasterWidth = r.width;
+    s.rasterHeight = r.height;
+    s.files.push_back({"elevation.tif", "GeoTIFF float32: mean ground z per cell (m), NoData NaN"});
+    s.files.push_back({"slope.tif", "GeoTIFF float32: ground slope (deg, Horn 3 x 3), NoData NaN"});
+    s.files.push_back(
+        {"clearance.tif", "GeoTIFF float32: lowest object return above the ground (m), NaN none"});
+    s.files.push_back({"traversability.pgm", "ROS map_server grid: 254 free, 0 occupied, 205 unknown"});
+    s.files.push_back({"traversability.yaml", "its map_server YAML (origin relative to the map's origin)"});
+  }
   if (s.hasCrs) {
     writeFile(out / "crs.wkt", wkt + "\n");
     s.files.push_back({"crs.wkt", "the map's coordinate reference (OGC WKT)"});
   }
-  writeFile(out / "export.json", exportJson(s, mapDir, params, octomap));
+  writeFile(out / "export.json", exportJson(s, mapDir, params, octomap, raster));
   folder.commit();
   return s;
 }

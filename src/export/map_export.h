@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "rasters.h"
+
 namespace sieve {
 
 struct OctomapParams {
@@ -16,8 +18,9 @@ struct OctomapParams {
 };
 
 struct ExportParams {
-  std::vector<std::string> targets;  // las, ply, pcd, octomap (all: every one)
+  std::vector<std::string> targets;  // las, ply, pcd, octomap, raster (all: every one)
   OctomapParams octomap;
+  RasterParams raster;
 };
 
 struct ExportedFile {
@@ -29,6 +32,7 @@ struct ExportSummary {
   std::array<double, 3> origin{0, 0, 0};  // what every file's coordinates are relative to (m)
   std::size_t points = 0;
   std::size_t occupiedLeaves = 0, freeLeaves = 0;  // of the OctoMap, when written
+  int rasterWidth = 0, rasterHeight = 0;           // of the rasters, when written
   bool hasCrs = false;
   std::vector<ExportedFile> files;
 };

@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <sstream>
 
 #include "core/classes.h"
+#include "core/format.h"
 #include "io/cloud_io.h"
 #include "report/class_colours.h"
 #include "run_sieve.h"
@@ -147,7 +149,8 @@ TEST_F(ExportCli, OctomapTreesHoldTheMapAndItsClasses) {
   // The same map gives the same bytes.
   ASSERT_EQ(runSieve("-q export " + scratch_->path("map") + " --to all -o " + dir.path("again")).status, 0);
   for (const char* f : {"map.las", "map.pcd", "map.bt", "map.ot", "export.json"})
-    EXPECT_EQ(readBytes(dir.path(std::string("again/") + f)), readBytes(dir.path(std::string("out/") + f))) << f;
+    EXPECT_EQ(readBytes(dir.path(std::string("again/") + f)), readBytes(dir.path(std::string("out/") + f)))
+        << f;
   // Debian's octomap-tools read them too.
   if (!fs::exists("/usr/bin/convert_octree")) GTEST_SKIP() << "no octomap-tools installed";
   for (const char* f : {"map.bt", "map.ot"}) {
@@ -188,6 +191,96 @@ TEST_F(ExportCli, CarvedFreeSpaceLiesBetweenTheSensorAndWhatItSaw) {
   EXPECT_GT(double(free) / double(tested), 0.7);
 }
 
+// The rasters through GDAL's own tools (gdalinfo, gdallocationinfo of Debian's gdal-bin), and the ROS grid's
+// origin and row order through the map's own points.
+TEST_F(ExportCli, RastersAreGeoreferencedAndTheGridIsTheRightWayUp) {
+  test::ScratchDir dir;
+  fs::copy(scratch_->path("map"), dir.path("map"), fs::copy_options::recursive);
+  test::writeBytes(
+      dir.path("map/crs.wkt"),
+      "PROJCS[\"WGS 84 / UTM zone 32N\",GEOGCS[\"WGS 84\",DATUM[\"WGS_1984\",SPHEROID[\"WGS 84\","
+      "6378137,298.257223563]],PRIMEM[\"Greenwich\",0],UNIT[\"degree\",0.0174532925199433]],"
+      "PROJECTION[\"Transverse_Mercator\"],PARAMETER[\"central_meridian\",9],PARAMETER["
+      "\"scale_factor\",0.9996],PARAMETER[\"false_easting\",500000],UNIT[\"metre\",1],AUTHORITY["
+      "\"EPSG\",\"32632\"]]\n");
+  const auto r = runSieve("export " + dir.path("map") + " --to raster --cell-size 0.5 -o " + dir.path("out"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string json = readBytes(dir.path("out/export.json"));
+  const int width = int(jsonNumber(json, "width")), height = int(jsonNumber(json, "height"));
+  ASSERT_GT(width, 100);
+  const PointCloud map = io::readCloud(dir.path("map/map.ply"));
+  // The YAML's origin (relative to the map's origin) and resolution.
+  const std::string yaml = readBytes(dir.path("out/traversability.yaml"));
+  const auto o = yaml.find("origin: [");
+  ASSERT_NE(o, std::string::npos);
+  const double ox = std::stod(yaml.substr(o + 9)), oy = std::stod(yaml.substr(yaml.find(',', o) + 1));
+  EXPECT_NE(yaml.find("resolution: 0.5000"), std::string::npos);
+  if (!fs::exists("/usr/bin/gdalinfo")) GTEST_SKIP() << "no gdal-bin installed";
+  for (const char* band : {"elevation.tif", "slope.tif", "clearance.tif"}) {
+    const auto [status, info] = shell("gdalinfo -json " + dir.path(std::string("out/") + band));
+    ASSERT_EQ(status, 0) << band;
+    EXPECT_NE(info.find("\"size\":[\n    " + std::to_string(width) + ",\n    " + std::to_string(height)),
+              std::string::npos)
+        << info.substr(0, 600);
+    EXPECT_NE(info.find("32632"), std::string::npos) << band << ": the map's CRS";
+    EXPECT_NE(info.find("\"noDataValue\":\"NaN\""), std::string::npos) << info.substr(0, 3000);
+    // North up, the top-left corner = the grid's lower-left corner (absolute) + its height.
+    const auto t = info.find("\"geoTransform\":[");
+    ASSERT_NE(t, std::string::npos);
+    std::vector<double> g;
+    std::size_t at = t + 16;
+    for (int k = 0; k < 6; ++k) {
+      at = info.find_first_of("-0123456789", at);
+      std::size_t used = 0;
+      g.push_back(std::stod(info.substr(at), &used));
+      at += used;
+    }
+    EXPECT_NEAR(g[0], map.origin[0] + ox, 1e-6);
+    EXPECT_NEAR(g[1], 0.5, 1e-9);
+    EXPECT_NEAR(g[3], map.origin[1] + oy + height * 0.5, 1e-6);
+    EXPECT_NEAR(g[5], -0.5, 1e-9);
+  }
+  // The elevation under ground points, asked of GDAL at their absolute coordinates.
+  std::string coords;
+  std::vector<double> groundZ;
+  for (std::size_t i = 0; i < map.size() && groundZ.size() < 200; i += 97)
+    if (map.classification[i] == code(PointClass::Ground)) {
+      coords += formatFixed(map.origin[0] + map.points[i].x, 4) + " " +
+                formatFixed(map.origin[1] + map.points[i].y, 4) + "\n";
+      groundZ.push_back(map.origin[2] + map.points[i].z);
+    }
+  test::writeBytes(dir.path("coords.txt"), coords);
+  const auto [status, values] = shell("gdallocationinfo -valonly -geoloc " + dir.path("out/elevation.tif") +
+                                      " < " + dir.path("coords.txt"));
+  ASSERT_EQ(status, 0);
+  std::istringstream in(values);
+  std::size_t near = 0, read = 0;
+  for (double v; in >> v && read < groundZ.size(); ++read) near += std::abs(v - groundZ[read]) < 0.15;
+  EXPECT_EQ(read, groundZ.size());
+  EXPECT_GT(double(near) / double(groundZ.size()), 0.95) << near << " of " << groundZ.size();
+  // The PGM's row 0 is the top: the cells of car points, found through the YAML's origin, are occupied.
+  const std::string pgm = readBytes(dir.path("out/traversability.pgm"));
+  const std::string head = "P5\n" + std::to_string(width) + " " + std::to_string(height) + "\n255\n";
+  ASSERT_EQ(pgm.substr(0, head.size()), head);
+  std::size_t cars = 0, blocked = 0, grounds = 0, free = 0;
+  for (std::size_t i = 0; i < map.size(); i += 5) {
+    const auto col = long(std::floor((map.points[i].x - ox) / 0.5));
+    const auto row = long(height) - 1 - long(std::floor((map.points[i].y - oy) / 0.5));
+    const auto value =
+        std::uint8_t(pgm[head.size() + std::size_t(row) * std::size_t(width) + std::size_t(col)]);
+    if (map.classification[i] == code(PointClass::Car)) {
+      ++cars;
+      blocked += value == 0;
+    } else if (map.classification[i] == code(PointClass::Ground)) {
+      ++grounds;
+      free += value == 254;
+    }
+  }
+  ASSERT_GT(cars, 500u);
+  EXPECT_GT(double(blocked) / double(cars), 0.9) << blocked << " of " << cars;
+  EXPECT_GT(double(free) / double(grounds), 0.6) << free << " of " << grounds;
+}
+
 TEST_F(ExportCli, BadInputFailsWithOneLineAndLeavesNothing) {
   test::ScratchDir dir;
   auto refuse = [&](const std::string& args, const std::string& says, bool oneLine = true) {
@@ -210,8 +303,12 @@ TEST_F(ExportCli, BadInputFailsWithOneLineAndLeavesNothing) {
   test::writeBytes(dir.path("mine/notes.txt"), "keep me");
   refuse(scratch_->path("map") + " -o " + dir.path("mine"), "not an export folder");
   EXPECT_EQ(readBytes(dir.path("mine/notes.txt")), "keep me");
+  refuse(scratch_->path("map") + " --to raster --max-raster-cells 1000 -o " + dir.path("out"),
+         "max-raster-cells");
+  EXPECT_FALSE(fs::exists(dir.path("out")));
+  EXPECT_FALSE(fs::exists(dir.path("out.partial")));
   // A usage error (CLI11 adds its "Run with --help" line).
-  refuse(scratch_->path("map") + " --to raster -o " + dir.path("out"), "raster", false);
+  refuse(scratch_->path("map") + " --to geojson -o " + dir.path("out"), "geojson", false);
 }
 
 }  // namespace
