@@ -32,6 +32,9 @@ echo "== Classification: a 50-scan map's segments against the shipped templates 
 echo "   40 segments with template ICP (<= 2 s), one segment's spin images (<= 20 ms; BM_Peer_* is PCL's)"
 ./bench/classify_speed.sh "$build"
 echo
+echo "== sieve export of a 50-scan map, each target alone (target <= 1 s each)"
+./bench/export_speed.sh "$build"
+echo
 echo "== Simulator: one frame per sensor, one thread"
 "$build/bench/bench_sim" --benchmark_min_time=0.5
 echo
