@@ -7,8 +7,10 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "../core/classes.h"
 #include "../report/class_colours.h"
@@ -93,28 +95,37 @@ OctomapBytes buildOctomaps(const PointCloud& map, const std::vector<std::uint32_
                            const OctomapParams& params) {
   const QuietStreams quiet;
   OctomapBytes out;
-  {
-    octomap::OcTree tree(params.resolution);
-    insertOccupancy(tree, map, frameOfPoint, sensorOrigins, params);
-    tree.toMaxLikelihood();
-    tree.prune();
-    countLeaves(tree, out.occupiedLeaves, out.freeLeaves);
-    std::ostringstream bytes;
-    tree.writeBinary(bytes);
-    out.occupancy = bytes.str();
-  }
-  octomap::ColorOcTree tree(params.resolution);
+  // The two trees are independent: the colour tree is built on a second thread (the same bytes either way).
+  std::exception_ptr failed;
+  std::thread colour([&] {
+    try {
+      octomap::ColorOcTree tree(params.resolution);
+      insertOccupancy(tree, map, frameOfPoint, sensorOrigins, params);
+      // A leaf's colour: the mean of its points' class colours (a leaf between a car and the ground is
+      // mixed).
+      for (std::size_t i = 0; i < map.size(); ++i) {
+        if (!insertable(map, i)) continue;
+        const auto c = classColour(map.classification.empty() ? std::uint8_t(1) : map.classification[i]);
+        tree.integrateNodeColor(map.points[i].x, map.points[i].y, map.points[i].z, c[0], c[1], c[2]);
+      }
+      tree.updateInnerOccupancy();
+      std::ostringstream bytes;
+      tree.write(bytes);
+      out.colour = bytes.str();
+    } catch (...) {
+      failed = std::current_exception();
+    }
+  });
+  octomap::OcTree tree(params.resolution);
   insertOccupancy(tree, map, frameOfPoint, sensorOrigins, params);
-  // A leaf's colour: the mean of its points' class colours (a leaf between a car and the ground is mixed).
-  for (std::size_t i = 0; i < map.size(); ++i) {
-    if (!insertable(map, i)) continue;
-    const auto c = classColour(map.classification.empty() ? std::uint8_t(1) : map.classification[i]);
-    tree.integrateNodeColor(map.points[i].x, map.points[i].y, map.points[i].z, c[0], c[1], c[2]);
-  }
-  tree.updateInnerOccupancy();
+  tree.toMaxLikelihood();
+  tree.prune();
+  countLeaves(tree, out.occupiedLeaves, out.freeLeaves);
   std::ostringstream bytes;
-  tree.write(bytes);
-  out.colour = bytes.str();
+  tree.writeBinary(bytes);
+  out.occupancy = bytes.str();
+  colour.join();
+  if (failed) std::rethrow_exception(failed);
   return out;
 }
 
