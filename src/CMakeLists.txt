@@ -12,6 +12,8 @@ add_library(sieve_lib
   export/map_export.cpp
   export/octomap_tree.cpp
   export/rasters.cpp
+  planning/plan_files.cpp
+  planning/wavefront_planner.cpp
   core/atomic_file.cpp
   core/classes.cpp
   core/config.cpp

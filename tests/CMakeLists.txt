@@ -24,6 +24,7 @@ add_executable(sieve_tests
   io/real_data_test.cpp
   io/roundtrip_test.cpp
   mapping/map_pipeline_test.cpp
+  planning/wavefront_planner_test.cpp
   range/scan_structure_test.cpp
   registration/icp_test.cpp
   sim/simulator_test.cpp

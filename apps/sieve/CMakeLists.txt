@@ -11,6 +11,7 @@ add_executable(sieve
   cmd_map.cpp
   cmd_classify.cpp
   cmd_export.cpp
+  cmd_plan.cpp
 )
 target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
 target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")

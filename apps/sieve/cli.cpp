@@ -24,10 +24,11 @@ CommandSpec mapCommand();
 CommandSpec classifyCommand();
 CommandSpec templatesCommand();
 CommandSpec exportCommand();
+CommandSpec planCommand();
 
 std::vector<CommandSpec> allCommands() {
   return {infoCommand(), convertCommand(),  simulateCommand(),  groundCommand(),  segmentCommand(),
-          mapCommand(),  classifyCommand(), templatesCommand(), exportCommand(), evaluateCommand()};
+          mapCommand(),  classifyCommand(), templatesCommand(), exportCommand(), planCommand(), evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {

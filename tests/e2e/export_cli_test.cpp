@@ -313,3 +313,56 @@ TEST_F(ExportCli, BadInputFailsWithOneLineAndLeavesNothing) {
 
 }  // namespace
 }  // namespace sieve
+
+namespace sieve {
+namespace {
+
+// sieve plan on the same mapped sample (the fixture's map).
+class PlanCli : public ExportCli {};
+
+TEST_F(PlanCli, APathAlongTheRoadAndAnUnreachableGoalSkipped) {
+  test::ScratchDir dir;
+  // The map's origin is (0, 0, 0): goals in absolute coordinates are the map's own. The first is 9.5 m down
+  // the road the car drove; the second lies in a part of the map no return reached (unknown: not
+  // traversable).
+  test::writeBytes(dir.path("goals.csv"), "x,y\n9.5,0\n0,50\n");
+  const auto r = runSieve("plan " + scratch_->path("map") + " --goals " + dir.path("goals.csv") + " -o " +
+                          dir.path("plan"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("1 of 2 goals reached"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("unreachable, skipped: goal 2"), std::string::npos) << r.err;
+  for (const char* f : {"plan.csv", "plan.json", "plan.png"})
+    EXPECT_TRUE(fs::exists(dir.path(std::string("plan/") + f))) << f;
+  const std::string json = readBytes(dir.path("plan/plan.json"));
+  // Measured 9.5 m: straight down the driven strip.
+  EXPECT_NEAR(jsonNumber(json, "length_m"), 9.5, 1.0);
+  const std::string csv = readBytes(dir.path("plan/plan.csv"));
+  EXPECT_EQ(csv.rfind("leg,x,y\n", 0), 0u);
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 15);
+  // The same on the mean elevation map (no overhang on this road).
+  ASSERT_EQ(runSieve("-q plan " + scratch_->path("map") + " --goals " + dir.path("goals.csv") +
+                     " --terrain mean-map -o " + dir.path("mean"))
+                .status,
+            0);
+  EXPECT_NEAR(jsonNumber(readBytes(dir.path("mean/plan.json")), "length_m"), 9.5, 1.0);
+}
+
+TEST_F(PlanCli, BadGoalsFailWithOneLineAndLeaveNothing) {
+  test::ScratchDir dir;
+  auto refuse = [&](const std::string& goals, const std::string& says) {
+    test::writeBytes(dir.path("goals.csv"), goals);
+    const auto r = runSieve("plan " + scratch_->path("map") + " --goals " + dir.path("goals.csv") + " -o " +
+                            dir.path("plan"));
+    EXPECT_EQ(r.status, 2) << goals << "\n" << r.err;
+    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir.path("plan")));
+    EXPECT_FALSE(fs::exists(dir.path("plan.partial")));
+  };
+  refuse("5000,5000\n", "outside the map");
+  refuse("1,2\nthree,4\n", "line 2");
+  refuse("x,y\n", "no goal");
+}
+
+}  // namespace
+}  // namespace sieve
