@@ -83,4 +83,4 @@ echo "segments with their tables, *.segments.csv/json), $out/*.info.jsonl, and t
 echo "(poses.txt, frames.csv, map.ply, segments.csv, segments/, summary.json; docs/map_folder.md), classified, with"
 echo "their classification reports in $out/*_classes/ (report.html, report.json, report.csv; docs/classification.md)"
 echo "and their exports in $out/*_export/ (map.las, map.ply, map.pcd, map.bt, map.ot, elevation/slope/clearance.tif,"
-echo "traversability.pgm + .yaml, export.json; docs/export.md)"
+echo "traversability.pgm + .yaml, map_classes.png, map_height.png, export.json; docs/export.md)"

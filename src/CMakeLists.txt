@@ -57,6 +57,7 @@ add_library(sieve_lib
   io/xyz.cpp
   range/range_image.cpp
   report/alignment_picture.cpp
+  report/map_picture.cpp
   report/png.cpp
   range/scan_structure.cpp
   registration/icp.cpp

@@ -33,7 +33,7 @@ CommandSpec exportCommand() {
             std::vector<std::string> choices = exportTargets();
             choices.push_back("all");
             app.add_option("--to", o->params.targets,
-                           "What to write: las, ply, pcd, octomap, raster or all (several allowed)")
+                           "What to write: las, ply, pcd, octomap, raster, picture or all (several allowed)")
                 ->check(CLI::IsMember(choices))
                 ->capture_default_str();
             app.option_defaults()->group("Rasters");
@@ -51,6 +51,11 @@ CommandSpec exportCommand() {
             app.add_option("--max-slope", o->params.raster.maxSlopeDeg,
                            "deg: steeper ground is not traversable")
                 ->check(CLI::Range(0.0, 90.0))
+                ->capture_default_str();
+            app.option_defaults()->group("Pictures");
+            app.add_option("--picture-scale", o->params.pictureScale,
+                           "m per pixel of the top-down pictures (0: 0.1 m, coarser for maps over 200 m)")
+                ->check(CLI::Range(0.0, 100.0))
                 ->capture_default_str();
             app.option_defaults()->group("OctoMap");
             app.add_option("--octomap-resolution", o->params.octomap.resolution, "m: the trees' leaf edge")

@@ -9,6 +9,8 @@
 #include "../core/timing.h"
 #include "../io/cloud_io.h"
 #include "../mapping/map_folder.h"
+#include "../report/map_picture.h"
+#include "../report/png.h"
 #include "octomap_tree.h"
 
 namespace sieve {
@@ -92,7 +94,7 @@ bool wants(const std::vector<std::string>& targets, const std::string& t) {
 }  // namespace
 
 const std::vector<std::string>& exportTargets() {
-  static const std::vector<std::string> targets{"las", "ply", "pcd", "octomap", "raster"};
+  static const std::vector<std::string> targets{"las", "ply", "pcd", "octomap", "raster", "picture"};
   return targets;
 }
 
@@ -164,6 +166,20 @@ ExportSummary exportMapFolder(const std::string& mapDir, const ExportParams& par
         {"clearance.tif", "GeoTIFF float32: lowest object return above the ground (m), NaN none"});
     s.files.push_back({"traversability.pgm", "ROS map_server grid: 254 free, 0 occupied, 205 unknown"});
     s.files.push_back({"traversability.yaml", "its map_server YAML (origin relative to the map's origin)"});
+  }
+  if (wants(params.targets, "picture")) {
+    std::vector<std::array<double, 2>> trajectory;
+    for (const auto& pose : map.poses.poses)
+      trajectory.push_back({pose(0, 3) - s.origin[0], pose(1, 3) - s.origin[1]});
+    writeFile(out / "map_classes.png",
+              encodePng(drawMapPicture(map.map, trajectory, MapColouring::ByClass, params.pictureScale)));
+    writeFile(out / "map_height.png",
+              encodePng(drawMapPicture(map.map, trajectory, MapColouring::ByHeight, params.pictureScale)));
+    const std::string scale = formatFixed(mapPictureScale(map.map, params.pictureScale), 3) + " m per pixel";
+    s.files.push_back(
+        {"map_classes.png", "top-down picture by class, trajectory, scale bar, legend; " + scale});
+    s.files.push_back(
+        {"map_height.png", "top-down picture by height, trajectory, scale bar, legend; " + scale});
   }
   if (s.hasCrs) {
     writeFile(out / "crs.wkt", wkt + "\n");

@@ -18,9 +18,11 @@ struct OctomapParams {
 };
 
 struct ExportParams {
-  std::vector<std::string> targets;  // las, ply, pcd, octomap, raster (all: every one)
+  std::vector<std::string> targets;  // las, ply, pcd, octomap, raster, picture (all: every one)
   OctomapParams octomap;
   RasterParams raster;
+  double pictureScale =
+      0;  // m per pixel, picture-scale: of the top-down pictures (0: 0.1 m or extent / 2000)
 };
 
 struct ExportedFile {

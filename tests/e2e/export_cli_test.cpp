@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
+#include <zlib.h>
 
 #include <filesystem>
 #include <map>
@@ -279,6 +280,77 @@ TEST_F(ExportCli, RastersAreGeoreferencedAndTheGridIsTheRightWayUp) {
   ASSERT_GT(cars, 500u);
   EXPECT_GT(double(blocked) / double(cars), 0.9) << blocked << " of " << cars;
   EXPECT_GT(double(free) / double(grounds), 0.6) << free << " of " << grounds;
+}
+
+// Sieve's PNGs: one IDAT of filter-0 RGB rows (src/report/png.cpp); inflated back to width, height and
+// pixels.
+struct Picture {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;
+  std::array<std::uint8_t, 3> at(int x, int y) const {
+    const std::size_t k = std::size_t(y) * (1 + 3 * std::size_t(width)) + 1 + 3 * std::size_t(x);
+    return {rgb[k], rgb[k + 1], rgb[k + 2]};
+  }
+};
+
+Picture readPicture(const std::string& png) {
+  auto u32 = [&](std::size_t k) {
+    return std::uint32_t(std::uint8_t(png[k])) << 24 | std::uint32_t(std::uint8_t(png[k + 1])) << 16 |
+           std::uint32_t(std::uint8_t(png[k + 2])) << 8 | std::uint32_t(std::uint8_t(png[k + 3]));
+  };
+  Picture p;
+  p.width = int(u32(16));
+  p.height = int(u32(20));
+  std::string idat;
+  for (std::size_t at = 8; at + 12 <= png.size(); at += 12 + u32(at))
+    if (png.compare(at + 4, 4, "IDAT") == 0) idat += png.substr(at + 8, u32(at));
+  p.rgb.resize(std::size_t(p.height) * (1 + 3 * std::size_t(p.width)));
+  uLongf size = uLongf(p.rgb.size());
+  if (uncompress(p.rgb.data(), &size, reinterpret_cast<const Bytef*>(idat.data()), uLong(idat.size())) !=
+      Z_OK)
+    p.rgb.clear();
+  return p;
+}
+
+TEST_F(ExportCli, PicturesShowTheClassesFromAbove) {
+  test::ScratchDir dir;
+  const auto r =
+      runSieve("export " + scratch_->path("map") + " --to picture --picture-scale 0.2 -o " + dir.path("out"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Picture classes = readPicture(readBytes(dir.path("out/map_classes.png")));
+  const Picture height = readPicture(readBytes(dir.path("out/map_height.png")));
+  ASSERT_FALSE(classes.rgb.empty());
+  ASSERT_FALSE(height.rgb.empty());
+  const PointCloud map = io::readCloud(scratch_->path("map/map.ply"));
+  float minX = 1e30f, minY = 1e30f, maxX = -1e30f, maxY = -1e30f;
+  for (const auto& p : map.points)
+    minX = std::min(minX, p.x), maxX = std::max(maxX, p.x), minY = std::min(minY, p.y),
+    maxY = std::max(maxY, p.y);
+  EXPECT_EQ(classes.width, int(std::floor((maxX - minX) / 0.2)) + 1);
+  EXPECT_EQ(classes.height, int(std::floor((maxY - minY) / 0.2)) + 1);
+  // Pixels whose highest return is a car's are car blue, north up (row 0 the largest y).
+  std::vector<float> top(std::size_t(classes.width) * std::size_t(classes.height), -1e30f);
+  std::vector<std::uint8_t> topClass(top.size(), 0);
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    const int x = int(std::floor((map.points[i].x - minX) / 0.2));
+    const int y = classes.height - 1 - int(std::floor((map.points[i].y - minY) / 0.2));
+    const std::size_t k = std::size_t(y) * std::size_t(classes.width) + std::size_t(x);
+    if (map.points[i].z > top[k]) top[k] = map.points[i].z, topClass[k] = map.classification[i];
+  }
+  std::size_t cars = 0, blue = 0;
+  for (std::size_t k = 0; k < top.size(); ++k) {
+    const int x = int(k % std::size_t(classes.width)), y = int(k / std::size_t(classes.width));
+    if (topClass[k] != code(PointClass::Car) || (x < 130 && y < 110)) continue;  // (not under the legend)
+    ++cars;
+    blue += classes.at(x, y) == classColour(code(PointClass::Car));
+  }
+  ASSERT_GT(cars, 200u);
+  EXPECT_GT(double(blue) / double(cars), 0.95) << blue << " of " << cars;
+  // The scale bar: a black run along the bottom left.
+  int black = 0;
+  for (int x = 10; x < classes.width / 3; ++x)
+    black += classes.at(x, classes.height - 15) == std::array<std::uint8_t, 3>{0, 0, 0};
+  EXPECT_GT(black, classes.width / 10);
 }
 
 TEST_F(ExportCli, BadInputFailsWithOneLineAndLeavesNothing) {
