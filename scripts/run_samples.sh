@@ -77,10 +77,12 @@ for set in hdl32e_urban vlp16_log; do
   # What planners and GIS tools open: LAS 1.4, PLY, PCD, OctoMap trees, GeoTIFF rasters, a ROS grid.
   "$sieve" export "$out/${set}_map" --to all -o "$out/${set}_export" 2>&1 | sed "s|^$out/||; s/^/   export: /"
 done
+"$sieve" report "$out"/*_map -o "$out/report.html" 2>&1 | sed "s|^$out/||; s/^/== mission report: /"
 echo
 echo "outputs: $out/<set>/*.ply (x y z intensity classification segment per point), $out/*_segments/ (voxel"
 echo "segments with their tables, *.segments.csv/json), $out/*.info.jsonl, and the map folders $out/*_map/"
 echo "(poses.txt, frames.csv, map.ply, segments.csv, segments/, summary.json; docs/map_folder.md), classified, with"
 echo "their classification reports in $out/*_classes/ (report.html, report.json, report.csv; docs/classification.md)"
 echo "and their exports in $out/*_export/ (map.las, map.ply, map.pcd, map.bt, map.ot, elevation/slope/clearance.tif,"
-echo "traversability.pgm + .yaml, map_classes.png, map_height.png, export.json; docs/export.md)"
+echo "traversability.pgm + .yaml, map_classes.png, map_height.png, export.json; docs/export.md); the mission report of"
+echo "all maps: $out/report.html and report.json (docs/report.md)"

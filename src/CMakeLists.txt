@@ -57,7 +57,9 @@ add_library(sieve_lib
   io/xyz.cpp
   range/range_image.cpp
   report/alignment_picture.cpp
+  report/html_page.cpp
   report/map_picture.cpp
+  report/mission_report.cpp
   report/png.cpp
   range/scan_structure.cpp
   registration/icp.cpp

@@ -12,6 +12,7 @@ add_executable(sieve
   cmd_classify.cpp
   cmd_export.cpp
   cmd_plan.cpp
+  cmd_report.cpp
 )
 target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
 target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")

@@ -25,10 +25,11 @@ CommandSpec classifyCommand();
 CommandSpec templatesCommand();
 CommandSpec exportCommand();
 CommandSpec planCommand();
+CommandSpec reportCommand();
 
 std::vector<CommandSpec> allCommands() {
   return {infoCommand(), convertCommand(),  simulateCommand(),  groundCommand(),  segmentCommand(),
-          mapCommand(),  classifyCommand(), templatesCommand(), exportCommand(), planCommand(), evaluateCommand()};
+          mapCommand(),  classifyCommand(), templatesCommand(), exportCommand(), planCommand(), reportCommand(), evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {

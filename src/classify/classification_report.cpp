@@ -11,6 +11,7 @@
 #include "../core/timing.h"
 #include "../io/segment_set.h"
 #include "../report/alignment_picture.h"
+#include "../report/html_page.h"
 
 namespace sieve {
 
@@ -20,29 +21,6 @@ namespace {
 
 std::string quoted(const std::string& s) {
   return "\"" + jsonEscape(s) + "\"";
-}
-
-std::string htmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 std::string csvField(const std::string& s) {
@@ -101,24 +79,6 @@ std::vector<std::string> reportClasses() {
   order.push_back("unknown");
   return order;
 }
-
-const char* kStyle = R"(body{font-family:sans-serif;margin:1.5em;color:#222}
-table{border-collapse:collapse;margin:.4em 0}td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right}
-th{background:#f3f3f3}td.l,th.l{text-align:left}.row{display:flex;flex-wrap:wrap;gap:1.5em}
-.diag{background:#dff0d8}.off{background:#f8e0e0}.wrong td{background:#fff4f4}
-.legend span{display:inline-block;width:.8em;height:.8em;margin:0 .3em}
-img{image-rendering:pixelated;border:0}h2{border-bottom:1px solid #ddd}
-)";
-
-// Marks the page once every picture has loaded, so a headless browser (and a reader) can tell they all do.
-const char* kImageCheck = R"(<script>
-window.addEventListener('load', function () {
-  var images = Array.prototype.slice.call(document.images);
-  var shown = images.filter(function (i) { return i.complete && i.naturalWidth > 0; }).length;
-  document.getElementById('image-check').textContent = shown + ' of ' + images.length + ' pictures shown';
-});
-</script>
-)";
 
 std::string confusionHtml(const Evaluation& e) {
   std::string h = "<div><h4>" + htmlEscape(methodTitle(e)) + ": accuracy " +
@@ -262,14 +222,10 @@ std::string reportCsv(const ClassificationReport& r) {
 }
 
 std::string reportHtml(const ClassificationReport& r) {
-  std::string h =
-      "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8><title>Sieve classification report</title>"
-      "<style>" +
-      std::string(kStyle) + "</style></head><body>\n";
+  std::string h = htmlPageStart("Sieve classification report");
   h += "<h1>Sieve classification report</h1>\n<p>" +
        std::string(r.kind == "classify" ? "Classified against the templates in " : "Leave-one-out over ") +
-       "<code>" + htmlEscape(r.templates) +
-       "</code>. <span id=image-check>pictures not checked</span>.</p>\n";
+       "<code>" + htmlEscape(r.templates) + "</code>. " + htmlImageCheckSpan() + ".</p>\n";
   h += "<p class=legend>Pictures: top view (x y) and side view (x z, ground grey) of each segment "
        "<span style='background:#e64628'></span>test over <span style='background:#3c6edc'></span>its "
        "template, "
@@ -331,7 +287,7 @@ std::string reportHtml(const ClassificationReport& r) {
     }
     h += "</table>\n";
   }
-  return h + kImageCheck + "</body></html>\n";
+  return h + htmlPageEnd();
 }
 
 std::string timingsJson(const ClassificationReport& r) {

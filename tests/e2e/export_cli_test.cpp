@@ -438,3 +438,59 @@ TEST_F(PlanCli, BadGoalsFailWithOneLineAndLeaveNothing) {
 
 }  // namespace
 }  // namespace sieve
+
+namespace sieve {
+namespace {
+
+// sieve report on the mapped sample, twice over (two sections and the totals).
+class ReportCli : public ExportCli {};
+
+TEST_F(ReportCli, TwoMapsMakeOnePageWithTheirSectionsAndTotals) {
+  test::ScratchDir dir;
+  fs::copy(scratch_->path("map"), dir.path("again"), fs::copy_options::recursive);
+  const auto r = runSieve("report " + scratch_->path("map") + " " + dir.path("again") + " -o " +
+                          dir.path("report.html"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string json = readBytes(dir.path("report.json"));
+  EXPECT_EQ(jsonNumber(json, "frames"), 20);
+  const auto totals = json.find("\"totals\"");
+  ASSERT_NE(totals, std::string::npos);
+  EXPECT_EQ(jsonNumber(json.substr(totals), "maps"), 2);
+  EXPECT_EQ(jsonNumber(json.substr(totals), "map_points"), 2 * jsonNumber(json, "map_points"));
+  const std::string html = readBytes(dir.path("report.html"));
+  EXPECT_NE(html.find("<h2>again</h2>"), std::string::npos);
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+  // Deterministic: the same folders give the same page.
+  ASSERT_EQ(
+      runSieve("-q report " + scratch_->path("map") + " " + dir.path("again") + " -o " + dir.path("b.html"))
+          .status,
+      0);
+  EXPECT_EQ(readBytes(dir.path("b.html")), html);
+  std::string browser;
+  for (const char* candidate : {"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"})
+    if (fs::exists(candidate)) browser = candidate;
+  if (browser.empty()) GTEST_SKIP() << "no Chromium installed (Debian: apt-get install chromium)";
+  const auto [status, dom] =
+      shell(browser + " --headless --no-sandbox --disable-gpu --user-data-dir=" + dir.path("profile") +
+            " --virtual-time-budget=10000 --dump-dom file://" + dir.path("report.html"));
+  ASSERT_EQ(status, 0);
+  EXPECT_NE(dom.find("2 of 2 pictures shown"), std::string::npos) << dom.substr(0, 1500);
+  EXPECT_NE(dom.find("Sieve mission report"), std::string::npos);
+}
+
+TEST_F(ReportCli, BadInputFailsWithOneLineAndLeavesNothing) {
+  test::ScratchDir dir;
+  const auto r = runSieve("report " + scratch_->path("map") + " " + dir.path("missing") + " -o " +
+                          dir.path("report.html"));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path("report.html")));
+  EXPECT_FALSE(fs::exists(dir.path("report.json")));
+  const auto folder = runSieve("report " + scratch_->path("map") + " -o " + dir.root().string());
+  EXPECT_EQ(folder.status, 2) << folder.err;
+  EXPECT_NE(folder.err.find("is a folder"), std::string::npos) << folder.err;
+}
+
+}  // namespace
+}  // namespace sieve
