@@ -67,6 +67,12 @@ std::size_t regularFileSize(const std::string& path) {
   return static_cast<std::size_t>(size);
 }
 
+void writeWholeFile(const std::string& path, const std::string& bytes) {
+  AtomicFile file(path);
+  file.write(bytes);
+  file.commit();
+}
+
 std::string readWholeFile(const std::string& path) {
   std::size_t size = regularFileSize(path);
   std::FILE* f = std::fopen(path.c_str(), "rb");

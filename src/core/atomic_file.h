@@ -27,6 +27,8 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// Writes `bytes` to `path` through an AtomicFile: the file appears whole or not at all.
+void writeWholeFile(const std::string& path, const std::string& bytes);
 // Reads a whole file into memory; throws InputError naming the file for a missing file, a folder, or a read
 // failure.
 std::string readWholeFile(const std::string& path);

@@ -20,9 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 void writeFile(const fs::path& path, const std::string& bytes) {
-  AtomicFile file(path.string());
-  file.write(bytes);
-  file.commit();
+  writeWholeFile(path.string(), bytes);
 }
 
 // crs.wkt without its final newline, or empty when the map has no coordinate reference.

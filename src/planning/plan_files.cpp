@@ -19,9 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 void writeFile(const fs::path& path, const std::string& bytes) {
-  AtomicFile file(path.string());
-  file.write(bytes);
-  file.commit();
+  writeWholeFile(path.string(), bytes);
 }
 
 // The grid (free light, blocked dark), the path in red and the goals in blue (reached) or orange (not).
