@@ -10,6 +10,7 @@
 #include "../core/partial_folder.h"
 #include "../core/timing.h"
 #include "../mapping/map_folder.h"
+#include "../report/map_picture.h"
 #include "../report/png.h"
 
 namespace sieve {
@@ -111,6 +112,9 @@ PlanRun planMapFolder(const std::string& mapDir, const std::string& goalsFile,
   }
   writeFile(out / "plan.json", json + "\n  ]\n}\n");
   writeFile(out / "plan.png", encodePng(planPicture(run)));
+  // The path on the map picture (docs/export.md), drawn where the picture draws a trajectory.
+  writeFile(out / "plan_map.png",
+            encodePng(drawMapPicture(map.map, run.plan.path, MapColouring::ByClass, 0)));
   folder.commit();
   return run;
 }

@@ -21,7 +21,8 @@ struct PlanRun {
 };
 
 // start: absolute x y, or empty for the first scan's sensor position. Writes outDir (a partial folder renamed
-// into place): plan.csv (leg,x,y absolute), plan.json (legs, lengths, terrain), plan.png (the grid and path).
+// into place): plan.csv (leg,x,y absolute), plan.json (legs, lengths, terrain), plan.png (the grid and path),
+// plan_map.png (the path in dark red on the map picture by class).
 PlanRun planMapFolder(const std::string& mapDir, const std::string& goalsFile,
                       const std::vector<double>& start, const PlanParams& params, const std::string& outDir);
 

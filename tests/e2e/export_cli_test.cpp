@@ -403,7 +403,7 @@ TEST_F(PlanCli, APathAlongTheRoadAndAnUnreachableGoalSkipped) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("1 of 2 goals reached"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("unreachable, skipped: goal 2"), std::string::npos) << r.err;
-  for (const char* f : {"plan.csv", "plan.json", "plan.png"})
+  for (const char* f : {"plan.csv", "plan.json", "plan.png", "plan_map.png"})
     EXPECT_TRUE(fs::exists(dir.path(std::string("plan/") + f))) << f;
   const std::string json = readBytes(dir.path("plan/plan.json"));
   // Measured 9.5 m: straight down the driven strip.
