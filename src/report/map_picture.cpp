@@ -120,6 +120,25 @@ void drawScaleBar(RgbImage& image, double scale) {
 
 }  // namespace
 
+RgbImage drawSegmentThumbnail(const PointCloud& segment, std::uint8_t classCode, int size) {
+  RgbImage image(size, size, 255, 255, 255);
+  double minX = 1e300, minY = 1e300, maxX = -1e300, maxY = -1e300;
+  for (const auto& p : segment.points) {
+    if (!isValidPoint(p)) continue;
+    minX = std::min(minX, double(p.x)), maxX = std::max(maxX, double(p.x));
+    minY = std::min(minY, double(p.y)), maxY = std::max(maxY, double(p.y));
+  }
+  if (minX > maxX) return image;
+  const double scale = std::max({maxX - minX, maxY - minY, 0.05}) / (size - 4);
+  const auto c = classColour(classCode);
+  for (const auto& p : segment.points) {
+    if (!isValidPoint(p)) continue;
+    const int x = 2 + int((p.x - minX) / scale), y = size - 3 - int((p.y - minY) / scale);
+    if (x >= 0 && y >= 0 && x < size && y < size) image.set(x, y, c[0], c[1], c[2]);
+  }
+  return image;
+}
+
 double mapPictureScale(const PointCloud& map, double metresPerPixel) {
   return frameOf(map, metresPerPixel).scale;
 }

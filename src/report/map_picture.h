@@ -17,6 +17,10 @@ enum class MapColouring { ByClass, ByHeight };
 RgbImage drawMapPicture(const PointCloud& map, const std::vector<std::array<double, 2>>& trajectory,
                         MapColouring colouring, double metresPerPixel);
 
+// A segment seen from above in a size x size square (its larger extent fills it), every point in its class's
+// colour on white: the thumbnails of the mission report.
+RgbImage drawSegmentThumbnail(const PointCloud& segment, std::uint8_t classCode, int size);
+
 // The metres per pixel drawMapPicture uses for a map and a request.
 double mapPictureScale(const PointCloud& map, double metresPerPixel);
 

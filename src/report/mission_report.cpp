@@ -6,9 +6,11 @@
 #include <sstream>
 
 #include "../core/atomic_file.h"
+#include "../core/classes.h"
 #include "../core/errors.h"
 #include "../core/format.h"
 #include "../core/timing.h"
+#include "../io/segment_set.h"
 #include "../mapping/map_folder.h"
 #include "html_page.h"
 #include "map_picture.h"
@@ -111,7 +113,8 @@ struct Section {
   std::size_t poses = 0;
   std::map<std::string, std::size_t> classes;
   std::size_t scored = 0, correct = 0;
-  std::string picture;  // data URI
+  std::string picture;                                          // data URI
+  std::vector<std::pair<std::string, std::string>> thumbnails;  // caption, data URI
 };
 
 Section readSection(const std::string& dir, double pictureScale) {
@@ -139,6 +142,16 @@ Section readSection(const std::string& dir, double pictureScale) {
     s.correct += classes.at(id) == t;
   }
   s.picture = pngDataUri(drawMapPicture(map.map, trajectory, MapColouring::ByClass, pictureScale));
+  // A thumbnail per segment, in its class's colour.
+  const fs::path segments = fs::path(dir) / "segments";
+  if (fs::exists(segments / "labels.csv"))
+    for (const auto& seg : io::readSegmentSet(segments.string())) {
+      const std::string id = std::to_string(seg.id);
+      const std::string cls = classes.count(id) && !classes.at(id).empty() ? classes.at(id) : "unclassified";
+      const auto code = classCodeFromName(cls);
+      s.thumbnails.emplace_back(
+          id + " " + cls, pngDataUri(drawSegmentThumbnail(seg.cloud, code ? *code : std::uint8_t(1), 64)));
+    }
   return s;
 }
 
@@ -172,6 +185,14 @@ std::string sectionHtml(const Section& s) {
     h += "<tr><td class=l>" + htmlEscape(stage) + "</td><td>" + htmlEscape(value) + "</td></tr>";
   h += "</table></div></div>\n<h3>Map</h3><img class=map alt='map of " + htmlEscape(s.name) + "' src='" +
        s.picture + "'>\n";
+  if (!s.thumbnails.empty()) {
+    h += "<details><summary>Segments (" + std::to_string(s.thumbnails.size()) +
+         ", seen from above)</summary><div class=row>";
+    for (const auto& [caption, uri] : s.thumbnails)
+      h += "<figure><img alt='segment " + htmlEscape(caption) + "' width=64 height=64 src='" + uri +
+           "'><figcaption>" + htmlEscape(caption) + "</figcaption></figure>";
+    h += "</div></details>\n";
+  }
   const auto warnings = stringArray(j, "warnings");
   h += "<h3>Warnings</h3>" + std::string(warnings.empty() ? "<p>none</p>" : "<ul>");
   for (const auto& w : warnings) h += "<li>" + htmlEscape(w) + "</li>";
@@ -210,7 +231,8 @@ MissionReportFiles buildMissionReport(const std::vector<std::string>& mapDirs, d
   for (const auto& dir : mapDirs) sections.push_back(readSection(dir, pictureScale));
   MissionReportFiles out;
   out.maps = sections.size();
-  out.pictures = sections.size();
+  out.pictures = 0;
+  for (const auto& s : sections) out.pictures += 1 + s.thumbnails.size();
   double points = 0, length = 0;
   std::size_t segments = 0, scored = 0, correct = 0;
   for (const auto& s : sections) {

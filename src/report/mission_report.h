@@ -11,7 +11,7 @@ namespace sieve {
 
 struct MissionReportFiles {
   std::string html, json;
-  std::size_t maps = 0, pictures = 0;
+  std::size_t maps = 0, pictures = 0;  // pictures: the map pictures and the segment thumbnails
 };
 
 // Reads every map folder (throws InputError naming one that is missing or malformed); nothing is written.

@@ -474,7 +474,15 @@ TEST_F(ReportCli, TwoMapsMakeOnePageWithTheirSectionsAndTotals) {
       shell(browser + " --headless --no-sandbox --disable-gpu --user-data-dir=" + dir.path("profile") +
             " --virtual-time-budget=10000 --dump-dom file://" + dir.path("report.html"));
   ASSERT_EQ(status, 0);
-  EXPECT_NE(dom.find("2 of 2 pictures shown"), std::string::npos) << dom.substr(0, 1500);
+  // The two map pictures and a thumbnail per segment of each.
+  std::size_t segments = 0;
+  for (const std::string& map : {scratch_->path("map"), dir.path("again")}) {
+    const std::string csv = readBytes(map + "/segments.csv");
+    segments += std::size_t(std::count(csv.begin(), csv.end(), '\n')) - 1;
+  }
+  const std::string shown =
+      std::to_string(2 + segments) + " of " + std::to_string(2 + segments) + " pictures shown";
+  EXPECT_NE(dom.find(shown), std::string::npos) << shown << "\n" << dom.substr(0, 1500);
   EXPECT_NE(dom.find("Sieve mission report"), std::string::npos);
 }
 
