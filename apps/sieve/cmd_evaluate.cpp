@@ -40,7 +40,8 @@ void addPair(CLI::App& sub, EvaluateOptions& o, const char* what) {
 
 CommandSpec evaluateCommand() {
   return {
-      "evaluate", "Score ground, poses or segments against the truth", [](CLI::App& app) -> CommandRunner {
+      "evaluate", "Score ground, poses, segments, classification (leave-one-out) or map sharpness",
+      [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<EvaluateOptions>();
         app.require_subcommand(1);
         CLI::App* ground =

@@ -22,7 +22,7 @@ CommandSpec exportCommand() {
   return {"export",
           "Export a map folder: labelled clouds (LAS 1.4 with its CRS, PLY, PCD), OctoMap trees (.bt, .ot), "
           "GeoTIFF "
-          "rasters and a ROS traversability grid",
+          "rasters, a ROS traversability grid and top-down pictures",
           [](CLI::App& app) -> CommandRunner {
             auto o = std::make_shared<ExportOptions>();
             o->params.targets = {"all"};
