@@ -236,7 +236,8 @@ MissionReportFiles buildMissionReport(const std::vector<std::string>& mapDirs, d
   double points = 0, length = 0;
   std::size_t segments = 0, scored = 0, correct = 0;
   for (const auto& s : sections) {
-    points += std::isfinite(numberAfter(s.summary, "map_points")) ? numberAfter(s.summary, "map_points") : 0;
+    const double mapPoints = numberAfter(s.summary, "map_points");
+    points += std::isfinite(mapPoints) ? mapPoints : 0;
     length += s.pathLength;
     for (const auto& [c, n] : s.classes) segments += n;
     scored += s.scored;

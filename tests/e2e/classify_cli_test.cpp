@@ -265,23 +265,14 @@ TEST_F(ClassifyCli, RealKittiSegmentsAndObjectBoxes) {
 
 // The report in headless Chromium: the page's own script counts the pictures that decoded.
 TEST_F(ClassifyCli, TheReportShowsEveryPictureInABrowser) {
-  std::string browser;
-  for (const char* candidate : {"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"})
-    if (fs::exists(candidate)) {
-      browser = candidate;
-      break;
-    }
+  const std::string browser = test::findBrowser();
   if (browser.empty()) GTEST_SKIP() << "no Chromium installed (Debian: apt-get install chromium)";
   test::ScratchDir dir;
   const std::string map = mapCopy(dir, "map");
   ASSERT_EQ(runSieve("-q classify " + map + " -o " + dir.path("out")).status, 0);
-  const std::string dom = dir.path("dom.html");
-  const std::string command =
-      browser + " --headless --no-sandbox --disable-gpu --user-data-dir=" + dir.path("profile") +
-      " --virtual-time-budget=10000 --dump-dom file://" + dir.path("out/report.html") + " > " + dom +
-      " 2>/dev/null";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
-  const std::string rendered = readBytes(dom);
+  const auto [status, rendered] =
+      test::renderInBrowser(browser, dir.path("out/report.html"), dir.path("profile"));
+  ASSERT_EQ(status, 0);
   const std::size_t segments = classesOf(readBytes(map + "/segments.csv"), false).size();
   const std::string expected =
       std::to_string(segments) + " of " + std::to_string(segments) + " pictures shown";

@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 using test::jsonNumber;
 using test::readBytes;
 using test::runSieve;
+using test::shell;
 
 const std::string kSamples = std::string(SIEVE_SOURCE_DIR) + "/sample_scans";
 
@@ -43,18 +44,6 @@ class ExportCli : public ::testing::Test {
   static test::ScratchDir* scratch_;
 };
 test::ScratchDir* ExportCli::scratch_ = nullptr;
-
-// The output of a shell command (stderr to /dev/null) and its exit status.
-std::pair<int, std::string> shell(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>/dev/null").c_str(), "r");
-  if (!pipe) return {-1, out};
-  char buf[4096];
-  std::size_t got;
-  while ((got = fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, got);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
 
 TEST_F(ExportCli, LasReadBackByAnIndependentReaderHoldsTheMapsLabelsAndCrs) {
   test::ScratchDir dir;
@@ -466,13 +455,9 @@ TEST_F(ReportCli, TwoMapsMakeOnePageWithTheirSectionsAndTotals) {
           .status,
       0);
   EXPECT_EQ(readBytes(dir.path("b.html")), html);
-  std::string browser;
-  for (const char* candidate : {"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"})
-    if (fs::exists(candidate)) browser = candidate;
+  const std::string browser = test::findBrowser();
   if (browser.empty()) GTEST_SKIP() << "no Chromium installed (Debian: apt-get install chromium)";
-  const auto [status, dom] =
-      shell(browser + " --headless --no-sandbox --disable-gpu --user-data-dir=" + dir.path("profile") +
-            " --virtual-time-budget=10000 --dump-dom file://" + dir.path("report.html"));
+  const auto [status, dom] = test::renderInBrowser(browser, dir.path("report.html"), dir.path("profile"));
   ASSERT_EQ(status, 0);
   // The two map pictures and a thumbnail per segment of each.
   std::size_t segments = 0;
