@@ -89,6 +89,61 @@ bool wants(const std::vector<std::string>& targets, const std::string& t) {
   return false;
 }
 
+// The OctoMap trees (.bt, .ot), carved from each frame's sensor position when asked.
+void writeOctomaps(const MapFolder& map, const std::string& mapDir, const ExportParams& params,
+                   const fs::path& out, ExportSummary& s) {
+  std::vector<std::uint32_t> frames;
+  std::vector<std::array<double, 3>> sensors;
+  if (params.octomap.carveFreeSpace) {
+    frames = framesOfPoints(map.map, mapDir);
+    for (const auto& pose : map.poses.poses)
+      sensors.push_back({pose(0, 3) - s.origin[0], pose(1, 3) - s.origin[1], pose(2, 3) - s.origin[2]});
+  }
+  const OctomapBytes trees = buildOctomaps(map.map, frames, sensors, params.octomap);
+  writeFile(out / "map.bt", trees.occupancy);
+  writeFile(out / "map.ot", trees.colour);
+  s.occupiedLeaves = trees.occupiedLeaves;
+  s.freeLeaves = trees.freeLeaves;
+  s.files.push_back({"map.bt", "OctoMap OcTree (binary occupancy), coordinates relative to the origin"});
+  s.files.push_back({"map.ot", "OctoMap ColorOcTree (colour by class), coordinates relative to the origin"});
+}
+
+// The GeoTIFFs and the ROS grid.
+void writeRasters(const MapFolder& map, const std::string& mapDir, const std::string& wkt,
+                  const ExportParams& params, const fs::path& out, ExportSummary& s) {
+  const MapRasters r = computeRasters(map.map, params.raster, mapDir + "/map.ply");
+  writeGeoTiff((out / "elevation.tif").string(), r, r.elevation, s.origin, wkt, "ground elevation (m)");
+  writeGeoTiff((out / "slope.tif").string(), r, r.slope, s.origin, wkt, "ground slope (deg)");
+  writeGeoTiff((out / "clearance.tif").string(), r, r.clearance, s.origin, wkt,
+               "clearance under the lowest object return (m)");
+  writeFile(out / "traversability.pgm", traversabilityPgm(r));
+  writeFile(out / "traversability.yaml", traversabilityYaml(r, "traversability.pgm"));
+  s.rasterWidth = r.width;
+  s.rasterHeight = r.height;
+  s.files.push_back({"elevation.tif", "GeoTIFF float32: mean ground z per cell (m), NoData NaN"});
+  s.files.push_back({"slope.tif", "GeoTIFF float32: ground slope (deg, Horn 3 x 3), NoData NaN"});
+  s.files.push_back(
+      {"clearance.tif", "GeoTIFF float32: lowest object return above the ground (m), NaN none"});
+  s.files.push_back({"traversability.pgm", "ROS map_server grid: 254 free, 0 occupied, 205 unknown"});
+  s.files.push_back({"traversability.yaml", "its map_server YAML (origin relative to the map's origin)"});
+}
+
+// The top-down pictures by class and by height.
+void writePictures(const MapFolder& map, const ExportParams& params, const fs::path& out, ExportSummary& s) {
+  std::vector<std::array<double, 2>> trajectory;
+  for (const auto& pose : map.poses.poses)
+    trajectory.push_back({pose(0, 3) - s.origin[0], pose(1, 3) - s.origin[1]});
+  writeFile(out / "map_classes.png",
+            encodePng(drawMapPicture(map.map, trajectory, MapColouring::ByClass, params.pictureScale)));
+  writeFile(out / "map_height.png",
+            encodePng(drawMapPicture(map.map, trajectory, MapColouring::ByHeight, params.pictureScale)));
+  const std::string scale = formatFixed(mapPictureScale(map.map, params.pictureScale), 3) + " m per pixel";
+  s.files.push_back(
+      {"map_classes.png", "top-down picture by class, trajectory, scale bar, legend; " + scale});
+  s.files.push_back(
+      {"map_height.png", "top-down picture by height, trajectory, scale bar, legend; " + scale});
+}
+
 }  // namespace
 
 const std::vector<std::string>& exportTargets() {
@@ -129,56 +184,10 @@ ExportSummary exportMapFolder(const std::string& mapDir, const ExportParams& par
     io::writeCloud(map.map, (out / "map.pcd").string());
     s.files.push_back({"map.pcd", "binary PCD, every field, absolute coordinates (F8 x y z)"});
   }
-  const bool octomap = wants(params.targets, "octomap");
-  if (octomap) {
-    std::vector<std::uint32_t> frames;
-    std::vector<std::array<double, 3>> sensors;
-    if (params.octomap.carveFreeSpace) {
-      frames = framesOfPoints(map.map, mapDir);
-      for (const auto& pose : map.poses.poses)
-        sensors.push_back({pose(0, 3) - s.origin[0], pose(1, 3) - s.origin[1], pose(2, 3) - s.origin[2]});
-    }
-    const OctomapBytes trees = buildOctomaps(map.map, frames, sensors, params.octomap);
-    writeFile(out / "map.bt", trees.occupancy);
-    writeFile(out / "map.ot", trees.colour);
-    s.occupiedLeaves = trees.occupiedLeaves;
-    s.freeLeaves = trees.freeLeaves;
-    s.files.push_back({"map.bt", "OctoMap OcTree (binary occupancy), coordinates relative to the origin"});
-    s.files.push_back(
-        {"map.ot", "OctoMap ColorOcTree (colour by class), coordinates relative to the origin"});
-  }
-  const bool raster = wants(params.targets, "raster");
-  if (raster) {
-    const MapRasters r = computeRasters(map.map, params.raster, mapDir + "/map.ply");
-    writeGeoTiff((out / "elevation.tif").string(), r, r.elevation, s.origin, wkt, "ground elevation (m)");
-    writeGeoTiff((out / "slope.tif").string(), r, r.slope, s.origin, wkt, "ground slope (deg)");
-    writeGeoTiff((out / "clearance.tif").string(), r, r.clearance, s.origin, wkt,
-                 "clearance under the lowest object return (m)");
-    writeFile(out / "traversability.pgm", traversabilityPgm(r));
-    writeFile(out / "traversability.yaml", traversabilityYaml(r, "traversability.pgm"));
-    s.rasterWidth = r.width;
-    s.rasterHeight = r.height;
-    s.files.push_back({"elevation.tif", "GeoTIFF float32: mean ground z per cell (m), NoData NaN"});
-    s.files.push_back({"slope.tif", "GeoTIFF float32: ground slope (deg, Horn 3 x 3), NoData NaN"});
-    s.files.push_back(
-        {"clearance.tif", "GeoTIFF float32: lowest object return above the ground (m), NaN none"});
-    s.files.push_back({"traversability.pgm", "ROS map_server grid: 254 free, 0 occupied, 205 unknown"});
-    s.files.push_back({"traversability.yaml", "its map_server YAML (origin relative to the map's origin)"});
-  }
-  if (wants(params.targets, "picture")) {
-    std::vector<std::array<double, 2>> trajectory;
-    for (const auto& pose : map.poses.poses)
-      trajectory.push_back({pose(0, 3) - s.origin[0], pose(1, 3) - s.origin[1]});
-    writeFile(out / "map_classes.png",
-              encodePng(drawMapPicture(map.map, trajectory, MapColouring::ByClass, params.pictureScale)));
-    writeFile(out / "map_height.png",
-              encodePng(drawMapPicture(map.map, trajectory, MapColouring::ByHeight, params.pictureScale)));
-    const std::string scale = formatFixed(mapPictureScale(map.map, params.pictureScale), 3) + " m per pixel";
-    s.files.push_back(
-        {"map_classes.png", "top-down picture by class, trajectory, scale bar, legend; " + scale});
-    s.files.push_back(
-        {"map_height.png", "top-down picture by height, trajectory, scale bar, legend; " + scale});
-  }
+  const bool octomap = wants(params.targets, "octomap"), raster = wants(params.targets, "raster");
+  if (octomap) writeOctomaps(map, mapDir, params, out, s);
+  if (raster) writeRasters(map, mapDir, wkt, params, out, s);
+  if (wants(params.targets, "picture")) writePictures(map, params, out, s);
   if (s.hasCrs) {
     writeFile(out / "crs.wkt", wkt + "\n");
     s.files.push_back({"crs.wkt", "the map's coordinate reference (OGC WKT)"});
