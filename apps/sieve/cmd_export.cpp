@@ -45,7 +45,12 @@ CommandSpec exportCommand() {
                 ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 40))
                 ->capture_default_str();
             app.add_option("--robot-height", o->params.raster.robotHeight,
-                           "m: a cell whose lowest object return is lower than this is not traversable")
+                           "m: a cell with an object return between max-step and this above its ground is "
+                           "not traversable")
+                ->check(CLI::Range(0.0, 100.0))
+                ->capture_default_str();
+            app.add_option("--max-step", o->params.raster.maxStep,
+                           "m: object returns this near the ground are stepped over, not obstacles")
                 ->check(CLI::Range(0.0, 100.0))
                 ->capture_default_str();
             app.add_option("--max-slope", o->params.raster.maxSlopeDeg,

@@ -47,8 +47,9 @@ CommandSpec planCommand() {
         app.add_option("--max-slope", o->params.raster.maxSlopeDeg, "deg: steeper ground is not traversable")
             ->check(CLI::Range(0.0, 90.0))
             ->capture_default_str();
-        app.add_option("--max-step", o->params.maxStep,
-                       "m: mean-map cells whose mean stands this far above their ground are blocked")
+        app.add_option("--max-step", o->params.raster.maxStep,
+                       "m: object returns this near the ground are stepped over; mean-map cells whose mean "
+                       "stands higher above their ground are blocked")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
         app.add_option("--driven-radius", o->params.drivenRadius,

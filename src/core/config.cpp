@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <unistd.h>
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
@@ -64,7 +65,18 @@ double toDouble(const ConfigValue& v, const std::string& file, const std::string
   char* end = nullptr;
   double d = std::strtod(v.items[0].c_str(), &end);
   if (end == v.items[0].c_str() || *end != '\0') throw InputError(file, "key '" + key + "' must be a number");
+  if (!std::isfinite(d)) throw InputError(file, "key '" + key + "' must be a finite number");
   return d;
+}
+
+// A whole number in [lo, hi], checked before the conversion (a double beyond int's range is undefined
+// behaviour to convert).
+int toInt(const std::string& item, const std::string& file, const std::string& key, int lo, int hi) {
+  const double d = toDouble(ConfigValue{{item}, false}, file, key);
+  if (!(d >= lo && d <= hi) || d != std::floor(d))
+    throw InputError(file, "key '" + key + "' must be a whole number between " + std::to_string(lo) +
+                               " and " + std::to_string(hi) + ", not " + item);
+  return int(d);
 }
 
 std::vector<double> toDoubles(const ConfigValue& v, const std::string& file, const std::string& key) {
@@ -103,9 +115,10 @@ SensorModel parseSensor(const ConfigFile& config) {
       model.kind = text();
     else if (key == "point-order")
       model.pointOrder = text();
-    else if (key == "rings")
-      model.rings = int(toDouble(value, file, key));
-    else if (key == "elevation-deg")
+    else if (key == "rings") {
+      if (value.isArray || value.items.size() != 1) throw InputError(file, "key 'rings' must be a number");
+      model.rings = toInt(value.items[0], file, key, 0, 1024);
+    } else if (key == "elevation-deg")
       model.elevationDeg = toDoubles(value, file, key);
     else if (key == "azimuth-direction") {
       std::string d = text();
@@ -133,7 +146,8 @@ SensorModel parseSensor(const ConfigFile& config) {
     } else if (key == "simulation-rates-hz")
       model.simulationRatesHz = toDoubles(value, file, key);
     else if (key == "simulation-columns") {
-      for (double c : toDoubles(value, file, key)) model.simulationColumns.push_back(int(c));
+      for (const auto& item : value.items)
+        model.simulationColumns.push_back(toInt(item, file, key, 16, 100000));
     } else if (key == "firing-offsets-us")
       model.firingOffsetsUs = toDoubles(value, file, key);
     else
@@ -143,18 +157,23 @@ SensorModel parseSensor(const ConfigFile& config) {
   if (hasMinBox != hasMaxBox) throw InputError(file, "self-hit-box-min and self-hit-box-max go together");
   if (model.kind != "spinning" && model.kind != "terrestrial" && model.kind != "airborne")
     throw InputError(file, "kind must be spinning, terrestrial or airborne");
-  if (model.rings < 0 || model.rings > 1024) throw InputError(file, "rings must be between 0 and 1024");
   if (model.elevationDeg.size() != std::size_t(model.rings))
     throw InputError(file, "elevation-deg has " + std::to_string(model.elevationDeg.size()) + " angles for " +
                                std::to_string(model.rings) + " rings");
   if (!std::is_sorted(model.elevationDeg.begin(), model.elevationDeg.end()))
     throw InputError(file, "elevation-deg must be ascending (ring 0 = lowest beam)");
-  if (!(model.minRange >= 0 && model.maxRange > model.minRange))
-    throw InputError(file, "need 0 <= min-range < max-range");
+  if (!(model.minRange >= 0 && model.maxRange > model.minRange && model.maxRange <= 1e5))
+    throw InputError(file, "need 0 <= min-range < max-range <= 100000 m");
+  for (double e : model.elevationDeg)
+    if (!(e >= -90 && e <= 90)) throw InputError(file, "elevation-deg must lie in [-90, 90]");
+  for (double rate : model.simulationRatesHz)
+    if (!(rate > 0 && rate <= 1000)) throw InputError(file, "simulation-rates-hz must lie in (0, 1000] Hz");
+  if (!(model.rangeNoiseSigma >= 0 && model.rangeNoiseSigma <= 10))
+    throw InputError(file, "range-noise-sigma must lie in [0, 10] m");
+  if (!(std::abs(model.mountingHeight) <= 1000))
+    throw InputError(file, "mounting-height must lie in [-1000, 1000] m");
   if (model.simulationRatesHz.size() != model.simulationColumns.size())
     throw InputError(file, "simulation-rates-hz and simulation-columns need one entry each");
-  for (int c : model.simulationColumns)
-    if (c < 16 || c > 100000) throw InputError(file, "simulation-columns must be between 16 and 100000");
   if (!model.firingOffsetsUs.empty() && model.firingOffsetsUs.size() != std::size_t(model.rings))
     throw InputError(file, "firing-offsets-us needs one offset per ring");
   for (double offset : model.firingOffsetsUs)

@@ -73,6 +73,77 @@ std::vector<float> slopeOf(const std::vector<float>& z, int width, int height, d
 
 }  // namespace
 
+namespace {
+
+// Ground elevation per cell: the mean z of its ground points (relative to the map's origin); NaN where none.
+std::vector<float> meanGroundHeights(const PointCloud& map, const Grid& g, std::size_t cells) {
+  std::vector<double> sum(cells, 0);
+  std::vector<std::uint32_t> count(cells, 0);
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    std::size_t at;
+    if (!map.classification.empty() && map.classification[i] == code(PointClass::Ground) &&
+        isValidPoint(map.points[i]) && g.index(map.points[i].x, map.points[i].y, at)) {
+      sum[at] += map.points[i].z;
+      ++count[at];
+    }
+  }
+  std::vector<float> ground(cells, kUnknown);
+  for (std::size_t k = 0; k < cells; ++k)
+    if (count[k]) ground[k] = float(sum[k] / count[k]);
+  return ground;
+}
+
+struct ObjectHeights {
+  std::vector<float> lowest;                   // m above the ground: the lowest object return; NaN where none
+  std::vector<float> lowestObstacle;           // m above the ground: the lowest object return above max-step
+  std::vector<std::uint8_t> overUnseenGround;  // an object return where no ground was seen
+};
+
+// Object returns are neither ground nor noise; unclassified maps count every point as an object.
+ObjectHeights objectHeights(const PointCloud& map, const Grid& g, const std::vector<float>& ground,
+                            double maxStep) {
+  ObjectHeights h;
+  h.lowest.assign(ground.size(), kUnknown);
+  h.lowestObstacle.assign(ground.size(), kUnknown);
+  h.overUnseenGround.assign(ground.size(), 0);
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    const Point3f& p = map.points[i];
+    std::size_t at;
+    if (!isValidPoint(p) || !g.index(p.x, p.y, at)) continue;
+    const std::uint8_t c =
+        map.classification.empty() ? code(PointClass::Unclassified) : map.classification[i];
+    if (c == code(PointClass::Ground) || c == code(PointClass::Noise)) continue;
+    if (!std::isfinite(ground[at])) {
+      h.overUnseenGround[at] = 1;
+      continue;
+    }
+    const float above = std::max(0.0f, p.z - ground[at]);
+    if (!(above >= h.lowest[at])) h.lowest[at] = above;  // NaN compares false: the first one sets it
+    if (above > maxStep && !(above >= h.lowestObstacle[at])) h.lowestObstacle[at] = above;
+  }
+  return h;
+}
+
+// Traversable: known ground, not too steep, nothing between max-step (what the robot steps over: a curb, a
+// stray low return) and the robot's height above it. A cell with an object and no ground seen under it (a
+// car's roof hides it) is occupied.
+std::vector<std::uint8_t> traversability(const std::vector<float>& ground, const std::vector<float>& slope,
+                                         const ObjectHeights& objects, const RasterParams& params) {
+  std::vector<std::uint8_t> t(ground.size(), 205);
+  for (std::size_t k = 0; k < ground.size(); ++k) {
+    if (std::isfinite(ground[k])) {
+      const bool steep = std::isfinite(slope[k]) && slope[k] > params.maxSlopeDeg;
+      const bool low = objects.lowestObstacle[k] < params.robotHeight;  // false for NaN
+      t[k] = steep || low ? 0 : 254;
+    } else if (objects.overUnseenGround[k]) {
+      t[k] = 0;
+    }
+  }
+  return t;
+}
+
+}  // namespace
+
 MapRasters computeRasters(const PointCloud& map, const RasterParams& params, const std::string& mapName) {
   const Grid g = gridOver(map, params, mapName);
   const std::size_t cells = std::size_t(g.width) * std::size_t(g.height);
@@ -81,45 +152,14 @@ MapRasters computeRasters(const PointCloud& map, const RasterParams& params, con
   r.height = g.height;
   r.cell = g.cell;
   r.lowerLeft = {g.x0, g.y0};
-  // Ground elevation: the mean of the cell's ground points.
-  std::vector<double> sum(cells, 0);
-  std::vector<std::uint32_t> count(cells, 0);
-  std::vector<float> lowestObject(cells, std::numeric_limits<float>::infinity());
-  for (std::size_t i = 0; i < map.size(); ++i) {
-    const Point3f& p = map.points[i];
-    std::size_t at;
-    if (!isValidPoint(p) || !g.index(p.x, p.y, at)) continue;
-    const std::uint8_t c =
-        map.classification.empty() ? code(PointClass::Unclassified) : map.classification[i];
-    if (c == code(PointClass::Ground)) {
-      sum[at] += p.z;
-      ++count[at];
-    } else if (c != code(PointClass::Noise)) {
-      lowestObject[at] = std::min(lowestObject[at], p.z);
-    }
-  }
+  const std::vector<float> ground = meanGroundHeights(map, g, cells);
+  const ObjectHeights objects = objectHeights(map, g, ground, params.maxStep);
   r.elevation.assign(cells, kUnknown);
-  r.clearance.assign(cells, kUnknown);
-  std::vector<float> relative(cells, kUnknown);
-  for (std::size_t k = 0; k < cells; ++k) {
-    if (!count[k]) continue;
-    relative[k] = float(sum[k] / count[k]);
-    r.elevation[k] = float(map.origin[2] + sum[k] / count[k]);
-    if (std::isfinite(lowestObject[k])) r.clearance[k] = std::max(0.0f, lowestObject[k] - relative[k]);
-  }
-  r.slope = slopeOf(relative, g.width, g.height, g.cell);
-  // Traversable: known ground, not too steep, nothing lower than the robot above it. A cell with an object
-  // and no ground seen under it (a car's roof hides it) is occupied too.
-  r.traversable.assign(cells, 205);
-  for (std::size_t k = 0; k < cells; ++k) {
-    if (count[k]) {
-      const bool steep = std::isfinite(r.slope[k]) && r.slope[k] > params.maxSlopeDeg;
-      const bool low = std::isfinite(r.clearance[k]) && r.clearance[k] < params.robotHeight;
-      r.traversable[k] = steep || low ? 0 : 254;
-    } else if (std::isfinite(lowestObject[k])) {
-      r.traversable[k] = 0;
-    }
-  }
+  for (std::size_t k = 0; k < cells; ++k)
+    if (std::isfinite(ground[k])) r.elevation[k] = float(map.origin[2] + ground[k]);
+  r.clearance = objects.lowest;
+  r.slope = slopeOf(ground, g.width, g.height, g.cell);
+  r.traversable = traversability(ground, r.slope, objects, params);
   return r;
 }
 

@@ -16,8 +16,9 @@ namespace sieve {
 struct RasterParams {
   double cellSize = 0.5;              // m, cell-size: the rasters' pixel edge
   std::uint64_t maxCells = 50000000;  // max-raster-cells: a map whose rasters would be larger is refused
-  double robotHeight = 1.5;  // m, robot-height: a cell whose lowest object return is lower is blocked
-  double maxSlopeDeg = 20;   // deg, max-slope: steeper ground is blocked
+  double robotHeight = 1.5;  // m, robot-height: a cell with an object return lower than this is blocked
+  double maxStep = 0.3;  // m, max-step: object returns this near the ground are stepped over, not obstacles
+  double maxSlopeDeg = 20;  // deg, max-slope: steeper ground is blocked
 };
 
 // Row 0 is the northern (largest y) row, as images and GeoTIFF store them; NaN where unknown.

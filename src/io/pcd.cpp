@@ -148,6 +148,16 @@ PointCloud readPcd(const std::string& path) {
     throw InputError(path, "PCD header counts disagree: POINTS " + std::to_string(points) +
                                " but WIDTH x HEIGHT = " + std::to_string(width) + " x " +
                                std::to_string(height));
+  // Every scalar of a record becomes an attribute (with its setter) before any point is read: bound them by
+  // the header alone, whatever POINTS says. PCL's widest descriptors (ESF 640, SHOT 352 + 9) fit with room.
+  constexpr std::size_t kMaxScalarsPerPoint = 65536;
+  std::size_t scalars = 0;
+  for (const auto& f : fields) {
+    if (f.count > kMaxScalarsPerPoint - scalars)
+      throw InputError(path, "PCD header declares more than " + std::to_string(kMaxScalarsPerPoint) +
+                                 " values per point (FIELDS x COUNT)");
+    scalars += f.count;
+  }
   std::size_t recordSize = 0;
   int xi = -1, yi = -1, zi = -1;
   for (std::size_t k = 0; k < fields.size(); ++k) {

@@ -10,6 +10,7 @@
 
 #include "../core/atomic_file.h"
 #include "../core/errors.h"
+#include "../core/format.h"
 #include "binary.h"
 #include "cloud_io.h"
 #include "text.h"
@@ -73,6 +74,16 @@ struct PlyElement {
 };
 
 enum class PlyEncoding { Ascii, Little, Big };
+
+// The bytes of a binary list's items, read from its count; a count the rest of the file cannot hold is an
+// error before it is multiplied (an 8-byte count near 2^64 would overflow).
+std::size_t listBytes(ByteReader& reader, const PlyProperty& p, bool swap, const std::string& path) {
+  const double count = decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
+  if (count < 0) throw InputError(path, "negative PLY list length");
+  if (count > double(reader.remaining() / scalarSize(p.type)))
+    throw InputError(path, "a PLY list of " + formatFixed(count, 0) + " items is longer than the file");
+  return std::size_t(count) * scalarSize(p.type);
+}
 
 }  // namespace
 
@@ -178,6 +189,9 @@ PointCloud readPly(const std::string& path) {
       throw InputError(path, "header says " + std::to_string(element.count) + " " + element.name +
                                  " elements but the file is too short for them");
     if (!isVertex) {
+      // An element without properties has empty records: nothing to read however large its count (a count
+      // near 2^64 would otherwise loop for ever).
+      if (element.properties.empty()) continue;
       for (std::size_t i = 0; i < element.count; ++i) {
         if (encoding == PlyEncoding::Ascii) {
           text.skipLine();
@@ -185,11 +199,7 @@ PointCloud readPly(const std::string& path) {
         }
         for (const auto& p : element.properties) {
           if (p.isList) {
-            double count =
-                decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
-            if (count < 0) throw InputError(path, "negative PLY list length");
-            std::size_t bytes = std::size_t(count) * scalarSize(p.type);
-            reader.skip(bytes, "PLY list");
+            reader.skip(listBytes(reader, p, swap, path), "PLY list");
           } else {
             reader.skip(scalarSize(p.type), "PLY element");
           }
@@ -239,10 +249,7 @@ PointCloud readPly(const std::string& path) {
         for (std::size_t k = 0; k < element.properties.size(); ++k) {
           const auto& p = element.properties[k];
           if (p.isList) {
-            double count =
-                decodeScalar(reader.pointer(scalarSize(p.countType), "PLY list"), p.countType, swap);
-            if (count < 0) throw InputError(path, "negative PLY list length");
-            reader.skip(std::size_t(count) * scalarSize(p.type), "PLY list");
+            reader.skip(listBytes(reader, p, swap, path), "PLY list");
             continue;
           }
           values[k] = decodeScalar(reader.pointer(scalarSize(p.type), "PLY vertex data"), p.type, swap);

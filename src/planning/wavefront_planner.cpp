@@ -37,7 +37,7 @@ void blockByMeanMap(const PointCloud& map, const MapRasters& rasters, const Plan
     const double ground = double(rasters.elevation[k]) - map.origin[2];
     const bool known = count[k] && std::isfinite(ground);
     const bool steep = std::isfinite(rasters.slope[k]) && rasters.slope[k] > params.raster.maxSlopeDeg;
-    grid.free[k] = known && !steep && sum[k] / count[k] - ground <= params.maxStep;
+    grid.free[k] = known && !steep && sum[k] / count[k] - ground <= params.raster.maxStep;
   }
 }
 

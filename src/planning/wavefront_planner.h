@@ -19,9 +19,9 @@ enum class PlanTerrain { OverhangAware, MeanMap };
 PlanTerrain planTerrainFromName(const std::string& name);  // overhang | mean-map
 
 struct PlanParams {
-  RasterParams raster;  // cell-size, robot-height, max-slope
+  RasterParams raster;  // cell-size, robot-height, max-slope, max-step (a mean-map cell whose mean stands
+                        // this much above its ground is blocked)
   PlanTerrain terrain = PlanTerrain::OverhangAware;
-  double maxStep = 0.3;  // m, max-step: a mean-map cell this much above its ground is blocked
   // m, driven-radius: cells no return reached this near the trajectory are free: the sensor's platform drove
   // there (a spinning sensor never sees the strip under itself)
   double drivenRadius = 1.5;

@@ -608,8 +608,9 @@ Scene generateScene(const SceneOptions& options) {
                             rnd.uniform(0, 2 * kPi)};
   const PlanarPath planar = makePath(options);
   const double margin = options.extent;
-  const auto path = samplePath(planar, 40.0, 40.0);
-  const double startArc = -40.0, endArc = path.back().arc;
+  const double leadIn = 40.0, leadOut = 40.0;  // m of scene before and after the drive
+  const auto path = samplePath(planar, leadIn, leadOut);
+  const double startArc = -leadIn, endArc = path.back().arc, driveEndArc = endArc - leadOut;
 
   // Terrain grid over the drive's bounding box plus the margin.
   Eigen::Vector2d lo = path.front().position, hi = lo;
@@ -717,8 +718,11 @@ Scene generateScene(const SceneOptions& options) {
           *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
       b.tree(s.position + (rnd.uniform() < 0.5 ? -1 : 1) * rnd.uniform(3.0, 4.0) * s.left);
     }
+    // The rope hangs across the drive itself (6 m past its middle, so a one-frame scene sees it too), where
+    // a planner's overhang test matters.
+    const double ropeArc = 0.5 * driveEndArc + 6.0;
     const auto& r =
-        *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= 0.5 * endArc; });
+        *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= ropeArc; });
     b.rope(r.position - 3.0 * r.left, r.position + 3.0 * r.left, 2.4);
     const auto& w =
         *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= 0.3 * endArc; });

@@ -143,5 +143,27 @@ TEST(Config, BadPresetsNameTheProblem) {
   EXPECT_THROW(loadConfigFile(dir.path("u.toml")), InputError);
 }
 
+// Issue 23's fuzzing finding (toml_ubsan_simulation_columns.toml) and its kin: a number beyond int's range
+// was converted to int (undefined behaviour); every number is range-checked, the error names the key.
+TEST(Config, OutOfRangeNumbersNameTheKey) {
+  test::ScratchDir dir;
+  auto expectKey = [&](const std::string& body, const std::string& key) {
+    test::writeBytes(dir.path("p.toml"), body);
+    try {
+      loadSensorPreset(dir.path("p.toml"));
+      ADD_FAILURE() << "no error for " << body;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  expectKey("[sensor]\nsimulation-columns=[3752376655]\n", "'simulation-columns'");
+  expectKey("[sensor]\nrings = 1e10\n", "'rings'");
+  expectKey("[sensor]\nrings = -3\n", "'rings'");
+  expectKey("[sensor]\nrings = 2.5\n", "'rings'");
+  expectKey("[sensor]\nmin-range = nan\n", "'min-range'");
+  expectKey("[sensor]\nmax-range = inf\n", "'max-range'");
+  expectKey("[sensor]\nrings = 1\nelevation-deg = [1e300]\n", "elevation-deg");
+}
+
 }  // namespace
 }  // namespace sieve

@@ -32,24 +32,22 @@ std::size_t lines(const std::string& text) {
 class ClassifyCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    scratch_ = new test::ScratchDir;
     const std::string set = kSamples + "/hdl32e_urban";
-    const auto r = runSieve("-q map --bin-layout xyzir " + set + "/scans -o " + scratch_->path("map") +
-                            " --truth " + set + " --no-classify");
-    ASSERT_EQ(r.status, 0) << r.err;
-  }
-  static void TearDownTestSuite() {
-    delete scratch_;
-    scratch_ = nullptr;
+    try {
+      map_ = test::sharedRunOutput("-q map --bin-layout xyzir " + set + "/scans -o {OUT} --truth " + set +
+                                   " --no-classify");
+    } catch (const std::exception& e) {
+      FAIL() << e.what();
+    }
   }
   // A fresh copy of the mapped folder (classify writes into it).
   static std::string mapCopy(const test::ScratchDir& dir, const std::string& name) {
-    fs::copy(scratch_->path("map"), dir.path(name), fs::copy_options::recursive);
+    fs::copy(map_, dir.path(name), fs::copy_options::recursive);
     return dir.path(name);
   }
-  static test::ScratchDir* scratch_;
+  static std::string map_;
 };
-test::ScratchDir* ClassifyCli::scratch_ = nullptr;
+std::string ClassifyCli::map_;
 
 // segment id -> class column of a table whose first columns are `segment,class` (segments.csv) or
 // `file,class,segment` (labels.csv).
@@ -109,7 +107,7 @@ TEST_F(ClassifyCli, AMapFolderIsClassifiedInPlaceAndScoredAgainstItsTruth) {
 }
 
 TEST_F(ClassifyCli, LeaveOneOutScoresEveryMethod) {
-  const auto r = runSieve("evaluate classify --json --method all --segments " + scratch_->path("map"));
+  const auto r = runSieve("evaluate classify --json --method all --segments " + map_);
   ASSERT_EQ(r.status, 0) << r.err;
   auto accuracyOf = [&](const std::string& method, int k) {
     const auto at = r.out.find("{\"method\": \"" + method + "\", \"k\": " + std::to_string(k) + ",");
@@ -125,7 +123,7 @@ TEST_F(ClassifyCli, LeaveOneOutScoresEveryMethod) {
 
 TEST_F(ClassifyCli, ALibraryBuiltFromAMapFindsItsOwnSegments) {
   test::ScratchDir dir;
-  const auto b = runSieve("templates build --segments " + scratch_->path("map") + " -o " + dir.path("lib"));
+  const auto b = runSieve("templates build --segments " + map_ + " -o " + dir.path("lib"));
   ASSERT_EQ(b.status, 0) << b.err;
   const auto library = io::readSegmentSet(dir.path("lib"));
   ASSERT_GT(library.size(), 50u);
@@ -198,11 +196,9 @@ TEST_F(ClassifyCli, BadInputIsRefusedWithOneLineOrClassifiedUnknown) {
   refuse("classify " + dir.path("lost") + " -o " + dir.path("out"), "gone.xyz");
   // Template libraries: no templates, a class nobody knows.
   writeSet(dir.path("none"), {}, {});
-  refuse("classify " + scratch_->path("map") + " --templates " + dir.path("none") + " -o " + dir.path("out"),
-         "none");
+  refuse("classify " + map_ + " --templates " + dir.path("none") + " -o " + dir.path("out"), "none");
   writeSet(dir.path("odd"), {{"b.xyz", "bicycle"}}, {"0 0 0\n1 0 0\n0 1 0\n"});
-  refuse("classify " + scratch_->path("map") + " --templates " + dir.path("odd") + " -o " + dir.path("out"),
-         "bicycle");
+  refuse("classify " + map_ + " --templates " + dir.path("odd") + " -o " + dir.path("out"), "bicycle");
   refuse("templates build --segments " + dir.path("none") + " -o " + dir.path("out"), "none");
   // Empty and one-point segments have no shape: unknown, by every method.
   writeSet(dir.path("tiny"), {{"empty.xyz", ""}, {"one.xyz", ""}, {"nan.xyz", ""}},

@@ -14,6 +14,8 @@
 #include "core/classes.h"
 #include "core/format.h"
 #include "io/cloud_io.h"
+#include "mapping/map_folder.h"
+#include "planning/wavefront_planner.h"
 #include "report/class_colours.h"
 #include "run_sieve.h"
 #include "support/test_support.h"
@@ -32,23 +34,21 @@ const std::string kSamples = std::string(SIEVE_SOURCE_DIR) + "/sample_scans";
 class ExportCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    scratch_ = new test::ScratchDir;
     const std::string set = kSamples + "/hdl32e_urban";
-    const auto r = runSieve("-q map --bin-layout xyzir " + set + "/scans -o " + scratch_->path("map"));
-    ASSERT_EQ(r.status, 0) << r.err;
+    try {
+      map_ = test::sharedRunOutput("-q map --bin-layout xyzir " + set + "/scans -o {OUT}");
+    } catch (const std::exception& e) {
+      FAIL() << e.what();
+    }
   }
-  static void TearDownTestSuite() {
-    delete scratch_;
-    scratch_ = nullptr;
-  }
-  static test::ScratchDir* scratch_;
+  static std::string map_;
 };
-test::ScratchDir* ExportCli::scratch_ = nullptr;
+std::string ExportCli::map_;
 
 TEST_F(ExportCli, LasReadBackByAnIndependentReaderHoldsTheMapsLabelsAndCrs) {
   test::ScratchDir dir;
   // The sample map has no coordinate reference: give its copy one, as a georeferenced input's map has.
-  fs::copy(scratch_->path("map"), dir.path("map"), fs::copy_options::recursive);
+  fs::copy(map_, dir.path("map"), fs::copy_options::recursive);
   const std::string wkt =
       "PROJCS[\"WGS 84 / UTM zone 32N\",GEOGCS[\"WGS 84\",DATUM[\"WGS_1984\",SPHEROID[\"WGS 84\",6378137,"
       "298.257223563]],PRIMEM[\"Greenwich\",0],UNIT[\"degree\",0.0174532925199433]],PROJECTION["
@@ -90,7 +90,7 @@ TEST_F(ExportCli, LasReadBackByAnIndependentReaderHoldsTheMapsLabelsAndCrs) {
 
 TEST_F(ExportCli, OctomapTreesHoldTheMapAndItsClasses) {
   test::ScratchDir dir;
-  const auto r = runSieve("export " + scratch_->path("map") + " --to all -o " + dir.path("out"));
+  const auto r = runSieve("export " + map_ + " --to all -o " + dir.path("out"));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1)
       << "one summary line, no library chatter: " << r.err;
@@ -98,13 +98,13 @@ TEST_F(ExportCli, OctomapTreesHoldTheMapAndItsClasses) {
   for (const char* f : {"map.las", "map.ply", "map.pcd", "map.bt", "map.ot", "export.json"})
     EXPECT_TRUE(fs::exists(dir.path(std::string("out/") + f))) << f;
   EXPECT_FALSE(fs::exists(dir.path("out.partial")));
-  const PointCloud map = io::readCloud(scratch_->path("map/map.ply"));
+  const PointCloud map = io::readCloud(map_ + "/map.ply");
   // PLY and PCD keep every field and point.
   const PointCloud pcd = io::readCloud(dir.path("out/map.pcd"));
   ASSERT_EQ(pcd.size(), map.size());
   EXPECT_EQ(pcd.classification, map.classification);
   EXPECT_EQ(pcd.segment, map.segment);
-  EXPECT_EQ(readBytes(dir.path("out/map.ply")), readBytes(scratch_->path("map/map.ply")));
+  EXPECT_EQ(readBytes(dir.path("out/map.ply")), readBytes(map_ + "/map.ply"));
   // The trees, relative to the map's origin (export.json says which).
   const std::string json = readBytes(dir.path("out/export.json"));
   EXPECT_NE(json.find("\"origin\": ["), std::string::npos);
@@ -137,7 +137,7 @@ TEST_F(ExportCli, OctomapTreesHoldTheMapAndItsClasses) {
   EXPECT_GT(carLeaves, 100u);
   EXPECT_GT(double(blue) / double(carLeaves), 0.8);
   // The same map gives the same bytes.
-  ASSERT_EQ(runSieve("-q export " + scratch_->path("map") + " --to all -o " + dir.path("again")).status, 0);
+  ASSERT_EQ(runSieve("-q export " + map_ + " --to all -o " + dir.path("again")).status, 0);
   for (const char* f : {"map.las", "map.pcd", "map.bt", "map.ot", "export.json"})
     EXPECT_EQ(readBytes(dir.path(std::string("again/") + f)), readBytes(dir.path(std::string("out/") + f)))
         << f;
@@ -157,7 +157,7 @@ TEST_F(ExportCli, CarvedFreeSpaceLiesBetweenTheSensorAndWhatItSaw) {
   test::ScratchDir dir;
   // Coarse leaves and short rays keep the ray casting quick (7 s at 0.2 m and 30 m, 45 s at 0.1 m unlimited).
   const auto r =
-      runSieve("export " + scratch_->path("map") +
+      runSieve("export " + map_ +
                " --to octomap --carve-free-space --octomap-resolution 0.4 --octomap-max-range 20 -o " +
                dir.path("out"));
   ASSERT_EQ(r.status, 0) << r.err;
@@ -166,7 +166,7 @@ TEST_F(ExportCli, CarvedFreeSpaceLiesBetweenTheSensorAndWhatItSaw) {
   octomap::OcTree tree(0.4);
   ASSERT_TRUE(tree.readBinary(dir.path("out/map.bt")));
   // Half way from the first sensor position to a far map point: free.
-  const PointCloud map = io::readCloud(scratch_->path("map/map.ply"));
+  const PointCloud map = io::readCloud(map_ + "/map.ply");
   std::size_t tested = 0, free = 0;
   for (std::size_t i = 0; i < map.size(); i += 101) {
     const auto& p = map.points[i];
@@ -185,7 +185,7 @@ TEST_F(ExportCli, CarvedFreeSpaceLiesBetweenTheSensorAndWhatItSaw) {
 // origin and row order through the map's own points.
 TEST_F(ExportCli, RastersAreGeoreferencedAndTheGridIsTheRightWayUp) {
   test::ScratchDir dir;
-  fs::copy(scratch_->path("map"), dir.path("map"), fs::copy_options::recursive);
+  fs::copy(map_, dir.path("map"), fs::copy_options::recursive);
   test::writeBytes(
       dir.path("map/crs.wkt"),
       "PROJCS[\"WGS 84 / UTM zone 32N\",GEOGCS[\"WGS 84\",DATUM[\"WGS_1984\",SPHEROID[\"WGS 84\","
@@ -303,14 +303,13 @@ Picture readPicture(const std::string& png) {
 
 TEST_F(ExportCli, PicturesShowTheClassesFromAbove) {
   test::ScratchDir dir;
-  const auto r =
-      runSieve("export " + scratch_->path("map") + " --to picture --picture-scale 0.2 -o " + dir.path("out"));
+  const auto r = runSieve("export " + map_ + " --to picture --picture-scale 0.2 -o " + dir.path("out"));
   ASSERT_EQ(r.status, 0) << r.err;
   const Picture classes = readPicture(readBytes(dir.path("out/map_classes.png")));
   const Picture height = readPicture(readBytes(dir.path("out/map_height.png")));
   ASSERT_FALSE(classes.rgb.empty());
   ASSERT_FALSE(height.rgb.empty());
-  const PointCloud map = io::readCloud(scratch_->path("map/map.ply"));
+  const PointCloud map = io::readCloud(map_ + "/map.ply");
   float minX = 1e30f, minY = 1e30f, maxX = -1e30f, maxY = -1e30f;
   for (const auto& p : map.points)
     minX = std::min(minX, p.x), maxX = std::max(maxX, p.x), minY = std::min(minY, p.y),
@@ -362,14 +361,13 @@ TEST_F(ExportCli, BadInputFailsWithOneLineAndLeavesNothing) {
   EXPECT_FALSE(fs::exists(dir.path("out.partial")));
   fs::create_directories(dir.path("mine"));
   test::writeBytes(dir.path("mine/notes.txt"), "keep me");
-  refuse(scratch_->path("map") + " -o " + dir.path("mine"), "not an export folder");
+  refuse(map_ + " -o " + dir.path("mine"), "not an export folder");
   EXPECT_EQ(readBytes(dir.path("mine/notes.txt")), "keep me");
-  refuse(scratch_->path("map") + " --to raster --max-raster-cells 1000 -o " + dir.path("out"),
-         "max-raster-cells");
+  refuse(map_ + " --to raster --max-raster-cells 1000 -o " + dir.path("out"), "max-raster-cells");
   EXPECT_FALSE(fs::exists(dir.path("out")));
   EXPECT_FALSE(fs::exists(dir.path("out.partial")));
   // A usage error (CLI11 adds its "Run with --help" line).
-  refuse(scratch_->path("map") + " --to geojson -o " + dir.path("out"), "geojson", false);
+  refuse(map_ + " --to geojson -o " + dir.path("out"), "geojson", false);
 }
 
 }  // namespace
@@ -387,8 +385,7 @@ TEST_F(PlanCli, APathAlongTheRoadAndAnUnreachableGoalSkipped) {
   // the road the car drove; the second lies in a part of the map no return reached (unknown: not
   // traversable).
   test::writeBytes(dir.path("goals.csv"), "x,y\n9.5,0\n0,50\n");
-  const auto r = runSieve("plan " + scratch_->path("map") + " --goals " + dir.path("goals.csv") + " -o " +
-                          dir.path("plan"));
+  const auto r = runSieve("plan " + map_ + " --goals " + dir.path("goals.csv") + " -o " + dir.path("plan"));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("1 of 2 goals reached"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("unreachable, skipped: goal 2"), std::string::npos) << r.err;
@@ -401,8 +398,8 @@ TEST_F(PlanCli, APathAlongTheRoadAndAnUnreachableGoalSkipped) {
   EXPECT_EQ(csv.rfind("leg,x,y\n", 0), 0u);
   EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 15);
   // The same on the mean elevation map (no overhang on this road).
-  ASSERT_EQ(runSieve("-q plan " + scratch_->path("map") + " --goals " + dir.path("goals.csv") +
-                     " --terrain mean-map -o " + dir.path("mean"))
+  ASSERT_EQ(runSieve("-q plan " + map_ + " --goals " + dir.path("goals.csv") + " --terrain mean-map -o " +
+                     dir.path("mean"))
                 .status,
             0);
   EXPECT_NEAR(jsonNumber(readBytes(dir.path("mean/plan.json")), "length_m"), 9.5, 1.0);
@@ -412,8 +409,7 @@ TEST_F(PlanCli, BadGoalsFailWithOneLineAndLeaveNothing) {
   test::ScratchDir dir;
   auto refuse = [&](const std::string& goals, const std::string& says) {
     test::writeBytes(dir.path("goals.csv"), goals);
-    const auto r = runSieve("plan " + scratch_->path("map") + " --goals " + dir.path("goals.csv") + " -o " +
-                            dir.path("plan"));
+    const auto r = runSieve("plan " + map_ + " --goals " + dir.path("goals.csv") + " -o " + dir.path("plan"));
     EXPECT_EQ(r.status, 2) << goals << "\n" << r.err;
     EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -431,14 +427,106 @@ TEST_F(PlanCli, BadGoalsFailWithOneLineAndLeaveNothing) {
 namespace sieve {
 namespace {
 
+// sieve plan on a simulated park drive whose path passes under tree canopies and a rope at 2.4 m ([B]
+// §2.3.3): 30 HDL-32E frames, mapped without classes.
+class ParkPlan : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    try {
+      const std::string scene =
+          test::sharedRunOutput("-q --sensor hdl32e simulate --scene park --seed 203 --frames 30 -o {OUT}");
+      map_ = test::sharedRunOutput("-q map --bin-layout xyzir --no-classify " + scene + "/scans -o {OUT}");
+    } catch (const std::exception& e) {
+      FAIL() << e.what();
+    }
+  }
+  static std::string map_;
+};
+std::string ParkPlan::map_;
+
+// Goals on every traversable cell under an overhang the robot clears, 5-30 m from the start, each planned
+// alone from the start on both terrains: the overhang-aware planner reaches more of them, or the same by
+// shorter paths in total ([B] reports 8 % on its scene). Not for every goal: the mean map also lets the
+// robot through a thin low obstacle whose few returns barely raise a cell's mean, which the clearance test
+// blocks.
+TEST_F(ParkPlan, UnderTheOverhangsTheOverhangAwarePathsAreShorter) {
+  const MapFolder map = readMapFolder(map_);
+  std::vector<std::array<double, 2>> trajectory;
+  for (const auto& pose : map.poses.poses) trajectory.push_back({pose(0, 3), pose(1, 3)});  // origin 0
+  ASSERT_EQ(map.map.origin, (std::array<double, 3>{0, 0, 0}));
+  PlanParams overhang;
+  PlanParams meanMap = overhang;
+  meanMap.terrain = PlanTerrain::MeanMap;
+  const MapRasters rasters = computeRasters(map.map, overhang.raster, "map");
+  const std::array<double, 2> start = trajectory.front();
+  std::vector<std::array<double, 2>> goals;
+  for (int row = 0; row < rasters.height; ++row)
+    for (int col = 0; col < rasters.width; ++col) {
+      const std::size_t k = std::size_t(row) * rasters.width + col;
+      const std::array<double, 2> at{rasters.lowerLeft[0] + (col + 0.5) * rasters.cell,
+                                     rasters.lowerLeft[1] + (rasters.height - 1 - row + 0.5) * rasters.cell};
+      const double distance = std::hypot(at[0] - start[0], at[1] - start[1]);
+      if (rasters.traversable[k] == 254 && rasters.clearance[k] >= overhang.raster.robotHeight &&
+          distance >= 5 && distance <= 30)
+        goals.push_back(at);
+    }
+  ASSERT_GE(goals.size(), 40u) << "the drive passes under canopies and the rope";
+  const PlanGrid overhangGrid = planGrid(map.map, trajectory, overhang, "map");
+  const PlanGrid meanGrid = planGrid(map.map, trajectory, meanMap, "map");
+  int reachedOverhang = 0, reachedMean = 0, longerOnMean = 0, both = 0;
+  double lengthOverhang = 0, lengthMean = 0;
+  for (std::size_t g = 0; g < goals.size(); g += goals.size() / 40) {  // 40 goals spread over the cells
+    const PlanLeg a = planThroughGoals(overhangGrid, start, {goals[g]}, "goals").legs[0];
+    const PlanLeg b = planThroughGoals(meanGrid, start, {goals[g]}, "goals").legs[0];
+    reachedOverhang += a.reached;
+    reachedMean += b.reached;
+    if (a.reached && b.reached) {
+      ++both;
+      lengthOverhang += a.length;
+      lengthMean += b.length;
+      longerOnMean += b.length > a.length + 0.01;
+    }
+  }
+  std::printf(
+      "goals under overhangs: overhang-aware reached %d, mean map %d; on the %d both reached, "
+      "%.1f m against %.1f m (mean map longer for %d)\n",
+      reachedOverhang, reachedMean, both, lengthOverhang, lengthMean, longerOnMean);
+  EXPECT_GE(reachedOverhang, reachedMean);
+  EXPECT_GT(reachedOverhang + longerOnMean, reachedMean) << "the overhangs make no difference";
+  EXPECT_LE(lengthOverhang, lengthMean);
+}
+
+// The drive's end lies past the rope (2.4 m above the path, posts 3 m either side): a 1.5 m robot goes
+// straight under it, a 3 m one around a post.
+TEST_F(ParkPlan, TheRopeIsPassedUnderWhenHighEnoughAndAroundOtherwise) {
+  test::ScratchDir dir;
+  const MapFolder map = readMapFolder(map_);
+  const auto& first = map.poses.poses.front();
+  const auto& last = map.poses.poses.back();
+  const double straight = std::hypot(last(0, 3) - first(0, 3), last(1, 3) - first(1, 3));
+  test::writeBytes(dir.path("goals.csv"),
+                   formatFixed(last(0, 3), 2) + "," + formatFixed(last(1, 3), 2) + "\n");
+  auto lengthFor = [&](const std::string& height) {
+    const std::string out = dir.path("plan" + height);
+    const auto r = runSieve("-q plan " + map_ + " --goals " + dir.path("goals.csv") + " --robot-height " +
+                            height + " -o " + out);
+    EXPECT_EQ(r.status, 0) << r.err;
+    const std::string json = readBytes(out + "/plan.json");
+    EXPECT_NE(json.find("\"reached\": true"), std::string::npos) << json;
+    return jsonNumber(json, "length_m");
+  };
+  const double under = lengthFor("1.5"), around = lengthFor("3.0");
+  EXPECT_LT(under, straight + 1.0) << "a 0.5 m grid's 8-connected path along a straight drive";
+  EXPECT_GT(around, under + 2.0) << "around a post 3 m off the path";
+}
+
 // sieve report on the mapped sample, twice over (two sections and the totals).
 class ReportCli : public ExportCli {};
 
 TEST_F(ReportCli, TwoMapsMakeOnePageWithTheirSectionsAndTotals) {
   test::ScratchDir dir;
-  fs::copy(scratch_->path("map"), dir.path("again"), fs::copy_options::recursive);
-  const auto r = runSieve("report " + scratch_->path("map") + " " + dir.path("again") + " -o " +
-                          dir.path("report.html"));
+  fs::copy(map_, dir.path("again"), fs::copy_options::recursive);
+  const auto r = runSieve("report " + map_ + " " + dir.path("again") + " -o " + dir.path("report.html"));
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string json = readBytes(dir.path("report.json"));
   EXPECT_EQ(jsonNumber(json, "frames"), 20);
@@ -450,10 +538,7 @@ TEST_F(ReportCli, TwoMapsMakeOnePageWithTheirSectionsAndTotals) {
   EXPECT_NE(html.find("<h2>again</h2>"), std::string::npos);
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
   // Deterministic: the same folders give the same page.
-  ASSERT_EQ(
-      runSieve("-q report " + scratch_->path("map") + " " + dir.path("again") + " -o " + dir.path("b.html"))
-          .status,
-      0);
+  ASSERT_EQ(runSieve("-q report " + map_ + " " + dir.path("again") + " -o " + dir.path("b.html")).status, 0);
   EXPECT_EQ(readBytes(dir.path("b.html")), html);
   const std::string browser = test::findBrowser();
   if (browser.empty()) GTEST_SKIP() << "no Chromium installed (Debian: apt-get install chromium)";
@@ -461,7 +546,7 @@ TEST_F(ReportCli, TwoMapsMakeOnePageWithTheirSectionsAndTotals) {
   ASSERT_EQ(status, 0);
   // The two map pictures and a thumbnail per segment of each.
   std::size_t segments = 0;
-  for (const std::string& map : {scratch_->path("map"), dir.path("again")}) {
+  for (const std::string& map : {map_, dir.path("again")}) {
     const std::string csv = readBytes(map + "/segments.csv");
     segments += std::size_t(std::count(csv.begin(), csv.end(), '\n')) - 1;
   }
@@ -473,14 +558,13 @@ TEST_F(ReportCli, TwoMapsMakeOnePageWithTheirSectionsAndTotals) {
 
 TEST_F(ReportCli, BadInputFailsWithOneLineAndLeavesNothing) {
   test::ScratchDir dir;
-  const auto r = runSieve("report " + scratch_->path("map") + " " + dir.path("missing") + " -o " +
-                          dir.path("report.html"));
+  const auto r = runSieve("report " + map_ + " " + dir.path("missing") + " -o " + dir.path("report.html"));
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(dir.path("report.html")));
   EXPECT_FALSE(fs::exists(dir.path("report.json")));
-  const auto folder = runSieve("report " + scratch_->path("map") + " -o " + dir.root().string());
+  const auto folder = runSieve("report " + map_ + " -o " + dir.root().string());
   EXPECT_EQ(folder.status, 2) << folder.err;
   EXPECT_NE(folder.err.find("is a folder"), std::string::npos) << folder.err;
 }

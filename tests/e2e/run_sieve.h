@@ -2,9 +2,14 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
+#include <system_error>
 #include <utility>
 
 #include "support/test_support.h"
@@ -30,6 +35,46 @@ inline RunResult runSieve(const std::string& args) {
   result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   result.err = readBytes(errFile);
   return result;
+}
+
+// The output folder of a run made once per build of the binary and shared by the test processes (ctest runs
+// every test in a process of its own, and mapping the sample under the sanitizers takes a minute): `args`
+// names the output folder {OUT}. The folder lives in SIEVE_TEST_CACHE under a name made of the binary's size
+// and time and the arguments; a run that fails leaves no entry, two processes racing both run and one
+// rename wins. Tests read the folder and copy it before writing into it. Throws on a failed run.
+inline std::string sharedRunOutput(const std::string& args) {
+  namespace fs = std::filesystem;
+  auto fnv = [](const std::string& text) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+    return std::string(hex);
+  };
+  const fs::path binary(SIEVE_BINARY), cache(SIEVE_TEST_CACHE);
+  const std::string build = fnv(std::to_string(fs::file_size(binary)) + ":" +
+                                std::to_string(fs::last_write_time(binary).time_since_epoch().count()));
+  const fs::path done = cache / (build + "-" + fnv(args));
+  if (fs::is_directory(done)) return done.string();
+  fs::create_directories(cache);
+  std::error_code ignored;
+  for (const auto& entry : fs::directory_iterator(cache))  // outputs of earlier builds of the binary
+    if (entry.path().filename().string().rfind(build, 0) != 0) fs::remove_all(entry.path(), ignored);
+  const fs::path mine = cache / (build + ".run-" + std::to_string(::getpid()));
+  fs::remove_all(mine, ignored);
+  fs::create_directories(mine);
+  std::string command = args;
+  const std::string out = (mine / "out").string();
+  for (auto at = command.find("{OUT}"); at != std::string::npos; at = command.find("{OUT}", at + out.size()))
+    command.replace(at, 5, out);
+  const RunResult r = runSieve(command);
+  if (r.status != 0) {
+    fs::remove_all(mine, ignored);
+    throw std::runtime_error("sieve " + command + ": exit " + std::to_string(r.status) + ": " + r.err);
+  }
+  fs::rename(out, done, ignored);  // fails when another process finished first: its folder serves
+  fs::remove_all(mine, ignored);
+  return done.string();
 }
 
 // The standard output of a shell command (stderr to /dev/null) and its exit status.

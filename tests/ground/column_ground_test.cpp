@@ -2,6 +2,8 @@
 // against a brute-force voxel connected-components reference, and on degenerate input.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
@@ -237,14 +239,19 @@ TEST(ColumnGround, ScanLinksJoinCabinsSetBackAboveTheirCars) {
 }
 
 TEST(ColumnGround, GroundUnderTheRopeAndOverhangsStayAbove) {
-  // The park's rope crosses the path 2.4 m up: the ground under it is ground, the rope is not.
+  // The park's rope crosses the path 2.4 m up: the ground under it is ground, the rope is not. The rope's
+  // instance holds its two posts too, whose feet stand in the ground's band: the rope is what lies more than
+  // 1 m above its lowest return.
   const auto tls = parkStation(33, 40, 0.3, 0.2);
   ColumnGroundResult r;
   segmentByColumns(tls.cloud, {}, r);
+  float ropeFoot = std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < tls.cloud.size(); ++i)
+    if ((tls.labels[i] & 0xFFFF) == 51) ropeFoot = std::min(ropeFoot, tls.cloud.points[i].z);
   std::size_t rope = 0, ropeGround = 0, canopy = 0, canopyGround = 0;
   for (std::size_t i = 0; i < tls.cloud.size(); ++i) {
     const std::uint16_t id = tls.labels[i] & 0xFFFF;
-    if (id == 51) {
+    if (id == 51 && tls.cloud.points[i].z > ropeFoot + 1.0f) {
       ++rope;
       ropeGround += r.classification[i] == 2;
     }

@@ -404,7 +404,10 @@ TEST(RangeGround, GroundBesideAPedestrianStaysGround) {
 // sample measures 2005 columns for its 2000 firings, so every ~400 columns one stays empty: components over
 // adjacent cells cut every wall there (ARI 0.355, walls 0.54, trees 0.76); over the graph's edges, which skip
 // empty cells, ARI 0.579, walls 0.61 (what still splits them is the shadow of a pole or tree), trees 0.94.
-// With session 6's ground: HDL-64E ARI 0.606, mean IoU 0.861; VLP-16 park 0.941, 0.701.
+// With session 6's ground: HDL-64E ARI 0.606, mean IoU 0.861; VLP-16 park 0.941, 0.701. Since the park's rope
+// hangs across the drive 6 m ahead (issue 21's planning scene), the VLP-16 park scores 0.827 and 0.759 with
+// these library defaults (its posts stand beside the path's trees); `sieve --sensor vlp16 segment` with the
+// preset scores ARI 0.984, mean IoU 0.882 on it.
 TEST(RangeGround, SegmentsOfTheSampleSetsMatchTheInstances) {
   struct Case {
     const char* set;
@@ -413,7 +416,7 @@ TEST(RangeGround, SegmentsOfTheSampleSetsMatchTheInstances) {
     double ari, meanIou;
   };
   for (const Case c : {Case{"hdl64e_urban", "hdl64e", "xyzi", 0.58, 0.84},
-                       Case{"vlp16_park", "vlp16", "xyzir", 0.92, 0.66}}) {
+                       Case{"vlp16_park", "vlp16", "xyzir", 0.80, 0.72}}) {
     const std::string dir = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/" + c.set;
     const PointCloud cloud = io::readKittiBin(dir + "/scans/000000.bin", c.layout);
     const auto labels = io::readSemanticKittiLabels(dir + "/labels/000000.label", (long long)cloud.size());
@@ -425,8 +428,8 @@ TEST(RangeGround, SegmentsOfTheSampleSetsMatchTheInstances) {
     const auto scores = eval::evaluateSegments(labels, segment, eval::kSemanticKittiMinInstancePoints);
     std::printf("%s: %d columns, segments ARI %.4f, mean instance IoU %.3f\n", c.set,
                 segmenter.image().columns, scores.adjustedRandIndex, scores.meanIou);
-    EXPECT_GT(scores.adjustedRandIndex, c.ari) << c.set;  // measured 0.606, 0.943
-    EXPECT_GT(scores.meanIou, c.meanIou) << c.set;        // measured 0.870, 0.774
+    EXPECT_GT(scores.adjustedRandIndex, c.ari) << c.set;  // measured 0.606, 0.827
+    EXPECT_GT(scores.meanIou, c.meanIou) << c.set;        // measured 0.870, 0.759
   }
 }
 

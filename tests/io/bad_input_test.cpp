@@ -1,6 +1,7 @@
 // Bad input never crashes and never yields garbage: each case is an InputError that names the file.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstring>
 #include <random>
 
@@ -132,6 +133,53 @@ TEST(BadInput, HeaderCountsThatLie) {
   std::memcpy(&las[247], &huge, 8);
   test::writeBytes(dir.path("lie.las"), las);
   expectInputError(dir.path("lie.las"), "holds only");
+}
+
+// The fuzzing findings of issue 23 (the files in ../shared/data/fuzz_findings, rebuilt here so the test
+// stands alone), each failing fast instead of looping or allocating from the header alone.
+TEST(FuzzFindings, PlyElementWithoutPropertiesFailsFast) {
+  test::ScratchDir dir;
+  // As the fuzzer left it (no version, no newline before end_header) and in a valid header; 2e10 and ~2^64
+  // empty records. Before the fix the first looped for 16 s, the last for ever.
+  for (const std::string& header :
+       {std::string("ply\nformat binary_little_endian\nelement e 20000000000end_header\n"),
+        std::string("ply\nformat binary_little_endian 1.0\nelement e 20000000000\nend_header\n"),
+        std::string("ply\nformat binary_little_endian 1.0\nelement e 18446744073709551615\nend_header\n")}) {
+    test::writeBytes(dir.path("empty.ply"), header);
+    const auto start = std::chrono::steady_clock::now();
+    expectInputError(dir.path("empty.ply"));
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0) << header;
+  }
+  // The same element before a real vertex element is skipped and the vertices read.
+  test::writeBytes(dir.path("then.ply"),
+                   "ply\nformat binary_little_endian 1.0\nelement e 18446744073709551615\nelement vertex 1\n"
+                   "property float x\nproperty float y\nproperty float z\nend_header\n" +
+                       std::string(12, '\0'));
+  EXPECT_EQ(readCloud(dir.path("then.ply")).size(), 1u);
+  // A list claiming 4 G items of 8 bytes in a file of a few dozen.
+  std::string list =
+      "ply\nformat binary_little_endian 1.0\nelement face 1\nproperty list uint32 float64 v\nelement vertex "
+      "1\n"
+      "property float x\nproperty float y\nproperty float z\nend_header\n";
+  const std::uint32_t huge = ~0u;
+  list.append(reinterpret_cast<const char*>(&huge), 4);
+  test::writeBytes(dir.path("list.ply"), list + std::string(12, '\0'));
+  expectInputError(dir.path("list.ply"), "longer than the file");
+}
+
+TEST(FuzzFindings, PcdFieldCountsAreBoundedByTheHeaderAlone) {
+  test::ScratchDir dir;
+  // 4,000 fields of COUNT 4096 and no points: 16 M attribute slots before the fix (3 GB, 30 s).
+  std::string fields = "FIELDS x y z", sizes = "SIZE 4 4 4", types = "TYPE F F F", counts = "COUNT 1 1 1";
+  for (int k = 0; k < 4000; ++k) {
+    fields += " f" + std::to_string(k);
+    sizes += " 4";
+    types += " F";
+    counts += " 4096";
+  }
+  test::writeBytes(dir.path("wide.pcd"), "VERSION 0.7\n" + fields + "\n" + sizes + "\n" + types + "\n" +
+                                             counts + "\nWIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA binary\n");
+  expectInputError(dir.path("wide.pcd"), "values per point");
 }
 
 TEST(BadInput, UnknownTypes) {
