@@ -28,15 +28,17 @@ CommandSpec planCommand();
 CommandSpec reportCommand();
 
 std::vector<CommandSpec> allCommands() {
-  return {infoCommand(), convertCommand(),  simulateCommand(),  groundCommand(),  segmentCommand(),
-          mapCommand(),  classifyCommand(), templatesCommand(), exportCommand(), planCommand(), reportCommand(), evaluateCommand()};
+  return {infoCommand(),    convertCommand(), simulateCommand(), groundCommand(),
+          segmentCommand(), mapCommand(),     classifyCommand(), templatesCommand(),
+          exportCommand(),  planCommand(),    reportCommand(),   evaluateCommand()};
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {
   app.add_option(
          "--bin-layout", options.binLayout,
-         "Layout of input .bin files: xyzi (KITTI), xyzir (5th float = ring), xyzie (5th = elongation)")
-      ->check(CLI::IsMember({"xyzi", "xyzir", "xyzie"}))
+         "Layout of input .bin files: auto (by size, and by the data when both fit), xyzi (KITTI), xyzir "
+         "(5th float = ring, nuScenes), xyzie (5th = elongation, Waymo)")
+      ->check(CLI::IsMember({"auto", "xyzi", "xyzir", "xyzie"}))
       ->capture_default_str();
   app.add_option("--columns", options.xyzColumns,
                  "Names of the columns of ASCII inputs in order, e.g. x,y,z,intensity,skip,classification")

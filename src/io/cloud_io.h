@@ -22,8 +22,9 @@ const char* formatName(CloudFormat format);
 struct ReadOptions {
   velodyne::DecodeOptions velodyne;  // .pcap logs: model (from --sensor), calibration, ports, range, cut
   std::string frames;                // frames: A:B (inclusive, 0-based), A:, :B or A; empty = all
-  std::string binLayout =
-      "xyzi";  // bin-layout: xyzi (KITTI) | xyzir (5th float ring) | xyzie (5th float elongation, Waymo)
+  // bin-layout: auto (from the size, and from the data when both fit) | xyzi (KITTI) | xyzir (5th float ring,
+  // nuScenes) | xyzie (5th float elongation, Waymo)
+  std::string binLayout = "auto";
   std::vector<std::string> xyzColumns;  // columns: names of the ASCII columns in order ("skip" ignores one)
 };
 
@@ -41,7 +42,9 @@ PointCloud readCloud(const std::string& path);  // default ReadOptions
 void writeCloud(const PointCloud& cloud, const std::string& path, const WriteOptions& options = {});
 
 // Format-level entry points (readCloud/writeCloud dispatch to these).
-PointCloud readKittiBin(const std::string& path, const std::string& layout);
+PointCloud readKittiBin(const std::string& path, const std::string& layout);  // layout may be "auto"
+// The layout of a .bin's bytes (docs/formats.md): throws InputError naming `path` when it cannot tell.
+std::string detectBinLayout(const std::string& data, const std::string& path);
 void writeKittiBin(const PointCloud& cloud, const std::string& path, const std::string& layout);
 PointCloud readPcd(const std::string& path);
 void writePcd(const PointCloud& cloud, const std::string& path, const std::string& encoding);

@@ -1,5 +1,6 @@
 // KITTI Velodyne .bin (float32 x y z intensity per point) and its 5-float variant with ring (nuScenes), and
 // SemanticKITTI .label files.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -15,13 +16,78 @@ namespace {
 std::size_t floatsPerPoint(const std::string& layout) {
   if (layout == "xyzi") return 4;
   if (layout == "xyzir" || layout == "xyzie") return 5;
-  throw UsageError("bin-layout must be xyzi, xyzir or xyzie, not '" + layout + "'");
+  throw UsageError("bin-layout must be auto, xyzi, xyzir or xyzie, not '" + layout + "'");
 }
 }  // namespace
 
-PointCloud readKittiBin(const std::string& path, const std::string& layout) {
-  const std::size_t stride = floatsPerPoint(layout);
+namespace {
+
+// Fraction of the points (read with `stride` floats each) whose non-coordinate floats (intensity, and ring or
+// elongation) are finite and not negative, as every sensor's are; read with the wrong stride those columns
+// cycle through x and y, about half of them negative. Sampled over at most 20,000 points.
+double nonNegativeAttributes(const std::string& data, std::size_t stride) {
+  const std::size_t n = data.size() / (stride * 4);
+  const std::size_t step = std::max<std::size_t>(1, n / 20000);
+  std::size_t seen = 0, good = 0;
+  for (std::size_t i = 0; i < n; i += step) {
+    float v[5];
+    std::memcpy(v, data.data() + i * stride * 4, stride * 4);
+    bool ok = true;
+    for (std::size_t c = 3; c < stride; ++c) ok = ok && std::isfinite(v[c]) && v[c] >= 0;
+    good += ok;
+    ++seen;
+  }
+  return seen ? double(good) / double(seen) : 1.0;
+}
+
+// Whether every sampled 5th float is a whole number below 65536 (a ring index, as nuScenes writes it), not an
+// elongation or another measurement.
+bool fifthFloatIsRing(const std::string& data) {
+  const std::size_t n = data.size() / 20;
+  const std::size_t step = std::max<std::size_t>(1, n / 20000);
+  for (std::size_t i = 0; i < n; i += step) {
+    float v;
+    std::memcpy(&v, data.data() + i * 20 + 16, 4);
+    if (!(v >= 0 && v < 65536 && v == std::floor(v))) return false;
+  }
+  return true;
+}
+
+constexpr std::size_t kMinPointsToTellLayouts = 50;
+
+}  // namespace
+
+// bin-layout auto: the size decides when one layout fits it; when both do (a multiple of 80 bytes), the data
+// does: the right stride keeps intensity (and ring) non-negative on practically every point, the wrong one
+// does not. Too few points to tell, or both (or neither) look right: refused with the suggestion, never read
+// silently one way.
+std::string detectBinLayout(const std::string& data, const std::string& path) {
+  const bool four = data.size() % 16 == 0, five = data.size() % 20 == 0;
+  if (data.empty()) return "xyzi";
+  if (!four && !five)
+    throw InputError(path, std::to_string(data.size()) +
+                               " bytes is neither a whole number of 4-float (KITTI) nor 5-float points");
+  auto fiveFloatLayout = [&] { return fifthFloatIsRing(data) ? "xyzir" : "xyzie"; };
+  if (!five) return "xyzi";
+  if (!four) return fiveFloatLayout();
+  const std::size_t points = data.size() / 20;
+  const double asFour = nonNegativeAttributes(data, 4), asFive = nonNegativeAttributes(data, 5);
+  constexpr double kPlausible = 0.99, kImplausible = 0.9;
+  if (points >= kMinPointsToTellLayouts && asFour >= kPlausible && asFive < kImplausible) return "xyzi";
+  // A 5th float that is a ring index on every point is the strongest sign (world coordinates, all positive,
+  // pass the sign test either way).
+  if (points >= kMinPointsToTellLayouts && asFive >= kPlausible &&
+      (asFour < kImplausible || fifthFloatIsRing(data)))
+    return fiveFloatLayout();
+  throw InputError(path, std::to_string(data.size()) +
+                             " bytes fit both 4-float (KITTI) and 5-float points and the data does not tell "
+                             "them apart: give --bin-layout xyzi, xyzir or xyzie");
+}
+
+PointCloud readKittiBin(const std::string& path, const std::string& requestedLayout) {
   std::string data = readWholeFile(path);
+  const std::string layout = requestedLayout == "auto" ? detectBinLayout(data, path) : requestedLayout;
+  const std::size_t stride = floatsPerPoint(layout);
   if (data.size() % (stride * 4) != 0) {
     std::string hint = stride == 4 && data.size() % 20 == 0
                            ? " (5 floats per point fit: try --bin-layout xyzir or xyzie)"

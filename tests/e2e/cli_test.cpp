@@ -64,9 +64,11 @@ TEST(Cli, InfoReportsEveryRealFile) {
   }
   auto nuscenes = runSieve("info --json --bin-layout xyzir " + d + "/nuscenes_hdl32e/nuscenes_lidar_top.bin");
   EXPECT_NE(nuscenes.out.find("\"rings\": 32, \"columns\": 1084"), std::string::npos) << nuscenes.out;
-  auto car = runSieve("info " + d + "/objects/0_Car_0.bin");
-  EXPECT_EQ(car.status, 2);
-  EXPECT_NE(car.err.find("try --bin-layout xyzir or xyzie"), std::string::npos) << car.err;
+  // Waymo's 5-float box (x y z intensity elongation): 6,060 bytes fit 5 floats only, and the 5th is no ring.
+  auto car = runSieve("info --json " + d + "/objects/0_Car_0.bin");
+  EXPECT_EQ(car.status, 0) << car.err;
+  EXPECT_NE(car.out.find("\"points\": 303,"), std::string::npos) << car.out;
+  EXPECT_NE(car.out.find("elongation"), std::string::npos) << car.out;
 }
 
 TEST(Cli, ConvertChainThroughEveryFormatIsLossless) {
@@ -141,7 +143,10 @@ TEST(Cli, ConfigPrecedenceAndUnknownKeys) {
     return at == std::string::npos ? -1 : std::stoi(r.out.substr(at + 10));
   };
   const std::string file = dir.path("s.bin");
-  EXPECT_EQ(points(runSieve("info --json " + file)), 5);  // built-in default xyzi
+  // The built-in default, auto, will not guess on 80 bytes: too few points to tell the layouts apart.
+  const auto guess = runSieve("info --json " + file);
+  EXPECT_EQ(guess.status, 2);
+  EXPECT_NE(guess.err.find("give --bin-layout"), std::string::npos) << guess.err;
   // Sensor preset < config file < command line.
   test::writeBytes(dir.path("preset.toml"),
                    "[sensor]\nname = \"custom\"\nrings = 2\nelevation-deg = [-1.0, 1.0]\n[info]\nbin-layout "

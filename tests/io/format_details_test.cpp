@@ -149,3 +149,44 @@ TEST(Poses, MalformedFilesAreErrors) {
 
 }  // namespace
 }  // namespace sieve::io
+
+namespace sieve::io {
+namespace {
+
+// bin-layout auto on clouds whose size fits both 4 and 5 floats per point (a multiple of 80 bytes).
+TEST(BinLayout, AutoTellsFourFromFiveFloatsByTheData) {
+  test::ScratchDir dir;
+  PointCloud cloud = test::makeTestCloud(4000, 5, false);  // 4000 x 16 and 4000 x 20: both multiples of 80
+  WriteOptions four, fiveRing, fiveElongation;
+  four.binLayout = "xyzi";
+  fiveRing.binLayout = "xyzir";
+  writeCloud(cloud, dir.path("four.bin"), four);
+  writeCloud(cloud, dir.path("ring.bin"), fiveRing);
+  cloud.extras.push_back({"elongation", ScalarType::Float32, std::vector<double>(cloud.size(), 0.37)});
+  fiveElongation.binLayout = "xyzie";
+  writeCloud(cloud, dir.path("elongation.pcd.bin"), fiveElongation);  // .pcd.bin names count as .bin
+  EXPECT_EQ(readCloud(dir.path("four.bin")).size(), 4000u);
+  EXPECT_TRUE(readCloud(dir.path("four.bin")).ring.empty());
+  const PointCloud ring = readCloud(dir.path("ring.bin"));
+  ASSERT_EQ(ring.size(), 4000u);
+  EXPECT_EQ(ring.ring, cloud.ring);
+  const PointCloud elongation = readCloud(dir.path("elongation.pcd.bin"));
+  ASSERT_EQ(elongation.size(), 4000u);
+  EXPECT_NE(elongation.findExtra("elongation"), nullptr);
+  // Too few points to tell: refused with the suggestion, not read one way.
+  test::writeBytes(dir.path("tiny.bin"), test::readBytes(dir.path("four.bin")).substr(0, 80));
+  try {
+    readCloud(dir.path("tiny.bin"));
+    ADD_FAILURE() << "tiny.bin read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--bin-layout"), std::string::npos) << e.what();
+  }
+  // An explicit layout is obeyed.
+  ReadOptions forced;
+  forced.binLayout = "xyzi";
+  EXPECT_EQ(readCloud(dir.path("tiny.bin"), forced).size(), 5u);
+  EXPECT_EQ(readCloud(dir.path("ring.bin"), forced).size(), 5000u);
+}
+
+}  // namespace
+}  // namespace sieve::io

@@ -31,6 +31,21 @@ TEST(RealData, KittiFrameAndLabels) {
   EXPECT_LT(ground, 80000u);
 }
 
+// Issue 20: the sweep's 693,760 bytes divide by 16 too; read as KITTI it gave 43,360 points with intensities
+// as coordinates. bin-layout auto tells them apart from the data.
+TEST(RealData, NuscenesSweepIsToldApartFromKitti) {
+  SIEVE_REQUIRE_DATA("nuscenes_hdl32e/nuscenes_lidar_top.bin");
+  EXPECT_EQ(detectBinLayout(test::readBytes(dataFile), dataFile), "xyzir");
+  EXPECT_EQ(readCloud(dataFile).size(), 34688u);
+}
+
+TEST(RealData, KittiFrameCutToBothLayoutsStaysKitti) {
+  SIEVE_REQUIRE_DATA("kitti00/000000.bin");
+  // 124,665 points of 16 bytes: a multiple of 80, so 5-float points fit the size as well.
+  const std::string bytes = test::readBytes(dataFile).substr(0, 124665 * 16);
+  EXPECT_EQ(detectBinLayout(bytes, dataFile), "xyzi");
+}
+
 TEST(RealData, NuscenesSweepWithRing) {
   SIEVE_REQUIRE_DATA("nuscenes_hdl32e/nuscenes_lidar_top.bin");
   PointCloud cloud = readKittiBin(dataFile, "xyzir");
