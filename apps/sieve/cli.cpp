@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "io/poses.h"
 #include "range/scan_structure.h"
 
 namespace sieve::cli {
@@ -350,14 +351,24 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& inputs, st
     for (const auto& entry : fs::directory_iterator(input, ec)) {
       if (!entry.is_regular_file(ec)) continue;
       std::string path = entry.path().string();
-      if (io::formatFromPath(path) == io::CloudFormat::Unknown) {
-        if (entry.path().extension() != ".label") {
-          logWarning(path + ": not a scan file, skipped");
-          if (skipped) ++*skipped;
-        }
+      // What is not a scan is skipped with a warning and counted, never read as one: label files beside
+      // their scans silently; a KITTI pose file (.txt like an ASCII cloud); a LAZ, which Sieve cannot read.
+      std::string why;
+      const std::string ext = entry.path().extension().string();
+      if (io::formatFromPath(path) == io::CloudFormat::Unknown)
+        why = ext == ".label" ? "" : "not a scan file";
+      else if (ext == ".laz" || ext == ".LAZ")
+        why = "LAZ (compressed LAS) is not supported: decompress it to .las (laszip, pdal translate)";
+      else if (io::formatFromPath(path) == io::CloudFormat::Xyz && io::looksLikeKittiPoses(path))
+        why = "a pose file (12 numbers per line), not a cloud";
+      else {
+        found.push_back(path);
         continue;
       }
-      found.push_back(path);
+      if (!why.empty()) {
+        logWarning(path + ": " + why + ", skipped");
+        if (skipped) ++*skipped;
+      }
     }
     std::sort(found.begin(), found.end());
     if (found.empty()) throw InputError(input, "folder holds no scan files");

@@ -7,6 +7,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "core/partial_folder.h"
 #include "core/timing.h"
 #include "io/scan_source.h"
 
@@ -25,29 +26,26 @@ struct ConvertOptions {
 int convertMany(ConvertOptions& options, Context& context) {
   if (!options.labels.empty() || !options.outputLabels.empty())
     throw UsageError("--labels and --output-labels convert one scan; " + options.input + " holds many");
-  if (io::formatFromPath(options.output) != io::CloudFormat::Unknown)
-    throw UsageError(options.output + ": " + options.input +
-                     " holds many scans; give an output folder (the files' format follows --format)");
-  std::error_code ec;
-  fs::create_directories(options.output, ec);
-  if (!fs::is_directory(options.output, ec))
-    throw InputError(options.output, "cannot create the output folder");
   applySensorToRead(context, options.read);
   const auto files = expandInputs({options.input});
   io::ScanSource source(files, options.read);
   io::ScanItem item;
+  const auto readScan = [&] {
+    ScopedStage stage(context.timing, "read");
+    return source.next(item);
+  };
+  // The input is read before the output is checked or made: a bad input is named first, and leaves nothing.
+  bool haveScan = readScan();
+  io::checkScanOutputFolder(options.input, options.output, {"." + options.format, ".csv"});
+  PartialFolder folder(options.output);
   std::string table = "name,source,frame,start_time,points,complete\n";
   bool anyLog = false;
   Progress progress("convert", knownScanCount(files));
   std::size_t done = 0;
-  for (;;) {
-    {
-      ScopedStage stage(context.timing, "read");
-      if (!source.next(item)) break;
-    }
+  for (; haveScan; haveScan = readScan()) {
     ScopedStage stage(context.timing, "write");
     context.timing.points += item.cloud.size();
-    io::writeCloud(item.cloud, (fs::path(options.output) / (item.name + "." + options.format)).string(),
+    io::writeCloud(item.cloud, (fs::path(folder.path()) / (item.name + "." + options.format)).string(),
                    options.write);
     char line[96];
     std::snprintf(line, sizeof line, ",%zu,%.6f,%zu,%d\n", item.frame, item.startTime, item.cloud.size(),
@@ -57,10 +55,11 @@ int convertMany(ConvertOptions& options, Context& context) {
     progress.update(++done);
   }
   if (anyLog) {
-    AtomicFile out((fs::path(options.output) / "frames.csv").string());
+    AtomicFile out((fs::path(folder.path()) / "frames.csv").string());
     out.write(table);
     out.commit();
   }
+  folder.commit();
   logInfo(options.output + ": " + std::to_string(done) + " scans written");
   return 0;
 }

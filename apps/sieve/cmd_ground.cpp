@@ -8,6 +8,7 @@
 #include "core/classes.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "core/partial_folder.h"
 #include "ground/elevation_maps.h"
 #include "ground/range_ground.h"
 #include "io/scan_source.h"
@@ -206,13 +207,24 @@ CommandSpec groundCommand() {
           o->column.minSegmentPoints = o->params.minSegmentPoints;
           applySensorToColumns(context, o->column);
           if (o->method == "naive") o->params = naiveBaseline(o->params);
-          std::error_code ec;
-          // A folder or a Velodyne log gives many scans: the output is then a folder of one PLY per scan.
+          // A folder or a Velodyne log gives many scans: the output is then a folder of one PLY per scan,
+          // written once the first scan has been read (a bad input leaves nothing) and renamed into place
+          // at the end.
           const bool folder = holdsManyScans(o->input);
           const auto files = expandInputs({o->input});
-          if (folder) fs::create_directories(o->output, ec);
           applySensorToRead(context, o->read);
           io::ScanSource source(files, o->read);
+          io::ScanItem item;
+          const auto readScan = [&] {
+            ScopedStage stage(context.timing, "read");
+            return source.next(item);
+          };
+          bool haveScan = readScan();
+          std::optional<PartialFolder> outFolder;
+          if (folder) {
+            io::checkScanOutputFolder(o->input, o->output, {".ply"});
+            outFolder.emplace(o->output);
+          }
           RangeGroundSegmenter segmenter(o->params);
           std::optional<SensorModel> detected;
           Progress progress("ground", knownScanCount(files));
@@ -221,16 +233,14 @@ CommandSpec groundCommand() {
           ColumnGroundResult columnResult;
           ScanOrganisation organisation;  // reused frame after frame
           std::size_t done = 0;
-          io::ScanItem item;
-          for (;;) {
-            {
-              ScopedStage stage(context.timing, "read");
-              if (!source.next(item)) break;
-            }
+          for (; haveScan; haveScan = readScan()) {
             const PointCloud& cloud = item.cloud;
             const std::string& file = item.source;
             const auto start = std::chrono::steady_clock::now();
-            if (o->method == "mean-map" || o->method == "minmax-map") {
+            if (cloud.empty()) {  // a valid scan with nothing in it: a zero-point output (docs/ground.md)
+              classification.clear();
+              segment.clear();
+            } else if (o->method == "mean-map" || o->method == "minmax-map") {
               ScopedStage stage(context.timing, "ground");
               ElevationMapParams map;
               map.resolution = o->column.resolution;
@@ -267,7 +277,7 @@ CommandSpec groundCommand() {
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
             context.timing.points += cloud.size();
             const std::string out =
-                folder ? (fs::path(o->output) / (item.name + ".ply")).string() : o->output;
+                folder ? (fs::path(outFolder->path()) / (item.name + ".ply")).string() : o->output;
             {
               ScopedStage stage(context.timing, "write");
               io::writeCloud(io::labelledOutput(cloud, classification, segment), out);
@@ -282,6 +292,7 @@ CommandSpec groundCommand() {
                      ", segments " + std::to_string(st.segments));
             progress.update(++done);
           }
+          if (outFolder) outFolder->commit();
           return 0;
         };
       }};

@@ -12,6 +12,7 @@
 #include "core/classes.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "core/partial_folder.h"
 #include "ground/column_ground.h"
 #include "ground/range_ground.h"
 #include "ground/ring_links.h"
@@ -212,29 +213,34 @@ CommandSpec segmentCommand() {
         addRingLinkOptions(app, o->segmentation.ringLinks);
         addReadOptions(app, o->read);
         return [o, command](Context& context) {
-          std::error_code ec;
           // A folder or a Velodyne log gives many scans: the output is then a folder, one PLY (and its
-          // segment tables, and a segment set under --segments-dir) per scan.
+          // segment tables, and a segment set under --segments-dir) per scan, made once the first scan has
+          // been read (a bad input leaves nothing) and renamed into place at the end.
           const bool many = holdsManyScans(o->input);
           if (many && !o->truth.empty())
             throw UsageError("--truth labels one scan; " + o->input + " holds many");
           const auto files = expandInputs({o->input});
-          if (many) fs::create_directories(o->output, ec);
           if (o->segmentation.columns.noGround && o->segmentation.groundMethod == "range")
             throw UsageError("--no-ground clusters every point; it takes no --ground-method range");
           applySensorToRead(context, o->read);
           io::ScanSource source(files, o->read);
           io::ScanItem item;
+          const auto readScan = [&] {
+            ScopedStage stage(context.timing, "read");
+            return source.next(item);
+          };
+          bool haveScan = readScan();
+          std::optional<PartialFolder> outFolder;
+          if (many) {
+            io::checkScanOutputFolder(o->input, o->output, {".ply", ".csv"});
+            outFolder.emplace(o->output);
+          }
           ColumnGroundResult result;
           // Built at the first scan: without --sensor, the preset that scan fits (a spinning sensor's rings;
           // a station or a map fits none) brings its [segment] values first, as --sensor would (the command
           // line and a config file still win).
           std::optional<ScanSegmenter> segmenter;
-          for (;;) {
-            {
-              ScopedStage stage(context.timing, "read");
-              if (!source.next(item)) break;
-            }
+          for (; haveScan; haveScan = readScan()) {
             const PointCloud& cloud = item.cloud;
             std::vector<std::uint32_t> labels;
             if (!o->truth.empty()) labels = io::readSemanticKittiLabels(o->truth, (long long)cloud.size());
@@ -253,7 +259,7 @@ CommandSpec segmentCommand() {
             context.timing.points += cloud.size();
             ScopedStage stage(context.timing, "write");
             const std::string output =
-                many ? (fs::path(o->output) / (item.name + ".ply")).string() : o->output;
+                many ? (fs::path(outFolder->path()) / (item.name + ".ply")).string() : o->output;
             io::writeCloud(io::labelledOutput(cloud, result.classification, result.segment), output);
             const fs::path stem = fs::path(output).parent_path() / fs::path(output).stem();
             writeSegmentTables(stem.string(), cloud, result);
@@ -286,6 +292,7 @@ CommandSpec segmentCommand() {
               logDebug(item.name + " " + line);
             }
           }
+          if (outFolder) outFolder->commit();
           return 0;
         };
       }};

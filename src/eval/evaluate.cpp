@@ -130,10 +130,18 @@ GroundReport evaluateGround(const std::string& predicted, const std::string& tru
     report.protocol = protocol;
     if (labelTruth) {
       auto labels = io::readSemanticKittiLabels(pair.truth, (long long)prediction.size());
+      if (!labels.empty() && std::all_of(labels.begin(), labels.end(),
+                                         [](std::uint32_t l) { return (l & 0xFFFF) == 0; }))
+        throw InputError(pair.truth, "truth has no classes: every label is 0 (unlabeled)");
       truthPerPoint = groundTruthFromLabels(labels, protocol, &prediction.points);
     } else {
       PointCloud t = io::readCloud(pair.truth);
       if (t.classification.empty()) throw InputError(pair.truth, "truth has no classification field");
+      // A LAS always has the field; all 0 (never classified) or 1 (unclassified) is no truth to score on.
+      if (!t.empty() && std::all_of(t.classification.begin(), t.classification.end(), [](std::uint8_t c) {
+            return c == code(PointClass::NeverClassified) || c == code(PointClass::Unclassified);
+          }))
+        throw InputError(pair.truth, "truth has no classes: every point is ASPRS 0 or 1 (not classified)");
       if (t.size() != prediction.size())
         throw InputError(pair.truth, "truth has " + std::to_string(t.size()) + " points, prediction " +
                                          std::to_string(prediction.size()));

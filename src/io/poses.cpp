@@ -1,4 +1,7 @@
 #include "poses.h"
+#include <fstream>
+#include <sstream>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -142,6 +145,30 @@ void writePoses(const std::string& path, const PoseSequence& seq, PoseFormat for
   AtomicFile file(path);
   file.write(out);
   file.commit();
+}
+
+bool looksLikeKittiPoses(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  int rows = 0;
+  std::size_t bytes = 0;
+  while (rows < 3 && bytes < 4096 && std::getline(in, line)) {
+    bytes += line.size() + 1;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream fields(line);
+    std::vector<double> v;
+    double x;
+    while (fields >> x) v.push_back(x);
+    if (!fields.eof() || v.size() != 12) return false;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        double dot = 0;
+        for (int k = 0; k < 3; ++k) dot += v[4 * a + k] * v[4 * b + k];
+        if (std::abs(dot - (a == b ? 1.0 : 0.0)) > 1e-3) return false;
+      }
+    ++rows;
+  }
+  return rows > 0;
 }
 
 }  // namespace sieve::io

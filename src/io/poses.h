@@ -20,5 +20,9 @@ struct PoseSequence {
 // not orthonormal, a quaternion far from unit length).
 PoseSequence readPoses(const std::string& path, PoseFormat* detected = nullptr);
 void writePoses(const std::string& path, const PoseSequence& poses, PoseFormat format);
+// Whether a text file is a KITTI pose file rather than an ASCII cloud (both may be .txt): its first lines
+// hold 12 numbers each whose rotation part (numbers 1-3, 5-7, 9-11) has orthonormal rows (orthonormal within
+// 1e-3). Reads at most 4 KiB.
+bool looksLikeKittiPoses(const std::string& path);
 
 }  // namespace sieve::io

@@ -1,5 +1,6 @@
 #include "scan_source.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "../core/errors.h"
@@ -163,6 +164,30 @@ PointCloud readFirstLogFrame(const std::string& path, const ReadOptions& options
   ScanItem item;
   if (!source.next(item)) throw InputError(path, "no frame " + std::to_string(first));
   return std::move(item.cloud);
+}
+
+void checkScanOutputFolder(const std::string& input, const std::string& output,
+                           const std::vector<std::string>& extensions) {
+  namespace fs = std::filesystem;
+  if (formatFromPath(output) != CloudFormat::Unknown)
+    throw UsageError(output + ": " + input + " holds many scans; give an output folder, not a file");
+  std::error_code ec;
+  if (!fs::exists(output, ec)) return;
+  // The folder is replaced as a whole at the end: never the one the scans come from, nor one holding them.
+  const std::string in = fs::weakly_canonical(input, ec).string(),
+                    out = fs::weakly_canonical(output, ec).string();
+  if (in == out || in.rfind(out + "/", 0) == 0)
+    throw UsageError(output + ": holds the input " + input + "; give another output folder");
+  if (!fs::is_directory(output, ec))
+    throw UsageError(output + ": exists and is not a folder; " + input + " holds many scans");
+  for (const auto& entry : fs::directory_iterator(output, ec)) {
+    const fs::path& path = entry.path();
+    const bool ours = entry.is_regular_file(ec) && std::find(extensions.begin(), extensions.end(),
+                                                             path.extension().string()) != extensions.end();
+    if (!ours)
+      throw UsageError(output + ": holds " + path.filename().string() +
+                       ", which no scan output is; give a new or empty folder (it is replaced as a whole)");
+  }
 }
 
 }  // namespace sieve::io

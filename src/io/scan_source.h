@@ -58,6 +58,13 @@ class ScanSource {
   std::size_t ptxCount_ = 0, ptxNext_ = 0;
 };
 
+// Refuses, before anything is written, the output folder of a command over many scans (a folder, a list or a
+// log) when it names a cloud file (`-o X.ply` for a log), an existing file, the input or a folder holding it,
+// or a folder holding anything but files of `extensions` (".ply", ".csv": what an earlier run wrote there;
+// the folder is replaced as a whole). Throws UsageError naming the folder and the problem.
+void checkScanOutputFolder(const std::string& input, const std::string& output,
+                           const std::vector<std::string>& extensions);
+
 // The first frame of options.frames of a log (readCloud's answer for a .pcap).
 PointCloud readFirstLogFrame(const std::string& path, const ReadOptions& options);
 

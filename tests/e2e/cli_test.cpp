@@ -196,6 +196,72 @@ TEST(Cli, FoldersAreExpandedAndNonScanFilesSkipped) {
   EXPECT_LT(r.out.find("000000.ply"), r.out.find("000001.ply"));
   EXPECT_NE(r.err.find("notes.md: not a scan file, skipped"), std::string::npos) << r.err;
   EXPECT_EQ(runSieve("-q info " + dir.path("scans")).err, "");
+  // A KITTI pose file (a .txt like an ASCII cloud) and a LAZ are skipped with a warning, not read or fatal.
+  test::writeBytes(dir.path("scans/poses.txt"), "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1.5 0 1 0 0 0 0 1 0\n");
+  test::writeBytes(dir.path("scans/tile.laz"), "LASF");
+  test::writeBytes(dir.path("scans/cloud.txt"), "1 2 3\n4 5 6\n");  // an ASCII cloud is read
+  r = runSieve("info --json " + dir.path("scans"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("poses.txt: a pose file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tile.laz: LAZ (compressed LAS) is not supported"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("cloud.txt"), std::string::npos);
+  EXPECT_EQ(r.out.find("poses.txt"), std::string::npos);
+}
+
+// Issue 20: a failed run leaves nothing, and the input is named before the output is judged.
+TEST(Cli, ManyScanRunsCheckTheInputFirstAndLeaveNothingOnFailure) {
+  test::ScratchDir dir;
+  std::string noise(5000, '\0');
+  for (std::size_t i = 0; i < noise.size(); ++i) noise[i] = char((i * 2654435761u) >> 13);
+  test::writeBytes(dir.path("random.pcap"), noise);
+  auto r = runSieve("ground " + dir.path("random.pcap") + " -o " + dir.path("out"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("random.pcap: not a readable pcap"), std::string::npos) << r.err;
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"random.pcap"});
+  r = runSieve("convert " + dir.path("random.pcap") + " " + dir.path("x.ply"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("random.pcap: not a readable pcap"), std::string::npos) << r.err;
+  // A real log with `-o X.ply` is refused, not turned into a folder named X.ply.
+  const std::string log = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/vlp16_log/scans/log.pcap";
+  r = runSieve("--sensor vlp16 ground " + log + " -o " + dir.path("X.ply"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("give an output folder, not a file"), std::string::npos) << r.err;
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"random.pcap"});
+  // An existing folder holding something else is refused and left as it was; one of earlier outputs is
+  // replaced as a whole.
+  std::filesystem::create_directory(dir.path("mine"));
+  test::writeBytes(dir.path("mine/notes.txt"), "keep me");
+  r = runSieve("--sensor vlp16 ground " + log + " --frames 0:1 -o " + dir.path("mine"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("holds notes.txt"), std::string::npos) << r.err;
+  EXPECT_EQ(test::readBytes(dir.path("mine/notes.txt")), "keep me");
+  ASSERT_EQ(runSieve("-q --sensor vlp16 ground " + log + " --frames 0:2 -o " + dir.path("out")).status, 0);
+  ASSERT_EQ(runSieve("-q --sensor vlp16 ground " + log + " --frames 0:1 -o " + dir.path("out")).status, 0);
+  EXPECT_EQ(test::ScratchDir::entriesOf(dir.path("out")),
+            (std::vector<std::string>{"000000.ply", "000001.ply"}));
+  // The output may not be the input's own folder (it would be replaced).
+  r = runSieve("convert " + dir.path("out") + " " + dir.path("out"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("holds the input"), std::string::npos) << r.err;
+}
+
+// Issue 20: a zero-point scan is valid (a zero-point output, exit 0); truth without classes is refused.
+TEST(Cli, ZeroPointScansAreValidAndClasslessTruthIsRefused) {
+  test::ScratchDir dir;
+  test::writeBytes(dir.path("empty.bin"), "");
+  for (const char* method : {"range", "column"}) {
+    const auto r = runSieve("ground --method " + std::string(method) + " " + dir.path("empty.bin") + " -o " +
+                            dir.path(std::string(method) + ".ply"));
+    EXPECT_EQ(r.status, 0) << method << ": " << r.err;
+    EXPECT_EQ(io::readCloud(dir.path(std::string(method) + ".ply")).size(), 0u) << method;
+  }
+  const std::string scan = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl32e_urban/scans/000001.bin";
+  ASSERT_EQ(runSieve("convert " + scan + " " + dir.path("unlabelled.las")).status, 0);
+  ASSERT_EQ(runSieve("-q --sensor hdl32e ground " + scan + " -o " + dir.path("g.ply")).status, 0);
+  const auto r =
+      runSieve("evaluate ground --pred " + dir.path("g.ply") + " --truth " + dir.path("unlabelled.las"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unlabelled.las: truth has no classes"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -41,8 +41,12 @@ ScratchDir::~ScratchDir() {
 }
 
 std::vector<std::string> ScratchDir::entries() const {
+  return entriesOf(root_.string());
+}
+
+std::vector<std::string> ScratchDir::entriesOf(const std::string& folder) {
   std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(root_)) names.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(folder)) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
 }

@@ -30,6 +30,7 @@ class ScratchDir {
   const std::filesystem::path& root() const { return root_; }
   // Names of the entries in the folder (to prove no temp/partial file was left).
   std::vector<std::string> entries() const;
+  static std::vector<std::string> entriesOf(const std::string& folder);  // sorted names in any folder
 
  private:
   std::filesystem::path root_;
