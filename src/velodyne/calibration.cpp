@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "../core/errors.h"
+#include "../core/format.h"
+#include "../core/log.h"
 #include "velodyne.h"
 
 namespace sieve::velodyne {
@@ -327,10 +329,17 @@ Calibration loadCalibration(const std::string& path, Model model) {
   const bool xml = text.find("<px") != std::string::npos || text.find("<?xml") != std::string::npos;
   Calibration c = xml ? parseDbXml(text, path) : parseYaml(text, path);
   c.model = model;
-  if (xml) c.distanceResolution = resolutionOf(model);
   c.source = path;
   if (c.distanceResolution <= 0 || c.distanceResolution > 0.1)
     throw InputError(path, "distance_resolution must be in (0, 0.1] m");
+  // The packet's distance unit is the model's (its manual; every widely used decoder agrees), whatever a
+  // file says: some driver versions ship a VLS-128 YAML with 0.007 m, which would scale every range x1.75.
+  const double unit = resolutionOf(model);
+  if (!xml && std::abs(c.distanceResolution - unit) > 1e-9)
+    logWarning(path + ": distance_resolution " + formatFixed(c.distanceResolution, 4) +
+               " m disagrees with the " + modelName(model) + "'s " + formatFixed(unit, 4) + " m; using " +
+               formatFixed(unit, 4) + " m");
+  c.distanceResolution = unit;
   const std::size_t expected = lasersOf(model);
   if (expected && c.lasers.size() != expected)
     throw InputError(path, std::to_string(c.lasers.size()) + " lasers, but the " + modelName(model) +

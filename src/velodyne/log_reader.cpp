@@ -212,6 +212,26 @@ struct LogReader::State {
     return false;
   }
 
+  // The azimuth each group turns by to the next one (deg). A sensor set to a restricted field of view jumps
+  // from its end to its start inside a packet: one jump between regular steps is that edge, and the group
+  // before it turns as its neighbour does (the interpolation is split there, not the packet refused); more
+  // than one jump is damage. False for damage.
+  static bool groupGaps(const int* azimuth, const int* groupStart, int groups, double* gaps) {
+    int jumps = 0, jumpAt = -1;
+    for (int g = 0; g + 1 < groups; ++g) {
+      const int d = (azimuth[groupStart[g + 1]] - azimuth[groupStart[g]] + kTableSize) % kTableSize;
+      gaps[g] = d * 0.01;
+      if (gaps[g] > kMaxGroupGapDeg) {
+        ++jumps;
+        jumpAt = g;
+      }
+    }
+    if (jumps == 0) return true;
+    if (jumps > 1 || groups < 3) return false;
+    gaps[jumpAt] = jumpAt > 0 ? gaps[jumpAt - 1] : gaps[jumpAt + 1];
+    return gaps[jumpAt] <= kMaxGroupGapDeg;
+  }
+
   // Decodes one 1206-byte data packet; false when it is refused (counted by the caller).
   bool decode(const std::uint8_t* packet, double captureTime) {
     const Model model = stats.model;
@@ -247,11 +267,7 @@ struct LogReader::State {
       if (b == 0 || azimuth[b] != azimuth[b - 1]) groupStart[groups++] = b;
     groupStart[groups] = usedBlocks;
     double gaps[layout::kBlocks];
-    for (int g = 0; g + 1 < groups; ++g) {
-      const int d = (azimuth[groupStart[g + 1]] - azimuth[groupStart[g]] + kTableSize) % kTableSize;
-      if (d * 0.01 > kMaxGroupGapDeg) return refuse("azimuths jumping within a packet");
-      gaps[g] = d * 0.01;
-    }
+    if (!groupGaps(azimuth, groupStart, groups, gaps)) return refuse("azimuths jumping within a packet");
     // Time: us past the hour, unwrapped; backwards steps are refused.
     const std::uint32_t stamp = layout::read32(packet + layout::kTimestampOffset);
     if (stamp >= 3600u * 1000000u) return refuse("a timestamp beyond one hour");

@@ -669,6 +669,62 @@ TEST(VelodyneLog, RealVlp16CaptureMatchesTheIndependentDecoder) {
   EXPECT_GE(fraction1cm, 0.95);
 }
 
+// The fraction of `reference`'s points with one of `ours` within `tolerance` (m), through a hash of
+// tolerance-sized cells.
+double fractionMatched(const PointCloud& ours, const PointCloud& reference, double tolerance) {
+  std::map<std::array<long, 3>, std::vector<std::size_t>> cells;
+  auto cellOf = [&](const Point3f& p) {
+    return std::array<long, 3>{std::lround(std::floor(p.x / tolerance)),
+                               std::lround(std::floor(p.y / tolerance)),
+                               std::lround(std::floor(p.z / tolerance))};
+  };
+  for (std::size_t i = 0; i < ours.size(); ++i) cells[cellOf(ours.points[i])].push_back(i);
+  std::size_t matched = 0;
+  for (const Point3f& q : reference.points) {
+    const auto c = cellOf(q);
+    bool found = false;
+    for (long dx = -1; dx <= 1 && !found; ++dx)
+      for (long dy = -1; dy <= 1 && !found; ++dy)
+        for (long dz = -1; dz <= 1 && !found; ++dz) {
+          auto it = cells.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == cells.end()) continue;
+          for (std::size_t i : it->second) {
+            const Point3f& p = ours.points[i];
+            if (std::hypot(p.x - q.x, p.y - q.y, p.z - q.z) <= tolerance) found = true;
+          }
+        }
+    matched += found;
+  }
+  return reference.empty() ? 0 : double(matched) / double(reference.size());
+}
+
+// Issue 20: the VLP-32C capture scans 270 -> 90 deg; 5 of its 379 packets hold the jump across the unscanned
+// sector, which is the field of view's edge, not damage.
+TEST(VelodyneLog, RealVlp32cRestrictedFieldOfViewKeepsEveryPacket) {
+  SIEVE_REQUIRE_DATA("velodyne_vlp32c/vlp32c.pcap");
+  const std::string folder = std::filesystem::path(dataFile).parent_path().string();
+  const PointCloud reference = io::readCloud(folder + "/reference_1713492677464078412.pcd");
+  DecodeOptions options;
+  options.calibrationFile = folder + "/VLP32.yaml";
+  options.minRange = 0.3;  // VLP32.param.yaml
+  options.maxRange = 300.0;
+  LogReader reader(dataFile, options);
+  // Nebula cuts its turns elsewhere: the reference is matched against all our frames together.
+  Frame frame;
+  PointCloud all;
+  while (reader.next(frame))
+    all.points.insert(all.points.end(), frame.cloud.points.begin(), frame.cloud.points.end());
+  EXPECT_EQ(reader.statistics().badPackets, 0u);
+  EXPECT_EQ(reader.statistics().model, Model::Vlp32c);
+  const double within1cm = fractionMatched(all, reference, 0.01),
+               within5cm = fractionMatched(all, reference, 0.05);
+  std::printf("VLP-32C reference: %zu points; within 1 cm %.4f, 5 cm %.4f\n", reference.size(), within1cm,
+              within5cm);
+  // The manual's azimuths (pairs share an offset) against Nebula's (docs/velodyne.md): measured 0.873, 0.996.
+  EXPECT_GE(within1cm, 0.85);
+  EXPECT_GE(within5cm, 0.99);
+}
+
 // ---- bad captures ----
 
 TEST(VelodyneLog, BadCapturesAreRefusedOrSkippedAndCounted) {
