@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -66,6 +67,15 @@ void addReadOptions(CLI::App& app, io::ReadOptions& options) {
                  "deg: .pcap frames start where the firing azimuth (Velodyne's, clockwise) passes this angle")
       ->check(CLI::Range(0.0, 360.0))
       ->capture_default_str();
+  app.add_option("--azimuth-model", options.velodyne.azimuthModel,
+                 "How .pcap returns' azimuths are interpolated: manual (the manuals' firing times) or nebula "
+                 "(as Tier IV's ROS 2 driver: VLP-16, VLP-32C, VLS-128)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, velodyne::DecodeOptions::AzimuthModel>{
+              {"manual", velodyne::DecodeOptions::AzimuthModel::Manual},
+              {"nebula", velodyne::DecodeOptions::AzimuthModel::Nebula}},
+          CLI::ignore_case))
+      ->default_str("manual");
   app.add_flag("--keep-partial-frames", options.velodyne.keepPartialFrames,
                "Also return the turns cut short at the start and end of a .pcap log");
 }

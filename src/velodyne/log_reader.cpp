@@ -177,12 +177,12 @@ struct LogReader::State {
     return d < 0 ? d + 360.0 : d;
   }
 
-  void addPoint(const Laser& laser, std::uint16_t raw, std::uint8_t reflectivity, double azimuthDeg,
-                double time, std::uint8_t returnNumber) {
+  // theta: the beam's azimuth (Velodyne's, clockwise, deg) after the laser's rotational correction.
+  void addPoint(const Laser& laser, std::uint16_t raw, std::uint8_t reflectivity, double theta, double time,
+                std::uint8_t returnNumber) {
     const float distance = float(raw * calibration.distanceResolution) + laser.distanceCorrection;
     if (distance < options.minRange || distance > options.maxRange) return;
-    // Beam azimuth (Velodyne's, clockwise) after the laser's rotational correction, by table + first order.
-    double theta = azimuthDeg - laser.rotationDeg;
+    // cos and sin by table + first order.
     theta -= 360.0 * std::floor(theta / 360.0);
     const double scaled = theta * 100.0;
     int index = int(scaled);
@@ -230,6 +230,54 @@ struct LogReader::State {
     if (jumps > 1 || groups < 3) return false;
     gaps[jumpAt] = jumpAt > 0 ? gaps[jumpAt - 1] : gaps[jumpAt + 1];
     return gaps[jumpAt] <= kMaxGroupGapDeg;
+  }
+
+  // Nebula's per-block azimuth and the turn it interpolates over (both in 0.01 deg), as its VLP-16, VLP-32C
+  // and VLS-128 decoders take them: the difference comes from the next block (the next pair in dual mode),
+  // so it is 0 where blocks share an azimuth (the VLS-128's banks of one firing); a packet's last block gets
+  // 0 in single-return mode and the previous difference otherwise; in dual mode the second block of a pair
+  // takes the next pair's azimuth, uninterpolated (docs/velodyne.md).
+  static void nebulaBlockAzimuths(const std::uint8_t* packet, Model model, bool dual, double* azimuth,
+                                  double* difference) {
+    const int blocks = layout::kBlocks, used = model == Model::Vls128 && dual ? 8 : blocks;
+    const int lastBlock = model == Model::Vlp16 ? blocks - int(dual) - 1 : blocks - 4 * int(dual) - 1;
+    int next = 0;
+    double lastDifference = 0;
+    for (int i = 0; i < used; ++i) {
+      const int here = i == 0 ? layout::read16(packet + 2) : next;
+      double d;
+      if (i < blocks - (1 + int(dual))) {
+        next = layout::read16(packet + (i + 1 + int(dual)) * layout::kBlockBytes + 2);
+        d = double((kTableSize + next - here) % kTableSize);
+        lastDifference = d;
+      } else {
+        d = i == lastBlock ? 0 : lastDifference;
+      }
+      azimuth[i] = here;
+      difference[i] = d;
+    }
+  }
+
+  // The part of the block's difference a channel of bank `bank` turns by before it fires, in Nebula's terms:
+  // VLP-16 by its two firings of 16, VLP-32C by the channel (not the pair), VLS-128 by its firing group of 8
+  // with the recharge after every eighth.
+  static double nebulaChannelFraction(Model model, int bank, int channel) {
+    switch (model) {
+      case Model::Vlp16:
+        return ((channel % 16) * 2.304 + (channel / 16) * 55.296) / 110.592;
+      case Model::Vlp32c:
+        return channel * 2.304 / 55.296;
+      case Model::Vls128: {
+        const int group = (channel + 32 * bank) / 8;
+        return (group + group / 8) * 2.665 / 53.3;
+      }
+      default:
+        return 0;
+    }
+  }
+
+  static bool nebulaDecodes(Model model) {
+    return model == Model::Vlp16 || model == Model::Vlp32c || model == Model::Vls128;
   }
 
   // Decodes one 1206-byte data packet; false when it is refused (counted by the caller).
@@ -300,6 +348,9 @@ struct LogReader::State {
     lastGapDeg = gaps[groups - 1];
     lastGroupAzimuth = azimuth[groupStart[groups - 1]];
     const double packetDevice = device - layout::timestampLeadUs(model) * 1e-6;
+    const bool nebula = options.azimuthModel == DecodeOptions::AzimuthModel::Nebula && nebulaDecodes(model);
+    double nebulaAzimuth[layout::kBlocks], nebulaDifference[layout::kBlocks];
+    if (nebula) nebulaBlockAzimuths(packet, model, dual, nebulaAzimuth, nebulaDifference);
 
     for (int g = 0; g < groups; ++g) {
       const double groupAzimuth = azimuth[groupStart[g]] * 0.01;
@@ -317,10 +368,12 @@ struct LogReader::State {
       // of the same bank the strongest (dual mode).
       const std::uint8_t* first[4] = {nullptr, nullptr, nullptr, nullptr};
       const std::uint8_t* second[4] = {nullptr, nullptr, nullptr, nullptr};
+      int firstBlock[4] = {0, 0, 0, 0}, secondBlock[4] = {0, 0, 0, 0};
       for (int b = groupStart[g]; b < groupStart[g + 1]; ++b) {
         const std::uint8_t* data = packet + b * layout::kBlockBytes + 4;
         if (!first[bank[b]]) {
           first[bank[b]] = data;
+          firstBlock[bank[b]] = b;
         } else if (!second[bank[b]]) {
           // Dual mode: the other return. The HDL-64E has no return-mode byte, so there a repeated bank that
           // holds returns is taken as dual; all-zero repeats are padding (a writer's last packet).
@@ -328,6 +381,7 @@ struct LogReader::State {
           for (int c = 0; c < layout::kChannelsPerBlock && !any; ++c) any = layout::read16(data + 3 * c) != 0;
           if (dual || (model == Model::Hdl64e && any)) {
             second[bank[b]] = data;
+            secondBlock[bank[b]] = b;
             sawSecondReturn = true;
           }
         }
@@ -340,17 +394,33 @@ struct LogReader::State {
           if (laserId >= int(lasers.size())) continue;
           const Laser& laser = lasers[std::size_t(laserId)];
           const double offsetUs = layout::channelOffsetUs(model, k, channel);
-          const double beamAzimuth = groupAzimuth + gaps[g] * offsetUs / period;
           const double time = relative + offsetUs * 1e-6;
+          // The corrected azimuth of the channel's return in a block: the manual's interpolation over the
+          // firing group, or Nebula's over its block difference, rounded to 0.01 deg as it does.
+          const auto thetaIn = [&](int block) {
+            if (!nebula) return groupAzimuth + gaps[g] * offsetUs / period - laser.rotationDeg;
+            const double hundredths = nebulaAzimuth[block] +
+                                      nebulaDifference[block] * nebulaChannelFraction(model, k, channel) -
+                                      laser.rotationDeg * 100.0;
+            return double(int(std::round(hundredths < 0 ? hundredths + kTableSize : hundredths)) %
+                          kTableSize) *
+                   0.01;
+          };
           const std::uint8_t* a = first[k] + channel * 3;
           const std::uint16_t rawA = layout::read16(a);
           if (second[k]) {
+            // Dual: the second block holds the strongest return, the first the last; one point when they
+            // are the same return (at the first block's azimuth, where Nebula keeps it).
             const std::uint8_t* s = second[k] + channel * 3;
             const std::uint16_t rawS = layout::read16(s);
-            if (rawS) addPoint(laser, rawS, s[2], beamAzimuth, time, 1);
-            if (rawA && rawA != rawS) addPoint(laser, rawA, a[2], beamAzimuth, time, 2);
+            if (rawS && rawS == rawA) {
+              addPoint(laser, rawS, s[2], thetaIn(firstBlock[k]), time, 1);
+            } else {
+              if (rawS) addPoint(laser, rawS, s[2], thetaIn(secondBlock[k]), time, 1);
+              if (rawA) addPoint(laser, rawA, a[2], thetaIn(firstBlock[k]), time, 2);
+            }
           } else if (rawA) {
-            addPoint(laser, rawA, a[2], beamAzimuth, time, 1);
+            addPoint(laser, rawA, a[2], thetaIn(firstBlock[k]), time, 1);
           }
         }
       }

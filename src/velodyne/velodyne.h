@@ -65,6 +65,10 @@ struct DecodeOptions {
   std::size_t firstFrame = 0;    // frames: first frame to return (0-based)
   std::size_t lastFrame = std::size_t(-1);  // last frame to return (inclusive)
   bool keepPartialFrames = false;           // the first and last frames of a log rarely cover a whole turn
+  // azimuth-model: how a return's azimuth is interpolated within its block (docs/velodyne.md). Manual: the
+  // manuals' firing times (VLP-32C lasers fire in pairs). Nebula: as Tier IV's ROS 2 driver decodes
+  // (VLP-16, VLP-32C, VLS-128; the HDL models fall back to the manual's), so maps match ones made with it.
+  enum class AzimuthModel { Manual, Nebula } azimuthModel = AzimuthModel::Manual;
 };
 
 // What a log held, counted while reading.

@@ -4,6 +4,8 @@
 // skipped and counted.
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -723,6 +725,55 @@ TEST(VelodyneLog, RealVlp32cRestrictedFieldOfViewKeepsEveryPacket) {
   // The manual's azimuths (pairs share an offset) against Nebula's (docs/velodyne.md): measured 0.873, 0.996.
   EXPECT_GE(within1cm, 0.85);
   EXPECT_GE(within5cm, 0.99);
+}
+
+// Issue 20: --azimuth-model nebula reproduces Tier IV's ROS 2 decoder on both real captures.
+TEST(VelodyneLog, NebulaAzimuthModelReproducesTheRosDriver) {
+  for (const auto& [capture, referenceName, calibrationName] :
+       {std::tuple<std::string, std::string, std::string>{"velodyne_vlp16/vlp16.pcap",
+                                                          "reference_1673400472138016708.pcd", "VLP16.yaml"},
+        {"velodyne_vlp32c/vlp32c.pcap", "reference_1713492677464078412.pcd", "VLP32.yaml"}}) {
+    const std::string path = test::dataDir() + "/" + capture;
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+    const std::string folder = std::filesystem::path(path).parent_path().string();
+    const PointCloud reference = io::readCloud(folder + "/" + referenceName);
+    DecodeOptions options;
+    options.calibrationFile = folder + "/" + calibrationName;
+    options.minRange = 0.3;
+    options.maxRange = 300.0;
+    options.keepPartialFrames = true;
+    PointCloud all[2];
+    for (int model = 0; model < 2; ++model) {
+      options.azimuthModel =
+          model ? DecodeOptions::AzimuthModel::Nebula : DecodeOptions::AzimuthModel::Manual;
+      LogReader reader(path, options);
+      Frame frame;
+      while (reader.next(frame))
+        all[model].points.insert(all[model].points.end(), frame.cloud.points.begin(),
+                                 frame.cloud.points.end());
+    }
+    const double manual = fractionMatched(all[0], reference, 0.01),
+                 nebula = fractionMatched(all[1], reference, 0.01);
+    std::printf("%s: within 1 cm of Nebula's points: manual %.4f, nebula %.4f\n", capture.c_str(), manual,
+                nebula);
+    EXPECT_GE(nebula, 0.999) << capture;
+    EXPECT_GE(nebula, manual) << capture;
+  }
+}
+
+// Issue 20: the VLS-128 YAML that circulates with some drivers says distance_resolution 0.007; the model's
+// 0.004 m is used (with a warning), not the file's x1.75.
+TEST(VelodyneCalibration, TheModelsDistanceUnitWinsOverTheFiles) {
+  SIEVE_REQUIRE_DATA("velodyne_calibration/VLS128.yaml");
+  EXPECT_DOUBLE_EQ(loadCalibration(dataFile, Model::Vls128).distanceResolution, 0.004);
+  test::ScratchDir dir;
+  std::string yaml = "lasers:\n";
+  for (int k = 0; k < 16; ++k)
+    yaml += "- {laser_id: " + std::to_string(k) +
+            ", rot_correction: 0.0, vert_correction: " + std::to_string((-15 + 2 * k) * 3.14159265 / 180) +
+            "}\n";
+  test::writeBytes(dir.path("vlp16.yaml"), yaml + "num_lasers: 16\ndistance_resolution: 0.004\n");
+  EXPECT_DOUBLE_EQ(loadCalibration(dir.path("vlp16.yaml"), Model::Vlp16).distanceResolution, 0.002);
 }
 
 // ---- bad captures ----
