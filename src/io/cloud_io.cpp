@@ -118,6 +118,7 @@ PointCloud labelledOutput(const PointCloud& input, const std::vector<std::uint8_
     throw std::logic_error("labelledOutput: labels differ from the point count");
   PointCloud out;
   out.origin = input.origin;
+  out.metadata = input.metadata;  // a LAS source's scale, offset and coordinate reference go out as they came
   out.points = input.points;
   out.intensity = input.intensity.empty() ? std::vector<float>(input.size(), 0.0f) : input.intensity;
   out.classification = classification;

@@ -400,8 +400,22 @@ void putAt(std::string& out, std::size_t at, T value) {
 void writeLas(const PointCloud& cloud, const std::string& path, int requestedFormat) {
   const bool rgb = cloud.findExtra("red") && cloud.findExtra("green") && cloud.findExtra("blue");
   const bool nirPresent = cloud.findExtra("nir") != nullptr;
+  // LAS 1.4 point formats 6-10 must carry their coordinate reference as OGC WKT: a source that has it only as
+  // GeoKeys (LAS 1.2 files) keeps a legacy format, and so its GeoKeys, unless a format is asked for.
+  const auto hasRecord = [&](std::uint16_t id) {
+    return std::any_of(
+        cloud.metadata.vlrs.begin(), cloud.metadata.vlrs.end(),
+        [&](const VariableLengthRecord& v) { return v.userId == "LASF_Projection" && v.recordId == id; });
+  };
+  const bool geoKeysOnly = hasRecord(34735) && !hasRecord(2112);
   int format = requestedFormat;
+  if (format < 0 && geoKeysOnly) format = rgb ? 3 : 1;
   if (format < 0) format = nirPresent && rgb ? 8 : rgb ? 7 : 6;
+  if (format >= 6 && geoKeysOnly)
+    logWarning(path + ": the source's coordinate reference is GeoKeys only, which LAS 1.4 point format " +
+               std::to_string(format) +
+               " may not carry as such; written as they are (give no las-point-format "
+               "to keep a legacy format)");
   if (standardRecordSize(format) == 0)
     throw UsageError("las-point-format must be 0, 1, 2, 3, 6, 7 or 8, not " + std::to_string(format));
   const bool legacy = format < 6;

@@ -157,6 +157,25 @@ PointCloud readXyz(const std::string& path, const std::vector<std::string>& colu
   return cloud;
 }
 
+namespace {
+
+// The decimals the source's coordinates carry: an ASCII source's own, or those of a LAS source's scale (the
+// fewest that make every axis' scale a whole number of units: 0.01 -> 2, 0.00025 -> 5); -1 when unknown.
+int coordinateDecimals(const CloudMetadata& metadata) {
+  if (metadata.asciiDecimals >= 0 || !metadata.hasQuantization) return metadata.asciiDecimals;
+  int decimals = 0;
+  for (double scale : metadata.scale) {
+    int d = 0;
+    while (d < 9 && std::abs(scale * std::pow(10.0, d) - std::round(scale * std::pow(10.0, d))) >
+                        1e-6 * scale * std::pow(10.0, d))
+      ++d;
+    decimals = std::max(decimals, d);
+  }
+  return decimals;
+}
+
+}  // namespace
+
 void writeXyz(const PointCloud& cloud, const std::string& path, char delimiter) {
   const auto attributes = listAttributes(cloud);
   const bool shifted = cloud.origin != std::array<double, 3>{0, 0, 0};
@@ -168,7 +187,7 @@ void writeXyz(const PointCloud& cloud, const std::string& path, char delimiter) 
   for (const auto& a : attributes) (out += delimiter) += a.name;
   out += '\n';
   out.reserve(out.size() + cloud.size() * (24 + 8 * attributes.size()));
-  const int decimals = cloud.metadata.asciiDecimals;
+  const int decimals = coordinateDecimals(cloud.metadata);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& p = cloud.points[i];
     const float c[3] = {p.x, p.y, p.z};

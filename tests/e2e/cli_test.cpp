@@ -245,6 +245,41 @@ TEST(Cli, ManyScanRunsCheckTheInputFirstAndLeaveNothingOnFailure) {
   EXPECT_NE(r.err.find("holds the input"), std::string::npos) << r.err;
 }
 
+// Issue 20: a LAS goes out with its scale, offset and coordinate reference (GeoKeys keep a legacy point
+// format), and ASCII prints at the decimals of its scale.
+TEST(Cli, LasScaleOffsetAndGeoKeysSurviveGroundAndConvert) {
+  test::ScratchDir dir;
+  PointCloud cloud = test::makeTestCloud(3000, 9, false);
+  cloud.extras.clear();
+  cloud.origin = {273000, 5000000, 100};
+  cloud.metadata.hasQuantization = true;
+  cloud.metadata.scale = {0.00025, 0.00025, 0.00025};
+  cloud.metadata.offset = {273000, 5000000, 0};
+  VariableLengthRecord geoKeys;
+  geoKeys.userId = "LASF_Projection";
+  geoKeys.recordId = 34735;
+  geoKeys.data = {1, 0, 1, 0, 0, 0, 1, 0, 0x00, 0x0C, 0, 0, 1, 0, 0x7F, 0x7F};  // one key: ProjectedCSType
+  cloud.metadata.vlrs.push_back(geoKeys);
+  io::WriteOptions legacy;
+  legacy.lasPointFormat = 1;
+  io::writeCloud(cloud, dir.path("tile.las"), legacy);
+  ASSERT_EQ(
+      runSieve("-q ground --method column " + dir.path("tile.las") + " -o " + dir.path("out.las")).status, 0);
+  const PointCloud out = io::readCloud(dir.path("out.las"));
+  EXPECT_EQ(out.metadata.scale, cloud.metadata.scale);
+  EXPECT_EQ(out.metadata.offset, cloud.metadata.offset);
+  EXPECT_EQ(out.metadata.lasPointFormat, 1);
+  ASSERT_EQ(out.metadata.vlrs.size(), 1u);
+  EXPECT_EQ(out.metadata.vlrs[0].recordId, 34735);
+  EXPECT_EQ(out.metadata.vlrs[0].data, geoKeys.data);
+  ASSERT_EQ(runSieve("convert " + dir.path("tile.las") + " " + dir.path("t.xyz")).status, 0);
+  const std::string text = test::readBytes(dir.path("t.xyz"));
+  const std::string firstRow =
+      text.substr(text.find('\n') + 1, text.find('\n', text.find('\n') + 1) - text.find('\n') - 1);
+  const std::string x = firstRow.substr(0, firstRow.find(' '));
+  EXPECT_EQ(x.size() - x.find('.') - 1, 5u) << firstRow;  // 0.00025 m needs 5 decimals
+}
+
 // Issue 20: a zero-point scan is valid (a zero-point output, exit 0); truth without classes is refused.
 TEST(Cli, ZeroPointScansAreValidAndClasslessTruthIsRefused) {
   test::ScratchDir dir;
