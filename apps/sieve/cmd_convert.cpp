@@ -94,7 +94,7 @@ CommandSpec convertCommand() {
                 cloud = io::readCloud(options->input, options->read);
                 if (!options->labels.empty())
                   io::applySemanticKittiLabels(
-                      cloud, io::readSemanticKittiLabels(options->labels, (long long)cloud.size()));
+                      cloud, io::readSemanticKittiLabels(options->labels, (long long)cloud.size()), true);
               }
               context.timing.points = cloud.size();
               ScopedStage stage(context.timing, "write");

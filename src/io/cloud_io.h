@@ -59,10 +59,15 @@ void writeXyz(const PointCloud& cloud, const std::string& path, char delimiter);
 // Throws InputError when the file does not hold exactly expectedPoints labels (expectedPoints < 0: any).
 std::vector<std::uint32_t> readSemanticKittiLabels(const std::string& path, long long expectedPoints = -1);
 void writeSemanticKittiLabels(const std::string& path, const std::vector<std::uint32_t>& labels);
-// Our classification/segment in that layout: class via the class table, instance = segment (low 16 bits).
+// The labels in that layout: the source's own (the kSourceLabelField extra) when the cloud carries them,
+// else ours: class via the class table, instance = segment (low 16 bits).
 std::vector<std::uint32_t> semanticKittiLabelsFromCloud(const PointCloud& cloud);
-// Fills cloud.classification (ASPRS via the class table) and cloud.segment (instance) from labels.
-void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t>& labels);
+// Fills cloud.classification (ASPRS via the class table) and cloud.segment (instance) from labels; with
+// keepSourceIds also the labels as read, in the kSourceLabelField extra (uint32), so that they go out as they
+// came in (the class table maps sidewalk, parking and terrain all to ASPRS ground).
+void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t>& labels,
+                              bool keepSourceIds = false);
+inline constexpr const char* kSourceLabelField = "semantickitti_label";
 
 // The labelled-cloud output contract (design.md §7): one vertex per input point in input order with x y z,
 // intensity (0 when the input has none), classification and segment, and the input's origin.

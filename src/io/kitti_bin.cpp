@@ -173,6 +173,10 @@ void writeSemanticKittiLabels(const std::string& path, const std::vector<std::ui
 
 std::vector<std::uint32_t> semanticKittiLabelsFromCloud(const PointCloud& cloud) {
   std::vector<std::uint32_t> labels(cloud.size(), 0);
+  if (const ExtraField* source = cloud.findExtra(kSourceLabelField)) {
+    for (std::size_t i = 0; i < cloud.size(); ++i) labels[i] = std::uint32_t(source->values[i]);
+    return labels;
+  }
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     std::uint32_t cls = cloud.classification.empty() ? 0 : semanticKittiFromAsprs(cloud.classification[i]);
     std::uint32_t instance = cloud.segment.empty() ? 0 : (cloud.segment[i] & 0xFFFFu);
@@ -181,9 +185,17 @@ std::vector<std::uint32_t> semanticKittiLabelsFromCloud(const PointCloud& cloud)
   return labels;
 }
 
-void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t>& labels) {
+void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t>& labels,
+                              bool keepSourceIds) {
   if (labels.size() != cloud.size())
     throw std::logic_error("applySemanticKittiLabels: label count differs from point count");
+  if (keepSourceIds) {
+    std::vector<double> ids(labels.begin(), labels.end());
+    if (ExtraField* existing = cloud.findExtra(kSourceLabelField))
+      existing->values = std::move(ids);
+    else
+      cloud.extras.push_back({kSourceLabelField, ScalarType::UInt32, std::move(ids)});
+  }
   cloud.classification.resize(cloud.size());
   cloud.segment.resize(cloud.size());
   for (std::size_t i = 0; i < labels.size(); ++i) {

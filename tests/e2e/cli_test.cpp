@@ -280,6 +280,28 @@ TEST(Cli, LasScaleOffsetAndGeoKeysSurviveGroundAndConvert) {
   EXPECT_EQ(x.size() - x.find('.') - 1, 5u) << firstRow;  // 0.00025 m needs 5 decimals
 }
 
+// Issue 20: SemanticKITTI labels read from a file go out as they came in (sidewalk, parking and terrain stay
+// apart, trunk stays trunk, fence stays fence), beside our class.
+TEST(Cli, SourceLabelsGoOutAsTheyCameIn) {
+  test::ScratchDir dir;
+  PointCloud cloud = test::makeTestCloud(500, 4, false);
+  io::WriteOptions kitti;
+  kitti.binLayout = "xyzi";
+  io::writeCloud(cloud, dir.path("s.bin"), kitti);
+  std::vector<std::uint32_t> labels(cloud.size());
+  const std::uint32_t ids[] = {40, 44, 48, 49, 50, 51, 70, 71, 72, 80, 81, 252};
+  for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = ids[i % 12] | (std::uint32_t(i % 7) << 16);
+  io::writeSemanticKittiLabels(dir.path("s.label"), labels);
+  ASSERT_EQ(runSieve("convert --bin-layout xyzi " + dir.path("s.bin") + " " + dir.path("s.ply") + " --labels " +
+                     dir.path("s.label") + " --output-labels " + dir.path("out.label"))
+                .status,
+            0);
+  EXPECT_EQ(io::readSemanticKittiLabels(dir.path("out.label")), labels);
+  const PointCloud out = io::readCloud(dir.path("s.ply"));
+  ASSERT_NE(out.findExtra("semantickitti_label"), nullptr);
+  EXPECT_EQ(out.findExtra("semantickitti_label")->values[2], double(labels[2]));
+}
+
 // Issue 20: a zero-point scan is valid (a zero-point output, exit 0); truth without classes is refused.
 TEST(Cli, ZeroPointScansAreValidAndClasslessTruthIsRefused) {
   test::ScratchDir dir;
