@@ -76,7 +76,9 @@ std::string describe(const std::string& path, const PointCloud& cloud, const Sca
            ", \"ring_source\": \"" + ringSourceName(s.source) +
            "\", \"azimuth_step_deg\": " + number(s.azimuthStepDeg, 4) +
            ", \"sensor\": " + (s.sensor.empty() ? std::string("null") : "\"" + s.sensor + "\"") +
-           ", \"beam_fit\": " + number(s.elevationFit, 3);
+           ", \"beam_fit\": " + number(s.elevationFit, 3) +
+           ", \"rings_covered\": " + std::to_string(s.ringsCovered) +
+           ", \"preset_rings\": " + std::to_string(s.presetRings);
     if (cloud.metadata.lasPointFormat >= 0) {
       out += ", \"las_point_format\": " + std::to_string(cloud.metadata.lasPointFormat) +
              ", \"las_scale\": [" + number(cloud.metadata.scale[0], 6) + ", " +
@@ -113,8 +115,10 @@ std::string describe(const std::string& path, const PointCloud& cloud, const Sca
     out += "unorganised (no ring structure)";
   if (s.azimuthStepDeg > 0) out += ", azimuth step " + number(s.azimuthStepDeg, 4) + " deg";
   out += "\n  sensor:       " +
-         (s.sensor.empty() ? std::string("none detected")
-                           : s.sensor + " (beam fit " + number(s.elevationFit, 2) + ")") +
+         (s.sensor.empty()
+              ? std::string("none detected")
+              : s.sensor + " (beam fit " + number(s.elevationFit, 2) + ", " + std::to_string(s.ringsCovered) +
+                    " of its " + std::to_string(s.presetRings) + " beams covered)") +
          "\n";
   return out;
 }

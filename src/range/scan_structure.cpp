@@ -4,8 +4,10 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
+#include <set>
 
 namespace sieve {
 
@@ -128,6 +130,38 @@ double elevationFit(const PointCloud& cloud, const SensorModel& sensor) {
   return valid ? std::max(0.0, double(score) / double(valid)) : 0;
 }
 
+BeamCoverage beamCoverage(const PointCloud& cloud, const SensorModel& sensor) {
+  BeamCoverage c;
+  const auto& beams = sensor.elevationDeg;
+  if (sensor.rings <= 0 || beams.size() < 2) return c;
+  const Eigen::Isometry3d toSensor = baseToSensor(sensor);
+  std::vector<std::size_t> onBeam(beams.size(), 0);
+  std::set<std::array<std::int64_t, 3>> distinct;  // sampled points, by centimetre
+  std::size_t sampled = 0;
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 10000);  // as elevationFit
+  for (std::size_t i = 0; i < cloud.size(); i += stride) {
+    const auto& p = cloud.points[i];
+    if (!isValidPoint(p)) continue;
+    distinct.insert({std::int64_t(std::floor(p.x * 100.0)), std::int64_t(std::floor(p.y * 100.0)),
+                     std::int64_t(std::floor(p.z * 100.0))});
+    const Eigen::Vector3d q = toSensor * Eigen::Vector3d(p.x, p.y, p.z);
+    const double elevation = std::atan2(q.z(), std::hypot(q.x(), q.y())) * 180.0 / kPi;
+    std::size_t k = std::size_t(std::lower_bound(beams.begin(), beams.end(), elevation) - beams.begin());
+    if (k == beams.size() || (k > 0 && elevation - beams[k - 1] < beams[k] - elevation))
+      k = k == 0 ? 0 : k - 1;
+    const double gap = k + 1 < beams.size() ? beams[k + 1] - beams[k] : beams[k] - beams[k - 1];
+    ++sampled;
+    if (std::abs(elevation - beams[k]) <= 0.25 * gap) ++onBeam[k];
+  }
+  // A beam counts as covered with a share of the samples that a scan's emptier rings still reach: a twentieth
+  // of an even share, and at least 2 points.
+  const std::size_t needed = std::max<std::size_t>(2, sampled / (20 * beams.size()));
+  for (std::size_t n : onBeam) c.ringsCovered += n >= needed;
+  c.fraction = double(c.ringsCovered) / double(beams.size());
+  c.distinctPoints = distinct.size();
+  return c;
+}
+
 void elevationRings(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint16_t>& ring) {
   const auto& beams = sensor.elevationDeg;
   ring.assign(cloud.size(), 0);
@@ -184,9 +218,18 @@ ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<Se
         continue;
       double fitValue = elevationFit(cloud, preset);
       if (s.rings > 0 && preset.rings == s.rings) fitValue = std::max(fitValue, 0.5);
+      // Points on one or two beams fit them perfectly (a stem slice, a thousand copies of a point): a
+      // preset is a fit only when the points cover at least a quarter of its beams (a real HDL-32E scan
+      // with an inexact table covers half), and never from fewer than
+      // kMinDistinctPoints distinct points. With rings known from the file, their count decides instead.
+      const BeamCoverage coverage = beamCoverage(cloud, preset);
+      const bool covered = s.rings > 0 || coverage.fraction >= 0.25;
+      if (coverage.distinctPoints < kMinDistinctPoints || !covered) continue;
       if (fitValue > bestFit) {
         bestFit = fitValue;
         s.sensor = preset.name;
+        s.ringsCovered = coverage.ringsCovered;
+        s.presetRings = preset.rings;
       }
     }
     // A score below 0.5 is no fit.

@@ -23,7 +23,21 @@ struct ScanStructure {
   double azimuthStepDeg = 0;  // median step between consecutive points of a ring, 0 when unknown
   std::string sensor;         // best-fitting preset name, empty when none fits
   double elevationFit = 0;    // elevationFit() of the detected sensor
+  int ringsCovered = 0;       // of the detected sensor's beams, those the points cover (beamCoverage)
+  int presetRings = 0;        // the detected sensor's beam count
 };
+
+// No preset is detected from fewer distinct points (centimetre cells) than this.
+inline constexpr std::size_t kMinDistinctPoints = 100;
+
+struct BeamCoverage {
+  int ringsCovered = 0;            // beams with at least a twentieth of an even share of the on-beam samples
+  double fraction = 0;             // ringsCovered / the preset's beams
+  std::size_t distinctPoints = 0;  // distinct sampled points, by centimetre cell
+};
+// How many of the preset's beams the points cover (sampled as elevationFit), and how many distinct points
+// there are: what elevationFit alone cannot tell (points on one beam fit it perfectly).
+BeamCoverage beamCoverage(const PointCloud& cloud, const SensorModel& sensor);
 
 // Ring index per point for KITTI-ordered clouds (top beam first, each ring from azimuth ~0
 // counter-clockwise): a ring ends where the azimuth crosses from negative to positive near 0. ring = lines -

@@ -1,6 +1,8 @@
 // Organisation and sensor detection on the real scans, and rejection of clouds with no ring structure.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "io/cloud_io.h"
 #include "range/scan_structure.h"
 #include "support/test_support.h"
@@ -63,6 +65,27 @@ TEST(ScanStructure, AirborneAndRandomCloudsHaveNoRings) {
   random.ring.clear();  // no ring field: only the elevations could tell
   EXPECT_TRUE(analyse(random).sensor.empty());
   EXPECT_LT(elevationFit(random, loadSensorPreset("hdl32e")), 0.2);
+}
+
+// Issue 20: 1,000 copies of one point, and a 10 cm slice of a tree stem, fit one beam perfectly; neither is
+// a scan of any preset (they reported "hdl32e (beam fit 1.00)" and 0.81). Real scans keep their preset and
+// cover its beams.
+TEST(ScanStructure, DetectionNeedsDistinctPointsOnManyBeams) {
+  PointCloud same;
+  same.points.assign(1000, Point3f{10.0f, 0.0f, -1.0f});
+  EXPECT_TRUE(analyse(same).sensor.empty());
+  PointCloud stem;
+  for (int i = 0; i < 2000; ++i) {
+    const double a = i * 0.155;
+    stem.points.push_back(
+        {float(10 + 0.15 * std::cos(a)), float(0.15 * std::sin(a)), float(-1.0 + 0.1 * (i % 97) / 97.0)});
+  }
+  EXPECT_TRUE(analyse(stem).sensor.empty());
+  const ScanStructure scan =
+      analyse(io::readCloud(std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl64e_urban/scans/000000.bin"));
+  EXPECT_EQ(scan.sensor, "hdl64e");
+  EXPECT_EQ(scan.presetRings, 64);
+  EXPECT_GE(scan.ringsCovered, 60);
 }
 
 }  // namespace
