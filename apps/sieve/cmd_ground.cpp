@@ -161,7 +161,10 @@ const std::vector<std::string>& rangeGroundOptionNames() {
 
 CommandSpec groundCommand() {
   return {
-      "ground", "Label ground, noise and objects of spinning-LiDAR scans on the range image ([A])",
+      "ground",
+      "Label ground, noise and objects: on the range image of a spinning sensor's scan (the default), or by "
+      "voxel columns for any cloud (stations, airborne). --sensor NAME picks a preset (sieve presets lists "
+      "them); without it the preset the scan fits is detected",
       [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<GroundOptions>();
         CLI::App* command = &app;
@@ -171,8 +174,10 @@ CommandSpec groundCommand() {
                        "Output .ply (a folder of one .ply per scan for a folder or a .pcap log)")
             ->required();
         app.add_option("--method", o->method,
-                       "range ([A]: gradient, region growing, break points, mean height), naive, or column "
-                       "([B] voxel columns, any cloud)")
+                       "range (the range image: gradients, region growing, break points, mean height; "
+                       "spinning sensors), naive (the range image's plain baseline), column (voxel columns: "
+                       "any cloud; the tls and als presets take it), mean-map or minmax-map (2.5D "
+                       "elevation maps, for comparison)")
             ->check(CLI::IsMember({"range", "naive", "column", "mean-map", "minmax-map"}))
             ->capture_default_str();
         addRangeGroundOptions(app, p);

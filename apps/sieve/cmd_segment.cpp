@@ -189,7 +189,12 @@ void applySensorToColumns(const Context& context, ColumnGroundParams& params) {
 
 CommandSpec segmentCommand() {
   return {
-      "segment", "Voxel-column ground and 3D segments of any cloud ([B]), with a table of the segments",
+      "segment",
+      "Ground and 3D voxel segments of any cloud, with a table of the segments: the ground by the range "
+      "image "
+      "for a spinning sensor's scan, by voxel columns otherwise (--ground-method). --sensor NAME picks a "
+      "preset "
+      "(sieve presets lists them); without it the preset the scan fits is detected",
       [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<SegmentOptions>();
         CLI::App* command = &app;

@@ -60,6 +60,16 @@ int main(int argc, char** argv) {
     return 0;
   });
 
+  // `sieve presets`: the sensor presets, one line each (what --sensor takes, and what detection picks from).
+  CLI::App* presets = root.add_subcommand(
+      "presets",
+      "List the sensor presets (--sensor NAME): what sensor, its beams and the ground method each takes");
+  runners.emplace_back(presets, [](cli::Context&) {
+    for (const SensorModel& preset : loadAllSensorPresets())
+      std::printf("%s\n", describePreset(preset).c_str());
+    return 0;
+  });
+
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

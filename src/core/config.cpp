@@ -251,4 +251,30 @@ std::vector<SensorModel> loadAllSensorPresets() {
   return models;
 }
 
+std::string describePreset(const SensorModel& preset) {
+  auto valueIn = [&](const char* table, const char* key) -> std::string {
+    auto t = preset.methodTables.find(table);
+    if (t == preset.methodTables.end()) return "";
+    auto v = t->second.find(key);
+    return v == t->second.end() || v->second.items.empty() ? "" : v->second.items[0];
+  };
+  std::ostringstream line;
+  line << preset.name << std::string(preset.name.size() < 10 ? 10 - preset.name.size() : 1, ' ')
+       << preset.description << " (" << preset.kind;
+  if (preset.rings > 0) {
+    line.precision(3);
+    line << ", " << preset.rings << " beams " << preset.elevationDeg.front() << " to "
+         << preset.elevationDeg.back() << " deg";
+  }
+  line << "): ground ";
+  const std::string method = valueIn("ground", "method");
+  if (method == "column" || (method.empty() && preset.kind != "spinning")) {
+    const std::string res = valueIn("ground", "res");
+    line << "by voxel columns" << (res.empty() ? "" : " of " + res + " m");
+  } else {
+    line << "on the range image, segments by voxel columns over it";
+  }
+  return line.str();
+}
+
 }  // namespace sieve

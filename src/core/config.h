@@ -60,6 +60,10 @@ struct SensorModel {
 SensorModel loadSensorPreset(const std::string& nameOrPath);
 // Every preset found in the preset folders, sorted by name (duplicates: the first folder wins).
 std::vector<SensorModel> loadAllSensorPresets();
+// One line for `sieve presets`: name, what sensor, its beams, and the ground method `ground` and `segment`
+// take with it (the range image of a spinning sensor's scan, or voxel columns for stations and airborne
+// clouds, at the preset's resolution).
+std::string describePreset(const SensorModel& preset);
 // Where presets are looked for, in order: $SIEVE_CONFIG_DIR, the source tree's configs/, the installed
 // share/sieve/configs, and share/sieve/configs beside the running binary.
 std::vector<std::string> presetFolders();

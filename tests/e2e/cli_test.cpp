@@ -302,6 +302,24 @@ TEST(Cli, SourceLabelsGoOutAsTheyCameIn) {
   EXPECT_EQ(out.findExtra("semantickitti_label")->values[2], double(labels[2]));
 }
 
+// Issue 20: the presets are listed with what they are and the ground method they take, and the help of
+// ground and segment names them.
+TEST(Cli, PresetsAreListedAndTheHelpNamesThem) {
+  const auto r = runSieve("presets");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* name : {"hdl32e ", "hdl64e ", "vlp16 ", "vlp32c ", "vls128 ", "ouster128 ", "tls ", "als "})
+    EXPECT_NE(("\n" + r.out).find(std::string("\n") + name), std::string::npos) << name << "\n" << r.out;
+  EXPECT_NE(r.out.find("Velodyne VLP-16 (spinning, 16 beams -15 to 15 deg): ground on the range image"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("(airborne): ground by voxel columns of 0.5 m"), std::string::npos) << r.out;
+  for (const char* command : {"ground", "segment"}) {
+    const auto help = runSieve(std::string(command) + " --help");
+    EXPECT_NE(help.out.find("sieve presets lists them"), std::string::npos) << command;
+    EXPECT_EQ(help.out.find("([A])"), std::string::npos) << command;
+  }
+}
+
 // Issue 20: a zero-point scan is valid (a zero-point output, exit 0); truth without classes is refused.
 TEST(Cli, ZeroPointScansAreValidAndClasslessTruthIsRefused) {
   test::ScratchDir dir;
