@@ -268,9 +268,18 @@ void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& co
 std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std::string& file,
                                               CLI::App& command, const std::string& commandPath) {
   const ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
-  if (s.sensor.empty()) return std::nullopt;
-  SensorModel preset = loadSensorPreset(s.sensor);
-  logDebug(file + ": sensor " + s.sensor + " detected");
+  std::string name = s.sensor;
+  if (name.empty()) {
+    // No spinning sensor's beams: the airborne or the terrestrial preset, said with the reason.
+    const StaticPresetGuess guess = guessStaticPreset(cloud);
+    if (guess.preset.empty()) return std::nullopt;
+    name = guess.preset;
+    logInfo(file + ": no spinning sensor's beams; taking the " + name + " preset (" + guess.reason +
+            "); give --sensor to choose");
+  } else {
+    logDebug(file + ": sensor " + s.sensor + " detected");
+  }
+  SensorModel preset = loadSensorPreset(name);
   applyPresetTable(command, commandPath, preset);
   return preset;
 }

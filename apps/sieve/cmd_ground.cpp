@@ -242,6 +242,17 @@ CommandSpec groundCommand() {
             const PointCloud& cloud = item.cloud;
             const std::string& file = item.source;
             const auto start = std::chrono::steady_clock::now();
+            // Without --sensor, the first scan picks the preset: a spinning sensor's that its beams fit, or
+            // else the airborne or terrestrial one, whose [ground] table takes the voxel columns (unless
+            // --method says otherwise).
+            if (!context.sensor && !detected && !cloud.empty() &&
+                (o->method == "range" || o->method == "naive")) {
+              detected = detectSensorPreset(cloud, file, *command, "ground");
+              if (detected) {
+                o->column.minSegmentPoints = o->params.minSegmentPoints;
+                segmenter = RangeGroundSegmenter(o->params);
+              }
+            }
             if (cloud.empty()) {  // a valid scan with nothing in it: a zero-point output (docs/ground.md)
               classification.clear();
               segment.clear();
@@ -262,18 +273,14 @@ CommandSpec groundCommand() {
               classification = columnResult.classification;
               segment = columnResult.segment;
             } else {
-              const SensorModel* sensor = context.sensor ? &*context.sensor : nullptr;
-              if (!sensor) {
-                if (!detected) {
-                  detected = detectSensorPreset(cloud, file, *command, "ground");
-                  if (!detected)
-                    throw UsageError(file +
-                                     ": no sensor preset fits this scan; give --sensor NAME|FILE, or use "
-                                     "--method column for clouds without rings");
-                  segmenter = RangeGroundSegmenter(o->params);
-                }
-                sensor = &*detected;
-              }
+              const SensorModel* sensor = context.sensor ? &*context.sensor : detected ? &*detected : nullptr;
+              if (!sensor || sensor->rings <= 0)
+                throw UsageError(
+                    file + ": " +
+                    (sensor ? "the " + sensor->name + " preset has no beams"
+                            : std::string("no sensor preset fits this scan")) +
+                    ": the range image needs a spinning sensor's rings; give --sensor NAME|FILE, "
+                    "or use --method column");
               ScopedStage stage(context.timing, "ground");
               organiseScan(cloud, *sensor, file, organisation);
               segmenter.segment(cloud, organisation, *sensor, classification, segment);

@@ -183,6 +183,20 @@ void addRingLinkOptions(CLI::App& app, RingLinkParams& p) {
       ->capture_default_str();
 }
 
+// A cloud full of object points that gives no segment is a sign of parameters that do not suit it (a
+// resolution far too fine for an airborne tile): said, not left silent.
+void warnWhenNoSegment(const std::string& file, const PointCloud& cloud, const ColumnGroundResult& result) {
+  if (!result.segments.empty()) return;
+  std::size_t objects = 0;
+  for (std::uint8_t c : result.classification)
+    objects += c != code(PointClass::Ground) && c != code(PointClass::Noise);
+  constexpr std::size_t kManyObjectPoints = 1000;
+  if (objects >= kManyObjectPoints && objects * 20 >= cloud.size())
+    logWarning(file + ": no segment among " + std::to_string(objects) +
+               " object points: the resolution or min-segment-points may not suit this cloud (try --sensor "
+               "als or tls, or --res)");
+}
+
 void applySensorToColumns(const Context& context, ColumnGroundParams& params) {
   if (context.sensor) params.scanLinks.origin = context.sensor->extrinsicTranslation;
 }
@@ -237,7 +251,7 @@ CommandSpec segmentCommand() {
           bool haveScan = readScan();
           std::optional<PartialFolder> outFolder;
           if (many) {
-            io::checkScanOutputFolder(o->input, o->output, {".ply", ".csv"});
+            io::checkScanOutputFolder(o->input, o->output, {".ply", ".csv", ".json"});
             outFolder.emplace(o->output);
           }
           ColumnGroundResult result;
@@ -259,6 +273,7 @@ CommandSpec segmentCommand() {
               }
               segmenter->segment(cloud, item.source, result);
             }
+            warnWhenNoSegment(item.source, cloud, result);
             context.timing.frameMilliseconds.push_back(
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
             context.timing.points += cloud.size();

@@ -263,4 +263,63 @@ ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<Se
   return s;
 }
 
+namespace {
+
+// The 99th percentile of the points per occupied 2 m cell seen from above, over their median: about 2 for an
+// airborne strip (even density), hundreds for a station (density falls with the square of the range).
+double densityPeakRatio(const PointCloud& cloud, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  double cell = 2.0;  // m
+  while ((hi.x() - lo.x()) / cell * (hi.y() - lo.y()) / cell > 4e6) cell *= 2;
+  const auto nx = std::size_t((hi.x() - lo.x()) / cell) + 1, ny = std::size_t((hi.y() - lo.y()) / cell) + 1;
+  std::vector<std::uint32_t> counts(nx * ny, 0);
+  for (const auto& p : cloud.points)
+    if (isValidPoint(p))
+      ++counts[std::size_t((p.y - lo.y()) / cell) * nx + std::size_t((p.x - lo.x()) / cell)];
+  std::vector<std::uint32_t> occupied;
+  for (std::uint32_t c : counts)
+    if (c) occupied.push_back(c);
+  if (occupied.empty()) return 0;
+  const auto at = [&](double q) {
+    auto nth = occupied.begin() + std::ptrdiff_t(q * double(occupied.size() - 1));
+    std::nth_element(occupied.begin(), nth, occupied.end());
+    return double(*nth);
+  };
+  const double median = at(0.5);
+  return at(0.99) / median;
+}
+
+}  // namespace
+
+StaticPresetGuess guessStaticPreset(const PointCloud& cloud) {
+  StaticPresetGuess guess;
+  std::size_t valid = 0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& p : cloud.points)
+    if (isValidPoint(p)) {
+      ++valid;
+      lo = lo.cwiseMin(Eigen::Vector3d(p.x, p.y, p.z));
+      hi = hi.cwiseMax(Eigen::Vector3d(p.x, p.y, p.z));
+    }
+  if (valid < kMinDistinctPoints) return guess;
+  auto metres = [](double v) { return std::to_string(int(std::lround(v))) + " m"; };
+  if (const ExtraField* angle = cloud.findExtra("scan_angle")) {
+    const bool any = std::any_of(angle->values.begin(), angle->values.end(), [](double a) { return a != 0; });
+    if (any) {
+      guess = {"als", "the LAS scan angles are an airborne scanner's"};
+      return guess;
+    }
+  }
+  const double width = std::min(hi.x() - lo.x(), hi.y() - lo.y()), height = hi.z() - lo.z();
+  const double evenness = densityPeakRatio(cloud, lo, hi);
+  if (width >= kMinAirborneWidth && height <= kMaxAirborneHeightRatio * width &&
+      evenness <= kMaxAirborneDensityRatio) {
+    guess = {"als", "nadir geometry: " + metres(hi.x() - lo.x()) + " x " + metres(hi.y() - lo.y()) +
+                        " across, " + metres(height) + " high, evenly dense from above"};
+    return guess;
+  }
+  guess = {"tls", "no beams and no airborne geometry (" + metres(hi.x() - lo.x()) + " x " +
+                      metres(hi.y() - lo.y()) + " across, " + metres(height) + " high): a station or a plot"};
+  return guess;
+}
+
 }  // namespace sieve

@@ -59,4 +59,20 @@ double elevationFit(const PointCloud& cloud, const SensorModel& sensor);
 
 ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<SensorModel>& presets);
 
+// For a cloud that no spinning sensor's preset fits: the static preset it takes and why, in a sentence. "als"
+// for an airborne cloud (LAS scan angles that are not all zero, or nadir geometry: at least
+// kMinAirborneWidth across, at most kMaxAirborneHeightRatio of that high, and evenly dense from above: the
+// 99th percentile of points per 2 m cell at most kMaxAirborneDensityRatio times the median), else "tls" (a
+// station or a plot: voxel columns at the terrestrial preset's resolution). Empty for fewer than
+// kMinDistinctPoints points.
+struct StaticPresetGuess {
+  std::string preset;
+  std::string reason;
+};
+inline constexpr double kMinAirborneWidth = 50.0;        // m: the narrower horizontal extent
+inline constexpr double kMaxAirborneHeightRatio = 0.35;  // height range / the narrower horizontal extent
+// Measured: airborne tiles 1.7-2.3 (real and simulated), terrestrial stations 350-1040.
+inline constexpr double kMaxAirborneDensityRatio = 10.0;
+StaticPresetGuess guessStaticPreset(const PointCloud& cloud);
+
 }  // namespace sieve

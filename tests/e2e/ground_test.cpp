@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 #include <cstdio>
+#include <filesystem>
 
 #include "ground/column_ground.h"
 #include "io/cloud_io.h"
@@ -16,6 +17,32 @@ namespace {
 using test::jsonNumber;
 using test::RunResult;
 using test::runSieve;
+
+// Issue 20: without --sensor an airborne tile and a terrestrial station take their presets, say which and
+// why, and give exactly what --sensor would.
+TEST(GroundCli, AirborneAndTerrestrialCloudsTakeTheirPresetsWithoutSensor) {
+  test::ScratchDir dir;
+  ASSERT_EQ(runSieve("-q --sensor als simulate --scene forest-hills --seed 71 -o " + dir.path("als")).status,
+            0);
+  struct Case {
+    std::string cloud, preset, why;
+  };
+  std::vector<Case> cases = {{dir.path("als/scans/000000.bin"), "als", "nadir geometry"},
+                             {std::string(SIEVE_SOURCE_DIR) + "/sample_scans/tls_park/scans/000000.bin",
+                              "tls", "no beams and no airborne geometry"}};
+  if (std::filesystem::exists(test::dataDir() + "/als/Megaplot.las"))
+    cases.push_back({test::dataDir() + "/als/Megaplot.las", "als", "the LAS scan angles"});
+  for (const Case& c : cases) {
+    const auto detected = runSieve("ground " + c.cloud + " -o " + dir.path("detected.ply"));
+    ASSERT_EQ(detected.status, 0) << c.cloud << ": " << detected.err;
+    EXPECT_NE(detected.err.find("taking the " + c.preset + " preset (" + c.why), std::string::npos)
+        << detected.err;
+    ASSERT_EQ(
+        runSieve("-q --sensor " + c.preset + " ground " + c.cloud + " -o " + dir.path("given.ply")).status,
+        0);
+    EXPECT_EQ(test::readBytes(dir.path("detected.ply")), test::readBytes(dir.path("given.ply"))) << c.cloud;
+  }
+}
 
 TEST(GroundCli, OutputContractScoresAndDeterminism) {
   test::ScratchDir dir;
@@ -149,7 +176,9 @@ TEST(GroundCli, Vlp32cWideLowBeamsAreCrossed) {
   EXPECT_GT(longEdges, none + 0.03) << none;
 }
 
-TEST(GroundCli, CloudWithoutRingsSuggestsTheColumnMethod) {
+// A cloud without rings takes the terrestrial preset by itself; asked for the range image by name, it is
+// refused with the way out, and nothing is written.
+TEST(GroundCli, CloudWithoutRingsTakesTheColumnMethodOrSaysSo) {
   test::ScratchDir dir;
   ASSERT_EQ(runSieve("--sensor tls simulate --scene park --tls-azimuth-step 2 --tls-elevation-step 1 "
                      "--scene-extent 40 -o " +
@@ -157,9 +186,12 @@ TEST(GroundCli, CloudWithoutRingsSuggestsTheColumnMethod) {
                 .status,
             0);
   auto r = runSieve("ground " + dir.path("t/scans/000000.bin") + " -o " + dir.path("g.ply"));
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("taking the tls preset"), std::string::npos) << r.err;
+  r = runSieve("ground --method range " + dir.path("t/scans/000000.bin") + " -o " + dir.path("h.ply"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--method column"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(dir.path("g.ply")));
+  EXPECT_FALSE(std::filesystem::exists(dir.path("h.ply")));
 }
 
 }  // namespace
