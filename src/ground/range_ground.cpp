@@ -2,6 +2,8 @@
 // mean height evaluation; then (ours) steep banks, labels and range-image segments.
 #include "range_ground.h"
 
+#include <limits>
+
 #include <cmath>
 
 #include "../core/classes.h"
@@ -18,6 +20,42 @@ float sensorElevation(const Point3f& p, const SensorModel& sensor) {
   return float(std::atan2(z, std::hypot(x, y)));
 }
 
+}  // namespace
+
+// A crop of a KITTI-ordered scan (the camera-view `velodyne_reduced` files of SECOND and OpenPCDet: the
+// HDL-64E cut to the camera's field of view, its lowest beams gone) keeps whole lines of fewer rings. The
+// lines still tell the rings apart; which beams they are follows from their mean elevations, matched to the
+// preset's beams at the best offset. At least a quarter of the beams must remain.
+namespace {
+bool partialKittiOrderRings(const PointCloud& cloud, const SensorModel& sensor,
+                            std::vector<std::uint16_t>& ring) {
+  if (!kittiOrderRings(cloud, 0, ring)) return false;
+  int lines = 0;
+  for (auto r : ring) lines = std::max(lines, int(r) + 1);
+  if (lines >= sensor.rings || 4 * lines < sensor.rings) return false;
+  std::vector<double> sum(std::size_t(lines), 0.0);
+  std::vector<std::size_t> count(std::size_t(lines), 0);
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (isValidPoint(cloud.points[i])) {
+      sum[ring[i]] += double(sensorElevation(cloud.points[i], sensor)) * 180.0 / M_PI;  // deg, as the beams
+      ++count[ring[i]];
+    }
+  int bestOffset = 0;
+  double bestError = std::numeric_limits<double>::infinity();
+  for (int offset = 0; offset + lines <= sensor.rings; ++offset) {
+    double error = 0;
+    for (int r = 0; r < lines; ++r)
+      if (count[std::size_t(r)])
+        error += std::abs(sum[std::size_t(r)] / double(count[std::size_t(r)]) -
+                          sensor.elevationDeg[std::size_t(r + offset)]);
+    if (error < bestError) {
+      bestError = error;
+      bestOffset = offset;
+    }
+  }
+  for (auto& r : ring) r = std::uint16_t(r + bestOffset);
+  return true;
+}
 }  // namespace
 
 void organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std::string& file,
@@ -59,6 +97,10 @@ void organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std:
   }
   if (sensor.pointOrder == "kitti") {
     if (kittiOrderRings(cloud, sensor.rings, o.ring)) {
+      o.rings = sensor.rings;
+      return;
+    }
+    if (partialKittiOrderRings(cloud, sensor, o.ring)) {
       o.rings = sensor.rings;
       return;
     }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -42,6 +43,37 @@ TEST(GroundCli, AirborneAndTerrestrialCloudsTakeTheirPresetsWithoutSensor) {
         0);
     EXPECT_EQ(test::readBytes(dir.path("detected.ply")), test::readBytes(dir.path("given.ply"))) << c.cloud;
   }
+}
+
+// Issue 20: a camera-view crop of a KITTI frame (velodyne_reduced, as SECOND and OpenPCDet make it: x > 2.9
+// m, the camera's ~81 x 29 deg view, the lowest beams gone) organises into a partial range image with
+// --sensor hdl64e instead of being refused.
+TEST(GroundCli, CameraViewCropOfAKittiFrameIsGroundedOnItsPartialImage) {
+  SIEVE_REQUIRE_DATA("kitti00/000000.bin");
+  test::ScratchDir dir;
+  const PointCloud frame = io::readCloud(dataFile);
+  const auto labels =
+      io::readSemanticKittiLabels(test::dataDir() + "/kitti00/000000.label", (long long)frame.size());
+  PointCloud crop;
+  std::vector<std::uint32_t> cropLabels;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    const Point3f& p = frame.points[i];
+    if (p.x > 2.9f && std::abs(p.y) < 0.86f * p.x && std::abs(p.z + 0.08f) < 0.26f * p.x) {
+      crop.points.push_back(p);
+      crop.intensity.push_back(frame.intensity[i]);
+      cropLabels.push_back(labels[i]);
+    }
+  }
+  io::WriteOptions kitti;
+  kitti.binLayout = "xyzi";
+  io::writeCloud(crop, dir.path("reduced.bin"), kitti);
+  io::writeSemanticKittiLabels(dir.path("reduced.label"), cropLabels);
+  const auto r = runSieve("--sensor hdl64e ground --bin-layout xyzi " + dir.path("reduced.bin") + " -o " +
+                          dir.path("g.ply"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto score = runSieve("evaluate ground --json --pred " + dir.path("g.ply") + " --truth " +
+                              dir.path("reduced.label"));
+  EXPECT_GT(jsonNumber(score.out, "f1"), 0.97) << score.out;  // measured 0.988 (the whole frame 0.994)
 }
 
 TEST(GroundCli, OutputContractScoresAndDeterminism) {
