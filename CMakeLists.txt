@@ -11,6 +11,7 @@ option(SIEVE_WERROR "Treat warnings as errors" OFF)
 option(SIEVE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SIEVE_BENCH "Build the benchmarks" ON)
 option(SIEVE_TESTS "Build the tests" ON)
+option(SIEVE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; `make fuzz`)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -20,6 +21,17 @@ endif()
 include(GNUInstallDirs)  # before any target names install paths
 include(cmake/SieveDependencies.cmake)
 include(cmake/SieveWarnings.cmake)
+
+if(SIEVE_FUZZ)
+  # Coverage-guided fuzzing (tests/fuzz): every object instrumented for libFuzzer, under ASan and UBSan.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SIEVE_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 if(SIEVE_SANITIZE)
   # design.md §9: Eigen buffers allocated inside Debian's PCL are freed by our code; without these the
@@ -46,6 +58,9 @@ if(SIEVE_TESTS)
 endif()
 if(SIEVE_BENCH)
   add_subdirectory(bench)
+endif()
+if(SIEVE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(cmake/SieveInstall.cmake)

@@ -13,7 +13,7 @@ OUT      ?= out
 SUDO     := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 CMAKE_COMMON := -DSIEVE_WERROR=ON
 
-.PHONY: all deps configure build run test test-release test-asan bench install clean format
+.PHONY: all deps configure build run test test-release test-asan bench install clean format fuzz
 
 all: build
 
@@ -52,6 +52,19 @@ test: test-release test-asan
 
 bench: build
 	./bench/run_benchmarks.sh $(BUILD)
+
+# `make fuzz [FUZZ_SECONDS=600] [FUZZ_TARGETS="ply pcd"]`: the libFuzzer targets of tests/fuzz built with
+# clang (ASan + UBSan), each run FUZZ_SECONDS, two at a time; the inputs they find stay in fuzz/corpus/ and
+# crashes in fuzz/findings/ (docs/hardening.md). Not part of `make test`.
+FUZZ         ?= build-fuzz
+FUZZ_SECONDS ?= 300
+FUZZ_TARGETS ?= bin label pcd ply las ptx xyz pcap pcapng poses toml_preset toml_config map_folder
+fuzz: deps build
+	@command -v clang++-14 >/dev/null || $(SUDO) apt-get install -y -q --no-install-recommends clang-14
+	[ -f $(FUZZ)/CMakeCache.txt ] || cmake -S . -B $(FUZZ) -DCMAKE_CXX_COMPILER=clang++-14 \
+	  -DCMAKE_BUILD_TYPE=Debug -DSIEVE_FUZZ=ON -DSIEVE_TESTS=OFF -DSIEVE_BENCH=OFF
+	cmake --build $(FUZZ) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
+	./scripts/fuzz.sh $(BUILD)/apps/sieve/sieve $(FUZZ)/tests/fuzz $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 install: build
 	cmake --install $(BUILD)

@@ -101,7 +101,10 @@ SensorModel parseSensor(const ConfigFile& config) {
   model.sourcePath = file;
   model.name = fs::path(file).stem().string();
   bool hasMinBox = false, hasMaxBox = false;
-  for (const auto& [key, value] : it->second) {
+  for (const auto& entry : it->second) {
+    // Named references, not a structured binding: clang before 16 cannot capture one in a lambda.
+    const std::string& key = entry.first;
+    const ConfigValue& value = entry.second;
     auto text = [&] {
       if (value.isArray || value.items.size() != 1)
         throw InputError(file, "key '" + key + "' must be a string");
