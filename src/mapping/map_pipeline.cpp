@@ -246,6 +246,9 @@ class MapBuilder {
   std::unique_ptr<AccumulatedMap> map_;
   std::array<double, 3> origin_{0, 0, 0}, firstOrigin_{0, 0, 0};
   bool started_ = false, firstUsedRange_ = false;
+  // Skips before the first usable scan, said once the map starts; when none is usable, the first of them is
+  // the one-line error (design rule: one line, naming the file).
+  std::vector<std::pair<std::string, std::string>> earlySkips_;  // source, reason
   std::uint64_t lastHash_ = 0;
   std::size_t lastSize_ = 0;
   double lastTime_ = NAN;
@@ -259,6 +262,8 @@ class MapBuilder {
 
 void MapBuilder::start(const io::ScanItem& first) {
   started_ = true;
+  for (const auto& [where, reason] : earlySkips_) logWarning(where + ": skipped: " + reason);
+  earlySkips_.clear();
   firstOrigin_ = first.cloud.origin;
   const RigidTransform pose0 = prior_ && !prior_->poses.poses.empty() ? priorPose(0) : RigidTransform{};
   const Eigen::Vector3d at = pose0 * Eigen::Vector3d(firstOrigin_[0], firstOrigin_[1], firstOrigin_[2]);
@@ -372,8 +377,11 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
     const RigidTransform at = guess(frame);
     record.registration = sequence_.skipScan(at, *reason);
     record.registration.pose = started_ ? toPose(at) : (prior_ ? priorPose(frame) : RigidTransform{});
-    logWarning((record.source + (job.item.fromLog ? " frame " + job.item.name : std::string())) +
-               ": skipped: " + *reason);
+    const std::string where = record.source + (job.item.fromLog ? " frame " + job.item.name : std::string());
+    if (started_)
+      logWarning(where + ": skipped: " + *reason);
+    else
+      earlySkips_.push_back({where, *reason});
     result_.frames.push_back(std::move(record));
     return;
   }
@@ -482,8 +490,15 @@ void MapBuilder::scoreFrameTruth(const ScanJob& job) {
 }
 
 MapResult MapBuilder::finish() {
-  if (!started_)
-    throw InputError(result_.frames.empty() ? "input" : result_.frames.front().source, "not one usable scan");
+  if (!started_) {
+    if (earlySkips_.empty()) throw InputError("input", "not one usable scan");
+    const std::string more =
+        earlySkips_.size() > 1 ? "; " + std::to_string(earlySkips_.size() - 1) + " more scans skipped" : "";
+    const auto& [where, reason] = earlySkips_.front();
+    // A read error names its file already.
+    const std::string why = reason.rfind(where + ": ", 0) == 0 ? reason.substr(where.size() + 2) : reason;
+    throw InputError(where, "not one usable scan: " + why + more);
+  }
   if (pending_) merge(*pending_, pendingFrame_, RigidTransform{}, 0.1, false);  // a single timed scan
   pending_.reset();
   const auto start = Clock::now();
