@@ -396,6 +396,35 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& inputs, st
   return files;
 }
 
+ScanRun::ScanRun(const std::vector<std::string>& files, const io::ReadOptions& read, RunTiming& timing)
+    : source_(files, read), timing_(timing) {
+  next();
+}
+
+void ScanRun::next() {
+  ScopedStage stage(timing_, "read");
+  have_ = source_.next(item_);
+}
+
+void ScanRun::openOutputFolder(const std::string& input, const std::string& output,
+                               const std::vector<std::string>& extensions) {
+  io::checkScanOutputFolder(input, output, extensions);
+  folder_.emplace(output);
+}
+
+std::string ScanRun::outputFor(const std::string& output, const std::string& extension) const {
+  return folder_ ? inOutputFolder(item_.name + extension) : output;
+}
+
+std::string ScanRun::inOutputFolder(const std::string& name) const {
+  if (!folder_) throw std::logic_error("ScanRun::inOutputFolder before openOutputFolder");
+  return (std::filesystem::path(folder_->path()) / name).string();
+}
+
+void ScanRun::commit() {
+  if (folder_) folder_->commit();
+}
+
 bool holdsManyScans(const std::string& input) {
   std::error_code ec;
   return std::filesystem::is_directory(input, ec) || io::formatFromPath(input) == io::CloudFormat::Pcap ||

@@ -11,11 +11,13 @@
 
 #include "classify/classifier.h"
 #include "core/config.h"
+#include "core/partial_folder.h"
 #include "core/timing.h"
 #include "ground/column_ground.h"
 #include "ground/range_ground.h"
 #include "ground/ring_links.h"
 #include "io/cloud_io.h"
+#include "io/scan_source.h"
 
 namespace CLI {
 class App;
@@ -103,5 +105,29 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& inputs, st
 bool holdsManyScans(const std::string& input);
 // How many scans the files hold, for progress bars: 0 (unknown) when a Velodyne log is among them.
 std::size_t knownScanCount(const std::vector<std::string>& files);
+
+// The scans of a command, one at a time, each read timed as "read". The first is read on construction, so a
+// bad input is named before any output is made; then openOutputFolder() checks and makes the folder of a
+// command over many scans (io::checkScanOutputFolder), written as OUT.partial and renamed by commit().
+class ScanRun {
+ public:
+  ScanRun(const std::vector<std::string>& files, const io::ReadOptions& read, RunTiming& timing);
+  bool have() const { return have_; }
+  io::ScanItem& item() { return item_; }
+  void next();
+  void openOutputFolder(const std::string& input, const std::string& output,
+                        const std::vector<std::string>& extensions);
+  // Where a scan's output goes: OUT itself, or NAME.EXT in the output folder when there is one.
+  std::string outputFor(const std::string& output, const std::string& extension) const;
+  std::string inOutputFolder(const std::string& name) const;  // a file of the (partial) output folder
+  void commit();
+
+ private:
+  io::ScanSource source_;
+  io::ScanItem item_;
+  RunTiming& timing_;
+  bool have_ = false;
+  std::optional<PartialFolder> folder_;
+};
 
 }  // namespace sieve::cli

@@ -7,7 +7,6 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
-#include "core/partial_folder.h"
 #include "core/timing.h"
 #include "io/scan_source.h"
 
@@ -28,25 +27,17 @@ int convertMany(ConvertOptions& options, Context& context) {
     throw UsageError("--labels and --output-labels convert one scan; " + options.input + " holds many");
   applySensorToRead(context, options.read);
   const auto files = expandInputs({options.input});
-  io::ScanSource source(files, options.read);
-  io::ScanItem item;
-  const auto readScan = [&] {
-    ScopedStage stage(context.timing, "read");
-    return source.next(item);
-  };
-  // The input is read before the output is checked or made: a bad input is named first, and leaves nothing.
-  bool haveScan = readScan();
-  io::checkScanOutputFolder(options.input, options.output, {"." + options.format, ".csv"});
-  PartialFolder folder(options.output);
+  ScanRun scans(files, options.read, context.timing);
+  scans.openOutputFolder(options.input, options.output, {"." + options.format, ".csv"});
   std::string table = "name,source,frame,start_time,points,complete\n";
   bool anyLog = false;
   Progress progress("convert", knownScanCount(files));
   std::size_t done = 0;
-  for (; haveScan; haveScan = readScan()) {
+  for (; scans.have(); scans.next()) {
+    const io::ScanItem& item = scans.item();
     ScopedStage stage(context.timing, "write");
     context.timing.points += item.cloud.size();
-    io::writeCloud(item.cloud, (fs::path(folder.path()) / (item.name + "." + options.format)).string(),
-                   options.write);
+    io::writeCloud(item.cloud, scans.outputFor(options.output, "." + options.format), options.write);
     char line[96];
     std::snprintf(line, sizeof line, ",%zu,%.6f,%zu,%d\n", item.frame, item.startTime, item.cloud.size(),
                   item.complete ? 1 : 0);
@@ -55,11 +46,11 @@ int convertMany(ConvertOptions& options, Context& context) {
     progress.update(++done);
   }
   if (anyLog) {
-    AtomicFile out((fs::path(folder.path()) / "frames.csv").string());
+    AtomicFile out(scans.inOutputFolder("frames.csv"));
     out.write(table);
     out.commit();
   }
-  folder.commit();
+  scans.commit();
   logInfo(options.output + ": " + std::to_string(done) + " scans written");
   return 0;
 }

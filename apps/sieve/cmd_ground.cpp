@@ -8,7 +8,6 @@
 #include "core/classes.h"
 #include "core/errors.h"
 #include "core/log.h"
-#include "core/partial_folder.h"
 #include "ground/elevation_maps.h"
 #include "ground/range_ground.h"
 #include "io/scan_source.h"
@@ -218,18 +217,8 @@ CommandSpec groundCommand() {
           const bool folder = holdsManyScans(o->input);
           const auto files = expandInputs({o->input});
           applySensorToRead(context, o->read);
-          io::ScanSource source(files, o->read);
-          io::ScanItem item;
-          const auto readScan = [&] {
-            ScopedStage stage(context.timing, "read");
-            return source.next(item);
-          };
-          bool haveScan = readScan();
-          std::optional<PartialFolder> outFolder;
-          if (folder) {
-            io::checkScanOutputFolder(o->input, o->output, {".ply"});
-            outFolder.emplace(o->output);
-          }
+          ScanRun scans(files, o->read, context.timing);
+          if (folder) scans.openOutputFolder(o->input, o->output, {".ply"});
           RangeGroundSegmenter segmenter(o->params);
           std::optional<SensorModel> detected;
           Progress progress("ground", knownScanCount(files));
@@ -238,7 +227,8 @@ CommandSpec groundCommand() {
           ColumnGroundResult columnResult;
           ScanOrganisation organisation;  // reused frame after frame
           std::size_t done = 0;
-          for (; haveScan; haveScan = readScan()) {
+          for (; scans.have(); scans.next()) {
+            const io::ScanItem& item = scans.item();
             const PointCloud& cloud = item.cloud;
             const std::string& file = item.source;
             const auto start = std::chrono::steady_clock::now();
@@ -288,8 +278,7 @@ CommandSpec groundCommand() {
             context.timing.frameMilliseconds.push_back(
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
             context.timing.points += cloud.size();
-            const std::string out =
-                folder ? (fs::path(outFolder->path()) / (item.name + ".ply")).string() : o->output;
+            const std::string out = scans.outputFor(o->output, ".ply");
             {
               ScopedStage stage(context.timing, "write");
               io::writeCloud(io::labelledOutput(cloud, classification, segment), out);
@@ -304,7 +293,7 @@ CommandSpec groundCommand() {
                      ", segments " + std::to_string(st.segments));
             progress.update(++done);
           }
-          if (outFolder) outFolder->commit();
+          scans.commit();
           return 0;
         };
       }};

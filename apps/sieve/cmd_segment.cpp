@@ -12,7 +12,6 @@
 #include "core/classes.h"
 #include "core/errors.h"
 #include "core/log.h"
-#include "core/partial_folder.h"
 #include "ground/column_ground.h"
 #include "ground/range_ground.h"
 #include "ground/ring_links.h"
@@ -242,24 +241,15 @@ CommandSpec segmentCommand() {
           if (o->segmentation.columns.noGround && o->segmentation.groundMethod == "range")
             throw UsageError("--no-ground clusters every point; it takes no --ground-method range");
           applySensorToRead(context, o->read);
-          io::ScanSource source(files, o->read);
-          io::ScanItem item;
-          const auto readScan = [&] {
-            ScopedStage stage(context.timing, "read");
-            return source.next(item);
-          };
-          bool haveScan = readScan();
-          std::optional<PartialFolder> outFolder;
-          if (many) {
-            io::checkScanOutputFolder(o->input, o->output, {".ply", ".csv", ".json"});
-            outFolder.emplace(o->output);
-          }
+          ScanRun scans(files, o->read, context.timing);
+          if (many) scans.openOutputFolder(o->input, o->output, {".ply", ".csv", ".json"});
           ColumnGroundResult result;
           // Built at the first scan: without --sensor, the preset that scan fits (a spinning sensor's rings;
           // a station or a map fits none) brings its [segment] values first, as --sensor would (the command
           // line and a config file still win).
           std::optional<ScanSegmenter> segmenter;
-          for (; haveScan; haveScan = readScan()) {
+          for (; scans.have(); scans.next()) {
+            const io::ScanItem& item = scans.item();
             const PointCloud& cloud = item.cloud;
             std::vector<std::uint32_t> labels;
             if (!o->truth.empty()) labels = io::readSemanticKittiLabels(o->truth, (long long)cloud.size());
@@ -278,8 +268,7 @@ CommandSpec segmentCommand() {
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
             context.timing.points += cloud.size();
             ScopedStage stage(context.timing, "write");
-            const std::string output =
-                many ? (fs::path(outFolder->path()) / (item.name + ".ply")).string() : o->output;
+            const std::string output = scans.outputFor(o->output, ".ply");
             io::writeCloud(io::labelledOutput(cloud, result.classification, result.segment), output);
             const fs::path stem = fs::path(output).parent_path() / fs::path(output).stem();
             writeSegmentTables(stem.string(), cloud, result);
@@ -312,7 +301,7 @@ CommandSpec segmentCommand() {
               logDebug(item.name + " " + line);
             }
           }
-          if (outFolder) outFolder->commit();
+          scans.commit();
           return 0;
         };
       }};
