@@ -53,6 +53,10 @@ bool partialKittiOrderRings(const PointCloud& cloud, const SensorModel& sensor,
       bestOffset = offset;
     }
   }
+  // The lines must sit on the beams (within half the mean beam gap on average), or this is no crop of a
+  // KITTI-ordered scan but some other order that happens to cross azimuth 0 a few dozen times.
+  const double meanGap = (sensor.elevationDeg.back() - sensor.elevationDeg.front()) / (sensor.rings - 1);
+  if (bestError / lines > 0.5 * meanGap) return false;
   for (auto& r : ring) r = std::uint16_t(r + bestOffset);
   return true;
 }
