@@ -179,3 +179,46 @@ TEST(MapCli, NonScanFilesAndUnreadableScansAreSkippedAndCounted) {
 
 }  // namespace
 }  // namespace sieve
+
+namespace sieve {
+namespace {
+
+// Issue 23: the whole pipeline twice, with one thread and with two (simulate, map with classification,
+// export of every target) writes byte-identical files, all but timings.json and scene.toml's record of the
+// thread count. Both runs write to the same path (outputs name their inputs), moved aside after each.
+TEST(PipelineDeterminism, OneAndTwoThreadsWriteTheSameFiles) {
+  test::ScratchDir dir;
+  const std::string root = dir.path("run");
+  auto run = [&](const std::string& threads) {
+    ASSERT_EQ(test::runSieve("-q --sensor vlp16 simulate --scene park --frames 4 --seed 77 --threads " +
+                             threads + " -o " + root + "/sim")
+                  .status,
+              0);
+    ASSERT_EQ(
+        test::runSieve("-q map " + root + "/sim/scans --threads " + threads + " -o " + root + "/map").status,
+        0);
+    ASSERT_EQ(test::runSieve("-q export " + root + "/map --to all -o " + root + "/export").status, 0);
+    std::filesystem::rename(root, dir.path("t" + threads));
+  };
+  run("1");
+  run("2");
+  auto withoutThreads = [](std::string text) {
+    const auto at = text.find("\nthreads = ");
+    return at == std::string::npos ? text : text.substr(0, at);
+  };
+  std::size_t compared = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir.path("t1"))) {
+    if (!entry.is_regular_file() || entry.path().filename() == "timings.json") continue;
+    const auto relative = std::filesystem::relative(entry.path(), dir.path("t1"));
+    const auto other = std::filesystem::path(dir.path("t2")) / relative;
+    ASSERT_TRUE(std::filesystem::exists(other)) << relative;
+    EXPECT_EQ(withoutThreads(test::readBytes(entry.path().string())),
+              withoutThreads(test::readBytes(other.string())))
+        << relative;
+    ++compared;
+  }
+  EXPECT_GT(compared, 20u);
+}
+
+}  // namespace
+}  // namespace sieve
