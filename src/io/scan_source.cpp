@@ -174,8 +174,12 @@ void checkScanOutputFolder(const std::string& input, const std::string& output,
   std::error_code ec;
   if (!fs::exists(output, ec)) return;
   // The folder is replaced as a whole at the end: never the one the scans come from, nor one holding them.
-  const std::string in = fs::weakly_canonical(input, ec).string(),
-                    out = fs::weakly_canonical(output, ec).string();
+  const auto resolved = [&](const std::string& path) {
+    std::string p = fs::weakly_canonical(path, ec).string();
+    while (p.size() > 1 && p.back() == '/') p.pop_back();  // "scans/" is the folder scans
+    return p;
+  };
+  const std::string in = resolved(input), out = resolved(output);
   if (in == out || in.rfind(out + "/", 0) == 0)
     throw UsageError(output + ": holds the input " + input + "; give another output folder");
   if (!fs::is_directory(output, ec))

@@ -240,9 +240,12 @@ TEST(Cli, ManyScanRunsCheckTheInputFirstAndLeaveNothingOnFailure) {
   EXPECT_EQ(test::ScratchDir::entriesOf(dir.path("out")),
             (std::vector<std::string>{"000000.ply", "000001.ply"}));
   // The output may not be the input's own folder (it would be replaced).
-  r = runSieve("convert " + dir.path("out") + " " + dir.path("out"));
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("holds the input"), std::string::npos) << r.err;
+  for (const std::string& self : {dir.path("out"), dir.path("out") + "/"}) {
+    r = runSieve("convert " + dir.path("out") + " " + self + " --format ply");
+    EXPECT_EQ(r.status, 2) << self;
+    EXPECT_NE(r.err.find("holds the input"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(test::ScratchDir::entriesOf(dir.path("out")), (std::vector<std::string>{"000000.ply", "000001.ply"}));
 }
 
 // Issue 20: a LAS goes out with its scale, offset and coordinate reference (GeoKeys keep a legacy point
