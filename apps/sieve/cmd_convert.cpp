@@ -1,7 +1,6 @@
 // sieve convert IN OUT: any reader to any writer, keeping every field and label the output can represent.
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <filesystem>
 
 #include "cli.h"
 #include "core/atomic_file.h"
@@ -13,8 +12,6 @@
 namespace sieve::cli {
 
 namespace {
-
-namespace fs = std::filesystem;
 
 struct ConvertOptions {
   std::string input, output, labels, outputLabels, format = "pcd";

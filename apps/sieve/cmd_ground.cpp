@@ -1,7 +1,6 @@
 // sieve ground IN -o OUT.ply: ground, noise and range-image segments per point (design.md §3, §7).
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <filesystem>
 #include <optional>
 
 #include "cli.h"
@@ -15,8 +14,6 @@
 namespace sieve::cli {
 
 namespace {
-
-namespace fs = std::filesystem;
 
 struct GroundOptions {
   std::string input, output, method = "range";

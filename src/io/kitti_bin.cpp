@@ -76,9 +76,10 @@ std::string detectBinLayout(const std::string& data, const std::string& path) {
   if (points >= kMinPointsToTellLayouts && asFour >= kPlausible && asFive < kImplausible) return "xyzi";
   // A 5th float that is a ring index on every point is the strongest sign (world coordinates, all positive,
   // pass the sign test either way).
-  if (points >= kMinPointsToTellLayouts && asFive >= kPlausible &&
-      (asFour < kImplausible || fifthFloatIsRing(data)))
-    return fiveFloatLayout();
+  if (points >= kMinPointsToTellLayouts && asFive >= kPlausible) {
+    const bool ring = fifthFloatIsRing(data);  // sampled once: it also names the 5-float layout
+    if (asFour < kImplausible || ring) return ring ? "xyzir" : "xyzie";
+  }
   throw InputError(path, std::to_string(data.size()) +
                              " bytes fit both 4-float (KITTI) and 5-float points and the data does not tell "
                              "them apart: give --bin-layout xyzi, xyzir or xyzie");

@@ -222,15 +222,14 @@ ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<Se
       // preset is a fit only when the points cover at least a quarter of its beams (a real HDL-32E scan
       // with an inexact table covers half), and never from fewer than
       // kMinDistinctPoints distinct points. With rings known from the file, their count decides instead.
+      if (fitValue <= bestFit) continue;  // coverage is a second pass over the samples: only for a better fit
       const BeamCoverage coverage = beamCoverage(cloud, preset);
       const bool covered = s.rings > 0 || coverage.fraction >= 0.25;
       if (coverage.distinctPoints < kMinDistinctPoints || !covered) continue;
-      if (fitValue > bestFit) {
-        bestFit = fitValue;
-        s.sensor = preset.name;
-        s.ringsCovered = coverage.ringsCovered;
-        s.presetRings = preset.rings;
-      }
+      bestFit = fitValue;
+      s.sensor = preset.name;
+      s.ringsCovered = coverage.ringsCovered;
+      s.presetRings = preset.rings;
     }
     // A score below 0.5 is no fit.
     if (bestFit < 0.5) s.sensor.clear();

@@ -609,16 +609,23 @@ TEST(VelodyneCalibration, BadTablesAreRefusedWithTheirReason) {
   EXPECT_THROW(loadCalibration(dir.path("absent.xml"), Model::Vlp16), InputError);
 }
 
+// The settings the Nebula reference clouds were decoded with (VLP16.param.yaml, VLP32.param.yaml): the
+// calibration beside the capture, 0.3 to 300 m.
+DecodeOptions nebulaSettings(const std::string& folder, const std::string& calibration) {
+  DecodeOptions options;
+  options.calibrationFile = folder + "/" + calibration;
+  options.minRange = 0.3;
+  options.maxRange = 300.0;
+  return options;
+}
+
 // ---- the real VLP-16 capture against an independent decoder (nebula, VLP16.param.yaml) ----
 
 TEST(VelodyneLog, RealVlp16CaptureMatchesTheIndependentDecoder) {
   SIEVE_REQUIRE_DATA("velodyne_vlp16/vlp16.pcap");
   const std::string folder = std::filesystem::path(dataFile).parent_path().string();
   const PointCloud reference = io::readCloud(folder + "/reference_1673400472138016708.pcd");
-  DecodeOptions options;
-  options.calibrationFile = folder + "/VLP16.yaml";
-  options.minRange = 0.3;  // VLP16.param.yaml
-  options.maxRange = 300.0;
+  const DecodeOptions options = nebulaSettings(folder, "VLP16.yaml");
   LogReader reader(dataFile, options);
   // The reference frame is the turn that ends at its stamp (1673400472.138 s).
   Frame frame, match;
@@ -706,10 +713,7 @@ TEST(VelodyneLog, RealVlp32cRestrictedFieldOfViewKeepsEveryPacket) {
   SIEVE_REQUIRE_DATA("velodyne_vlp32c/vlp32c.pcap");
   const std::string folder = std::filesystem::path(dataFile).parent_path().string();
   const PointCloud reference = io::readCloud(folder + "/reference_1713492677464078412.pcd");
-  DecodeOptions options;
-  options.calibrationFile = folder + "/VLP32.yaml";
-  options.minRange = 0.3;  // VLP32.param.yaml
-  options.maxRange = 300.0;
+  const DecodeOptions options = nebulaSettings(folder, "VLP32.yaml");
   LogReader reader(dataFile, options);
   // Nebula cuts its turns elsewhere: the reference is matched against all our frames together.
   Frame frame;
@@ -737,10 +741,7 @@ TEST(VelodyneLog, NebulaAzimuthModelReproducesTheRosDriver) {
     if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
     const std::string folder = std::filesystem::path(path).parent_path().string();
     const PointCloud reference = io::readCloud(folder + "/" + referenceName);
-    DecodeOptions options;
-    options.calibrationFile = folder + "/" + calibrationName;
-    options.minRange = 0.3;
-    options.maxRange = 300.0;
+    DecodeOptions options = nebulaSettings(folder, calibrationName);
     options.keepPartialFrames = true;
     PointCloud all[2];
     for (int model = 0; model < 2; ++model) {
