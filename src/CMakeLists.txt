@@ -26,6 +26,7 @@ add_library(sieve_lib
   eval/evaluate.cpp
   eval/metrics.cpp
   mapping/accumulated_map.cpp
+  mapping/map_checkpoint.cpp
   mapping/map_folder.cpp
   mapping/map_pipeline.cpp
   mapping/map_quality.cpp

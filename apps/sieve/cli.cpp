@@ -1,10 +1,13 @@
 #include "cli.h"
 
+#include <signal.h>
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -481,6 +484,33 @@ std::string defaultsToml(CLI::App& root, const std::vector<const CLI::App*>& ski
     collectDefaults(*sub, sub->get_name(), out);
   }
   return out;
+}
+
+namespace {
+
+char interruptMessage[1024];
+std::size_t interruptLength = 0;
+
+extern "C" void exitOnSignal(int signal) {
+  // Only async-signal-safe calls here.
+  if (interruptLength) {
+    const ssize_t written = ::write(STDERR_FILENO, interruptMessage, interruptLength);
+    (void)written;
+  }
+  ::_exit(128 + signal);
+}
+
+}  // namespace
+
+void exitOnInterrupt(const std::string& message) {
+  const std::string line = message.substr(0, sizeof interruptMessage - 2) + "\n";
+  std::memcpy(interruptMessage, line.data(), line.size());
+  interruptLength = line.size();
+  struct sigaction action {};
+  action.sa_handler = exitOnSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
 }
 
 }  // namespace sieve::cli

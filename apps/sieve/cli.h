@@ -105,6 +105,9 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& inputs, st
 bool holdsManyScans(const std::string& input);
 // How many scans the files hold, for progress bars: 0 (unknown) when a Velodyne log is among them.
 std::size_t knownScanCount(const std::vector<std::string>& files);
+// From here on, SIGINT and SIGTERM print `message` and end the process at once (exit 128 + signal), as
+// SIGKILL would: a map build's checkpoint is whole after every scan, so nothing is gained by unwinding.
+void exitOnInterrupt(const std::string& message);
 
 // The scans of a command, one at a time, each read timed as "read". The first is read on construction, so a
 // bad input is named before any output is made; then openOutputFolder() checks and makes the folder of a

@@ -3,12 +3,14 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include "classify/batch_classification.h"
 #include "cli.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "core/partial_folder.h"
 #include "io/poses.h"
 #include "io/scan_source.h"
 #include "mapping/map_folder.h"
@@ -26,7 +28,7 @@ struct MapOptions {
   io::ReadOptions read;
   MapParams params;
   int threads = 0;  // 0: every core
-  bool noClassify = false;
+  bool noClassify = false, resume = false;
   std::string templates, classifyMethod = "icp";
   ClassifyParams classify;
 };
@@ -163,6 +165,18 @@ std::optional<MapTruth> loadTruth(const std::string& dir) {
   return truth;
 }
 
+// What decides the map besides MapParams: every option's value (as a config file would hold it) but those
+// that do not change it, and the files, in order.
+std::string runKey(const CLI::App& command, const std::vector<std::string>& files) {
+  std::string key;
+  std::istringstream options(command.config_to_str(true, false));
+  for (std::string line; std::getline(options, line);)
+    if (line.rfind("resume=", 0) != 0 && line.rfind("threads=", 0) != 0 && line.rfind("output=", 0) != 0)
+      key += line + "\n";
+  for (const auto& file : files) key += "file " + file + "\n";
+  return key;
+}
+
 }  // namespace
 
 CommandSpec mapCommand() {
@@ -185,6 +199,10 @@ CommandSpec mapCommand() {
         app.add_option("--fixed-poses", o->fixedPoses, "Pose file: merge with these poses, no registration");
         app.add_option("--truth", o->truth,
                        "Simulator folder (labels/, poses.txt) or labels: scores the map in summary.json");
+        app.add_flag("--resume", o->resume,
+                     "Go on from the checkpoint a killed run left in MAPDIR.partial/ (same inputs and "
+                     "options; the map "
+                     "comes out byte-identical)");
         app.add_option("--threads", o->threads, "Scans segmented at once (0: every core)")
             ->check(CLI::Range(0, 256))
             ->capture_default_str();
@@ -253,9 +271,14 @@ CommandSpec mapCommand() {
           o->params.threads =
               o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
           io::ScanSource source(files, o->read);
+          const MapCheckpointOptions checkpoint =
+              mapCheckpointFor(o->output, o->resume, runKey(*command, files));
+          exitOnInterrupt(o->output + ": interrupted; the scans registered so far are kept in " +
+                          partialFolderPath(o->output) + "/: run the same command with --resume to go on");
           Progress progress("map", knownScanCount(files));
-          MapResult result = buildMap(source, o->params, sensor, prior, truth,
-                                      [&](std::size_t done) { progress.update(done); });
+          MapResult result = buildMap(
+              source, o->params, sensor, prior, truth, [&](std::size_t done) { progress.update(done); },
+              checkpoint);
           progress.finish();
           std::string classes;
           {

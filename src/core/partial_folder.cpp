@@ -1,6 +1,7 @@
 #include "partial_folder.h"
 
 #include <filesystem>
+#include <vector>
 
 #include "errors.h"
 
@@ -8,13 +9,33 @@ namespace sieve {
 
 namespace fs = std::filesystem;
 
-PartialFolder::PartialFolder(const std::string& target) {
+namespace {
+
+std::string folderTarget(const std::string& target) {
   fs::path t(target);
   if (t.filename().empty()) t = t.parent_path();  // "out/" names the folder out
-  target_ = t.string();
-  partial_ = target_ + ".partial";
+  return t.string();
+}
+
+}  // namespace
+
+std::string partialFolderPath(const std::string& target) {
+  return folderTarget(target) + ".partial";
+}
+
+PartialFolder::PartialFolder(const std::string& target, const std::string& keep) {
+  target_ = folderTarget(target);
+  partial_ = partialFolderPath(target);
   std::error_code ec;
-  fs::remove_all(partial_, ec);
+  if (keep.empty() || !fs::is_directory(partial_, ec)) {
+    fs::remove_all(partial_, ec);
+  } else {
+    std::vector<fs::path> stale;
+    for (const auto& entry : fs::directory_iterator(partial_, ec))
+      if (entry.path().filename() != keep) stale.push_back(entry.path());
+    for (const auto& path : stale) fs::remove_all(path, ec);
+  }
+  ec.clear();
   fs::create_directories(partial_, ec);
   if (ec || !fs::is_directory(partial_)) throw InputError(partial_, "cannot create the output folder");
 }

@@ -6,10 +6,14 @@
 
 namespace sieve {
 
+// TARGET.partial ("out/" names the folder out).
+std::string partialFolderPath(const std::string& target);
+
 class PartialFolder {
  public:
-  // Creates TARGET.partial/ (removing a stale one); throws InputError when it cannot.
-  explicit PartialFolder(const std::string& target);
+  // Creates TARGET.partial/ (removing a stale one, all but its subfolder `keep` when one is named: sieve
+  // map's checkpoint); throws InputError when it cannot.
+  explicit PartialFolder(const std::string& target, const std::string& keep = "");
   ~PartialFolder();  // removes TARGET.partial/ unless commit() succeeded
   PartialFolder(const PartialFolder&) = delete;
   PartialFolder& operator=(const PartialFolder&) = delete;

@@ -7,6 +7,7 @@
 #include "../core/angles.h"
 #include "../core/atomic_file.h"
 #include "../core/errors.h"
+#include "../core/log.h"
 #include "../core/partial_folder.h"
 #include "../core/timing.h"
 #include "../io/cloud_io.h"
@@ -243,6 +244,29 @@ bool isMapFolder(const std::string& dir) {
          fs::exists(fs::path(dir) / "poses.txt", ec);
 }
 
+std::string mapCheckpointFolder(const std::string& dir) {
+  return (fs::path(partialFolderPath(dir)) / kCheckpointFolder).string();
+}
+
+MapCheckpointOptions mapCheckpointFor(const std::string& dir, bool resume, const std::string& runKey) {
+  MapCheckpointOptions options;
+  options.folder = mapCheckpointFolder(dir);
+  options.resume = resume;
+  options.runKey = runKey;
+  std::error_code ec;
+  if (resume) {
+    if (!fs::exists(options.folder, ec))
+      logInfo(dir + ": no checkpoint to resume from: starting at the first scan");
+    return options;
+  }
+  if (fs::exists(options.folder, ec))
+    logWarning(partialFolderPath(dir) +
+               ": the checkpoint of an interrupted run is discarded (--resume goes on "
+               "from it)");
+  fs::remove_all(partialFolderPath(dir), ec);
+  return options;
+}
+
 void checkMapFolderTarget(const std::string& dir) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) return;
@@ -253,10 +277,10 @@ void checkMapFolderTarget(const std::string& dir) {
                      ": exists and is not a map folder (no summary.json); give a new or an empty folder");
 }
 
-void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams& params, const MapRunInfo& info,
-                    const std::function<void(const std::string&)>& beforeCommit) {
+void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams& params,
+                    const MapRunInfo& info, const std::function<void(const std::string&)>& beforeCommit) {
   checkMapFolderTarget(dir);
-  PartialFolder folder(dir);
+  PartialFolder folder(dir, kCheckpointFolder);  // the checkpoint stays until the folder is complete
   const fs::path partial(folder.path());
   io::PoseSequence poses;
   for (const auto& f : r.frames) poses.poses.push_back(f.registration.pose.matrix());
@@ -265,7 +289,8 @@ void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams&
   io::writeCloud(r.map, (partial / "map.ply").string());
   const std::vector<std::string> classes(r.mapSegments.segments.size());
   writeText(partial / "segments.csv", io::segmentTableCsv(r.mapSegments.segments, &classes));
-  io::writeSegmentSet((partial / "segments").string(), r.map, r.mapSegments.segment, r.mapSegments.segments, {});
+  io::writeSegmentSet((partial / "segments").string(), r.map, r.mapSegments.segment, r.mapSegments.segments,
+                      {});
   if (!r.segmentTruthClasses.empty())
     writeText(partial / "segments" / "truth.csv",
               io::segmentLabelsCsv(r.mapSegments.segments, r.segmentTruthClasses, r.map.origin[2]));
@@ -274,6 +299,8 @@ void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams&
   writeText(partial / "summary.json", summaryJson(r, params, info));
   writeText(partial / "timings.json", timingsJson(r, params));
   if (beforeCommit) beforeCommit(folder.path());
+  std::error_code ec;
+  fs::remove_all(partial / kCheckpointFolder, ec);
   folder.commit();  // the finished folder takes the place of an older map folder
 }
 

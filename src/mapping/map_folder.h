@@ -7,6 +7,7 @@
 //   crs.wkt       the input's coordinate reference (OGC WKT), when it carried one
 //   summary.json  inputs, origin, parameters, counts, warnings, sharpness (deterministic)
 //   timings.json  seconds per stage: the only file that differs between identical runs
+// While it is built, MAPDIR.partial/checkpoint holds one record per scan registered (map_checkpoint.h).
 #pragma once
 
 #include <functional>
@@ -27,6 +28,14 @@ struct MapRunInfo {
 
 // The parameters that decide the map, as JSON (their config keys), for summary.json.
 std::string mapParamsJson(const MapParams& params);
+
+// Where `sieve map` keeps its checkpoint while it builds `dir`: MAPDIR.partial/checkpoint (removed when the
+// folder is complete).
+constexpr const char* kCheckpointFolder = "checkpoint";
+std::string mapCheckpointFolder(const std::string& dir);
+// The checkpoint options for building `dir`. Without resume, a stale MAPDIR.partial/ goes (warned about when
+// it held a checkpoint), so that a failed run leaves nothing behind.
+MapCheckpointOptions mapCheckpointFor(const std::string& dir, bool resume, const std::string& runKey);
 
 // Throws UsageError when `dir` exists and is not a map folder (nothing of the user's is replaced), InputError
 // when it cannot be written. Call before the work starts so that a bad output path fails fast.

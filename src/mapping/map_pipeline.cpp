@@ -14,6 +14,7 @@
 #include "../core/log.h"
 #include "../io/segment_set.h"
 #include "../registration/station_registration.h"
+#include "map_folder.h"
 #include "map_quality.h"
 
 namespace sieve {
@@ -37,6 +38,8 @@ struct ScanJob {
   std::string error;  // a segmentation failure that ends the run
   double segmentSeconds = 0;
   bool done = false;
+  // Replayed from the checkpoint: segmentation (above) and registration come from the record.
+  std::optional<FrameCheckpoint> record;
 };
 
 // Workers segmenting scans in parallel, each with its own ScanSegmenter (their buffers are per stream).
@@ -173,11 +176,13 @@ void applyScanGroundVotes(const std::vector<std::uint8_t>& scanClass, double vot
 class MapBuilder {
  public:
   MapBuilder(const MapParams& params, const std::optional<SensorModel>& sensor,
-             const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth)
+             const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth,
+             MapCheckpoint& checkpoint)
       : params_(params),
         sensor_(sensor),
         prior_(prior ? &*prior : nullptr),
         truth_(truth),
+        checkpoint_(checkpoint),
         sequence_(params.registration),
         stations_(params.registration, params.stationVoxels) {}
 
@@ -210,7 +215,10 @@ class MapBuilder {
   MapResult finish();
 
  private:
-  std::optional<std::string> skipReason(const ScanJob& job);
+  std::optional<std::string> skipReason(const ScanJob& job, std::uint64_t hash);
+  void checkReplay(const ScanJob& job, std::size_t frame, std::uint64_t hash, bool skipped) const;
+  void saveRecord(const ScanJob& job, std::size_t frame, std::uint64_t hash,
+                  const FrameRegistration* registration);
   RigidTransform priorPose(std::size_t frame) const {
     return RigidTransform::fromMatrix(prior_->poses.poses[frame]);
   }
@@ -228,7 +236,8 @@ class MapBuilder {
   void merge(const ScanJob& job, std::size_t frame, const RigidTransform& deskewMotion, double interval,
              bool deskew);
   void scoreFrameTruth(const ScanJob& job);
-  FrameRegistration registerFrame(const RegistrationInput& input, std::size_t frame);
+  FrameRegistration registerFrame(const RegistrationInput& input, std::size_t frame,
+                                  const FrameRegistration* recorded);
   RigidTransform priorMotion(std::size_t frame) const;
   RigidTransform guess(std::size_t frame) const;
   double frameInterval(const ScanJob& job) const;
@@ -240,6 +249,7 @@ class MapBuilder {
   const PosePrior* prior_;
   PosePrior filePoses_;
   const std::optional<MapTruth>& truth_;
+  MapCheckpoint& checkpoint_;
   MapResult result_;
   ScanRegistration sequence_;
   StationRegistration stations_;
@@ -276,12 +286,11 @@ void MapBuilder::start(const io::ScanItem& first) {
   }
 }
 
-std::optional<std::string> MapBuilder::skipReason(const ScanJob& job) {
+std::optional<std::string> MapBuilder::skipReason(const ScanJob& job, std::uint64_t hash) {
   if (!job.readError.empty()) return job.readError;
   const PointCloud& cloud = job.item.cloud;
   const std::size_t valid = countPoints(cloud).valid;
   if (valid == 0) return std::string("no valid points");
-  const std::uint64_t hash = pointsHash(cloud.points);
   const bool duplicate = started_ && hash == lastHash_ && cloud.size() == lastSize_;
   lastHash_ = hash;
   lastSize_ = cloud.size();
@@ -323,9 +332,11 @@ RigidTransform MapBuilder::guess(std::size_t frame) const {
   return sequence_.predict(nullptr);
 }
 
-FrameRegistration MapBuilder::registerFrame(const RegistrationInput& input, std::size_t frame) {
+// recorded: the frame's registration in the checkpoint, replayed instead of registering again.
+FrameRegistration MapBuilder::registerFrame(const RegistrationInput& input, std::size_t frame,
+                                            const FrameRegistration* recorded) {
   const RigidTransform start = guess(frame);
-  if (result_.survey == "stations") return stations_.registerStation(input, start);
+  if (result_.survey == "stations") return stations_.registerStation(input, start, recorded);
   // The motion a trajectory gives into this scan (for the first scan, the motion out of it).
   std::optional<RigidTransform> motion;
   if (prior_ && frame > 0) motion = priorMotion(frame);
@@ -334,7 +345,25 @@ FrameRegistration MapBuilder::registerFrame(const RegistrationInput& input, std:
     return sequence_.addScan(input, start, FrameStatus::Ok, motion ? &*motion : nullptr);
   if (sequence_.registered() == 0)
     return sequence_.addScan(input, start, FrameStatus::Ok, motion ? &*motion : nullptr);
+  if (recorded) return sequence_.replayScan(input, start, motion ? &*motion : nullptr, *recorded);
   return sequence_.registerScan(input, start, motion ? &*motion : nullptr);
+}
+
+// A replayed scan must be the one recorded: same points, same fate.
+void MapBuilder::checkReplay(const ScanJob& job, std::size_t frame, std::uint64_t hash, bool skipped) const {
+  const FrameCheckpoint& r = *job.record;
+  const std::uint64_t count = job.readError.empty() ? job.item.cloud.size() : 0;
+  if (r.pointsHash != hash || r.pointCount != count || r.skipped != skipped)
+    throw InputError(job.item.source, "is not the scan the checkpoint recorded as scan " +
+                                          std::to_string(frame) +
+                                          " (did the input change?); run without --resume to start over");
+}
+
+void MapBuilder::saveRecord(const ScanJob& job, std::size_t frame, std::uint64_t hash,
+                            const FrameRegistration* registration) {
+  if (job.record || !checkpoint_.enabled()) return;
+  checkpoint_.save(frame, hash, job.readError.empty() ? job.item.cloud.size() : 0, registration == nullptr,
+                   job.usedRangeGround, job.segmentation, registration ? *registration : FrameRegistration{});
 }
 
 // Every scan relative to the first one's origin (whole metres apart: exact in float for any map extent).
@@ -372,7 +401,11 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
   if (prior_ && frame >= prior_->poses.poses.size())
     throw InputError(record.source, "no pose for scan " + std::to_string(frame) + " in the given poses (" +
                                         std::to_string(prior_->poses.poses.size()) + " poses)");
-  if (const auto reason = skipReason(job)) {
+  const std::uint64_t hash = job.readError.empty() ? pointsHash(cloud.points) : 0;
+  const auto reason = skipReason(job, hash);
+  if (job.record) checkReplay(job, frame, hash, reason.has_value());
+  if (reason) {
+    saveRecord(job, frame, hash, nullptr);
     // Its line keeps the guess (before the first usable scan: the given pose, or the identity).
     const RigidTransform at = guess(frame);
     record.registration = sequence_.skipScan(at, *reason);
@@ -407,8 +440,10 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
                           &job.segmentation.segments,
                           timed ? &cloud.time : nullptr,
                           interval};
-  const FrameRegistration registration = registerFrame(input, frame);
+  const FrameRegistration* recorded = job.record ? &job.record->registration : nullptr;
+  const FrameRegistration registration = registerFrame(input, frame, recorded);
   registerSeconds_ += secondsSince(registerStart);
+  saveRecord(job, frame, hash, &registration);
   record.registration = registration;
   record.registration.pose = toPose(registration.pose);
   {
@@ -548,12 +583,22 @@ MapResult MapBuilder::finish() {
 
 }  // namespace
 
-MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::optional<SensorModel>& sensor,
-                   const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth,
-                   const MapProgress& progress) {
-  if (params.threads < 1 || params.threads > 256) throw UsageError("threads must be between 1 and 256");
-  if (prior && prior->poses.poses.empty()) throw UsageError("the given pose file holds no pose");
-  MapBuilder builder(params, sensor, prior, truth);
+namespace {
+
+// A recorded scan's segmentation goes into its job, which then needs no worker.
+void replayFromCheckpoint(const MapCheckpoint& checkpoint, std::size_t frame, ScanJob& job) {
+  job.record.emplace();
+  checkpoint.load(frame, *job.record);
+  job.segmentation = std::move(job.record->segmentation);
+  job.usedRangeGround = job.record->usedRangeGround;
+  job.done = true;
+}
+
+MapResult runMapBuild(io::ScanSource& source, const MapParams& params,
+                      const std::optional<SensorModel>& sensor, const std::optional<PosePrior>& prior,
+                      const std::optional<MapTruth>& truth, const MapProgress& progress,
+                      MapCheckpoint& checkpoint) {
+  MapBuilder builder(params, sensor, prior, truth, checkpoint);
   const auto start = Clock::now();
   double segmentSeconds = 0;
   // Scans are read in order; up to two per thread are segmented at once; each is registered once it and
@@ -567,7 +612,7 @@ MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::o
   std::deque<std::shared_ptr<ScanJob>> window;
   const std::size_t inFlight = std::size_t(2 * params.threads);
   bool more = true, surveyDecided = false;
-  std::size_t done = 0;
+  std::size_t done = 0, read = 0;
   while (true) {
     while (more && window.size() < inFlight) {
       auto job = std::make_shared<ScanJob>();
@@ -585,10 +630,13 @@ MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::o
         surveyDecided = true;
       }
       window.push_back(job);
-      if (pool)
+      if (read < checkpoint.recorded())
+        replayFromCheckpoint(checkpoint, read, *job);
+      else if (pool)
         pool->submit(job);
       else
         SegmentationPool::segment(*inlineSegmenter, *job), job->done = true;
+      ++read;
     }
     if (window.empty()) break;
     std::shared_ptr<ScanJob> job = window.front();
@@ -605,6 +653,31 @@ MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::o
   result.stageSeconds.insert(result.stageSeconds.begin(), {"segment (summed over threads)", segmentSeconds});
   result.stageSeconds.emplace_back("total", secondsSince(start));
   return result;
+}
+
+}  // namespace
+
+MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::optional<SensorModel>& sensor,
+                   const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth,
+                   const MapProgress& progress, const MapCheckpointOptions& checkpointOptions) {
+  if (params.threads < 1 || params.threads > 256) throw UsageError("threads must be between 1 and 256");
+  if (prior && prior->poses.poses.empty()) throw UsageError("the given pose file holds no pose");
+  MapCheckpoint checkpoint(
+      checkpointOptions, mapParamsJson(params) + "\nsensor " + (sensor ? sensor->name : std::string("none")));
+  const std::size_t checkpointedAtStart = checkpoint.recorded();
+  const bool resumed = checkpointedAtStart > 0;
+  if (resumed)
+    logInfo(checkpointOptions.folder + ": resuming: " + std::to_string(checkpoint.recorded()) +
+            " scans replayed from the checkpoint");
+  try {
+    MapResult result = runMapBuild(source, params, sensor, prior, truth, progress, checkpoint);
+    result.framesReplayed = std::min(checkpointedAtStart, result.frames.size());
+    return result;
+  } catch (...) {
+    // A failed run leaves nothing, but a resumed run keeps the checkpoint it was given.
+    if (!resumed) checkpoint.discard();
+    throw;
+  }
 }
 
 }  // namespace sieve

@@ -21,6 +21,7 @@
 #include "../io/scan_source.h"
 #include "../registration/scan_registration.h"
 #include "accumulated_map.h"
+#include "map_checkpoint.h"
 
 namespace sieve {
 
@@ -108,6 +109,7 @@ struct MapResult {
   // labelled segment set segments/truth.csv lists for leave-one-out and template building.
   std::vector<std::string> segmentTruthClasses;
   std::vector<VariableLengthRecord> crs;  // the first input's coordinate reference records (LAS)
+  std::size_t framesReplayed = 0;         // scans taken from a checkpoint (resumed builds; in no file)
 };
 
 using MapProgress = std::function<void(std::size_t framesDone)>;
@@ -115,8 +117,10 @@ using MapProgress = std::function<void(std::size_t framesDone)>;
 // Throws UsageError for contradictory parameters and InputError when no scan can be used. Per-scan problems
 // (an empty or duplicated scan, one out of time order, one that cannot be read) skip that scan, warned and
 // counted.
+// checkpoint: where each scan's record goes as it is registered, and whether to replay the records of a run
+// that was killed (map_checkpoint.h); the result is byte-identical either way.
 MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::optional<SensorModel>& sensor,
                    const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth,
-                   const MapProgress& progress = {});
+                   const MapProgress& progress = {}, const MapCheckpointOptions& checkpoint = {});
 
 }  // namespace sieve

@@ -253,10 +253,30 @@ FrameRegistration ScanRegistration::registerScan(const RegistrationInput& input,
   out.iterations = a.icp.iterations;
   out.residual = a.icp.rmse;
   if (firstPending_) rebuildWithFirstScan(out.deskewMotion, input.interval);
-  map_.add(used->mapSurfaces, out.pose, &params_.surface);
-  map_.removeFarFrom(out.pose.translation);
-  accept(out.pose, guess, out.status != FrameStatus::Prior);
+  enterLocalMap(*used, out, guess);
   return out;
+}
+
+void ScanRegistration::enterLocalMap(const Selection& used, const FrameRegistration& result,
+                                     const RigidTransform& guess) {
+  map_.add(used.mapSurfaces, result.pose, &params_.surface);
+  map_.removeFarFrom(result.pose.translation);
+  accept(result.pose, guess, result.status != FrameStatus::Prior);
+}
+
+FrameRegistration ScanRegistration::replayScan(const RegistrationInput& input, const RigidTransform& guess,
+                                               const RigidTransform* priorMotion,
+                                               const FrameRegistration& recorded) {
+  if (map_.empty()) return addScan(input, guess, FrameStatus::Ok, priorMotion);
+  // registerScan's last selection: the large segments when they were accepted, else all points; fitted with
+  // the motion its points were last deskewed with.
+  const bool segmentsKept = params_.pointSet != "all" && recorded.status == FrameStatus::Ok;
+  Selection& used = segmentsKept ? segments_ : all_;
+  select(input, !segmentsKept, used);
+  if (firstPending_) rebuildWithFirstScan(recorded.deskewMotion, input.interval);
+  fitSurfaces(used, recorded.deskewMotion, input.interval);
+  enterLocalMap(used, recorded, guess);
+  return recorded;
 }
 
 FrameRegistration ScanRegistration::addScan(const RegistrationInput& input, const RigidTransform& pose,

@@ -108,6 +108,11 @@ class ScanRegistration {
   // deskew it with, when known.
   FrameRegistration addScan(const RegistrationInput& input, const RigidTransform& pose, FrameStatus status,
                             const RigidTransform* motion = nullptr);
+  // The state registerScan left for a scan, rebuilt from its result (a resumed map build): the same points,
+  // fitted with the same motion, enter the local map at the same pose; nothing is registered. Exact when the
+  // scans before it were replayed or registered the same way.
+  FrameRegistration replayScan(const RegistrationInput& input, const RigidTransform& guess,
+                               const RigidTransform* priorMotion, const FrameRegistration& recorded);
   // A scan left out: its pose is the guess, nothing enters the map; the motion model carries on.
   FrameRegistration skipScan(const RigidTransform& guess, const std::string& note);
 
@@ -140,6 +145,7 @@ class ScanRegistration {
   std::string check(const IcpResult& icp, const RigidTransform& guess) const;
   IcpParams icpParams() const;
   void accept(const RigidTransform& pose, const RigidTransform& guess, bool registeredNow);
+  void enterLocalMap(const Selection& used, const FrameRegistration& result, const RigidTransform& guess);
   void rebuildWithFirstScan(const RigidTransform& motion, double interval);
 
   RegistrationParams params_;

@@ -32,7 +32,8 @@ StationRegistration::StationRegistration(StationRegistration&&) noexcept = defau
 StationRegistration& StationRegistration::operator=(StationRegistration&&) noexcept = default;
 
 FrameRegistration StationRegistration::registerStation(const RegistrationInput& input,
-                                                       const RigidTransform& given) {
+                                                       const RigidTransform& given,
+                                                       const FrameRegistration* recorded) {
   // The station's registration points, as a scan's: large segments and thinned ground (or all points).
   RegistrationParams selection = params_;
   selection.voxel = stages_.empty() ? params_.voxel : stages_.back()->voxel;
@@ -56,7 +57,9 @@ FrameRegistration StationRegistration::registerStation(const RegistrationInput& 
     for (std::size_t k = 0; k < thinned_.size(); ++k) chosen_[k] = (*input.points)[thinned_[k]];
     estimateSurfaces(chosen_, stage->surface, stage->source);
   }
-  if (stations_ > 0) {
+  if (recorded) {
+    out = *recorded;  // a resumed build: the stages' maps take the station where it was registered
+  } else if (stations_ > 0) {
     RigidTransform pose = given;
     IcpResult last;
     std::string failure;

@@ -20,7 +20,9 @@ class StationRegistration {
   StationRegistration& operator=(StationRegistration&&) noexcept;
 
   // Registers a station from its given pose and adds it to the map; the first station is taken as given.
-  FrameRegistration registerStation(const RegistrationInput& input, const RigidTransform& given);
+  // recorded: the result of an earlier run for this station (a resumed build), added without registering.
+  FrameRegistration registerStation(const RegistrationInput& input, const RigidTransform& given,
+                                    const FrameRegistration* recorded = nullptr);
 
  private:
   struct Stage;

@@ -177,12 +177,6 @@ TEST(MapCli, NonScanFilesAndUnreadableScansAreSkippedAndCounted) {
   EXPECT_EQ(lines(test::readBytes(dir.path("map/poses.txt"))), 5u);  // the skipped scan keeps its line
 }
 
-}  // namespace
-}  // namespace sieve
-
-namespace sieve {
-namespace {
-
 // Issue 23: the whole pipeline twice, with one thread and with two (simulate, map with classification,
 // export of every target) writes byte-identical files, all but timings.json and scene.toml's record of the
 // thread count. Both runs write to the same path (outputs name their inputs), moved aside after each.
@@ -218,6 +212,63 @@ TEST(PipelineDeterminism, OneAndTwoThreadsWriteTheSameFiles) {
     ++compared;
   }
   EXPECT_GT(compared, 20u);
+}
+
+// Issue 23: a map build killed by SIGINT, SIGTERM and SIGKILL at three points of the VLP-16 log (10 deskewed
+// scans) resumes each time from its checkpoint and ends with the same bytes as an uninterrupted run, all but
+// timings.json. A resume under other options is refused and keeps the checkpoint.
+TEST(MapResume, KilledThreeTimesTheLogResumesToTheSameBytes) {
+  test::ScratchDir dir;
+  const std::string args = "-q map " + kSamples + "/vlp16_log/scans/log.pcap --no-classify";
+  ASSERT_EQ(runSieve(args + " -o " + dir.path("reference")).status, 0);
+  const std::string out = dir.path("map"), checkpoint = out + ".partial/checkpoint";
+  const std::string countRecords = "ls " + checkpoint + " 2>/dev/null | grep -c '[.]frame$'";
+  // Starts the run, waits until `records` scans are checkpointed, sends `signal`; prints the exit status and
+  // the records left.
+  auto killAt = [&](const std::string& signal, int records, const std::string& resume) {
+    const std::string script = std::string(SIEVE_BINARY) + " " + args + " -o " + out + " " + resume +
+                               " 2>/dev/null & pid=$!; i=0; while [ $i -lt 50000 ] && [ $(" + countRecords +
+                               ") -lt " + std::to_string(records) +
+                               " ]; do sleep 0.002; i=$((i+1)); done; kill -" + signal +
+                               " $pid; wait $pid; echo $?; " + countRecords;
+    const auto [status, text] = test::shell(script);
+    int exit = -1, left = -1;
+    std::sscanf(text.c_str(), "%d %d", &exit, &left);
+    return std::make_pair(exit, left);
+  };
+  const auto first = killAt("INT", 2, "");
+  EXPECT_EQ(first.first, 130);
+  const auto second = killAt("TERM", 5, "--resume");
+  EXPECT_EQ(second.first, 143);
+  const auto third = killAt("KILL", 8, "--resume");
+  EXPECT_EQ(third.first, 137);
+  for (const auto& [exit, left] : {first, second, third}) {
+    EXPECT_GE(left, first.second);
+    EXPECT_LT(left, 10) << "the run ended before it was killed";
+  }
+  EXPECT_GE(third.second, 8);
+  EXPECT_FALSE(fs::exists(out));  // an interrupted build never looks complete
+  const auto refused = runSieve(args + " -o " + out + " --resume --map-res 0.3");
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.err.find("the checkpoint is of another run"), std::string::npos) << refused.err;
+  EXPECT_EQ(test::shell(countRecords).second, std::to_string(third.second) + "\n");
+  const auto resumed =
+      runSieve("map " + kSamples + "/vlp16_log/scans/log.pcap --no-classify -o " + out + " --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("resuming: " + std::to_string(third.second) + " scans replayed"),
+            std::string::npos)
+      << resumed.err;
+  EXPECT_FALSE(fs::exists(out + ".partial"));
+  std::size_t compared = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir.path("reference"))) {
+    if (!entry.is_regular_file() || entry.path().filename() == "timings.json") continue;
+    const auto relative = fs::relative(entry.path(), dir.path("reference"));
+    ASSERT_TRUE(fs::exists(fs::path(out) / relative)) << relative;
+    EXPECT_EQ(test::readBytes(entry.path().string()), test::readBytes((fs::path(out) / relative).string()))
+        << relative;
+    ++compared;
+  }
+  EXPECT_GE(compared, 6u);
 }
 
 }  // namespace

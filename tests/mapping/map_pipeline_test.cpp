@@ -3,10 +3,12 @@
 // shorter sequences (SIEVE_SHORT_QUALITY_TESTS) with the same floors.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 
 #include "core/angles.h"
 #include "core/config.h"
+#include "core/errors.h"
 #include "io/cloud_io.h"
 #include "io/poses.h"
 #include "io/scan_source.h"
@@ -321,6 +323,90 @@ TEST(MapPipeline, OneAndTwoThreadsWriteTheSameMapFolder) {
         << file;
   EXPECT_FALSE(fs::exists(dir.path("one.partial")));
   EXPECT_TRUE(isMapFolder(dir.path("two")));
+}
+
+// Issue 23: a build resumed from the checkpoint a kill leaves after any scan (its first k records) gives the
+// same map, bit for bit, as the build that was not interrupted: a deskewed sequence and a station survey.
+void expectSameMap(const MapResult& a, const MapResult& b, const std::string& what) {
+  ASSERT_EQ(a.frames.size(), b.frames.size()) << what;
+  for (std::size_t k = 0; k < a.frames.size(); ++k) {
+    EXPECT_EQ(a.frames[k].registration.pose.matrix(), b.frames[k].registration.pose.matrix()) << what << k;
+    EXPECT_EQ(a.frames[k].registration.status, b.frames[k].registration.status) << what << k;
+    EXPECT_EQ(a.frames[k].mapPoints, b.frames[k].mapPoints) << what << k;
+  }
+  ASSERT_EQ(a.map.size(), b.map.size()) << what;
+  EXPECT_EQ(0, std::memcmp(a.map.points.data(), b.map.points.data(), a.map.size() * sizeof(Point3f))) << what;
+  EXPECT_EQ(a.map.classification, b.map.classification) << what;
+  EXPECT_EQ(a.map.segment, b.map.segment) << what;
+}
+
+void checkResumesFromEveryKillPoint(const std::vector<std::string>& files, const MapParams& params,
+                                    const std::optional<PosePrior>& prior, const std::string& sensor,
+                                    const test::ScratchDir& dir) {
+  const io::ReadOptions read;
+  auto build = [&](const std::string& folder, bool resume) {
+    io::ScanSource source(files, read);
+    return buildMap(source, params, loadSensorPreset(sensor), prior, std::nullopt, {},
+                    MapCheckpointOptions{folder, resume, "test"});
+  };
+  const std::string whole = dir.path("whole/checkpoint");
+  const MapResult reference = build(whole, false);
+  EXPECT_EQ(reference.framesReplayed, 0u);
+  for (std::size_t kept = 1; kept < files.size(); ++kept) {
+    const std::string folder = dir.path("kill" + std::to_string(kept) + "/checkpoint");
+    fs::create_directories(folder);
+    for (const auto& entry : fs::directory_iterator(whole)) {
+      const std::string name = entry.path().filename().string();
+      if (name == "run.key" || std::stoul(name) < kept) fs::copy(entry.path(), fs::path(folder) / name);
+    }
+    const MapResult resumed = build(folder, true);
+    EXPECT_EQ(resumed.framesReplayed, kept);
+    expectSameMap(reference, resumed, "kept " + std::to_string(kept) + " frame ");
+  }
+  // A resume under other parameters is refused; a damaged record names itself.
+  MapParams other = params;
+  other.accumulation.pointSpacing *= 2;
+  io::ScanSource source(files, read);
+  EXPECT_THROW(buildMap(source, other, loadSensorPreset(sensor), prior, std::nullopt, {},
+                        MapCheckpointOptions{whole, true, "test"}),
+               UsageError);
+  const std::string record = whole + "/000000.frame";
+  fs::resize_file(record, fs::file_size(record) - 3);
+  try {
+    build(whole, true);
+    ADD_FAILURE() << "a damaged record was replayed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("000000.frame"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MapCheckpoint, ADeskewedSequenceResumesFromEveryScanToTheSameMap) {
+  test::ScratchDir dir;
+  Sequence s;
+  s.frames = 5;
+  s.movingCars = 2;
+  const std::string seq = simulate(dir, s);
+  checkResumesFromEveryKillPoint(scanFiles(seq), hdl32eParams(), std::nullopt, "hdl32e", dir);
+}
+
+TEST(MapCheckpoint, AStationSurveyResumesFromEveryStationToTheSameMap) {
+  test::ScratchDir dir;
+  sim::SimulationOptions o;
+  o.sensor = loadSensorPreset("tls");
+  o.scene.kind = "park";
+  o.scene.seed = 5;
+  o.stations = 3;
+  o.terrestrial.azimuthStepDeg = 1.2;  // coarse stations keep the test short
+  o.terrestrial.elevationStepDeg = 0.8;
+  o.terrestrial.maxRange = o.sensor.maxRange;
+  o.format = "ply";
+  const std::string out = dir.path("survey");
+  sim::runSimulation(o, out);
+  PosePrior prior;
+  prior.poses = io::readPoses(out + "/initial_poses.txt");
+  MapParams params;
+  params.segmentation.groundMethod = "column";
+  checkResumesFromEveryKillPoint(scanFiles(out), params, prior, "tls", dir);
 }
 
 }  // namespace
