@@ -18,6 +18,7 @@ add_library(sieve_lib
   core/classes.cpp
   core/config.cpp
   core/log.cpp
+  core/memory_limit.cpp
   core/partial_folder.cpp
   core/plane_fit.cpp
   core/point_cloud.cpp

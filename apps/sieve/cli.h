@@ -27,7 +27,8 @@ namespace sieve::cli {
 
 struct GlobalOptions {
   std::string configFile;
-  std::string sensor;  // NAME or FILE, empty = detect
+  std::string sensor;     // NAME or FILE, empty = detect
+  std::string maxMemory;  // a size (512M, 4G), empty or 0 = the machine's memory
   bool verbose = false;
   bool quiet = false;
   bool timing = false;

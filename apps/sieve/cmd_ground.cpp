@@ -9,6 +9,7 @@
 #include "core/log.h"
 #include "ground/elevation_maps.h"
 #include "ground/range_ground.h"
+#include "ground/scan_segmenter.h"
 #include "io/scan_source.h"
 
 namespace sieve::cli {
@@ -240,6 +241,7 @@ CommandSpec groundCommand() {
                 segmenter = RangeGroundSegmenter(o->params);
               }
             }
+            reserveForSegmentation(cloud, file);
             if (cloud.empty()) {  // a valid scan with nothing in it: a zero-point output (docs/ground.md)
               classification.clear();
               segment.clear();

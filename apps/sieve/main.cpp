@@ -8,6 +8,7 @@
 #include "cli.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "core/memory_limit.h"
 
 namespace {
 
@@ -45,6 +46,9 @@ int main(int argc, char** argv) {
   root.add_flag("-v,--verbose", context.global.verbose, "More messages");
   root.add_flag("-q,--quiet", context.global.quiet, "Only errors");
   root.add_flag("--timing", context.global.timing, "Print stage timings as JSON, the last line of stderr");
+  root.add_option("--max-memory", context.global.maxMemory,
+                  "Memory a run may use (512M, 4G; default 0: the machine's): a file or map that would need "
+                  "more fails with one line instead of being killed");
 
   std::vector<std::pair<CLI::App*, cli::CommandRunner>> runners;
   for (auto& spec : cli::allCommands()) {
@@ -93,16 +97,20 @@ int main(int argc, char** argv) {
     if (!command) throw UsageError("no command given");
     std::optional<ConfigFile> config;
     if (!context.global.configFile.empty()) config = loadConfigFile(context.global.configFile);
-    // A config file may name the sensor too (below the command line).
-    if (context.global.sensor.empty() && config) {
+    // A config file may name the sensor and the memory limit too (below the command line).
+    auto pickFromConfig = [&](const char* key, std::string& value) {
+      if (!value.empty() || !config) return;
       auto pick = [&](const ConfigTable& table) {
-        auto it = table.find("sensor");
-        if (it != table.end() && !it->second.items.empty()) context.global.sensor = it->second.items[0];
+        auto it = table.find(key);
+        if (it != table.end() && !it->second.items.empty()) value = it->second.items[0];
       };
       auto table = config->tables.find(commandPath);
       if (table != config->tables.end()) pick(table->second);
-      if (context.global.sensor.empty()) pick(config->topLevel);
-    }
+      if (value.empty()) pick(config->topLevel);
+    };
+    pickFromConfig("sensor", context.global.sensor);
+    pickFromConfig("max-memory", context.global.maxMemory);
+    if (!context.global.maxMemory.empty()) setMemoryLimit(parseByteSize(context.global.maxMemory));
     if (!context.global.sensor.empty()) context.sensor = loadSensorPreset(context.global.sensor);
     cli::applyConfiguration(root, *command, commandPath, config ? &*config : nullptr,
                             context.sensor ? &*context.sensor : nullptr);

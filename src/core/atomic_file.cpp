@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "errors.h"
+#include "memory_limit.h"
 
 namespace sieve {
 
@@ -75,6 +76,10 @@ void writeWholeFile(const std::string& path, const std::string& bytes) {
 
 std::string readWholeFile(const std::string& path) {
   std::size_t size = regularFileSize(path);
+  // The file's bytes and what a reader decodes from them: a binary cloud's points take about as much again
+  // (KITTI: 16 bytes a point in the file, 24 decoded), an ASCII one's less.
+  constexpr std::size_t kSmall = 1 << 20;
+  if (size > kSmall) reserveMemory(3 * std::uint64_t(size), path, "reading it");
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
   std::string data(size, '\0');

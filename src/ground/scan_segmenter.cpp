@@ -1,5 +1,7 @@
 #include "scan_segmenter.h"
 
+#include "../core/memory_limit.h"
+
 #include "../core/errors.h"
 #include "../core/log.h"
 
@@ -32,7 +34,14 @@ const SensorModel* ScanSegmenter::organise(const PointCloud& cloud, const std::s
   return &*sensor_;
 }
 
+void reserveForSegmentation(const PointCloud& cloud, const std::string& file) {
+  constexpr std::uint64_t kBytesPerPoint = 250;
+  reserveMemory(kBytesPerPoint * cloud.size(), file,
+                "segmenting its " + std::to_string(cloud.size()) + " points");
+}
+
 void ScanSegmenter::segment(const PointCloud& cloud, const std::string& file, ColumnGroundResult& result) {
+  reserveForSegmentation(cloud, file);
   links_.clear();
   usedRangeGround_ = false;
   const RingLinkParams& ring = params_.ringLinks;

@@ -25,6 +25,11 @@ struct ScanSegmentationParams {
   RingLinkParams ringLinks;       // links between range-image neighbours (0 distances: off)
 };
 
+// Asks the memory limit (core/memory_limit.h) for what segmenting `cloud` takes: about 250 bytes a point at
+// most (measured: 220 for a KITTI scan by the range image, 25 for a 1.1 M-point station by the columns, over
+// what reading it took). Throws InputError naming the file.
+void reserveForSegmentation(const PointCloud& cloud, const std::string& file);
+
 // One per stream of frames (its buffers are reused); not shared between threads.
 class ScanSegmenter {
  public:

@@ -12,6 +12,7 @@
 #include "../core/classes.h"
 #include "../core/errors.h"
 #include "../core/log.h"
+#include "../core/memory_limit.h"
 #include "../io/segment_set.h"
 #include "../registration/station_registration.h"
 #include "map_folder.h"
@@ -380,7 +381,11 @@ void MapBuilder::relativeToFirst(const PointCloud& cloud, std::vector<Point3f>& 
 
 void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
   ScanJob& job = *shared;
-  if (!job.error.empty()) throw InputError(job.item.source, job.error);
+  if (!job.error.empty()) {
+    const std::string named = job.item.source + ": ";  // an InputError names its file already
+    throw InputError(job.item.source,
+                     job.error.rfind(named, 0) == 0 ? job.error.substr(named.size()) : job.error);
+  }
   const std::size_t frame = result_.frames.size();
   FrameRecord record;
   record.source = job.item.source;
@@ -488,13 +493,21 @@ void MapBuilder::merge(const ScanJob& job, std::size_t frame, const RigidTransfo
   const auto& classes = job.segmentation.classification;
   keep_.resize(cloud.size());
   moved_.resize(points->size());
+  std::size_t kept = 0;
   for (std::size_t i = 0; i < points->size(); ++i) {
     const Point3f& p = (*points)[i];
     keep_[i] = isValidPoint(p) && classes[i] != 7 && classes[i] != 0;
     if (!keep_[i]) continue;
+    ++kept;
     const Eigen::Vector3d q = t * Eigen::Vector3d(p.x, p.y, p.z);
     moved_[i] = {float(q.x()), float(q.y()), float(q.z())};
   }
+  // What the map grows by at most: every kept point a new map point (its coordinates, attributes, scan
+  // class and cell key: about 100 bytes).
+  constexpr std::uint64_t kBytesPerMapPoint = 100;
+  reserveMemory(kBytesPerMapPoint * kept, job.item.source,
+                "merging " + std::to_string(kept) + " points into the map (" + std::to_string(map_->size()) +
+                    " map points so far)");
   const std::size_t offeredBefore = map_->offered();
   map_->add(moved_, cloud.intensity, keep_, classes, std::uint32_t(frame));
   result_.frames[frame].mapPoints = map_->offered() - offeredBefore;
@@ -524,6 +537,10 @@ void MapBuilder::scoreFrameTruth(const ScanJob& job) {
     if (isMovingSemanticKitti(labels[i]) && isValidPoint(cloud.points[i])) ++scores_.movingPointsRead;
 }
 
+// What [B]'s columns take over a merged map's points (its voxels, columns and the result's arrays): measured
+// below 150 bytes a point.
+constexpr std::uint64_t kBytesPerMapSegmentationPoint = 150;
+
 MapResult MapBuilder::finish() {
   if (!started_) {
     if (earlySkips_.empty()) throw InputError("input", "not one usable scan");
@@ -543,6 +560,8 @@ MapResult MapBuilder::finish() {
   result_.sharpnessCells = occupiedCells(result_.map);
   // [B] Algorithms 1-2 on the merged map: its ground (under canopies: the lowest run of each column), its
   // overhangs kept, its objects numbered.
+  reserveMemory(kBytesPerMapSegmentationPoint * result_.map.size(), "the merged map",
+                "the ground and segments of its " + std::to_string(result_.map.size()) + " points");
   segmentByColumns(result_.map, params_.mapColumns, result_.mapSegments);
   if (params_.scanGroundVote > 0)
     applyScanGroundVotes(map_->scanClasses(), params_.scanGroundVote, result_.mapSegments);

@@ -6,6 +6,7 @@
 #include "core/classes.h"
 #include "core/config.h"
 #include "core/errors.h"
+#include "core/memory_limit.h"
 #include "core/plane_fit.h"
 #include "core/point_cloud.h"
 #include "core/timing.h"
@@ -163,6 +164,33 @@ TEST(Config, OutOfRangeNumbersNameTheKey) {
   expectKey("[sensor]\nmin-range = nan\n", "'min-range'");
   expectKey("[sensor]\nmax-range = inf\n", "'max-range'");
   expectKey("[sensor]\nrings = 1\nelevation-deg = [1e300]\n", "elevation-deg");
+}
+
+// Issue 23: --max-memory sizes, and the check that refuses an allocation the limit cannot hold.
+TEST(MemoryLimit, SizesParseAndTheLimitRefusesWithTheFileNamed) {
+  EXPECT_EQ(parseByteSize("512M"), 512ull << 20);
+  EXPECT_EQ(parseByteSize("4g"), 4ull << 30);
+  EXPECT_EQ(parseByteSize("1.5GB"), 3ull << 29);
+  EXPECT_EQ(parseByteSize("2048"), 2048u);
+  EXPECT_EQ(parseByteSize("0"), 0u);
+  for (const char* bad : {"", "4x", "-1G", "G", "1e30", "nan"})
+    EXPECT_THROW(parseByteSize(bad), UsageError) << bad;
+  EXPECT_EQ(formatBytes(3ull << 29), "1.5 GB");
+  EXPECT_EQ(formatBytes(900), "900 bytes");
+  EXPECT_GT(residentMemory(), 0u);
+  EXPECT_EQ(memoryLimit(), physicalMemory());  // 0: the machine's memory
+  EXPECT_NO_THROW(reserveMemory(1 << 20, "scan.bin", "a small buffer"));
+  setMemoryLimit(residentMemory() + (64ull << 20));
+  EXPECT_NO_THROW(reserveMemory(1 << 20, "scan.bin", "a small buffer"));
+  try {
+    reserveMemory(1ull << 40, "scan.bin", "segmenting its points");
+    ADD_FAILURE() << "a terabyte passed the limit";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.rfind("scan.bin: needs about 1.0 TB for segmenting its points", 0), 0u) << message;
+    EXPECT_NE(message.find("(--max-memory)"), std::string::npos) << message;
+  }
+  setMemoryLimit(0);
 }
 
 }  // namespace

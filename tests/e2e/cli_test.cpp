@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "io/cloud_io.h"
@@ -245,7 +247,8 @@ TEST(Cli, ManyScanRunsCheckTheInputFirstAndLeaveNothingOnFailure) {
     EXPECT_EQ(r.status, 2) << self;
     EXPECT_NE(r.err.find("holds the input"), std::string::npos) << r.err;
   }
-  EXPECT_EQ(test::ScratchDir::entriesOf(dir.path("out")), (std::vector<std::string>{"000000.ply", "000001.ply"}));
+  EXPECT_EQ(test::ScratchDir::entriesOf(dir.path("out")),
+            (std::vector<std::string>{"000000.ply", "000001.ply"}));
 }
 
 // Issue 20: a LAS goes out with its scale, offset and coordinate reference (GeoKeys keep a legacy point
@@ -295,8 +298,8 @@ TEST(Cli, SourceLabelsGoOutAsTheyCameIn) {
   const std::uint32_t ids[] = {40, 44, 48, 49, 50, 51, 70, 71, 72, 80, 81, 252};
   for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = ids[i % 12] | (std::uint32_t(i % 7) << 16);
   io::writeSemanticKittiLabels(dir.path("s.label"), labels);
-  ASSERT_EQ(runSieve("convert --bin-layout xyzi " + dir.path("s.bin") + " " + dir.path("s.ply") + " --labels " +
-                     dir.path("s.label") + " --output-labels " + dir.path("out.label"))
+  ASSERT_EQ(runSieve("convert --bin-layout xyzi " + dir.path("s.bin") + " " + dir.path("s.ply") +
+                     " --labels " + dir.path("s.label") + " --output-labels " + dir.path("out.label"))
                 .status,
             0);
   EXPECT_EQ(io::readSemanticKittiLabels(dir.path("out.label")), labels);
@@ -310,7 +313,8 @@ TEST(Cli, SourceLabelsGoOutAsTheyCameIn) {
 TEST(Cli, PresetsAreListedAndTheHelpNamesThem) {
   const auto r = runSieve("presets");
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* name : {"hdl32e ", "hdl64e ", "vlp16 ", "vlp32c ", "vls128 ", "ouster128 ", "tls ", "als "})
+  for (const char* name :
+       {"hdl32e ", "hdl64e ", "vlp16 ", "vlp32c ", "vls128 ", "ouster128 ", "tls ", "als "})
     EXPECT_NE(("\n" + r.out).find(std::string("\n") + name), std::string::npos) << name << "\n" << r.out;
   EXPECT_NE(r.out.find("Velodyne VLP-16 (spinning, 16 beams -15 to 15 deg): ground on the range image"),
             std::string::npos)
@@ -377,3 +381,33 @@ TEST(Cli, DefaultsFileIsCurrentAndNeutral) {
 
 }  // namespace
 }  // namespace sieve::test
+
+namespace sieve {
+namespace {
+
+// Issue 23: a scan or a map the memory limit cannot hold fails before the allocation, with one line naming
+// it, exit 2, and nothing left behind; a limit it fits under changes nothing.
+TEST(Cli, MaxMemoryRefusesWhatWouldNotFitAndLeavesNothing) {
+  namespace fs = std::filesystem;
+  test::ScratchDir dir;
+  const std::string scan = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/hdl64e_urban/scans/000000.bin";
+  const auto segment = test::runSieve("--max-memory 40M segment " + scan + " -o " + dir.path("s.ply"));
+  EXPECT_EQ(segment.status, 2);
+  EXPECT_EQ(std::count(segment.err.begin(), segment.err.end(), '\n'), 1) << segment.err;
+  EXPECT_NE(segment.err.find(scan + ": needs about"), std::string::npos) << segment.err;
+  EXPECT_NE(segment.err.find("(--max-memory)"), std::string::npos) << segment.err;
+  const auto map = test::runSieve("--max-memory 60M map " + std::string(SIEVE_SOURCE_DIR) +
+                                  "/sample_scans/hdl32e_urban/scans --bin-layout xyzir --no-classify -o " +
+                                  dir.path("map"));
+  EXPECT_EQ(map.status, 2);
+  EXPECT_NE(map.err.find("(--max-memory)"), std::string::npos) << map.err;
+  EXPECT_EQ(test::runSieve("--max-memory 4x info " + scan).status, 2);
+  EXPECT_TRUE(fs::is_empty(dir.path(""))) << "a refused run left something";
+  const auto fits = test::runSieve("-q --max-memory 8G segment " + scan + " -o " + dir.path("s.ply"));
+  EXPECT_EQ(fits.status, 0) << fits.err;
+  ASSERT_EQ(test::runSieve("-q segment " + scan + " -o " + dir.path("t.ply")).status, 0);
+  EXPECT_EQ(test::readBytes(dir.path("s.ply")), test::readBytes(dir.path("t.ply")));
+}
+
+}  // namespace
+}  // namespace sieve
