@@ -63,7 +63,8 @@ gtest_discover_tests(sieve_allocation_tests DISCOVERY_MODE PRE_TEST)
 
 # End-to-end tests: the real binary on real files.
 add_executable(sieve_e2e_tests e2e/cli_test.cpp e2e/ground_test.cpp e2e/simulate_evaluate_test.cpp
-  e2e/velodyne_cli_test.cpp e2e/map_cli_test.cpp e2e/classify_cli_test.cpp e2e/export_cli_test.cpp e2e/bad_input_table_test.cpp)
+  e2e/velodyne_cli_test.cpp e2e/map_cli_test.cpp e2e/classify_cli_test.cpp e2e/export_cli_test.cpp e2e/bad_input_table_test.cpp
+  e2e/degenerate_input_table_test.cpp)
 target_link_libraries(sieve_e2e_tests PRIVATE sieve_test_support GTest::gtest_main octomap ZLIB::ZLIB)  # reads the exported trees and pictures
 target_compile_definitions(sieve_e2e_tests PRIVATE SIEVE_BINARY="$<TARGET_FILE:sieve>" SIEVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SIEVE_TEST_CACHE="${CMAKE_BINARY_DIR}/test_cache")  # outputs shared by the test processes (run_sieve.h)

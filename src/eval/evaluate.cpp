@@ -100,7 +100,8 @@ PointCloud readPrediction(const std::string& path, const char* field) {
   PointCloud cloud = io::readCloud(path);
   const bool has =
       std::string(field) == "classification" ? !cloud.classification.empty() : !cloud.segment.empty();
-  if (!has) throw InputError(path, std::string("prediction has no ") + field + " field");
+  // A cloud of no point holds no value of any field (design.md §7: zero points are valid).
+  if (!has && !cloud.empty()) throw InputError(path, std::string("prediction has no ") + field + " field");
   return cloud;
 }
 
@@ -136,7 +137,8 @@ GroundReport evaluateGround(const std::string& predicted, const std::string& tru
       truthPerPoint = groundTruthFromLabels(labels, protocol, &prediction.points);
     } else {
       PointCloud t = io::readCloud(pair.truth);
-      if (t.classification.empty()) throw InputError(pair.truth, "truth has no classification field");
+      if (t.classification.empty() && !t.empty())
+        throw InputError(pair.truth, "truth has no classification field");
       // A LAS always has the field; all 0 (never classified) or 1 (unclassified) is no truth to score on.
       if (!t.empty() && std::all_of(t.classification.begin(), t.classification.end(), [](std::uint8_t c) {
             return c == code(PointClass::NeverClassified) || c == code(PointClass::Unclassified);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <queue>
 
@@ -161,7 +162,12 @@ Plan planThroughGoals(const PlanGrid& grid, const std::array<double, 2>& start,
                       const std::vector<std::array<double, 2>>& goals, const std::string& goalsName) {
   Plan plan;
   Cell here;
-  if (!cellOf(grid, start, here)) throw InputError(goalsName, "the start lies outside the map");
+  if (!cellOf(grid, start, here)) {
+    char text[160];
+    std::snprintf(text, sizeof text, "the start (%.2f, %.2f) lies outside the map; give --start X Y",
+                  start[0], start[1]);
+    throw InputError(goalsName, text);
+  }
   here = nearestFree(grid, here);
   plan.path.push_back(centreOf(grid, here));
   plan.legOfPoint.push_back(0);

@@ -299,7 +299,13 @@ StaticPresetGuess guessStaticPreset(const PointCloud& cloud) {
       lo = lo.cwiseMin(Eigen::Vector3d(p.x, p.y, p.z));
       hi = hi.cwiseMax(Eigen::Vector3d(p.x, p.y, p.z));
     }
-  if (valid < kMinDistinctPoints) return guess;
+  if (valid < kMinDistinctPoints) {
+    // Too few to tell anything, but a trivial cloud still gets its trivial ground: the voxel columns take
+    // any cloud.
+    guess = {"tls", "only " + std::to_string(valid) +
+                        " valid points, too few to tell the sensor: the voxel columns, which take any cloud"};
+    return guess;
+  }
   auto metres = [](double v) { return std::to_string(int(std::lround(v))) + " m"; };
   if (const ExtraField* angle = cloud.findExtra("scan_angle")) {
     const bool any = std::any_of(angle->values.begin(), angle->values.end(), [](double a) { return a != 0; });

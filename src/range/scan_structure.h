@@ -63,8 +63,8 @@ ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<Se
 // for an airborne cloud (LAS scan angles that are not all zero, or nadir geometry: at least
 // kMinAirborneWidth across, at most kMaxAirborneHeightRatio of that high, and evenly dense from above: the
 // 99th percentile of points per 2 m cell at most kMaxAirborneDensityRatio times the median), else "tls" (a
-// station or a plot: voxel columns at the terrestrial preset's resolution). Empty for fewer than
-// kMinDistinctPoints points.
+// station or a plot: voxel columns at the terrestrial preset's resolution), also for fewer than
+// kMinDistinctPoints valid points (too few to tell, and the columns take any cloud).
 struct StaticPresetGuess {
   std::string preset;
   std::string reason;
