@@ -8,12 +8,14 @@
 # timings.json (seconds) is the one file left out; the report pages leave their timing tables out too (below).
 # Usage: scripts/reference_outputs.sh BUILD_DIR OUT_DIR
 set -euo pipefail
-build=$1 out=$2
-sieve="$build/apps/sieve/sieve"
-samples=$(cd "$(dirname "$0")/.." && pwd)/sample_scans
-shared=$(cd "$(dirname "$0")/.." && pwd)/../shared/data
-rm -rf "$out"
-mkdir -p "$out"
+root=$(cd "$(dirname "$0")/.." && pwd)
+sieve=$(cd "$1" && pwd)/apps/sieve/sieve
+samples=$root/sample_scans
+shared=$root/../shared/data
+rm -rf "$2"
+mkdir -p "$2"
+cd "$2"
+out=.  # outputs named relative to OUT_DIR, so that the paths they record are the same wherever it is
 run() {  # name, then the arguments; stdout kept as NAME.out
   local name=$1
   shift
@@ -36,7 +38,7 @@ run segment_32 segment --bin-layout xyzir "$samples/hdl32e_urban/scans/000003.bi
 run segment_tls segment "$samples/tls_park/scans/000000.bin" -o "$out/segment_tls.ply"
 run segment_park segment "$samples/vlp16_park/scans" -o "$out/segment_park"
 run evaluate_ground evaluate ground --json --pred "$out/ground_range.ply" --truth "$samples/hdl64e_urban/labels/000000.label"
-run evaluate_segment evaluate segment --json --pred "$out/segment_64.ply" --truth "$samples/hdl64e_urban/labels/000000.label"
+run evaluate_segments evaluate segments --json --pred "$out/segment_64.ply" --truth "$samples/hdl64e_urban/labels/000000.label"
 # Maps (classified), their exports, a plan, the report; the other classifiers.
 run map_32 map --bin-layout xyzir "$samples/hdl32e_urban/scans" --truth "$samples/hdl32e_urban" -o "$out/map_32"
 run map_log map "$samples/vlp16_log/scans/log.pcap" -o "$out/map_log"
@@ -61,4 +63,4 @@ if [ -f "$shared/tls/pine_plot.las" ]; then run segment_pine segment "$shared/tl
 for page in $(cd "$out" && find . -name '*.html' -o -name 'report.json' | sort); do
   printf '%s  %s (timings left out)\n' "$(grep -v -i 'seconds\|_s"\|timing\| s<' "$out/$page" | sha256sum | cut -c1-64)" "$page" >> "$out/manifest.txt"
 done
-echo "$(wc -l < "$out/manifest.txt") files in $out/manifest.txt"
+echo "$(wc -l < manifest.txt) files in $2/manifest.txt"
