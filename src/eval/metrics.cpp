@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "../core/angles.h"
 #include "../core/classes.h"
 
 namespace sieve::eval {
@@ -178,7 +179,7 @@ PoseErrors evaluatePoses(const io::PoseSequence& predicted, const io::PoseSequen
       const double actual = distance[j] - distance[i];
       translation += e.topRightCorner<3, 1>().norm() / actual;
       const double cosine = std::clamp((e.topLeftCorner<3, 3>().trace() - 1) / 2, -1.0, 1.0);
-      rotation += std::acos(cosine) * 180.0 / 3.14159265358979323846 / actual;
+      rotation += std::acos(cosine) * 180.0 / kPi / actual;
       ++r.pairs;
     }
     if (r.pairs == 0) continue;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "../core/angles.h"
 #include "../core/classes.h"
 #include "../core/errors.h"
 #include "../core/format.h"
@@ -66,7 +67,7 @@ std::vector<float> slopeOf(const std::vector<float>& z, int width, int height, d
       const double dzdy =
           ((n[0][0] + 2 * n[0][1] + n[0][2]) - (n[2][0] + 2 * n[2][1] + n[2][2])) / (8 * cell);
       slope[std::size_t(r) * std::size_t(width) + std::size_t(c)] =
-          float(std::atan(std::hypot(dzdx, dzdy)) * 180.0 / M_PI);
+          float(std::atan(std::hypot(dzdx, dzdy)) * 180.0 / kPi);
     }
   return slope;
 }

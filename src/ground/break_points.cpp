@@ -10,10 +10,12 @@
 
 #include "range_ground.h"
 
+#include "../core/angles.h"
+
 namespace sieve {
 
 void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigma) {
-  const double lambda = params_.breakLambdaDeg * 3.14159265358979323846 / 180.0;
+  const double lambda = params_.breakLambdaDeg * kPi / 180.0;
   const int columns = image_.columns;
   // sin(dphi) / sin(lambda - dphi) for the column gaps an edge can span (ring edges skip at most
   // max-column-gap columns; the runs below look that far too); infinite once dphi reaches lambda.
@@ -50,7 +52,7 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
   // level line within break-max-step of the ground in front, and the ring below it is on that ground: only
   // the wall above tells it from the ground. Fixed properties of the point, so the passes below stay exact.
   auto squaredTangent = [](double degrees) {
-    const double t = std::tan(degrees * 3.14159265358979323846 / 180.0);
+    const double t = std::tan(degrees * kPi / 180.0);
     return t * t;
   };
   const double faceSlope2 = squaredTangent(params_.breakMaxFaceSlopeDeg),

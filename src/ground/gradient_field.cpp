@@ -19,6 +19,8 @@
 
 #include "range_ground.h"
 
+#include "../core/angles.h"
+
 namespace sieve {
 
 namespace {
@@ -232,7 +234,7 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   const float occluderMargin = float(params_.occluderMargin);
   const float* horizontal = horizontal_.data();
   const bool testFeet = params_.footLevelSlopeDeg > 0;
-  const float footLevel = float(std::tan(params_.footLevelSlopeDeg * 3.14159265358979323846 / 180.0));
+  const float footLevel = float(std::tan(params_.footLevelSlopeDeg * kPi / 180.0));
   const float footLevel2 = footLevel * footLevel, footMaxStep = float(params_.footMaxStep);
   auto atFootOfFace = [&](std::int32_t p) {
     const std::int32_t up = endOut[std::size_t(p) * 4 + kUp], down = endOut[std::size_t(p) * 4 + kDown];
@@ -244,7 +246,7 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   };
   constexpr unsigned kSteepButUp = (kRingSteep | 0xF0u) & ~unsigned(steepBit(kUp));
   const bool testFaces = params_.grazingFaceSlopeDeg > 0;
-  const float faceCos = float(std::cos(params_.grazingFaceSlopeDeg * 3.14159265358979323846 / 180.0));
+  const float faceCos = float(std::cos(params_.grazingFaceSlopeDeg * kPi / 180.0));
   const float faceCos2 = faceCos * faceCos;
   constexpr float kSinParallel2 = 0.25f;  // sin^2 30 deg: walks within 30 deg of each other horizontally
   for (std::size_t cell = 0; cell < cells; ++cell) {

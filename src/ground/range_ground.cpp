@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "../core/angles.h"
 #include "../core/classes.h"
 #include "../core/errors.h"
 #include "../range/scan_structure.h"
@@ -37,7 +38,7 @@ bool partialKittiOrderRings(const PointCloud& cloud, const SensorModel& sensor,
   std::vector<std::size_t> count(std::size_t(lines), 0);
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (isValidPoint(cloud.points[i])) {
-      sum[ring[i]] += double(sensorElevation(cloud.points[i], sensor)) * 180.0 / M_PI;  // deg, as the beams
+      sum[ring[i]] += double(sensorElevation(cloud.points[i], sensor)) * 180.0 / kPi;  // deg, as the beams
       ++count[ring[i]];
     }
   int bestOffset = 0;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../core/angles.h"
 #include "../core/union_find.h"
 #include "line_runs.h"
 #include "range_ground.h"
@@ -18,7 +19,7 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
                                          std::vector<std::uint32_t>& segment) {
   const std::size_t n = cloud.size();
   segment.assign(n, 0);
-  const double tanTheta = std::tan(params_.segmentAngleDeg * 3.14159265358979323846 / 180.0);
+  const double tanTheta = std::tan(params_.segmentAngleDeg * kPi / 180.0);
   angles_.compute(image_, sensor, params_.image.maxColumnGap);
   // Components over the graph's edges, not the image's adjacent cells: a ring edge skips up to
   // max-column-gap empty cells, and the measured column step leaves a column empty every few hundred (2005

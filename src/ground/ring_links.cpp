@@ -6,6 +6,8 @@
 #include "depth_clustering.h"
 #include "line_runs.h"
 
+#include "../core/angles.h"
+
 namespace sieve {
 
 namespace {
@@ -126,7 +128,7 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   if (params.distance <= 0 && params.shadowDistance <= 0) return;
   NeighbourAngles& angles = scratch.angles;
   angles.compute(image, sensor, params.image.maxColumnGap);
-  const double tanTheta = std::tan(params.angleDeg * 3.14159265358979323846 / 180.0);
+  const double tanTheta = std::tan(params.angleDeg * kPi / 180.0);
   const float distance2 = float(params.distance * params.distance);
   const std::size_t n = cloud.size();
   // Ring neighbours on a surface seen at a grazing angle join too (ring-link-collinear-tolerance and
@@ -145,7 +147,7 @@ void findRingLinks(const PointCloud& cloud, const RangeImage& image, const Senso
   beamSlope.clear();
   if (beamGaps)
     for (const double degrees : sensor.elevationDeg)
-      beamSlope.push_back(float(std::tan(degrees * 3.14159265358979323846 / 180.0)));
+      beamSlope.push_back(float(std::tan(degrees * kPi / 180.0)));
   const float beamGapFactor = float(params.beamGapFactor);
   // A surface set back above another (ring-link-setback; line_runs.h): a car's cabin above its rear face.
   if (tests.setback > 0) scratch.runs.reset(image, angles, tanTheta);

@@ -6,11 +6,12 @@
 #include "depth_clustering.h"
 #include "line_runs.h"
 
+#include "../core/angles.h"
+
 namespace sieve {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinStep = 1e-5;             // rad: smaller changes are drift within a line
 constexpr double kMaxStep = 2.0 * kPi / 180;  // rad: larger ones are jumps between lines
 // Returns sharing a cell that a neighbour search steps over before it gives up (a cloud piled into a few

@@ -10,13 +10,14 @@
 // - the chain never rises and then falls (a bump is an object on the ground; a ditch falls, then rises).
 #include <cmath>
 
+#include "../core/angles.h"
 #include "range_ground.h"
 
 namespace sieve {
 
 void RangeGroundSegmenter::joinSteepBanks(const PointCloud& cloud) {
   const int rings = image_.rings, columns = image_.columns;
-  const float slope = float(std::tan(params_.bankMaxSlopeDeg * 3.14159265358979323846 / 180.0));
+  const float slope = float(std::tan(params_.bankMaxSlopeDeg * kPi / 180.0));
   const float slope2 = slope * slope;
   constexpr float kMinRecession = 0.02f;  // m: farther than the return below by this, beyond range noise
   constexpr float kLevel = 0.03f;         // m: steps within this count as neither rising nor falling

@@ -4,11 +4,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../core/angles.h"
+
 namespace sieve {
 
 namespace {
-constexpr float kPi = 3.14159265358979f;
-}
+// The range image works in float: pi as a float (3.14159265358979f, the same value).
+constexpr float kPiF = float(kPi);
+}  // namespace
 
 float fastAtan2(float y, float x) {
   // Octant reduction plus a degree-7 odd minimax polynomial for atan on [0, 1] (max error ~2e-4 rad, a tenth
@@ -20,7 +23,7 @@ float fastAtan2(float y, float x) {
   const float s = a * a;
   float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
   if (ay > ax) r = 1.57079637f - r;
-  if (x < 0) r = kPi - r;
+  if (x < 0) r = kPiF - r;
   if (y < 0) r = -r;
   return r;
 }
@@ -52,7 +55,7 @@ void NeighbourAngles::compute(const RangeImage& image, const SensorModel& sensor
   const bool beams = int(sensor.elevationDeg.size()) == rings;
   auto elevation = [&](int r) {
     return (beams ? sensor.elevationDeg[std::size_t(r)] : -25.0 + 40.0 * r / std::max(1, rings - 1)) *
-           double(kPi) / 180.0;
+           double(kPiF) / 180.0;
   };
   sinUp.assign(std::size_t(std::max(1, rings)), 0.0);
   cosUp.assign(std::size_t(std::max(1, rings)), 1.0);
@@ -108,7 +111,7 @@ double medianAzimuthStep(const std::vector<float>& azimuth, const std::vector<st
     float& previous = last[ring[i]];
     if (previous < 1e8f && sinceSample == 0) {
       float d = std::abs(azimuth[i] - previous);
-      if (d > kPi) d = 2 * kPi - d;
+      if (d > kPiF) d = 2 * kPiF - d;
       if (d > 1e-5f && d < 0.05f) steps.push_back(d);
     }
     previous = azimuth[i];
@@ -165,7 +168,7 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
   double step;
   if (organisation.organised) {
     columns = int(organisation.width);
-    step = 2.0 * kPi / columns;
+    step = 2.0 * kPiF / columns;
   } else {
     image.azimuth.resize(n);
     const float sx = float(sensor.extrinsicTranslation[0]), sy = float(sensor.extrinsicTranslation[1]);
@@ -173,9 +176,9 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
       if (usable[i])
         image.azimuth[i] = fastAtan2(cloud.points[i].y - sy, cloud.points[i].x - sx);  // sensor frame
     step = medianAzimuthStep(image.azimuth, organisation.ring, usable, image.lastScratch, image.stepScratch);
-    if (step <= 0) step = 2.0 * kPi / 1024;
-    columns = std::max(16, int(std::lround(2.0 * kPi / step)));
-    step = 2.0 * kPi / columns;
+    if (step <= 0) step = 2.0 * kPiF / 1024;
+    columns = std::max(16, int(std::lround(2.0 * kPiF / step)));
+    step = 2.0 * kPiF / columns;
   }
   image.rings = rings;
   image.columns = columns;
@@ -202,7 +205,7 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
       column = int(i % organisation.width);
     } else {
       float az = image.azimuth[i];
-      if (az < 0) az += 2 * kPi;
+      if (az < 0) az += 2 * kPiF;
       column = int(az * inverseStep);
       if (column >= columns) column -= columns;
     }
@@ -256,9 +259,9 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
   const bool ringGeometry = params.ringSpacingFactor > 0 && int(sensor.elevationDeg.size()) == rings;
   auto upLimit = [&](int ring, std::int32_t p) -> float {
     if (!ringGeometry || ring + 1 >= rings) return 0.0f;
-    const double low = -sensor.elevationDeg[std::size_t(ring)] * kPi / 180,
-                 high = -sensor.elevationDeg[std::size_t(ring) + 1] * kPi / 180;
-    if (high < 0.5 * kPi / 180 || low <= high) return 0.0f;  // the next beam does not meet the ground
+    const double low = -sensor.elevationDeg[std::size_t(ring)] * kPiF / 180,
+                 high = -sensor.elevationDeg[std::size_t(ring) + 1] * kPiF / 180;
+    if (high < 0.5 * kPiF / 180 || low <= high) return 0.0f;  // the next beam does not meet the ground
     const double r = image.range[std::size_t(p)];
     return float(params.ringSpacingFactor * (r * std::sin(low) / std::tan(high) - r * std::cos(low)));
   };

@@ -9,11 +9,11 @@
 #include <map>
 #include <set>
 
+#include "../core/angles.h"
+
 namespace sieve {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0;

@@ -5,12 +5,11 @@
 #include <cmath>
 #include <thread>
 
+#include "../core/angles.h"
+
 namespace sieve::sim {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 std::uint32_t label(std::uint16_t semantic, std::uint32_t instance) {
   return std::uint32_t(semantic) | (instance << 16);
@@ -74,7 +73,7 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
     const Eigen::Matrix3d rotation = pose.topLeftCorner<3, 3>();
     const Eigen::Vector3d origin = pose.topRightCorner<3, 1>();
     for (int k = 0; k < rings; ++k) {
-      const double e = sensor.elevationDeg[std::size_t(k)] * kDeg;
+      const double e = sensor.elevationDeg[std::size_t(k)] * kDegToRad;
       // Beams of one firing fire one after another (the preset's firing table): the head turns meanwhile.
       const double delay =
           sensor.firingOffsetsUs.empty() ? 0.0 : sensor.firingOffsetsUs[std::size_t(k)] * 1e-6;
@@ -169,9 +168,9 @@ SimulatedScan simulateTerrestrialScan(const RayCaster& caster, const Terrestrial
   std::vector<Return> grid(std::size_t(columns) * rows);
   auto castColumns = [&](int first, int last) {
     for (int c = first; c < last; ++c) {
-      const double azimuth = c * options.azimuthStepDeg * kDeg;
+      const double azimuth = c * options.azimuthStepDeg * kDegToRad;
       for (int row = 0; row < rows; ++row) {
-        const double e = (options.minElevationDeg + row * options.elevationStepDeg) * kDeg;
+        const double e = (options.minElevationDeg + row * options.elevationStepDeg) * kDegToRad;
         const Eigen::Vector3d dir(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth),
                                   std::sin(e));
         const std::uint64_t key = mixBits(seed ^ mixBits(std::uint64_t(c) * 100003ULL + std::uint64_t(row)));
@@ -212,7 +211,7 @@ SimulatedScan simulateAirborneScan(const Scene& scene, const RayCaster& caster,
   // Fly lines along x over the inner part of the scene, spaced so that neighbouring strips overlap a little.
   const double altitude = t.maxZ + options.altitude;
   const double spacing = 1.0 / std::sqrt(options.density);  // m between pulses along and across track
-  const double halfSwath = options.altitude * std::tan(options.scanAngleDeg * kDeg);
+  const double halfSwath = options.altitude * std::tan(options.scanAngleDeg * kDegToRad);
   const double x0 = t.originX + 15, x1 = t.originX + (t.nx - 1) * t.cell - 15;
   const double y0 = t.originY + 15, y1 = t.originY + (t.ny - 1) * t.cell - 15;
   PointCloud& cloud = scan.cloud;

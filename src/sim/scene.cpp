@@ -7,13 +7,12 @@
 #include <functional>
 #include <stdexcept>
 
+#include "../core/angles.h"
 #include "../core/classes.h"
 
 namespace sieve::sim {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // SemanticKITTI ids used by the simulator.
 enum SemanticId : std::uint16_t {

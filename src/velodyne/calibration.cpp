@@ -9,6 +9,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "../core/angles.h"
 #include "../core/errors.h"
 #include "../core/format.h"
 #include "../core/log.h"
@@ -17,8 +18,6 @@
 namespace sieve::velodyne {
 
 namespace {
-
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 // Elevations by laser id (degrees), from the models' user manuals.
 constexpr double kHdl32eElevation[32] = {-30.67, -9.33, -29.33, -8.00, -28.00, -6.67, -26.67, -5.33,

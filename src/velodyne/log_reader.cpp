@@ -8,6 +8,7 @@
 #include <cstring>
 #include <deque>
 
+#include "../core/angles.h"
 #include "../core/errors.h"
 #include "../core/log.h"
 #include "packet_layout.h"
@@ -17,8 +18,6 @@ namespace sieve::velodyne {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
 constexpr int kTableSize = 36000;          // 0.01 deg steps, the packets' azimuth unit
 constexpr double kMaxGroupGapDeg = 5.0;    // larger jumps inside one packet mean a damaged packet
 constexpr double kMaxSensorRange = 327.0;  // m: the largest a 16-bit distance can say (VLS-128, 4 mm)
