@@ -58,7 +58,7 @@ bench: build
 # crashes in fuzz/findings/ (docs/hardening.md). Not part of `make test`.
 FUZZ         ?= build-fuzz
 FUZZ_SECONDS ?= 300
-FUZZ_TARGETS ?= bin label pcd ply las ptx xyz pcap pcapng poses toml_preset toml_config map_folder
+FUZZ_TARGETS ?= bin label pcd ply las ptx xyz pcap pcapng poses toml_preset toml_config map_folder checkpoint
 fuzz: deps build
 	@command -v clang++-14 >/dev/null || $(SUDO) apt-get install -y -q --no-install-recommends clang-14
 	[ -f $(FUZZ)/CMakeCache.txt ] || cmake -S . -B $(FUZZ) -DCMAKE_CXX_COMPILER=clang++-14 \

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "core/angles.h"
 #include "classify/classifier.h"
 #include "classify/segment_classification.h"
 
@@ -98,7 +99,7 @@ void BM_Peer_PclSpinImageEstimation(benchmark::State& state) {
     normals.setRadiusSearch(params.normalRadius);
     normals.compute(*normalCloud);
     pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, pcl::Histogram<153>> spin(
-        unsigned(params.imageWidth), std::cos(params.supportAngleDeg * M_PI / 180.0), 1);
+        unsigned(params.imageWidth), std::cos(params.supportAngleDeg * kPi / 180.0), 1);
     spin.setInputCloud(cloud);
     spin.setInputNormals(normalCloud);
     spin.setSearchMethod(tree);

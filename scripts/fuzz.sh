@@ -28,6 +28,17 @@ seed() {  # target folder
     poses) cp "$tmp/log/poses.txt" "$d/" ;;
     toml_preset) cp configs/vlp16.toml configs/tls.toml "$d/" ;;
     toml_config) cp configs/defaults.toml "$d/"; cp "$tmp/scan/scene.toml" "$d/" ;;
+    checkpoint)
+      # The first record of a build killed as soon as it is written (the sample log takes a second or two).
+      "$sieve" -q map sample_scans/vlp16_log/scans/log.pcap --no-classify -o "$tmp/killed" 2>/dev/null &
+      local pid=$! tries=0
+      while [ ! -f "$tmp/killed.partial/checkpoint/000000.frame" ] && [ $tries -lt 2000 ]; do
+        sleep 0.005
+        tries=$((tries + 1))
+      done
+      kill -9 $pid 2>/dev/null || true
+      wait $pid 2>/dev/null || true
+      cp "$tmp/killed.partial/checkpoint/000000.frame" "$d/" 2>/dev/null || true ;;
     map_folder)
       "$sieve" -q map "$tmp/small.bin" -o "$tmp/map" 2>/dev/null || true
       if [ -d "$tmp/map" ]; then

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/angles.h"
 #include "classify/classifier.h"
 #include "classify/object_cloud.h"
 #include "classify/template_icp.h"
@@ -34,7 +35,7 @@ struct ShapeMaker {
   PointCloud pole(double h, double r) {
     PointCloud c;
     for (int i = 0; i < 600; ++i) {
-      const double a = uniform(-M_PI, 0);
+      const double a = uniform(-kPi, 0);
       add(c, r * std::cos(a), r * std::sin(a), uniform(0, h));
     }
     return c;
@@ -48,11 +49,11 @@ struct ShapeMaker {
   PointCloud tree(double trunk, double crown) {
     PointCloud c;
     for (int i = 0; i < 150; ++i) {
-      const double a = uniform(-M_PI, 0);
+      const double a = uniform(-kPi, 0);
       add(c, 0.15 * std::cos(a), 0.15 * std::sin(a), uniform(0, trunk));
     }
     for (int i = 0; i < 1500; ++i) {
-      const double a = uniform(-M_PI, 0), e = uniform(-1.2, 1.2), r = crown * uniform(0.8, 1.0);
+      const double a = uniform(-kPi, 0), e = uniform(-1.2, 1.2), r = crown * uniform(0.8, 1.0);
       add(c, r * std::cos(e) * std::cos(a), r * std::cos(e) * std::sin(a), trunk + crown + r * std::sin(e));
     }
     return c;
@@ -127,7 +128,7 @@ std::vector<ClassObject> syntheticSet(unsigned seed, int perClass, const Classif
   ShapeMaker shapes(seed);
   std::vector<ClassObject> set;
   for (int i = 0; i < perClass; ++i) {
-    const double yaw = shapes.uniform(-M_PI, M_PI), x = shapes.uniform(-50, 50), y = shapes.uniform(-50, 50);
+    const double yaw = shapes.uniform(-kPi, kPi), x = shapes.uniform(-50, 50), y = shapes.uniform(-50, 50);
     const std::string n = std::to_string(seed) + "_" + std::to_string(i);
     set.push_back(makeClassObject(
         "car" + n, "car",

@@ -14,6 +14,7 @@
 #include "core/log.h"
 #include "io/cloud_io.h"
 #include "io/poses.h"
+#include "mapping/map_checkpoint.h"
 #include "mapping/map_folder.h"
 #include "velodyne/velodyne.h"
 
@@ -56,9 +57,24 @@ void readMapFolderFrom(const std::uint8_t* data, std::size_t size) {
   sieve::readMapFolder(folder.string());
 }
 
+// A map build's checkpoint record (sieve map --resume): the input as record 0 of a checkpoint whose key
+// matches, loaded as a resumed build loads it.
+void readCheckpointRecord(const std::uint8_t* data, std::size_t size) {
+  const fs::path folder = scratch() / "checkpoint";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const std::string key = "fuzz\n\n";
+  writeFile(folder / "run.key", reinterpret_cast<const std::uint8_t*>(key.data()), key.size());
+  writeFile(folder / "000000.frame", data, size);
+  sieve::MapCheckpoint checkpoint(sieve::MapCheckpointOptions{folder.string(), true, ""}, "fuzz");
+  sieve::FrameCheckpoint record;
+  checkpoint.load(0, record);
+}
+
 void readOne(const std::uint8_t* data, std::size_t size) {
   const std::string target = SIEVE_FUZZ_TARGET;
   if (target == "map_folder") return readMapFolderFrom(data, size);
+  if (target == "checkpoint") return readCheckpointRecord(data, size);
   const std::string extension = target == "toml_preset" || target == "toml_config" ? ".toml"
                                 : target == "poses"                                 ? ".txt"
                                 : target == "label"                                 ? ".label"

@@ -11,6 +11,7 @@
 #include <random>
 #include <set>
 
+#include "core/angles.h"
 #include "core/classes.h"
 #include "core/config.h"
 #include "core/errors.h"
@@ -367,7 +368,7 @@ namespace {
 // 0.3 m above the slope (flat, and within the 0.4 m height threshold, so [B]'s partitions take it in)
 // leaves the ground.
 TEST(ColumnGround, SurfaceTestRemovesShrubTopsAndKeepsSlopes) {
-  const double slope = std::tan(20.0 * 3.14159265358979 / 180.0);
+  const double slope = std::tan(20.0 * kPi / 180.0);
   PointCloud tile;
   std::vector<bool> shrub;
   for (double x = 0.05; x < 30; x += 0.25)
@@ -403,7 +404,7 @@ TEST(ColumnGround, SurfaceTestRemovesShrubTopsAndKeepsSlopes) {
 // with six times the noise the surface test leaves the ground be, where a fixed 0.05 m tolerance demotes
 // part of it.
 TEST(ColumnGround, SurfaceToleranceFollowsTheTerrainsSpread) {
-  const double slope = std::tan(15.0 * 3.14159265358979 / 180.0);
+  const double slope = std::tan(15.0 * kPi / 180.0);
   auto makeTile = [&](double noise, std::vector<bool>& shrub) {
     std::mt19937 random(7);
     std::normal_distribution<double> gauss(0.0, noise);

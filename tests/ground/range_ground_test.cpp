@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/config.h"
 #include "core/errors.h"
 #include "eval/metrics.h"
@@ -199,8 +200,8 @@ TEST(RangeGround, KittiFrameAndTiltedCopies) {
   // A robot on a slope: the same frame tilted about x and y.
   for (double degrees : {3.0, 5.0}) {
     PointCloud tilted = cloud;
-    const Eigen::Matrix3f r = (Eigen::AngleAxisf(float(degrees * M_PI / 180), Eigen::Vector3f::UnitY()) *
-                               Eigen::AngleAxisf(float(degrees * M_PI / 180), Eigen::Vector3f::UnitX()))
+    const Eigen::Matrix3f r = (Eigen::AngleAxisf(float(degrees * kPi / 180), Eigen::Vector3f::UnitY()) *
+                               Eigen::AngleAxisf(float(degrees * kPi / 180), Eigen::Vector3f::UnitX()))
                                   .toRotationMatrix();
     for (auto& p : tilted.points) {
       const Eigen::Vector3f q = r * Eigen::Vector3f(p.x, p.y, p.z);
@@ -445,8 +446,8 @@ TEST(RangeGround, NarrowOrganisedCloudWithAWideColumnGap) {
   std::size_t boxPoints = 0;
   for (int r = 0; r < sensor.rings; ++r)
     for (int c = 0; c < 8; ++c) {
-      const double elevation = sensor.elevationDeg[std::size_t(r)] * 3.14159265358979323846 / 180.0,
-                   azimuth = (c - 3.5) * 3.14159265358979323846 / 180.0;
+      const double elevation = sensor.elevationDeg[std::size_t(r)] * kPi / 180.0,
+                   azimuth = (c - 3.5) * kPi / 180.0;
       // The floor 1.8 m below the sensor for the beams that reach it before a box face 16 m out, the box for
       // the beams up to 0.6 m above the floor, nothing above that.
       const double floorRange = elevation < 0 ? 1.8 / std::sin(-elevation) : 1e9;
@@ -534,7 +535,7 @@ TEST(RangeImage, ReversedLinesAreRepaired) {
   EXPECT_EQ(reversed, 1u);
   EXPECT_EQ(order[50], 99u);  // the second line now starts with what was stored last
   EXPECT_EQ(order[99], 50u);
-  EXPECT_NEAR(fastAtan2(1.0f, -1.0f), 3 * M_PI / 4, 3e-4);
+  EXPECT_NEAR(fastAtan2(1.0f, -1.0f), 3 * kPi / 4, 3e-4);
   EXPECT_NEAR(fastAtan2(-0.3f, 0.9f), std::atan2(-0.3, 0.9), 3e-4);
 }
 

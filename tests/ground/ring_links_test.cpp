@@ -4,6 +4,7 @@
 
 #include <map>
 
+#include "core/angles.h"
 #include "core/config.h"
 #include "eval/metrics.h"
 #include "ground/column_ground.h"
@@ -152,9 +153,9 @@ PointCloud poleInFrontOf(const SensorModel& sensor, WallDistance wallDistance, s
   const double poleX = 5, poleRadius = 0.15;
   const int columns = 1080;
   for (int r = 0; r < sensor.rings; ++r) {
-    const double elevation = sensor.elevationDeg[std::size_t(r)] * 3.14159265358979323846 / 180.0;
+    const double elevation = sensor.elevationDeg[std::size_t(r)] * kPi / 180.0;
     for (int c = 0; c < columns; ++c) {
-      const double azimuth = (c - columns / 2) * 2 * 3.14159265358979323846 / columns;
+      const double azimuth = (c - columns / 2) * 2 * kPi / columns;
       if (std::abs(azimuth) > 0.5) continue;  // the wall spans +-28 deg
       const double dx = std::cos(elevation) * std::cos(azimuth), dy = std::cos(elevation) * std::sin(azimuth),
                    dz = std::sin(elevation);
@@ -251,9 +252,9 @@ TEST(RingLinks, GrazingSurfacesJoinAlongTheirRings) {
   std::vector<int> side;  // 0 the bus, 1 the vehicle behind it
   const int columns = 2160;
   for (int r = 0; r < sensor.rings; ++r) {
-    const double elevation = sensor.elevationDeg[std::size_t(r)] * 3.14159265358979323846 / 180.0;
+    const double elevation = sensor.elevationDeg[std::size_t(r)] * kPi / 180.0;
     for (int c = 0; c < columns; ++c) {
-      const double azimuth = c * 2 * 3.14159265358979323846 / columns;
+      const double azimuth = c * 2 * kPi / columns;
       const double dx = std::cos(elevation) * std::cos(azimuth), dy = std::cos(elevation) * std::sin(azimuth),
                    dz = std::sin(elevation);
       if (dy <= 0 || dx <= 0) continue;

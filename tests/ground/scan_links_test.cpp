@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/angles.h"
 #include "core/classes.h"
 #include "ground/column_ground.h"
 #include "ground/scan_links.h"
@@ -14,7 +15,6 @@
 namespace sieve {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kGroundZ = -1.5;  // the station stands 1.5 m above flat ground
 
 struct Box {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/angles.h"
 #include "core/classes.h"
 #include "core/config.h"
 #include "io/cloud_io.h"
@@ -19,7 +20,6 @@
 namespace sieve::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Fixture {
   Scene scene;

@@ -1,5 +1,6 @@
 #include "test_support.h"
 
+#include "core/angles.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
 
@@ -135,7 +136,6 @@ ColumnGroundParams airborneColumnParams() {
 }
 
 std::pair<double, double> warpOntoHills(PointCloud& tile) {
-  const double kPi = 3.14159265358979323846;
   double cx = 0, cy = 0;
   for (const auto& p : tile.points) {
     cx += p.x;

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <thread>
 
+#include "core/angles.h"
 #include "core/config.h"
 #include "sim/simulate.h"
 #include "support/test_support.h"
@@ -24,7 +25,6 @@
 namespace sieve::velodyne {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Sweeps {
   std::mutex lock;

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <map>
 
+#include "core/angles.h"
 #include "core/config.h"
 #include "core/errors.h"
 #include "io/cloud_io.h"
@@ -22,7 +23,6 @@
 namespace sieve::velodyne {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 std::vector<Frame> readAll(const std::string& path, DecodeOptions options = {}) {
