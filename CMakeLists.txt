@@ -34,7 +34,7 @@ if(SIEVE_FUZZ)
 endif()
 
 if(SIEVE_SANITIZE)
-  # design.md §9: Eigen buffers allocated inside Debian's PCL are freed by our code; without these the
+  # Eigen buffers allocated inside Debian's PCL are freed by our code; without these the
   # sanitizer build crashes in Eigen's handmade_aligned_free. -O1 keeps the run time bearable.
   add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)

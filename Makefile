@@ -61,8 +61,8 @@ FUZZ_SECONDS ?= 300
 FUZZ_TARGETS ?= bin label pcd ply las ptx xyz pcap pcapng poses toml_preset toml_config map_folder checkpoint
 fuzz: deps build
 	@command -v clang++-14 >/dev/null || $(SUDO) apt-get install -y -q --no-install-recommends clang-14
-	[ -f $(FUZZ)/CMakeCache.txt ] || cmake -S . -B $(FUZZ) -DCMAKE_CXX_COMPILER=clang++-14 \
-	  -DCMAKE_BUILD_TYPE=Debug -DSIEVE_FUZZ=ON -DSIEVE_TESTS=OFF -DSIEVE_BENCH=OFF
+	cmake -S . -B $(FUZZ) -DCMAKE_CXX_COMPILER=clang++-14 \
+	  -DCMAKE_BUILD_TYPE=Debug -DSIEVE_FUZZ=ON -DSIEVE_TESTS=OFF -DSIEVE_BENCH=OFF >/dev/null
 	cmake --build $(FUZZ) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 	./scripts/fuzz.sh $(BUILD)/apps/sieve/sieve $(FUZZ)/tests/fuzz $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 

@@ -47,7 +47,7 @@ if(PCL_FOUND)
   add_executable(sieve_pcl_tests velodyne/pcl_grabber_test.cpp ground/pcl_cluster_test.cpp)
   target_link_libraries(sieve_pcl_tests PRIVATE sieve_test_support GTest::gtest_main ${PCL_LIBRARIES})
   target_include_directories(sieve_pcl_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-  # design.md §9: PCL's aligned frees under the sanitizers.
+  # PCL's aligned frees under the sanitizers.
   target_compile_definitions(sieve_pcl_tests PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   sieve_warnings(sieve_pcl_tests)
   gtest_discover_tests(sieve_pcl_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS pcl TIMEOUT 120

@@ -16,6 +16,6 @@ add_executable(sieve
 )
 target_link_libraries(sieve PRIVATE sieve_lib CLI11::CLI11)
 target_compile_definitions(sieve PRIVATE SIEVE_VERSION="${PROJECT_VERSION}")
-# CLI11 costs ~15 s per translation unit (design.md §9): compile it once.
+# CLI11 costs ~15 s per translation unit (measured): compile it once.
 target_precompile_headers(sieve PRIVATE <CLI/CLI.hpp>)
 sieve_warnings(sieve)

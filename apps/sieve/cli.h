@@ -1,5 +1,5 @@
 // The command-line layer shared by every subcommand: global options, config files and sensor presets
-// (design.md §7), and the option groups several commands share. Only parsing lives in apps/; the work is in
+// (README "Exit status"), and the option groups several commands share. Only parsing lives in apps/; the work is in
 // src/.
 #pragma once
 

@@ -1,4 +1,4 @@
-// sieve ground IN -o OUT.ply: ground, noise and range-image segments per point (design.md §3, §7).
+// sieve ground IN -o OUT.ply: ground, noise and range-image segments per point (docs/ground.md; README "Formats").
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <optional>

@@ -1,4 +1,4 @@
-// sieve: LiDAR logs to labelled 3D maps. Exit status (design.md §7): 0 success, 2 bad usage or unusable
+// sieve: LiDAR logs to labelled 3D maps. Exit status (README): 0 success, 2 bad usage or unusable
 // input, 1 internal error.
 #include <malloc.h>
 #include <CLI/CLI.hpp>

@@ -38,7 +38,7 @@ ClassifyBatch classifyBatch(const std::vector<std::string>& inputs, const std::s
 std::string resultsCsv(const ClassifyBatch& batch, const ClassifiedInput& input);
 
 // Writes a map folder's classes: map.ply's classification of each classified segment's object points (the
-// class code, design.md §1; unknown stays 1), segments.csv's class column and segments/labels.csv's, each
+// class code, docs/classes.md; unknown stays 1), segments.csv's class column and segments/labels.csv's, each
 // file replaced by an atomic rename.
 void writeMapClasses(const std::string& mapDir, const std::vector<std::uint32_t>& segments,
                      const std::vector<std::string>& classes);

@@ -1,5 +1,5 @@
 // Output files are written to a temporary file in the target folder and renamed into place on success, so a
-// failed run never leaves a partial output behind (design.md §7).
+// failed run never leaves a partial output behind (README "Exit status").
 #pragma once
 
 #include <cstdio>

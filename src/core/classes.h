@@ -1,4 +1,4 @@
-// The class table of design.md §1: Sieve classes, their ASPRS codes, and the SemanticKITTI ids mapped to
+// The class table (docs/classes.md): Sieve classes, their ASPRS codes, and the SemanticKITTI ids mapped to
 // them. Every reader, writer and evaluator uses this one table.
 #pragma once
 

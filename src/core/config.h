@@ -1,5 +1,5 @@
 // TOML files read into plain string tables, so no TOML header leaks beyond config.cpp.
-// Command configs (design.md §7): keys are long option names, at top level or in a table named after the
+// Command configs (README "Configuration"): keys are long option names, at top level or in a table named after the
 // subcommand ("[ground]", "[evaluate.ground]"). Sensor presets: a [sensor] table plus method tables.
 #pragma once
 
@@ -27,7 +27,7 @@ struct ConfigFile {
 // Throws InputError naming the file (and line) when it is missing or not valid TOML.
 ConfigFile loadConfigFile(const std::string& path);
 
-// The sensor model of design.md §1.
+// The sensor model (README "Sensor presets").
 struct SensorModel {
   std::string name;                  // preset name, e.g. "hdl32e"
   std::string description;           // "Velodyne HDL-32E"

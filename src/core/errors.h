@@ -1,4 +1,4 @@
-// Error types that decide the exit status (design.md §7): InputError and UsageError -> 2, anything else -> 1.
+// Error types that decide the exit status (README "Exit status"): InputError and UsageError -> 2, anything else -> 1.
 #pragma once
 
 #include <stdexcept>

@@ -1,5 +1,5 @@
 // An output folder built as TARGET.partial/ and renamed to TARGET once every file in it is complete, so a
-// folder named TARGET is always whole and a failed run leaves nothing behind (design.md §7).
+// folder named TARGET is always whole and a failed run leaves nothing behind (README "Exit status").
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-// The one point-cloud type that runs through the whole library (design.md §1).
+// The one point-cloud type that runs through the whole library (docs/architecture.md).
 // Structure of arrays: xyz always, every other attribute optional (empty vector = absent, else one value per
 // point). Coordinates are float32 relative to a double-precision origin so that UTM-sized data keeps its
 // precision; input order is preserved, invalid points (NaN, padding (0,0,0)) included.

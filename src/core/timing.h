@@ -1,4 +1,4 @@
-// Stage timings for `--timing` (design.md §7): one JSON object, the last line of stderr.
+// Stage timings for `--timing` (README, global options): one JSON object, the last line of stderr.
 #pragma once
 
 #include <chrono>

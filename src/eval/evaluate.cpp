@@ -100,7 +100,7 @@ PointCloud readPrediction(const std::string& path, const char* field) {
   PointCloud cloud = io::readCloud(path);
   const bool has =
       std::string(field) == "classification" ? !cloud.classification.empty() : !cloud.segment.empty();
-  // A cloud of no point holds no value of any field (design.md §7: zero points are valid).
+  // A cloud of no point holds no value of any field (README "Exit status": zero points are valid).
   if (!has && !cloud.empty()) throw InputError(path, std::string("prediction has no ") + field + " field");
   return cloud;
 }

@@ -21,7 +21,7 @@ const char* groundProtocolName(GroundProtocol protocol);
 // Truth per point: ground, non-ground, or not scored.
 enum class GroundTruth : std::uint8_t { NotScored, Ground, NonGround };
 
-// From SemanticKITTI labels (lower 16 bits) under a protocol (data/README.md, design.md §7):
+// From SemanticKITTI labels (lower 16 bits) under a protocol (docs/ground.md, "Measured"):
 //   exact: ground ids {40 44 48 49 60 72} are ground, 0 is not scored, everything else (vegetation included)
 //   is not ground; patchworkpp: as exact, but 70 (vegetation) and 1 (outlier) are not scored; patchwork: as
 //   patchworkpp, but vegetation below z = -1.3 m (sensor frame) counts as ground, other vegetation not.

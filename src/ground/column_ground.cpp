@@ -94,7 +94,7 @@ struct GroundBlocks {
   }
 };
 
-// Joins the other flat partitions to the ground nearest first ([B] Algorithm 1; design.md §4), in one
+// Joins the other flat partitions to the ground nearest first ([B] Algorithm 1; docs/ground.md, voxel columns), in one
 // breadth-first sweep over the whole column index (gaps included) outward from the ground: each cell carries
 // its nearest ground column; when the sweep first reaches a cell of an undecided partition, the partition
 // joins if that cell's elevation is within height-threshold of the nearest ground column's (or, with

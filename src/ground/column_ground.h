@@ -1,4 +1,4 @@
-// Ground by voxel columns and 3D segments of the rest, paper [B] Algorithms 1-2 (design.md §4), for any
+// Ground by voxel columns and 3D segments of the rest, paper [B] Algorithms 1-2 (docs/ground.md, voxel columns), for any
 // cloud: single spinning scans, dense terrestrial stations, merged maps.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The stage order of design.md §3: organise, graph, gradient field, region growing, adaptive break points,
+// The stage order of docs/ground.md "Stages": organise, graph, gradient field, region growing, adaptive break points,
 // mean height evaluation; then (ours) steep banks, labels and range-image segments.
 #include "range_ground.h"
 

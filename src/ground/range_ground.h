@@ -1,4 +1,4 @@
-// Ground segmentation on the range image, paper [A] (design.md §3), its naive baseline, and range-image
+// Ground segmentation on the range image, paper [A] (docs/ground.md), its naive baseline, and range-image
 // segments of the non-ground points. One RangeGroundSegmenter per stream of frames: its buffers are reused.
 #pragma once
 

@@ -1,7 +1,7 @@
 // Links between a spinning sensor's range-image neighbours for the voxel segments (ours, for `sieve segment`
 // on Velodyne frames): a wall 20 m from an HDL-32E is sampled in rings 0.5 m apart, farther than voxel
 // adjacency ([B] Algorithm 2) reaches, so each ring is its own segment. Two returns that are neighbours on
-// the range image graph (design.md §2: along a ring, or on the rings below and above) join when they are
+// the range image graph (docs/ground.md "Stages", graph: along a ring, or on the rings below and above) join when they are
 // within ring-link-distance of each other and pass depth_clustering's angle criterion (depth_clustering.h),
 // the test the range-image segments use, or, along a ring, lie on an evenly spaced line with the returns
 // beside them (a surface seen at a grazing angle). Across sparse rings the distance limit grows to the gap

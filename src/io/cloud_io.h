@@ -1,4 +1,4 @@
-// Reading and writing scans in every supported format, chosen by extension (design.md §7 "Inputs").
+// Reading and writing scans in every supported format, chosen by extension (README "Formats").
 // Readers never trust a header count before checking it against the file size, keep NaN/Inf points in place
 // (counted by countPoints), and throw InputError naming the file and the problem. Writers go through
 // AtomicFile, so a failure leaves no partial file.
@@ -69,7 +69,7 @@ void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t
                               bool keepSourceIds = false);
 inline constexpr const char* kSourceLabelField = "semantickitti_label";
 
-// The labelled-cloud output contract (design.md §7): one vertex per input point in input order with x y z,
+// The labelled-cloud output contract (README "Formats"): one vertex per input point in input order with x y z,
 // intensity (0 when the input has none), classification and segment, and the input's origin.
 PointCloud labelledOutput(const PointCloud& input, const std::vector<std::uint8_t>& classification,
                           const std::vector<std::uint32_t>& segment);

@@ -1,5 +1,5 @@
 // ASPRS LAS 1.0-1.4, point formats 0-3 and 6-8, uncompressed (Debian 12 has no LAS library, so this is ours).
-// Reader: scale/offset into a double origin (design.md §1), every standard attribute, extra bytes, and the
+// Reader: scale/offset into a double origin (README "Formats"), every standard attribute, extra bytes, and the
 // VLRs/EVLRs (coordinate reference systems) kept verbatim. Writer: LAS 1.4 format 6 (7 with RGB, 8 with NIR)
 // by default, or 1.2 for formats 0-3; bounds and counts by return computed from what is written.
 #include <algorithm>
@@ -501,7 +501,7 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
     if (legacy) {
       ret = std::min(ret, 7u);
       if (cls > 31) {
-        cls = 1;  // codes >= 32 exist only in formats 6-10 (design.md §1)
+        cls = 1;  // codes >= 32 exist only in formats 6-10 (docs/classes.md)
         ++clampedClasses;
       }
       record[14] = char((ret & 7) | (toU(get(numberOfReturns, i), 7) << 3) |

@@ -1,5 +1,5 @@
 // PLY (ascii, binary little/big endian) with arbitrary scalar vertex properties; other elements and list
-// properties are skipped. Writer: our output contract (design.md §7) — x y z float, then every attribute with
+// properties are skipped. Writer: our output contract (README "Formats") — x y z float, then every attribute with
 // its type, and "comment origin X Y Z" when the origin is not zero.
 #include <algorithm>
 #include <charconv>

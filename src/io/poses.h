@@ -1,4 +1,4 @@
-// Pose files (design.md §7): KITTI (12 numbers per line, row-major 3x4, sensor-to-map), TUM
+// Pose files (README "Formats"): KITTI (12 numbers per line, row-major 3x4, sensor-to-map), TUM
 // (t x y z qx qy qz qw) and a single 4x4 matrix file.
 #pragma once
 

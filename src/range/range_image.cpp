@@ -162,7 +162,7 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
   const std::size_t n = cloud.size();
   const int rings = organisation.rings;
   // Columns: organised clouds keep their own; otherwise the azimuth step is measured from the data as the
-  // median step between consecutive points of a ring (design.md §2: the column count is not a model
+  // median step between consecutive points of a ring (docs/ground.md "Stages": the column count is not a model
   // constant).
   int columns;
   double step;

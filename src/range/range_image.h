@@ -1,4 +1,4 @@
-// The scan as a rings x columns image graph ([A] §"Graph representation"; design.md §2): one cell per beam
+// The scan as a rings x columns image graph ([A] §"Graph representation"; docs/ground.md "Stages"): one cell per beam
 // and azimuth step, each point linked to up to 4 neighbours (left/right on its ring, down/up on the rings
 // below and above) by edges shorter than a range-adaptive limit.
 #pragma once
@@ -64,7 +64,7 @@ struct ScanOrganisation {
   std::uint32_t width = 0;
 };
 
-// The points that take part: valid, beyond the sensor's min-range and outside its self-hit box (design.md §2,
+// The points that take part: valid, beyond the sensor's min-range and outside its self-hit box (docs/ground.md "Parameters",
 // repair 3; the others are noise). horizontal, when given, gets every valid point's horizontal distance from
 // the sensor origin (0 for the others). Buffers are reused.
 void markUsablePoints(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint8_t>& usable,
@@ -97,7 +97,7 @@ std::vector<std::uint32_t> repairReversedLines(const PointCloud& cloud,
                                                double reversalThreshold, std::size_t& reversedLines);
 
 // Median azimuth step (rad) between consecutive usable points of the same ring, 0 when there are none: the
-// column width of the range image, measured from the data (design.md §2: not a model constant).
+// column width of the range image, measured from the data (docs/ground.md "Stages": not a model constant).
 double medianAzimuthStep(const std::vector<float>& azimuth, const std::vector<std::uint16_t>& ring,
                          const std::vector<std::uint8_t>& usable);
 // The same with caller-owned scratch buffers (a stream of frames allocates nothing).
@@ -105,7 +105,7 @@ double medianAzimuthStep(const std::vector<float>& azimuth, const std::vector<st
                          const std::vector<std::uint8_t>& usable, std::vector<float>& lastScratch,
                          std::vector<float>& stepScratch);
 
-// atan2 to about 2e-4 rad, several times cheaper than libm's (design.md §9: libm atan2 alone costs 1.3 ms per
+// atan2 to about 2e-4 rad, several times cheaper than libm's (docs/ground.md "Measured": libm atan2 alone costs 1.3 ms per
 // KITTI frame).
 float fastAtan2(float y, float x);
 

@@ -1,4 +1,4 @@
-// How a spinning-LiDAR scan is organised into rings x columns (design.md §2), and which sensor preset fits
+// How a spinning-LiDAR scan is organised into rings x columns (docs/ground.md "Stages"), and which sensor preset fits
 // it. Three cases, in order: an organised cloud (width x height), a ring field, KITTI point order (rings
 // stored one after another, each starting near azimuth 0); otherwise each point's elevation against a
 // preset's beams.

@@ -1,4 +1,4 @@
-// One colour per class code (design.md §1's table), for every picture and coloured export, so that a car is
+// One colour per class code (docs/classes.md's table), for every picture and coloured export, so that a car is
 // the same blue in the OctoMap, the map picture and the report.
 #pragma once
 

@@ -1,6 +1,6 @@
 // Velodyne logs: pcap captures of the sensor's UDP packets, decoded one revolution at a time (issue 6).
 // Models HDL-32E, VLP-16, VLP-32C, HDL-64E and VLS-128; strongest, last and dual return modes; per-laser
-// calibration from Velodyne's db.xml or a YAML laser table. Points come out in REP-103 axes (design.md §1):
+// calibration from Velodyne's db.xml or a YAML laser table. Points come out in REP-103 axes (docs/velodyne.md):
 // x forward, y left, z up; `ring` = elevation-sorted beam index; `azimuth` (extra field, rad,
 // counter-clockwise = atan2(y, x) of the firing direction); `time` (s after the frame's first firing);
 // `return` (1 strongest or the only return, 2 the last return when it differs from the strongest).

@@ -1,4 +1,4 @@
-// A sparse voxel grid keyed by integer coordinates ([B] §2.2; design.md §4): per voxel the point count, the
+// A sparse voxel grid keyed by integer coordinates ([B] §2.2; docs/ground.md, voxel columns): per voxel the point count, the
 // mean and the second moment of z (accumulated from sums shifted to the voxel's floor), and the voxel of
 // each point.
 #pragma once

@@ -1,5 +1,5 @@
 // End-to-end: the real `sieve` binary on real and generated files. Exit codes, messages, outputs, config
-// precedence and determinism as design.md §7 states them.
+// precedence and determinism as the README states them.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>

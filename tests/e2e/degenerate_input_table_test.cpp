@@ -2,7 +2,7 @@
 // point, one point, 1,000 copies of one point, NaN and Inf among valid points, coordinates of 10^7 m) through
 // every subcommand. Each gives its trivial, correct result with exit 0: every point accounted for, invalid
 // points kept as invalid, and the far cloud segmented exactly as the same cloud near the origin. The map of
-// no valid point is "not one usable scan" (exit 2, design.md §7). The table it prints is docs/hardening.md's.
+// no valid point is "not one usable scan" (exit 2, README "Exit status"). The table it prints is docs/hardening.md's.
 #include <gtest/gtest.h>
 
 #include <cmath>

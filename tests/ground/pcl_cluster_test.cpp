@@ -1,6 +1,6 @@
 // Sieve's voxel segments ([B] Algorithm 2, 26-adjacency of 0.2 m voxels) against
 // pcl::EuclideanClusterExtraction on the same non-ground points of the real KITTI frame (issue 5). They are
-// not equivalent (design.md §4: 26-adjacency links points from a few mm up to 2 sqrt(3) r = 0.69 m apart,
+// not equivalent (docs/ground.md, voxel columns: 26-adjacency links points from a few mm up to 2 sqrt(3) r = 0.69 m apart,
 // depending on where they fall in their voxels), so the test reports their agreement (adjusted Rand index) at
 // several Euclidean tolerances and asserts the best one.
 #include <gtest/gtest.h>

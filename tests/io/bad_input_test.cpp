@@ -353,7 +353,7 @@ TEST(Las, HeaderBoundsAndCountsByReturn) {
   EXPECT_EQ(u64(255), 2u);           // first returns
   EXPECT_EQ(u64(263), 1u);           // second returns
   EXPECT_EQ(readCloud(dir.path("h.las")).classification, (std::vector<std::uint8_t>{2, 64, 5}));
-  // Legacy format 1: class codes >= 32 become 1 (design.md §1), and the header is LAS 1.2.
+  // Legacy format 1: class codes >= 32 become 1 (docs/classes.md), and the header is LAS 1.2.
   writeLas(cloud, dir.path("l.las"), 1);
   const std::string legacy = test::readBytes(dir.path("l.las"));
   EXPECT_EQ(legacy[25], 2);

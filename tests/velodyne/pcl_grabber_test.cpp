@@ -1,6 +1,6 @@
 // Differential test against PCL's own Velodyne grabbers (issue 6): the same simulated capture decoded by
 // pcl::HDLGrabber / pcl::VLPGrabber and by Sieve gives the same returns. The grabbers replay a capture in
-// real time (design.md §9), so the captures are short and the wait has a timeout. PCL's grabbers keep
+// real time, so the captures are short and the wait has a timeout. PCL's grabbers keep
 // Velodyne's own axes (x right, y forward) and do not turn the azimuth per laser within a firing (the HDL-32E
 // not at all, the VLP-16 only between its two sequences); the comparison allows that turn and nothing more.
 #include <gtest/gtest.h>
