@@ -94,12 +94,12 @@ struct GroundBlocks {
   }
 };
 
-// Joins the other flat partitions to the ground nearest first ([B] Algorithm 1; docs/ground.md, voxel columns), in one
-// breadth-first sweep over the whole column index (gaps included) outward from the ground: each cell carries
-// its nearest ground column; when the sweep first reaches a cell of an undecided partition, the partition
-// joins if that cell's elevation is within height-threshold of the nearest ground column's (or, with
-// slopeReach > 0, of the plane through the ground around it: see joins below), and then all its cells become
-// sources themselves. Linear in the cells, where repeated rounds of a distance transform were
+// Joins the other flat partitions to the ground nearest first ([B] Algorithm 1; docs/ground.md, voxel
+// columns), in one breadth-first sweep over the whole column index (gaps included) outward from the ground:
+// each cell carries its nearest ground column; when the sweep first reaches a cell of an undecided partition,
+// the partition joins if that cell's elevation is within height-threshold of the nearest ground column's (or,
+// with slopeReach > 0, of the plane through the ground around it: see joins below), and then all its cells
+// become sources themselves. Linear in the cells, where repeated rounds of a distance transform were
 // quadratic in the partitions. Partitions farther than maxGapCells from the ground never join; that also
 // bounds each re-relaxation. Returns the partitions joined.
 //
@@ -391,38 +391,120 @@ void uniteAdjacentObjectVoxels(const std::vector<Column>& columns, const std::ve
   }
 }
 
-}  // namespace
+// [B] Algorithms 1-2 over one cloud, phase by phase in the paper's order; the state the phases share.
+class ColumnSegmentation {
+ public:
+  ColumnSegmentation(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result,
+                     const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks,
+                     const std::vector<std::uint8_t>* givenClasses)
+      : cloud_(cloud),
+        params_(params),
+        result_(result),
+        pointLinks_(pointLinks),
+        givenClasses_(givenClasses),
+        n_(cloud.size()),
+        // Algorithm 1 runs unless the ground is known (given) or absent (no-ground).
+        extractGround_(!params.noGround && !givenClasses) {}
 
-void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result,
-                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks,
-                      const std::vector<std::uint8_t>* givenClasses) {
-  const std::size_t n = cloud.size();
-  if (givenClasses && givenClasses->size() != n)
-    throw std::invalid_argument("segmentByColumns: one given class per point");
-  // Algorithm 1 runs unless the ground is known (given) or absent (no-ground).
-  const bool extractGround = !params.noGround && !givenClasses;
-  result = {};
-  result.classification.assign(n, code(PointClass::Noise));
-  result.segment.assign(n, 0);
-  VoxelGrid grid;
-  if (givenClasses) {
-    std::vector<std::uint8_t> usable(n);
-    for (std::size_t i = 0; i < n; ++i) usable[i] = (*givenClasses)[i] != code(PointClass::Noise);
-    grid.build(cloud, params.resolution, usable);
-  } else {
-    grid.build(cloud, params.resolution);
+  void run() {
+    result_ = {};
+    result_.classification.assign(n_, code(PointClass::Noise));
+    result_.segment.assign(n_, 0);
+    buildVoxels();
+    if (grid_.voxels().empty()) return;
+    buildColumns();
+    sizeColumnIndex();
+    if (extractGround_)
+      buildCellIndex();  // what reads it: the partitions, the surface test and the edge band
+    if (extractGround_) findFlatPartitions();
+    if (extractGround_ && (params_.surfaceTolerance > 0 || params_.joinSlopeRadius > 0))
+      measureColumnPlaces();
+    result_.stats.partitions = partitionSize_.size();
+    for (const auto& c : columns_) result_.stats.flatColumns += c.flat;
+    chooseGroundPartitions();
+    markGroundColumns();
+    if (params_.surfaceTolerance > 0 && extractGround_) removeRaisedSurfaces();
+    objectPoints_.assign(grid_.voxels().size(), 0);
+    if (givenClasses_)
+      labelPointsByGivenGround();
+    else
+      labelPointsByGroundColumns();
+    std::vector<std::int32_t>().swap(cell_);  // the segments walk the columns instead
+    linkObjectVoxels();
+    numberSegments();
+    summariseSegments();
   }
-  const auto& voxels = grid.voxels();
-  result.stats.voxels = voxels.size();
-  if (voxels.empty()) return;
 
-  // Columns: voxels sorted by (x, y, z) come column after column, bottom up.
-  std::vector<Column> columns;
+ private:
+  void buildVoxels();
+  void buildColumns();
+  void sizeColumnIndex();
+  void buildCellIndex();
+  std::size_t cellIndex(std::int64_t x, std::int64_t y) const {
+    return std::size_t((x - minX_ + kBorder) * height_ + (y - minY_ + kBorder));
+  }
+  void findFlatPartitions();
+  void measureColumnPlaces();
+  void chooseGroundPartitions();
+  void markGroundColumns();
+  void removeRaisedSurfaces();
+  void fitSurfaceResiduals(std::vector<float>& residual) const;
+  void labelPointsByGivenGround();
+  void labelPointsByGroundColumns();
+  void widenGroundAtObjectFeet(std::vector<float>& groundElevationOfVoxel,
+                               std::vector<std::uint8_t>& edgeVoxel);
+  void linkObjectVoxels();
+  void numberSegments();
+  void summariseSegments();
+
+  // Empty cells of border all round, so the 8 neighbours of a column's cell are always inside the index
+  // (offsets instead of coordinates and bounds checks in the sweeps).
+  static constexpr std::int64_t kBorder = 1;
+
+  const PointCloud& cloud_;
+  const ColumnGroundParams& params_;
+  ColumnGroundResult& result_;
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks_;
+  const std::vector<std::uint8_t>* givenClasses_;
+  const std::size_t n_;
+  const bool extractGround_;
+  VoxelGrid grid_;
+  std::vector<Column> columns_;
+  // A dense 2D index of the columns over their bounding box: cell -> column, -1 for none.
+  std::int32_t minX_ = 0, maxX_ = 0, minY_ = 0, maxY_ = 0;
+  std::int64_t width_ = 0, height_ = 0;
+  std::size_t cells_ = 0;
+  std::vector<std::int32_t> cell_;
+  std::array<std::ptrdiff_t, 8> around_{};  // the 8 neighbours' offsets, dy = -1..1, dx = -1..1
+  std::vector<std::size_t> partitionSize_;
+  std::vector<float> offsetX_, offsetY_;  // where in its cell a column's lowest-run points lie
+  std::vector<std::uint8_t> groundPartition_, groundColumn_;
+  std::vector<std::uint32_t> objectPoints_;  // per voxel its object (non-ground) points
+  std::vector<std::uint32_t> parent_, idOfVoxel_;
+  std::uint32_t segments_ = 0;
+};
+
+void ColumnSegmentation::buildVoxels() {
+  if (givenClasses_) {
+    std::vector<std::uint8_t> usable(n_);
+    for (std::size_t i = 0; i < n_; ++i) usable[i] = (*givenClasses_)[i] != code(PointClass::Noise);
+    grid_.build(cloud_, params_.resolution, usable);
+  } else {
+    grid_.build(cloud_, params_.resolution);
+  }
+  result_.stats.voxels = grid_.voxels().size();
+}
+
+// Columns: voxels sorted by (x, y, z) come column after column, bottom up. Each column's lowest run of
+// contiguous voxels is flat when it is thin (max-run-voxels) and its points' height spread is below
+// sd-threshold ([B] Algorithm 1).
+void ColumnSegmentation::buildColumns() {
+  const auto& voxels = grid_.voxels();
   {
     std::size_t count = 0;  // reserved exactly: doubling would leave up to half of it unused at the peak
     for (std::size_t v = 0; v < voxels.size(); ++v)
       count += v == 0 || voxels[v].key.x != voxels[v - 1].key.x || voxels[v].key.y != voxels[v - 1].key.y;
-    columns.reserve(count);
+    columns_.reserve(count);
   }
   for (std::uint32_t v = 0; v < voxels.size();) {
     Column c;
@@ -446,389 +528,405 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     }
     const double sd = count > 1 ? std::sqrt(m2 / count) : 0.0;
     c.elevation = float(mean);
-    c.flat = int(end - v) <= params.maxRunVoxels && sd < params.sdThreshold;
-    columns.push_back(c);
+    c.flat = int(end - v) <= params_.maxRunVoxels && sd < params_.sdThreshold;
+    columns_.push_back(c);
     // Skip the overhangs above the lowest run.
     while (end < voxels.size() && voxels[end].key.x == c.x && voxels[end].key.y == c.y) ++end;
     v = end;
   }
-  result.stats.columns = columns.size();
+  result_.stats.columns = columns_.size();
+}
 
-  // A dense 2D index of the columns over their bounding box.
-  std::int32_t minX = columns[0].x, maxX = minX, minY = columns[0].y, maxY = minY;
-  for (const auto& c : columns) {
-    minX = std::min(minX, c.x);
-    maxX = std::max(maxX, c.x);
-    minY = std::min(minY, c.y);
-    maxY = std::max(maxY, c.y);
+void ColumnSegmentation::sizeColumnIndex() {
+  minX_ = maxX_ = columns_[0].x;
+  minY_ = maxY_ = columns_[0].y;
+  for (const auto& c : columns_) {
+    minX_ = std::min(minX_, c.x);
+    maxX_ = std::max(maxX_, c.x);
+    minY_ = std::min(minY_, c.y);
+    maxY_ = std::max(maxY_, c.y);
   }
-  // Empty cells of border all round, so the 8 neighbours of a column's cell are always inside the index
-  // (offsets instead of coordinates and bounds checks in the sweeps below).
-  const std::int64_t border = 1;
-  const std::int64_t width = std::int64_t(maxX) - minX + 1 + 2 * border,
-                     height = std::int64_t(maxY) - minY + 1 + 2 * border;
-  if (width * height > 400000000LL)  // also keeps cell indices within 32 bits
-    throw UsageError("the cloud covers more than 4e8 columns of " + std::to_string(params.resolution) +
+  width_ = std::int64_t(maxX_) - minX_ + 1 + 2 * kBorder;
+  height_ = std::int64_t(maxY_) - minY_ + 1 + 2 * kBorder;
+  if (width_ * height_ > 400000000LL)  // also keeps cell indices within 32 bits
+    throw UsageError("the cloud covers more than 4e8 columns of " + std::to_string(params_.resolution) +
                      " m; use a coarser res");
-  const std::size_t cells = std::size_t(width * height);
-  auto cellIndex = [&](std::int64_t x, std::int64_t y) {
-    return std::size_t((x - minX + border) * height + (y - minY + border));
-  };
-  std::vector<std::int32_t> cell;
-  auto buildCellIndex = [&] {
-    cell.assign(cells, -1);
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      cell[cellIndex(columns[k].x, columns[k].y)] = std::int32_t(k);
-  };
-  if (extractGround) buildCellIndex();  // what reads it: the partitions, the surface test and the edge band
-  // The 8 neighbours in the order dy = -1..1, dx = -1..1.
-  std::array<std::ptrdiff_t, 8> around{};
-  {
-    int k = 0;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx)
-        if (dx != 0 || dy != 0) around[std::size_t(k++)] = std::ptrdiff_t(dx * height + dy);
-  }
+  cells_ = std::size_t(width_ * height_);
+  int k = 0;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      if (dx != 0 || dy != 0) around_[std::size_t(k++)] = std::ptrdiff_t(dx * height_ + dy);
+}
 
-  // Flat partitions: 8-connected flat cells whose elevations differ by less than height-threshold. A
-  // union-find in column order over the half of the neighbourhood ahead (each pair is seen from one side)
-  // reads the column index front to back; partitions are numbered by their first column.
-  std::vector<std::size_t> partitionSize;
-  if (extractGround) {
-    std::vector<std::uint32_t> parent;
-    resetUnionFind(parent, columns.size());
-    const std::array<std::ptrdiff_t, 4> aheadCells = {1, height - 1, height, height + 1};
-    // Per column, one place up (place 0: no column, as the index's -1), its elevation if flat and NaN if not,
-    // which fails the test below: one load and one branch a neighbour.
-    std::vector<float> flatElevationOfPlace(columns.size() + 1, std::numeric_limits<float>::quiet_NaN());
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      if (columns[k].flat) flatElevationOfPlace[k + 1] = columns[k].elevation;
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      const Column& c = columns[k];
-      if (!c.flat) continue;
-      const std::size_t at = cellIndex(c.x, c.y);
-      for (const std::ptrdiff_t offset : aheadCells) {
-        const std::int32_t other = cell[std::size_t(std::ptrdiff_t(at) + offset)];
-        if (std::abs(flatElevationOfPlace[std::size_t(other + 1)] - c.elevation) < params.heightThreshold)
-          unite(parent, std::uint32_t(k), std::uint32_t(other));
-      }
-    }
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      if (!columns[k].flat) continue;
-      const std::uint32_t root = findRoot(parent, std::uint32_t(k));
-      if (root == k) {
-        columns[k].partition = std::int32_t(partitionSize.size());
-        partitionSize.push_back(0);
-      } else {
-        columns[k].partition = columns[root].partition;  // the root comes first
-      }
-      ++partitionSize[std::size_t(columns[k].partition)];
-    }
-  }
-  // Where in its cell each column's lowest-run points lie (their mean, in cells from the cell's corner), for
-  // the planes the surface test and the slope-following join fit through the columns: on a 20-degree slope a
-  // cell's centre stands for positions up to a quarter metre off, 0.09 m of elevation at 0.5 m cells, which
-  // had doubled the spread the surface test measures (docs/ground.md). Airborne data hold about one return a
-  // column, so the mean is that return's place.
-  std::vector<float> offsetX, offsetY;
-  if (extractGround && (params.surfaceTolerance > 0 || params.joinSlopeRadius > 0)) {
-    constexpr std::uint32_t kNoColumn = std::numeric_limits<std::uint32_t>::max();
-    std::vector<std::uint32_t> lowestRunColumn(voxels.size(), kNoColumn);
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      for (std::uint32_t v = columns[k].firstVoxel; v < columns[k].runEnd; ++v)
-        lowestRunColumn[v] = std::uint32_t(k);
-    std::vector<double> sumX(columns.size(), 0.0), sumY(columns.size(), 0.0);
-    std::vector<std::uint32_t> count(columns.size(), 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int32_t v = grid.voxelOfPoint()[i];
-      if (v < 0 || lowestRunColumn[std::size_t(v)] == kNoColumn) continue;
-      const std::uint32_t k = lowestRunColumn[std::size_t(v)];
-      sumX[k] += cloud.points[i].x;
-      sumY[k] += cloud.points[i].y;
-      ++count[k];
-    }
-    offsetX.assign(columns.size(), 0.5f);
-    offsetY.assign(columns.size(), 0.5f);
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      if (!count[k]) continue;
-      offsetX[k] = float(sumX[k] / count[k] / params.resolution - columns[k].x);
-      offsetY[k] = float(sumY[k] / count[k] / params.resolution - columns[k].y);
-    }
-  }
-  result.stats.partitions = partitionSize.size();
-  for (const auto& c : columns) result.stats.flatColumns += c.flat;
-  std::vector<std::uint8_t> groundPartition(partitionSize.size(), 0);
-  if (!partitionSize.empty() && extractGround) {
-    if (params.fast) {
-      for (std::size_t p = 0; p < partitionSize.size(); ++p)
-        groundPartition[p] = partitionSize[p] >= std::size_t(params.minPartitionCells);
-    } else {
-      groundPartition[std::size_t(std::max_element(partitionSize.begin(), partitionSize.end()) -
-                                  partitionSize.begin())] = 1;
-      std::vector<std::uint32_t> columnCell(columns.size());
-      for (std::size_t k = 0; k < columns.size(); ++k)
-        columnCell[k] = std::uint32_t(cellIndex(columns[k].x, columns[k].y));
-      // The sweep finds columns through columnCell, so the column index is let go meanwhile: the sweep's
-      // own per-cell arrays are the peak of a spinning frame's memory (KITTI: 396,000 cells for 20,000
-      // columns).
-      std::vector<std::int32_t>().swap(cell);
-      result.stats.joinedPartitions = joinPartitionsNearestFirst(
-          columns, columnCell, cells, width, height, border, around, partitionSize.size(),
-          params.heightThreshold, std::int32_t(std::ceil(params.joinMaxGap / params.resolution)),
-          std::int32_t(std::ceil(params.joinSlopeRadius / params.resolution)), offsetX, offsetY,
-          groundPartition);
-      buildCellIndex();
-    }
-  }
+void ColumnSegmentation::buildCellIndex() {
+  cell_.assign(cells_, -1);
+  for (std::size_t k = 0; k < columns_.size(); ++k)
+    cell_[cellIndex(columns_[k].x, columns_[k].y)] = std::int32_t(k);
+}
 
-  std::vector<std::uint8_t> groundColumn(columns.size(), 0);
-  for (std::size_t k = 0; k < columns.size(); ++k)
-    groundColumn[k] = columns[k].partition >= 0 && groundPartition[std::size_t(columns[k].partition)];
-  // Surface test (ours): a ground column standing more than surface-tolerance above the plane fitted
-  // (least squares) to the other ground columns within surface-radius is the flat top of low vegetation or
-  // an object, not ground. Airborne data under canopy has many columns whose lowest return is a shrub:
-  // flat, and within height-threshold of its neighbours, so [B]'s partitions take it in; a plane, unlike a
-  // height step, follows the slope of the terrain around it. Each pass fits to the columns the last kept
-  // (the shrubs it removed no longer lift the planes of their neighbours), to a fixed point or
-  // surface-passes.
-  if (params.surfaceTolerance > 0 && extractGround) {
-    const int reach = int(std::ceil(params.surfaceRadius / params.resolution));
-    std::vector<std::uint8_t> demoted(columns.size(), 0);
-    // Each ground column's height above the plane through the others (NaN: too few of them for a plane).
-    std::vector<float> residual(columns.size(), std::numeric_limits<float>::quiet_NaN());
-    double tolerance = params.surfaceTolerance;
-    result.stats.surfaceTolerance = tolerance;
-    for (int pass = 0; pass < params.surfacePasses; ++pass) {
-      std::size_t removed = 0;
-      for (std::size_t k = 0; k < columns.size(); ++k) {
-        if (!groundColumn[k]) continue;
-        const Column& c = columns[k];
-        // z = a + b dx + c dy over the neighbours, in cell units around this column.
-        PlaneSums sums;
-        for (int dy = -reach; dy <= reach; ++dy) {
-          const std::int64_t y = std::int64_t(c.y) + dy;
-          if (y < minY || y > maxY) continue;
-          for (int dx = -reach; dx <= reach; ++dx) {
-            const std::int64_t x = std::int64_t(c.x) + dx;
-            if ((dx == 0 && dy == 0) || x < minX || x > maxX) continue;
-            const std::int32_t other = cell[cellIndex(x, y)];
-            if (other < 0 || !groundColumn[std::size_t(other)]) continue;
-            sums.add(double(dx) + offsetX[std::size_t(other)] - offsetX[k],
-                     double(dy) + offsetY[std::size_t(other)] - offsetY[k],
-                     columns[std::size_t(other)].elevation);
-          }
-        }
-        constexpr double kMinPlaneColumns = 6;  // fewer neighbours fit no trustworthy plane
-        double plane[3];
-        if (sums.count < kMinPlaneColumns || !sums.solve(plane[0], plane[1], plane[2])) continue;
-        residual[k] = float(double(c.elevation) - plane[0]);
-      }
-      // Ours, surface-noise-factor: the tolerance follows how far the terrain itself strays from the planes
-      // (range noise, and curvature a plane over surface-radius misses), measured in the first pass. Shrub
-      // tops lie above their planes, so only the columns below theirs measure it: a robust scale from the
-      // median depth below (1.4826 x the median absolute deviation is a normal law's sigma).
-      if (pass == 0 && params.surfaceNoiseFactor > 0) {
-        std::vector<float> depth;
-        for (std::size_t k = 0; k < columns.size(); ++k)
-          if (groundColumn[k] && residual[k] < 0) depth.push_back(-residual[k]);
-        if (!depth.empty()) {
-          std::nth_element(depth.begin(), depth.begin() + std::ptrdiff_t(depth.size() / 2), depth.end());
-          const double sigma = 1.4826 * double(depth[depth.size() / 2]);
-          tolerance = std::max(params.surfaceTolerance, params.surfaceNoiseFactor * sigma);
-        }
-        result.stats.surfaceTolerance = tolerance;
-      }
-      for (std::size_t k = 0; k < columns.size(); ++k) {
-        if (!groundColumn[k] || !(residual[k] > tolerance)) continue;
-        demoted[k] = 1;
-        ++removed;
-      }
-      std::fill(residual.begin(), residual.end(), std::numeric_limits<float>::quiet_NaN());
-      for (std::size_t k = 0; k < columns.size(); ++k)
-        if (demoted[k]) groundColumn[k] = 0;
-      result.stats.surfaceRemovedColumns += removed;
-      if (removed == 0) break;
-    }
-  }
-
-  // Per voxel its object (non-ground) points: the voxels Algorithm 2 segments, and the size of each segment.
-  std::vector<std::uint32_t> objectPoints(voxels.size(), 0);
-  const auto& voxelOfPoint = grid.voxelOfPoint();
-  if (givenClasses) {
-    // The given ground: each column's ground elevation is the mean height of its ground points.
-    std::vector<std::uint32_t> columnOfVoxel(voxels.size());
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      const std::uint32_t end =
-          k + 1 < columns.size() ? columns[k + 1].firstVoxel : std::uint32_t(voxels.size());
-      for (std::uint32_t v = columns[k].firstVoxel; v < end; ++v) columnOfVoxel[v] = std::uint32_t(k);
-    }
-    std::vector<double> groundSum(columns.size(), 0.0);
-    std::vector<std::uint32_t> groundCount(columns.size(), 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int32_t v = voxelOfPoint[i];
-      if (v < 0) continue;
-      if ((*givenClasses)[i] == code(PointClass::Ground)) {
-        result.classification[i] = code(PointClass::Ground);
-        ++result.stats.groundPoints;
-        const std::uint32_t k = columnOfVoxel[std::size_t(v)];
-        groundSum[k] += cloud.points[i].z;
-        ++groundCount[k];
-      } else {
-        result.classification[i] = code(PointClass::Unclassified);
-        ++objectPoints[std::size_t(v)];
-      }
-    }
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      if (!groundCount[k]) continue;
-      groundColumn[k] = 1;
-      columns[k].elevation = float(groundSum[k] / groundCount[k]);
-      ++result.stats.groundColumns;
-    }
-  } else {
-    // Point labels: in a ground column only the lowest run's points within ground-band of the elevation.
-    // Per voxel first (the elevation its ground points are tested against, or NaN where none can be ground),
-    // then the points in input order: reading the cloud front to back rather than gathering it voxel by
-    // voxel.
-    std::vector<float> groundElevationOfVoxel(voxels.size(), std::numeric_limits<float>::quiet_NaN());
-    for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
-      if (!groundColumn[columnIndex]) continue;
-      ++result.stats.groundColumns;
-      const Column& c = columns[columnIndex];
-      for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) groundElevationOfVoxel[v] = c.elevation;
-    }
-    // Ours, edge-band: a column beside the ground that is not ground itself, because an object's side stands
-    // in it and its lowest run is too thick or too uneven to be flat ([B] A2.3), still has the ground at its
-    // foot: its lowest run's points within edge-band of the mean elevation of the ground columns among its 8
-    // neighbours are ground. Tighter than ground-band, which would take the foot of every wall and pole with
-    // it. A terrestrial station 3 m from a car saw 8,000 road returns in the band round the car, and they
-    // joined the car's segment (docs/ground.md).
-    std::vector<std::uint8_t> edgeVoxel;  // its elevation is its ground neighbours', tested against edge-band
-    if (params.edgeBand > 0 && extractGround) {
-      edgeVoxel.assign(voxels.size(), 0);
-      // Per column, one place up (place 0: no column, as the index's -1), its elevation if it is ground and
-      // 0 if not: the neighbours are summed without a branch on each (which of them are ground follows no
-      // pattern; the branches had cost a KITTI frame 0.27 ms).
-      std::vector<float> groundElevationOfPlace(columns.size() + 1, 0.0f);
-      std::vector<std::uint8_t> groundPlace(columns.size() + 1, 0);
-      for (std::size_t k = 0; k < columns.size(); ++k)
-        if (groundColumn[k]) {
-          groundElevationOfPlace[k + 1] = columns[k].elevation;
-          groundPlace[k + 1] = 1;
-        }
-      for (std::size_t columnIndex = 0; columnIndex < columns.size(); ++columnIndex) {
-        if (groundColumn[columnIndex]) continue;
-        const Column& c = columns[columnIndex];
-        double sum = 0;  // adding 0 for the others leaves it exactly as the ground columns' sum
-        int count = 0;
-        const std::size_t at = cellIndex(c.x, c.y);
-        for (const std::ptrdiff_t offset : around) {  // the border keeps them inside the index
-          const std::size_t place = std::size_t(cell[std::size_t(std::ptrdiff_t(at) + offset)] + 1);
-          sum += groundElevationOfPlace[place];
-          count += groundPlace[place];
-        }
-        if (count == 0) continue;
-        // Only where the column's lowest run starts at that ground (its first voxel holds it, or the one
-        // above does): a column whose run starts lower stands beside a "ground" column on an object (a
-        // VLP-32C ring level along a wall), and taking its points would carry that error on.
-        const float elevation = float(sum / count);
-        const std::int64_t groundVoxel = std::int64_t(std::floor(double(elevation) / params.resolution));
-        const std::int64_t firstZ = voxels[c.firstVoxel].key.z;
-        if (firstZ < groundVoxel - 1 || firstZ > groundVoxel) continue;
-        for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) {
-          groundElevationOfVoxel[v] = elevation;
-          edgeVoxel[v] = 1;
-        }
-      }
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int32_t v = voxelOfPoint[i];
-      if (v < 0) continue;
-      // NaN compares false: such a voxel's points are all objects.
-      const double band =
-          !edgeVoxel.empty() && edgeVoxel[std::size_t(v)] ? params.edgeBand : params.groundBand;
-      if (std::abs(cloud.points[i].z - groundElevationOfVoxel[std::size_t(v)]) <= band) {
-        result.classification[i] = code(PointClass::Ground);
-        ++result.stats.groundPoints;
-      } else {
-        result.classification[i] = code(PointClass::Unclassified);
-        ++objectPoints[std::size_t(v)];
-      }
-    }
-  }
-
-  std::vector<std::int32_t>().swap(cell);  // the segments walk the columns instead
-
-  // [B] Algorithm 2: voxels holding non-ground points, overhangs included, joined by 26-adjacency
-  // (link-radius 1; a larger radius links voxels up to that many voxels apart on each axis, for sparse data).
+// Flat partitions: 8-connected flat cells whose elevations differ by less than height-threshold. A
+// union-find in column order over the half of the neighbourhood ahead (each pair is seen from one side)
+// reads the column index front to back; partitions are numbered by their first column.
+void ColumnSegmentation::findFlatPartitions() {
   std::vector<std::uint32_t> parent;
-  resetUnionFind(parent, voxels.size());
-  uniteAdjacentObjectVoxels(columns, voxels, objectPoints, std::max(1, params.linkRadius), parent);
+  resetUnionFind(parent, columns_.size());
+  const std::array<std::ptrdiff_t, 4> aheadCells = {1, height_ - 1, height_, height_ + 1};
+  // Per column, one place up (place 0: no column, as the index's -1), its elevation if flat and NaN if not,
+  // which fails the test below: one load and one branch a neighbour.
+  std::vector<float> flatElevationOfPlace(columns_.size() + 1, std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t k = 0; k < columns_.size(); ++k)
+    if (columns_[k].flat) flatElevationOfPlace[k + 1] = columns_[k].elevation;
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    const Column& c = columns_[k];
+    if (!c.flat) continue;
+    const std::size_t at = cellIndex(c.x, c.y);
+    for (const std::ptrdiff_t offset : aheadCells) {
+      const std::int32_t other = cell_[std::size_t(std::ptrdiff_t(at) + offset)];
+      if (std::abs(flatElevationOfPlace[std::size_t(other + 1)] - c.elevation) < params_.heightThreshold)
+        unite(parent, std::uint32_t(k), std::uint32_t(other));
+    }
+  }
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    if (!columns_[k].flat) continue;
+    const std::uint32_t root = findRoot(parent, std::uint32_t(k));
+    if (root == k) {
+      columns_[k].partition = std::int32_t(partitionSize_.size());
+      partitionSize_.push_back(0);
+    } else {
+      columns_[k].partition = columns_[root].partition;  // the root comes first
+    }
+    ++partitionSize_[std::size_t(columns_[k].partition)];
+  }
+}
+
+// Where in its cell each column's lowest-run points lie (their mean, in cells from the cell's corner), for
+// the planes the surface test and the slope-following join fit through the columns: on a 20-degree slope a
+// cell's centre stands for positions up to a quarter metre off, 0.09 m of elevation at 0.5 m cells, which
+// had doubled the spread the surface test measures (docs/ground.md). Airborne data hold about one return a
+// column, so the mean is that return's place.
+void ColumnSegmentation::measureColumnPlaces() {
+  constexpr std::uint32_t kNoColumn = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> lowestRunColumn(grid_.voxels().size(), kNoColumn);
+  for (std::size_t k = 0; k < columns_.size(); ++k)
+    for (std::uint32_t v = columns_[k].firstVoxel; v < columns_[k].runEnd; ++v)
+      lowestRunColumn[v] = std::uint32_t(k);
+  std::vector<double> sumX(columns_.size(), 0.0), sumY(columns_.size(), 0.0);
+  std::vector<std::uint32_t> count(columns_.size(), 0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::int32_t v = grid_.voxelOfPoint()[i];
+    if (v < 0 || lowestRunColumn[std::size_t(v)] == kNoColumn) continue;
+    const std::uint32_t k = lowestRunColumn[std::size_t(v)];
+    sumX[k] += cloud_.points[i].x;
+    sumY[k] += cloud_.points[i].y;
+    ++count[k];
+  }
+  offsetX_.assign(columns_.size(), 0.5f);
+  offsetY_.assign(columns_.size(), 0.5f);
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    if (!count[k]) continue;
+    offsetX_[k] = float(sumX[k] / count[k] / params_.resolution - columns_[k].x);
+    offsetY_[k] = float(sumY[k] / count[k] / params_.resolution - columns_[k].y);
+  }
+}
+
+// The ground partitions: the largest, and those joined to it nearest first ([B] Algorithm 1); with --fast,
+// every partition of at least min-partition-cells.
+void ColumnSegmentation::chooseGroundPartitions() {
+  groundPartition_.assign(partitionSize_.size(), 0);
+  if (partitionSize_.empty() || !extractGround_) return;
+  if (params_.fast) {
+    for (std::size_t p = 0; p < partitionSize_.size(); ++p)
+      groundPartition_[p] = partitionSize_[p] >= std::size_t(params_.minPartitionCells);
+    return;
+  }
+  groundPartition_[std::size_t(std::max_element(partitionSize_.begin(), partitionSize_.end()) -
+                               partitionSize_.begin())] = 1;
+  std::vector<std::uint32_t> columnCell(columns_.size());
+  for (std::size_t k = 0; k < columns_.size(); ++k)
+    columnCell[k] = std::uint32_t(cellIndex(columns_[k].x, columns_[k].y));
+  // The sweep finds columns through columnCell, so the column index is let go meanwhile: the sweep's own
+  // per-cell arrays are the peak of a spinning frame's memory (KITTI: 396,000 cells for 20,000 columns).
+  std::vector<std::int32_t>().swap(cell_);
+  result_.stats.joinedPartitions = joinPartitionsNearestFirst(
+      columns_, columnCell, cells_, width_, height_, kBorder, around_, partitionSize_.size(),
+      params_.heightThreshold, std::int32_t(std::ceil(params_.joinMaxGap / params_.resolution)),
+      std::int32_t(std::ceil(params_.joinSlopeRadius / params_.resolution)), offsetX_, offsetY_,
+      groundPartition_);
+  buildCellIndex();
+}
+
+void ColumnSegmentation::markGroundColumns() {
+  groundColumn_.assign(columns_.size(), 0);
+  for (std::size_t k = 0; k < columns_.size(); ++k)
+    groundColumn_[k] = columns_[k].partition >= 0 && groundPartition_[std::size_t(columns_[k].partition)];
+}
+
+// Each ground column's height above the plane (least squares) through the other ground columns within
+// surface-radius (NaN: too few of them for a plane).
+void ColumnSegmentation::fitSurfaceResiduals(std::vector<float>& residual) const {
+  const int reach = int(std::ceil(params_.surfaceRadius / params_.resolution));
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    if (!groundColumn_[k]) continue;
+    const Column& c = columns_[k];
+    // z = a + b dx + c dy over the neighbours, in cell units around this column.
+    PlaneSums sums;
+    for (int dy = -reach; dy <= reach; ++dy) {
+      const std::int64_t y = std::int64_t(c.y) + dy;
+      if (y < minY_ || y > maxY_) continue;
+      for (int dx = -reach; dx <= reach; ++dx) {
+        const std::int64_t x = std::int64_t(c.x) + dx;
+        if ((dx == 0 && dy == 0) || x < minX_ || x > maxX_) continue;
+        const std::int32_t other = cell_[cellIndex(x, y)];
+        if (other < 0 || !groundColumn_[std::size_t(other)]) continue;
+        sums.add(double(dx) + offsetX_[std::size_t(other)] - offsetX_[k],
+                 double(dy) + offsetY_[std::size_t(other)] - offsetY_[k],
+                 columns_[std::size_t(other)].elevation);
+      }
+    }
+    constexpr double kMinPlaneColumns = 6;  // fewer neighbours fit no trustworthy plane
+    double plane[3];
+    if (sums.count < kMinPlaneColumns || !sums.solve(plane[0], plane[1], plane[2])) continue;
+    residual[k] = float(double(c.elevation) - plane[0]);
+  }
+}
+
+// Surface test (ours): a ground column standing more than surface-tolerance above the plane fitted to the
+// other ground columns within surface-radius is the flat top of low vegetation or an object, not ground.
+// Airborne data under canopy has many columns whose lowest return is a shrub: flat, and within
+// height-threshold of its neighbours, so [B]'s partitions take it in; a plane, unlike a height step, follows
+// the slope of the terrain around it. Each pass fits to the columns the last kept (the shrubs it removed no
+// longer lift the planes of their neighbours), to a fixed point or surface-passes.
+void ColumnSegmentation::removeRaisedSurfaces() {
+  std::vector<std::uint8_t> demoted(columns_.size(), 0);
+  std::vector<float> residual(columns_.size(), std::numeric_limits<float>::quiet_NaN());
+  double tolerance = params_.surfaceTolerance;
+  result_.stats.surfaceTolerance = tolerance;
+  for (int pass = 0; pass < params_.surfacePasses; ++pass) {
+    std::size_t removed = 0;
+    fitSurfaceResiduals(residual);
+    // Ours, surface-noise-factor: the tolerance follows how far the terrain itself strays from the planes
+    // (range noise, and curvature a plane over surface-radius misses), measured in the first pass. Shrub
+    // tops lie above their planes, so only the columns below theirs measure it: a robust scale from the
+    // median depth below (1.4826 x the median absolute deviation is a normal law's sigma).
+    if (pass == 0 && params_.surfaceNoiseFactor > 0) {
+      std::vector<float> depth;
+      for (std::size_t k = 0; k < columns_.size(); ++k)
+        if (groundColumn_[k] && residual[k] < 0) depth.push_back(-residual[k]);
+      if (!depth.empty()) {
+        std::nth_element(depth.begin(), depth.begin() + std::ptrdiff_t(depth.size() / 2), depth.end());
+        const double sigma = 1.4826 * double(depth[depth.size() / 2]);
+        tolerance = std::max(params_.surfaceTolerance, params_.surfaceNoiseFactor * sigma);
+      }
+      result_.stats.surfaceTolerance = tolerance;
+    }
+    for (std::size_t k = 0; k < columns_.size(); ++k) {
+      if (!groundColumn_[k] || !(residual[k] > tolerance)) continue;
+      demoted[k] = 1;
+      ++removed;
+    }
+    std::fill(residual.begin(), residual.end(), std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t k = 0; k < columns_.size(); ++k)
+      if (demoted[k]) groundColumn_[k] = 0;
+    result_.stats.surfaceRemovedColumns += removed;
+    if (removed == 0) break;
+  }
+}
+
+// The given ground: its points are ground, each column's ground elevation is the mean height of its ground
+// points, the rest are objects.
+void ColumnSegmentation::labelPointsByGivenGround() {
+  const auto& voxels = grid_.voxels();
+  const auto& voxelOfPoint = grid_.voxelOfPoint();
+  std::vector<std::uint32_t> columnOfVoxel(voxels.size());
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    const std::uint32_t end =
+        k + 1 < columns_.size() ? columns_[k + 1].firstVoxel : std::uint32_t(voxels.size());
+    for (std::uint32_t v = columns_[k].firstVoxel; v < end; ++v) columnOfVoxel[v] = std::uint32_t(k);
+  }
+  std::vector<double> groundSum(columns_.size(), 0.0);
+  std::vector<std::uint32_t> groundCount(columns_.size(), 0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::int32_t v = voxelOfPoint[i];
+    if (v < 0) continue;
+    if ((*givenClasses_)[i] == code(PointClass::Ground)) {
+      result_.classification[i] = code(PointClass::Ground);
+      ++result_.stats.groundPoints;
+      const std::uint32_t k = columnOfVoxel[std::size_t(v)];
+      groundSum[k] += cloud_.points[i].z;
+      ++groundCount[k];
+    } else {
+      result_.classification[i] = code(PointClass::Unclassified);
+      ++objectPoints_[std::size_t(v)];
+    }
+  }
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    if (!groundCount[k]) continue;
+    groundColumn_[k] = 1;
+    columns_[k].elevation = float(groundSum[k] / groundCount[k]);
+    ++result_.stats.groundColumns;
+  }
+}
+
+// Point labels: in a ground column only the lowest run's points within ground-band of the elevation. Per
+// voxel first (the elevation its ground points are tested against, or NaN where none can be ground), then
+// the points in input order: reading the cloud front to back rather than gathering it voxel by voxel.
+void ColumnSegmentation::labelPointsByGroundColumns() {
+  const auto& voxelOfPoint = grid_.voxelOfPoint();
+  std::vector<float> groundElevationOfVoxel(grid_.voxels().size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t columnIndex = 0; columnIndex < columns_.size(); ++columnIndex) {
+    if (!groundColumn_[columnIndex]) continue;
+    ++result_.stats.groundColumns;
+    const Column& c = columns_[columnIndex];
+    for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) groundElevationOfVoxel[v] = c.elevation;
+  }
+  std::vector<std::uint8_t> edgeVoxel;  // its elevation is its ground neighbours', tested against edge-band
+  if (params_.edgeBand > 0 && extractGround_) widenGroundAtObjectFeet(groundElevationOfVoxel, edgeVoxel);
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::int32_t v = voxelOfPoint[i];
+    if (v < 0) continue;
+    // NaN compares false: such a voxel's points are all objects.
+    const double band =
+        !edgeVoxel.empty() && edgeVoxel[std::size_t(v)] ? params_.edgeBand : params_.groundBand;
+    if (std::abs(cloud_.points[i].z - groundElevationOfVoxel[std::size_t(v)]) <= band) {
+      result_.classification[i] = code(PointClass::Ground);
+      ++result_.stats.groundPoints;
+    } else {
+      result_.classification[i] = code(PointClass::Unclassified);
+      ++objectPoints_[std::size_t(v)];
+    }
+  }
+}
+
+// Ours, edge-band: a column beside the ground that is not ground itself, because an object's side stands in
+// it and its lowest run is too thick or too uneven to be flat ([B] A2.3), still has the ground at its foot:
+// its lowest run's points within edge-band of the mean elevation of the ground columns among its 8
+// neighbours are ground. Tighter than ground-band, which would take the foot of every wall and pole with it.
+// A terrestrial station 3 m from a car saw 8,000 road returns in the band round the car, and they joined the
+// car's segment (docs/ground.md).
+void ColumnSegmentation::widenGroundAtObjectFeet(std::vector<float>& groundElevationOfVoxel,
+                                                 std::vector<std::uint8_t>& edgeVoxel) {
+  const auto& voxels = grid_.voxels();
+  edgeVoxel.assign(voxels.size(), 0);
+  // Per column, one place up (place 0: no column, as the index's -1), its elevation if it is ground and 0 if
+  // not: the neighbours are summed without a branch on each (which of them are ground follows no pattern;
+  // the branches had cost a KITTI frame 0.27 ms).
+  std::vector<float> groundElevationOfPlace(columns_.size() + 1, 0.0f);
+  std::vector<std::uint8_t> groundPlace(columns_.size() + 1, 0);
+  for (std::size_t k = 0; k < columns_.size(); ++k)
+    if (groundColumn_[k]) {
+      groundElevationOfPlace[k + 1] = columns_[k].elevation;
+      groundPlace[k + 1] = 1;
+    }
+  for (std::size_t columnIndex = 0; columnIndex < columns_.size(); ++columnIndex) {
+    if (groundColumn_[columnIndex]) continue;
+    const Column& c = columns_[columnIndex];
+    double sum = 0;  // adding 0 for the others leaves it exactly as the ground columns' sum
+    int count = 0;
+    const std::size_t at = cellIndex(c.x, c.y);
+    for (const std::ptrdiff_t offset : around_) {  // the border keeps them inside the index
+      const std::size_t place = std::size_t(cell_[std::size_t(std::ptrdiff_t(at) + offset)] + 1);
+      sum += groundElevationOfPlace[place];
+      count += groundPlace[place];
+    }
+    if (count == 0) continue;
+    // Only where the column's lowest run starts at that ground (its first voxel holds it, or the one above
+    // does): a column whose run starts lower stands beside a "ground" column on an object (a VLP-32C ring
+    // level along a wall), and taking its points would carry that error on.
+    const float elevation = float(sum / count);
+    const std::int64_t groundVoxel = std::int64_t(std::floor(double(elevation) / params_.resolution));
+    const std::int64_t firstZ = voxels[c.firstVoxel].key.z;
+    if (firstZ < groundVoxel - 1 || firstZ > groundVoxel) continue;
+    for (std::uint32_t v = c.firstVoxel; v < c.runEnd; ++v) {
+      groundElevationOfVoxel[v] = elevation;
+      edgeVoxel[v] = 1;
+    }
+  }
+}
+
+// [B] Algorithm 2: voxels holding non-ground points, overhangs included, joined by 26-adjacency (link-radius
+// 1; a larger radius links voxels up to that many voxels apart on each axis, for sparse data), then by the
+// scan links and the given point links.
+void ColumnSegmentation::linkObjectVoxels() {
+  const auto& voxels = grid_.voxels();
+  const auto& voxelOfPoint = grid_.voxelOfPoint();
+  resetUnionFind(parent_, voxels.size());
+  uniteAdjacentObjectVoxels(columns_, voxels, objectPoints_, std::max(1, params_.linkRadius), parent_);
   // Scan links join what voxel adjacency leaves apart on a surface seen at a grazing angle (scan_links.h).
-  if (params.scanLinks.distance > 0 || params.scanLinks.lineDistance > 0) {
-    std::vector<std::int32_t> group(n, -1);
-    for (std::size_t i = 0; i < n; ++i) {
+  if (params_.scanLinks.distance > 0 || params_.scanLinks.lineDistance > 0) {
+    std::vector<std::int32_t> group(n_, -1);
+    for (std::size_t i = 0; i < n_; ++i) {
       const std::int32_t v = voxelOfPoint[i];
-      if (v >= 0 && objectPoints[std::size_t(v)] && result.classification[i] != code(PointClass::Ground))
+      if (v >= 0 && objectPoints_[std::size_t(v)] && result_.classification[i] != code(PointClass::Ground))
         group[i] = v;
     }
     std::vector<std::pair<std::int32_t, std::int32_t>> links;
-    findScanLinks(cloud, group, params.scanLinks, links, result.stats.scanLinks);
-    for (const auto& [a, b] : links) unite(parent, std::uint32_t(a), std::uint32_t(b));
+    findScanLinks(cloud_, group, params_.scanLinks, links, result_.stats.scanLinks);
+    for (const auto& [a, b] : links) unite(parent_, std::uint32_t(a), std::uint32_t(b));
   }
   // Links between points from elsewhere (a spinning sensor's range-image neighbours: ring_links.h) join the
   // voxels of two object points.
-  if (pointLinks)
-    for (const auto& [a, b] : *pointLinks) {
-      if (std::size_t(std::max(a, b)) >= n) continue;
+  if (pointLinks_)
+    for (const auto& [a, b] : *pointLinks_) {
+      if (std::size_t(std::max(a, b)) >= n_) continue;
       const std::int32_t va = voxelOfPoint[a], vb = voxelOfPoint[b];
-      if (va < 0 || vb < 0 || !objectPoints[std::size_t(va)] || !objectPoints[std::size_t(vb)] ||
-          result.classification[a] == code(PointClass::Ground) ||
-          result.classification[b] == code(PointClass::Ground))
+      if (va < 0 || vb < 0 || !objectPoints_[std::size_t(va)] || !objectPoints_[std::size_t(vb)] ||
+          result_.classification[a] == code(PointClass::Ground) ||
+          result_.classification[b] == code(PointClass::Ground))
         continue;
-      unite(parent, std::uint32_t(va), std::uint32_t(vb));
+      unite(parent_, std::uint32_t(va), std::uint32_t(vb));
     }
-  // Segment ids by order of each component's first voxel (its root: unions keep the lower index); small ones
-  // stay 0. The first pass points every object voxel straight at its root, so the second, in voxel order,
-  // meets each root before its members and hands its id on to them.
-  std::vector<std::uint32_t> componentPoints(voxels.size(), 0);
-  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
-    if (!objectPoints[v]) continue;
-    parent[v] = findRoot(parent, v);
-    componentPoints[parent[v]] += objectPoints[v];
+}
+
+// Segment ids by order of each component's first voxel (its root: unions keep the lower index); small ones
+// stay 0. The first pass points every object voxel straight at its root, so the second, in voxel order,
+// meets each root before its members and hands its id on to them.
+void ColumnSegmentation::numberSegments() {
+  const std::size_t voxels = grid_.voxels().size();
+  std::vector<std::uint32_t> componentPoints(voxels, 0);
+  for (std::uint32_t v = 0; v < voxels; ++v) {
+    if (!objectPoints_[v]) continue;
+    parent_[v] = findRoot(parent_, v);
+    componentPoints[parent_[v]] += objectPoints_[v];
   }
-  std::vector<std::uint32_t> idOfVoxel(voxels.size(), 0);
+  idOfVoxel_.assign(voxels, 0);
   std::uint32_t next = 0;
-  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
-    if (!objectPoints[v]) continue;
-    if (parent[v] != v)
-      idOfVoxel[v] = idOfVoxel[parent[v]];
-    else if (componentPoints[v] >= std::uint32_t(params.minSegmentPoints))
-      idOfVoxel[v] = ++next;
+  for (std::uint32_t v = 0; v < voxels; ++v) {
+    if (!objectPoints_[v]) continue;
+    if (parent_[v] != v)
+      idOfVoxel_[v] = idOfVoxel_[parent_[v]];
+    else if (componentPoints[v] >= std::uint32_t(params_.minSegmentPoints))
+      idOfVoxel_[v] = ++next;
   }
-  std::vector<std::uint32_t>().swap(componentPoints);
-  result.stats.segments = next;
-  result.segments.resize(next);
+  segments_ = next;
+  result_.stats.segments = next;
+  result_.segments.resize(next);
   for (std::uint32_t id = 1; id <= next; ++id) {
-    auto& s = result.segments[id - 1];
+    auto& s = result_.segments[id - 1];
     s.id = id;
     s.boundsMin = {1e300, 1e300, 1e300};
     s.boundsMax = {-1e300, -1e300, -1e300};
   }
+}
+
+// Each segment's points, centroid, bounds, covariance eigenvalues and the ground under it.
+void ColumnSegmentation::summariseSegments() {
+  const std::uint32_t next = segments_;
+  const auto& voxelOfPoint = grid_.voxelOfPoint();
   // One pass over the points in input order: each segment's sums of the offsets from its first point and of
   // their products (offsets keep the sums' precision far from the origin), and its bounds.
   struct Moments {
     double origin[3] = {0, 0, 0}, sum[3] = {0, 0, 0}, products[6] = {0, 0, 0, 0, 0, 0};
   };
   std::vector<Moments> moments(next);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n_; ++i) {
     const std::int32_t v = voxelOfPoint[i];
-    if (v < 0 || result.classification[i] == code(PointClass::Ground)) continue;
-    const std::uint32_t id = idOfVoxel[std::size_t(v)];
+    if (v < 0 || result_.classification[i] == code(PointClass::Ground)) continue;
+    const std::uint32_t id = idOfVoxel_[std::size_t(v)];
     if (id == 0) continue;
-    result.segment[i] = id;
-    auto& s = result.segments[id - 1];
+    result_.segment[i] = id;
+    auto& s = result_.segments[id - 1];
     Moments& m = moments[id - 1];
-    const Point3f& p = cloud.points[i];
+    const Point3f& p = cloud_.points[i];
     const double q[3] = {p.x, p.y, p.z};
     if (s.points++ == 0)
       for (int a = 0; a < 3; ++a) m.origin[a] = q[a];
@@ -847,7 +945,7 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
   }
   std::vector<Eigen::Matrix3d> covariance(next);
   for (std::uint32_t id = 1; id <= next; ++id) {
-    auto& s = result.segments[id - 1];
+    auto& s = result_.segments[id - 1];
     const Moments& m = moments[id - 1];
     const double count = double(std::max<std::size_t>(1, s.points));
     const double mean[3] = {m.sum[0] / count, m.sum[1] / count, m.sum[2] / count};
@@ -861,9 +959,9 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     c(2, 2) = m.products[5] / count - mean[2] * mean[2];
   }
   GroundBlocks groundBlocks;
-  if (!params.noGround) groundBlocks.build(columns, groundColumn, minX, minY, maxX, maxY);
+  if (!params_.noGround) groundBlocks.build(columns_, groundColumn_, minX_, minY_, maxX_, maxY_);
   for (std::uint32_t id = 1; id <= next; ++id) {
-    auto& s = result.segments[id - 1];
+    auto& s = result_.segments[id - 1];
     // Closed form for a 3 x 3 matrix (eigenvalues only), a tenth of the iterative solver's time.
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
     solver.computeDirect(covariance[id - 1], Eigen::EigenvaluesOnly);
@@ -872,14 +970,24 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
     s.eigenvalues = {values[2], values[1], values[0]};
     // Ground under the centroid: the nearest ground column within 63 cells (chessboard), the first in row
     // order among equally near ones.
-    const std::int64_t cx = std::int64_t(std::floor(s.centroid[0] / params.resolution)),
-                       cy = std::int64_t(std::floor(s.centroid[1] / params.resolution));
-    const std::int32_t nearest = params.noGround ? -1 : groundBlocks.nearest(cx, cy, 63);
+    const std::int64_t cx = std::int64_t(std::floor(s.centroid[0] / params_.resolution)),
+                       cy = std::int64_t(std::floor(s.centroid[1] / params_.resolution));
+    const std::int32_t nearest = params_.noGround ? -1 : groundBlocks.nearest(cx, cy, 63);
     const bool found = nearest >= 0;
-    if (found) s.groundZ = columns[std::size_t(nearest)].elevation;
+    if (found) s.groundZ = columns_[std::size_t(nearest)].elevation;
     if (!found) s.groundZ = s.boundsMin[2];
     s.heightAboveGround = s.boundsMax[2] - s.groundZ;
   }
+}
+
+}  // namespace
+
+void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params, ColumnGroundResult& result,
+                      const std::vector<std::pair<std::uint32_t, std::uint32_t>>* pointLinks,
+                      const std::vector<std::uint8_t>* givenClasses) {
+  if (givenClasses && givenClasses->size() != cloud.size())
+    throw std::invalid_argument("segmentByColumns: one given class per point");
+  ColumnSegmentation(cloud, params, result, pointLinks, givenClasses).run();
 }
 
 }  // namespace sieve
