@@ -166,6 +166,9 @@ CommandSpec groundCommand() {
         auto o = std::make_shared<GroundOptions>();
         CLI::App* command = &app;
         auto& p = o->params;
+        // Groups in the order a newcomer needs them: what goes in and out and which method, then each
+        // method's tuning knobs under its heading (docs/ground.md gives the tuning order).
+        app.option_defaults()->group("Input and output");
         app.add_option("input", o->input, "Scan file or folder of scans")->required();
         app.add_option("-o,--output", o->output,
                        "Output .ply (a folder of one .ply per scan for a folder or a .pcap log)")
@@ -177,7 +180,9 @@ CommandSpec groundCommand() {
                        "elevation maps, for comparison)")
             ->check(CLI::IsMember({"range", "naive", "column", "mean-map", "minmax-map"}))
             ->capture_default_str();
+        app.option_defaults()->group("Range-image ground ([A]; --method range, naive)");
         addRangeGroundOptions(app, p);
+        app.option_defaults()->group("Range-image segments (depth_clustering)");
         app.add_option("--segment-angle", p.segmentAngleDeg,
                        "deg: depth_clustering angle for joining neighbours")
             ->check(CLI::Range(0.1, 89.0))
@@ -199,11 +204,13 @@ CommandSpec groundCommand() {
         app.add_option("--min-segment-points", p.minSegmentPoints, "Smaller components stay unsegmented")
             ->check(CLI::Range(1, 1000000))
             ->capture_default_str();
+        app.option_defaults()->group("Voxel columns ([B] Algorithm 1; --method column) and elevation maps");
         addColumnOptions(app, o->column, false);
         app.add_option("--minmax-threshold", o->minMaxThreshold,
                        "m: minmax-map cells with a larger height range are occupied")
             ->check(CLI::Range(0.0, 100.0))
             ->capture_default_str();
+        app.option_defaults()->group("Reading (.bin layouts, Velodyne logs)");
         addReadOptions(app, o->read);
         return [o, command](Context& context) {
           o->column.minSegmentPoints = o->params.minSegmentPoints;

@@ -212,15 +212,17 @@ CommandSpec mapCommand() {
                "(stations for the tls preset or PTX inputs)")
             ->check(CLI::IsMember({"auto", "sequence", "stations"}))
             ->capture_default_str();
-        addReadOptions(app, o->read);
         app.option_defaults()->group("Per-scan segmentation (as sieve segment)");
         app.add_option("--ground-method", o->params.segmentation.groundMethod,
                        "Ground of each scan: range (the range image's: spinning sensors), column (voxel "
                        "columns) or auto")
             ->check(CLI::IsMember({"auto", "range", "column"}))
             ->capture_default_str();
+        app.option_defaults()->group("Per-scan voxel columns and segments ([B], as sieve segment)");
         addColumnOptions(app, o->params.segmentation.columns, true);
+        app.option_defaults()->group("Per-scan range-image ground ([A], as sieve segment)");
         addRangeGroundOptions(app, o->params.segmentation.rangeGround);
+        app.option_defaults()->group("Per-scan ring links (as sieve segment)");
         addRingLinkOptions(app, o->params.segmentation.ringLinks);
         app.option_defaults()->group("Registration");
         addRegistrationOptions(app, *o);
@@ -234,6 +236,8 @@ CommandSpec mapCommand() {
         app.add_option("--templates", o->templates,
                        "Template library (default: the shipped templates/default)");
         addClassifyOptions(app, o->classify);
+        app.option_defaults()->group("Reading (.bin layouts, Velodyne logs)");
+        addReadOptions(app, o->read);
         return [o, command](Context& context) {
           checkMapFolderTarget(o->output);
           if (!o->initialPoses.empty() && !o->fixedPoses.empty())

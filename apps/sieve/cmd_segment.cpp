@@ -211,6 +211,9 @@ CommandSpec segmentCommand() {
       [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<SegmentOptions>();
         CLI::App* command = &app;
+        // Groups in the order a newcomer needs them: what goes in and out and which ground, then each
+        // stage's tuning knobs under its heading (docs/ground.md gives the tuning order).
+        app.option_defaults()->group("Input and output");
         app.add_option("input", o->input, "Scan, map, folder of scans or .pcap log")->required();
         app.add_option(
                "-o,--output", o->output,
@@ -226,9 +229,13 @@ CommandSpec segmentCommand() {
                        "or detected, and the scan has its rings; else column)")
             ->check(CLI::IsMember({"auto", "range", "column"}))
             ->capture_default_str();
+        app.option_defaults()->group("Voxel columns and segments ([B] Algorithms 1-2)");
         addColumnOptions(app, o->segmentation.columns, true);
+        app.option_defaults()->group("Range-image ground ([A]; --ground-method range)");
         addRangeGroundOptions(app, o->segmentation.rangeGround);
+        app.option_defaults()->group("Ring links (segments across a spinning sensor's range image)");
         addRingLinkOptions(app, o->segmentation.ringLinks);
+        app.option_defaults()->group("Reading (.bin layouts, Velodyne logs)");
         addReadOptions(app, o->read);
         return [o, command](Context& context) {
           // A folder or a Velodyne log gives many scans: the output is then a folder, one PLY (and its
