@@ -27,7 +27,9 @@ class RecordWriter {
   void put(T value) {
     bytes_.append(reinterpret_cast<const char*>(&value), sizeof(T));
   }
-  void putBytes(const void* data, std::size_t size) { bytes_.append(static_cast<const char*>(data), size); }
+  void putBytes(const void* data, std::size_t size) {
+    if (size) bytes_.append(static_cast<const char*>(data), size);
+  }
   void putTransform(const RigidTransform& t) {
     putBytes(t.rotation.data(), 9 * sizeof(double));
     putBytes(t.translation.data(), 3 * sizeof(double));
@@ -64,9 +66,11 @@ void readSegments(io::ByteReader& in, ColumnGroundResult& s) {
   const auto n = in.read<std::uint64_t>("point count");
   if (n > in.remaining() / 5) throw InputError("checkpoint", "point count beyond the record");
   s.classification.resize(n);
-  std::memcpy(s.classification.data(), in.pointer(n, "classes"), n);
   s.segment.resize(n);
-  std::memcpy(s.segment.data(), in.pointer(n * 4, "segments"), n * 4);
+  if (n > 0) {  // an empty vector's data() may be null, which memcpy must not be given
+    std::memcpy(s.classification.data(), in.pointer(n, "classes"), n);
+    std::memcpy(s.segment.data(), in.pointer(n * 4, "segments"), n * 4);
+  }
   const auto segments = in.read<std::uint64_t>("segment count");
   if (segments > in.remaining() / 124) throw InputError("checkpoint", "segment count beyond the record");
   s.segments.resize(segments);

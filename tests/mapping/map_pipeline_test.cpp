@@ -12,6 +12,7 @@
 #include "io/cloud_io.h"
 #include "io/poses.h"
 #include "io/scan_source.h"
+#include "mapping/map_checkpoint.h"
 #include "mapping/map_folder.h"
 #include "mapping/map_pipeline.h"
 #include "sim/simulate.h"
@@ -407,6 +408,37 @@ TEST(MapCheckpoint, AStationSurveyResumesFromEveryStationToTheSameMap) {
   MapParams params;
   params.segmentation.groundMethod = "column";
   checkResumesFromEveryKillPoint(scanFiles(out), params, prior, "tls", dir);
+}
+
+// Fuzz finding (make fuzz, target checkpoint): a record of a scan with no point memcpy'd from a null
+// vector (undefined behaviour, UBSan). The fuzzer's file, and a record of no point saved and loaded back.
+TEST(FuzzFindings, ACheckpointRecordOfNoPointLoads) {
+  test::ScratchDir dir;
+  const std::string folder = dir.path("checkpoint");
+  const std::string hex =
+      "5349455645434b50010000000000000000000000af93ffffffffe7080202020200000000000000000000000000000000"
+      "000000000000000000000000000000000000000000000200000002020202023f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f"
+      "3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f3f0201020202020202020201020101020202"
+      "020202020102020202020202020102010202020202020201020102010201020202020202010202020202010201020202"
+      "020202414102000001020102000202020201020202020102";
+  std::string bytes;
+  for (std::size_t k = 0; k + 1 < hex.size(); k += 2) bytes += char(std::stoi(hex.substr(k, 2), nullptr, 16));
+  {
+    MapCheckpoint fresh(MapCheckpointOptions{folder, false, "k"}, "m");
+    fresh.save(0, 1, 0, false, false, ColumnGroundResult{}, FrameRegistration{});
+  }
+  MapCheckpoint resumed(MapCheckpointOptions{folder, true, "k"}, "m");
+  ASSERT_EQ(resumed.recorded(), 1u);
+  FrameCheckpoint record;
+  resumed.load(0, record);
+  EXPECT_EQ(record.pointsHash, 1u);
+  EXPECT_TRUE(record.segmentation.classification.empty());
+  test::writeBytes(folder + "/000000.frame", bytes);
+  try {
+    resumed.load(0, record);
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("000000.frame"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
