@@ -8,7 +8,21 @@ install(TARGETS sieve_lib EXPORT sieveTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS sieve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sieve FILES_MATCHING PATTERN "*.h")
+# The public headers: what apps/ (the library's own user) reaches, and angles.h. The helpers behind them stay
+# out: the bounds-checked byte reader, LZF, text parsing, the packet layout, the picture and page writers,
+# the OctoMap bridge, the voxel grid, union-find and the station registration's stages
+# (tests/consumer compiles every installed header on its own and checks these are absent).
+set(SIEVE_INTERNAL_HEADERS
+  core/format.h core/union_find.h export/octomap_tree.h io/binary.h io/lzf.h io/text.h
+  registration/station_registration.h report/alignment_picture.h report/class_colours.h report/html_page.h
+  report/map_picture.h report/png.h velodyne/packet_layout.h voxel/voxel_grid.h)
+set(internal_excludes)
+foreach(header ${SIEVE_INTERNAL_HEADERS})
+  string(REPLACE "." "\\." pattern "${header}")
+  list(APPEND internal_excludes REGEX "/${pattern}$" EXCLUDE)
+endforeach()
+install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sieve FILES_MATCHING PATTERN "*.h"
+  ${internal_excludes})
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sieve/configs FILES_MATCHING PATTERN "*.toml")
 install(DIRECTORY templates/default/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sieve/templates/default OPTIONAL)
 install(EXPORT sieveTargets NAMESPACE sieve:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sieve)

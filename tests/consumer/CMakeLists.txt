@@ -4,3 +4,8 @@ set(CMAKE_CXX_STANDARD 17)
 find_package(sieve REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE sieve::sieve)
+# One translation unit including every installed header (run_consumer_test.cmake writes it).
+if(EVERY_HEADER)
+  add_library(every_header OBJECT ${EVERY_HEADER})
+  target_link_libraries(every_header PRIVATE sieve::sieve)
+endif()
