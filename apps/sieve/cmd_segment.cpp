@@ -8,7 +8,6 @@
 #include <optional>
 
 #include "cli.h"
-#include "core/atomic_file.h"
 #include "core/classes.h"
 #include "core/errors.h"
 #include "core/log.h"
@@ -30,16 +29,6 @@ struct SegmentOptions {
   io::ReadOptions read;
   ScanSegmentationParams segmentation;
 };
-
-// OUT.segments.csv and OUT.segments.json beside the labelled cloud.
-void writeSegmentTables(const std::string& stem, const PointCloud& cloud, const ColumnGroundResult& r) {
-  AtomicFile c(stem + ".segments.csv");
-  c.write(io::segmentTableCsv(r.segments, nullptr));
-  c.commit();
-  AtomicFile j(stem + ".segments.json");
-  j.write(io::segmentTableJson(cloud.origin, r.segments));
-  j.commit();
-}
 
 }  // namespace
 
@@ -278,15 +267,12 @@ CommandSpec segmentCommand() {
             const std::string output = scans.outputFor(o->output, ".ply");
             io::writeCloud(io::labelledOutput(cloud, result.classification, result.segment), output);
             const fs::path stem = fs::path(output).parent_path() / fs::path(output).stem();
-            writeSegmentTables(stem.string(), cloud, result);
+            io::writeSegmentTables(stem.string(), cloud.origin, result.segments);
             if (!o->segmentsDir.empty()) {
-              std::vector<std::string> classes;
-              if (!labels.empty()) {
-                std::vector<std::uint8_t> truth(labels.size());
-                for (std::size_t i = 0; i < labels.size(); ++i)
-                  truth[i] = asprsFromSemanticKitti(std::uint16_t(labels[i] & 0xFFFF));
-                classes = io::majorityClasses(result.segment, result.segments, truth);
-              }
+              const std::vector<std::string> classes =
+                  labels.empty() ? std::vector<std::string>()
+                                 : io::majorityClasses(result.segment, result.segments,
+                                                       asprsFromSemanticKittiLabels(labels));
               io::writeSegmentSet(many ? (fs::path(o->segmentsDir) / item.name).string() : o->segmentsDir,
                                   cloud, result.segment, result.segments, classes);
             }

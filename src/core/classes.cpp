@@ -96,6 +96,13 @@ std::uint8_t asprsFromSemanticKitti(std::uint16_t id) {
   }
 }
 
+std::vector<std::uint8_t> asprsFromSemanticKittiLabels(const std::vector<std::uint32_t>& labels) {
+  std::vector<std::uint8_t> codes(labels.size());
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    codes[i] = asprsFromSemanticKitti(std::uint16_t(labels[i] & 0xFFFFu));
+  return codes;
+}
+
 std::uint16_t semanticKittiFromAsprs(std::uint8_t asprsCode) {
   for (const auto& row : kClasses)
     if (code(row.cls) == asprsCode) return row.semanticKittiId;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace sieve {
 
@@ -32,6 +33,8 @@ std::string className(std::uint8_t asprsCode);
 std::optional<std::uint8_t> classCodeFromName(const std::string& name);
 // SemanticKITTI label id (lower 16 bits of a .label entry) -> ASPRS code; unknown ids -> 1 (unclassified).
 std::uint8_t asprsFromSemanticKitti(std::uint16_t semanticId);
+// The ASPRS code of each SemanticKITTI .label entry (its lower 16 bits), as above.
+std::vector<std::uint8_t> asprsFromSemanticKittiLabels(const std::vector<std::uint32_t>& labels);
 // ASPRS code -> a representative SemanticKITTI id, for writing our labels in the .label layout.
 std::uint16_t semanticKittiFromAsprs(std::uint8_t asprsCode);
 bool isGroundSemanticKitti(std::uint16_t semanticId);

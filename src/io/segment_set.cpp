@@ -1,9 +1,9 @@
 #include "segment_set.h"
 
-#include <cstdio>
-#include <filesystem>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <map>
 
 #include "../core/atomic_file.h"
@@ -83,6 +83,12 @@ std::string segmentTableJson(const std::array<double, 3>& origin,
   return json + "]}\n";
 }
 
+void writeSegmentTables(const std::string& stem, const std::array<double, 3>& origin,
+                        const std::vector<SegmentSummary>& segments) {
+  writeWholeFile(stem + ".segments.csv", segmentTableCsv(segments, nullptr));
+  writeWholeFile(stem + ".segments.json", segmentTableJson(origin, segments));
+}
+
 std::vector<std::string> majorityClasses(const std::vector<std::uint32_t>& segmentOfPoint,
                                          const std::vector<SegmentSummary>& segments,
                                          const std::vector<std::uint8_t>& truthClasses) {
@@ -134,8 +140,8 @@ std::string segmentFileName(std::uint32_t id) {
   return name;
 }
 
-std::string segmentLabelsCsv(const std::vector<SegmentSummary>& segments, const std::vector<std::string>& classes,
-                             double originZ) {
+std::string segmentLabelsCsv(const std::vector<SegmentSummary>& segments,
+                             const std::vector<std::string>& classes, double originZ) {
   std::string csv = "file,class,segment,ground_z\n";
   for (std::size_t k = 0; k < segments.size(); ++k)
     csv += segmentFileName(segments[k].id) + "," + (k < classes.size() ? classes[k] : std::string()) + "," +
@@ -149,7 +155,7 @@ const std::vector<std::string>& segmentSetClasses() {
 }
 
 std::uint8_t segmentSetClassCode(const std::string& name) {
-  static const std::map<std::string, std::uint8_t> codes{{"car", 64}, {"pole", 65}, {"tree", 5},
+  static const std::map<std::string, std::uint8_t> codes{{"car", 64}, {"pole", 65},       {"tree", 5},
                                                          {"wall", 6}, {"pedestrian", 66}, {"other", 67}};
   const auto it = codes.find(name);
   return it == codes.end() ? std::uint8_t(1) : it->second;
@@ -163,9 +169,12 @@ std::vector<std::string> csvFields(const std::string& line) {
   for (std::size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') fields.back() += '"', ++i;
-      else if (c == '"') quoted = false;
-      else fields.back() += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        fields.back() += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        fields.back() += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -182,7 +191,8 @@ std::vector<std::string> csvFields(const std::string& line) {
 std::vector<SetSegment> readSegmentSet(const std::string& dir, const std::string& labelsFile) {
   const fs::path labels = fs::path(dir) / labelsFile;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(dir, "not a folder (a segment set is a folder with labels.csv)");
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir, "not a folder (a segment set is a folder with labels.csv)");
   if (!fs::exists(labels, ec)) throw InputError(dir, "holds no " + labelsFile + ": not a segment set");
   const std::string text = readWholeFile(labels.string());
   std::vector<SetSegment> set;
@@ -194,7 +204,8 @@ std::vector<SetSegment> readSegmentSet(const std::string& dir, const std::string
     pos = end + 1;
     if (row++ == 0) {
       if (line.rfind("file,class,segment", 0) != 0)
-        throw InputError(labels.string(), "header must begin file,class,segment (found '" + line.substr(0, 40) + "')");
+        throw InputError(labels.string(),
+                         "header must begin file,class,segment (found '" + line.substr(0, 40) + "')");
       continue;
     }
     if (line.empty() || line == "\r") continue;

@@ -26,6 +26,11 @@ std::string segmentTableCsv(const std::vector<SegmentSummary>& segments,
 std::string segmentTableJson(const std::array<double, 3>& origin,
                              const std::vector<SegmentSummary>& segments);
 
+// STEM.segments.csv (segmentTableCsv without classes) and STEM.segments.json beside a labelled cloud, each
+// whole or not at all.
+void writeSegmentTables(const std::string& stem, const std::array<double, 3>& origin,
+                        const std::vector<SegmentSummary>& segments);
+
 // The majority class name (segmentSetClassName) of each segment's points under per-point ASPRS truth codes.
 std::vector<std::string> majorityClasses(const std::vector<std::uint32_t>& segmentOfPoint,
                                          const std::vector<SegmentSummary>& segments,
@@ -41,8 +46,8 @@ void writeSegmentSet(const std::string& dir, const PointCloud& cloud,
 // segment_NNNNNN.ply: the file of segment `id` in a segment set.
 std::string segmentFileName(std::uint32_t id);
 // labels.csv's text: file,class,segment,ground_z, one row per segment (ground_z absolute: originZ added).
-std::string segmentLabelsCsv(const std::vector<SegmentSummary>& segments, const std::vector<std::string>& classes,
-                             double originZ);
+std::string segmentLabelsCsv(const std::vector<SegmentSummary>& segments,
+                             const std::vector<std::string>& classes, double originZ);
 
 // The object classes a segment set may name, in the order reports list them.
 const std::vector<std::string>& segmentSetClasses();  // car, pole, tree, wall, pedestrian, other
@@ -50,11 +55,11 @@ const std::vector<std::string>& segmentSetClasses();  // car, pole, tree, wall, 
 std::uint8_t segmentSetClassCode(const std::string& name);
 
 struct SetSegment {
-  std::string file;           // as labels.csv names it (relative to the set's folder)
-  std::string label;          // one of segmentSetClasses(), or empty (unlabelled)
-  std::uint32_t id = 0;       // the segment's id in the map it came from (0: none)
-  double groundZ = 0;         // m, absolute: the ground under the segment
-  bool hasGroundZ = false;    // false: take it from the segment's lowest points
+  std::string file;         // as labels.csv names it (relative to the set's folder)
+  std::string label;        // one of segmentSetClasses(), or empty (unlabelled)
+  std::uint32_t id = 0;     // the segment's id in the map it came from (0: none)
+  double groundZ = 0;       // m, absolute: the ground under the segment
+  bool hasGroundZ = false;  // false: take it from the segment's lowest points
   PointCloud cloud;
 };
 

@@ -580,11 +580,8 @@ MapResult MapBuilder::finish() {
       for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = result_.map.classification[i] == 2;
       scores_.mapGround = eval::scoreGround(predicted, truth);
       for (std::uint32_t label : labels) scores_.movingPointsKept += isMovingSemanticKitti(label) ? 1 : 0;
-      std::vector<std::uint8_t> truthCodes(labels.size());
-      for (std::size_t i = 0; i < labels.size(); ++i)
-        truthCodes[i] = asprsFromSemanticKitti(std::uint16_t(labels[i] & 0xFFFF));
-      result_.segmentTruthClasses =
-          io::majorityClasses(result_.map.segment, result_.mapSegments.segments, truthCodes);
+      result_.segmentTruthClasses = io::majorityClasses(result_.map.segment, result_.mapSegments.segments,
+                                                        asprsFromSemanticKittiLabels(labels));
       if (scores_.framesScored) scores_.meanFrameGroundF1 /= double(scores_.framesScored);
     } else {
       scores_.ground = false;
