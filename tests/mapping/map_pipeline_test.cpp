@@ -54,6 +54,25 @@ std::string simulate(const test::ScratchDir& dir, const Sequence& s, const std::
   return out;
 }
 
+// A terrestrial survey of the park: `stations` stations from perturbed poses (initial_poses.txt), at the
+// given angular steps (deg), with the tls preset's range and noise.
+std::string simulateSurvey(const test::ScratchDir& dir, std::uint64_t seed, int stations,
+                           double azimuthStepDeg, double elevationStepDeg) {
+  sim::SimulationOptions o;
+  o.sensor = loadSensorPreset("tls");
+  o.scene.kind = "park";
+  o.scene.seed = seed;
+  o.stations = stations;
+  o.terrestrial.azimuthStepDeg = azimuthStepDeg;
+  o.terrestrial.elevationStepDeg = elevationStepDeg;
+  o.terrestrial.maxRange = o.sensor.maxRange;
+  o.terrestrial.rangeNoiseSigma = o.sensor.rangeNoiseSigma;
+  o.format = "ply";
+  const std::string out = dir.path("survey");
+  sim::runSimulation(o, out);
+  return out;
+}
+
 std::vector<std::string> scanFiles(const std::string& folder) {
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(fs::path(folder) / "scans")) files.push_back(e.path().string());
@@ -150,18 +169,7 @@ TEST(MapPipeline, MovingCarsAndPeopleStayInTheMapAndRegistrationHolds) {
 // 0.05 deg of the truth (each registered to the stations before it).
 TEST(MapPipeline, StationsFromPerturbedPosesLandWithinTwoCentimetres) {
   test::ScratchDir dir;
-  sim::SimulationOptions o;
-  o.sensor = loadSensorPreset("tls");
-  o.scene.kind = "park";
-  o.scene.seed = 4;
-  o.stations = 4;
-  o.terrestrial.azimuthStepDeg = 0.4;
-  o.terrestrial.elevationStepDeg = 0.25;
-  o.terrestrial.maxRange = o.sensor.maxRange;
-  o.terrestrial.rangeNoiseSigma = o.sensor.rangeNoiseSigma;
-  o.format = "ply";
-  const std::string out = dir.path("survey");
-  sim::runSimulation(o, out);
+  const std::string out = simulateSurvey(dir, 4, 4, 0.4, 0.25);
   PosePrior prior;
   prior.poses = io::readPoses(out + "/initial_poses.txt");
   MapParams params;
@@ -392,17 +400,7 @@ TEST(MapCheckpoint, ADeskewedSequenceResumesFromEveryScanToTheSameMap) {
 
 TEST(MapCheckpoint, AStationSurveyResumesFromEveryStationToTheSameMap) {
   test::ScratchDir dir;
-  sim::SimulationOptions o;
-  o.sensor = loadSensorPreset("tls");
-  o.scene.kind = "park";
-  o.scene.seed = 5;
-  o.stations = 3;
-  o.terrestrial.azimuthStepDeg = 1.2;  // coarse stations keep the test short
-  o.terrestrial.elevationStepDeg = 0.8;
-  o.terrestrial.maxRange = o.sensor.maxRange;
-  o.format = "ply";
-  const std::string out = dir.path("survey");
-  sim::runSimulation(o, out);
+  const std::string out = simulateSurvey(dir, 5, 3, 1.2, 0.8);  // coarse stations keep the test short
   PosePrior prior;
   prior.poses = io::readPoses(out + "/initial_poses.txt");
   MapParams params;
