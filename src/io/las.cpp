@@ -1,7 +1,7 @@
 // ASPRS LAS 1.0-1.4, point formats 0-3 and 6-8, uncompressed (Debian 12 has no LAS library, so this is ours).
-// Reader: scale/offset into a double origin (README "Formats"), every standard attribute, extra bytes, and the
-// VLRs/EVLRs (coordinate reference systems) kept verbatim. Writer: LAS 1.4 format 6 (7 with RGB, 8 with NIR)
-// by default, or 1.2 for formats 0-3; bounds and counts by return computed from what is written.
+// Reader: scale/offset into a double origin (README "Formats"), every standard attribute, extra bytes, and
+// the VLRs/EVLRs (coordinate reference systems) kept verbatim. Writer: LAS 1.4 format 6 (7 with RGB, 8 with
+// NIR) by default, or 1.2 for formats 0-3; bounds and counts by return computed from what is written.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -105,103 +105,113 @@ const char* const kUserData = "user_data";
 const char* const kPointSourceId = "point_source_id";
 const char* const kGpsTime = "gps_time";
 
-}  // namespace
+// The public header block (LAS 1.4 specification, Table 3), checked against the file's size.
+struct LasHeader {
+  std::uint16_t fileSourceId = 0, globalEncoding = 0;
+  std::size_t headerSize = 0, pointOffset = 0, vlrCount = 0, recordLength = 0;
+  int format = 0;
+  std::uint64_t count = 0;
+  double scale[3] = {1, 1, 1}, offset[3] = {0, 0, 0};
+  double bounds[6] = {0, 0, 0, 0, 0, 0};  // max x, min x, max y, min y, max z, min z
+  std::uint64_t evlrStart = 0;
+  std::uint32_t evlrCount = 0;
+};
 
-PointCloud readLas(const std::string& path) {
-  const std::string data = readWholeFile(path);
-  if (data.size() < 4 || data.compare(0, 4, "LASF") != 0)
-    throw InputError(path, "not a LAS file (no LASF signature)");
-  ByteReader r(data, path);
+LasHeader readLasHeader(ByteReader& r, std::size_t fileSize, const std::string& path) {
+  LasHeader h;
   r.seek(4, "header");
-  PointCloud cloud;
-  cloud.metadata.lasFileSourceId = r.read<std::uint16_t>("header");
-  cloud.metadata.lasGlobalEncoding = r.read<std::uint16_t>("header");
+  h.fileSourceId = r.read<std::uint16_t>("header");
+  h.globalEncoding = r.read<std::uint16_t>("header");
   r.skip(16, "header");
   const int major = r.read<std::uint8_t>("header"), minor = r.read<std::uint8_t>("header");
   if (major != 1 || minor > 4)
     throw InputError(path, "unsupported LAS version " + std::to_string(major) + "." + std::to_string(minor));
   r.skip(64 + 4, "header");
-  const std::size_t headerSize = r.read<std::uint16_t>("header");
-  const std::size_t pointOffset = r.read<std::uint32_t>("header");
-  const std::size_t vlrCount = r.read<std::uint32_t>("header");
+  h.headerSize = r.read<std::uint16_t>("header");
+  h.pointOffset = r.read<std::uint32_t>("header");
+  h.vlrCount = r.read<std::uint32_t>("header");
   const int rawFormat = r.read<std::uint8_t>("header");
-  const std::size_t recordLength = r.read<std::uint16_t>("header");
-  std::uint64_t count = r.read<std::uint32_t>("header");
+  h.recordLength = r.read<std::uint16_t>("header");
+  h.count = r.read<std::uint32_t>("header");
   r.skip(20, "header");
-  double scale[3], offset[3], bounds[6];
-  for (double& s : scale) s = r.read<double>("header");
-  for (double& o : offset) o = r.read<double>("header");
-  for (double& b : bounds) b = r.read<double>("header");  // max x, min x, max y, min y, max z, min z
-  std::uint64_t evlrStart = 0;
-  std::uint32_t evlrCount = 0;
+  for (double& s : h.scale) s = r.read<double>("header");
+  for (double& o : h.offset) o = r.read<double>("header");
+  for (double& b : h.bounds) b = r.read<double>("header");
   if (minor >= 4) {
     r.seek(235, "LAS 1.4 header");
-    evlrStart = r.read<std::uint64_t>("LAS 1.4 header");
-    evlrCount = r.read<std::uint32_t>("LAS 1.4 header");
+    h.evlrStart = r.read<std::uint64_t>("LAS 1.4 header");
+    h.evlrCount = r.read<std::uint32_t>("LAS 1.4 header");
     std::uint64_t count64 = r.read<std::uint64_t>("LAS 1.4 header");
-    if (count == 0 || count64 != 0) count = count64;
+    if (h.count == 0 || count64 != 0) h.count = count64;
   }
   if ((rawFormat & 0xC0) != 0)
     throw InputError(path, "compressed LAZ is not supported (decompress it to .las first)");
-  const int format = rawFormat;
-  if (standardRecordSize(format) == 0)
-    throw InputError(path, "LAS point format " + std::to_string(format) + " is not supported (0-3, 6-8 are)");
-  if (recordLength < standardRecordSize(format))
-    throw InputError(path, "point record length " + std::to_string(recordLength) +
-                               " is shorter than format " + std::to_string(format) + " needs");
-  if (headerSize < 227 || headerSize > data.size())
-    throw InputError(path, "bad LAS header size " + std::to_string(headerSize));
-  if (pointOffset < headerSize || pointOffset > data.size())
+  h.format = rawFormat;
+  if (standardRecordSize(h.format) == 0)
+    throw InputError(path,
+                     "LAS point format " + std::to_string(h.format) + " is not supported (0-3, 6-8 are)");
+  if (h.recordLength < standardRecordSize(h.format))
+    throw InputError(path, "point record length " + std::to_string(h.recordLength) +
+                               " is shorter than format " + std::to_string(h.format) + " needs");
+  if (h.headerSize < 227 || h.headerSize > fileSize)
+    throw InputError(path, "bad LAS header size " + std::to_string(h.headerSize));
+  if (h.pointOffset < h.headerSize || h.pointOffset > fileSize)
     throw InputError(path, "bad offset to point data");
-  for (double s : scale)
+  for (double s : h.scale)
     if (!(s > 0) || !std::isfinite(s)) throw InputError(path, "LAS scale factors must be positive");
-  for (double o : offset)
+  for (double o : h.offset)
     if (!std::isfinite(o)) throw InputError(path, "LAS offsets must be finite");
-  if (count > (data.size() - pointOffset) / recordLength)
-    throw InputError(path, "header says " + std::to_string(count) + " points but the file holds only " +
-                               std::to_string((data.size() - pointOffset) / recordLength));
+  if (h.count > (fileSize - h.pointOffset) / h.recordLength)
+    throw InputError(path, "header says " + std::to_string(h.count) + " points but the file holds only " +
+                               std::to_string((fileSize - h.pointOffset) / h.recordLength));
+  return h;
+}
 
-  // VLRs: keep all but the extra-bytes description, which the writer regenerates.
-  std::vector<ExtraBytesSlot> extraSlots;
-  const std::size_t extraBytes = recordLength - standardRecordSize(format);
-  auto parseExtraBytes = [&](const std::vector<std::uint8_t>& payload) {
-    std::size_t descriptors = payload.size() / kExtraBytesDescriptorSize;
-    std::size_t at = 0;
-    for (std::size_t d = 0; d < descriptors; ++d) {
-      const std::uint8_t* desc = payload.data() + d * kExtraBytesDescriptorSize;
-      int dataType = desc[2];
-      int options = desc[3];
-      std::string name(reinterpret_cast<const char*>(desc + 4),
-                       strnlen(reinterpret_cast<const char*>(desc + 4), 32));
-      if (name.empty()) name = "extra_" + std::to_string(d);
-      if (dataType == 0) {  // undocumented bytes: `options` of them
-        for (int b = 0; b < options; ++b)
-          extraSlots.push_back({name + "_" + std::to_string(b), ScalarType::UInt8, at++});
-        continue;
-      }
-      ScalarType base;
-      int elements = (dataType - 1) / 10 + 1;  // 11-30: deprecated 2- and 3-element arrays
-      if (dataType > 30 || !extraBytesType((dataType - 1) % 10 + 1, base))
-        throw InputError(path,
-                         "extra bytes '" + name + "' has unknown data type " + std::to_string(dataType));
-      for (int e = 0; e < elements; ++e) {
-        ExtraBytesSlot slot{elements == 1 ? name : name + "_" + std::to_string(e), base, at};
-        if (options & 8) {
-          std::memcpy(&slot.scale, desc + 112 + 8 * e, 8);
-          slot.scaled = true;
-        }
-        if (options & 16) {
-          std::memcpy(&slot.offsetValue, desc + 136 + 8 * e, 8);
-          slot.scaled = true;
-        }
-        extraSlots.push_back(slot);
-        at += scalarSize(base);
-      }
+// The extra-bytes VLR (LAS 1.4, record 4): one slot per scalar of each described field.
+void parseExtraBytes(const std::vector<std::uint8_t>& payload, const std::string& path,
+                     std::vector<ExtraBytesSlot>& extraSlots) {
+  std::size_t descriptors = payload.size() / kExtraBytesDescriptorSize;
+  std::size_t at = 0;
+  for (std::size_t d = 0; d < descriptors; ++d) {
+    const std::uint8_t* desc = payload.data() + d * kExtraBytesDescriptorSize;
+    int dataType = desc[2];
+    int options = desc[3];
+    std::string name(reinterpret_cast<const char*>(desc + 4),
+                     strnlen(reinterpret_cast<const char*>(desc + 4), 32));
+    if (name.empty()) name = "extra_" + std::to_string(d);
+    if (dataType == 0) {  // undocumented bytes: `options` of them
+      for (int b = 0; b < options; ++b)
+        extraSlots.push_back({name + "_" + std::to_string(b), ScalarType::UInt8, at++});
+      continue;
     }
-  };
-  r.seek(headerSize, "VLRs");
-  for (std::size_t v = 0; v < vlrCount; ++v) {
-    if (r.position() + kVlrHeaderSize > pointOffset) throw InputError(path, "VLRs run into the point data");
+    ScalarType base;
+    int elements = (dataType - 1) / 10 + 1;  // 11-30: deprecated 2- and 3-element arrays
+    if (dataType > 30 || !extraBytesType((dataType - 1) % 10 + 1, base))
+      throw InputError(path, "extra bytes '" + name + "' has unknown data type " + std::to_string(dataType));
+    for (int e = 0; e < elements; ++e) {
+      ExtraBytesSlot slot{elements == 1 ? name : name + "_" + std::to_string(e), base, at};
+      if (options & 8) {
+        std::memcpy(&slot.scale, desc + 112 + 8 * e, 8);
+        slot.scaled = true;
+      }
+      if (options & 16) {
+        std::memcpy(&slot.offsetValue, desc + 136 + 8 * e, 8);
+        slot.scaled = true;
+      }
+      extraSlots.push_back(slot);
+      at += scalarSize(base);
+    }
+  }
+}
+
+// VLRs and EVLRs: all kept but the extra-bytes description, which the writer regenerates, and waveform
+// packets (large, and meaningless without waveform point formats).
+void readVariableLengthRecords(ByteReader& r, const LasHeader& h, std::size_t fileSize,
+                               const std::string& path, PointCloud& cloud,
+                               std::vector<ExtraBytesSlot>& extraSlots) {
+  r.seek(h.headerSize, "VLRs");
+  for (std::size_t v = 0; v < h.vlrCount; ++v) {
+    if (r.position() + kVlrHeaderSize > h.pointOffset) throw InputError(path, "VLRs run into the point data");
     r.skip(2, "VLR");
     VariableLengthRecord vlr;
     vlr.userId = r.readString(16, "VLR");
@@ -211,164 +221,169 @@ PointCloud readLas(const std::string& path) {
     const unsigned char* payload = r.pointer(length, "VLR data");
     vlr.data.assign(payload, payload + length);
     if (vlr.userId == "LASF_Spec" && vlr.recordId == 4)
-      parseExtraBytes(vlr.data);
+      parseExtraBytes(vlr.data, path, extraSlots);
     else
       cloud.metadata.vlrs.push_back(std::move(vlr));
   }
-  if (evlrCount > 0 && evlrStart >= pointOffset + count * recordLength && evlrStart < data.size()) {
-    r.seek(std::size_t(evlrStart), "EVLRs");
-    for (std::uint32_t v = 0; v < evlrCount; ++v) {
-      r.skip(2, "EVLR");
-      VariableLengthRecord vlr;
-      vlr.userId = r.readString(16, "EVLR");
-      vlr.recordId = r.read<std::uint16_t>("EVLR");
-      std::uint64_t length = r.read<std::uint64_t>("EVLR");
-      vlr.description = r.readString(32, "EVLR");
-      if (length > r.remaining()) throw InputError(path, "truncated EVLR data");
-      const unsigned char* payload = r.pointer(std::size_t(length), "EVLR data");
-      // Waveform data packets are large and meaningless without waveform point formats.
-      if (vlr.userId == "LASF_Spec" && vlr.recordId >= 100 && vlr.recordId < 356) continue;
-      vlr.data.assign(payload, payload + length);
-      if (vlr.userId == "LASF_Spec" && vlr.recordId == 4)
-        parseExtraBytes(vlr.data);
-      else
-        cloud.metadata.vlrs.push_back(std::move(vlr));
-    }
+  if (h.evlrCount == 0 || h.evlrStart < h.pointOffset + h.count * h.recordLength || h.evlrStart >= fileSize)
+    return;
+  r.seek(std::size_t(h.evlrStart), "EVLRs");
+  for (std::uint32_t v = 0; v < h.evlrCount; ++v) {
+    r.skip(2, "EVLR");
+    VariableLengthRecord vlr;
+    vlr.userId = r.readString(16, "EVLR");
+    vlr.recordId = r.read<std::uint16_t>("EVLR");
+    std::uint64_t length = r.read<std::uint64_t>("EVLR");
+    vlr.description = r.readString(32, "EVLR");
+    if (length > r.remaining()) throw InputError(path, "truncated EVLR data");
+    const unsigned char* payload = r.pointer(std::size_t(length), "EVLR data");
+    if (vlr.userId == "LASF_Spec" && vlr.recordId >= 100 && vlr.recordId < 356) continue;
+    vlr.data.assign(payload, payload + length);
+    if (vlr.userId == "LASF_Spec" && vlr.recordId == 4)
+      parseExtraBytes(vlr.data, path, extraSlots);
+    else
+      cloud.metadata.vlrs.push_back(std::move(vlr));
   }
-  // Bytes past the described extra bytes are kept as plain uint8 values.
+}
+
+// Bytes past the described extra bytes are kept as plain uint8 values.
+void completeExtraSlots(std::size_t extraBytes, const std::string& path,
+                        std::vector<ExtraBytesSlot>& extraSlots) {
   std::size_t described = 0;
   for (const auto& s : extraSlots) described = std::max(described, s.offset + scalarSize(s.type));
   if (described > extraBytes)
     throw InputError(path, "extra bytes VLR describes more bytes than each record has");
   for (std::size_t b = described; b < extraBytes; ++b)
     extraSlots.push_back({"extra_byte_" + std::to_string(b), ScalarType::UInt8, b});
+}
 
-  cloud.metadata.hasQuantization = true;
-  cloud.metadata.scale = {scale[0], scale[1], scale[2]};
-  cloud.metadata.offset = {offset[0], offset[1], offset[2]};
-  cloud.metadata.lasPointFormat = format;
-  const std::size_t n = std::size_t(count);
-  const unsigned char* base = reinterpret_cast<const unsigned char*>(data.data()) + pointOffset;
-  auto readInt = [&](std::size_t i, std::size_t at) {
-    std::int32_t v;
-    std::memcpy(&v, base + i * recordLength + at, 4);
-    return v;
-  };
-  // The origin: whole metres at the centre of the header bounds (when they make sense), else the first point.
-  if (n > 0) {
-    double cx = 0.5 * (bounds[0] + bounds[1]), cy = 0.5 * (bounds[2] + bounds[3]),
-           cz = 0.5 * (bounds[4] + bounds[5]);
-    double fx = readInt(0, 0) * scale[0] + offset[0], fy = readInt(0, 4) * scale[1] + offset[1],
-           fz = readInt(0, 8) * scale[2] + offset[2];
-    bool boundsSensible = bounds[0] >= bounds[1] && bounds[2] >= bounds[3] && std::isfinite(cx + cy + cz) &&
-                          std::abs(fx - cx) < 1e6 && std::abs(fy - cy) < 1e6;
-    cloud.origin = boundsSensible ? chooseOrigin(cx, cy, cz) : chooseOrigin(fx, fy, fz);
-  }
-  cloud.points.resize(n);
-  cloud.intensity.resize(n);
-  cloud.returnNumber.resize(n);
-  cloud.classification.resize(n);
-  // Standard attributes without a core member become extras; indices, since the extras vector grows below.
+std::int32_t recordInt(const unsigned char* base, std::size_t recordLength, std::size_t i, std::size_t at) {
+  std::int32_t v;
+  std::memcpy(&v, base + i * recordLength + at, 4);
+  return v;
+}
+
+// The origin: whole metres at the centre of the header bounds (when they make sense), else the first point.
+std::array<double, 3> lasOrigin(const LasHeader& h, const unsigned char* base) {
+  const double* bounds = h.bounds;
+  double cx = 0.5 * (bounds[0] + bounds[1]), cy = 0.5 * (bounds[2] + bounds[3]),
+         cz = 0.5 * (bounds[4] + bounds[5]);
+  double fx = recordInt(base, h.recordLength, 0, 0) * h.scale[0] + h.offset[0],
+         fy = recordInt(base, h.recordLength, 0, 4) * h.scale[1] + h.offset[1],
+         fz = recordInt(base, h.recordLength, 0, 8) * h.scale[2] + h.offset[2];
+  bool boundsSensible = bounds[0] >= bounds[1] && bounds[2] >= bounds[3] && std::isfinite(cx + cy + cz) &&
+                        std::abs(fx - cx) < 1e6 && std::abs(fy - cy) < 1e6;
+  return boundsSensible ? chooseOrigin(cx, cy, cz) : chooseOrigin(fx, fy, fz);
+}
+
+// The standard attributes without a core member, kept as extras: their places in cloud.extras, and then
+// (once every extra is added: the vector grows) where their values go.
+struct LasAttributeIndices {
+  int numberOfReturns, scanDirection, edge, flags, channel, scanAngle, userData, sourceId, gps, red, green,
+      blue, nir;
+};
+struct LasAttributeColumns {
+  double *numberOfReturns, *scanDirection, *edge, *flags, *channel, *scanAngle, *userData, *sourceId, *gps,
+      *red, *green, *blue, *nir;
+};
+
+LasAttributeIndices addStandardAttributes(PointCloud& cloud, int format, std::size_t n) {
   auto addExtra = [&](const char* name, ScalarType type) {
     cloud.extras.push_back({name, type, std::vector<double>(n, 0.0)});
     return int(cloud.extras.size() - 1);
   };
-  const int numberOfReturnsIndex = addExtra(kNumberOfReturns, ScalarType::UInt8);
-  const int scanDirectionIndex = addExtra(kScanDirection, ScalarType::UInt8);
-  const int edgeIndex = addExtra(kEdgeOfFlightLine, ScalarType::UInt8);
-  const int flagsIndex = addExtra(kClassificationFlags, ScalarType::UInt8);
-  const int channelIndex = addExtra(kScannerChannel, ScalarType::UInt8);
-  const int scanAngleIndex = addExtra(kScanAngle, ScalarType::Float32);
-  const int userDataIndex = addExtra(kUserData, ScalarType::UInt8);
-  const int sourceIdIndex = addExtra(kPointSourceId, ScalarType::UInt16);
-  const int gpsIndex = hasGpsTime(format) ? addExtra(kGpsTime, ScalarType::Float64) : -1;
-  const int redIndex = hasRgb(format) ? addExtra("red", ScalarType::UInt16) : -1;
-  const int greenIndex = hasRgb(format) ? addExtra("green", ScalarType::UInt16) : -1;
-  const int blueIndex = hasRgb(format) ? addExtra("blue", ScalarType::UInt16) : -1;
-  const int nirIndex = hasNir(format) ? addExtra("nir", ScalarType::UInt16) : -1;
-  // Extra bytes named ring, time or segment fill the core attributes (our own LAS output round-trips).
-  std::vector<FieldSetter> setters;
-  for (const auto& slot : extraSlots)
-    setters.emplace_back(cloud, slot.name, slot.scaled ? ScalarType::Float64 : slot.type, n);
-  auto column = [&](int index) { return index >= 0 ? cloud.extras[index].values.data() : nullptr; };
-  double* numberOfReturns = column(numberOfReturnsIndex);
-  double* scanDirection = column(scanDirectionIndex);
-  double* edge = column(edgeIndex);
-  double* flags = column(flagsIndex);
-  double* channel = column(channelIndex);
-  double* scanAngle = column(scanAngleIndex);
-  double* userData = column(userDataIndex);
-  double* sourceId = column(sourceIdIndex);
-  double* gps = column(gpsIndex);
-  double *red = column(redIndex), *green = column(greenIndex), *blue = column(blueIndex),
-         *nir = column(nirIndex);
+  LasAttributeIndices a;
+  a.numberOfReturns = addExtra(kNumberOfReturns, ScalarType::UInt8);
+  a.scanDirection = addExtra(kScanDirection, ScalarType::UInt8);
+  a.edge = addExtra(kEdgeOfFlightLine, ScalarType::UInt8);
+  a.flags = addExtra(kClassificationFlags, ScalarType::UInt8);
+  a.channel = addExtra(kScannerChannel, ScalarType::UInt8);
+  a.scanAngle = addExtra(kScanAngle, ScalarType::Float32);
+  a.userData = addExtra(kUserData, ScalarType::UInt8);
+  a.sourceId = addExtra(kPointSourceId, ScalarType::UInt16);
+  a.gps = hasGpsTime(format) ? addExtra(kGpsTime, ScalarType::Float64) : -1;
+  a.red = hasRgb(format) ? addExtra("red", ScalarType::UInt16) : -1;
+  a.green = hasRgb(format) ? addExtra("green", ScalarType::UInt16) : -1;
+  a.blue = hasRgb(format) ? addExtra("blue", ScalarType::UInt16) : -1;
+  a.nir = hasNir(format) ? addExtra("nir", ScalarType::UInt16) : -1;
+  return a;
+}
 
-  const double dx = offset[0] - cloud.origin[0], dy = offset[1] - cloud.origin[1],
-               dz = offset[2] - cloud.origin[2];
-  const std::size_t extraStart = standardRecordSize(format);
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char* p = base + i * recordLength;
-    auto u16 = [&](std::size_t at) {
-      std::uint16_t v;
-      std::memcpy(&v, p + at, 2);
-      return v;
-    };
-    auto f64 = [&](std::size_t at) {
-      double v;
-      std::memcpy(&v, p + at, 8);
-      return v;
-    };
-    cloud.points[i] = {float(readInt(i, 0) * scale[0] + dx), float(readInt(i, 4) * scale[1] + dy),
-                       float(readInt(i, 8) * scale[2] + dz)};
-    cloud.intensity[i] = u16(12);
-    if (format < 6) {
-      const std::uint8_t bits = p[14], cls = p[15];
-      cloud.returnNumber[i] = bits & 7;
-      numberOfReturns[i] = (bits >> 3) & 7;
-      scanDirection[i] = (bits >> 6) & 1;
-      edge[i] = (bits >> 7) & 1;
-      cloud.classification[i] = cls & 31;
-      flags[i] = cls >> 5;  // synthetic, key-point, withheld
-      scanAngle[i] = double(static_cast<std::int8_t>(p[16]));
-      userData[i] = p[17];
-      sourceId[i] = u16(18);
-      if (gps) gps[i] = f64(20);
-      if (red) {
-        const std::size_t at = format == 2 ? 20 : 28;
-        red[i] = u16(at);
-        green[i] = u16(at + 2);
-        blue[i] = u16(at + 4);
-      }
-    } else {
-      const std::uint8_t returns = p[14], bits = p[15];
-      cloud.returnNumber[i] = returns & 15;
-      numberOfReturns[i] = returns >> 4;
-      flags[i] = bits & 15;
-      channel[i] = (bits >> 4) & 3;
-      scanDirection[i] = (bits >> 6) & 1;
-      edge[i] = (bits >> 7) & 1;
-      cloud.classification[i] = p[16];
-      userData[i] = p[17];
-      std::int16_t angle;
-      std::memcpy(&angle, p + 18, 2);
-      scanAngle[i] = double(float(angle * 0.006));
-      sourceId[i] = u16(20);
-      gps[i] = f64(22);
-      if (red) {
-        red[i] = u16(30);
-        green[i] = u16(32);
-        blue[i] = u16(34);
-      }
-      if (nir) nir[i] = u16(36);
+LasAttributeColumns columnsOf(PointCloud& cloud, const LasAttributeIndices& a) {
+  auto column = [&](int index) { return index >= 0 ? cloud.extras[index].values.data() : nullptr; };
+  return {column(a.numberOfReturns),
+          column(a.scanDirection),
+          column(a.edge),
+          column(a.flags),
+          column(a.channel),
+          column(a.scanAngle),
+          column(a.userData),
+          column(a.sourceId),
+          column(a.gps),
+          column(a.red),
+          column(a.green),
+          column(a.blue),
+          column(a.nir)};
+}
+
+// One record's standard attributes beyond x y z and intensity (LAS 1.4 Tables 7 and 13).
+void decodeStandardAttributes(const unsigned char* p, int format, std::size_t i, PointCloud& cloud,
+                              const LasAttributeColumns& c) {
+  auto u16 = [&](std::size_t at) {
+    std::uint16_t v;
+    std::memcpy(&v, p + at, 2);
+    return v;
+  };
+  auto f64 = [&](std::size_t at) {
+    double v;
+    std::memcpy(&v, p + at, 8);
+    return v;
+  };
+  if (format < 6) {
+    const std::uint8_t bits = p[14], cls = p[15];
+    cloud.returnNumber[i] = bits & 7;
+    c.numberOfReturns[i] = (bits >> 3) & 7;
+    c.scanDirection[i] = (bits >> 6) & 1;
+    c.edge[i] = (bits >> 7) & 1;
+    cloud.classification[i] = cls & 31;
+    c.flags[i] = cls >> 5;  // synthetic, key-point, withheld
+    c.scanAngle[i] = double(static_cast<std::int8_t>(p[16]));
+    c.userData[i] = p[17];
+    c.sourceId[i] = u16(18);
+    if (c.gps) c.gps[i] = f64(20);
+    if (c.red) {
+      const std::size_t at = format == 2 ? 20 : 28;
+      c.red[i] = u16(at);
+      c.green[i] = u16(at + 2);
+      c.blue[i] = u16(at + 4);
     }
-    for (std::size_t k = 0; k < extraSlots.size(); ++k) {
-      const auto& slot = extraSlots[k];
-      double v = decodeScalar(p + extraStart + slot.offset, slot.type, false);
-      setters[k].set(i, slot.scaled ? v * slot.scale + slot.offsetValue : v);
-    }
+    return;
   }
-  // Standard attributes that are zero throughout carry nothing (the writer writes zero for them): drop them
-  // to keep memory near the size of the points.
+  const std::uint8_t returns = p[14], bits = p[15];
+  cloud.returnNumber[i] = returns & 15;
+  c.numberOfReturns[i] = returns >> 4;
+  c.flags[i] = bits & 15;
+  c.channel[i] = (bits >> 4) & 3;
+  c.scanDirection[i] = (bits >> 6) & 1;
+  c.edge[i] = (bits >> 7) & 1;
+  cloud.classification[i] = p[16];
+  c.userData[i] = p[17];
+  std::int16_t angle;
+  std::memcpy(&angle, p + 18, 2);
+  c.scanAngle[i] = double(float(angle * 0.006));
+  c.sourceId[i] = u16(20);
+  c.gps[i] = f64(22);
+  if (c.red) {
+    c.red[i] = u16(30);
+    c.green[i] = u16(32);
+    c.blue[i] = u16(34);
+  }
+  if (c.nir) c.nir[i] = u16(36);
+}
+
+// Standard attributes that are zero throughout carry nothing (the writer writes zero for them): dropped to
+// keep memory near the size of the points.
+void dropEmptyStandardAttributes(PointCloud& cloud) {
   const std::vector<std::string> droppable = {
       kNumberOfReturns, kScanDirection, kEdgeOfFlightLine, kClassificationFlags, kScannerChannel, kScanAngle,
       kUserData,        kPointSourceId, kGpsTime};
@@ -379,6 +394,58 @@ PointCloud readLas(const std::string& path) {
     if (!drop) kept.push_back(std::move(field));
   }
   cloud.extras = std::move(kept);
+}
+
+}  // namespace
+
+PointCloud readLas(const std::string& path) {
+  const std::string data = readWholeFile(path);
+  if (data.size() < 4 || data.compare(0, 4, "LASF") != 0)
+    throw InputError(path, "not a LAS file (no LASF signature)");
+  ByteReader r(data, path);
+  const LasHeader h = readLasHeader(r, data.size(), path);
+  PointCloud cloud;
+  cloud.metadata.lasFileSourceId = h.fileSourceId;
+  cloud.metadata.lasGlobalEncoding = h.globalEncoding;
+  std::vector<ExtraBytesSlot> extraSlots;
+  readVariableLengthRecords(r, h, data.size(), path, cloud, extraSlots);
+  completeExtraSlots(h.recordLength - standardRecordSize(h.format), path, extraSlots);
+  cloud.metadata.hasQuantization = true;
+  cloud.metadata.scale = {h.scale[0], h.scale[1], h.scale[2]};
+  cloud.metadata.offset = {h.offset[0], h.offset[1], h.offset[2]};
+  cloud.metadata.lasPointFormat = h.format;
+  const std::size_t n = std::size_t(h.count);
+  const unsigned char* base = reinterpret_cast<const unsigned char*>(data.data()) + h.pointOffset;
+  if (n > 0) cloud.origin = lasOrigin(h, base);
+  cloud.points.resize(n);
+  cloud.intensity.resize(n);
+  cloud.returnNumber.resize(n);
+  cloud.classification.resize(n);
+  const LasAttributeIndices indices = addStandardAttributes(cloud, h.format, n);
+  // Extra bytes named ring, time or segment fill the core attributes (our own LAS output round-trips).
+  std::vector<FieldSetter> setters;
+  for (const auto& slot : extraSlots)
+    setters.emplace_back(cloud, slot.name, slot.scaled ? ScalarType::Float64 : slot.type, n);
+  const LasAttributeColumns columns = columnsOf(cloud, indices);
+  const double dx = h.offset[0] - cloud.origin[0], dy = h.offset[1] - cloud.origin[1],
+               dz = h.offset[2] - cloud.origin[2];
+  const std::size_t extraStart = standardRecordSize(h.format);
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char* p = base + i * h.recordLength;
+    cloud.points[i] = {float(recordInt(base, h.recordLength, i, 0) * h.scale[0] + dx),
+                       float(recordInt(base, h.recordLength, i, 4) * h.scale[1] + dy),
+                       float(recordInt(base, h.recordLength, i, 8) * h.scale[2] + dz)};
+    std::uint16_t intensity;
+    std::memcpy(&intensity, p + 12, 2);
+    cloud.intensity[i] = intensity;
+    decodeStandardAttributes(p, h.format, i, cloud, columns);
+    for (std::size_t k = 0; k < extraSlots.size(); ++k) {
+      const auto& slot = extraSlots[k];
+      double v = decodeScalar(p + extraStart + slot.offset, slot.type, false);
+      setters[k].set(i, slot.scaled ? v * slot.scale + slot.offsetValue : v);
+    }
+  }
+  dropEmptyStandardAttributes(cloud);
   return cloud;
 }
 
