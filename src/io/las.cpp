@@ -462,13 +462,12 @@ void putAt(std::string& out, std::size_t at, T value) {
   std::memcpy(&out[at], &value, sizeof(T));
 }
 
-}  // namespace
-
-void writeLas(const PointCloud& cloud, const std::string& path, int requestedFormat) {
+// The point format written: the one asked for, else a legacy one for a GeoKeys-only source (LAS 1.4 point
+// formats 6-10 must carry their coordinate reference as OGC WKT, so such a source keeps its GeoKeys in a
+// legacy format), else 6 (7 with RGB, 8 with RGB and NIR).
+int chooseLasFormat(const PointCloud& cloud, int requestedFormat, const std::string& path) {
   const bool rgb = cloud.findExtra("red") && cloud.findExtra("green") && cloud.findExtra("blue");
   const bool nirPresent = cloud.findExtra("nir") != nullptr;
-  // LAS 1.4 point formats 6-10 must carry their coordinate reference as OGC WKT: a source that has it only as
-  // GeoKeys (LAS 1.2 files) keeps a legacy format, and so its GeoKeys, unless a format is asked for.
   const auto hasRecord = [&](std::uint16_t id) {
     return std::any_of(
         cloud.metadata.vlrs.begin(), cloud.metadata.vlrs.end(),
@@ -485,16 +484,15 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
                "to keep a legacy format)");
   if (standardRecordSize(format) == 0)
     throw UsageError("las-point-format must be 0, 1, 2, 3, 6, 7 or 8, not " + std::to_string(format));
-  const bool legacy = format < 6;
-  const std::size_t n = cloud.size();
-  if (legacy && n > std::numeric_limits<std::uint32_t>::max())
-    throw UsageError(path + ": too many points for LAS 1.2; use a point format of 6 or more");
+  return format;
+}
 
-  // Standard attributes the chosen format holds; every other attribute goes to extra bytes.
+// The attributes the chosen format has no standard place for: they go to extra bytes.
+std::vector<FieldView> extraBytesFields(const PointCloud& cloud, int format) {
   std::vector<std::string> standard = {kNumberOfReturns,     kScanDirection, kEdgeOfFlightLine,
                                        kClassificationFlags, kScanAngle,     kUserData,
                                        kPointSourceId};
-  if (!legacy) standard.push_back(kScannerChannel);
+  if (format >= 6) standard.push_back(kScannerChannel);
   if (hasGpsTime(format)) standard.push_back(kGpsTime);
   if (hasRgb(format)) standard.insert(standard.end(), {"red", "green", "blue"});
   if (hasNir(format)) standard.push_back("nir");
@@ -506,45 +504,107 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
     if (view.name != "intensity" && view.name != "return" && view.name != "classification" &&
         !isStandard(view.name))
       extraFields.push_back(view);
-  std::size_t extraSize = 0;
-  for (const auto& f : extraFields) extraSize += scalarSize(f.type);
-  const std::size_t recordLength = standardRecordSize(format) + extraSize;
-  if (recordLength > 65535) throw UsageError(path + ": too many attributes for one LAS point record");
-  auto valueOf = [&](const char* name) -> const ExtraField* { return cloud.findExtra(name); };
+  return extraFields;
+}
 
-  // Quantisation: the source's scale/offset when known (exact round trip), else 1 mm about the origin.
-  std::array<double, 3> scale = cloud.metadata.scale, offset = cloud.metadata.offset;
-  if (!cloud.metadata.hasQuantization) {
-    scale = {0.001, 0.001, 0.001};
-    offset = cloud.origin;
+// The standard attributes kept as extras (readLas's names), or null where the cloud has none.
+struct LasAttributeSources {
+  const ExtraField *numberOfReturns, *scanDirection, *edge, *flags, *channel, *scanAngle, *userData,
+      *sourceId, *gps, *red, *green, *blue, *nir;
+};
+
+LasAttributeSources attributeSources(const PointCloud& cloud) {
+  auto valueOf = [&](const char* name) -> const ExtraField* { return cloud.findExtra(name); };
+  return {valueOf(kNumberOfReturns),
+          valueOf(kScanDirection),
+          valueOf(kEdgeOfFlightLine),
+          valueOf(kClassificationFlags),
+          valueOf(kScannerChannel),
+          valueOf(kScanAngle),
+          valueOf(kUserData),
+          valueOf(kPointSourceId),
+          valueOf(kGpsTime),
+          valueOf("red"),
+          valueOf("green"),
+          valueOf("blue"),
+          valueOf("nir")};
+}
+
+double valueAt(const ExtraField* f, std::size_t i) {
+  return f ? f->values[i] : 0.0;
+}
+unsigned clampedUnsigned(double v, unsigned max) {
+  return unsigned(std::clamp(std::nearbyint(v), 0.0, double(max)));
+}
+
+// Bytes 14 on of one record, after x y z and intensity (LAS 1.4 Tables 7 and 13). ret: the return number,
+// clamped to what the format holds; cls: the class, 1 for codes a legacy format cannot hold (counted).
+void encodeStandardAttributes(std::string& record, std::size_t i, int format, unsigned& ret, unsigned cls,
+                              const LasAttributeSources& s, std::size_t& clampedClasses) {
+  const auto get = valueAt;
+  const auto toU = clampedUnsigned;
+  if (format < 6) {
+    ret = std::min(ret, 7u);
+    if (cls > 31) {
+      cls = 1;  // codes >= 32 exist only in formats 6-10 (docs/classes.md)
+      ++clampedClasses;
+    }
+    record[14] = char((ret & 7) | (toU(get(s.numberOfReturns, i), 7) << 3) |
+                      (toU(get(s.scanDirection, i), 1) << 6) | (toU(get(s.edge, i), 1) << 7));
+    record[15] = char(cls | (toU(get(s.flags, i), 7) << 5));
+    record[16] =
+        char(static_cast<std::int8_t>(std::clamp(std::nearbyint(get(s.scanAngle, i)), -128.0, 127.0)));
+    record[17] = char(toU(get(s.userData, i), 255));
+    putAt<std::uint16_t>(record, 18, std::uint16_t(toU(get(s.sourceId, i), 65535)));
+    if (hasGpsTime(format)) putAt<double>(record, 20, get(s.gps, i));
+    if (hasRgb(format)) {
+      std::size_t at = format == 2 ? 20 : 28;
+      putAt<std::uint16_t>(record, at, std::uint16_t(toU(get(s.red, i), 65535)));
+      putAt<std::uint16_t>(record, at + 2, std::uint16_t(toU(get(s.green, i), 65535)));
+      putAt<std::uint16_t>(record, at + 4, std::uint16_t(toU(get(s.blue, i), 65535)));
+    }
+    return;
   }
+  ret = std::min(ret, 15u);
+  record[14] = char((ret & 15) | (toU(get(s.numberOfReturns, i), 15) << 4));
+  record[15] = char(toU(get(s.flags, i), 15) | (toU(get(s.channel, i), 3) << 4) |
+                    (toU(get(s.scanDirection, i), 1) << 6) | (toU(get(s.edge, i), 1) << 7));
+  record[16] = char(cls);
+  record[17] = char(toU(get(s.userData, i), 255));
+  putAt<std::int16_t>(
+      record, 18, std::int16_t(std::clamp(std::nearbyint(get(s.scanAngle, i) / 0.006), -30000.0, 30000.0)));
+  putAt<std::uint16_t>(record, 20, std::uint16_t(toU(get(s.sourceId, i), 65535)));
+  putAt<double>(record, 22, get(s.gps, i));
+  if (hasRgb(format)) {
+    putAt<std::uint16_t>(record, 30, std::uint16_t(toU(get(s.red, i), 65535)));
+    putAt<std::uint16_t>(record, 32, std::uint16_t(toU(get(s.green, i), 65535)));
+    putAt<std::uint16_t>(record, 34, std::uint16_t(toU(get(s.blue, i), 65535)));
+  }
+  if (hasNir(format)) putAt<std::uint16_t>(record, 36, std::uint16_t(toU(get(s.nir, i), 65535)));
+}
+
+// The point records, and what the header says of them.
+struct LasPointBlock {
+  std::string bytes;
+  std::size_t written = 0;
+  double minB[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, maxB[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  std::uint64_t byReturn[15] = {};
+};
+
+LasPointBlock encodeLasPoints(const PointCloud& cloud, int format, std::size_t recordLength,
+                              const std::vector<FieldView>& extraFields, const std::array<double, 3>& scale,
+                              const std::array<double, 3>& offset, const std::string& path) {
+  const std::size_t n = cloud.size();
   std::size_t skippedInvalid = 0;
   for (const auto& p : cloud.points) skippedInvalid += !isFinitePoint(p);
   if (skippedInvalid)
     logWarning(path + ": " + std::to_string(skippedInvalid) +
                " points with NaN/Inf coordinates cannot be stored in LAS and are left out");
-  const std::size_t written = n - skippedInvalid;
-
-  std::string points;
-  points.reserve(written * recordLength);
-  double minB[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, maxB[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  std::uint64_t byReturn[15] = {};
+  LasPointBlock block;
+  block.written = n - skippedInvalid;
+  block.bytes.reserve(block.written * recordLength);
   std::size_t clampedClasses = 0;
-  const ExtraField* numberOfReturns = valueOf(kNumberOfReturns);
-  const ExtraField* scanDirection = valueOf(kScanDirection);
-  const ExtraField* edge = valueOf(kEdgeOfFlightLine);
-  const ExtraField* flags = valueOf(kClassificationFlags);
-  const ExtraField* channel = valueOf(kScannerChannel);
-  const ExtraField* scanAngle = valueOf(kScanAngle);
-  const ExtraField* userData = valueOf(kUserData);
-  const ExtraField* sourceId = valueOf(kPointSourceId);
-  const ExtraField* gps = valueOf(kGpsTime);
-  const ExtraField* red = valueOf("red");
-  const ExtraField* green = valueOf("green");
-  const ExtraField* blue = valueOf("blue");
-  const ExtraField* nir = valueOf("nir");
-  auto get = [](const ExtraField* f, std::size_t i) { return f ? f->values[i] : 0.0; };
-  auto toU = [](double v, unsigned max) { return unsigned(std::clamp(std::nearbyint(v), 0.0, double(max))); };
+  const LasAttributeSources sources = attributeSources(cloud);
   std::string record(recordLength, '\0');
   for (std::size_t i = 0; i < n; ++i) {
     const Point3f& p = cloud.points[i];
@@ -558,64 +618,32 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
         throw UsageError(path + ": coordinates do not fit LAS integers at scale " + std::to_string(scale[a]));
       putAt<std::int32_t>(record, 4 * a, std::int32_t(q));
       double stored = q * scale[a] + offset[a];
-      minB[a] = std::min(minB[a], stored);
-      maxB[a] = std::max(maxB[a], stored);
+      block.minB[a] = std::min(block.minB[a], stored);
+      block.maxB[a] = std::max(block.maxB[a], stored);
     }
-    putAt<std::uint16_t>(record, 12,
-                         std::uint16_t(cloud.intensity.empty() ? 0 : toU(cloud.intensity[i], 65535)));
+    putAt<std::uint16_t>(
+        record, 12, std::uint16_t(cloud.intensity.empty() ? 0 : clampedUnsigned(cloud.intensity[i], 65535)));
     unsigned ret = cloud.returnNumber.empty() ? 1 : cloud.returnNumber[i];
-    unsigned cls = cloud.classification.empty() ? 0 : cloud.classification[i];
-    if (legacy) {
-      ret = std::min(ret, 7u);
-      if (cls > 31) {
-        cls = 1;  // codes >= 32 exist only in formats 6-10 (docs/classes.md)
-        ++clampedClasses;
-      }
-      record[14] = char((ret & 7) | (toU(get(numberOfReturns, i), 7) << 3) |
-                        (toU(get(scanDirection, i), 1) << 6) | (toU(get(edge, i), 1) << 7));
-      record[15] = char(cls | (toU(get(flags, i), 7) << 5));
-      record[16] =
-          char(static_cast<std::int8_t>(std::clamp(std::nearbyint(get(scanAngle, i)), -128.0, 127.0)));
-      record[17] = char(toU(get(userData, i), 255));
-      putAt<std::uint16_t>(record, 18, std::uint16_t(toU(get(sourceId, i), 65535)));
-      if (hasGpsTime(format)) putAt<double>(record, 20, get(gps, i));
-      if (hasRgb(format)) {
-        std::size_t at = format == 2 ? 20 : 28;
-        putAt<std::uint16_t>(record, at, std::uint16_t(toU(get(red, i), 65535)));
-        putAt<std::uint16_t>(record, at + 2, std::uint16_t(toU(get(green, i), 65535)));
-        putAt<std::uint16_t>(record, at + 4, std::uint16_t(toU(get(blue, i), 65535)));
-      }
-    } else {
-      ret = std::min(ret, 15u);
-      record[14] = char((ret & 15) | (toU(get(numberOfReturns, i), 15) << 4));
-      record[15] = char(toU(get(flags, i), 15) | (toU(get(channel, i), 3) << 4) |
-                        (toU(get(scanDirection, i), 1) << 6) | (toU(get(edge, i), 1) << 7));
-      record[16] = char(cls);
-      record[17] = char(toU(get(userData, i), 255));
-      putAt<std::int16_t>(
-          record, 18, std::int16_t(std::clamp(std::nearbyint(get(scanAngle, i) / 0.006), -30000.0, 30000.0)));
-      putAt<std::uint16_t>(record, 20, std::uint16_t(toU(get(sourceId, i), 65535)));
-      putAt<double>(record, 22, get(gps, i));
-      if (hasRgb(format)) {
-        putAt<std::uint16_t>(record, 30, std::uint16_t(toU(get(red, i), 65535)));
-        putAt<std::uint16_t>(record, 32, std::uint16_t(toU(get(green, i), 65535)));
-        putAt<std::uint16_t>(record, 34, std::uint16_t(toU(get(blue, i), 65535)));
-      }
-      if (hasNir(format)) putAt<std::uint16_t>(record, 36, std::uint16_t(toU(get(nir, i), 65535)));
-    }
-    if (ret >= 1 && ret <= 15) ++byReturn[ret - 1];
+    const unsigned cls = cloud.classification.empty() ? 0 : cloud.classification[i];
+    encodeStandardAttributes(record, i, format, ret, cls, sources, clampedClasses);
+    if (ret >= 1 && ret <= 15) ++block.byReturn[ret - 1];
     std::string encoded;
     for (const auto& f : extraFields) encodeScalar(encoded, f.get(i), f.type, false);
     std::memcpy(&record[standardRecordSize(format)], encoded.data(), encoded.size());
-    points += record;
+    block.bytes += record;
   }
   if (clampedClasses)
     logWarning(path + ": " + std::to_string(clampedClasses) +
                " points have class codes >= 32, written as 1 in legacy point format " +
                std::to_string(format));
+  return block;
+}
 
-  // VLRs: the kept ones, then our extra-bytes description. Records too long for a VLR become EVLRs (1.4).
-  std::vector<VariableLengthRecord> vlrs, evlrs;
+// The kept records, then our extra-bytes description. Records too long for a VLR become EVLRs (1.4).
+void splitVariableLengthRecords(const PointCloud& cloud, bool legacy,
+                                const std::vector<FieldView>& extraFields, const std::string& path,
+                                std::vector<VariableLengthRecord>& vlrs,
+                                std::vector<VariableLengthRecord>& evlrs) {
   for (const auto& vlr : cloud.metadata.vlrs) {
     if (vlr.data.size() <= 65535)
       vlrs.push_back(vlr);
@@ -625,25 +653,48 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
       logWarning(path + ": record " + vlr.userId + "/" + std::to_string(vlr.recordId) +
                  " is too long for LAS 1.2 and is left out");
   }
-  if (!extraFields.empty()) {
-    VariableLengthRecord eb;
-    eb.userId = "LASF_Spec";
-    eb.recordId = 4;
-    eb.description = "sieve extra attributes";
-    eb.data.assign(extraFields.size() * kExtraBytesDescriptorSize, 0);
-    for (std::size_t k = 0; k < extraFields.size(); ++k) {
-      std::uint8_t* d = eb.data.data() + k * kExtraBytesDescriptorSize;
-      d[2] = std::uint8_t(extraBytesCode(extraFields[k].type));
-      std::string name = extraFields[k].name.substr(0, 32);
-      std::memcpy(d + 4, name.data(), name.size());
-    }
-    vlrs.push_back(std::move(eb));
+  if (extraFields.empty()) return;
+  VariableLengthRecord eb;
+  eb.userId = "LASF_Spec";
+  eb.recordId = 4;
+  eb.description = "sieve extra attributes";
+  eb.data.assign(extraFields.size() * kExtraBytesDescriptorSize, 0);
+  for (std::size_t k = 0; k < extraFields.size(); ++k) {
+    std::uint8_t* d = eb.data.data() + k * kExtraBytesDescriptorSize;
+    d[2] = std::uint8_t(extraBytesCode(extraFields[k].type));
+    std::string name = extraFields[k].name.substr(0, 32);
+    std::memcpy(d + 4, name.data(), name.size());
   }
+  vlrs.push_back(std::move(eb));
+}
+
+// A VLR (54-byte header, 16-bit length) or an EVLR (60-byte header, 64-bit length), then its data.
+void appendRecord(std::string& out, const VariableLengthRecord& v, bool extended) {
+  std::string h(extended ? kEvlrHeaderSize : kVlrHeaderSize, '\0');
+  std::string user, description;
+  putString(user, v.userId, 16);
+  putString(description, v.description, 32);
+  std::memcpy(&h[2], user.data(), 16);
+  putAt<std::uint16_t>(h, 18, v.recordId);
+  if (extended)
+    putAt<std::uint64_t>(h, 20, std::uint64_t(v.data.size()));
+  else
+    putAt<std::uint16_t>(h, 20, std::uint16_t(v.data.size()));
+  std::memcpy(&h[extended ? 28 : 22], description.data(), 32);
+  out += h;
+  out.append(reinterpret_cast<const char*>(v.data.data()), v.data.size());
+}
+
+// The public header block (LAS 1.2: 227 bytes; 1.4: 375).
+std::string lasHeaderBlock(const PointCloud& cloud, int format, std::size_t recordLength,
+                           const std::vector<VariableLengthRecord>& vlrs, std::size_t evlrCount,
+                           const LasPointBlock& points, const std::array<double, 3>& scale,
+                           const std::array<double, 3>& offset) {
+  const bool legacy = format < 6;
   const std::size_t headerSize = legacy ? 227 : 375;
   std::size_t vlrBytes = 0;
   for (const auto& v : vlrs) vlrBytes += kVlrHeaderSize + v.data.size();
   const std::size_t pointOffset = headerSize + vlrBytes;
-
   std::string out(headerSize, '\0');
   std::memcpy(&out[0], "LASF", 4);
   putAt<std::uint16_t>(out, 4, cloud.metadata.lasFileSourceId);
@@ -667,48 +718,51 @@ void writeLas(const PointCloud& cloud, const std::string& path, int requestedFor
   out[104] = char(format);
   putAt<std::uint16_t>(out, 105, std::uint16_t(recordLength));
   const bool legacyCounts = legacy;  // format 6+ in 1.4 must leave the legacy counts at 0
-  putAt<std::uint32_t>(out, 107, legacyCounts ? std::uint32_t(written) : 0u);
+  putAt<std::uint32_t>(out, 107, legacyCounts ? std::uint32_t(points.written) : 0u);
   for (int k = 0; k < 5; ++k)
-    putAt<std::uint32_t>(out, 111 + 4 * k, legacyCounts ? std::uint32_t(byReturn[k]) : 0u);
+    putAt<std::uint32_t>(out, 111 + 4 * k, legacyCounts ? std::uint32_t(points.byReturn[k]) : 0u);
   for (int a = 0; a < 3; ++a) {
     putAt<double>(out, 131 + 8 * a, scale[a]);
     putAt<double>(out, 155 + 8 * a, offset[a]);
-    putAt<double>(out, 179 + 16 * a, written ? maxB[a] : 0.0);
-    putAt<double>(out, 187 + 16 * a, written ? minB[a] : 0.0);
+    putAt<double>(out, 179 + 16 * a, points.written ? points.maxB[a] : 0.0);
+    putAt<double>(out, 187 + 16 * a, points.written ? points.minB[a] : 0.0);
   }
   if (!legacy) {
-    std::uint64_t evlrStart = evlrs.empty() ? 0 : pointOffset + points.size();
+    std::uint64_t evlrStart = evlrCount == 0 ? 0 : pointOffset + points.bytes.size();
     putAt<std::uint64_t>(out, 227, 0);  // waveform data
     putAt<std::uint64_t>(out, 235, evlrStart);
-    putAt<std::uint32_t>(out, 243, std::uint32_t(evlrs.size()));
-    putAt<std::uint64_t>(out, 247, std::uint64_t(written));
-    for (int k = 0; k < 15; ++k) putAt<std::uint64_t>(out, 255 + 8 * k, byReturn[k]);
+    putAt<std::uint32_t>(out, 243, std::uint32_t(evlrCount));
+    putAt<std::uint64_t>(out, 247, std::uint64_t(points.written));
+    for (int k = 0; k < 15; ++k) putAt<std::uint64_t>(out, 255 + 8 * k, points.byReturn[k]);
   }
-  for (const auto& v : vlrs) {
-    std::string h(kVlrHeaderSize, '\0');
-    std::string user, description;
-    putString(user, v.userId, 16);
-    putString(description, v.description, 32);
-    std::memcpy(&h[2], user.data(), 16);
-    putAt<std::uint16_t>(h, 18, v.recordId);
-    putAt<std::uint16_t>(h, 20, std::uint16_t(v.data.size()));
-    std::memcpy(&h[22], description.data(), 32);
-    out += h;
-    out.append(reinterpret_cast<const char*>(v.data.data()), v.data.size());
+  return out;
+}
+
+}  // namespace
+
+void writeLas(const PointCloud& cloud, const std::string& path, int requestedFormat) {
+  const int format = chooseLasFormat(cloud, requestedFormat, path);
+  const bool legacy = format < 6;
+  if (legacy && cloud.size() > std::numeric_limits<std::uint32_t>::max())
+    throw UsageError(path + ": too many points for LAS 1.2; use a point format of 6 or more");
+  const std::vector<FieldView> extraFields = extraBytesFields(cloud, format);
+  std::size_t extraSize = 0;
+  for (const auto& f : extraFields) extraSize += scalarSize(f.type);
+  const std::size_t recordLength = standardRecordSize(format) + extraSize;
+  if (recordLength > 65535) throw UsageError(path + ": too many attributes for one LAS point record");
+  // Quantisation: the source's scale/offset when known (exact round trip), else 1 mm about the origin.
+  std::array<double, 3> scale = cloud.metadata.scale, offset = cloud.metadata.offset;
+  if (!cloud.metadata.hasQuantization) {
+    scale = {0.001, 0.001, 0.001};
+    offset = cloud.origin;
   }
-  out += points;
-  for (const auto& v : evlrs) {
-    std::string h(kEvlrHeaderSize, '\0');
-    std::string user, description;
-    putString(user, v.userId, 16);
-    putString(description, v.description, 32);
-    std::memcpy(&h[2], user.data(), 16);
-    putAt<std::uint16_t>(h, 18, v.recordId);
-    putAt<std::uint64_t>(h, 20, std::uint64_t(v.data.size()));
-    std::memcpy(&h[28], description.data(), 32);
-    out += h;
-    out.append(reinterpret_cast<const char*>(v.data.data()), v.data.size());
-  }
+  const LasPointBlock points = encodeLasPoints(cloud, format, recordLength, extraFields, scale, offset, path);
+  std::vector<VariableLengthRecord> vlrs, evlrs;
+  splitVariableLengthRecords(cloud, legacy, extraFields, path, vlrs, evlrs);
+  std::string out = lasHeaderBlock(cloud, format, recordLength, vlrs, evlrs.size(), points, scale, offset);
+  for (const auto& v : vlrs) appendRecord(out, v, false);
+  out += points.bytes;
+  for (const auto& v : evlrs) appendRecord(out, v, true);
   AtomicFile file(path);
   file.write(out);
   file.commit();
