@@ -1,11 +1,12 @@
 // PLY (ascii, binary little/big endian) with arbitrary scalar vertex properties; other elements and list
-// properties are skipped. Writer: our output contract (README "Formats") — x y z float, then every attribute with
-// its type, and "comment origin X Y Z" when the origin is not zero.
+// properties are skipped. Writer: our output contract (README "Formats") — x y z float, then every attribute
+// with its type, and "comment origin X Y Z" when the origin is not zero.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <sstream>
 
 #include "../core/atomic_file.h"
@@ -85,26 +86,87 @@ std::size_t listBytes(ByteReader& reader, const PlyProperty& p, bool swap, const
   return std::size_t(count) * scalarSize(p.type);
 }
 
-}  // namespace
+// The header: encoding, elements with their properties, and the comments Sieve writes (origin, organised).
+struct PlyHeader {
+  PlyEncoding encoding = PlyEncoding::Ascii;
+  std::vector<PlyElement> elements;
+  std::array<double, 3> origin{0, 0, 0};
+  std::uint32_t organisedWidth = 0, organisedHeight = 0;
+  std::size_t bodyStart = 0;
+};
 
-PointCloud readPly(const std::string& path) {
-  const std::string data = readWholeFile(path);
+PlyProperty parsePlyProperty(std::istringstream& words, const std::function<void(const std::string&)>& bad) {
+  PlyProperty property;
+  std::string type;
+  words >> type;
+  if (type == "list") {
+    std::string countType, itemType;
+    words >> countType >> itemType >> property.name;
+    property.isList = true;
+    if (!plyType(countType, property.countType) || !plyType(itemType, property.type))
+      bad("unknown list type '" + countType + " " + itemType + "'");
+    if (!isIntegerType(property.countType)) bad("list count type must be an integer");
+  } else {
+    words >> property.name;
+    if (!plyType(type, property.type)) bad("unknown property type '" + type + "'");
+  }
+  if (property.name.empty()) bad("property without a name");
+  return property;
+}
+
+// One header line into `h`; sets haveFormat at the format line.
+void parsePlyHeaderLine(const std::string& keyword, std::istringstream& words, PlyHeader& h, bool& haveFormat,
+                        const std::function<void(const std::string&)>& bad) {
+  if (keyword == "comment") {
+    std::string what;
+    words >> what;
+    if (what == "origin") {
+      double x, y, z;
+      if (!(words >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+        bad("bad 'comment origin' line");
+      h.origin = {x, y, z};
+    } else if (what == "organised") {
+      if (!(words >> h.organisedWidth >> h.organisedHeight)) bad("bad 'comment organised' line");
+    }
+  } else if (keyword == "format") {
+    std::string kind, version;
+    words >> kind >> version;
+    if (kind == "ascii")
+      h.encoding = PlyEncoding::Ascii;
+    else if (kind == "binary_little_endian")
+      h.encoding = PlyEncoding::Little;
+    else if (kind == "binary_big_endian")
+      h.encoding = PlyEncoding::Big;
+    else
+      bad("unknown format '" + kind + "'");
+    haveFormat = true;
+  } else if (keyword == "element") {
+    PlyElement element;
+    std::string count;
+    words >> element.name >> count;
+    if (!parseUnsigned(count, element.count)) bad("bad element count '" + count + "'");
+    h.elements.push_back(element);
+  } else if (keyword == "property") {
+    if (h.elements.empty()) bad("property before any element");
+    h.elements.back().properties.push_back(parsePlyProperty(words, bad));
+  } else {
+    bad("unknown keyword '" + keyword + "'");
+  }
+}
+
+PlyHeader readPlyHeader(const std::string& data, const std::string& path) {
   if (data.compare(0, 3, "ply") != 0 || data.size() < 4 || (data[3] != '\n' && data[3] != '\r'))
     throw InputError(path, "not a PLY file (no 'ply' magic line)");
   std::size_t headerEnd = data.find("end_header");
   if (headerEnd == std::string::npos) throw InputError(path, "PLY header has no end_header");
   std::size_t bodyStart = data.find('\n', headerEnd);
   if (bodyStart == std::string::npos) throw InputError(path, "truncated after end_header");
-  ++bodyStart;
-
-  PointCloud cloud;
-  PlyEncoding encoding = PlyEncoding::Ascii;
+  PlyHeader h;
+  h.bodyStart = bodyStart + 1;
   bool haveFormat = false;
-  std::vector<PlyElement> elements;
   std::istringstream header(data.substr(0, headerEnd));
   std::string line;
   int lineNumber = 0;
-  std::uint32_t organisedWidth = 0, organisedHeight = 0;
   while (std::getline(header, line)) {
     ++lineNumber;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -115,159 +177,147 @@ PointCloud readPly(const std::string& path) {
       throw InputError(path, "PLY header line " + std::to_string(lineNumber) + ": " + why);
     };
     if (keyword.empty() || keyword == "ply" || keyword == "obj_info") continue;
-    if (keyword == "comment") {
-      std::string what;
-      words >> what;
-      if (what == "origin") {
-        double x, y, z;
-        if (!(words >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-          bad("bad 'comment origin' line");
-        cloud.origin = {x, y, z};
-      } else if (what == "organised") {
-        if (!(words >> organisedWidth >> organisedHeight)) bad("bad 'comment organised' line");
-      }
-    } else if (keyword == "format") {
-      std::string kind, version;
-      words >> kind >> version;
-      if (kind == "ascii")
-        encoding = PlyEncoding::Ascii;
-      else if (kind == "binary_little_endian")
-        encoding = PlyEncoding::Little;
-      else if (kind == "binary_big_endian")
-        encoding = PlyEncoding::Big;
-      else
-        bad("unknown format '" + kind + "'");
-      haveFormat = true;
-    } else if (keyword == "element") {
-      PlyElement element;
-      std::string count;
-      words >> element.name >> count;
-      if (!parseUnsigned(count, element.count)) bad("bad element count '" + count + "'");
-      elements.push_back(element);
-    } else if (keyword == "property") {
-      if (elements.empty()) bad("property before any element");
-      PlyProperty property;
-      std::string type;
-      words >> type;
-      if (type == "list") {
-        std::string countType, itemType;
-        words >> countType >> itemType >> property.name;
-        property.isList = true;
-        if (!plyType(countType, property.countType) || !plyType(itemType, property.type))
-          bad("unknown list type '" + countType + " " + itemType + "'");
-        if (!isIntegerType(property.countType)) bad("list count type must be an integer");
-      } else {
-        words >> property.name;
-        if (!plyType(type, property.type)) bad("unknown property type '" + type + "'");
-      }
-      if (property.name.empty()) bad("property without a name");
-      elements.back().properties.push_back(property);
-    } else {
-      bad("unknown keyword '" + keyword + "'");
-    }
+    parsePlyHeaderLine(keyword, words, h, haveFormat, bad);
   }
   if (!haveFormat) throw InputError(path, "PLY header has no format line");
+  return h;
+}
 
-  ByteReader reader(data, path, encoding == PlyEncoding::Big);
-  reader.seek(bodyStart, "PLY body");
-  TextCursor text(data, bodyStart, path);
-  const bool swap = encoding == PlyEncoding::Big;
+// Where the body is read: binary through the byte reader, ascii through the text cursor.
+struct PlyBody {
+  ByteReader reader;
+  TextCursor text;
+  PlyEncoding encoding;
+  bool swap;
+  std::size_t position() const {
+    return encoding == PlyEncoding::Ascii ? text.position() : reader.position();
+  }
+};
 
-  bool haveVertices = false;
-  for (const PlyElement& element : elements) {
-    const bool isVertex = element.name == "vertex" && !haveVertices;
-    std::size_t minRecord = 0;
-    for (const auto& p : element.properties)
-      minRecord += p.isList ? scalarSize(p.countType) : scalarSize(p.type);
-    // Check the count against the bytes left before allocating anything for it.
-    const std::size_t remaining =
-        data.size() - (encoding == PlyEncoding::Ascii ? text.position() : reader.position());
-    const std::size_t perItem = encoding == PlyEncoding::Ascii
-                                    ? 2 * std::max<std::size_t>(1, element.properties.size()) - 1
-                                    : minRecord;
-    if (element.count > 0 && perItem > 0 && element.count > (remaining + 1) / perItem)
-      throw InputError(path, "header says " + std::to_string(element.count) + " " + element.name +
-                                 " elements but the file is too short for them");
-    if (!isVertex) {
-      // An element without properties has empty records: nothing to read however large its count (a count
-      // near 2^64 would otherwise loop for ever).
-      if (element.properties.empty()) continue;
-      for (std::size_t i = 0; i < element.count; ++i) {
-        if (encoding == PlyEncoding::Ascii) {
-          text.skipLine();
-          continue;
-        }
-        for (const auto& p : element.properties) {
-          if (p.isList) {
-            reader.skip(listBytes(reader, p, swap, path), "PLY list");
-          } else {
-            reader.skip(scalarSize(p.type), "PLY element");
-          }
-        }
-      }
+// An element's count checked against the bytes left before anything is allocated for it.
+void checkElementCount(const PlyElement& element, const PlyBody& body, std::size_t fileSize,
+                       const std::string& path) {
+  std::size_t minRecord = 0;
+  for (const auto& p : element.properties)
+    minRecord += p.isList ? scalarSize(p.countType) : scalarSize(p.type);
+  const std::size_t remaining = fileSize - body.position();
+  const std::size_t perItem = body.encoding == PlyEncoding::Ascii
+                                  ? 2 * std::max<std::size_t>(1, element.properties.size()) - 1
+                                  : minRecord;
+  if (element.count > 0 && perItem > 0 && element.count > (remaining + 1) / perItem)
+    throw InputError(path, "header says " + std::to_string(element.count) + " " + element.name +
+                               " elements but the file is too short for them");
+}
+
+void skipPlyElement(const PlyElement& element, PlyBody& body, const std::string& path) {
+  // An element without properties has empty records: nothing to read however large its count (a count near
+  // 2^64 would otherwise loop for ever).
+  if (element.properties.empty()) return;
+  for (std::size_t i = 0; i < element.count; ++i) {
+    if (body.encoding == PlyEncoding::Ascii) {
+      body.text.skipLine();
       continue;
     }
-    haveVertices = true;
-    int xi = -1, yi = -1, zi = -1;
-    for (std::size_t k = 0; k < element.properties.size(); ++k) {
-      const auto& name = element.properties[k].name;
-      if (element.properties[k].isList) continue;
-      if (name == "x") xi = int(k);
-      if (name == "y") yi = int(k);
-      if (name == "z") zi = int(k);
+    for (const auto& p : element.properties) {
+      if (p.isList) {
+        body.reader.skip(listBytes(body.reader, p, body.swap, path), "PLY list");
+      } else {
+        body.reader.skip(scalarSize(p.type), "PLY element");
+      }
     }
-    if (xi < 0 || yi < 0 || zi < 0) throw InputError(path, "PLY vertex element has no x, y and z properties");
-    const bool doubleCoordinates = element.properties[xi].type == ScalarType::Float64 ||
-                                   element.properties[yi].type == ScalarType::Float64;
-    const std::size_t n = element.count;
-    cloud.points.resize(n);
-    std::vector<int> setterOf(element.properties.size(), -1);
-    std::vector<FieldSetter> setters;
+  }
+}
+
+// One vertex's property values (lists skipped).
+void readVertexValues(const PlyElement& element, PlyBody& body, const std::string& path,
+                      std::vector<double>& values) {
+  if (body.encoding == PlyEncoding::Ascii) {
     for (std::size_t k = 0; k < element.properties.size(); ++k) {
       const auto& p = element.properties[k];
-      if (p.isList || int(k) == xi || int(k) == yi || int(k) == zi) continue;
-      setterOf[k] = int(setters.size());
-      setters.emplace_back(cloud, p.name, p.type, n);
-    }
-    const bool originFromComment = cloud.origin != std::array<double, 3>{0, 0, 0};
-    std::vector<double> values(element.properties.size());
-    for (std::size_t i = 0; i < n; ++i) {
-      if (encoding == PlyEncoding::Ascii) {
-        for (std::size_t k = 0; k < element.properties.size(); ++k) {
-          const auto& p = element.properties[k];
-          if (p.isList) {
-            std::size_t count = 0;
-            if (!parseUnsigned(text.token("PLY list length"), count))
-              throw InputError(path, "bad PLY list length");
-            for (std::size_t c = 0; c < count; ++c) text.token("PLY list item");
-            continue;
-          }
-          values[k] = text.number("PLY vertex value");
-        }
-        text.skipLine();
-      } else {
-        for (std::size_t k = 0; k < element.properties.size(); ++k) {
-          const auto& p = element.properties[k];
-          if (p.isList) {
-            reader.skip(listBytes(reader, p, swap, path), "PLY list");
-            continue;
-          }
-          values[k] = decodeScalar(reader.pointer(scalarSize(p.type), "PLY vertex data"), p.type, swap);
-        }
+      if (p.isList) {
+        std::size_t count = 0;
+        if (!parseUnsigned(body.text.token("PLY list length"), count))
+          throw InputError(path, "bad PLY list length");
+        for (std::size_t c = 0; c < count; ++c) body.text.token("PLY list item");
+        continue;
       }
-      if (i == 0 && doubleCoordinates && !originFromComment)
-        cloud.origin = chooseOrigin(values[xi], values[yi], values[zi]);
-      cloud.points[i] = {float(values[xi] - (originFromComment ? 0 : cloud.origin[0])),
-                         float(values[yi] - (originFromComment ? 0 : cloud.origin[1])),
-                         float(values[zi] - (originFromComment ? 0 : cloud.origin[2]))};
-      for (std::size_t k = 0; k < element.properties.size(); ++k)
-        if (setterOf[k] >= 0) setters[setterOf[k]].set(i, values[k]);
+      values[k] = body.text.number("PLY vertex value");
+    }
+    body.text.skipLine();
+    return;
+  }
+  for (std::size_t k = 0; k < element.properties.size(); ++k) {
+    const auto& p = element.properties[k];
+    if (p.isList) {
+      body.reader.skip(listBytes(body.reader, p, body.swap, path), "PLY list");
+      continue;
+    }
+    values[k] = decodeScalar(body.reader.pointer(scalarSize(p.type), "PLY vertex data"), p.type, body.swap);
+  }
+}
+
+// The vertex element: x y z relative to the origin (the comment's, else whole metres near the first vertex
+// when the coordinates are doubles), every other scalar property an attribute.
+void readPlyVertices(const PlyElement& element, PlyBody& body, const std::string& path, PointCloud& cloud) {
+  int xi = -1, yi = -1, zi = -1;
+  for (std::size_t k = 0; k < element.properties.size(); ++k) {
+    const auto& name = element.properties[k].name;
+    if (element.properties[k].isList) continue;
+    if (name == "x") xi = int(k);
+    if (name == "y") yi = int(k);
+    if (name == "z") zi = int(k);
+  }
+  if (xi < 0 || yi < 0 || zi < 0) throw InputError(path, "PLY vertex element has no x, y and z properties");
+  const bool doubleCoordinates = element.properties[xi].type == ScalarType::Float64 ||
+                                 element.properties[yi].type == ScalarType::Float64;
+  const std::size_t n = element.count;
+  cloud.points.resize(n);
+  std::vector<int> setterOf(element.properties.size(), -1);
+  std::vector<FieldSetter> setters;
+  for (std::size_t k = 0; k < element.properties.size(); ++k) {
+    const auto& p = element.properties[k];
+    if (p.isList || int(k) == xi || int(k) == yi || int(k) == zi) continue;
+    setterOf[k] = int(setters.size());
+    setters.emplace_back(cloud, p.name, p.type, n);
+  }
+  const bool originFromComment = cloud.origin != std::array<double, 3>{0, 0, 0};
+  std::vector<double> values(element.properties.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    readVertexValues(element, body, path, values);
+    if (i == 0 && doubleCoordinates && !originFromComment)
+      cloud.origin = chooseOrigin(values[xi], values[yi], values[zi]);
+    cloud.points[i] = {float(values[xi] - (originFromComment ? 0 : cloud.origin[0])),
+                       float(values[yi] - (originFromComment ? 0 : cloud.origin[1])),
+                       float(values[zi] - (originFromComment ? 0 : cloud.origin[2]))};
+    for (std::size_t k = 0; k < element.properties.size(); ++k)
+      if (setterOf[k] >= 0) setters[setterOf[k]].set(i, values[k]);
+  }
+}
+
+}  // namespace
+
+PointCloud readPly(const std::string& path) {
+  const std::string data = readWholeFile(path);
+  const PlyHeader h = readPlyHeader(data, path);
+  PointCloud cloud;
+  cloud.origin = h.origin;
+  const bool swap = h.encoding == PlyEncoding::Big;
+  PlyBody body{ByteReader(data, path, swap), TextCursor(data, h.bodyStart, path), h.encoding, swap};
+  body.reader.seek(h.bodyStart, "PLY body");
+  bool haveVertices = false;
+  for (const PlyElement& element : h.elements) {
+    checkElementCount(element, body, data.size(), path);
+    if (element.name == "vertex" && !haveVertices) {
+      haveVertices = true;
+      readPlyVertices(element, body, path, cloud);
+    } else {
+      skipPlyElement(element, body, path);
     }
   }
   if (!haveVertices) throw InputError(path, "PLY file has no vertex element");
-  if (organisedHeight > 1 && std::size_t(organisedWidth) * organisedHeight == cloud.size()) {
-    cloud.width = organisedWidth;
-    cloud.height = organisedHeight;
+  if (h.organisedHeight > 1 && std::size_t(h.organisedWidth) * h.organisedHeight == cloud.size()) {
+    cloud.width = h.organisedWidth;
+    cloud.height = h.organisedHeight;
   }
   return cloud;
 }
