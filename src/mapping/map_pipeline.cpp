@@ -217,6 +217,9 @@ class MapBuilder {
 
  private:
   std::optional<std::string> skipReason(const ScanJob& job, std::uint64_t hash);
+  void takeGivenPose(const ScanJob& job, std::size_t frame);
+  void skipFrame(const ScanJob& job, std::size_t frame, FrameRecord& record, const std::string& reason);
+  void checkSameSensor(const ScanJob& job);
   void checkReplay(const ScanJob& job, std::size_t frame, std::uint64_t hash, bool skipped) const;
   void saveRecord(const ScanJob& job, std::size_t frame, std::uint64_t hash,
                   const FrameRegistration* registration);
@@ -379,13 +382,74 @@ void MapBuilder::relativeToFirst(const PointCloud& cloud, std::vector<Point3f>& 
   }
 }
 
+// A segmentation failure ends the run, named by its scan.
+void throwSegmentationError(const ScanJob& job) {
+  const std::string named = job.item.source + ": ";  // an InputError names its file already
+  throw InputError(job.item.source,
+                   job.error.rfind(named, 0) == 0 ? job.error.substr(named.size()) : job.error);
+}
+
+// The poses given with the scans: a PTX scan's registration matrix is its given pose, unless a pose file was
+// given; every scan needs one then.
+void MapBuilder::takeGivenPose(const ScanJob& job, std::size_t frame) {
+  if (frame == 0 && !prior_ && job.item.givenPose) prior_ = &filePoses_;
+  if (prior_ == &filePoses_) {
+    if (!job.item.givenPose && job.readError.empty())
+      throw InputError(job.item.source,
+                       "carries no registration matrix like the scans before it; give --initial-poses");
+    filePoses_.poses.poses.push_back(job.item.givenPose ? job.item.givenPose->matrix()
+                                                        : Eigen::Matrix4d::Identity());
+  }
+  if (prior_ && frame >= prior_->poses.poses.size())
+    throw InputError(job.item.source, "no pose for scan " + std::to_string(frame) + " in the given poses (" +
+                                          std::to_string(prior_->poses.poses.size()) + " poses)");
+}
+
+// A scan left out keeps its line, with the guess (before the first usable scan: the given pose, or the
+// identity); its warning waits until a scan was usable.
+void MapBuilder::skipFrame(const ScanJob& job, std::size_t frame, FrameRecord& record,
+                           const std::string& reason) {
+  const RigidTransform at = guess(frame);
+  record.registration = sequence_.skipScan(at, reason);
+  record.registration.pose = started_ ? toPose(at) : (prior_ ? priorPose(frame) : RigidTransform{});
+  const std::string where = record.source + (job.item.fromLog ? " frame " + job.item.name : std::string());
+  if (started_)
+    logWarning(where + ": skipped: " + reason);
+  else
+    earlySkips_.push_back({where, reason});
+  result_.frames.push_back(std::move(record));
+}
+
+// Every scan of a run must be grounded the same way (one sensor).
+void MapBuilder::checkSameSensor(const ScanJob& job) {
+  if (!started_) {
+    start(job.item);
+    firstUsedRange_ = job.usedRangeGround;
+  } else if (job.usedRangeGround != firstUsedRange_) {
+    throw InputError(job.item.source,
+                     std::string("this scan ") + (job.usedRangeGround ? "fits" : "does not fit") +
+                         " the rings of the " + (sensor_ ? sensor_->name : std::string("?")) +
+                         " preset and the first did " + (firstUsedRange_ ? "" : "not") +
+                         ": frames of different sensors cannot be mapped in one run");
+  }
+}
+
+void logRegistration(const ScanJob& job, const FrameRecord& record, const FrameRegistration& registration) {
+  const Eigen::Vector3d t = record.registration.pose.translation;
+  char line[200];
+  std::snprintf(line, sizeof line, "%s: %s, %zu points, %d iterations, residual %.3f m, at %.3f %.3f %.3f",
+                record.name.c_str(), frameStatusName(registration.status), registration.points,
+                registration.iterations, registration.residual, t.x(), t.y(), t.z());
+  logDebug(line);
+  if (registration.status != FrameStatus::Ok)
+    logWarning(record.source + (job.item.fromLog ? " frame " + job.item.name : std::string()) + ": " +
+               frameStatusName(registration.status) + " (" + registration.note + ")");
+}
+
+// One scan in order: its line, skipped or registered (or replayed from the checkpoint), then merged.
 void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
   ScanJob& job = *shared;
-  if (!job.error.empty()) {
-    const std::string named = job.item.source + ": ";  // an InputError names its file already
-    throw InputError(job.item.source,
-                     job.error.rfind(named, 0) == 0 ? job.error.substr(named.size()) : job.error);
-  }
+  if (!job.error.empty()) throwSegmentationError(job);
   const std::size_t frame = result_.frames.size();
   FrameRecord record;
   record.source = job.item.source;
@@ -394,45 +458,16 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
   const PointCloud& cloud = job.item.cloud;
   record.points = job.readError.empty() ? countPoints(cloud).valid : 0;
   result_.pointsRead += record.points;
-  // A PTX scan's registration matrix is its given pose, unless a pose file was given.
-  if (frame == 0 && !prior_ && job.item.givenPose) prior_ = &filePoses_;
-  if (prior_ == &filePoses_) {
-    if (!job.item.givenPose && job.readError.empty())
-      throw InputError(record.source,
-                       "carries no registration matrix like the scans before it; give --initial-poses");
-    filePoses_.poses.poses.push_back(job.item.givenPose ? job.item.givenPose->matrix()
-                                                        : Eigen::Matrix4d::Identity());
-  }
-  if (prior_ && frame >= prior_->poses.poses.size())
-    throw InputError(record.source, "no pose for scan " + std::to_string(frame) + " in the given poses (" +
-                                        std::to_string(prior_->poses.poses.size()) + " poses)");
+  takeGivenPose(job, frame);
   const std::uint64_t hash = job.readError.empty() ? pointsHash(cloud.points) : 0;
   const auto reason = skipReason(job, hash);
   if (job.record) checkReplay(job, frame, hash, reason.has_value());
   if (reason) {
     saveRecord(job, frame, hash, nullptr);
-    // Its line keeps the guess (before the first usable scan: the given pose, or the identity).
-    const RigidTransform at = guess(frame);
-    record.registration = sequence_.skipScan(at, *reason);
-    record.registration.pose = started_ ? toPose(at) : (prior_ ? priorPose(frame) : RigidTransform{});
-    const std::string where = record.source + (job.item.fromLog ? " frame " + job.item.name : std::string());
-    if (started_)
-      logWarning(where + ": skipped: " + *reason);
-    else
-      earlySkips_.push_back({where, *reason});
-    result_.frames.push_back(std::move(record));
+    skipFrame(job, frame, record, *reason);
     return;
   }
-  if (!started_) {
-    start(job.item);
-    firstUsedRange_ = job.usedRangeGround;
-  } else if (job.usedRangeGround != firstUsedRange_) {
-    throw InputError(record.source, std::string("this scan ") +
-                                        (job.usedRangeGround ? "fits" : "does not fit") +
-                                        " the rings of the " + (sensor_ ? sensor_->name : std::string("?")) +
-                                        " preset and the first did " + (firstUsedRange_ ? "" : "not") +
-                                        ": frames of different sensors cannot be mapped in one run");
-  }
+  checkSameSensor(job);
   record.usedRangeGround = job.usedRangeGround;
   relativeToFirst(cloud, local_);
   const bool timed =
@@ -451,17 +486,7 @@ void MapBuilder::process(const std::shared_ptr<ScanJob>& shared) {
   saveRecord(job, frame, hash, &registration);
   record.registration = registration;
   record.registration.pose = toPose(registration.pose);
-  {
-    const Eigen::Vector3d t = record.registration.pose.translation;
-    char line[200];
-    std::snprintf(line, sizeof line, "%s: %s, %zu points, %d iterations, residual %.3f m, at %.3f %.3f %.3f",
-                  record.name.c_str(), frameStatusName(registration.status), registration.points,
-                  registration.iterations, registration.residual, t.x(), t.y(), t.z());
-    logDebug(line);
-  }
-  if (registration.status != FrameStatus::Ok)
-    logWarning(record.source + (job.item.fromLog ? " frame " + job.item.name : std::string()) + ": " +
-               frameStatusName(registration.status) + " (" + registration.note + ")");
+  logRegistration(job, record, registration);
   result_.frames.push_back(std::move(record));
   if (timed) result_.deskewed = true;
   // The first timed scan merges once the next one tells the motion that deskews it.
