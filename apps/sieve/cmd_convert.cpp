@@ -58,6 +58,7 @@ CommandSpec convertCommand() {
   return {"convert", "Convert a scan between formats (bin, pcd, ply, las, xyz), keeping fields and labels",
           [](CLI::App& app) -> CommandRunner {
             auto options = std::make_shared<ConvertOptions>();
+            app.option_defaults()->group("Input and output");
             app.add_option("input", options->input, "Input scan")->required();
             app.add_option("output", options->output, "Output scan; the format follows the extension")
                 ->required();
@@ -71,7 +72,9 @@ CommandSpec convertCommand() {
                    ".pcap log (one file per scan or revolution)")
                 ->check(CLI::IsMember({"bin", "pcd", "ply", "las", "xyz"}))
                 ->capture_default_str();
+            app.option_defaults()->group("Reading (.bin layouts, Velodyne logs)");
             addReadOptions(app, options->read);
+            app.option_defaults()->group("Writing");
             addWriteOptions(app, options->write);
             return [options](Context& context) {
               if (holdsManyScans(options->input)) return convertMany(*options, context);

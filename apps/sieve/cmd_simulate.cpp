@@ -50,6 +50,7 @@ CommandSpec simulateCommand() {
       [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<SimulateCommandOptions>();
         auto& s = o->sim;
+        app.option_defaults()->group("Scene and output");
         app.add_option("-o,--output", o->output, "Output folder")->required();
         app.add_option("--scene", s.scene.kind, "Scene kind: urban, park, rural, forest-hills")
             ->check(CLI::IsMember({"urban", "park", "rural", "forest-hills"}))
@@ -65,6 +66,7 @@ CommandSpec simulateCommand() {
         app.add_option("--trajectory", s.scene.trajectory, "straight, turn (25 m radius) or s-curve")
             ->check(CLI::IsMember({"straight", "turn", "s-curve"}))
             ->capture_default_str();
+        app.option_defaults()->group("Spinning sensor");
         app.add_option("--rate", s.rateHz, "Rotation rate, Hz")
             ->check(CLI::Range(1.0, 50.0))
             ->capture_default_str();
@@ -72,10 +74,12 @@ CommandSpec simulateCommand() {
                        "Azimuth columns per revolution (0: from the preset and the rate)")
             ->check(CLI::Range(0, 100000))
             ->capture_default_str();
+        app.option_defaults()->group("Scene and output");
         app.add_option("--format", s.format,
                        "Scan file format: bin, pcd, ply, las, or pcap (a Velodyne log; hdl32e, vlp16)")
             ->check(CLI::IsMember({"bin", "pcd", "ply", "las", "pcap"}))
             ->capture_default_str();
+        app.option_defaults()->group("Spinning sensor");
         app.add_option("--point-order", s.order,
                        "auto, firing, ring, kitti or organised (pcd/ply, with (0,0,0) padding)")
             ->check(CLI::IsMember({"auto", "firing", "ring", "kitti", "organised"}))
@@ -89,12 +93,14 @@ CommandSpec simulateCommand() {
         app.add_option("--dropout", s.dropout, "Fraction of rays without a return, besides misses")
             ->check(CLI::Range(0.0, 0.9))
             ->capture_default_str();
+        app.option_defaults()->group("Scene and output");
         app.add_option("--scene-extent", s.scene.extent, "Scene beyond the trajectory, m")
             ->check(CLI::Range(20.0, 1000.0))
             ->capture_default_str();
         app.add_option("--terrain-cell", s.scene.terrainCell, "Terrain grid spacing, m")
             ->check(CLI::Range(0.05, 5.0))
             ->capture_default_str();
+        app.option_defaults()->group("Terrestrial stations");
         app.add_option("--tls-azimuth-step", s.terrestrial.azimuthStepDeg,
                        "Terrestrial scanner azimuth step, deg")
             ->check(CLI::Range(0.01, 5.0))
@@ -103,6 +109,7 @@ CommandSpec simulateCommand() {
                        "Terrestrial scanner elevation step, deg")
             ->check(CLI::Range(0.01, 5.0))
             ->capture_default_str();
+        app.option_defaults()->group("Scene and output");
         app.add_option("--moving-cars", s.scene.movingCars,
                        "Cars driving along the road through the scene (truth: SemanticKITTI moving-car 252)")
             ->check(CLI::Range(0, 1000))
@@ -111,6 +118,7 @@ CommandSpec simulateCommand() {
                        "People walking along the sidewalks or the path (truth: moving-person 254)")
             ->check(CLI::Range(0, 1000))
             ->capture_default_str();
+        app.option_defaults()->group("Terrestrial stations");
         app.add_option("--stations", s.stations,
                        "Terrestrial survey: this many stations along the path (poses.txt the truth, "
                        "initial_poses.txt perturbed)")
@@ -127,9 +135,11 @@ CommandSpec simulateCommand() {
                        "deg: ... and turned up to this about a random axis")
             ->check(CLI::Range(0.0, 180.0))
             ->capture_default_str();
+        app.option_defaults()->group("Airborne");
         app.add_option("--density", s.airborne.density, "Airborne point density, points/m^2")
             ->check(CLI::Range(0.1, 100.0))
             ->capture_default_str();
+        app.option_defaults()->group("Scene and output");
         app.add_option("--threads", s.threads, "Worker threads")
             ->check(CLI::Range(1, 64))
             ->capture_default_str();
