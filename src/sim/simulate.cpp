@@ -120,33 +120,26 @@ Eigen::Matrix4d perturbation(const SimulationOptions& options, std::uint64_t sta
   return m;
 }
 
-}  // namespace
+// A log's calibration: the packets carry the HDL-32E's and the VLP-16's beams as the simulator casts them.
+velodyne::Calibration pcapCalibration(const SimulationOptions& options) {
+  const velodyne::Model model = velodyne::modelFromName(options.sensor.name);
+  if (options.sensor.kind != "spinning" || model == velodyne::Model::Unknown ||
+      model == velodyne::Model::Hdl64e || !options.sensor.azimuthClockwise)
+    throw UsageError("format pcap needs the hdl32e or vlp16 preset, not '" + options.sensor.name + "'");
+  velodyne::Calibration calibration = velodyne::defaultCalibration(model);
+  // The simulator's beams share their firing's azimuth; models whose beams point beside it (VLP-32C,
+  // VLS-128 rotational corrections) would need that in the ray casting first.
+  for (const auto& laser : calibration.lasers)
+    if (laser.azimuthOffsetDeg != 0)
+      throw UsageError("format pcap simulates the HDL-32E and VLP-16; the " + options.sensor.name +
+                       "'s beams point beside their firing azimuth, which the simulator does not model");
+  if (int(calibration.lasers.size()) != options.sensor.rings)
+    throw UsageError("sensor '" + options.sensor.name + "' has " + std::to_string(options.sensor.rings) +
+                     " rings, its packets " + std::to_string(calibration.lasers.size()) + " lasers");
+  return calibration;
+}
 
-SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir) {
-  if (options.frames < 1 || options.frames > 100000) throw UsageError("frames must be between 1 and 100000");
-  if (!(options.rateHz >= 1 && options.rateHz <= 50)) throw UsageError("rate must be between 1 and 50 Hz");
-  if (options.format != "bin" && options.format != "pcd" && options.format != "ply" &&
-      options.format != "las" && options.format != "pcap")
-    throw UsageError("format must be bin, pcd, ply, las or pcap");
-  const bool pcap = options.format == "pcap";
-  velodyne::Calibration calibration;
-  if (pcap) {
-    const velodyne::Model model = velodyne::modelFromName(options.sensor.name);
-    if (options.sensor.kind != "spinning" || model == velodyne::Model::Unknown ||
-        model == velodyne::Model::Hdl64e || !options.sensor.azimuthClockwise)
-      throw UsageError("format pcap needs the hdl32e or vlp16 preset, not '" + options.sensor.name + "'");
-    calibration = velodyne::defaultCalibration(model);
-    // The simulator's beams share their firing's azimuth; models whose beams point beside it (VLP-32C,
-    // VLS-128 rotational corrections) would need that in the ray casting first.
-    for (const auto& laser : calibration.lasers)
-      if (laser.azimuthOffsetDeg != 0)
-        throw UsageError("format pcap simulates the HDL-32E and VLP-16; the " + options.sensor.name +
-                         "'s beams point beside their firing azimuth, which the simulator does not model");
-    if (int(calibration.lasers.size()) != options.sensor.rings)
-      throw UsageError("sensor '" + options.sensor.name + "' has " + std::to_string(options.sensor.rings) +
-                       " rings, its packets " + std::to_string(calibration.lasers.size()) + " lasers");
-  }
-  const std::string kind = options.sensor.kind;
+SpinningOptions spinningOptions(const SimulationOptions& options) {
   SpinningOptions spinning;
   spinning.sensor = options.sensor;
   spinning.rateHz = options.rateHz;
@@ -162,12 +155,117 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
     throw UsageError("reverse-alternate-lines needs point-order ring");
   if (spinning.order == "organised" && options.format == "bin")
     throw UsageError("organised output needs format pcd or ply");
-  if (kind == "spinning" && options.sensor.rings <= 0)
+  if (options.sensor.kind == "spinning" && options.sensor.rings <= 0)
     throw UsageError("sensor '" + options.sensor.name + "' has no beams");
+  return spinning;
+}
+
+void checkSimulationOptions(const SimulationOptions& options) {
+  if (options.frames < 1 || options.frames > 100000) throw UsageError("frames must be between 1 and 100000");
+  if (!(options.rateHz >= 1 && options.rateHz <= 50)) throw UsageError("rate must be between 1 and 50 Hz");
+  if (options.format != "bin" && options.format != "pcd" && options.format != "ply" &&
+      options.format != "las" && options.format != "pcap")
+    throw UsageError("format must be bin, pcd, ply, las or pcap");
+}
+
+void checkSurveyOptions(const SimulationOptions& options) {
   if (options.stations < 1 || options.stations > 1000)
     throw UsageError("stations must be between 1 and 1000");
-  if (options.stations > 1 && kind != "terrestrial")
+  if (options.stations > 1 && options.sensor.kind != "terrestrial")
     throw UsageError("stations are for the terrestrial sensor (--sensor tls)");
+}
+
+// What every scan of a run shares.
+struct SimulationRun {
+  const SimulationOptions& options;
+  const Scene& scene;
+  const RayCaster& caster;
+  const SpinningOptions& spinning;
+  const TerrestrialOptions& terrestrial;
+  const PoseList& stationPoses;
+  bool survey, pcap;
+  const velodyne::Calibration& calibration;
+  io::WriteOptions write;
+  std::string outputDir;
+};
+
+SimulatedScan simulateScan(const SimulationRun& run, int frame) {
+  const auto& options = run.options;
+  const std::string& kind = options.sensor.kind;
+  SimulatedScan scan;
+  if (kind == "spinning")
+    scan = simulateSpinningScan(run.scene, run.caster, run.spinning, frame, options.scene.seed);
+  else if (run.survey)
+    scan = simulateTerrestrialScan(run.caster, run.terrestrial,
+                                   options.scene.seed ^ mixBits(std::uint64_t(frame) + 1),
+                                   run.stationPoses[std::size_t(frame)]);
+  else if (kind == "terrestrial")
+    scan = simulateTerrestrialScan(run.scene, run.caster, run.terrestrial, options.scene.seed);
+  else
+    scan = simulateAirborneScan(run.scene, run.caster, options.airborne, options.scene.seed);
+  // LAS users expect the truth in the classification field too (and the instance as segment).
+  if (options.format == "las") {
+    io::applySemanticKittiLabels(scan.cloud, scan.labels);
+    scan.cloud.classification = scan.truthClass;
+  }
+  return scan;
+}
+
+// A scan's files: its cloud and labels, or (for a log) its labels in packet order, the scan kept for the log.
+void writeScan(const SimulationRun& run, int frame, SimulatedScan& scan,
+               std::vector<SimulatedScan>& pending) {
+  const std::string name = frameName(frame);
+  const std::string labels = (fs::path(run.outputDir) / "labels" / (name + ".label")).string();
+  if (run.pcap) {
+    // Packets go out in frame order after all frames are cast; the labels follow the packets' order.
+    const std::vector<std::size_t> order = packetOrder(scan, run.spinning, run.calibration);
+    std::vector<std::uint32_t> packetLabels;
+    for (std::size_t i : order) packetLabels.push_back(scan.labels[i]);
+    io::writeSemanticKittiLabels(labels, packetLabels);
+    pending[std::size_t(frame)] = std::move(scan);
+  } else {
+    io::writeCloud(scan.cloud,
+                   (fs::path(run.outputDir) / "scans" / (name + "." + run.options.format)).string(),
+                   run.write);
+    io::writeSemanticKittiLabels(labels, scan.labels);
+  }
+}
+
+// poses.txt: the sensor frame of scan i at its reference time in the map frame (scan 0's sensor frame); a
+// survey's initial_poses.txt, each station but the first perturbed.
+void writeSimulationPoses(
+    const SimulationOptions& options, bool survey,
+    const std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>>& referencePoses,
+    const std::string& outputDir) {
+  const bool airborne = options.sensor.kind == "airborne";
+  const int frames = int(referencePoses.size());
+  io::PoseSequence poses;
+  const Eigen::Matrix4d worldToMap =
+      airborne ? Eigen::Matrix4d::Identity() : Eigen::Matrix4d(referencePoses[0].inverse());
+  for (int frame = 0; frame < frames; ++frame) {
+    poses.poses.push_back(airborne ? Eigen::Matrix4d::Identity()
+                                   : Eigen::Matrix4d(worldToMap * referencePoses[std::size_t(frame)]));
+    poses.timestamps.push_back(frame / options.rateHz);
+  }
+  io::writePoses((fs::path(outputDir) / "poses.txt").string(), poses, io::PoseFormat::Kitti);
+  if (!survey) return;
+  io::PoseSequence initial;
+  for (int frame = 0; frame < frames; ++frame)
+    initial.poses.push_back(frame == 0 ? poses.poses[0]
+                                       : Eigen::Matrix4d(poses.poses[std::size_t(frame)] *
+                                                         perturbation(options, std::uint64_t(frame))));
+  io::writePoses((fs::path(outputDir) / "initial_poses.txt").string(), initial, io::PoseFormat::Kitti);
+}
+
+}  // namespace
+
+SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir) {
+  checkSimulationOptions(options);
+  const bool pcap = options.format == "pcap";
+  const velodyne::Calibration calibration = pcap ? pcapCalibration(options) : velodyne::Calibration{};
+  const std::string kind = options.sensor.kind;
+  const SpinningOptions spinning = spinningOptions(options);
+  checkSurveyOptions(options);
   const bool survey = kind == "terrestrial" && options.stations > 1;
   const int frames = kind == "spinning" ? options.frames : survey ? options.stations : 1;
   TerrestrialOptions terrestrial = options.terrestrial;
@@ -189,10 +287,11 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
   if (ec || !fs::is_directory(fs::path(outputDir) / "scans"))
     throw InputError(outputDir, "cannot create the output folder");
 
-  io::WriteOptions write;
+  SimulationRun run{options, scene, caster,      spinning, terrestrial, stationPoses,
+                    survey,  pcap,  calibration, {},       outputDir};
   const bool withRing = kind == "spinning" && spinning.order != "kitti";
-  write.binLayout = withRing ? "xyzir" : "xyzi";
-  write.pcdEncoding = "binary_compressed";
+  run.write.binLayout = withRing ? "xyzir" : "xyzi";
+  run.write.pcdEncoding = "binary_compressed";
   std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>> referencePoses(
       static_cast<std::size_t>(frames));
   std::vector<std::size_t> pointCounts(std::size_t(frames), 0);
@@ -205,39 +304,10 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
   auto worker = [&] {
     for (int frame = next++; frame < frames; frame = next++) {
       try {
-        SimulatedScan scan;
-        if (kind == "spinning")
-          scan = simulateSpinningScan(scene, caster, spinning, frame, options.scene.seed);
-        else if (survey)
-          scan = simulateTerrestrialScan(caster, terrestrial,
-                                         options.scene.seed ^ mixBits(std::uint64_t(frame) + 1),
-                                         stationPoses[std::size_t(frame)]);
-        else if (kind == "terrestrial")
-          scan = simulateTerrestrialScan(scene, caster, terrestrial, options.scene.seed);
-        else
-          scan = simulateAirborneScan(scene, caster, options.airborne, options.scene.seed);
-        // LAS users expect the truth in the classification field too (and the instance as segment).
-        if (options.format == "las") {
-          io::applySemanticKittiLabels(scan.cloud, scan.labels);
-          scan.cloud.classification = scan.truthClass;
-        }
+        SimulatedScan scan = simulateScan(run, frame);
         referencePoses[std::size_t(frame)] = scan.referencePose;
         pointCounts[std::size_t(frame)] = scan.cloud.size();
-        const std::string name = frameName(frame);
-        if (pcap) {
-          // Packets go out in frame order after all frames are cast; the labels follow the packets' order.
-          const std::vector<std::size_t> order = packetOrder(scan, spinning, calibration);
-          std::vector<std::uint32_t> labels;
-          for (std::size_t i : order) labels.push_back(scan.labels[i]);
-          io::writeSemanticKittiLabels((fs::path(outputDir) / "labels" / (name + ".label")).string(), labels);
-          pending[std::size_t(frame)] = std::move(scan);
-        } else {
-          io::writeCloud(scan.cloud, (fs::path(outputDir) / "scans" / (name + "." + options.format)).string(),
-                         write);
-          io::writeSemanticKittiLabels((fs::path(outputDir) / "labels" / (name + ".label")).string(),
-                                       scan.labels);
-        }
-
+        writeScan(run, frame, scan, pending);
         progress.update(std::size_t(++done));
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(errorLock);
@@ -258,26 +328,7 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
     for (const SimulatedScan& scan : pending) addToPcap(scan, spinning, calibration, writer);
     writer.close();
   }
-
-  // Poses: sensor frame of scan i at its reference time into the map frame = the sensor frame of scan 0.
-  io::PoseSequence poses;
-  const Eigen::Matrix4d worldToMap =
-      kind == "airborne" ? Eigen::Matrix4d::Identity() : Eigen::Matrix4d(referencePoses[0].inverse());
-  for (int frame = 0; frame < frames; ++frame) {
-    poses.poses.push_back(kind == "airborne"
-                              ? Eigen::Matrix4d::Identity()
-                              : Eigen::Matrix4d(worldToMap * referencePoses[std::size_t(frame)]));
-    poses.timestamps.push_back(frame / options.rateHz);
-  }
-  io::writePoses((fs::path(outputDir) / "poses.txt").string(), poses, io::PoseFormat::Kitti);
-  if (survey) {
-    io::PoseSequence initial;
-    for (int frame = 0; frame < frames; ++frame)
-      initial.poses.push_back(frame == 0 ? poses.poses[0]
-                                         : Eigen::Matrix4d(poses.poses[std::size_t(frame)] *
-                                                           perturbation(options, std::uint64_t(frame))));
-    io::writePoses((fs::path(outputDir) / "initial_poses.txt").string(), initial, io::PoseFormat::Kitti);
-  }
+  writeSimulationPoses(options, survey, referencePoses, outputDir);
   AtomicFile description((fs::path(outputDir) / "scene.toml").string());
   description.write(options.sceneDescription);
   description.commit();
