@@ -257,6 +257,17 @@ void writeSimulationPoses(
   io::writePoses((fs::path(outputDir) / "initial_poses.txt").string(), initial, io::PoseFormat::Kitti);
 }
 
+// The scene, long enough for the drive: one static station or flight over a still scene; a survey's stations
+// one spacing apart along the path (station k at time k of a drive at spacing m/s).
+Scene simulationScene(const SimulationOptions& options, int frames, bool survey) {
+  const std::string& kind = options.sensor.kind;
+  SceneOptions sceneOptions = options.scene;
+  sceneOptions.duration = kind == "spinning" ? (frames + 1) / options.rateHz : survey ? frames : 1.0;
+  sceneOptions.mountingHeight = kind == "airborne" ? 1.0 : options.sensor.mountingHeight;
+  if (kind != "spinning") sceneOptions.speed = survey ? options.stationSpacing : 0;
+  return generateScene(sceneOptions);
+}
+
 }  // namespace
 
 SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir) {
@@ -271,13 +282,7 @@ SimulationSummary runSimulation(const SimulationOptions& options, const std::str
   TerrestrialOptions terrestrial = options.terrestrial;
   terrestrial.threads = options.threads;
 
-  SceneOptions sceneOptions = options.scene;
-  sceneOptions.duration = kind == "spinning" ? (frames + 1) / options.rateHz : survey ? frames : 1.0;
-  sceneOptions.mountingHeight = kind == "airborne" ? 1.0 : options.sensor.mountingHeight;
-  // One static station or flight over a still scene; a survey's stations one spacing apart along the path
-  // (station k at time k of a drive at spacing m/s).
-  if (kind != "spinning") sceneOptions.speed = survey ? options.stationSpacing : 0;
-  const Scene scene = generateScene(sceneOptions);
+  const Scene scene = simulationScene(options, frames, survey);
   const RayCaster caster(scene);
   const auto stationPoses = survey ? surveyStations(scene, options) : PoseList{};
 
