@@ -204,46 +204,45 @@ void parseExtraBytes(const std::vector<std::uint8_t>& payload, const std::string
   }
 }
 
+// One VLR (54-byte header, 16-bit length) or EVLR (60-byte header, 64-bit length), as appendRecord writes
+// it. False for a waveform data packet (EVLR 100-355: large, and meaningless without waveform point
+// formats), whose data are skipped uncopied.
+bool readRecord(ByteReader& r, bool extended, const std::string& path, VariableLengthRecord& vlr) {
+  const char* what = extended ? "EVLR" : "VLR";
+  r.skip(2, what);
+  vlr.userId = r.readString(16, what);
+  vlr.recordId = r.read<std::uint16_t>(what);
+  const std::uint64_t length = extended ? r.read<std::uint64_t>(what) : r.read<std::uint16_t>(what);
+  vlr.description = r.readString(32, what);
+  if (extended && length > r.remaining()) throw InputError(path, "truncated EVLR data");
+  const unsigned char* payload = r.pointer(std::size_t(length), extended ? "EVLR data" : "VLR data");
+  if (extended && vlr.userId == "LASF_Spec" && vlr.recordId >= 100 && vlr.recordId < 356) return false;
+  vlr.data.assign(payload, payload + length);
+  return true;
+}
+
 // VLRs and EVLRs: all kept but the extra-bytes description, which the writer regenerates, and waveform
-// packets (large, and meaningless without waveform point formats).
+// packets.
 void readVariableLengthRecords(ByteReader& r, const LasHeader& h, std::size_t fileSize,
                                const std::string& path, PointCloud& cloud,
                                std::vector<ExtraBytesSlot>& extraSlots) {
-  r.seek(h.headerSize, "VLRs");
-  for (std::size_t v = 0; v < h.vlrCount; ++v) {
-    if (r.position() + kVlrHeaderSize > h.pointOffset) throw InputError(path, "VLRs run into the point data");
-    r.skip(2, "VLR");
+  auto readAndKeep = [&](bool extended) {
     VariableLengthRecord vlr;
-    vlr.userId = r.readString(16, "VLR");
-    vlr.recordId = r.read<std::uint16_t>("VLR");
-    std::size_t length = r.read<std::uint16_t>("VLR");
-    vlr.description = r.readString(32, "VLR");
-    const unsigned char* payload = r.pointer(length, "VLR data");
-    vlr.data.assign(payload, payload + length);
+    if (!readRecord(r, extended, path, vlr)) return;
     if (vlr.userId == "LASF_Spec" && vlr.recordId == 4)
       parseExtraBytes(vlr.data, path, extraSlots);
     else
       cloud.metadata.vlrs.push_back(std::move(vlr));
+  };
+  r.seek(h.headerSize, "VLRs");
+  for (std::size_t v = 0; v < h.vlrCount; ++v) {
+    if (r.position() + kVlrHeaderSize > h.pointOffset) throw InputError(path, "VLRs run into the point data");
+    readAndKeep(false);
   }
   if (h.evlrCount == 0 || h.evlrStart < h.pointOffset + h.count * h.recordLength || h.evlrStart >= fileSize)
     return;
   r.seek(std::size_t(h.evlrStart), "EVLRs");
-  for (std::uint32_t v = 0; v < h.evlrCount; ++v) {
-    r.skip(2, "EVLR");
-    VariableLengthRecord vlr;
-    vlr.userId = r.readString(16, "EVLR");
-    vlr.recordId = r.read<std::uint16_t>("EVLR");
-    std::uint64_t length = r.read<std::uint64_t>("EVLR");
-    vlr.description = r.readString(32, "EVLR");
-    if (length > r.remaining()) throw InputError(path, "truncated EVLR data");
-    const unsigned char* payload = r.pointer(std::size_t(length), "EVLR data");
-    if (vlr.userId == "LASF_Spec" && vlr.recordId >= 100 && vlr.recordId < 356) continue;
-    vlr.data.assign(payload, payload + length);
-    if (vlr.userId == "LASF_Spec" && vlr.recordId == 4)
-      parseExtraBytes(vlr.data, path, extraSlots);
-    else
-      cloud.metadata.vlrs.push_back(std::move(vlr));
-  }
+  for (std::uint32_t v = 0; v < h.evlrCount; ++v) readAndKeep(true);
 }
 
 // Bytes past the described extra bytes are kept as plain uint8 values.

@@ -2,9 +2,11 @@
 // point, one point, 1,000 copies of one point, NaN and Inf among valid points, coordinates of 10^7 m) through
 // every subcommand. Each gives its trivial, correct result with exit 0: every point accounted for, invalid
 // points kept as invalid, and the far cloud segmented exactly as the same cloud near the origin. The map of
-// no valid point is "not one usable scan" (exit 2, README "Exit status"). The table it prints is docs/hardening.md's.
+// no valid point is "not one usable scan" (exit 2, README "Exit status"). The table it prints is
+// docs/hardening.md's.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -154,11 +156,16 @@ TEST(DegenerateInputTable, EverySubcommandGivesTheTrivialResultOfADegenerateClou
     const auto classify = runSieve("-q classify " + map + " -o " + stem + "_classify");
     cell("classify", classify.status == 0, "0");
     const auto exported = runSieve("-q export " + map + " --to all -o " + stem + "_export");
-    cell("export", exported.status == 0 && fs::exists(stem + "_export"), "0");
+    const std::size_t exportedPoints =
+        exported.status == 0 ? io::readCloud(stem + "_export/map.las").size() : 0;
+    cell("export", exported.status == 0 && exportedPoints == mapPoints,
+         "0, " + std::to_string(exportedPoints) + " LAS points");
     test::writeBytes(stem + "_goals.csv", in.goal + "\n");
     const auto plan = runSieve("-q plan " + map + " --start " + in.start + " --goals " + stem +
                                "_goals.csv -o " + stem + "_plan");
-    cell("plan", plan.status == 0, "0");
+    const std::string planCsv = plan.status == 0 ? test::readBytes(stem + "_plan/plan.csv") : "";
+    const auto planRows = std::count(planCsv.begin(), planCsv.end(), '\n') - 1;
+    cell("plan", plan.status == 0 && planRows >= 1, "0, " + std::to_string(planRows) + " path points");
     const auto report = runSieve("-q report " + map + " -o " + stem + "_report.html");
     cell("report", report.status == 0 && fs::exists(stem + "_report.html"), "0");
   }

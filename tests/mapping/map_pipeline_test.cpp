@@ -431,9 +431,12 @@ TEST(FuzzFindings, ACheckpointRecordOfNoPointLoads) {
   resumed.load(0, record);
   EXPECT_EQ(record.pointsHash, 1u);
   EXPECT_TRUE(record.segmentation.classification.empty());
+  // The fuzzer's record: a scan of no point whose later fields are damaged, refused
+  // naming the record, and without undefined behaviour on the way (the sanitizer build).
   test::writeBytes(folder + "/000000.frame", bytes);
   try {
     resumed.load(0, record);
+    ADD_FAILURE() << "the fuzzer's damaged record loaded";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("000000.frame"), std::string::npos) << e.what();
   }
