@@ -34,6 +34,7 @@ add_library(sieve_lib
   ground/break_points.cpp
   ground/column_ground.cpp
   ground/scan_links.cpp
+  ground/tree_separation.cpp
   ground/scan_segmenter.cpp
   ground/line_runs.cpp
   ground/ring_links.cpp

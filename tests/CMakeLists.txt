@@ -15,6 +15,7 @@ add_executable(sieve_tests
   ground/cloth_peer_test.cpp
   ground/column_ground_test.cpp
   ground/scan_links_test.cpp
+  ground/tree_separation_test.cpp
   ground/ring_links_test.cpp
   ground/elevation_maps_test.cpp
   ground/range_ground_test.cpp

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 
@@ -29,6 +30,38 @@ struct SegmentOptions {
   io::ReadOptions read;
   ScanSegmentationParams segmentation;
 };
+
+}  // namespace
+
+namespace {
+
+// The tree separation's options (tree_separation.h) under their own heading, the caller's heading restored.
+void addTreeOptions(CLI::App& app, TreeSeparationParams& p,
+                    const std::function<std::string(const char*)>& name) {
+  const std::string callerGroup = app.option_defaults()->get_group();
+  app.option_defaults()->group("Trees (segments of several stems split at them)");
+  app.add_flag(name("separate-trees"), p.separate,
+               "Split a segment holding several tree stems: each voxel goes to the stem nearest along the "
+               "segment (forest plots; on in the tls preset)");
+  app.add_option(name("stem-slice-low"), p.sliceLow, "m: bottom of the stem slice above the ground")
+      ->check(CLI::Range(0.0, 50.0))
+      ->capture_default_str();
+  app.add_option(name("stem-slice-high"), p.sliceHigh, "m: top of the stem slice above the ground")
+      ->check(CLI::Range(0.0, 50.0))
+      ->capture_default_str();
+  app.add_option(name("stem-max-width"), p.stemMaxWidth, "m: widest a stem's slice may be on x and on y")
+      ->check(CLI::Range(0.01, 20.0))
+      ->capture_default_str();
+  app.add_option(name("stem-min-points"), p.stemMinPoints, "Fewest points of a stem's slice")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  app.add_option(name("crown-min-width"), p.crownMinWidth,
+                 "m: a stem splits its segment only when its share 1 m and more above the slice is this wide "
+                 "(twice the standard deviation across its narrower axis), as a crown is")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.option_defaults()->group(callerGroup);
+}
 
 }  // namespace
 
@@ -124,6 +157,7 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
         ->check(CLI::Range(0, 16))
         ->capture_default_str();
   }
+  addTreeOptions(app, p.trees, name);
   app.add_flag(name("no-ground"), p.noGround,
                "Cluster every point, without extracting ground first (the input has no ground left)");
   app.add_flag(name("fast"), p.fast,

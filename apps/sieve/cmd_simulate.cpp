@@ -52,8 +52,9 @@ CommandSpec simulateCommand() {
         auto& s = o->sim;
         app.option_defaults()->group("Scene and output");
         app.add_option("-o,--output", o->output, "Output folder")->required();
-        app.add_option("--scene", s.scene.kind, "Scene kind: urban, park, rural, forest-hills")
-            ->check(CLI::IsMember({"urban", "park", "rural", "forest-hills"}))
+        app.add_option("--scene", s.scene.kind,
+                       "Scene kind: urban, park, rural, forest-hills, forest (a conifer stand)")
+            ->check(CLI::IsMember({"urban", "park", "rural", "forest-hills", "forest"}))
             ->capture_default_str();
         app.add_option("--seed", s.scene.seed, "Random seed of the scene layout and the noise")
             ->capture_default_str();

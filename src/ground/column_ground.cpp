@@ -13,6 +13,7 @@
 #include "../core/plane_fit.h"
 #include "../core/union_find.h"
 #include "../voxel/voxel_grid.h"
+#include "tree_stems.h"
 
 namespace sieve {
 
@@ -431,6 +432,7 @@ class ColumnSegmentation {
       labelPointsByGroundColumns();
     std::vector<std::int32_t>().swap(cell_);  // the segments walk the columns instead
     linkObjectVoxels();
+    if (params_.trees.separate && !params_.noGround) separateTrees();
     numberSegments();
     summariseSegments();
   }
@@ -454,6 +456,7 @@ class ColumnSegmentation {
   void widenGroundAtObjectFeet(std::vector<float>& groundElevationOfVoxel,
                                std::vector<std::uint8_t>& edgeVoxel);
   void linkObjectVoxels();
+  void separateTrees();
   void numberSegments();
   void summariseSegments();
 
@@ -875,6 +878,26 @@ void ColumnSegmentation::linkObjectVoxels() {
         continue;
       unite(parent_, std::uint32_t(va), std::uint32_t(vb));
     }
+}
+
+// Trees whose crowns touch, split at their stems (tree_separation.h): each object voxel's height above the
+// ground column nearest to its own (as a segment's ground is found under its centroid).
+void ColumnSegmentation::separateTrees() {
+  const auto& voxels = grid_.voxels();
+  GroundBlocks groundBlocks;
+  groundBlocks.build(columns_, groundColumn_, minX_, minY_, maxX_, maxY_);
+  std::vector<float> heightAboveGround(voxels.size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    const std::uint32_t end =
+        k + 1 < columns_.size() ? columns_[k + 1].firstVoxel : std::uint32_t(voxels.size());
+    const std::int32_t nearest = groundBlocks.nearest(columns_[k].x, columns_[k].y, 63);
+    if (nearest < 0) continue;
+    const double groundZ = columns_[std::size_t(nearest)].elevation;
+    for (std::uint32_t v = columns_[k].firstVoxel; v < end; ++v)
+      heightAboveGround[v] = float((voxels[v].key.z + 0.5) * params_.resolution - groundZ);
+  }
+  result_.stats.trees = separateTreesAtStems(voxels, objectPoints_, heightAboveGround, params_.resolution,
+                                             params_.linkRadius, params_.trees, parent_);
 }
 
 // Segment ids by order of each component's first voxel (its root: unions keep the lower index); small ones

@@ -10,6 +10,7 @@
 #include "../core/point_cloud.h"
 #include "../core/segments.h"
 #include "scan_links.h"
+#include "tree_separation.h"
 
 namespace sieve {
 
@@ -50,6 +51,8 @@ struct ColumnGroundParams {
   // Links between neighbours in a single station's scan grid, besides voxel adjacency (scan_links.h; off
   // unless scan-link-distance or scan-link-line-distance > 0; origin = the sensor's extrinsic-translation).
   ScanLinkParams scanLinks;
+  // Segments holding several tree stems split at them (tree_separation.h; off unless trees.separate).
+  TreeSeparationParams trees;
 };
 
 struct ColumnGroundStats {
@@ -58,6 +61,7 @@ struct ColumnGroundStats {
   double surfaceTolerance = 0;  // m, the surface test's tolerance (surface-noise-factor's when it is on)
   std::size_t groundPoints = 0, segments = 0;
   ScanLinkStats scanLinks;
+  TreeSeparationStats trees;
 };
 
 struct ColumnGroundResult {

@@ -143,7 +143,11 @@ double baseHeight(const std::string& kind, double x, double y, double along, dou
     h += 2.0 * std::sin(2 * kPi * x / 47.0 + p[2]) * std::sin(2 * kPi * y / 53.0 + p[3]);
     return h;
   }
-  throw std::invalid_argument("scene kind must be urban, park, rural or forest-hills");
+  if (kind == "forest") {
+    // A stand on a gentle slope (2 degrees) with a little undulation.
+    return 0.035 * x + 0.4 * std::sin(2 * kPi * x / 40.0 + p[0]) * std::cos(2 * kPi * y / 35.0 + p[1]);
+  }
+  throw std::invalid_argument("scene kind must be urban, park, rural, forest-hills or forest");
 }
 
 Eigen::Matrix3d yawRotation(double yaw) {
@@ -271,6 +275,21 @@ class SceneBuilder {
         {canopyRadius, canopyRadius * random_.uniform(0.8, 1.0), canopyHalfHeight}, kVegetation, id, 0.45f,
         0.55f);
     return canopyRadius;
+  }
+
+  // A conifer of a managed stand: a straight stem to the top and a narrow crown over its upper half, the
+  // crowns of neighbours touching (the trees a terrestrial forest plot must tell apart).
+  void conifer(const Eigen::Vector2d& at) {
+    const std::uint32_t id = newInstance();
+    const double height = random_.uniform(12.0, 20.0), stemRadius = random_.uniform(0.1, 0.22);
+    const double crownBase = height * random_.uniform(0.4, 0.6), crownRadius = random_.uniform(1.8, 3.0);
+    const double z0 = ground(at), crownHalfHeight = 0.5 * (height - crownBase);
+    add(Shape::Cylinder, Eigen::Vector3d(at.x(), at.y(), z0 - 0.3), Eigen::Matrix3d::Identity(),
+        {stemRadius, stemRadius, height + 0.3}, kTrunk, id, 0.35f);
+    add(Shape::Ellipsoid, Eigen::Vector3d(at.x(), at.y(), z0 + crownBase + crownHalfHeight),
+        yawRotation(random_.uniform(0, kPi)),
+        {crownRadius, crownRadius * random_.uniform(0.8, 1.0), crownHalfHeight}, kVegetation, id, 0.45f,
+        0.6f);
   }
 
   void bush(const Eigen::Vector2d& at) {
@@ -739,6 +758,17 @@ Scene generateScene(const SceneOptions& options) {
           *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
       b.car(s.position + 6.0 * s.left, std::atan2(s.tangent.y(), s.tangent.x()));
     }
+  } else if (options.kind == "forest") {
+    // Stems at least 2.5 m apart (the crowns of neighbours touch or overlap), a few bushes between them.
+    std::vector<Eigen::Vector2d> stems;
+    scatter(rnd, path, areaLo, areaHi, int(700 * areaScale), 1.5, [&](const Eigen::Vector2d& p) {
+      for (const auto& q : stems)
+        if ((q - p).norm() < 2.5) return;
+      stems.push_back(p);
+      b.conifer(p);
+    });
+    scatter(rnd, path, areaLo, areaHi, int(60 * areaScale), 1.5,
+            [&](const Eigen::Vector2d& p) { b.bush(p); });
   } else if (options.kind == "forest-hills") {
     scatter(rnd, path, areaLo, areaHi, int(160 * areaScale), 0.0,
             [&](const Eigen::Vector2d& p) { b.tree(p, rnd.uniform(2.0, 4.0)); });

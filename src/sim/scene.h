@@ -61,7 +61,7 @@ struct ScenePose {
 };
 
 struct SceneOptions {
-  std::string kind = "urban";  // urban | park | rural | forest-hills
+  std::string kind = "urban";  // urban | park | rural | forest-hills | forest
   std::uint64_t seed = 1;
   std::string trajectory = "straight";  // straight | turn | s-curve
   double speed = 5.0;                   // m/s
