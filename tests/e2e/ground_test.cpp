@@ -332,3 +332,36 @@ TEST(SegmentCli, TablesAndASegmentSetWithTruthClasses) {
 
 }  // namespace
 }  // namespace sieve
+
+namespace sieve {
+namespace {
+
+using test::runSieve;
+
+// The tls preset separates trees (--separate-trees): a simulated conifer stand (`--scene forest`, a seed the
+// parameters were not chosen on), segmented by `sieve --sensor tls segment` and scored by `sieve evaluate
+// segments` against the simulator's instances, beats the same run with the separation turned off by the
+// command line. Measured, mean instance IoU (every instance of 30 points or more, slivers of far trees
+// included): seed 44 joined 0.515, separated 0.628.
+TEST(SegmentCli, TerrestrialPresetSeparatesTheTreesOfAStand) {
+  test::ScratchDir dir;
+  ASSERT_EQ(
+      runSieve("-q --sensor tls simulate --scene forest --seed 44 --scene-extent 25 --tls-azimuth-step 0.3 "
+               "--tls-elevation-step 0.15 -o " +
+               dir.path("stand"))
+          .status,
+      0);
+  const std::string scan = dir.path("stand/scans/000000.bin"), truth = dir.path("stand/labels/000000.label");
+  auto iou = [&](const std::string& options, const std::string& out) {
+    const auto run = runSieve("-q --sensor tls segment " + options + " " + scan + " -o " + dir.path(out));
+    EXPECT_EQ(run.status, 0) << run.err;
+    return jsonNumber(runSieve("evaluate segments --json --pred " + dir.path(out) + " --truth " + truth).out,
+                      "mean_iou");
+  };
+  const double separated = iou("", "separated.ply"), joined = iou("--separate-trees=false", "joined.ply");
+  std::printf("forest stand seed 44: mean instance IoU joined %.3f, separated %.3f\n", joined, separated);
+  EXPECT_GT(separated, joined + 0.05);
+}
+
+}  // namespace
+}  // namespace sieve
