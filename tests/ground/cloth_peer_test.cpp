@@ -125,6 +125,43 @@ TEST(ClothPeer, DISABLED_SieveAgainstClothTunedPerTile) {
   }
 }
 
+// Steeper warps of Megaplot (19-51 deg at their steepest) and of two forest-hills tiles (39 deg), Sieve's one
+// airborne set against CSF tuned on each tile (the grid above), printed; run with
+// --gtest_also_run_disabled_tests. Measured, total error Sieve / tuned CSF: Megaplot 19 deg 3.95 / 3.79 %,
+// 31 deg 4.96 / 4.23, 40 deg 5.74 / 4.59, 49 deg 7.33 / 5.47, 51 deg 6.47 / 5.41, 49 deg short waves
+// 8.79 / 6.16; forest-hills 39 deg 1.05 / 0.54 and 0.66 / 0.28: the tuned cloth wins (docs/ground.md).
+TEST(ClothPeer, DISABLED_SteepWarpsAgainstClothTunedPerTile) {
+  struct Warp {
+    double amplitude, wavelength, tilt, phase;
+  };
+  std::vector<std::pair<std::string, PointCloud>> tiles;
+  std::vector<std::vector<eval::GroundTruth>> truths;
+  SIEVE_REQUIRE_DATA("als/Megaplot.las");
+  const PointCloud flat = io::readCloud(dataFile);
+  for (const Warp w : {Warp{1.5, 90, 0.25, 0}, Warp{4, 60, 0.2, 0.5}, Warp{6, 60, 0.25, 1.0},
+                       Warp{8, 55, 0.3, 2.0}, Warp{10, 60, 0.2, 3.0}, Warp{6, 35, 0.1, 0.3}}) {
+    PointCloud warped = flat;
+    const double steepest = test::warpOntoSteepHills(warped, w.amplitude, w.wavelength, w.tilt, w.phase);
+    truths.push_back(eval::groundTruthFromClasses(flat.classification));
+    tiles.emplace_back("Megaplot to " + std::to_string(int(std::lround(steepest))) + " deg",
+                       std::move(warped));
+  }
+  for (std::uint64_t seed : {36u, 37u}) {
+    truths.emplace_back();
+    PointCloud tile = forestHills(seed, truths.back());
+    const double steepest = test::warpOntoSteepHills(tile, 5, 50, 0.2, double(seed));
+    tiles.emplace_back(
+        "forest-hills " + std::to_string(seed) + " to " + std::to_string(int(std::lround(steepest))) + " deg",
+        std::move(tile));
+  }
+  for (std::size_t k = 0; k < tiles.size(); ++k) {
+    const auto ours = scoreSieve(tiles[k].second, truths[k]);
+    const auto best = clothGridBest(tiles[k].second, truths[k], false);
+    std::printf("%-26s total error: Sieve %.4f, CSF tuned on this tile %.4f\n", tiles[k].first.c_str(),
+                ours.totalError(), best.totalError);
+  }
+}
+
 // The same points through both: Megaplot (the CSF parameters are the best of the grid above on it, and
 // Sieve's surface parameters were chosen on it too: not held out), Megaplot warped onto hills, and two
 // simulated forest-hills tiles (seeds neither was tuned on).

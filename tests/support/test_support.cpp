@@ -156,6 +156,26 @@ std::pair<double, double> warpOntoHills(PointCloud& tile) {
   return {std::atan(minSlope) * 180 / kPi, std::atan(maxSlope) * 180 / kPi};
 }
 
+double warpOntoSteepHills(PointCloud& tile, double amplitude, double wavelength, double tilt, double phase) {
+  double cx = 0, cy = 0;
+  for (const auto& p : tile.points) {
+    cx += p.x;
+    cy += p.y;
+  }
+  cx /= double(std::max<std::size_t>(1, tile.size()));
+  cy /= double(std::max<std::size_t>(1, tile.size()));
+  const double a = 2 * kPi / wavelength, b = 2 * kPi / (1.2 * wavelength);
+  double maxSlope = 0;
+  for (auto& p : tile.points) {
+    const double x = p.x - cx, y = p.y - cy;
+    p.z += float(tilt * (0.8 * x + 0.6 * y) + amplitude * std::sin(a * x + phase) * std::cos(b * y));
+    const double gx = tilt * 0.8 + amplitude * a * std::cos(a * x + phase) * std::cos(b * y),
+                 gy = tilt * 0.6 - amplitude * b * std::sin(a * x + phase) * std::sin(b * y);
+    maxSlope = std::max(maxSlope, std::hypot(gx, gy));
+  }
+  return std::atan(maxSlope) * 180 / kPi;
+}
+
 sim::SimulatedScan forestHillsTile(std::uint64_t seed) {
   sim::SceneOptions so;
   so.kind = "forest-hills";

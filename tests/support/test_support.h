@@ -53,6 +53,9 @@ ColumnGroundParams airborneColumnParams();
 // relief (1.5 m amplitude, 90 m x 110 m wavelengths), slopes of about 10-19 deg. Returns the smallest and
 // largest slope (deg) over the points.
 std::pair<double, double> warpOntoHills(PointCloud& tile);
+// Steeper hills of one's own: the same plane's rise `tilt` (m/m) plus relief of `amplitude` m at
+// `wavelength` m on x (1.2 times that on y), its phase on x `phase` rad. Returns the largest slope (deg).
+double warpOntoSteepHills(PointCloud& tile, double amplitude, double wavelength, double tilt, double phase);
 
 // The second frame (of three at 10 Hz) of a simulated drive through a scene of the given kind, with its
 // truth.
