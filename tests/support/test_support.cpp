@@ -135,14 +135,23 @@ ColumnGroundParams airborneColumnParams() {
   return p;
 }
 
-std::pair<double, double> warpOntoHills(PointCloud& tile) {
+namespace {
+
+// The mean x and y of the tile's points, where the warps are centred.
+std::pair<double, double> horizontalCentroid(const PointCloud& tile) {
   double cx = 0, cy = 0;
   for (const auto& p : tile.points) {
     cx += p.x;
     cy += p.y;
   }
-  cx /= double(std::max<std::size_t>(1, tile.size()));
-  cy /= double(std::max<std::size_t>(1, tile.size()));
+  const double n = double(std::max<std::size_t>(1, tile.size()));
+  return {cx / n, cy / n};
+}
+
+}  // namespace
+
+std::pair<double, double> warpOntoHills(PointCloud& tile) {
+  const auto [cx, cy] = horizontalCentroid(tile);
   double minSlope = 1e9, maxSlope = 0;
   for (auto& p : tile.points) {
     const double x = p.x - cx, y = p.y - cy;
@@ -157,13 +166,7 @@ std::pair<double, double> warpOntoHills(PointCloud& tile) {
 }
 
 double warpOntoSteepHills(PointCloud& tile, double amplitude, double wavelength, double tilt, double phase) {
-  double cx = 0, cy = 0;
-  for (const auto& p : tile.points) {
-    cx += p.x;
-    cy += p.y;
-  }
-  cx /= double(std::max<std::size_t>(1, tile.size()));
-  cy /= double(std::max<std::size_t>(1, tile.size()));
+  const auto [cx, cy] = horizontalCentroid(tile);
   const double a = 2 * kPi / wavelength, b = 2 * kPi / (1.2 * wavelength);
   double maxSlope = 0;
   for (auto& p : tile.points) {
