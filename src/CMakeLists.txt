@@ -35,6 +35,7 @@ add_library(sieve_lib
   ground/column_ground.cpp
   ground/scan_links.cpp
   ground/tree_separation.cpp
+  ground/surface_densification.cpp
   ground/scan_segmenter.cpp
   ground/line_runs.cpp
   ground/ring_links.cpp

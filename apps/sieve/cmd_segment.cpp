@@ -63,6 +63,53 @@ void addTreeOptions(CLI::App& app, TreeSeparationParams& p,
   app.option_defaults()->group(callerGroup);
 }
 
+// Airborne ground by densification (surface_densification.h), in place of Algorithm 1 when its seed cell is
+// set.
+void addDensificationOptions(CLI::App& app, DensificationParams& p,
+                             const std::function<std::string(const char*)>& name) {
+  const std::string callerGroup = app.option_defaults()->get_group();
+  app.option_defaults()->group("Airborne ground by densification (in place of [B]'s ground; the als preset)");
+  app.add_option(name("densify-seed-cell"), p.seedCell,
+                 "m: the lowest point of each cell of this size seeds the ground, which grows by the points "
+                 "near the plane through the ground about them (0: off, [B]'s flat columns)")
+      ->check(CLI::Range(0.0, 10000.0))
+      ->capture_default_str();
+  app.add_option(name("densify-radius"), p.radius,
+                 "m: the local plane fits the ground within this (twice, four times where sparse)")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
+  app.add_option(name("densify-tolerance"), p.tolerance, "m: a point joins within this of the local plane")
+      ->check(CLI::Range(0.001, 100.0))
+      ->capture_default_str();
+  app.add_option(name("densify-angle"), p.angleDeg,
+                 "deg: ...and within this angle of the nearest ground point")
+      ->check(CLI::Range(0.1, 89.0))
+      ->capture_default_str();
+  app.add_option(name("densify-passes"), p.passes, "Densification passes at most")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  app.add_option(name("densify-noise-factor"), p.noiseFactor,
+                 "The last surface keeps points within this many times the ground's robust spread about it")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option(name("densify-min-band"), p.minBand, "m: ...and within this at least")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option(name("densify-slope-allowance"), p.slopeAllowance,
+                 "m: the bands grow by the local slope times this (a return's horizontal uncertainty)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option(name("densify-patch-slope"), p.patchSlope,
+                 "Steepest rise (m/m) between two ground points of one patch; a wall is steeper")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  app.add_option(name("densify-patch-rise"), p.patchRise,
+                 "m: a ground patch this far above the largest one's plane is a roof, not ground (0: off)")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  app.option_defaults()->group(callerGroup);
+}
+
 }  // namespace
 
 void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoints,
@@ -157,6 +204,7 @@ void addColumnOptions(CLI::App& app, ColumnGroundParams& p, bool withSegmentPoin
         ->check(CLI::Range(0, 16))
         ->capture_default_str();
   }
+  addDensificationOptions(app, p.densify, name);
   addTreeOptions(app, p.trees, name);
   app.add_flag(name("no-ground"), p.noGround,
                "Cluster every point, without extracting ground first (the input has no ground left)");

@@ -1010,6 +1010,13 @@ void segmentByColumns(const PointCloud& cloud, const ColumnGroundParams& params,
                       const std::vector<std::uint8_t>* givenClasses) {
   if (givenClasses && givenClasses->size() != cloud.size())
     throw std::invalid_argument("segmentByColumns: one given class per point");
+  if (params.densify.seedCell > 0 && !givenClasses && !params.noGround) {
+    std::vector<std::uint8_t> densified;
+    const DensificationStats stats = densifyGround(cloud, params.densify, densified);
+    ColumnSegmentation(cloud, params, result, pointLinks, &densified).run();
+    result.stats.densify = stats;
+    return;
+  }
   ColumnSegmentation(cloud, params, result, pointLinks, givenClasses).run();
 }
 

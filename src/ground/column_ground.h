@@ -1,5 +1,5 @@
-// Ground by voxel columns and 3D segments of the rest, paper [B] Algorithms 1-2 (docs/ground.md, voxel columns), for any
-// cloud: single spinning scans, dense terrestrial stations, merged maps.
+// Ground by voxel columns and 3D segments of the rest, paper [B] Algorithms 1-2 (docs/ground.md, voxel
+// columns), for any cloud: single spinning scans, dense terrestrial stations, merged maps.
 #pragma once
 
 #include <array>
@@ -10,6 +10,7 @@
 #include "../core/point_cloud.h"
 #include "../core/segments.h"
 #include "scan_links.h"
+#include "surface_densification.h"
 #include "tree_separation.h"
 
 namespace sieve {
@@ -51,6 +52,9 @@ struct ColumnGroundParams {
   // Links between neighbours in a single station's scan grid, besides voxel adjacency (scan_links.h; off
   // unless scan-link-distance or scan-link-line-distance > 0; origin = the sensor's extrinsic-translation).
   ScanLinkParams scanLinks;
+  // Airborne ground by progressive densification in place of Algorithm 1 (surface_densification.h; off unless
+  // densify.seedCell > 0): its ground is given to the segments as another method's would be.
+  DensificationParams densify;
   // Segments holding several tree stems split at them (tree_separation.h; off unless trees.separate).
   TreeSeparationParams trees;
 };
@@ -62,6 +66,7 @@ struct ColumnGroundStats {
   std::size_t groundPoints = 0, segments = 0;
   ScanLinkStats scanLinks;
   TreeSeparationStats trees;
+  DensificationStats densify;
 };
 
 struct ColumnGroundResult {

@@ -3,6 +3,7 @@
 // its warp onto hills, and simulated forest-hills tiles the parameters were not chosen on.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -125,40 +126,81 @@ TEST(ClothPeer, DISABLED_SieveAgainstClothTunedPerTile) {
   }
 }
 
-// Steeper warps of Megaplot (19-51 deg at their steepest) and of two forest-hills tiles (39 deg), Sieve's one
-// airborne set against CSF tuned on each tile (the grid above), printed; run with
-// --gtest_also_run_disabled_tests. Measured, total error Sieve / tuned CSF: Megaplot 19 deg 3.95 / 3.79 %,
-// 31 deg 4.96 / 4.23, 40 deg 5.74 / 4.59, 49 deg 7.33 / 5.47, 51 deg 6.47 / 5.41, 49 deg short waves
-// 8.79 / 6.16; forest-hills 39 deg 1.05 / 0.54 and 0.66 / 0.28: the tuned cloth wins (docs/ground.md).
-TEST(ClothPeer, DISABLED_SteepWarpsAgainstClothTunedPerTile) {
+// Steeper hills of our own: Megaplot warped to 19-51 deg at the steepest (six warps; when the data are there)
+// and two forest-hills tiles warped further to 39 deg.
+struct Tile {
+  std::string name;
+  PointCloud cloud;
+  std::vector<eval::GroundTruth> truth;
+};
+std::vector<Tile> steepTiles() {
   struct Warp {
     double amplitude, wavelength, tilt, phase;
   };
-  std::vector<std::pair<std::string, PointCloud>> tiles;
-  std::vector<std::vector<eval::GroundTruth>> truths;
-  SIEVE_REQUIRE_DATA("als/Megaplot.las");
-  const PointCloud flat = io::readCloud(dataFile);
-  for (const Warp w : {Warp{1.5, 90, 0.25, 0}, Warp{4, 60, 0.2, 0.5}, Warp{6, 60, 0.25, 1.0},
-                       Warp{8, 55, 0.3, 2.0}, Warp{10, 60, 0.2, 3.0}, Warp{6, 35, 0.1, 0.3}}) {
-    PointCloud warped = flat;
-    const double steepest = test::warpOntoSteepHills(warped, w.amplitude, w.wavelength, w.tilt, w.phase);
-    truths.push_back(eval::groundTruthFromClasses(flat.classification));
-    tiles.emplace_back("Megaplot to " + std::to_string(int(std::lround(steepest))) + " deg",
-                       std::move(warped));
+  std::vector<Tile> tiles;
+  const std::string megaplot = test::dataDir() + "/als/Megaplot.las";
+  if (!test::dataDir().empty() && std::filesystem::exists(megaplot)) {
+    const PointCloud flat = io::readCloud(megaplot);
+    for (const Warp w : {Warp{1.5, 90, 0.25, 0}, Warp{4, 60, 0.2, 0.5}, Warp{6, 60, 0.25, 1.0},
+                         Warp{8, 55, 0.3, 2.0}, Warp{10, 60, 0.2, 3.0}, Warp{6, 35, 0.1, 0.3}}) {
+      Tile t{"", flat, eval::groundTruthFromClasses(flat.classification)};
+      const double steepest = test::warpOntoSteepHills(t.cloud, w.amplitude, w.wavelength, w.tilt, w.phase);
+      char name[64];
+      std::snprintf(name, sizeof name, "Megaplot %.1f m / %.0f m waves, %.0f deg", w.amplitude, w.wavelength,
+                    steepest);
+      t.name = name;
+      tiles.push_back(std::move(t));
+    }
   }
   for (std::uint64_t seed : {36u, 37u}) {
-    truths.emplace_back();
-    PointCloud tile = forestHills(seed, truths.back());
-    const double steepest = test::warpOntoSteepHills(tile, 5, 50, 0.2, double(seed));
-    tiles.emplace_back(
-        "forest-hills " + std::to_string(seed) + " to " + std::to_string(int(std::lround(steepest))) + " deg",
-        std::move(tile));
+    Tile t;
+    t.cloud = forestHills(seed, t.truth);
+    const double steepest = test::warpOntoSteepHills(t.cloud, 5, 50, 0.2, double(seed));
+    t.name =
+        "forest-hills " + std::to_string(seed) + ", " + std::to_string(int(std::lround(steepest))) + " deg";
+    tiles.push_back(std::move(t));
   }
-  for (std::size_t k = 0; k < tiles.size(); ++k) {
-    const auto ours = scoreSieve(tiles[k].second, truths[k]);
-    const auto best = clothGridBest(tiles[k].second, truths[k], false);
-    std::printf("%-26s total error: Sieve %.4f, CSF tuned on this tile %.4f\n", tiles[k].first.c_str(),
+  return tiles;
+}
+
+// Sieve's one airborne set against CSF tuned on each steep tile (the grid above), printed; run with
+// --gtest_also_run_disabled_tests (about 3 minutes). Its figures are the bar of the next test.
+TEST(ClothPeer, DISABLED_SteepWarpsAgainstClothTunedPerTile) {
+  for (const Tile& t : steepTiles()) {
+    const auto ours = scoreSieve(t.cloud, t.truth);
+    const auto best = clothGridBest(t.cloud, t.truth, false);
+    std::printf("%-38s total error: Sieve %.4f, CSF tuned on this tile %.4f\n", t.name.c_str(),
                 ours.totalError(), best.totalError);
+  }
+}
+
+// The airborne preset (densification) beats the cloth tuned on each steep tile itself. The cloth's figures
+// were measured by the grid above (the best of 72 settings on each tile); Sieve's, one default set: Megaplot
+// 19 / 31 / 40 / 49 / 51 / 49 deg (35 m waves) 2.19 / 3.86 / 4.44 / 4.80 / 4.88 / 5.21 % (the voxel columns
+// alone: 3.95 / 4.96 / 5.74 / 7.33 / 6.47 / 8.79 %), forest-hills 0.40 / 0.23 % (columns 1.05 / 0.66 %).
+TEST(ClothPeer, AirbornePresetBeatsTheClothTunedOnEachSteepTile) {
+  const std::vector<std::pair<std::string, double>> tunedCloth = {
+      {"Megaplot 1.5 m / 90 m waves, 19 deg", 0.0379},
+      {"Megaplot 4.0 m / 60 m waves, 31 deg", 0.0423},
+      {"Megaplot 6.0 m / 60 m waves, 40 deg", 0.0459},
+      {"Megaplot 8.0 m / 55 m waves, 49 deg", 0.0547},
+      {"Megaplot 10.0 m / 60 m waves, 51 deg", 0.0541},
+      {"Megaplot 6.0 m / 35 m waves, 49 deg", 0.0616},
+      {"forest-hills 36, 39 deg", 0.0054},
+      {"forest-hills 37, 39 deg", 0.0028}};
+  std::vector<Tile> tiles = steepTiles();
+#ifdef SIEVE_SHORT_QUALITY_TESTS
+  // The short-wave Megaplot warp and the forest-hills tiles.
+  if (tiles.size() > 3) tiles.erase(tiles.begin(), tiles.end() - 3);
+#endif
+  for (const Tile& t : tiles) {
+    const auto bar =
+        std::find_if(tunedCloth.begin(), tunedCloth.end(), [&](const auto& c) { return c.first == t.name; });
+    ASSERT_NE(bar, tunedCloth.end()) << t.name;
+    const auto ours = scoreSieve(t.cloud, t.truth);
+    std::printf("%-38s total error: Sieve %.4f, CSF tuned on this tile %.4f\n", t.name.c_str(),
+                ours.totalError(), bar->second);
+    EXPECT_LT(ours.totalError(), bar->second) << t.name;
   }
 }
 

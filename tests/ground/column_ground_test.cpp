@@ -377,11 +377,11 @@ TEST(ColumnGround, SurfaceTestRemovesShrubTopsAndKeepsSlopes) {
       tile.points.push_back({float(x), float(y), float(slope * x + (onShrub ? 0.3 : 0.0))});
       shrub.push_back(onShrub);
     }
-  ColumnGroundParams params = test::airborneColumnParams();
+  ColumnGroundParams params = test::airborneFlatColumnParams();
   ColumnGroundResult without, with;
   params.surfaceTolerance = 0;
   segmentByColumns(tile, params, without);
-  params = test::airborneColumnParams();
+  params = test::airborneFlatColumnParams();
   segmentByColumns(tile, params, with);
   std::size_t shrubGroundWithout = 0, shrubGroundWith = 0, slopeLost = 0, shrubPoints = 0;
   for (std::size_t i = 0; i < tile.size(); ++i) {
@@ -424,7 +424,7 @@ TEST(ColumnGround, SurfaceToleranceFollowsTheTerrainsSpread) {
     double shrubGround = 0, slopeLost = 0, tolerance = 0;
   };
   auto run = [](const PointCloud& tile, const std::vector<bool>& shrub, double tolerance, double factor) {
-    ColumnGroundParams params = test::airborneColumnParams();
+    ColumnGroundParams params = test::airborneFlatColumnParams();
     params.surfaceTolerance = tolerance;
     params.surfaceNoiseFactor = factor;
     ColumnGroundResult r;
@@ -497,7 +497,7 @@ TEST(ColumnGround, SlopeFollowingJoinOnHeldOutHills) {
   const auto als = test::forestHillsTile(70);
   const auto truth = eval::groundTruthFromClasses(als.truthClass);
   auto score = [&](double joinSlopeRadius) {
-    ColumnGroundParams params = test::airborneColumnParams();
+    ColumnGroundParams params = test::airborneFlatColumnParams();
     params.joinSlopeRadius = joinSlopeRadius;
     ColumnGroundResult r;
     segmentByColumns(als.cloud, params, r);

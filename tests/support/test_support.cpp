@@ -132,6 +132,13 @@ ColumnGroundParams airborneColumnParams() {
   p.surfaceRadius = 3;
   p.surfacePasses = 3;
   p.joinSlopeRadius = 4;
+  p.densify.seedCell = 8;
+  return p;
+}
+
+ColumnGroundParams airborneFlatColumnParams() {
+  ColumnGroundParams p = airborneColumnParams();
+  p.densify.seedCell = 0;
   return p;
 }
 

@@ -48,6 +48,9 @@ void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::st
 
 // configs/als.toml's [ground] table as library parameters.
 ColumnGroundParams airborneColumnParams();
+// The same with densification off: [B]'s flat columns with the preset's surface test and slope-following join
+// (the tests of those stages).
+ColumnGroundParams airborneFlatColumnParams();
 
 // Warps an airborne tile onto a synthetic hillside: a 14 deg plane through the tile's centre plus rolling
 // relief (1.5 m amplitude, 90 m x 110 m wavelengths), slopes of about 10-19 deg. Returns the smallest and
