@@ -465,6 +465,51 @@ TEST(ColumnGround, SurfaceToleranceFollowsTheTerrainsSpread) {
   EXPECT_GT(noisyAdaptive.tolerance, 0.07);  // above the 0.05 m floor the smooth slope keeps
 }
 
+// The airborne preset's densification off the forest: simulated airborne tiles of the town (buildings wider
+// than a seed cell, whose roofs densification grows until the raised-patch test drops them), the farmland and
+// the park, seed 6 (densification was built on seed 5's tiles). Measured, total error flat columns ->
+// densification without the patch test -> with it: seed 5 urban 1.10 -> 2.64 -> 0.56 %, rural 3.83 -> 2.50
+// -> 2.50 %, park 4.32 -> 1.70 -> 1.70 %; seed 6 urban 1.54 -> 2.20 -> 0.72 %, rural 3.78 -> 2.42 -> 2.42 %,
+// park 4.27 -> 1.77 -> 1.77 %. Under the sanitizers the town alone.
+TEST(ColumnGround, AirbornePresetOnTownFarmlandAndPark) {
+#ifdef SIEVE_SHORT_QUALITY_TESTS
+  const std::vector<const char*> kinds = {"urban"};
+#else
+  const std::vector<const char*> kinds = {"urban", "rural", "park"};
+#endif
+  for (const char* kind : kinds) {
+    sim::SceneOptions so;
+    so.kind = kind;
+    so.seed = 6;
+    so.speed = 0;
+    so.extent = 80;
+    so.terrainCell = 0.5;
+    const sim::Scene scene = sim::generateScene(so);
+    sim::RayCaster caster(scene);
+    const auto als = sim::simulateAirborneScan(scene, caster, sim::AirborneOptions{}, 6);
+    const auto truth = eval::groundTruthFromClasses(als.truthClass);
+    auto score = [&](const ColumnGroundParams& params) {
+      ColumnGroundResult r;
+      segmentByColumns(als.cloud, params, r);
+      std::vector<bool> predicted(als.cloud.size());
+      for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
+      return eval::scoreGround(predicted, truth);
+    };
+    ColumnGroundParams noPatchTest = test::airborneColumnParams();
+    noPatchTest.densify.patchRise = 0;
+    const auto columns = score(test::airborneFlatColumnParams()), unpatched = score(noPatchTest),
+               preset = score(test::airborneColumnParams());
+    std::printf(
+        "airborne %s seed 6: total error flat columns %.4f, densification without the patch test %.4f, "
+        "with it %.4f (P %.4f R %.4f)\n",
+        kind, columns.totalError(), unpatched.totalError(), preset.totalError(), preset.precision(),
+        preset.recall());
+    EXPECT_LT(preset.totalError(), columns.totalError()) << kind;
+    EXPECT_LE(preset.totalError(), unpatched.totalError()) << kind;
+    EXPECT_GT(preset.precision(), 0.99) << kind;
+  }
+}
+
 TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   const auto als = test::forestHillsTile(35);
   ColumnGroundResult r;
