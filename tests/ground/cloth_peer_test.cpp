@@ -239,12 +239,9 @@ TEST(ClothPeer, SieveAgainstTunedCloth) {
     const auto ours = scoreSieve(c.cloud, c.truth), cloth = scoreCloth(c.cloud, c.truth, tuned);
     std::printf("%-20s total error / kappa: Sieve %.4f / %.3f, CSF tuned on Megaplot %.4f / %.3f\n",
                 c.name.c_str(), ours.totalError(), ours.kappa(), cloth.totalError(), cloth.kappa());
-    // Measured: forest-hills 0.12 % and 0.12 % / 21 %, Megaplot on hills 3.67 % / 6.83 %; on Megaplot itself
-    // the cloth tuned on it still wins, 1.85 % / 1.80 %.
-    if (c.heldOut)
-      EXPECT_LT(ours.totalError(), cloth.totalError()) << c.name;
-    else
-      EXPECT_LT(ours.totalError(), 1.2 * cloth.totalError()) << c.name;
+    // Measured (densification): forest-hills 0.10 % and 0.09 % / 21 %, Megaplot on hills 2.19 % / 6.83 %, on
+    // Megaplot itself 1.11 % against the cloth tuned on it, 1.80 % (the voxel columns: 0.12, 0.12, 3.67, 1.85 %).
+    EXPECT_LT(ours.totalError(), cloth.totalError()) << c.name;
   }
 }
 

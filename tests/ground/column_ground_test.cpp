@@ -519,7 +519,8 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   const auto hills = eval::scoreGround(predicted, eval::groundTruthFromClasses(als.truthClass));
   std::printf("simulated forest-hills (4 pts/m^2): F1 %.4f, total error %.4f\n", hills.f1(),
               hills.totalError());
-  // Measured F1 0.9989, total error 0.0007 (0.0063 without the slope-following join).
+  // Measured F1 0.9979, total error 0.0012 (the voxel columns alone: F1 0.9989, 0.0007; 0.0063 without their
+  // slope-following join).
   EXPECT_GT(hills.f1(), 0.995);
   const std::string megaplot = test::dataDir() + "/als/Megaplot.las";
   if (test::dataDir().empty() || !std::filesystem::exists(megaplot))
@@ -530,9 +531,9 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
   std::printf("Megaplot.las: total error %.4f, kappa %.4f\n", real.totalError(), real.kappa());
-  // Measured 0.0185 (0.0293 in session 8, with a fixed 0.1 m surface tolerance over 1.5 m; 0.0414 without the
-  // surface test); data/README.md's CSF 0.024 best-tuned, 0.0405 with defaults.
-  EXPECT_LT(real.totalError(), 0.021);
+  // Measured 0.0111 (the voxel columns alone 0.0185; 0.0293 in session 8, with a fixed 0.1 m surface tolerance
+  // over 1.5 m; 0.0414 without the surface test); data/README.md's CSF 0.024 best-tuned, 0.0405 with defaults.
+  EXPECT_LT(real.totalError(), 0.014);
 }
 
 // The slope-following join (join-slope-radius, ours) on a forest-hills tile of a seed no parameter was
@@ -594,12 +595,12 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
       "a 0.5 m height threshold %.4f / %.4f (on the flat tile %.4f / %.4f)\n",
       minSlope, maxSlope, warped.totalError(), warped.kappa(), warped.precision(), warped.recall(),
       bare.totalError(), bare.kappa(), bareFlat.totalError(), bareFlat.kappa());
-  // Measured 0.0367 / 0.785, P 0.776, R 0.836 (0.0446 without the slope-following join; 0.0501 / 0.693 in
-  // session 8; flat tile 0.0185 / 0.897): the slopes cost recall (ground returns lie in 1 column in 10: the
-  // ground is partitions of a few columns joined across gaps) and precision (low vegetation within the ground
-  // band of sloping columns).
-  EXPECT_LT(warped.totalError(), 0.041);
-  EXPECT_GT(warped.kappa(), 0.75);
+  // Measured with densification 0.0219 / 0.879, P 0.809, R 0.992 (flat tile 0.0111). The voxel columns alone:
+  // 0.0367 / 0.785, P 0.776, R 0.836 (flat 0.0185 / 0.897): the slopes cost them recall (ground returns lie in 1
+  // column in 10: the ground is partitions of a few columns joined across gaps) and precision (low vegetation
+  // within the ground band of sloping columns).
+  EXPECT_LT(warped.totalError(), 0.025);
+  EXPECT_GT(warped.kappa(), 0.85);
   EXPECT_LT(bare.kappa(), 0.1);  // ...finds nothing on the hills: the warp makes the test mean something
   EXPECT_GT(bareFlat.kappa(), 0.8);
 }
