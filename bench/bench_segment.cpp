@@ -247,6 +247,80 @@ void BM_Peer_ClothSimulationTls1700k(benchmark::State& state) {
   state.counters["points"] = double(cloud.size());
   state.counters["cloth_iterations"] = iterations;
 }
+// Airborne ground on data/als/Megaplot.las side by side: the als preset (densification), its voxel columns
+// alone (densify-seed-cell 0), and the cloth filter peer at the settings tuned on this tile (cloth 2 m,
+// rigidness 2, 0.1 m; data/README.md's reference CSF: 59 ms tuned). Counter: total error against the ASPRS
+// classes.
+const sieve::PointCloud& megaplot() {
+  static const sieve::PointCloud cloud = [] {
+    const char* env = std::getenv("SIEVE_DATA_DIR");
+    const fs::path path = fs::path(env ? env : SIEVE_DEFAULT_DATA_DIR) / "als/Megaplot.las";
+    return fs::exists(path) ? sieve::io::readCloud(path.string()) : sieve::PointCloud();
+  }();
+  return cloud;
+}
+double totalError(const sieve::PointCloud& cloud, const std::vector<bool>& ground) {
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) wrong += ground[i] != (cloud.classification[i] == 2);
+  return double(wrong) / double(std::max<std::size_t>(1, cloud.size()));
+}
+// configs/als.toml's [ground] values.
+sieve::ColumnGroundParams airborneParams(bool densify) {
+  sieve::ColumnGroundParams p;
+  p.resolution = 0.5;
+  p.heightThreshold = 0.4;
+  p.surfaceTolerance = 0.05;
+  p.surfaceNoiseFactor = 2.5;
+  p.surfaceRadius = 3;
+  p.joinSlopeRadius = 4;
+  p.densify.seedCell = densify ? 8 : 0;
+  return p;
+}
+void airborneGround(benchmark::State& state, bool densify) {
+  const auto& cloud = megaplot();
+  if (cloud.empty()) {
+    state.SkipWithError("input not found");
+    return;
+  }
+  sieve::ColumnGroundResult result;
+  for (auto _ : state) {
+    sieve::segmentByColumns(cloud, airborneParams(densify), result);
+    benchmark::DoNotOptimize(result.classification.data());
+  }
+  std::vector<bool> ground(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) ground[i] = result.classification[i] == 2;
+  state.counters["points"] = double(cloud.size());
+  state.counters["total_error_pct"] = 100 * totalError(cloud, ground);
+}
+void BM_SieveAirborneMegaplotDensified(benchmark::State& s) {
+  airborneGround(s, true);
+}
+void BM_SieveAirborneMegaplotColumnsAlone(benchmark::State& s) {
+  airborneGround(s, false);
+}
+void BM_Peer_ClothTunedMegaplot(benchmark::State& state) {
+  const auto& cloud = megaplot();
+  if (cloud.empty()) {
+    state.SkipWithError("input not found");
+    return;
+  }
+  sieve::peers::ClothParams params;
+  params.clothResolution = 2.0;
+  params.rigidness = 2;
+  params.classThreshold = 0.1;
+  sieve::peers::ClothResult result;
+  for (auto _ : state) {
+    result = sieve::peers::clothSimulationFilter(cloud, params);
+    benchmark::DoNotOptimize(result.ground.data());
+  }
+  std::vector<bool> ground(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) ground[i] = result.ground[i] != 0;
+  state.counters["points"] = double(cloud.size());
+  state.counters["total_error_pct"] = 100 * totalError(cloud, ground);
+}
+BENCHMARK(BM_SieveAirborneMegaplotDensified)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SieveAirborneMegaplotColumnsAlone)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Peer_ClothTunedMegaplot)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTls1700k)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTls1700kScanLinks)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SieveColumnsTls1700kFast)->Unit(benchmark::kMillisecond);

@@ -27,6 +27,10 @@ constexpr int kFitIterations = 3;
 // m: the residual above the plane at which a ground point's weight halves (points above the terrain are
 // vegetation more often than ground; points below it are ground).
 constexpr double kAboveWeightScale = 0.3;
+// The steepest terrain the search for ground expects (60 deg): a point higher above the lowest return of the
+// 3 x 3 cells around it than this slope reaches across them (plus the tolerance) is never tested; it lies on
+// something. The 3 x 3 block spans at most 2 sqrt(2) cells from the point.
+constexpr double kSteepestSlope = 1.7320508075688772;
 // The band below the plane is this many times the band above it: a return below the fitted terrain is ground
 // (the plane cuts across a hollow) or a low outlier, never vegetation.
 constexpr double kBelowFactor = 2.0;
@@ -83,6 +87,8 @@ class Densification {
 
  private:
   void prepareGrid();
+  void findLowestAround();
+  bool standsOnSomething(std::uint32_t point, double tolerance) const;
   void seedLowestPoints();
   bool densifyOnce();
   void markChangedCells(const std::vector<std::uint32_t>& added);
@@ -100,6 +106,8 @@ class Densification {
   std::vector<std::uint8_t> isGround_;
   CellGrid all_, groundGrid_;          // the same cells: every valid point, and the ground so far
   std::vector<std::uint8_t> changed_;  // per cell: new ground within reach (empty: every cell)
+  std::vector<float> lowestAround_;    // per cell: the lowest z of the 3 x 3 cells around it
+  double maxRise_ = 0;                 // m: how far above that a point may be ground (before the tolerance)
   // A fit's working set: the ground points about it and their offsets from it (reused from fit to fit).
   struct Offset {
     double dx, dy, dz, nearWeight, weight;
@@ -134,6 +142,31 @@ void Densification::prepareGrid() {
   all_.ny = std::int64_t((maxY - minY) / cell) + 1;
   all_.fill(cloud_, valid_);
   groundGrid_ = all_;
+  findLowestAround();
+}
+
+// Per cell the lowest z of the 3 x 3 cells around it, and how far above it a point may still be ground.
+void Densification::findLowestAround() {
+  std::vector<float> lowest(all_.start.size() - 1, std::numeric_limits<float>::infinity());
+  for (std::size_t c = 0; c < lowest.size(); ++c)
+    for (std::uint32_t m = all_.start[c]; m < all_.start[c + 1]; ++m)
+      lowest[c] = std::min(lowest[c], cloud_.points[all_.members[m]].z);
+  lowestAround_.assign(lowest.size(), std::numeric_limits<float>::infinity());
+  for (std::int64_t cy = 0; cy < all_.ny; ++cy)
+    for (std::int64_t cx = 0; cx < all_.nx; ++cx) {
+      float low = std::numeric_limits<float>::infinity();
+      for (std::int64_t y = std::max<std::int64_t>(0, cy - 1); y <= std::min(all_.ny - 1, cy + 1); ++y)
+        for (std::int64_t x = std::max<std::int64_t>(0, cx - 1); x <= std::min(all_.nx - 1, cx + 1); ++x)
+          low = std::min(low, lowest[all_.at(x, y)]);
+      lowestAround_[all_.at(cx, cy)] = low;
+    }
+  maxRise_ = kSteepestSlope * 2 * std::sqrt(2.0) * all_.cell;
+}
+
+// Whether a point lies too far above the lowest return around it to be ground (findLowestAround).
+bool Densification::standsOnSomething(std::uint32_t point, double tolerance) const {
+  const Point3f& p = cloud_.points[point];
+  return double(p.z) - lowestAround_[all_.at(all_.column(p.x), all_.row(p.y))] > maxRise_ + tolerance;
 }
 
 // Axelsson's seeds: the lowest point of each seed cell.
@@ -167,7 +200,7 @@ bool Densification::densifyOnce() {
     if (!changed_.empty() && !changed_[c]) continue;
     for (std::uint32_t m = all_.start[c]; m < all_.start[c + 1]; ++m) {
       const std::uint32_t i = all_.members[m];
-      if (isGround_[i]) continue;
+      if (isGround_[i] || standsOnSomething(i, params_.tolerance)) continue;
       const PlaneFit f = fitLocalGround(i);
       if (!f.ok) continue;
       const double tolerance = params_.tolerance + f.slope * params_.slopeAllowance;
@@ -278,6 +311,10 @@ void Densification::measureGroundNoise() {
 // keeps its densification's answer.
 void Densification::classifyByLastSurface() {
   for (const std::uint32_t i : valid_) {
+    if (standsOnSomething(i, stats_.band)) {
+      classes_[i] = code(PointClass::Unclassified);
+      continue;
+    }
     const PlaneFit f = fitLocalGround(i);
     bool ground = isGround_[i] != 0;
     if (f.ok) {

@@ -176,8 +176,8 @@ TEST(ClothPeer, DISABLED_SteepWarpsAgainstClothTunedPerTile) {
 
 // The airborne preset (densification) beats the cloth tuned on each steep tile itself. The cloth's figures
 // were measured by the grid above (the best of 72 settings on each tile); Sieve's, one default set: Megaplot
-// 19 / 31 / 40 / 49 / 51 / 49 deg (35 m waves) 2.19 / 3.86 / 4.44 / 4.80 / 4.88 / 5.21 % (the voxel columns
-// alone: 3.95 / 4.96 / 5.74 / 7.33 / 6.47 / 8.79 %), forest-hills 0.40 / 0.23 % (columns 1.05 / 0.66 %).
+// 19 / 31 / 40 / 49 / 51 / 49 deg (35 m waves) 2.19 / 3.85 / 4.43 / 4.79 / 4.87 / 5.18 % (the voxel columns
+// alone: 3.95 / 4.96 / 5.74 / 7.33 / 6.47 / 8.79 %), forest-hills 0.39 / 0.23 % (columns 1.05 / 0.66 %).
 TEST(ClothPeer, AirbornePresetBeatsTheClothTunedOnEachSteepTile) {
   const std::vector<std::pair<std::string, double>> tunedCloth = {
       {"Megaplot 1.5 m / 90 m waves, 19 deg", 0.0379},

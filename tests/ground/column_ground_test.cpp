@@ -531,8 +531,9 @@ TEST(ColumnGround, AirborneSimulatedHillsAndRealTile) {
   for (std::size_t i = 0; i < predicted.size(); ++i) predicted[i] = r.classification[i] == 2;
   const auto real = eval::scoreGround(predicted, eval::groundTruthFromClasses(tile.classification));
   std::printf("Megaplot.las: total error %.4f, kappa %.4f\n", real.totalError(), real.kappa());
-  // Measured 0.0111 (the voxel columns alone 0.0185; 0.0293 in session 8, with a fixed 0.1 m surface tolerance
-  // over 1.5 m; 0.0414 without the surface test); data/README.md's CSF 0.024 best-tuned, 0.0405 with defaults.
+  // Measured 0.0111 (the voxel columns alone 0.0185; 0.0293 in session 8, with a fixed 0.1 m surface
+  // tolerance over 1.5 m; 0.0414 without the surface test); data/README.md's CSF 0.024 best-tuned, 0.0405
+  // with defaults.
   EXPECT_LT(real.totalError(), 0.014);
 }
 
@@ -591,14 +592,14 @@ TEST(ColumnGround, AirborneTileWarpedOntoHills) {
   const auto warped = eval::scoreGround(predicted, truth);
   const auto bare = eval::scoreGround(threshold, truth), bareFlat = eval::scoreGround(thresholdFlat, truth);
   std::printf(
-      "Megaplot warped (slopes %.0f-%.0f deg): voxel columns total error %.4f kappa %.4f (P %.3f R %.3f); "
+      "Megaplot warped (slopes %.0f-%.0f deg): als preset total error %.4f kappa %.4f (P %.3f R %.3f); "
       "a 0.5 m height threshold %.4f / %.4f (on the flat tile %.4f / %.4f)\n",
       minSlope, maxSlope, warped.totalError(), warped.kappa(), warped.precision(), warped.recall(),
       bare.totalError(), bare.kappa(), bareFlat.totalError(), bareFlat.kappa());
   // Measured with densification 0.0219 / 0.879, P 0.809, R 0.992 (flat tile 0.0111). The voxel columns alone:
-  // 0.0367 / 0.785, P 0.776, R 0.836 (flat 0.0185 / 0.897): the slopes cost them recall (ground returns lie in 1
-  // column in 10: the ground is partitions of a few columns joined across gaps) and precision (low vegetation
-  // within the ground band of sloping columns).
+  // 0.0367 / 0.785, P 0.776, R 0.836 (flat 0.0185 / 0.897): the slopes cost them recall (ground returns lie
+  // in 1 column in 10: the ground is partitions of a few columns joined across gaps) and precision (low
+  // vegetation within the ground band of sloping columns).
   EXPECT_LT(warped.totalError(), 0.025);
   EXPECT_GT(warped.kappa(), 0.85);
   EXPECT_LT(bare.kappa(), 0.1);  // ...finds nothing on the hills: the warp makes the test mean something
