@@ -111,12 +111,15 @@ const sieve::PointCloud& terrestrialStation() {
   return cloud;
 }
 
+// A file of the shared data folder ($SIEVE_DATA_DIR or the build's default), empty when absent.
+sieve::PointCloud readDataCloud(const char* relative) {
+  const char* env = std::getenv("SIEVE_DATA_DIR");
+  const fs::path path = fs::path(env ? env : SIEVE_DEFAULT_DATA_DIR) / relative;
+  return fs::exists(path) ? sieve::io::readCloud(path.string()) : sieve::PointCloud();
+}
+
 const sieve::PointCloud& kittiFrame() {
-  static const sieve::PointCloud cloud = [] {
-    const char* env = std::getenv("SIEVE_DATA_DIR");
-    const fs::path path = fs::path(env ? env : SIEVE_DEFAULT_DATA_DIR) / "kitti00/000000.bin";
-    return fs::exists(path) ? sieve::io::readCloud(path.string()) : sieve::PointCloud();
-  }();
+  static const sieve::PointCloud cloud = readDataCloud("kitti00/000000.bin");
   return cloud;
 }
 
@@ -252,11 +255,7 @@ void BM_Peer_ClothSimulationTls1700k(benchmark::State& state) {
 // rigidness 2, 0.1 m; data/README.md's reference CSF: 59 ms tuned). Counter: total error against the ASPRS
 // classes.
 const sieve::PointCloud& megaplot() {
-  static const sieve::PointCloud cloud = [] {
-    const char* env = std::getenv("SIEVE_DATA_DIR");
-    const fs::path path = fs::path(env ? env : SIEVE_DEFAULT_DATA_DIR) / "als/Megaplot.las";
-    return fs::exists(path) ? sieve::io::readCloud(path.string()) : sieve::PointCloud();
-  }();
+  static const sieve::PointCloud cloud = readDataCloud("als/Megaplot.las");
   return cloud;
 }
 double totalError(const sieve::PointCloud& cloud, const std::vector<bool>& ground) {

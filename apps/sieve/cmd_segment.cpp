@@ -60,6 +60,12 @@ void addTreeOptions(CLI::App& app, TreeSeparationParams& p,
                  "(twice the standard deviation across its narrower axis), as a crown is")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
+  app.add_option(
+         name("crown-reach"), p.crownReach,
+         "m: a piece of crown apart from its stem (no stem, wholly above the slice) joins the tree of the "
+         "crowned stem nearest to it within this (0: off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   app.option_defaults()->group(callerGroup);
 }
 

@@ -172,41 +172,36 @@ std::vector<std::uint8_t> stemsWithCrowns(const std::vector<Voxel>& voxels,
   return crowned;
 }
 
-}  // namespace
-
-TreeSeparationStats separateTreesAtStems(const std::vector<Voxel>& voxels,
-                                         const std::vector<std::uint32_t>& objectPoints,
-                                         const std::vector<float>& heightAboveGround, double resolution,
-                                         int linkRadius, const TreeSeparationParams& params,
-                                         std::vector<std::uint32_t>& parent) {
-  TreeSeparationStats stats;
-  const std::int32_t link = std::max(1, linkRadius);
-  const std::vector<Stem> stems =
-      findStems(voxels, objectPoints, heightAboveGround, resolution, link, params, parent);
-  // A segment splits when it holds several stems with crowns: the shares are found, the stems whose share has
-  // no crown dropped (their voxels go to the others), and again until every stem left has its crown.
-  std::vector<std::uint8_t> active(stems.size(), 1), split(stems.size(), 0);
-  std::map<std::uint32_t, std::size_t> stemsOfSegment;
-  std::vector<std::int32_t> stemOf;
-  for (bool dropped = true; dropped;) {
-    stemsOfSegment.clear();
-    for (std::size_t s = 0; s < stems.size(); ++s) stemsOfSegment[stems[s].segmentRoot] += active[s];
-    for (std::size_t s = 0; s < stems.size(); ++s)
-      split[s] = active[s] && stemsOfSegment[stems[s].segmentRoot] > 1;
-    if (std::find(split.begin(), split.end(), 1) == split.end()) return stats;
-    stemOf = nearestStemAlongSegment(voxels, objectPoints, stems, split, link, parent);
-    const auto crowned = stemsWithCrowns(voxels, heightAboveGround, stemOf, stems.size(), resolution, params);
-    dropped = false;
-    for (std::size_t s = 0; s < stems.size(); ++s)
-      if (split[s] && !crowned[s]) {
-        active[s] = 0;
-        dropped = true;
-      }
+// Per voxel the stem whose tree it belongs to: its share in a split segment, or the one stem of its segment.
+std::vector<std::int32_t> treeOfEachVoxel(const std::vector<Voxel>& voxels,
+                                          const std::vector<std::uint32_t>& objectPoints,
+                                          const std::vector<Stem>& stems,
+                                          const std::vector<std::uint8_t>& active,
+                                          const std::vector<std::uint8_t>& split,
+                                          const std::vector<std::int32_t>& stemOf,
+                                          std::vector<std::uint32_t>& parent) {
+  std::map<std::uint32_t, std::int32_t> soleStem;  // segment root -> its one stem
+  for (std::size_t s = 0; s < stems.size(); ++s)
+    if (active[s] && !split[s]) soleStem.emplace(stems[s].segmentRoot, std::int32_t(s));
+  std::vector<std::int32_t> treeOf(voxels.size(), kNone);
+  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
+    if (!objectPoints[v]) continue;
+    if (stemOf[v] != kNone) {
+      treeOf[v] = stemOf[v];
+      continue;
+    }
+    const auto it = soleStem.find(findRoot(parent, v));
+    if (it != soleStem.end()) treeOf[v] = it->second;
   }
-  for (std::size_t s = 0; s < stems.size(); ++s) stats.stems += split[s];
-  for (const auto& [root, count] : stemsOfSegment) stats.segmentsSplit += count > 1;
-  // Phase 3: every voxel of a split segment points at the first voxel of its stem's share (or of the share no
-  // stem reached), so each share is a component whose root comes first, as numberSegments expects.
+  return treeOf;
+}
+
+// Phase 3: every voxel of a split segment points at the first voxel of its stem's share (or of the share no
+// stem reached), so each share is a component whose root comes first, as numberSegments expects.
+void regroupShares(const std::vector<Voxel>& voxels, const std::vector<std::uint32_t>& objectPoints,
+                   const std::vector<std::int32_t>& stemOf,
+                   const std::map<std::uint32_t, std::size_t>& stemsOfSegment,
+                   std::vector<std::uint32_t>& parent, TreeSeparationStats& stats) {
   std::vector<std::uint32_t> segmentOf(voxels.size(), 0);
   std::vector<std::uint8_t> inSplit(voxels.size(), 0);
   for (std::uint32_t v = 0; v < voxels.size(); ++v) {
@@ -229,6 +224,108 @@ TreeSeparationStats separateTreesAtStems(const std::vector<Voxel>& voxels,
     if (!inSplit[v]) continue;
     parent[v] = stemOf[v] == kNone ? firstUnreached[segmentOf[v]] : firstOfStem[std::uint32_t(stemOf[v])];
   }
+}
+
+// Phase 4: crowns apart from their stem. A segment with no stem that floats wholly above the slice (a piece
+// of crown that voxel adjacency left apart: a far tree seen between nearer stems) joins the tree of the
+// crowned stem nearest to it horizontally, centroid to stem, within crown-reach. Returns the pieces joined.
+std::size_t attachCrownFragments(const std::vector<Voxel>& voxels,
+                                 const std::vector<std::uint32_t>& objectPoints,
+                                 const std::vector<float>& heightAboveGround, const std::vector<Stem>& stems,
+                                 const std::vector<std::uint8_t>& crowned,
+                                 const std::vector<std::int32_t>& treeOf, double resolution,
+                                 const TreeSeparationParams& params, std::vector<std::uint32_t>& parent) {
+  if (params.crownReach <= 0) return 0;
+  struct Place {
+    double x = 0, y = 0, count = 0;
+  };
+  std::vector<Place> stemPlace(stems.size());
+  for (std::size_t s = 0; s < stems.size(); ++s)
+    for (const std::uint32_t v : stems[s].voxels) {
+      stemPlace[s].x += voxels[v].key.x + 0.5;
+      stemPlace[s].y += voxels[v].key.y + 0.5;
+      ++stemPlace[s].count;
+    }
+  struct Piece {
+    Place place;
+    bool floating = true, tree = false;
+  };
+  std::map<std::uint32_t, Piece> pieces;  // by root, in voxel order
+  for (std::uint32_t v = 0; v < voxels.size(); ++v) {
+    if (!objectPoints[v]) continue;
+    Piece& piece = pieces[findRoot(parent, v)];
+    piece.place.x += voxels[v].key.x + 0.5;
+    piece.place.y += voxels[v].key.y + 0.5;
+    ++piece.place.count;
+    piece.floating = piece.floating && heightAboveGround[v] >= params.sliceHigh;
+    piece.tree = piece.tree || treeOf[v] != kNone;
+  }
+  const double reach = params.crownReach / resolution;  // voxels
+  std::size_t attached = 0;
+  for (const auto& [root, piece] : pieces) {
+    if (!piece.floating || piece.tree) continue;
+    const double x = piece.place.x / piece.place.count, y = piece.place.y / piece.place.count;
+    std::int32_t nearest = kNone;
+    double best = reach;
+    for (std::size_t s = 0; s < stems.size(); ++s) {
+      if (!crowned[s]) continue;
+      const double d =
+          std::hypot(stemPlace[s].x / stemPlace[s].count - x, stemPlace[s].y / stemPlace[s].count - y);
+      if (d <= best) {
+        best = d;
+        nearest = std::int32_t(s);
+      }
+    }
+    if (nearest == kNone) continue;
+    unite(parent, root, stems[std::size_t(nearest)].voxels.front());
+    ++attached;
+  }
+  return attached;
+}
+
+}  // namespace
+
+TreeSeparationStats separateTreesAtStems(const std::vector<Voxel>& voxels,
+                                         const std::vector<std::uint32_t>& objectPoints,
+                                         const std::vector<float>& heightAboveGround, double resolution,
+                                         int linkRadius, const TreeSeparationParams& params,
+                                         std::vector<std::uint32_t>& parent) {
+  TreeSeparationStats stats;
+  const std::int32_t link = std::max(1, linkRadius);
+  const std::vector<Stem> stems =
+      findStems(voxels, objectPoints, heightAboveGround, resolution, link, params, parent);
+  // A segment splits when it holds several stems with crowns: the shares are found, the stems whose share has
+  // no crown dropped (their voxels go to the others), and again until every stem left has its crown.
+  std::vector<std::uint8_t> active(stems.size(), 1), split(stems.size(), 0);
+  std::map<std::uint32_t, std::size_t> stemsOfSegment;
+  std::vector<std::int32_t> stemOf;
+  for (bool dropped = true; dropped;) {
+    stemsOfSegment.clear();
+    for (std::size_t s = 0; s < stems.size(); ++s) stemsOfSegment[stems[s].segmentRoot] += active[s];
+    for (std::size_t s = 0; s < stems.size(); ++s)
+      split[s] = active[s] && stemsOfSegment[stems[s].segmentRoot] > 1;
+    if (std::find(split.begin(), split.end(), 1) == split.end()) {
+      stemOf.assign(voxels.size(), kNone);
+      break;
+    }
+    stemOf = nearestStemAlongSegment(voxels, objectPoints, stems, split, link, parent);
+    const auto crowned = stemsWithCrowns(voxels, heightAboveGround, stemOf, stems.size(), resolution, params);
+    dropped = false;
+    for (std::size_t s = 0; s < stems.size(); ++s)
+      if (split[s] && !crowned[s]) {
+        active[s] = 0;
+        dropped = true;
+      }
+  }
+  for (std::size_t s = 0; s < stems.size(); ++s) stats.stems += split[s];
+  for (const auto& [root, count] : stemsOfSegment) stats.segmentsSplit += count > 1;
+  const std::vector<std::int32_t> treeOf =
+      treeOfEachVoxel(voxels, objectPoints, stems, active, split, stemOf, parent);
+  const std::vector<std::uint8_t> crowned =
+      stemsWithCrowns(voxels, heightAboveGround, treeOf, stems.size(), resolution, params);
+  if (stats.segmentsSplit > 0) regroupShares(voxels, objectPoints, stemOf, stemsOfSegment, parent, stats);
+  stats.fragmentsAttached = attachCrownFragments(voxels, objectPoints, heightAboveGround, stems, crowned,
+                                                 treeOf, resolution, params, parent);
   return stats;
 }
 

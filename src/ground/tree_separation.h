@@ -20,12 +20,16 @@ struct TreeSeparationParams {
   // this wide across its narrower horizontal axis (twice the standard deviation), as a crown is: a pole's
   // wire or a rope between posts is not
   double crownMinWidth = 0.6;
+  // m, crown-reach (0 = off): a segment with no stem floating wholly above the slice (a piece of crown voxel
+  // adjacency left apart) joins the tree of the crowned stem nearest to it within this, centroid to stem
+  double crownReach = 2.0;
 };
 
 struct TreeSeparationStats {
-  std::size_t stems = 0;            // stems with crowns in the segments split
-  std::size_t segmentsSplit = 0;    // segments split at their stems
-  std::size_t unreachedVoxels = 0;  // voxels of split segments no stem reaches by voxel adjacency
+  std::size_t stems = 0;              // stems with crowns in the segments split
+  std::size_t segmentsSplit = 0;      // segments split at their stems
+  std::size_t unreachedVoxels = 0;    // voxels of split segments no stem reaches by voxel adjacency
+  std::size_t fragmentsAttached = 0;  // pieces of crown joined to their tree
 };
 
 }  // namespace sieve

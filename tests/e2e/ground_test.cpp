@@ -342,7 +342,7 @@ using test::runSieve;
 // parameters were not chosen on), segmented by `sieve --sensor tls segment` and scored by `sieve evaluate
 // segments` against the simulator's instances, beats the same run with the separation turned off by the
 // command line. Measured, mean instance IoU (every instance of 30 points or more, slivers of far trees
-// included): seed 44 joined 0.515, separated 0.628.
+// included): seed 44 joined 0.515, separated 0.645.
 TEST(SegmentCli, TerrestrialPresetSeparatesTheTreesOfAStand) {
   test::ScratchDir dir;
   ASSERT_EQ(

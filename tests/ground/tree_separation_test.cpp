@@ -65,6 +65,9 @@ TEST(TreeSeparation, TouchingCrownsOfAStandSplitAtTheirStems) {
     segmentByColumns(scan.cloud, joined, a);
     segmentByColumns(scan.cloud, separated, b);
     const auto before = scoreTrees(scan, a.segment, 1000), after = scoreTrees(scan, b.segment, 1000);
+    const auto seenLess = scoreTrees(scan, b.segment, 300);
+    std::printf("  every tree of 300 points or more: %zu, separated mean IoU %.3f (%zu at 0.8 or more)\n",
+                seenLess.trees, seenLess.meanIou, seenLess.atLeast08);
     std::printf(
         "forest station seed %llu: %zu trees of 1,000 points or more, mean IoU joined %.3f (%zu at 0.8 or "
         "more), separated %.3f (%zu); %zu stems in %zu segments split\n",
@@ -80,7 +83,8 @@ TEST(TreeSeparation, TouchingCrownsOfAStandSplitAtTheirStems) {
 
 // Stations of the other scenes: a pole, a person or a tree standing apart is one stem, and posts joined by a
 // wire or a rope have no crowns: nothing splits. Without the crown test urban seed 21 lost 0.011 of mean
-// instance IoU (5 segments split) and park seed 33 0.015 (the rope's two posts); with it both are unchanged.
+// instance IoU (5 segments split) and park seed 33 0.015 (the rope's two posts); with it nothing splits, and
+// the crown pieces joined to their trees lift them a little: 0.8229 -> 0.8255, 0.7291 -> 0.7311.
 TEST(TreeSeparation, OtherScenesKeepTheirSegments) {
   for (const auto& [kind, seed] : {std::pair<std::string, std::uint64_t>{"urban", 21}, {"park", 33}}) {
     const auto scan = station(kind, seed, 40);
