@@ -272,8 +272,13 @@ std::string describePreset(const SensorModel& preset) {
   line << "): ground ";
   const std::string method = valueIn("ground", "method");
   if (method == "column" || (method.empty() && preset.kind != "spinning")) {
-    const std::string res = valueIn("ground", "res");
-    line << "by voxel columns" << (res.empty() ? "" : " of " + res + " m");
+    const std::string res = valueIn("ground", "res"), seedCell = valueIn("ground", "densify-seed-cell");
+    if (!seedCell.empty() && std::atof(seedCell.c_str()) > 0)
+      line << "by densification from the lowest point of each " << seedCell
+           << " m cell, segments by voxel columns" << (res.empty() ? "" : " of " + res + " m");
+    else
+      line << "by voxel columns" << (res.empty() ? "" : " of " + res + " m");
+    if (valueIn("segment", "separate-trees") == "true") line << ", trees split at their stems";
   } else {
     line << "on the range image, segments by voxel columns over it";
   }

@@ -319,7 +319,12 @@ TEST(Cli, PresetsAreListedAndTheHelpNamesThem) {
   EXPECT_NE(r.out.find("Velodyne VLP-16 (spinning, 16 beams -15 to 15 deg): ground on the range image"),
             std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("(airborne): ground by voxel columns of 0.5 m"), std::string::npos) << r.out;
+  EXPECT_NE(
+      r.out.find(
+          "(airborne): ground by densification from the lowest point of each 8 m cell, segments by voxel "
+          "columns of 0.5 m"),
+      std::string::npos)
+      << r.out;
   for (const char* command : {"ground", "segment"}) {
     const auto help = runSieve(std::string(command) + " --help");
     EXPECT_NE(help.out.find("sieve presets lists them"), std::string::npos) << command;
