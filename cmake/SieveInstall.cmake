@@ -13,7 +13,7 @@ install(TARGETS sieve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # the OctoMap bridge, the voxel grid, union-find and the station registration's stages
 # (tests/consumer compiles every installed header on its own and checks these are absent).
 set(SIEVE_INTERNAL_HEADERS
-  core/format.h core/union_find.h export/octomap_tree.h io/binary.h io/lzf.h io/text.h
+  core/csv.h core/format.h core/union_find.h export/octomap_tree.h io/binary.h io/lzf.h io/text.h
   registration/station_registration.h report/alignment_picture.h report/class_colours.h report/html_page.h
   report/map_picture.h report/png.h velodyne/packet_layout.h voxel/voxel_grid.h ground/tree_stems.h)
 set(internal_excludes)

@@ -15,6 +15,7 @@ add_library(sieve_lib
   planning/plan_files.cpp
   planning/wavefront_planner.cpp
   core/atomic_file.cpp
+  core/csv.cpp
   core/classes.cpp
   core/config.cpp
   core/log.cpp

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "../core/atomic_file.h"
+#include "../core/csv.h"
 #include "../core/errors.h"
 #include "../core/format.h"
 #include "../core/partial_folder.h"
@@ -21,13 +22,6 @@ namespace {
 
 std::string quoted(const std::string& s) {
   return "\"" + jsonEscape(s) + "\"";
-}
-
-std::string csvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
 }
 
 std::string methodTitle(const Evaluation& e) {

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "../core/atomic_file.h"
+#include "../core/csv.h"
 #include "../core/errors.h"
 #include "cloud_io.h"
 #include "text.h"
@@ -161,33 +162,6 @@ std::uint8_t segmentSetClassCode(const std::string& name) {
   return it == codes.end() ? std::uint8_t(1) : it->second;
 }
 
-namespace {
-
-std::vector<std::string> csvFields(const std::string& line) {
-  std::vector<std::string> fields(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
-        fields.back() += '"', ++i;
-      else if (c == '"')
-        quoted = false;
-      else
-        fields.back() += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.emplace_back();
-    } else if (c != '\r') {
-      fields.back() += c;
-    }
-  }
-  return fields;
-}
-
-}  // namespace
-
 std::vector<SetSegment> readSegmentSet(const std::string& dir, const std::string& labelsFile) {
   const fs::path labels = fs::path(dir) / labelsFile;
   std::error_code ec;
@@ -198,18 +172,17 @@ std::vector<SetSegment> readSegmentSet(const std::string& dir, const std::string
   std::vector<SetSegment> set;
   std::size_t pos = 0, row = 0;
   while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    const std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
+    const std::size_t start = pos;
+    const auto f = readCsvRecord(text, pos);
     if (row++ == 0) {
-      if (line.rfind("file,class,segment", 0) != 0)
+      if (text.compare(start, 18, "file,class,segment") != 0)
         throw InputError(labels.string(),
-                         "header must begin file,class,segment (found '" + line.substr(0, 40) + "')");
+                         "header must begin file,class,segment (found '" +
+                             text.substr(start, std::min<std::size_t>(40, text.find('\n', start) - start)) +
+                             "')");
       continue;
     }
-    if (line.empty() || line == "\r") continue;
-    const auto f = csvFields(line);
+    if (f.size() == 1 && f[0].empty()) continue;  // a blank line
     const std::string where = "row " + std::to_string(row);
     if (f.size() < 3) throw InputError(labels.string(), where + ": expected file,class,segment[,ground_z]");
     SetSegment s;

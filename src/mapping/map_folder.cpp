@@ -6,6 +6,7 @@
 
 #include "../core/angles.h"
 #include "../core/atomic_file.h"
+#include "../core/csv.h"
 #include "../core/errors.h"
 #include "../core/log.h"
 #include "../core/partial_folder.h"
@@ -28,14 +29,6 @@ std::string fixed(double v, int decimals) {
 
 std::string jsonString(const std::string& s) {
   return "\"" + jsonEscape(s) + "\"";
-}
-
-// A CSV field: quoted when it holds a comma, a quote or a line break.
-std::string csvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
 }
 
 void writeText(const fs::path& path, const std::string& text) {
@@ -167,28 +160,7 @@ std::vector<std::string> frameNamesOf(const std::string& path) {
     throw InputError(path, "not a map folder's frames.csv (header frame,source,name,...)");
   ++pos;
   while (pos < text.size()) {
-    std::vector<std::string> fields(1);
-    bool quoted = false;
-    for (; pos < text.size(); ++pos) {
-      const char c = text[pos];
-      if (quoted) {
-        if (c == '"' && pos + 1 < text.size() && text[pos + 1] == '"')
-          fields.back() += '"', ++pos;
-        else if (c == '"')
-          quoted = false;
-        else
-          fields.back() += c;
-      } else if (c == '"') {
-        quoted = true;
-      } else if (c == ',') {
-        fields.emplace_back();
-      } else if (c == '\n') {
-        ++pos;
-        break;
-      } else {
-        fields.back() += c;
-      }
-    }
+    const std::vector<std::string> fields = readCsvRecord(text, pos);
     if (fields.size() < 3)
       throw InputError(path, "row " + std::to_string(names.size() + 1) + " has too few fields");
     if (fields[0] != std::to_string(names.size()))
