@@ -31,12 +31,6 @@ std::string jsonString(const std::string& s) {
   return "\"" + jsonEscape(s) + "\"";
 }
 
-void writeText(const fs::path& path, const std::string& text) {
-  AtomicFile file(path.string());
-  file.write(text);
-  file.commit();
-}
-
 std::string framesCsv(const MapResult& r) {
   std::string csv =
       "frame,source,name,time,points,map_points,registration_points,iterations,residual,status,note\n";
@@ -257,19 +251,19 @@ void writeMapFolder(const std::string& dir, const MapResult& r, const MapParams&
   io::PoseSequence poses;
   for (const auto& f : r.frames) poses.poses.push_back(f.registration.pose.matrix());
   io::writePoses((partial / "poses.txt").string(), poses, io::PoseFormat::Kitti);
-  writeText(partial / "frames.csv", framesCsv(r));
+  writeWholeFile((partial / "frames.csv").string(), framesCsv(r));
   io::writeCloud(r.map, (partial / "map.ply").string());
   const std::vector<std::string> classes(r.mapSegments.segments.size());
-  writeText(partial / "segments.csv", io::segmentTableCsv(r.mapSegments.segments, &classes));
+  writeWholeFile((partial / "segments.csv").string(), io::segmentTableCsv(r.mapSegments.segments, &classes));
   io::writeSegmentSet((partial / "segments").string(), r.map, r.mapSegments.segment, r.mapSegments.segments,
                       {});
   if (!r.segmentTruthClasses.empty())
-    writeText(partial / "segments" / "truth.csv",
-              io::segmentLabelsCsv(r.mapSegments.segments, r.segmentTruthClasses, r.map.origin[2]));
+    writeWholeFile((partial / "segments" / "truth.csv").string(),
+                   io::segmentLabelsCsv(r.mapSegments.segments, r.segmentTruthClasses, r.map.origin[2]));
   const std::string wkt = wktOf(r.crs);
-  if (!wkt.empty()) writeText(partial / "crs.wkt", wkt + "\n");
-  writeText(partial / "summary.json", summaryJson(r, params, info));
-  writeText(partial / "timings.json", timingsJson(r, params));
+  if (!wkt.empty()) writeWholeFile((partial / "crs.wkt").string(), wkt + "\n");
+  writeWholeFile((partial / "summary.json").string(), summaryJson(r, params, info));
+  writeWholeFile((partial / "timings.json").string(), timingsJson(r, params));
   if (beforeCommit) beforeCommit(folder.path());
   std::error_code ec;
   fs::remove_all(partial / kCheckpointFolder, ec);
