@@ -65,6 +65,7 @@ add_library(sieve_lib
   report/html_page.cpp
   report/map_picture.cpp
   report/mission_report.cpp
+  report/scan_summary.cpp
   report/png.cpp
   range/scan_structure.cpp
   registration/icp.cpp
