@@ -54,9 +54,8 @@ struct RangeGroundParams {
   double breakLambdaDeg = 10.0;  // deg, break-lambda: Borges-Aldon's lambda
   double rangeSigma = -1;        // m, range-sigma: sigma_r of the break-point test; < 0 = the preset's
   // break-iterations: passes of stage 3 at most. Each pass moves the ground one point further along a ring
-  // past the boundary region growing stopped at (ground beside walls and under parked cars is reached so);
-  // KITTI 00/000000 F1 0.9888 at 8, 0.9911 at 32, 0.9908 at 64; simulated urban 0.969 / 0.984, rural 0.934 /
-  // 0.972 at 8 / 64 (docs/ground.md).
+  // past the boundary region growing stopped at (ground beside walls and under parked cars is reached so;
+  // measured in docs/ground.md, tuning step 5).
   int breakIterations = 64;
   // m, break-max-step: a point joins by stage 3 only within this height of the ground around it
   double breakMaxStep = 0.2;
@@ -66,7 +65,7 @@ struct RangeGroundParams {
   double breakMaxFaceSlopeDeg = 45.0;
   // deg, break-max-foot-slope: ... and its segment to the ring above less steep than this. Where a ring meets
   // a wall it runs along the wall's foot, within break-max-step of the ground in front; the wall above is
-  // what tells it apart (simulated urban VLS-128 0.947 -> 0.980, HDL-64E 0.985 -> 0.994; docs/ground.md).
+  // what tells it apart (docs/ground.md, the foot test).
   double breakMaxFootSlopeDeg = 75.0;
   int maxObstacleRunPoints =
       64;  // max-obstacle-run-points: longest ring run stage 3 may take out as an obstacle

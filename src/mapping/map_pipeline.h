@@ -26,9 +26,8 @@
 namespace sieve {
 
 // The merged map's column parameters: [B]'s, with partitions also joining along the terrain's slope across
-// gaps (join-slope-radius 3 m: a VLP-16 park's hillside map ground F1 0.88 -> 0.99, neutral on urban and
-// rural maps; docs/mapping.md) and segments of at least 30 points (a map holds many scans' returns of an
-// object).
+// gaps (join-slope-radius 3 m; docs/mapping.md, re-extract) and segments of at least 30 points (a map holds
+// many scans' returns of an object).
 inline ColumnGroundParams defaultMapColumns() {
   ColumnGroundParams p;
   p.joinSlopeRadius = 3.0;
