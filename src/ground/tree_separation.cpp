@@ -122,7 +122,9 @@ std::vector<std::int32_t> nearestStemAlongSegment(const std::vector<Voxel>& voxe
     }
   }
   while (!queue.empty()) {
-    const auto [d, v] = queue.top();
+    // Not a structured binding: the lambda below captures them (C++17 lambdas cannot capture bindings).
+    const double d = queue.top().first;
+    const std::uint32_t v = queue.top().second;
     queue.pop();
     if (d > distance[v]) continue;
     const std::uint32_t root = findRoot(parent, v);
