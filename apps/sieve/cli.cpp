@@ -83,10 +83,10 @@ void addReadOptions(CLI::App& app, io::ReadOptions& options) {
                "Also return the turns cut short at the start and end of a .pcap log");
 }
 
-void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
-  // Under one heading per part of the method, the caller's heading restored for what it adds after.
-  const std::string callerGroup = app.option_defaults()->get_group();
-  app.option_defaults()->group("Template ICP ([B] section 4, eq. 1)");
+namespace {
+
+// Template ICP's own options ([B] section 4, eq. 1).
+void addTemplateIcpOptions(CLI::App& app, ClassifyParams& p) {
   app.add_option("--icp-samples", p.icp.samples, "Template ICP: test points drawn per iteration")
       ->check(CLI::Range(3, 100000))
       ->capture_default_str();
@@ -129,7 +129,10 @@ void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
                  "m: eq. 1 sums over one random point per voxel of this")
       ->check(CLI::Range(0.01, 10.0))
       ->capture_default_str();
-  app.option_defaults()->group("Templates tried per segment");
+}
+
+// Which templates a segment is matched against.
+void addTemplateChoiceOptions(CLI::App& app, ClassifyParams& p) {
   app.add_option(
          "--height-tolerance", p.heightTolerance,
          "m: templates whose height differs more than this (or height-ratio of the taller) are not tried")
@@ -152,7 +155,9 @@ void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
          "Segments with fewer valid points are unknown (no shape to match); smaller references are skipped")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
-  app.option_defaults()->group("Spin images (--method spin)");
+}
+
+void addSpinImageOptions(CLI::App& app, ClassifyParams& p) {
   app.add_option("--spin-voxel", p.spin.voxel,
                  "m: spin images at the centroids of voxels of this; their bin size")
       ->check(CLI::Range(0.01, 10.0))
@@ -164,6 +169,19 @@ void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
                  "deg: spin images count points whose normal is within this")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
+}
+
+}  // namespace
+
+void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
+  // Under one heading per part of the method, the caller's heading restored for what it adds after.
+  const std::string callerGroup = app.option_defaults()->get_group();
+  app.option_defaults()->group("Template ICP ([B] section 4, eq. 1)");
+  addTemplateIcpOptions(app, p);
+  app.option_defaults()->group("Templates tried per segment");
+  addTemplateChoiceOptions(app, p);
+  app.option_defaults()->group("Spin images (--method spin)");
+  addSpinImageOptions(app, p);
   app.option_defaults()->group(callerGroup);
   app.add_option("--seed", p.icp.seed, "Seed of the random choices (error points, ICP samples)")
       ->each([&p](const std::string&) { p.object.seed = p.icp.seed; })

@@ -493,6 +493,20 @@ void scatter(Random& rnd, const std::vector<PathSample>& path, const Eigen::Vect
   }
 }
 
+// A conifer stand: stems at least 2.5 m apart (the crowns of neighbours touch or overlap), a few bushes
+// between them; areaScale: the area in hectares.
+void layoutForest(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& path,
+                  const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double areaScale) {
+  std::vector<Eigen::Vector2d> stems;
+  scatter(rnd, path, lo, hi, int(700 * areaScale), 1.5, [&](const Eigen::Vector2d& p) {
+    for (const auto& q : stems)
+      if ((q - p).norm() < 2.5) return;
+    stems.push_back(p);
+    b.conifer(p);
+  });
+  scatter(rnd, path, lo, hi, int(60 * areaScale), 1.5, [&](const Eigen::Vector2d& p) { b.bush(p); });
+}
+
 // Cars driving in the lanes beside the drive's path (right-hand traffic: the right lane with the drive, the
 // left against it) and people walking along the sidewalks or the path, each at a constant velocity that
 // follows the ground's height along its way. Their own random stream, so a scene without them is unchanged.
@@ -759,16 +773,7 @@ Scene generateScene(const SceneOptions& options) {
       b.car(s.position + 6.0 * s.left, std::atan2(s.tangent.y(), s.tangent.x()));
     }
   } else if (options.kind == "forest") {
-    // Stems at least 2.5 m apart (the crowns of neighbours touch or overlap), a few bushes between them.
-    std::vector<Eigen::Vector2d> stems;
-    scatter(rnd, path, areaLo, areaHi, int(700 * areaScale), 1.5, [&](const Eigen::Vector2d& p) {
-      for (const auto& q : stems)
-        if ((q - p).norm() < 2.5) return;
-      stems.push_back(p);
-      b.conifer(p);
-    });
-    scatter(rnd, path, areaLo, areaHi, int(60 * areaScale), 1.5,
-            [&](const Eigen::Vector2d& p) { b.bush(p); });
+    layoutForest(b, rnd, path, areaLo, areaHi, areaScale);
   } else if (options.kind == "forest-hills") {
     scatter(rnd, path, areaLo, areaHi, int(160 * areaScale), 0.0,
             [&](const Eigen::Vector2d& p) { b.tree(p, rnd.uniform(2.0, 4.0)); });
