@@ -457,6 +457,13 @@ class ColumnSegmentation {
                                std::vector<std::uint8_t>& edgeVoxel);
   void linkObjectVoxels();
   void separateTrees();
+  // The ground columns by blocks, built once the ground is final (the tree separation and the segments'
+  // summaries both ask for the ground nearest to a cell).
+  const GroundBlocks& finalGroundBlocks() {
+    if (!groundBlocksBuilt_) groundBlocks_.build(columns_, groundColumn_, minX_, minY_, maxX_, maxY_);
+    groundBlocksBuilt_ = true;
+    return groundBlocks_;
+  }
   void numberSegments();
   void summariseSegments();
 
@@ -485,6 +492,8 @@ class ColumnSegmentation {
   std::vector<std::uint32_t> objectPoints_;  // per voxel its object (non-ground) points
   std::vector<std::uint32_t> parent_, idOfVoxel_;
   std::uint32_t segments_ = 0;
+  GroundBlocks groundBlocks_;
+  bool groundBlocksBuilt_ = false;
 };
 
 void ColumnSegmentation::buildVoxels() {
@@ -884,8 +893,7 @@ void ColumnSegmentation::linkObjectVoxels() {
 // ground column nearest to its own (as a segment's ground is found under its centroid).
 void ColumnSegmentation::separateTrees() {
   const auto& voxels = grid_.voxels();
-  GroundBlocks groundBlocks;
-  groundBlocks.build(columns_, groundColumn_, minX_, minY_, maxX_, maxY_);
+  const GroundBlocks& groundBlocks = finalGroundBlocks();
   std::vector<float> heightAboveGround(voxels.size(), std::numeric_limits<float>::quiet_NaN());
   for (std::size_t k = 0; k < columns_.size(); ++k) {
     const std::uint32_t end =
@@ -981,8 +989,7 @@ void ColumnSegmentation::summariseSegments() {
     c(1, 2) = c(2, 1) = m.products[4] / count - mean[1] * mean[2];
     c(2, 2) = m.products[5] / count - mean[2] * mean[2];
   }
-  GroundBlocks groundBlocks;
-  if (!params_.noGround) groundBlocks.build(columns_, groundColumn_, minX_, minY_, maxX_, maxY_);
+  const GroundBlocks* groundBlocks = params_.noGround ? nullptr : &finalGroundBlocks();
   for (std::uint32_t id = 1; id <= next; ++id) {
     auto& s = result_.segments[id - 1];
     // Closed form for a 3 x 3 matrix (eigenvalues only), a tenth of the iterative solver's time.
@@ -995,7 +1002,7 @@ void ColumnSegmentation::summariseSegments() {
     // order among equally near ones.
     const std::int64_t cx = std::int64_t(std::floor(s.centroid[0] / params_.resolution)),
                        cy = std::int64_t(std::floor(s.centroid[1] / params_.resolution));
-    const std::int32_t nearest = params_.noGround ? -1 : groundBlocks.nearest(cx, cy, 63);
+    const std::int32_t nearest = groundBlocks ? groundBlocks->nearest(cx, cy, 63) : -1;
     const bool found = nearest >= 0;
     if (found) s.groundZ = columns_[std::size_t(nearest)].elevation;
     if (!found) s.groundZ = s.boundsMin[2];

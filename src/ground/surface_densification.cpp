@@ -114,6 +114,7 @@ class Densification {
   };
   mutable std::vector<std::uint32_t> neighbours_;
   mutable std::vector<Offset> offsets_;
+  std::vector<PlaneFit> groundFits_;  // per ground_ entry, its leave-one-out plane (measureGroundNoise)
 };
 
 void Densification::prepareGrid() {
@@ -294,9 +295,11 @@ void Densification::dropRaisedPatches() {
 void Densification::measureGroundNoise() {
   std::vector<double> residuals;
   residuals.reserve(ground_.size());
+  groundFits_.clear();
+  groundFits_.reserve(ground_.size());
   for (const std::uint32_t i : ground_) {
-    const PlaneFit f = fitLocalGround(i);
-    if (f.ok) residuals.push_back(std::abs(f.residual));
+    groundFits_.push_back(fitLocalGround(i));
+    if (groundFits_.back().ok) residuals.push_back(std::abs(groundFits_.back().residual));
   }
   if (!residuals.empty()) {
     auto middle = residuals.begin() + std::ptrdiff_t(residuals.size() / 2);
@@ -315,7 +318,11 @@ void Densification::classifyByLastSurface() {
       classes_[i] = code(PointClass::Unclassified);
       continue;
     }
-    const PlaneFit f = fitLocalGround(i);
+    // A ground point's plane is the one its noise was measured on (the ground has not changed since).
+    const PlaneFit f =
+        isGround_[i]
+            ? groundFits_[std::size_t(std::lower_bound(ground_.begin(), ground_.end(), i) - ground_.begin())]
+            : fitLocalGround(i);
     bool ground = isGround_[i] != 0;
     if (f.ok) {
       const double band = stats_.band + f.slope * params_.slopeAllowance;

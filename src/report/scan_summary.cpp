@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "../core/format.h"
 #include "../core/timing.h"
 #include "../velodyne/velodyne.h"
 
@@ -29,9 +30,7 @@ Bounds boundsOf(const PointCloud& cloud) {
 }
 
 std::string number(double v, int decimals = 3) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
+  return formatFixed(v, decimals);
 }
 
 }  // namespace
