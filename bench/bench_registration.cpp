@@ -54,12 +54,10 @@ struct Pair {
   bool ok = false;
 };
 
-sieve::ScanSegmentationParams presetSegmentation() {
-  sieve::ScanSegmentationParams p;  // the hdl32e / hdl64e presets' [segment] values
-  p.columns.linkRadius = 2;
-  p.ringLinks.distance = 1.5;
-  p.ringLinks.shadowDistance = 3;
-  return p;
+// What `sieve segment` and `sieve map` take under the sensor's preset ([segment], and [ground]'s range-ground
+// values), through the library's configuration call.
+sieve::ScanSegmentationParams presetSegmentation(const sieve::SensorModel& sensor) {
+  return sieve::scanSegmentationParamsFor(&sensor);
 }
 
 void segment(Pair& p) {
@@ -79,7 +77,7 @@ const Pair& realPair() {
     p.source = sieve::io::readCloud(dir + "/251371071.pcd");
     p.truth = sieve::RigidTransform::fromMatrix(sieve::io::readPoses(dir + "/relative.txt").poses[0]);
     p.sensor = sieve::loadSensorPreset("hdl32e");
-    p.segmentation = presetSegmentation();
+    p.segmentation = presetSegmentation(p.sensor);
     segment(p);
     return p;
   }();
@@ -110,8 +108,7 @@ const Pair& kittiSizedPair() {
     p.source.time.clear();
     p.truth = sieve::RigidTransform::fromMatrix(a.referencePose).inverse() *
               sieve::RigidTransform::fromMatrix(b.referencePose);
-    p.segmentation = presetSegmentation();
-    p.segmentation.rangeGround.grazingFaceSlopeDeg = 45;  // the hdl64e preset's
+    p.segmentation = presetSegmentation(p.sensor);
     segment(p);
     return p;
   }();
@@ -184,8 +181,7 @@ const Drive& kittiSizedDrive() {
     o.sensor = sensor;
     o.columns = sieve::sim::columnsForRate(sensor, 10);
     o.order = "kitti";
-    auto segmentation = presetSegmentation();
-    segmentation.rangeGround.grazingFaceSlopeDeg = 45;
+    const auto segmentation = presetSegmentation(sensor);
     sieve::ScanSegmenter segmenter(segmentation, sensor);
     for (int k = 0; k < 10; ++k) {
       auto scan = sieve::sim::simulateSpinningScan(scene, caster, o, k, 5);

@@ -172,13 +172,10 @@ void columns(benchmark::State& state, const sieve::PointCloud& cloud, bool fast,
 void BM_SieveColumnsTls1700k(benchmark::State& s) {
   columns(s, terrestrialStation(), false);
 }
-// The tls preset's scan links (configs/tls.toml: 1 m by angle, 2 m along lines; the station is at the
-// origin).
+// The tls preset's scan links (configs/tls.toml's [segment] table; the station is at the origin).
 void BM_SieveColumnsTls1700kScanLinks(benchmark::State& s) {
-  sieve::ScanLinkParams links;
-  links.distance = 1.0;
-  links.lineDistance = 2.0;
-  columns(s, terrestrialStation(), false, false, links);
+  const sieve::SensorModel tls = sieve::loadSensorPreset("tls");
+  columns(s, terrestrialStation(), false, false, sieve::scanSegmentationParamsFor(&tls).columns.scanLinks);
 }
 void BM_SieveColumnsTls1700kFast(benchmark::State& s) {
   columns(s, terrestrialStation(), true);
@@ -195,15 +192,12 @@ void BM_SieveColumnsKitti(benchmark::State& s) {
 void BM_SieveColumnsKittiFast(benchmark::State& s) {  // [B]'s fast mode: no nearest-first joining
   columns(s, kittiFrame(), true);
 }
-// The hdl64e preset's `sieve segment` values: link radius 2, ring and shadow links, and its range ground's
-// grazing face test.
+// The hdl64e preset's `sieve segment` values (its [segment] table and its [ground] table's range-ground
+// values, the grazing face test among them), through the library's configuration call.
 sieve::ScanSegmentationParams hdl64eSegmentation(bool onRangeGround) {
-  sieve::ScanSegmentationParams p;
+  const sieve::SensorModel hdl64e = sieve::loadSensorPreset("hdl64e");
+  sieve::ScanSegmentationParams p = sieve::scanSegmentationParamsFor(&hdl64e);
   p.groundMethod = onRangeGround ? "range" : "column";
-  p.columns.linkRadius = 2;
-  p.ringLinks.distance = 1.5;
-  p.ringLinks.shadowDistance = 3;
-  p.rangeGround.grazingFaceSlopeDeg = 45;
   return p;
 }
 
@@ -263,16 +257,12 @@ double totalError(const sieve::PointCloud& cloud, const std::vector<bool>& groun
   for (std::size_t i = 0; i < cloud.size(); ++i) wrong += ground[i] != (cloud.classification[i] == 2);
   return double(wrong) / double(std::max<std::size_t>(1, cloud.size()));
 }
-// configs/als.toml's [ground] values.
+// The als preset's column parameters as `sieve segment` takes them; without densification, [B]'s flat columns
+// with the preset's surface test.
 sieve::ColumnGroundParams airborneParams(bool densify) {
-  sieve::ColumnGroundParams p;
-  p.resolution = 0.5;
-  p.heightThreshold = 0.4;
-  p.surfaceTolerance = 0.05;
-  p.surfaceNoiseFactor = 2.5;
-  p.surfaceRadius = 3;
-  p.joinSlopeRadius = 4;
-  p.densify.seedCell = densify ? 8 : 0;
+  const sieve::SensorModel als = sieve::loadSensorPreset("als");
+  sieve::ColumnGroundParams p = sieve::scanSegmentationParamsFor(&als).columns;
+  if (!densify) p.densify.seedCell = 0;
   return p;
 }
 void airborneGround(benchmark::State& state, bool densify) {

@@ -18,6 +18,7 @@ add_library(sieve_lib
   core/csv.cpp
   core/classes.cpp
   core/config.cpp
+  core/parameters.cpp
   core/log.cpp
   core/memory_limit.cpp
   core/partial_folder.cpp
@@ -34,6 +35,7 @@ add_library(sieve_lib
   mapping/map_quality.cpp
   ground/break_points.cpp
   ground/column_ground.cpp
+  ground/ground_parameters.cpp
   ground/scan_links.cpp
   ground/tree_separation.cpp
   ground/surface_densification.cpp

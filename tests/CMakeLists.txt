@@ -11,6 +11,7 @@ sieve_warnings(sieve_test_support)
 add_executable(sieve_tests
   classify/classify_test.cpp
   core/core_test.cpp
+  core/parameters_test.cpp
   eval/metrics_test.cpp
   ground/cloth_peer_test.cpp
   ground/column_ground_test.cpp

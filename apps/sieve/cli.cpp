@@ -6,10 +6,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <type_traits>
+#include <variant>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -188,6 +191,33 @@ void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
       ->capture_default_str();
 }
 
+void addParameters(CLI::App& app, const ParameterList& parameters) {
+  for (const Parameter& p : parameters.parameters()) {
+    const std::string flag = "--" + p.name;
+    const bool bounded = std::isfinite(p.min) && std::isfinite(p.max);
+    CLI::Option* option = std::visit(
+        [&](auto* field) -> CLI::Option* {
+          using T = std::remove_pointer_t<decltype(field)>;
+          if constexpr (std::is_same_v<T, bool>) {
+            return app.add_flag(flag, *field, p.description);
+          } else {
+            CLI::Option* o = app.add_option(flag, *field, p.description)->capture_default_str();
+            if constexpr (std::is_same_v<T, std::string>) {
+              if (!p.choices.empty()) o->check(CLI::IsMember(p.choices));
+            } else if constexpr (std::is_integral_v<T>) {
+              o->check(CLI::Range(int(p.min), int(p.max)));
+            } else if (bounded) {
+              o->check(CLI::Range(p.min, p.max));
+            }
+            return o;
+          }
+        },
+        p.field);
+    if (!p.group.empty()) option->group(p.group);
+    if (p.onSet) option->each([onSet = p.onSet](const std::string&) { onSet(); });
+  }
+}
+
 void applySensorToRead(const Context& context, io::ReadOptions& options) {
   if (context.sensor) options.velodyne.model = velodyne::modelFromName(context.sensor->name);
 }
@@ -294,51 +324,20 @@ void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& co
 
 std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std::string& file,
                                               CLI::App& command, const std::string& commandPath) {
-  const ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
-  std::string name = s.sensor;
-  if (name.empty()) {
-    // No spinning sensor's beams: the airborne or the terrestrial preset, said with the reason.
-    const StaticPresetGuess guess = guessStaticPreset(cloud);
-    if (guess.preset.empty()) return std::nullopt;
-    name = guess.preset;
-    logInfo(file + ": no spinning sensor's beams; taking the " + name + " preset (" + guess.reason +
-            "); give --sensor to choose");
-  } else {
-    logDebug(file + ": sensor " + s.sensor + " detected");
-  }
-  SensorModel preset = loadSensorPreset(name);
-  applyPresetTable(command, commandPath, preset);
+  std::optional<SensorModel> preset = sieve::detectSensorPreset(cloud, file);
+  if (preset) applyPresetTable(command, commandPath, *preset);
   return preset;
 }
 
 void applyPresetTable(CLI::App& command, const std::string& commandPath, const SensorModel& preset) {
-  auto table = preset.methodTables.find(commandPath);
-  if (table != preset.methodTables.end())
-    for (const auto& [key, value] : table->second) {
-      CLI::Option* option = findLongOption(command, key);
-      if (!option)
-        throw UsageError(preset.sourcePath + ": unknown key '" + key + "' in [" + commandPath + "]");
-      setIfUnset(*option, value, preset.sourcePath, key);
-    }
-  // `map` segments each scan as `segment` does: the preset's [segment] keys reach it (after its own [map]
-  // keys, which win).
-  if (commandPath == "map") {
-    auto segment = preset.methodTables.find("segment");
-    if (segment != preset.methodTables.end())
-      for (const auto& [key, value] : segment->second)
-        if (CLI::Option* option = findLongOption(command, key))
-          setIfUnset(*option, value, preset.sourcePath, key);
-  }
-  // `segment` and `map` ground a spinning sensor's scans by the range image: the preset's range-ground keys
-  // of its [ground] table reach them too (after their own keys, which win).
-  if (commandPath != "segment" && commandPath != "map") return;
-  auto ground = preset.methodTables.find("ground");
-  if (ground == preset.methodTables.end()) return;
-  const auto& names = rangeGroundOptionNames();
-  for (const auto& [key, value] : ground->second) {
-    if (std::find(names.begin(), names.end(), key) == names.end()) continue;
-    if (CLI::Option* option = findLongOption(command, key))
-      setIfUnset(*option, value, preset.sourcePath, key);
+  RangeGroundParams rangeGround;
+  const ParameterList rangeGroundList = rangeGroundParameters(rangeGround);
+  auto fromGround = [&](const std::string& key) { return rangeGroundList.find(key) != nullptr; };
+  for (const PresetSetting& setting : presetSettings(preset, commandPath, fromGround)) {
+    CLI::Option* option = findLongOption(command, setting.key);
+    if (!option && setting.ownTable)
+      throw UsageError(preset.sourcePath + ": unknown key '" + setting.key + "' in [" + commandPath + "]");
+    if (option) setIfUnset(*option, *setting.value, preset.sourcePath, setting.key);
   }
 }
 

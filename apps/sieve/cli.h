@@ -1,6 +1,6 @@
 // The command-line layer shared by every subcommand: global options, config files and sensor presets
-// (README "Exit status"), and the option groups several commands share. Only parsing lives in apps/; the work is in
-// src/.
+// (README "Exit status"), and the option groups several commands share. Only parsing lives in apps/; the work
+// is in src/.
 #pragma once
 
 #include <functional>
@@ -11,6 +11,7 @@
 
 #include "classify/classifier.h"
 #include "core/config.h"
+#include "core/parameters.h"
 #include "core/partial_folder.h"
 #include "core/timing.h"
 #include "ground/column_ground.h"
@@ -62,21 +63,13 @@ void addWriteOptions(CLI::App& app, io::WriteOptions& options);
 // vls128).
 void applySensorToRead(const Context& context, io::ReadOptions& options);
 
-// Options of the range-image ground ([A]; not its segments' --segment-angle and --min-segment-points), shared
-// by `ground` and `segment`, and their names (a preset's [ground] keys among them reach `segment` too).
-void addRangeGroundOptions(CLI::App& app, RangeGroundParams& params);
-const std::vector<std::string>& rangeGroundOptionNames();
-// Options of the voxel-column method, shared by `segment` and `ground --method column` (which has its own
-// --min-segment-points for both methods).
-// prefix: "" for a scan's options; "map-" for the merged map's (`sieve map`), which has no scan links.
-void addColumnOptions(CLI::App& app, ColumnGroundParams& params, bool withSegmentPoints,
-                      const std::string& prefix = "");
+// A stage's parameter list (core/parameters.h) as options: --NAME bound to its field, its range checked, its
+// default shown, under its heading (or the app's current one).
+void addParameters(CLI::App& app, const ParameterList& parameters);
 // Classification's options (`classify`, `evaluate classify`, `map`): template ICP, spin images, KNN.
 void addClassifyOptions(CLI::App& app, ClassifyParams& params);
 // --templates and --threads of the commands that classify (`classify`, `map`).
 void addClassifyRunOptions(CLI::App& app, std::string& templates, int& threads);
-// The ring links' options of `segment` and `map` (ring_links.h).
-void addRingLinkOptions(CLI::App& app, RingLinkParams& params);
 // The column method's inputs that come from the sensor preset (the station of the scan links).
 void applySensorToColumns(const Context& context, ColumnGroundParams& params);
 

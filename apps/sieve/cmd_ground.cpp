@@ -1,4 +1,5 @@
-// sieve ground IN -o OUT.ply: ground, noise and range-image segments per point (docs/ground.md; README "Formats").
+// sieve ground IN -o OUT.ply: ground, noise and range-image segments per point (docs/ground.md; README
+// "Formats").
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <optional>
@@ -26,136 +27,6 @@ struct GroundOptions {
 
 }  // namespace
 
-// The options of the range-image ground ([A] stages 1-4 and its graph), without its segments' options:
-// shared by `ground` and `segment --ground-method range`.
-void addRangeGroundOptions(CLI::App& app, RangeGroundParams& p) {
-  app.add_option("--gradient-threshold", p.gradientThreshold, "Max ground gradient |dz|/horizontal distance")
-      ->check(CLI::Range(0.01, 10.0))
-      ->capture_default_str();
-  app.add_option("--gradient-baseline", p.gradientBaseline, "m: min horizontal span of a gradient")
-      ->check(CLI::Range(0.0, 5.0))
-      ->capture_default_str();
-  app.add_option("--grazing-face-slope", p.grazingFaceSlopeDeg,
-                 "deg: ring and cross-ring walks nearly parallel spanning a steeper plane are not flat "
-                 "(0: off)")
-      ->check(CLI::Range(0.0, 89.0))
-      ->capture_default_str();
-  app.add_option("--foot-level-slope", p.footLevelSlopeDeg,
-                 "deg: ground at the foot of an object: a steep walk up from a point does not count when "
-                 "the walk down is within this slope of level (0: off)")
-      ->check(CLI::Range(0.0, 45.0))
-      ->capture_default_str();
-  app.add_option("--foot-max-step", p.footMaxStep,
-                 "m: and when that walk down rises or falls at most this much")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--occluder-margin", p.occluderMargin,
-                 "m: a return whose walk down the rings lands farther from the sensor than this stands in "
-                 "front of the beam below and is not flat (0: off)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--max-edge-length", p.image.maxEdgeLength, "m: edge limit at zero range")
-      ->check(CLI::Range(0.01, 100.0))
-      ->capture_default_str();
-  app.add_option("--ring-spacing-factor", p.image.ringSpacingFactor,
-                 "Up edges may reach this times the ring spacing on flat ground (0: off)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--max-edge-growth", p.image.maxEdgeGrowth, "m/m: growth of the edge limit with range")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--max-column-gap", p.image.maxColumnGap,
-                 "Columns a ring edge may skip over missing returns")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
-  app.add_option("--seed-height-tolerance", p.seedHeightTolerance,
-                 "m: other flat runs of the seed ring within this height of the longest seed too (0: "
-                 "the longest only)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--seed-min-run", p.seedMinRun, "points: shortest extra seed run")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
-  app.add_option("--plane-seed-tolerance", p.planeSeedTolerance,
-                 "m: unreached flat runs of the higher rings within this of the grown ground's plane "
-                 "seed too (0: off)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option(
-         "--plane-seed-sectors", p.planeSeedSectors,
-         "Azimuth sectors whose own ground planes the plane seeds may also lie on (0: the scan's only)")
-      ->check(CLI::Range(0, 360))
-      ->capture_default_str();
-  app.add_option("--far-seed-slope", p.farSeedSlope,
-                 "Unreached flat runs whose nearest return below is ground, nearer, and within this slope "
-                 "(rise / horizontal distance) seed too (0: off)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--break-lambda", p.breakLambdaDeg, "deg: Borges-Aldon lambda of the break-point test")
-      ->check(CLI::Range(0.5, 89.0))
-      ->capture_default_str();
-  app.add_option("--range-sigma", p.rangeSigma, "m: range noise of the break-point test (<0: the sensor's)")
-      ->capture_default_str();
-  app.add_option("--break-max-step", p.breakMaxStep,
-                 "m: max height step to a ground neighbour for a break-point join")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--break-max-face-slope", p.breakMaxFaceSlopeDeg,
-                 "deg: a break-point join needs a segment to the ring below less steep than this")
-      ->check(CLI::Range(1.0, 90.0))
-      ->capture_default_str();
-  app.add_option("--break-max-foot-slope", p.breakMaxFootSlopeDeg,
-                 "deg: a break-point join needs a segment to the ring above less steep than this")
-      ->check(CLI::Range(1.0, 90.0))
-      ->capture_default_str();
-  app.add_option("--max-obstacle-run-points", p.maxObstacleRunPoints,
-                 "Longest ring run that break points remove as an obstacle")
-      ->check(CLI::Range(0, 100000))
-      ->capture_default_str();
-  app.add_option("--obstacle-min-rise", p.obstacleMinRise,
-                 "m: an obstacle run rises at least this far above the returns beside it")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--break-iterations", p.breakIterations, "Passes of the break-point stage")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
-  app.add_option("--mean-height-threshold", p.meanHeightThreshold,
-                 "m: max |z - window mean| to join the ground")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--window-columns", p.windowColumns, "Columns of the mean-height window")
-      ->check(CLI::Range(1, 1001))
-      ->capture_default_str();
-  app.add_option("--window-rings", p.windowRings, "Rings of the mean-height window")
-      ->check(CLI::Range(1, 65))
-      ->capture_default_str();
-  app.add_option("--mean-height-iterations", p.meanHeightIterations, "Passes of the mean-height stage")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
-  app.add_option("--bank-max-slope", p.bankMaxSlopeDeg,
-                 "deg: non-ground returns of a column between two ground returns join when the chain "
-                 "recedes, steps no steeper than this, and does not rise then fall (0: off)")
-      ->check(CLI::Range(0.0, 89.0))
-      ->capture_default_str();
-  app.add_option("--bank-max-rings", p.bankMaxRings, "Most returns such a bank may hold")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-}
-
-const std::vector<std::string>& rangeGroundOptionNames() {
-  static const std::vector<std::string> names = [] {
-    CLI::App app;
-    RangeGroundParams params;
-    addRangeGroundOptions(app, params);
-    std::vector<std::string> out;
-    for (const CLI::Option* option : app.get_options())
-      for (const auto& name : option->get_lnames())
-        if (name != "help") out.push_back(name);
-    return out;
-  }();
-  return names;
-}
-
 CommandSpec groundCommand() {
   return {
       "ground",
@@ -181,7 +52,7 @@ CommandSpec groundCommand() {
             ->check(CLI::IsMember({"range", "naive", "column", "mean-map", "minmax-map"}))
             ->capture_default_str();
         app.option_defaults()->group("Range-image ground ([A]; --method range, naive)");
-        addRangeGroundOptions(app, p);
+        addParameters(app, rangeGroundParameters(p));
         app.option_defaults()->group("Range-image segments (depth_clustering)");
         app.add_option("--segment-angle", p.segmentAngleDeg,
                        "deg: depth_clustering angle for joining neighbours")
@@ -205,7 +76,7 @@ CommandSpec groundCommand() {
             ->check(CLI::Range(1, 1000000))
             ->capture_default_str();
         app.option_defaults()->group("Voxel columns ([B] Algorithm 1; --method column) and elevation maps");
-        addColumnOptions(app, o->column, false);
+        addParameters(app, columnGroundParameters(o->column, false));
         app.add_option("--minmax-threshold", o->minMaxThreshold,
                        "m: minmax-map cells with a larger height range are occupied")
             ->check(CLI::Range(0.0, 100.0))

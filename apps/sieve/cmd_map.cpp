@@ -142,7 +142,7 @@ void addMapOptions(CLI::App& app, MapOptions& o) {
          "sharpness exact)")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
-  addColumnOptions(app, o.params.mapColumns, true, "map-");
+  addParameters(app, columnGroundParameters(o.params.mapColumns, true, "map-"));
   app.add_option(
          "--scan-ground-vote", o.params.scanGroundVote,
          "A map segment whose points their own scans called ground, at least this fraction, is ground, as "
@@ -219,11 +219,11 @@ CommandSpec mapCommand() {
             ->check(CLI::IsMember({"auto", "range", "column"}))
             ->capture_default_str();
         app.option_defaults()->group("Per-scan voxel columns and segments ([B], as sieve segment)");
-        addColumnOptions(app, o->params.segmentation.columns, true);
+        addParameters(app, columnGroundParameters(o->params.segmentation.columns, true));
         app.option_defaults()->group("Per-scan range-image ground ([A], as sieve segment)");
-        addRangeGroundOptions(app, o->params.segmentation.rangeGround);
+        addParameters(app, rangeGroundParameters(o->params.segmentation.rangeGround));
         app.option_defaults()->group("Per-scan ring links (as sieve segment)");
-        addRingLinkOptions(app, o->params.segmentation.ringLinks);
+        addParameters(app, ringLinkParameters(o->params.segmentation.ringLinks));
         app.option_defaults()->group("Registration");
         addRegistrationOptions(app, *o);
         app.option_defaults()->group("The merged map's ground and segments");

@@ -254,6 +254,23 @@ std::vector<SensorModel> loadAllSensorPresets() {
   return models;
 }
 
+std::vector<PresetSetting> presetSettings(const SensorModel& preset, const std::string& commandPath,
+                                          const std::function<bool(const std::string&)>& fromGround) {
+  std::vector<PresetSetting> settings;
+  std::set<std::string> seen;
+  auto take = [&](const std::string& table, bool ownTable, bool groundKeysOnly) {
+    auto found = preset.methodTables.find(table);
+    if (found == preset.methodTables.end()) return;
+    for (const auto& [key, value] : found->second)
+      if ((!groundKeysOnly || fromGround(key)) && seen.insert(key).second)
+        settings.push_back({key, &value, ownTable});
+  };
+  take(commandPath, true, false);
+  if (commandPath == "map") take("segment", false, false);
+  if (commandPath == "segment" || commandPath == "map") take("ground", false, true);
+  return settings;
+}
+
 std::string describePreset(const SensorModel& preset) {
   auto valueIn = [&](const char* table, const char* key) -> std::string {
     auto t = preset.methodTables.find(table);

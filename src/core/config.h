@@ -1,9 +1,11 @@
 // TOML files read into plain string tables, so no TOML header leaks beyond config.cpp.
-// Command configs (README "Configuration"): keys are long option names, at top level or in a table named after the
-// subcommand ("[ground]", "[evaluate.ground]"). Sensor presets: a [sensor] table plus method tables.
+// Command configs (README "Configuration"): keys are long option names, at top level or in a table named
+// after the subcommand ("[ground]", "[evaluate.ground]"). Sensor presets: a [sensor] table plus method
+// tables.
 #pragma once
 
 #include <array>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -54,6 +56,21 @@ struct SensorModel {
   std::string sourcePath;                           // file it was read from
   std::map<std::string, ConfigTable> methodTables;  // [ground], [segment], ... parameters of later stages
 };
+
+// One value a preset gives a command; `ownTable`: from the command's own table, where every key must be one
+// of the command's (the other tables hold keys of other commands too).
+struct PresetSetting {
+  std::string key;
+  const ConfigValue* value = nullptr;
+  bool ownTable = false;
+};
+
+// What a preset sets for COMMAND (a dotted command path), the first of a key winning: its [COMMAND] table;
+// for `map`, then its [segment] table (a map segments each scan as `segment` does); for `segment` and `map`,
+// then the keys of its [ground] table that `fromGround` accepts (the range-image ground both run on a
+// spinning sensor's scans).
+std::vector<PresetSetting> presetSettings(const SensorModel& preset, const std::string& commandPath,
+                                          const std::function<bool(const std::string&)>& fromGround);
 
 // NAME (searched in the preset folders) or a path to a .toml file. Throws UsageError for an unknown name and
 // InputError for a bad file (unknown keys in [sensor] are errors naming the key).

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "../core/parameters.h"
 #include "../core/point_cloud.h"
 #include "../core/segments.h"
 #include "scan_links.h"
@@ -58,6 +59,12 @@ struct ColumnGroundParams {
   // Segments holding several tree stems split at them (tree_separation.h; off unless trees.separate).
   TreeSeparationParams trees;
 };
+
+// The column method's parameters (core/parameters.h), the densification's and the trees' under their own
+// headings. prefix: "" for a scan's (with its scan links); "map-" for the merged map's, which has none.
+// withSegmentPoints: min-segment-points too (`ground --method column` has its own for both methods).
+ParameterList columnGroundParameters(ColumnGroundParams& params, bool withSegmentPoints,
+                                     const std::string& prefix = "");
 
 struct ColumnGroundStats {
   std::size_t voxels = 0, columns = 0, flatColumns = 0, partitions = 0, groundColumns = 0,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../core/config.h"
+#include "../core/parameters.h"
 #include "../core/plane_fit.h"
 #include "../core/point_cloud.h"
 #include "../range/range_image.h"
@@ -91,6 +92,10 @@ struct RangeGroundParams {
   double segmentSetback = 2.0;
   int minSegmentPoints = 10;  // min-segment-points: smaller components stay unsegmented (0)
 };
+
+// The range-image ground's parameters ([A] stages 1-4 and its graph; core/parameters.h), without its
+// segments' segment-angle and min-segment-points. A preset's [ground] values reach `segment` and `map` too.
+ParameterList rangeGroundParameters(RangeGroundParams& params);
 
 // [A]'s naive baseline from the given parameters: gradient threshold and region growing from the seed ring
 // only (no break points, no mean height evaluation, no plane seeds).

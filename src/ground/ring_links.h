@@ -1,13 +1,13 @@
 // Links between a spinning sensor's range-image neighbours for the voxel segments (ours, for `sieve segment`
 // on Velodyne frames): a wall 20 m from an HDL-32E is sampled in rings 0.5 m apart, farther than voxel
 // adjacency ([B] Algorithm 2) reaches, so each ring is its own segment. Two returns that are neighbours on
-// the range image graph (docs/ground.md "Stages", graph: along a ring, or on the rings below and above) join when they are
-// within ring-link-distance of each other and pass depth_clustering's angle criterion (depth_clustering.h),
-// the test the range-image segments use, or, along a ring, lie on an evenly spaced line with the returns
-// beside them (a surface seen at a grazing angle). Across sparse rings the distance limit grows to the gap
-// the two beams leave on a vertical surface at that range (ring-link-beam-gap-factor). Shadow links
-// (shadow-link-distance) join the two sides of a surface that an object in front of it cuts on a ring: a tree
-// trunk 8 m away splits a wall 13 m away in two.
+// the range image graph (docs/ground.md "Stages", graph: along a ring, or on the rings below and above) join
+// when they are within ring-link-distance of each other and pass depth_clustering's angle criterion
+// (depth_clustering.h), the test the range-image segments use, or, along a ring, lie on an evenly spaced line
+// with the returns beside them (a surface seen at a grazing angle). Across sparse rings the distance limit
+// grows to the gap the two beams leave on a vertical surface at that range (ring-link-beam-gap-factor).
+// Shadow links (shadow-link-distance) join the two sides of a surface that an object in front of it cuts on a
+// ring: a tree trunk 8 m away splits a wall 13 m away in two.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "../core/config.h"
+#include "../core/parameters.h"
 #include "../core/point_cloud.h"
 #include "../range/range_image.h"
 #include "line_runs.h"
@@ -42,6 +43,9 @@ struct RingLinkParams {
   double setback = 2.0;
   RangeImageParams image;  // the graph's edge limits (the ground stage's max-edge-* options)
 };
+
+// The ring links' parameters (core/parameters.h), one per field above.
+ParameterList ringLinkParameters(RingLinkParams& params);
 
 // Buffers reused from frame to frame.
 struct RingLinkScratch {

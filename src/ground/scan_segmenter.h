@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "../core/config.h"
+#include "../core/parameters.h"
 #include "../core/point_cloud.h"
 #include "column_ground.h"
 #include "range_ground.h"
@@ -24,6 +25,15 @@ struct ScanSegmentationParams {
   RangeGroundParams rangeGround;  // the range image's ground ([A])
   RingLinkParams ringLinks;       // links between range-image neighbours (0 distances: off)
 };
+
+// What `sieve segment` offers and a preset sets: the ground method, the columns' parameters (with
+// min-segment-points), the range-image ground's and the ring links', each under its --help heading.
+ParameterList scanSegmentationParameters(ScanSegmentationParams& params);
+// The parameters `sieve segment` runs with under this preset and config file (either may be null): the
+// defaults, then the preset's [segment] and range-ground [ground] values, then the file's; as the command
+// takes them. The library caller's way to the presets' tuned values.
+ScanSegmentationParams scanSegmentationParamsFor(const SensorModel* preset,
+                                                 const ConfigFile* config = nullptr);
 
 // Asks the memory limit (core/memory_limit.h) for what segmenting `cloud` takes: about 250 bytes a point at
 // most (measured: 220 for a KITTI scan by the range image, 25 for a 1.1 M-point station by the columns, over

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "../core/parameters.h"
 #include "../core/point_cloud.h"
 
 namespace sieve {
@@ -39,6 +40,9 @@ struct DensificationParams {
   double patchSlope = 2.0;
   double patchRise = 1.5;
 };
+
+// Adds the densification's parameters to `list` (its prefix and heading), one per field above.
+void listDensificationParameters(ParameterList& list, DensificationParams& params);
 
 struct DensificationStats {
   std::size_t seeds = 0, densifiedPoints = 0, raisedPoints = 0, groundPoints = 0;

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include "../core/parameters.h"
 
 namespace sieve {
 
@@ -24,6 +25,9 @@ struct TreeSeparationParams {
   // adjacency left apart) joins the tree of the crowned stem nearest to it within this, centroid to stem
   double crownReach = 2.0;
 };
+
+// Adds the tree separation's parameters to `list` (its prefix and heading), one per field above.
+void listTreeSeparationParameters(ParameterList& list, TreeSeparationParams& params);
 
 struct TreeSeparationStats {
   std::size_t stems = 0;              // stems with crowns in the segments split

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "../core/angles.h"
+#include "../core/log.h"
 
 namespace sieve {
 
@@ -325,6 +326,22 @@ StaticPresetGuess guessStaticPreset(const PointCloud& cloud) {
   guess = {"tls", "no beams and no airborne geometry (" + metres(hi.x() - lo.x()) + " x " +
                       metres(hi.y() - lo.y()) + " across, " + metres(height) + " high): a station or a plot"};
   return guess;
+}
+
+std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std::string& file) {
+  const ScanStructure s = analyseScanStructure(cloud, loadAllSensorPresets());
+  std::string name = s.sensor;
+  if (name.empty()) {
+    // No spinning sensor's beams: the airborne or the terrestrial preset, said with the reason.
+    const StaticPresetGuess guess = guessStaticPreset(cloud);
+    if (guess.preset.empty()) return std::nullopt;
+    name = guess.preset;
+    logInfo(file + ": no spinning sensor's beams; taking the " + name + " preset (" + guess.reason +
+            "); give --sensor to choose");
+  } else {
+    logDebug(file + ": sensor " + s.sensor + " detected");
+  }
+  return loadSensorPreset(name);
 }
 
 }  // namespace sieve

@@ -1,10 +1,11 @@
-// How a spinning-LiDAR scan is organised into rings x columns (docs/ground.md "Stages"), and which sensor preset fits
-// it. Three cases, in order: an organised cloud (width x height), a ring field, KITTI point order (rings
-// stored one after another, each starting near azimuth 0); otherwise each point's elevation against a
+// How a spinning-LiDAR scan is organised into rings x columns (docs/ground.md "Stages"), and which sensor
+// preset fits it. Three cases, in order: an organised cloud (width x height), a ring field, KITTI point order
+// (rings stored one after another, each starting near azimuth 0); otherwise each point's elevation against a
 // preset's beams.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,5 +75,11 @@ inline constexpr double kMaxAirborneHeightRatio = 0.35;  // height range / the n
 // Measured: airborne tiles 1.7-2.3 (real and simulated), terrestrial stations 350-1040.
 inline constexpr double kMaxAirborneDensityRatio = 10.0;
 StaticPresetGuess guessStaticPreset(const PointCloud& cloud);
+
+// The preset a scan fits, loaded: the spinning sensor whose beams it has (its organisation or its elevations
+// against each preset's), else the static preset guessStaticPreset gives, said on the log with the reason;
+// none when nothing fits. `file` names the scan in the log. The caller applies the preset's tables as if it
+// had been named (config.h presetSettings, parameters.h configureParameters).
+std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std::string& file);
 
 }  // namespace sieve

@@ -17,6 +17,7 @@
 #include "core/errors.h"
 #include "eval/metrics.h"
 #include "ground/column_ground.h"
+#include "ground/scan_segmenter.h"
 #include "io/cloud_io.h"
 #include "sim/lidar_sim.h"
 #include "sim/ray_caster.h"
@@ -173,18 +174,8 @@ TEST(ColumnGround, GroundAtTheFootOfObjectsInThickColumns) {
 
 // The scan-link settings of configs/tls.toml's [segment] table, as `sieve --sensor tls segment` uses them.
 ScanLinkParams tlsPresetScanLinks() {
-  const auto preset = loadSensorPreset("tls");
-  const auto& table = preset.methodTables.at("segment");
-  auto number = [&](const char* key) { return std::stod(table.at(key).items.at(0)); };
-  ScanLinkParams p;
-  p.distance = number("scan-link-distance");
-  p.lineDistance = number("scan-link-line-distance");
-  p.angleDeg = number("scan-link-angle");
-  p.collinearTolerance = number("scan-link-collinear-tolerance");
-  p.spacingRatio = number("scan-link-spacing-ratio");
-  p.maxCellGap = int(number("scan-link-cell-gap"));
-  p.setback = number("scan-link-setback");
-  return p;
+  const SensorModel tls = loadSensorPreset("tls");
+  return scanSegmentationParamsFor(&tls).columns.scanLinks;
 }
 
 // The tls preset's scan links (scan_links.h) join the strips of a car side seen at a grazing angle, and must

@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include "ground/scan_segmenter.h"
+
 #include "core/angles.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
@@ -124,16 +126,8 @@ void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::st
 }
 
 ColumnGroundParams airborneColumnParams() {
-  ColumnGroundParams p;
-  p.resolution = 0.5;
-  p.heightThreshold = 0.4;
-  p.surfaceTolerance = 0.05;
-  p.surfaceNoiseFactor = 2.5;
-  p.surfaceRadius = 3;
-  p.surfacePasses = 3;
-  p.joinSlopeRadius = 4;
-  p.densify.seedCell = 8;
-  return p;
+  const SensorModel als = loadSensorPreset("als");
+  return scanSegmentationParamsFor(&als).columns;
 }
 
 ColumnGroundParams airborneFlatColumnParams() {

@@ -46,7 +46,8 @@ std::string readBytes(const std::string& path);
 void expectSamePoints(const PointCloud& a, const PointCloud& b);
 void expectSameAttribute(const PointCloud& a, const PointCloud& b, const std::string& name);
 
-// configs/als.toml's [ground] table as library parameters.
+// The als preset's column parameters as `sieve segment` takes them (configs/als.toml's [segment] table,
+// through the library's configuration call).
 ColumnGroundParams airborneColumnParams();
 // The same with densification off: [B]'s flat columns with the preset's surface test and slope-following join
 // (the tests of those stages).

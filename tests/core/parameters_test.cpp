@@ -1,0 +1,175 @@
+// Stage parameters as data (core/parameters.h): values set and checked as config files give them, and the
+// library's configuration call taking presets and config files in the command's order.
+#include <gtest/gtest.h>
+
+#include <type_traits>
+#include <variant>
+
+#include "core/errors.h"
+#include "core/parameters.h"
+#include "ground/scan_segmenter.h"
+
+namespace sieve {
+namespace {
+
+struct Knobs {
+  double size = 1.0;
+  int passes = 3;
+  std::size_t points = 10;
+  bool fast = false;
+  std::string method = "auto";
+  double tied = 0;
+};
+
+ParameterList knobList(Knobs& k) {
+  ParameterList list;
+  list.add("size", k.size, "m: a size", 0.1, 10.0).onSet = [&k] { k.tied = k.size; };
+  list.add("passes", k.passes, "passes", 1, 5);
+  list.add("points", k.points, "points", 1, 1000);
+  list.addFlag("fast", k.fast, "fast");
+  list.addChoice("method", k.method, "method", {"auto", "range", "column"});
+  return list;
+}
+
+ConfigValue value(const std::string& text) {
+  return ConfigValue{{text}, false};
+}
+
+std::string errorOf(const ParameterList& list, const std::string& key, const ConfigValue& v) {
+  try {
+    list.set(key, v, "my.toml");
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParameterList, SetsEachKindAndRunsTheTie) {
+  Knobs k;
+  const ParameterList list = knobList(k);
+  list.set("size", value("2.5"), "x");
+  list.set("passes", value("4"), "x");
+  list.set("points", value("700"), "x");
+  list.set("fast", value("true"), "x");
+  list.set("method", value("column"), "x");
+  EXPECT_EQ(k.size, 2.5);
+  EXPECT_EQ(k.tied, 2.5);
+  EXPECT_EQ(k.passes, 4);
+  EXPECT_EQ(k.points, 700u);
+  EXPECT_TRUE(k.fast);
+  EXPECT_EQ(k.method, "column");
+}
+
+TEST(ParameterList, RefusesBadValuesNamingTheFileAndKey) {
+  Knobs k;
+  const ParameterList list = knobList(k);
+  EXPECT_EQ(errorOf(list, "size", value("20")), "my.toml: key 'size': 20 is outside [0.1, 10]");
+  EXPECT_EQ(errorOf(list, "size", value("1m")), "my.toml: key 'size': '1m' is not a number");
+  EXPECT_EQ(errorOf(list, "size", value("nan")), "my.toml: key 'size': 'nan' is not a number");
+  EXPECT_EQ(errorOf(list, "passes", value("2.5")), "my.toml: key 'passes': '2.5' is not a whole number");
+  EXPECT_EQ(errorOf(list, "points", value("-1")), "my.toml: key 'points': -1 is outside [1, 1000]");
+  EXPECT_EQ(errorOf(list, "fast", value("yes")), "my.toml: key 'fast': 'yes' is not true or false");
+  EXPECT_EQ(errorOf(list, "method", value("ransac")),
+            "my.toml: key 'method': 'ransac' is not one of its choices");
+  EXPECT_EQ(errorOf(list, "passes", ConfigValue{{"1", "2"}, true}),
+            "my.toml: key 'passes': takes one value, not a list");
+  EXPECT_EQ(errorOf(list, "size-typo", value("1")), "my.toml: unknown key 'size-typo'");
+  // Nothing was changed by the refused values.
+  EXPECT_EQ(k.size, 1.0);
+  EXPECT_EQ(k.passes, 3);
+  EXPECT_EQ(k.points, 10u);
+  EXPECT_EQ(k.method, "auto");
+}
+
+TEST(ParameterList, PrefixAndHeadingsReachEveryEntry) {
+  ColumnGroundParams columns;
+  const ParameterList map = columnGroundParameters(columns, true, "map-");
+  ASSERT_NE(map.find("map-res"), nullptr);
+  EXPECT_EQ(map.find("res"), nullptr);
+  EXPECT_EQ(map.find("map-scan-link-distance"), nullptr);  // a merged map has no station grid
+  ASSERT_NE(map.find("map-densify-seed-cell"), nullptr);
+  EXPECT_EQ(map.find("map-densify-seed-cell")->group.rfind("Airborne ground by densification", 0), 0u);
+  EXPECT_EQ(map.find("map-res")->group, "");  // the lister's heading
+  const ParameterList scan = columnGroundParameters(columns, false);
+  EXPECT_NE(scan.find("scan-link-distance"), nullptr);
+  EXPECT_EQ(scan.find("min-segment-points"), nullptr);
+}
+
+// The command's order: the command line, the config file's [COMMAND] table, its top level, the preset's
+// [COMMAND] table, then (segment and map) its [ground] table's range-ground keys, never its column keys.
+TEST(ConfigureParameters, TakesLayersInTheCommandsOrder) {
+  SensorModel preset;
+  preset.sourcePath = "preset.toml";
+  preset.methodTables["segment"]["res"] = value("0.3");
+  preset.methodTables["segment"]["link-radius"] = value("2");
+  preset.methodTables["segment"]["edge-band"] = value("0.05");
+  preset.methodTables["ground"]["gradient-threshold"] = value("0.4");
+  preset.methodTables["ground"]["sd-threshold"] = value("0.5");  // a column key: [ground]'s own
+  preset.methodTables["ground"]["edge-band"] = value("0.2");
+  ConfigFile config;
+  config.path = "mine.toml";
+  config.topLevel["res"] = value("0.25");
+  config.topLevel["output"] = value("x.ply");  // not a parameter: the command's own business
+  config.tables["segment"]["res"] = value("0.35");
+  config.tables["segment"]["max-run-voxels"] = value("7");
+  config.tables["ground"]["min-segment-points"] = value("99");  // another command's table
+
+  ScanSegmentationParams p;
+  configureParameters(scanSegmentationParameters(p), "segment", &preset, &config, {"link-radius"});
+  EXPECT_EQ(p.columns.resolution, 0.35);  // config [segment] over its top level and the preset
+  EXPECT_EQ(p.columns.maxRunVoxels, 7);
+  EXPECT_EQ(p.columns.linkRadius, 1);               // given on the command line: left as it is
+  EXPECT_EQ(p.columns.edgeBand, 0.05);              // the preset's [segment], not its [ground]
+  EXPECT_EQ(p.rangeGround.gradientThreshold, 0.4);  // a range-ground key of [ground] reaches segment
+  EXPECT_EQ(p.columns.sdThreshold, ColumnGroundParams().sdThreshold);
+  EXPECT_EQ(p.columns.minSegmentPoints, ColumnGroundParams().minSegmentPoints);
+
+  ScanSegmentationParams fromTopLevel;
+  config.tables.clear();
+  configureParameters(scanSegmentationParameters(fromTopLevel), "segment", &preset, &config);
+  EXPECT_EQ(fromTopLevel.columns.resolution, 0.25);
+  EXPECT_EQ(fromTopLevel.columns.linkRadius, 2);
+}
+
+// The presets reach a library caller as they reach `sieve segment`: every [segment] key of every shipped
+// preset is a segmentation parameter, and the configured value is the preset's.
+TEST(ConfigureParameters, EveryShippedPresetsSegmentTableReachesTheLibrary) {
+  std::size_t checked = 0;
+  for (const SensorModel& preset : loadAllSensorPresets()) {
+    ScanSegmentationParams configured = scanSegmentationParamsFor(&preset);
+    const ParameterList list = scanSegmentationParameters(configured);
+    auto table = preset.methodTables.find("segment");
+    if (table == preset.methodTables.end()) continue;
+    for (const auto& [key, v] : table->second) {
+      const Parameter* parameter = list.find(key);
+      ASSERT_NE(parameter, nullptr) << preset.name << ": " << key;
+      const std::string& text = v.items.at(0);
+      std::visit(
+          [&](auto* field) {
+            using T = std::remove_pointer_t<decltype(field)>;
+            if constexpr (std::is_same_v<T, std::string>)
+              EXPECT_EQ(*field, text) << preset.name << ": " << key;
+            else if constexpr (std::is_same_v<T, bool>)
+              EXPECT_EQ(*field, text == "true") << preset.name << ": " << key;
+            else
+              EXPECT_EQ(double(*field), std::stod(text)) << preset.name << ": " << key;
+          },
+          parameter->field);
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 20u);
+  const SensorModel als = loadSensorPreset("als");
+  const ScanSegmentationParams p = scanSegmentationParamsFor(&als);
+  EXPECT_EQ(p.columns.resolution, 0.5);
+  EXPECT_EQ(p.columns.densify.seedCell, 8);
+  EXPECT_EQ(p.columns.surfacePasses, 3);
+  const SensorModel hdl64e = loadSensorPreset("hdl64e");
+  const ScanSegmentationParams h = scanSegmentationParamsFor(&hdl64e);
+  EXPECT_EQ(h.columns.linkRadius, 2);
+  EXPECT_EQ(h.ringLinks.distance, 1.5);
+  EXPECT_EQ(h.rangeGround.grazingFaceSlopeDeg, 45);  // its [ground] table's range-ground key
+}
+
+}  // namespace
+}  // namespace sieve
