@@ -11,6 +11,7 @@
 #include "core/classes.h"
 #include "ground/column_ground.h"
 #include "ground/scan_links.h"
+#include "ground/scan_segmenter.h"
 
 namespace sieve {
 namespace {
@@ -91,10 +92,11 @@ Coverage coverage(const Station& s, const ColumnGroundResult& r, int box) {
   return c;
 }
 
+// The columns with the tls preset's scan links (configs/tls.toml's [segment] table).
 ColumnGroundParams withScanLinks() {
+  const SensorModel tls = loadSensorPreset("tls");
   ColumnGroundParams p;
-  p.scanLinks.distance = 1.0;  // configs/tls.toml
-  p.scanLinks.lineDistance = 2.0;
+  p.scanLinks = scanSegmentationParamsFor(&tls).columns.scanLinks;
   return p;
 }
 

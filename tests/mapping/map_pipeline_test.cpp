@@ -90,12 +90,12 @@ MapResult map(const std::vector<std::string>& files, const MapParams& params, co
   return buildMap(source, params, loadSensorPreset(sensor), prior, truth);
 }
 
-// The hdl32e preset's [segment] values, as sieve map takes them.
+// The hdl32e preset's per-scan segmentation, as sieve map takes it (its [segment] table and its [ground]
+// table's range-ground values), through the library's configuration call.
 MapParams hdl32eParams() {
   MapParams p;
-  p.segmentation.columns.linkRadius = 2;
-  p.segmentation.ringLinks.distance = 1.5;
-  p.segmentation.ringLinks.shadowDistance = 3;
+  const SensorModel hdl32e = loadSensorPreset("hdl32e");
+  p.segmentation = scanSegmentationParamsFor(&hdl32e);
   p.threads = 2;
   return p;
 }
