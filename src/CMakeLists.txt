@@ -3,6 +3,7 @@ add_library(sieve_lib
   classify/batch_classification.cpp
   classify/classification_report.cpp
   classify/classifier.cpp
+  classify/classify_parameters.cpp
   classify/object_cloud.cpp
   classify/segment_classification.cpp
   classify/spin_images.cpp
@@ -31,6 +32,7 @@ add_library(sieve_lib
   mapping/accumulated_map.cpp
   mapping/map_checkpoint.cpp
   mapping/map_folder.cpp
+  mapping/map_parameters.cpp
   mapping/map_pipeline.cpp
   mapping/map_quality.cpp
   ground/break_points.cpp
@@ -72,6 +74,7 @@ add_library(sieve_lib
   range/scan_structure.cpp
   registration/icp.cpp
   registration/local_map.cpp
+  registration/registration_parameters.cpp
   registration/scan_registration.cpp
   registration/station_registration.cpp
   registration/surface_points.cpp

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <type_traits>
 #include <variant>
@@ -86,133 +87,47 @@ void addReadOptions(CLI::App& app, io::ReadOptions& options) {
                "Also return the turns cut short at the start and end of a .pcap log");
 }
 
+void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
+  addParameters(app, classifyParameters(p));
+}
+
 namespace {
 
-// Template ICP's own options ([B] section 4, eq. 1).
-void addTemplateIcpOptions(CLI::App& app, ClassifyParams& p) {
-  app.add_option("--icp-samples", p.icp.samples, "Template ICP: test points drawn per iteration")
-      ->check(CLI::Range(3, 100000))
-      ->capture_default_str();
-  app.add_option("--icp-iterations", p.icp.iterations, "Template ICP: iterations from each initial yaw")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  app.add_option("--icp-cutoff", p.icp.cutoff,
-                 "m: template ICP pairs farther apart are left out; eq. 1's cap")
-      ->check(CLI::Range(0.01, 10.0))
-      ->each([&p](const std::string&) { p.object.searchRadius = p.icp.cutoff; })
-      ->capture_default_str();
-  app.add_option(
-         "--icp-robust-scale", p.icp.robustScale,
-         "m: 0 plain least squares; else template ICP pairs weighted by a Geman-McClure kernel of this scale")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--sweep-yaws", p.icp.sweepYaws,
-                 "Initial yaws of the coarse sweep besides the principal axes")
-      ->check(CLI::Range(0, 360))
-      ->capture_default_str();
-  app.add_option("--icp-coarse-iterations", p.icp.coarseIterations,
-                 "Template ICP iterations from every initial yaw before only the best go on")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  app.add_option("--icp-refine-yaws", p.icp.refineYaws, "Initial yaws that go on after the coarse iterations")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  app.add_option("--icp-coarse-samples", p.icp.coarseSamples, "Test points drawn per coarse iteration")
-      ->check(CLI::Range(3, 100000))
-      ->capture_default_str();
-  app.add_option("--match-voxel", p.object.matchVoxel,
-                 "m: nearest neighbours are searched among one point per voxel of this (0: every point)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--min-overlap", p.icp.minOverlap,
-                 "Fraction of the larger cloud's points in the overlap for a template to be accepted")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--error-voxel", p.object.errorVoxel,
-                 "m: eq. 1 sums over one random point per voxel of this")
-      ->check(CLI::Range(0.01, 10.0))
-      ->capture_default_str();
-}
-
-// Which templates a segment is matched against.
-void addTemplateChoiceOptions(CLI::App& app, ClassifyParams& p) {
-  app.add_option(
-         "--height-tolerance", p.heightTolerance,
-         "m: templates whose height differs more than this (or height-ratio of the taller) are not tried")
-      ->check(CLI::Range(0.0, 1000.0))
-      ->capture_default_str();
-  app.add_option("--height-ratio", p.heightRatio, "... or than this fraction of the taller one's height")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_option(
-         "--candidates-per-class", p.candidatesPerClass,
-         "Template ICP tries, of each class, this many templates nearest in shape and height (0: all)")
-      ->check(CLI::Range(0, 1000000))
-      ->capture_default_str();
-  app.add_option("--icp-refine-templates", p.refineTemplates,
-                 "Of a segment's candidates, this many with the lowest coarse error are refined (0: all)")
-      ->check(CLI::Range(0, 1000000))
-      ->capture_default_str();
-  app.add_option(
-         "--min-object-points", p.minObjectPoints,
-         "Segments with fewer valid points are unknown (no shape to match); smaller references are skipped")
-      ->check(CLI::Range(1, 1000000))
-      ->capture_default_str();
-}
-
-void addSpinImageOptions(CLI::App& app, ClassifyParams& p) {
-  app.add_option("--spin-voxel", p.spin.voxel,
-                 "m: spin images at the centroids of voxels of this; their bin size")
-      ->check(CLI::Range(0.01, 10.0))
-      ->capture_default_str();
-  app.add_option("--spin-width", p.spin.imageWidth, "Spin image width in bins ((w+1) x (2w+1) bins)")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
-  app.add_option("--spin-support-angle", p.spin.supportAngleDeg,
-                 "deg: spin images count points whose normal is within this")
-      ->check(CLI::Range(0.0, 180.0))
-      ->capture_default_str();
+// One parameter as an option: bound to its field, its range or choices checked, its default shown.
+CLI::Option* addParameterOption(CLI::App& app, const Parameter& p) {
+  const std::string flag = "--" + p.name;
+  return std::visit(
+      [&](auto& field) -> CLI::Option* {
+        using F = std::decay_t<decltype(field)>;
+        if constexpr (std::is_same_v<F, ChoiceAccess>) {
+          return app.add_option_function<std::string>(flag, field.set, p.description)
+              ->check(CLI::IsMember(p.choices))
+              ->default_str(field.get());
+        } else if constexpr (std::is_same_v<F, bool*>) {
+          return app.add_flag(flag, *field, p.description);
+        } else {
+          CLI::Option* o = app.add_option(flag, *field, p.description)->capture_default_str();
+          using T = std::remove_pointer_t<F>;
+          if constexpr (std::is_same_v<T, std::vector<double>>) o->delimiter(',');
+          if constexpr (std::is_same_v<T, std::string>) {
+            if (!p.choices.empty()) o->check(CLI::IsMember(p.choices));
+          } else if constexpr (std::is_integral_v<T>) {
+            if (p.max <= double(std::numeric_limits<int>::max()))
+              o->check(CLI::Range(int(p.min), int(p.max)));
+          } else if (std::isfinite(p.min) && std::isfinite(p.max)) {
+            o->check(CLI::Range(p.min, p.max));
+          }
+          return o;
+        }
+      },
+      p.field);
 }
 
 }  // namespace
 
-void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
-  // Under one heading per part of the method, the caller's heading restored for what it adds after.
-  const std::string callerGroup = app.option_defaults()->get_group();
-  app.option_defaults()->group("Template ICP ([B] section 4, eq. 1)");
-  addTemplateIcpOptions(app, p);
-  app.option_defaults()->group("Templates tried per segment");
-  addTemplateChoiceOptions(app, p);
-  app.option_defaults()->group("Spin images (--method spin)");
-  addSpinImageOptions(app, p);
-  app.option_defaults()->group(callerGroup);
-  app.add_option("--seed", p.icp.seed, "Seed of the random choices (error points, ICP samples)")
-      ->each([&p](const std::string&) { p.object.seed = p.icp.seed; })
-      ->capture_default_str();
-}
-
 void addParameters(CLI::App& app, const ParameterList& parameters) {
   for (const Parameter& p : parameters.parameters()) {
-    const std::string flag = "--" + p.name;
-    const bool bounded = std::isfinite(p.min) && std::isfinite(p.max);
-    CLI::Option* option = std::visit(
-        [&](auto* field) -> CLI::Option* {
-          using T = std::remove_pointer_t<decltype(field)>;
-          if constexpr (std::is_same_v<T, bool>) {
-            return app.add_flag(flag, *field, p.description);
-          } else {
-            CLI::Option* o = app.add_option(flag, *field, p.description)->capture_default_str();
-            if constexpr (std::is_same_v<T, std::string>) {
-              if (!p.choices.empty()) o->check(CLI::IsMember(p.choices));
-            } else if constexpr (std::is_integral_v<T>) {
-              o->check(CLI::Range(int(p.min), int(p.max)));
-            } else if (bounded) {
-              o->check(CLI::Range(p.min, p.max));
-            }
-            return o;
-          }
-        },
-        p.field);
+    CLI::Option* option = addParameterOption(app, p);
     if (!p.group.empty()) option->group(p.group);
     if (p.onSet) option->each([onSet = p.onSet](const std::string&) { onSet(); });
   }

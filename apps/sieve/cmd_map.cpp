@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 struct MapOptions {
   std::vector<std::string> inputs;
-  std::string output, initialPoses, fixedPoses, truth, metric = "point-to-plane", kernel = "geman-mcclure";
+  std::string output, initialPoses, fixedPoses, truth;
   io::ReadOptions read;
   MapParams params;
   int threads = 0;  // 0: every core
@@ -32,124 +32,6 @@ struct MapOptions {
   std::string templates, classifyMethod = "icp";
   ClassifyParams classify;
 };
-
-void addRegistrationOptions(CLI::App& app, MapOptions& o) {
-  RegistrationParams& r = o.params.registration;
-  app.add_option(
-         "--register", o.params.pointSet,
-         "Points each scan is registered on: segments ([B]: the large segments, and the ground thinned "
-         "to --register-ground-spacing), all, or auto (segments for a sequence, all for stations)")
-      ->check(CLI::IsMember({"auto", "segments", "all"}))
-      ->capture_default_str();
-  app.add_option(
-         "--large-segment-extent", r.largeSegmentExtent,
-         "m: a segment is large when the square root of its largest covariance eigenvalue exceeds this")
-      ->check(CLI::Range(0.0, 1000.0))
-      ->capture_default_str();
-  app.add_option("--register-ground-spacing", r.groundSpacing,
-                 "m: ground points join the registration points one per cell of this edge (0: no ground)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  app.add_option("--register-voxel", r.voxel,
-                 "m: registration points are thinned to one per voxel of this edge")
-      ->check(CLI::Range(0.01, 10.0))
-      ->capture_default_str();
-  app.add_option("--min-registration-points", r.minPoints,
-                 "Fewer large-segment points than this and the scan is registered on all its points")
-      ->check(CLI::Range(1, 100000000))
-      ->capture_default_str();
-  app.add_option("--icp-metric", o.metric, "ICP residual: point-to-point, point-to-plane or gicp")
-      ->check(CLI::IsMember({"point-to-point", "point-to-plane", "gicp"}))
-      ->capture_default_str();
-  app.add_option("--icp-kernel", o.kernel, "Robust kernel: none, huber, cauchy or geman-mcclure")
-      ->check(CLI::IsMember({"none", "huber", "cauchy", "geman-mcclure"}))
-      ->capture_default_str();
-  app.add_option("--icp-max-iterations", r.icp.maxIterations, "ICP iterations at most")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  app.add_option("--icp-convergence", r.icp.convergence, "m and rad: ICP stops when a step is smaller")
-      ->check(CLI::Range(1e-9, 1.0))
-      ->capture_default_str();
-  app.add_option("--initial-threshold", r.initialThreshold,
-                 "m: how far off the first guesses are assumed to be (the correspondence distance is three "
-                 "times the guesses' RMS error)")
-      ->check(CLI::Range(0.01, 100.0))
-      ->capture_default_str();
-  app.add_option("--icp-min-distance", r.minDistance, "m: the correspondence distance is at least this")
-      ->check(CLI::Range(0.01, 100.0))
-      ->capture_default_str();
-  app.add_option("--icp-max-distance", r.maxDistance, "m: ... and at most this")
-      ->check(CLI::Range(0.01, 100.0))
-      ->capture_default_str();
-  app.add_option("--max-correction", r.maxCorrection,
-                 "m: a registration farther than this from its guess is a jump: the scan falls back")
-      ->check(CLI::Range(0.0, 10000.0))
-      ->capture_default_str();
-  app.add_option("--max-correction-deg", r.maxCorrectionDeg, "deg: ... or one turned more than this")
-      ->check(CLI::Range(0.0, 180.0))
-      ->capture_default_str();
-  app.add_option("--local-map-voxel", r.localMap.voxel, "m: cell of the local map's neighbour search")
-      ->check(CLI::Range(0.05, 100.0))
-      ->capture_default_str();
-  app.add_option("--local-map-points-per-voxel", r.localMap.pointsPerVoxel, "Points a local-map cell holds")
-      ->check(CLI::Range(1, 255))
-      ->capture_default_str();
-  app.add_option("--local-map-radius", r.localMap.radius,
-                 "m: local-map cells farther than this from the sensor are dropped")
-      ->check(CLI::Range(1.0, 1e6))
-      ->capture_default_str();
-  app.add_option("--normal-radius", r.surface.radius, "m: neighbours within this give a point its surface")
-      ->check(CLI::Range(0.01, 100.0))
-      ->capture_default_str();
-  app.add_option("--normal-neighbours", r.surface.neighbours, "... the nearest this many of them")
-      ->check(CLI::Range(3, 100))
-      ->capture_default_str();
-  app.add_option("--normal-voxel", r.normalVoxel,
-                 "m: surfaces are fitted among the scan's registration points thinned to this")
-      ->check(CLI::Range(0.01, 10.0))
-      ->capture_default_str();
-  app.add_option("--ground-normal-radius", r.groundNormalRadius,
-                 "m: a ground point's surface from the ground points within this (three times it where the "
-                 "rings are farther apart)")
-      ->check(CLI::Range(0.1, 100.0))
-      ->capture_default_str();
-  app.add_option("--ground-normal-voxel", r.groundNormalVoxel, "m: ... thinned to this")
-      ->check(CLI::Range(0.01, 10.0))
-      ->capture_default_str();
-  app.add_option("--min-planarity", r.surface.minPlanarity,
-                 "Neighbours whose second spread is below this fraction of the first are a line, not a plane")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--deskew", o.params.deskew,
-                 "Move each point to the scan's reference time by the motion estimate: auto (when the points "
-                 "carry times) or off")
-      ->check(CLI::IsMember({"auto", "off"}))
-      ->capture_default_str();
-  app.add_option("--scan-rate", o.params.scanRateHz, "Hz: scans per second where no log times tell it")
-      ->check(CLI::Range(0.01, 1000.0))
-      ->capture_default_str();
-  app.add_option("--station-voxels", o.params.stationVoxels,
-                 "m: the coarse-to-fine stages of a station survey's registration")
-      ->delimiter(',')
-      ->check(CLI::Range(0.01, 100.0))
-      ->capture_default_str();
-}
-
-void addMapOptions(CLI::App& app, MapOptions& o) {
-  app.add_option(
-         "--map-point-spacing", o.params.accumulation.pointSpacing,
-         "m: the map keeps one point per cell of this edge (0: every point; a divisor of 0.1 keeps the "
-         "sharpness exact)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  addParameters(app, columnGroundParameters(o.params.mapColumns, true, "map-"));
-  app.add_option(
-         "--scan-ground-vote", o.params.scanGroundVote,
-         "A map segment whose points their own scans called ground, at least this fraction, is ground, as "
-         "is an unsegmented point its scan called ground (0: off)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-}
 
 // --truth: a simulator folder (labels/ and poses.txt) or a folder of .label files.
 std::optional<MapTruth> loadTruth(const std::string& dir) {
@@ -206,28 +88,7 @@ CommandSpec mapCommand() {
         app.add_option("--threads", o->threads, "Scans segmented at once (0: every core)")
             ->check(CLI::Range(0, 256))
             ->capture_default_str();
-        app.add_option(
-               "--survey", o->params.survey,
-               "sequence (scan after scan), stations (each to all before, from its given pose) or auto "
-               "(stations for the tls preset or PTX inputs)")
-            ->check(CLI::IsMember({"auto", "sequence", "stations"}))
-            ->capture_default_str();
-        app.option_defaults()->group("Per-scan segmentation (as sieve segment)");
-        app.add_option("--ground-method", o->params.segmentation.groundMethod,
-                       "Ground of each scan: range (the range image's: spinning sensors), column (voxel "
-                       "columns) or auto")
-            ->check(CLI::IsMember({"auto", "range", "column"}))
-            ->capture_default_str();
-        app.option_defaults()->group("Per-scan voxel columns and segments ([B], as sieve segment)");
-        addParameters(app, columnGroundParameters(o->params.segmentation.columns, true));
-        app.option_defaults()->group("Per-scan range-image ground ([A], as sieve segment)");
-        addParameters(app, rangeGroundParameters(o->params.segmentation.rangeGround));
-        app.option_defaults()->group("Per-scan ring links (as sieve segment)");
-        addParameters(app, ringLinkParameters(o->params.segmentation.ringLinks));
-        app.option_defaults()->group("Registration");
-        addRegistrationOptions(app, *o);
-        app.option_defaults()->group("The merged map's ground and segments");
-        addMapOptions(app, *o);
+        addParameters(app, mapParameters(o->params));
         app.option_defaults()->group("Classification of the map's segments (as sieve classify)");
         app.add_flag("--no-classify", o->noClassify, "Leave the segments unclassified");
         app.add_option("--classify-method", o->classifyMethod, "icp (template ICP), spin or pca")
@@ -270,8 +131,6 @@ CommandSpec mapCommand() {
             } catch (const InputError&) {
             }
           }
-          o->params.registration.icp.metric = icpMetricFromName(o->metric);
-          o->params.registration.icp.kernel = robustKernelFromName(o->kernel);
           o->params.threads =
               o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
           io::ScanSource source(files, o->read);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/parameters.h"
 #include "object_cloud.h"
 #include "spin_images.h"
 #include "template_icp.h"
@@ -37,6 +38,10 @@ struct ClassifyParams {
   int minObjectPoints = 3;
   int threads = 2;
 };
+
+// Classification's parameters (core/parameters.h): template ICP's, the choice of templates, the spin images'
+// (each under its --help heading) and the seed; not knn-k nor threads, which the commands offer themselves.
+ParameterList classifyParameters(ClassifyParams& params);
 
 // A segment ready to classify: its points prepared, its spin images and label (may be empty).
 struct ClassObject {

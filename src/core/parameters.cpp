@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,11 +43,37 @@ Parameter& ParameterList::add(const std::string& name, int& field, std::string d
   return p;
 }
 
-Parameter& ParameterList::add(const std::string& name, std::size_t& field, std::string description, int min,
+namespace {
+
+constexpr double kLargestExactWhole = 9007199254740992.0;  // 2^53
+
+}  // namespace
+
+Parameter& ParameterList::add(const std::string& name, unsigned long& field, std::string description, int min,
                               int max) {
   Parameter& p = push(name, &field, std::move(description));
   p.min = min;
   p.max = max;
+  return p;
+}
+
+Parameter& ParameterList::add(const std::string& name, unsigned long long& field, std::string description,
+                              int min, int max) {
+  Parameter& p = push(name, &field, std::move(description));
+  p.min = min;
+  p.max = max;
+  return p;
+}
+
+Parameter& ParameterList::add(const std::string& name, unsigned long& field, std::string description) {
+  Parameter& p = add(name, field, std::move(description), 0, 0);
+  p.max = kLargestExactWhole;
+  return p;
+}
+
+Parameter& ParameterList::add(const std::string& name, unsigned long long& field, std::string description) {
+  Parameter& p = add(name, field, std::move(description), 0, 0);
+  p.max = kLargestExactWhole;
   return p;
 }
 
@@ -58,6 +85,21 @@ Parameter& ParameterList::addChoice(const std::string& name, std::string& field,
                                     std::vector<std::string> choices) {
   Parameter& p = push(name, &field, std::move(description));
   p.choices = std::move(choices);
+  return p;
+}
+
+Parameter& ParameterList::addChoice(const std::string& name, ChoiceAccess access, std::string description,
+                                    std::vector<std::string> choices) {
+  Parameter& p = push(name, std::move(access), std::move(description));
+  p.choices = std::move(choices);
+  return p;
+}
+
+Parameter& ParameterList::add(const std::string& name, std::vector<double>& field, std::string description,
+                              double min, double max) {
+  Parameter& p = push(name, &field, std::move(description));
+  p.min = min;
+  p.max = max;
   return p;
 }
 
@@ -115,28 +157,83 @@ bool flagValue(const std::string& text, const std::string& where) {
 
 }  // namespace
 
+namespace {
+
+void checkChoice(const Parameter& p, const std::string& text, const std::string& where) {
+  if (!p.choices.empty() && std::find(p.choices.begin(), p.choices.end(), text) == p.choices.end())
+    throw UsageError(where + "'" + text + "' is not one of its choices");
+}
+
+}  // namespace
+
 void ParameterList::set(const std::string& name, const ConfigValue& value, const std::string& origin) const {
   const Parameter* p = find(name);
   if (!p) throw UsageError(origin + ": unknown key '" + name + "'");
   const std::string where = origin + ": key '" + name + "': ";
-  if (value.isArray || value.items.size() != 1) throw UsageError(where + "takes one value, not a list");
-  const std::string& text = value.items.front();
+  if (auto* list = std::get_if<std::vector<double>*>(&p->field)) {
+    std::vector<double> values;
+    for (const std::string& item : value.items) values.push_back(numberValue(*p, item, false, where));
+    if (values.empty()) throw UsageError(where + "takes at least one value");
+    **list = std::move(values);
+  } else {
+    if (value.isArray || value.items.size() != 1) throw UsageError(where + "takes one value, not a list");
+    setScalar(*p, value.items.front(), where);
+  }
+  if (p->onSet) p->onSet();
+}
+
+void ParameterList::setScalar(const Parameter& p, const std::string& text, const std::string& where) {
   std::visit(
-      [&](auto* field) {
-        using T = std::remove_pointer_t<decltype(field)>;
-        if constexpr (std::is_same_v<T, bool>) {
-          *field = flagValue(text, where);
-        } else if constexpr (std::is_same_v<T, std::string>) {
-          if (!p->choices.empty() &&
-              std::find(p->choices.begin(), p->choices.end(), text) == p->choices.end())
-            throw UsageError(where + "'" + text + "' is not one of its choices");
-          *field = text;
-        } else {
-          *field = T(numberValue(*p, text, std::is_integral_v<T>, where));
+      [&](auto& field) {
+        using F = std::decay_t<decltype(field)>;
+        if constexpr (std::is_same_v<F, ChoiceAccess>) {
+          checkChoice(p, text, where);
+          field.set(text);
+        } else if constexpr (!std::is_same_v<F, std::vector<double>*>) {
+          using T = std::remove_pointer_t<F>;
+          if constexpr (std::is_same_v<T, bool>) {
+            *field = flagValue(text, where);
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            checkChoice(p, text, where);
+            *field = text;
+          } else {
+            *field = T(numberValue(p, text, std::is_integral_v<T>, where));
+          }
         }
       },
-      p->field);
-  if (p->onSet) p->onSet();
+      p.field);
+}
+
+namespace {
+
+template <class T>
+std::string shortestText(T value) {
+  char text[64];
+  const auto end = std::to_chars(text, text + sizeof text, value).ptr;
+  return std::string(text, end);
+}
+
+}  // namespace
+
+std::string currentValue(const Parameter& parameter) {
+  return std::visit(
+      [](const auto& field) -> std::string {
+        using F = std::decay_t<decltype(field)>;
+        if constexpr (std::is_same_v<F, ChoiceAccess>) {
+          return field.get();
+        } else if constexpr (std::is_same_v<F, bool*>) {
+          return *field ? "true" : "false";
+        } else if constexpr (std::is_same_v<F, std::string*>) {
+          return *field;
+        } else if constexpr (std::is_same_v<F, std::vector<double>*>) {
+          std::string text;
+          for (double v : *field) text += (text.empty() ? "" : ",") + shortestText(v);
+          return text;
+        } else {
+          return shortestText(*field);
+        }
+      },
+      parameter.field);
 }
 
 void configureParameters(const ParameterList& parameters, const std::string& commandPath,

@@ -15,17 +15,29 @@
 
 namespace sieve {
 
+// A choice the stage holds as something else than text (an enum): read and written through its names.
+struct ChoiceAccess {
+  std::function<std::string()> get;
+  std::function<void(const std::string&)> set;
+};
+
 struct Parameter {
-  using Field = std::variant<double*, int*, std::size_t*, bool*, std::string*>;
-  std::string name;                  // config key, and the CLI flag --NAME
-  std::string description;           // help text, its unit first ("m: ...")
-  std::string group;                 // --help heading; empty: the heading of whoever lists it
-  Field field;                       // where the value goes
-  double min = 0, max = 0;           // numbers: accepted values, inclusive (infinite: unbounded)
+  // size_t and uint64_t fields are one of the two unsigned types on every common platform.
+  using Field = std::variant<double*, int*, unsigned long*, unsigned long long*, bool*, std::string*,
+                             std::vector<double>*, ChoiceAccess>;
+  std::string name;         // config key, and the CLI flag --NAME
+  std::string description;  // help text, its unit first ("m: ...")
+  std::string group;        // --help heading; empty: the heading of whoever lists it
+  Field field;              // where the value goes
+  double min = 0, max = 0;  // numbers (each of a list): accepted values, inclusive (infinite: unbounded)
   std::vector<std::string> choices;  // text: the accepted values
   bool fromGroundTable = false;      // a preset's [ground] value reaches `segment` and `map` too
   std::function<void()> onSet;       // after a value is set: fields tied to this one follow it
 };
+
+// The parameter's current value as a config file would hold it: numbers in their shortest exact form, a list
+// comma-separated, flags true or false.
+std::string currentValue(const Parameter& parameter);
 
 class ParameterList {
  public:
@@ -34,15 +46,26 @@ class ParameterList {
 
   // Parameters added from here on go under this --help heading ("": the lister's).
   void heading(std::string group) { group_ = std::move(group); }
-  // A number accepted in [min, max]; a whole number for int and size_t fields.
+  // A number accepted in [min, max]; a whole number for integer fields.
   Parameter& add(const std::string& name, double& field, std::string description, double min, double max);
   // A number without bounds (a sign or a magnitude means something to the stage).
   Parameter& add(const std::string& name, double& field, std::string description);
   Parameter& add(const std::string& name, int& field, std::string description, int min, int max);
-  Parameter& add(const std::string& name, std::size_t& field, std::string description, int min, int max);
+  Parameter& add(const std::string& name, unsigned long& field, std::string description, int min, int max);
+  Parameter& add(const std::string& name, unsigned long long& field, std::string description, int min,
+                 int max);
+  // A whole number from 0 to 2^53 (a seed): every value a TOML file holds exactly as a double.
+  Parameter& add(const std::string& name, unsigned long long& field, std::string description);
+  Parameter& add(const std::string& name, unsigned long& field, std::string description);
   Parameter& addFlag(const std::string& name, bool& field, std::string description);
   Parameter& addChoice(const std::string& name, std::string& field, std::string description,
                        std::vector<std::string> choices);
+  // A choice held as an enum: `get` gives the current value's name, `set` takes one of `choices`.
+  Parameter& addChoice(const std::string& name, ChoiceAccess access, std::string description,
+                       std::vector<std::string> choices);
+  // A list of numbers, each in [min, max] (comma-separated on the command line, an array in TOML).
+  Parameter& add(const std::string& name, std::vector<double>& field, std::string description, double min,
+                 double max);
   // Every parameter listed so far takes a preset's [ground] value in `segment` and `map` too (the range-image
   // ground's: both run it on a spinning sensor's scans).
   void inheritGroundTable();
@@ -57,6 +80,7 @@ class ParameterList {
 
  private:
   Parameter& push(const std::string& name, Parameter::Field field, std::string description);
+  static void setScalar(const Parameter& p, const std::string& text, const std::string& where);
 
   std::string prefix_, group_;
   std::vector<Parameter> parameters_;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "../core/config.h"
+#include "../core/parameters.h"
 #include "../core/point_cloud.h"
 #include "../core/rigid_transform.h"
 #include "../eval/metrics.h"
@@ -57,6 +58,14 @@ struct MapParams {
   // canopies: measured in docs/mapping.md) | segments | all; overrides registration.pointSet unless auto.
   std::string pointSet = "auto";
 };
+
+// `sieve map`'s parameters (core/parameters.h): the survey, the per-scan segmentation (as `sieve segment`),
+// the registration and the merged map's ground and segments, each under its --help heading. Not threads,
+// which the command offers itself.
+ParameterList mapParameters(MapParams& params);
+// The parameters `sieve map` runs with under this preset and config file (either may be null): the defaults,
+// then the preset's [map], [segment] and range-ground [ground] values, then the file's.
+MapParams mapParamsFor(const SensorModel* preset, const ConfigFile* config = nullptr);
 
 // Poses given with the scans (pose files: KITTI, TUM, 4 x 4): a motion prior, or the poses themselves.
 struct PosePrior {

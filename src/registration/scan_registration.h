@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/parameters.h"
 #include "../core/point_cloud.h"
 #include "../core/rigid_transform.h"
 #include "../core/segments.h"
@@ -40,6 +41,10 @@ struct RegistrationParams {
   IcpParams icp;
   LocalMapParams localMap;
 };
+
+// The registration's parameters (core/parameters.h): the points chosen, ICP's residual, kernel and
+// distances, the fallbacks, the local map and the surfaces; `sieve map` lists them under "Registration".
+ParameterList registrationParameters(RegistrationParams& params);
 
 // The points a scan is registered on. segments: every point of the large segments, thinned to one per
 // register-voxel, and the ground thinned to one per register-ground-spacing; all: every object and ground

@@ -8,6 +8,7 @@
 #include "core/errors.h"
 #include "core/parameters.h"
 #include "ground/scan_segmenter.h"
+#include "mapping/map_pipeline.h"
 
 namespace sieve {
 namespace {
@@ -58,6 +59,8 @@ TEST(ParameterList, SetsEachKindAndRunsTheTie) {
   EXPECT_EQ(k.points, 700u);
   EXPECT_TRUE(k.fast);
   EXPECT_EQ(k.method, "column");
+  EXPECT_EQ(currentValue(list.parameters()[0]), "2.5");
+  EXPECT_EQ(currentValue(list.parameters()[3]), "true");
 }
 
 TEST(ParameterList, RefusesBadValuesNamingTheFileAndKey) {
@@ -131,34 +134,42 @@ TEST(ConfigureParameters, TakesLayersInTheCommandsOrder) {
   EXPECT_EQ(fromTopLevel.columns.linkRadius, 2);
 }
 
-// The presets reach a library caller as they reach `sieve segment`: every [segment] key of every shipped
-// preset is a segmentation parameter, and the configured value is the preset's.
-TEST(ConfigureParameters, EveryShippedPresetsSegmentTableReachesTheLibrary) {
+// Checks that every value the preset gives COMMAND (its own table, and what presetSettings routes to it) is
+// the configured value of its parameter. Returns how many were checked.
+std::size_t expectPresetValues(const SensorModel& preset, const std::string& command,
+                               const ParameterList& list) {
+  auto fromGround = [&](const std::string& key) {
+    const Parameter* p = list.find(key);
+    return p && p->fromGroundTable;
+  };
+  std::size_t checked = 0;
+  for (const PresetSetting& setting : presetSettings(preset, command, fromGround)) {
+    const Parameter* parameter = list.find(setting.key);
+    if (!parameter) {
+      EXPECT_FALSE(setting.ownTable) << preset.name << " [" << command << "] " << setting.key;
+      continue;
+    }
+    const std::string& text = setting.value->items.at(0);
+    const std::string value = currentValue(*parameter);
+    if (text == "true" || text == "false" || !parameter->choices.empty())
+      EXPECT_EQ(value, text) << preset.name << ": " << setting.key;
+    else
+      EXPECT_EQ(std::stod(value), std::stod(text)) << preset.name << ": " << setting.key;
+    ++checked;
+  }
+  return checked;
+}
+
+// The presets reach a library caller as they reach `sieve segment` and `sieve map`.
+TEST(ConfigureParameters, EveryShippedPresetReachesTheLibrary) {
   std::size_t checked = 0;
   for (const SensorModel& preset : loadAllSensorPresets()) {
-    ScanSegmentationParams configured = scanSegmentationParamsFor(&preset);
-    const ParameterList list = scanSegmentationParameters(configured);
-    auto table = preset.methodTables.find("segment");
-    if (table == preset.methodTables.end()) continue;
-    for (const auto& [key, v] : table->second) {
-      const Parameter* parameter = list.find(key);
-      ASSERT_NE(parameter, nullptr) << preset.name << ": " << key;
-      const std::string& text = v.items.at(0);
-      std::visit(
-          [&](auto* field) {
-            using T = std::remove_pointer_t<decltype(field)>;
-            if constexpr (std::is_same_v<T, std::string>)
-              EXPECT_EQ(*field, text) << preset.name << ": " << key;
-            else if constexpr (std::is_same_v<T, bool>)
-              EXPECT_EQ(*field, text == "true") << preset.name << ": " << key;
-            else
-              EXPECT_EQ(double(*field), std::stod(text)) << preset.name << ": " << key;
-          },
-          parameter->field);
-      ++checked;
-    }
+    ScanSegmentationParams segmentation = scanSegmentationParamsFor(&preset);
+    checked += expectPresetValues(preset, "segment", scanSegmentationParameters(segmentation));
+    MapParams map = mapParamsFor(&preset);
+    checked += expectPresetValues(preset, "map", mapParameters(map));
   }
-  EXPECT_GE(checked, 20u);
+  EXPECT_GE(checked, 100u);
   const SensorModel als = loadSensorPreset("als");
   const ScanSegmentationParams p = scanSegmentationParamsFor(&als);
   EXPECT_EQ(p.columns.resolution, 0.5);
@@ -169,6 +180,10 @@ TEST(ConfigureParameters, EveryShippedPresetsSegmentTableReachesTheLibrary) {
   EXPECT_EQ(h.columns.linkRadius, 2);
   EXPECT_EQ(h.ringLinks.distance, 1.5);
   EXPECT_EQ(h.rangeGround.grazingFaceSlopeDeg, 45);  // its [ground] table's range-ground key
+  const SensorModel tls = loadSensorPreset("tls");
+  EXPECT_TRUE(mapParamsFor(&tls).mapColumns.trees.separate);  // its [map] table
+  EXPECT_TRUE(
+      mapParamsFor(&tls).segmentation.columns.trees.separate);  // its [segment] table, as map takes it
 }
 
 }  // namespace

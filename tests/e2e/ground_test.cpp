@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "ground/column_ground.h"
+#include "ground/scan_segmenter.h"
 #include "io/cloud_io.h"
 #include "run_sieve.h"
 #include "support/test_support.h"
@@ -361,6 +362,36 @@ TEST(SegmentCli, TerrestrialPresetSeparatesTheTreesOfAStand) {
   const double separated = iou("", "separated.ply"), joined = iou("--separate-trees=false", "joined.ply");
   std::printf("forest stand seed 44: mean instance IoU joined %.3f, separated %.3f\n", joined, separated);
   EXPECT_GT(separated, joined + 0.05);
+}
+
+// The command line and the library's configuration call give the same segmentation under each preset: the
+// preset's [segment] and range-ground [ground] values reach a library caller as they reach `sieve segment`.
+TEST(SegmentCli, EachPresetSegmentsAsTheLibraryConfiguresIt) {
+  const std::string samples = std::string(SIEVE_SOURCE_DIR) + "/sample_scans";
+  struct Case {
+    std::string preset, scan, options;
+  };
+  const Case cases[] = {{"hdl64e", samples + "/hdl64e_urban/scans/000000.bin", ""},
+                        {"hdl32e", samples + "/hdl32e_urban/scans/000003.bin", "--bin-layout xyzir"},
+                        {"vlp16", samples + "/vlp16_park/scans/000000.bin", "--bin-layout xyzir"},
+                        {"tls", samples + "/tls_park/scans/000000.bin", ""}};
+  test::ScratchDir dir;
+  for (const Case& c : cases) {
+    const auto run = runSieve("-q --sensor " + c.preset + " segment " + c.options + " " + c.scan + " -o " +
+                              dir.path("s.ply"));
+    ASSERT_EQ(run.status, 0) << c.preset << ": " << run.err;
+    io::ReadOptions read;
+    if (!c.options.empty()) read.binLayout = "xyzir";
+    const PointCloud cloud = io::readCloud(c.scan, read), output = io::readCloud(dir.path("s.ply"));
+    const SensorModel preset = loadSensorPreset(c.preset);
+    ScanSegmenter segmenter(scanSegmentationParamsFor(&preset), preset);
+    ColumnGroundResult library;
+    segmenter.segment(cloud, c.scan, library);
+    ASSERT_EQ(output.size(), cloud.size()) << c.preset;
+    EXPECT_EQ(output.classification, library.classification) << c.preset;
+    EXPECT_EQ(output.segment, library.segment) << c.preset;
+    EXPECT_GT(library.segments.size(), 10u) << c.preset;
+  }
 }
 
 }  // namespace
