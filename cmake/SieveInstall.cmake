@@ -15,7 +15,8 @@ install(TARGETS sieve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set(SIEVE_INTERNAL_HEADERS
   core/csv.h core/format.h core/union_find.h export/octomap_tree.h io/binary.h io/lzf.h io/text.h
   registration/station_registration.h report/alignment_picture.h report/class_colours.h report/html_page.h
-  report/map_picture.h report/png.h velodyne/packet_layout.h voxel/voxel_grid.h ground/tree_stems.h)
+  report/map_picture.h report/png.h velodyne/packet_layout.h voxel/voxel_grid.h ground/tree_stems.h
+  ground/range_ground_workspace.h)
 set(internal_excludes)
 foreach(header ${SIEVE_INTERNAL_HEADERS})
   string(REPLACE "." "\\." pattern "${header}")

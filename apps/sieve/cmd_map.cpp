@@ -59,6 +59,110 @@ std::string runKey(const CLI::App& command, const std::vector<std::string>& file
   return key;
 }
 
+void addMapOptions(CLI::App& app, MapOptions& o) {
+  app.option_defaults()->group("Input and output");
+  app.add_option("input", o.inputs, "A .pcap log, a folder of scans, a .lst list of scans, or station files")
+      ->required();
+  app.add_option("-o,--output", o.output, "The map folder to write (docs/map_folder.md)")->required();
+  app.add_option("--initial-poses", o.initialPoses,
+                 "Pose file (KITTI, TUM or 4x4): the motion prior of a sequence, the given pose of each "
+                 "station");
+  app.add_option("--fixed-poses", o.fixedPoses, "Pose file: merge with these poses, no registration");
+  app.add_option("--truth", o.truth,
+                 "Simulator folder (labels/, poses.txt) or labels: scores the map in summary.json");
+  app.add_flag("--resume", o.resume,
+               "Go on from the checkpoint a killed run left in MAPDIR.partial/ (same inputs and "
+               "options; the map "
+               "comes out byte-identical)");
+  app.add_option("--threads", o.threads, "Scans segmented at once (0: every core)")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+  addParameters(app, mapParameters(o.params));
+  app.option_defaults()->group("Classification of the map's segments (as sieve classify)");
+  app.add_flag("--no-classify", o.noClassify, "Leave the segments unclassified");
+  app.add_option("--classify-method", o.classifyMethod, "icp (template ICP), spin or pca")
+      ->check(CLI::IsMember({"icp", "spin", "pca"}))
+      ->capture_default_str();
+  app.add_option("--templates", o.templates, "Template library (default: the shipped templates/default)");
+  addClassifyOptions(app, o.classify);
+  app.option_defaults()->group("Reading (.bin layouts, Velodyne logs)");
+  addReadOptions(app, o.read);
+}
+
+std::optional<PosePrior> loadPosePrior(const MapOptions& o) {
+  if (o.initialPoses.empty() && o.fixedPoses.empty()) return std::nullopt;
+  PosePrior prior;
+  prior.fixed = !o.fixedPoses.empty();
+  prior.poses = io::readPoses(prior.fixed ? o.fixedPoses : o.initialPoses);
+  return prior;
+}
+
+// Without --sensor, the preset the first scan fits brings its [map] and [segment] values, as --sensor would
+// (the first scan that can be read: an unreadable one is skipped later, as the run would).
+std::optional<SensorModel> sensorOfRun(const MapOptions& o, const std::vector<std::string>& files,
+                                       CLI::App& command, const Context& context) {
+  if (context.sensor) return context.sensor;
+  for (const auto& file : files) {
+    try {
+      io::ScanSource first({file}, o.read);
+      io::ScanItem item;
+      if (first.next(item) && !item.cloud.empty())
+        return detectSensorPreset(item.cloud, item.source, command, "map");
+    } catch (const InputError&) {
+    }
+  }
+  return std::nullopt;
+}
+
+void logMapSummary(const std::string& output, const MapResult& result, const std::string& classes) {
+  std::size_t bad = 0;
+  for (const auto& f : result.frames) bad += f.registration.status != FrameStatus::Ok;
+  logInfo(output + ": " + std::to_string(result.frames.size()) + " scans (" + std::to_string(bad) +
+          " not registered as asked), " + std::to_string(result.map.size()) + " map points, " +
+          std::to_string(result.mapSegments.stats.segments) + " segments" +
+          (classes.empty() ? std::string() : " (" + classes + ")"));
+}
+
+int runMap(MapOptions& o, CLI::App& command, Context& context) {
+  checkMapFolderTarget(o.output);
+  if (!o.initialPoses.empty() && !o.fixedPoses.empty())
+    throw UsageError("give --initial-poses or --fixed-poses, not both");
+  applySensorToRead(context, o.read);
+  MapRunInfo info;
+  info.inputs = o.inputs;
+  info.initialPoses = o.initialPoses;
+  info.fixedPoses = o.fixedPoses;
+  info.truth = o.truth;
+  const auto files = expandInputs(o.inputs, &info.skippedFiles);
+  const std::optional<PosePrior> prior = loadPosePrior(o);
+  const std::optional<MapTruth> truth = loadTruth(o.truth);
+  const std::optional<SensorModel> sensor = sensorOfRun(o, files, command, context);
+  o.params.threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  io::ScanSource source(files, o.read);
+  const MapCheckpointOptions checkpoint = mapCheckpointFor(o.output, o.resume, runKey(command, files));
+  exitOnInterrupt(o.output + ": interrupted; the scans registered so far are kept in " +
+                  partialFolderPath(o.output) + "/: run the same command with --resume to go on");
+  Progress progress("map", knownScanCount(files));
+  MapResult result = buildMap(
+      source, o.params, sensor, prior, truth, [&](std::size_t done) { progress.update(done); }, checkpoint);
+  progress.finish();
+  std::string classes;
+  {
+    ScopedStage stage(context.timing, "write");
+    writeMapFolder(o.output, result, o.params, info, [&](const std::string& folder) {
+      if (o.noClassify) return;
+      ScopedStage classifyStage(context.timing, "classify");
+      o.classify.threads = o.params.threads;
+      classes = classifyMapFolder(folder, o.templates, classifyMethodFromName(o.classifyMethod), o.classify);
+    });
+  }
+  for (const auto& [name, seconds] : result.stageSeconds)
+    if (name != "total") context.timing.addStage(name, seconds);
+  context.timing.points = result.pointsRead;
+  logMapSummary(o.output, result, classes);
+  return 0;
+}
+
 }  // namespace
 
 CommandSpec mapCommand() {
@@ -68,103 +172,9 @@ CommandSpec mapCommand() {
       "ground and numbered objects ([B] §2.3.2)",
       [](CLI::App& app) -> CommandRunner {
         auto o = std::make_shared<MapOptions>();
+        addMapOptions(app, *o);
         CLI::App* command = &app;
-        app.option_defaults()->group("Input and output");
-        app.add_option("input", o->inputs,
-                       "A .pcap log, a folder of scans, a .lst list of scans, or station files")
-            ->required();
-        app.add_option("-o,--output", o->output, "The map folder to write (docs/map_folder.md)")->required();
-        app.add_option(
-            "--initial-poses", o->initialPoses,
-            "Pose file (KITTI, TUM or 4x4): the motion prior of a sequence, the given pose of each "
-            "station");
-        app.add_option("--fixed-poses", o->fixedPoses, "Pose file: merge with these poses, no registration");
-        app.add_option("--truth", o->truth,
-                       "Simulator folder (labels/, poses.txt) or labels: scores the map in summary.json");
-        app.add_flag("--resume", o->resume,
-                     "Go on from the checkpoint a killed run left in MAPDIR.partial/ (same inputs and "
-                     "options; the map "
-                     "comes out byte-identical)");
-        app.add_option("--threads", o->threads, "Scans segmented at once (0: every core)")
-            ->check(CLI::Range(0, 256))
-            ->capture_default_str();
-        addParameters(app, mapParameters(o->params));
-        app.option_defaults()->group("Classification of the map's segments (as sieve classify)");
-        app.add_flag("--no-classify", o->noClassify, "Leave the segments unclassified");
-        app.add_option("--classify-method", o->classifyMethod, "icp (template ICP), spin or pca")
-            ->check(CLI::IsMember({"icp", "spin", "pca"}))
-            ->capture_default_str();
-        app.add_option("--templates", o->templates,
-                       "Template library (default: the shipped templates/default)");
-        addClassifyOptions(app, o->classify);
-        app.option_defaults()->group("Reading (.bin layouts, Velodyne logs)");
-        addReadOptions(app, o->read);
-        return [o, command](Context& context) {
-          checkMapFolderTarget(o->output);
-          if (!o->initialPoses.empty() && !o->fixedPoses.empty())
-            throw UsageError("give --initial-poses or --fixed-poses, not both");
-          applySensorToRead(context, o->read);
-          MapRunInfo info;
-          info.inputs = o->inputs;
-          info.initialPoses = o->initialPoses;
-          info.fixedPoses = o->fixedPoses;
-          info.truth = o->truth;
-          const auto files = expandInputs(o->inputs, &info.skippedFiles);
-          std::optional<PosePrior> prior;
-          if (!o->initialPoses.empty() || !o->fixedPoses.empty()) {
-            prior.emplace();
-            prior->fixed = !o->fixedPoses.empty();
-            prior->poses = io::readPoses(prior->fixed ? o->fixedPoses : o->initialPoses);
-          }
-          const std::optional<MapTruth> truth = loadTruth(o->truth);
-          // Without --sensor, the preset the first scan fits brings its [segment] values, as --sensor would.
-          // (The first scan that can be read: an unreadable one is skipped later, as the run would.)
-          std::optional<SensorModel> sensor = context.sensor;
-          for (std::size_t k = 0; !sensor && k < files.size(); ++k) {
-            try {
-              io::ScanSource first({files[k]}, o->read);
-              io::ScanItem item;
-              if (first.next(item) && !item.cloud.empty()) {
-                sensor = detectSensorPreset(item.cloud, item.source, *command, "map");
-                break;
-              }
-            } catch (const InputError&) {
-            }
-          }
-          o->params.threads =
-              o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
-          io::ScanSource source(files, o->read);
-          const MapCheckpointOptions checkpoint =
-              mapCheckpointFor(o->output, o->resume, runKey(*command, files));
-          exitOnInterrupt(o->output + ": interrupted; the scans registered so far are kept in " +
-                          partialFolderPath(o->output) + "/: run the same command with --resume to go on");
-          Progress progress("map", knownScanCount(files));
-          MapResult result = buildMap(
-              source, o->params, sensor, prior, truth, [&](std::size_t done) { progress.update(done); },
-              checkpoint);
-          progress.finish();
-          std::string classes;
-          {
-            ScopedStage stage(context.timing, "write");
-            writeMapFolder(o->output, result, o->params, info, [&](const std::string& folder) {
-              if (o->noClassify) return;
-              ScopedStage classifyStage(context.timing, "classify");
-              o->classify.threads = o->params.threads;
-              classes = classifyMapFolder(folder, o->templates, classifyMethodFromName(o->classifyMethod),
-                                          o->classify);
-            });
-          }
-          for (const auto& [name, seconds] : result.stageSeconds)
-            if (name != "total") context.timing.addStage(name, seconds);
-          context.timing.points = result.pointsRead;
-          std::size_t bad = 0;
-          for (const auto& f : result.frames) bad += f.registration.status != FrameStatus::Ok;
-          logInfo(o->output + ": " + std::to_string(result.frames.size()) + " scans (" + std::to_string(bad) +
-                  " not registered as asked), " + std::to_string(result.map.size()) + " map points, " +
-                  std::to_string(result.mapSegments.stats.segments) + " segments" +
-                  (classes.empty() ? std::string() : " (" + classes + ")"));
-          return 0;
-        };
+        return [o, command](Context& context) { return runMap(*o, *command, context); };
       }};
 }
 

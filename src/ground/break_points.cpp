@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "range_ground.h"
+#include "range_ground_workspace.h"
 
 #include "../core/angles.h"
 
@@ -16,33 +17,34 @@ namespace sieve {
 
 void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigma) {
   const double lambda = params_.breakLambdaDeg * kPi / 180.0;
-  const int columns = image_.columns;
+  const int columns = w_->image.columns;
   // sin(dphi) / sin(lambda - dphi) for the column gaps an edge can span (ring edges skip at most
   // max-column-gap columns; the runs below look that far too); infinite once dphi reaches lambda.
   const int maxGap = std::max(1, params_.image.maxColumnGap);
-  std::vector<double>& factor = breakFactor_;
+  std::vector<double>& factor = w_->breakFactor;
   factor.assign(std::size_t(maxGap) + 1, std::numeric_limits<double>::infinity());
   for (int gap = 1; gap <= maxGap; ++gap) {
-    const double dphi = gap * image_.azimuthStep;
+    const double dphi = gap * w_->image.azimuthStep;
     if (dphi < lambda) factor[std::size_t(gap)] = std::sin(dphi) / std::sin(lambda - dphi);
   }
   auto breaks = [&](std::int32_t a, std::int32_t b) {
     const Point3f &p = cloud.points[std::size_t(a)], &q = cloud.points[std::size_t(b)];
     const double dx = double(q.x) - p.x, dy = double(q.y) - p.y;
     int columnGap =
-        std::abs(int(image_.pointColumn[std::size_t(a)]) - int(image_.pointColumn[std::size_t(b)]));
+        std::abs(int(w_->image.pointColumn[std::size_t(a)]) - int(w_->image.pointColumn[std::size_t(b)]));
     columnGap = std::max(1, std::min(columnGap, columns - columnGap));
     if (columnGap > maxGap) return true;
     const double f = factor[std::size_t(columnGap)];
     if (!std::isfinite(f)) return true;
-    const double limit = horizontal_[std::size_t(a)] * f + 3.0 * sigma;
+    const double limit = w_->horizontal[std::size_t(a)] * f + 3.0 * sigma;
     return dx * dx + dy * dy > limit * limit;
   };
   // The height test is against the ground of the whole window, not the one neighbour: along a vertical face a
   // ring is a level line, and neighbour-to-neighbour steps would walk the ground up a car's back.
   auto nearGround = [&](std::int32_t p) {
     double mean;
-    return groundMeanAround(image_.pointRing[std::size_t(p)], image_.pointColumn[std::size_t(p)], mean) &&
+    return groundMeanAround(w_->image.pointRing[std::size_t(p)], w_->image.pointColumn[std::size_t(p)],
+                            mean) &&
            std::abs(cloud.points[std::size_t(p)].z - mean) < params_.breakMaxStep;
   };
   // A point above a near-vertical face: its segment to the ring below (stage 1's walk past gradient-baseline,
@@ -58,7 +60,7 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
   const double faceSlope2 = squaredTangent(params_.breakMaxFaceSlopeDeg),
                footSlope2 = squaredTangent(params_.breakMaxFootSlopeDeg);
   auto steeperThan = [&](std::int32_t p, Direction d, double slope2) {
-    const std::int32_t e = segmentEnd_[std::size_t(p) * 4 + d];
+    const std::int32_t e = w_->segmentEnd[std::size_t(p) * 4 + d];
     if (e < 0) return false;
     const Point3f &a = cloud.points[std::size_t(p)], &b = cloud.points[std::size_t(e)];
     const double dx = double(b.x) - a.x, dy = double(b.y) - a.y, dz = double(b.z) - a.z;
@@ -73,20 +75,20 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
   // window-height test (the window moves as the ground grows). The result equals testing every point each
   // pass.
   const std::size_t n = cloud.size();
-  std::vector<std::int32_t>& joined = joined_;
-  std::vector<std::int32_t>& removed = removed_;
-  std::vector<std::int32_t>& nearMisses = nearMisses_;
-  std::vector<std::int32_t>& changed = changed_;
-  std::vector<std::int32_t>& candidates = candidates_;
-  candidateStamp_.assign(n, 0);
+  std::vector<std::int32_t>& joined = w_->joined;
+  std::vector<std::int32_t>& removed = w_->removed;
+  std::vector<std::int32_t>& nearMisses = w_->nearMisses;
+  std::vector<std::int32_t>& changed = w_->changed;
+  std::vector<std::int32_t>& candidates = w_->candidates;
+  w_->candidateStamp.assign(n, 0);
   nearMisses.clear();
   auto evaluate = [&](std::int32_t i) {
-    const std::int32_t left = image_.neighbourOf(i, kLeft), right = image_.neighbourOf(i, kRight);
-    if (!ground_[std::size_t(i)]) {
+    const std::int32_t left = w_->image.neighbourOf(i, kLeft), right = w_->image.neighbourOf(i, kRight);
+    if (!w_->ground[std::size_t(i)]) {
       // Join: no break towards a ground neighbour on the ring, and near the ground of the window.
       bool unbroken = false;
       for (std::int32_t q : {left, right})
-        if (q >= 0 && ground_[std::size_t(q)] && !breaks(q, i)) {
+        if (q >= 0 && w_->ground[std::size_t(q)] && !breaks(q, i)) {
           unbroken = true;
           break;
         }
@@ -98,13 +100,13 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
     // neighbour.
     bool boundary = false;
     for (int d = 0; d < 4; ++d) {
-      const std::int32_t q = image_.neighbourOf(i, Direction(d));
-      boundary |= q < 0 || !ground_[std::size_t(q)];
+      const std::int32_t q = w_->image.neighbourOf(i, Direction(d));
+      boundary |= q < 0 || !w_->ground[std::size_t(q)];
     }
     if (!boundary) return;
     int groundNeighbours = 0, broken = 0;
     for (std::int32_t q : {left, right}) {
-      if (q < 0 || !ground_[std::size_t(q)]) continue;
+      if (q < 0 || !w_->ground[std::size_t(q)]) continue;
       ++groundNeighbours;
       broken += breaks(q, i);
     }
@@ -117,29 +119,29 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
     removed.clear();
     if (pass == 0) {
       for (std::size_t i = 0; i < n; ++i)
-        if (image_.holds(std::int32_t(i))) evaluate(std::int32_t(i));
+        if (w_->image.holds(std::int32_t(i))) evaluate(std::int32_t(i));
     } else {
       const std::uint32_t stamp = std::uint32_t(pass);
       candidates.clear();
       auto consider = [&](std::int32_t p) {
-        if (p >= 0 && candidateStamp_[std::size_t(p)] != stamp) {
-          candidateStamp_[std::size_t(p)] = stamp;
+        if (p >= 0 && w_->candidateStamp[std::size_t(p)] != stamp) {
+          w_->candidateStamp[std::size_t(p)] = stamp;
           candidates.push_back(p);
         }
       };
       for (std::int32_t p : nearMisses) consider(p);
       for (std::int32_t p : changed) {
         consider(p);
-        const int ring = image_.pointRing[std::size_t(p)], column = image_.pointColumn[std::size_t(p)];
-        const std::int32_t* row = &image_.cellPoint[std::size_t(ring) * std::size_t(columns)];
+        const int ring = w_->image.pointRing[std::size_t(p)], column = w_->image.pointColumn[std::size_t(p)];
+        const std::int32_t* row = &w_->image.cellPoint[std::size_t(ring) * std::size_t(columns)];
         for (int k = 1; k <= gap; ++k) {
-          consider(row[image_.wrapColumn(column - k)]);
-          consider(row[image_.wrapColumn(column + k)]);
+          consider(row[w_->image.wrapColumn(column - k)]);
+          consider(row[w_->image.wrapColumn(column + k)]);
         }
         for (int r : {ring - 1, ring + 1}) {
-          if (r < 0 || r >= image_.rings) continue;
-          const std::int32_t* other = &image_.cellPoint[std::size_t(r) * std::size_t(columns)];
-          for (int dc = -1; dc <= 1; ++dc) consider(other[image_.wrapColumn(column + dc)]);
+          if (r < 0 || r >= w_->image.rings) continue;
+          const std::int32_t* other = &w_->image.cellPoint[std::size_t(r) * std::size_t(columns)];
+          for (int dc = -1; dc <= 1; ++dc) consider(other[w_->image.wrapColumn(column + dc)]);
         }
       }
       nearMisses.clear();
@@ -147,13 +149,13 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
     }
     changed.clear();
     for (std::int32_t p : removed) {
-      ground_[std::size_t(p)] = 0;
+      w_->ground[std::size_t(p)] = 0;
       changed.push_back(p);
     }
-    stack_.clear();
+    w_->stack.clear();
     for (std::int32_t p : joined) {
-      ground_[std::size_t(p)] = 1;
-      stack_.push_back(p);
+      w_->ground[std::size_t(p)] = 1;
+      w_->stack.push_back(p);
       changed.push_back(p);
     }
     stats_.joinedByBreakPoints += joined.size() + growFromStack(&changed);
@@ -164,47 +166,47 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
   // Runs of ground points on a ring that break from the ground on both sides and lie in front of it are a
   // small obstacle seen by a few rings (the back of a car 25 m away reads as a 20 degree slope): they leave.
   // A run that lies behind both neighbours (a dip, a ditch) stays.
-  std::vector<std::uint8_t>& visited = runVisited_;
+  std::vector<std::uint8_t>& visited = w_->runVisited;
   visited.assign(cloud.size(), 0);
-  std::vector<std::int32_t>& run = run_;
+  std::vector<std::int32_t>& run = w_->run;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!image_.holds(std::int32_t(i)) || !ground_[i] || visited[i]) continue;
+    if (!w_->image.holds(std::int32_t(i)) || !w_->ground[i] || visited[i]) continue;
     auto linkedOnRing = [&](std::int32_t a, std::int32_t b) {
-      return b >= 0 && ground_[std::size_t(b)] && !breaks(a, b);
+      return b >= 0 && w_->ground[std::size_t(b)] && !breaks(a, b);
     };
     std::int32_t start = std::int32_t(i);
     for (int guard = 0; guard < columns; ++guard) {
-      const std::int32_t left = image_.neighbourOf(start, kLeft);
+      const std::int32_t left = w_->image.neighbourOf(start, kLeft);
       if (!linkedOnRing(start, left) || left == std::int32_t(i) || visited[std::size_t(left)]) break;
       start = left;
     }
     run.assign(1, start);
     visited[std::size_t(start)] = 1;
     for (int guard = 0; guard < columns; ++guard) {
-      const std::int32_t right = image_.neighbourOf(run.back(), kRight);
+      const std::int32_t right = w_->image.neighbourOf(run.back(), kRight);
       if (!linkedOnRing(run.back(), right) || visited[std::size_t(right)]) break;
       run.push_back(right);
       visited[std::size_t(right)] = 1;
     }
     // The returns beside the run on its ring, whether or not an edge links them (a long jump has none).
     auto besideOnRing = [&](std::int32_t p, int direction) -> std::int32_t {
-      const int ring = image_.pointRing[std::size_t(p)], column = image_.pointColumn[std::size_t(p)];
+      const int ring = w_->image.pointRing[std::size_t(p)], column = w_->image.pointColumn[std::size_t(p)];
       for (int k = 1; k <= params_.image.maxColumnGap; ++k) {
-        const std::int32_t q = image_.cellPoint[std::size_t(ring) * columns +
-                                                std::size_t(image_.wrapColumn(column + direction * k))];
+        const std::int32_t q = w_->image.cellPoint[std::size_t(ring) * columns +
+                                                   std::size_t(w_->image.wrapColumn(column + direction * k))];
         if (q >= 0) return q;
       }
       return -1;
     };
     const std::int32_t outerLeft = besideOnRing(run.front(), -1), outerRight = besideOnRing(run.back(), 1);
-    if (outerLeft < 0 || outerRight < 0 || !ground_[std::size_t(outerLeft)] ||
-        !ground_[std::size_t(outerRight)])
+    if (outerLeft < 0 || outerRight < 0 || !w_->ground[std::size_t(outerLeft)] ||
+        !w_->ground[std::size_t(outerRight)])
       continue;
     if (int(run.size()) > params_.maxObstacleRunPoints) continue;
     const double margin = 3.0 * sigma + 0.1;
     const bool inFront =
-        horizontal_[std::size_t(run.front())] + margin < horizontal_[std::size_t(outerLeft)] &&
-        horizontal_[std::size_t(run.back())] + margin < horizontal_[std::size_t(outerRight)];
+        w_->horizontal[std::size_t(run.front())] + margin < w_->horizontal[std::size_t(outerLeft)] &&
+        w_->horizontal[std::size_t(run.back())] + margin < w_->horizontal[std::size_t(outerRight)];
     if (!inFront) continue;
     // An obstacle stands up (ours, obstacle-min-rise): a run at the height of the ground beside it is ground
     // seen past something, like the sidewalk by a pedestrian's feet (on the HDL-32E sample 44 of 263 ground
@@ -215,7 +217,7 @@ void RangeGroundSegmenter::applyBreakPoints(const PointCloud& cloud, double sigm
         std::max(cloud.points[std::size_t(outerLeft)].z, cloud.points[std::size_t(outerRight)].z);
     if (top - beside < float(params_.obstacleMinRise)) continue;
     for (std::int32_t p : run) {
-      ground_[std::size_t(p)] = 0;
+      w_->ground[std::size_t(p)] = 0;
       syncGroundSums(cloud, p);
     }
     stats_.removedByBreakPoints += run.size();

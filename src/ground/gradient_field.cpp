@@ -7,7 +7,7 @@
 // Ours, foot-level-slope: the walk up does not count for ground at the foot of an object (below).
 //
 // The later stages only ask whether a point's gradient is below gradient-threshold, so that is what is kept
-// (flat_): a segment is steep when dz^2 >= threshold^2 h^2, which needs no root or division per segment.
+// (w_->flat): a segment is steep when dz^2 >= threshold^2 h^2, which needs no root or division per segment.
 //
 // Along a ring the walks run over the ring's chains of linked points laid out in arrays (no pointer chasing:
 // most walks take several steps there); across rings, where one step usually clears the baseline, they follow
@@ -18,6 +18,7 @@
 #endif
 
 #include "range_ground.h"
+#include "range_ground_workspace.h"
 
 #include "../core/angles.h"
 
@@ -26,7 +27,7 @@ namespace sieve {
 namespace {
 constexpr int kMaxSteps = 8;  // a walk gives up after this many neighbours: the farthest reached counts
 
-// Per point bits of segmentBits_.
+// Per point bits of w_->segmentBits.
 constexpr std::uint8_t kHasSegment = 1;  // some direction has a segment (no edge at all: not flat)
 constexpr std::uint8_t kRingSteep = 2;   // a ring segment of the point, or the next one along it, is steep
 constexpr std::uint8_t steepBit(int direction) {  // the point's own segment along a walked direction
@@ -63,9 +64,9 @@ unsigned reverse8(unsigned mask) {
 
 void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   const std::size_t n = cloud.size();
-  flat_.assign(n, 0);
-  segmentBits_.assign(n, 0);
-  segmentEnd_.resize(n * 4);  // written for every held point and walked direction before it is read
+  w_->flat.assign(n, 0);
+  w_->segmentBits.assign(n, 0);
+  w_->segmentEnd.resize(n * 4);  // written for every held point and walked direction before it is read
   const float baseline2 = float(params_.gradientBaseline * params_.gradientBaseline);
   const float threshold = float(params_.gradientThreshold), threshold2 = threshold * threshold;
   // slope = |dz| / h; a slope below the threshold needs h > 1e-6 (a vertical pair is infinitely steep).
@@ -75,9 +76,9 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   };
   // Raw pointers: the stores below would otherwise make the compiler reload every vector's data pointer.
   const Point3f* points = cloud.points.data();
-  const std::int32_t* neighbour = image_.neighbour.data();
-  std::int32_t* endOut = segmentEnd_.data();
-  std::uint8_t* bits = segmentBits_.data();
+  const std::int32_t* neighbour = w_->image.neighbour.data();
+  std::int32_t* endOut = w_->segmentEnd.data();
+  std::uint8_t* bits = w_->segmentBits.data();
   // The next point along direction d at least `baseline` away horizontally, or -1 (by the graph's edges).
   auto stepAlong = [&](std::int32_t from, Direction d) -> std::int32_t {
     const Point3f& p = points[from];
@@ -97,26 +98,26 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   // a return to the next one within max-column-gap columns, so a chain is a run of the ring's occupied
   // cells); a ring linked all the way round is one closed chain. Left links are the right links reversed;
   // should that not hold anywhere, every ring walk falls back to the edges.
-  const int rings = image_.rings, columns = image_.columns;
+  const int rings = w_->image.rings, columns = w_->image.columns;
   const int pad = kMaxSteps;
-  chain_.resize(std::size_t(columns));
-  chainLinkedToNext_.resize(std::size_t(columns));  // per ring position: linked to the next one
-  chainX_.resize(std::size_t(columns + 2 * pad));
-  chainY_.resize(std::size_t(columns + 2 * pad));
-  chainZ_.resize(std::size_t(columns + 2 * pad));
-  chainIndex_.resize(std::size_t(columns + 2 * pad));
+  w_->chain.resize(std::size_t(columns));
+  w_->chainLinkedToNext.resize(std::size_t(columns));  // per ring position: linked to the next one
+  w_->chainX.resize(std::size_t(columns + 2 * pad));
+  w_->chainY.resize(std::size_t(columns + 2 * pad));
+  w_->chainZ.resize(std::size_t(columns + 2 * pad));
+  w_->chainIndex.resize(std::size_t(columns + 2 * pad));
   // Per chain position: its segment's end position right and left (-1: none) and whether it is steep.
-  chainEnd_.resize(std::size_t(columns) * 2);
-  chainSteep_.resize(std::size_t(columns) * 2);
+  w_->chainEnd.resize(std::size_t(columns) * 2);
+  w_->chainSteep.resize(std::size_t(columns) * 2);
   bool symmetric = true;
   for (int r = 0; r < rings && symmetric; ++r) {
-    const std::int32_t* row = &image_.cellPoint[std::size_t(r) * std::size_t(columns)];
-    std::int32_t* ring = chain_.data();
+    const std::int32_t* row = &w_->image.cellPoint[std::size_t(r) * std::size_t(columns)];
+    std::int32_t* ring = w_->chain.data();
     int m = 0;
     for (int c = 0; c < columns; ++c)
       if (row[c] >= 0) ring[m++] = row[c];
     if (m == 0) continue;
-    std::uint8_t* linkedToNext = chainLinkedToNext_.data();
+    std::uint8_t* linkedToNext = w_->chainLinkedToNext.data();
     int firstBreak = -1;
     for (int k = 0; k < m; ++k) {
       const std::int32_t p = ring[k], next = ring[k + 1 == m ? 0 : k + 1],
@@ -139,17 +140,17 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     int at = ((first - pad) % m + m) % m;  // the position of entry -pad
     for (int q = -pad; q < m + pad; ++q, at = at + 1 == m ? 0 : at + 1) {
       const std::int32_t p = ring[at];
-      chainX_[std::size_t(q + pad)] = points[p].x;
-      chainY_[std::size_t(q + pad)] = points[p].y;
-      chainZ_[std::size_t(q + pad)] = points[p].z;
-      chainIndex_[std::size_t(q + pad)] = p;
+      w_->chainX[std::size_t(q + pad)] = points[p].x;
+      w_->chainY[std::size_t(q + pad)] = points[p].y;
+      w_->chainZ[std::size_t(q + pad)] = points[p].z;
+      w_->chainIndex[std::size_t(q + pad)] = p;
     }
-    const float* x = chainX_.data() + pad;
-    const float* y = chainY_.data() + pad;
-    const float* z = chainZ_.data() + pad;
-    const std::int32_t* index = chainIndex_.data() + pad;
-    std::int32_t* end = chainEnd_.data();
-    std::uint8_t* steepAlong = chainSteep_.data();
+    const float* x = w_->chainX.data() + pad;
+    const float* y = w_->chainY.data() + pad;
+    const float* z = w_->chainZ.data() + pad;
+    const std::int32_t* index = w_->chainIndex.data() + pad;
+    std::int32_t* end = w_->chainEnd.data();
+    std::uint8_t* steepAlong = w_->chainSteep.data();
     // A closed ring's walks may wrap past its ends (several times round a ring of fewer than 8 returns).
     auto wrap = [&](int position) {
       if (position >= 0 && position < m) return position;
@@ -206,7 +207,7 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   }
   walkedStore[walkedCount++] = kDown;
   walkedStore[walkedCount++] = kUp;
-  const std::int32_t* cellPoint = image_.cellPoint.data();
+  const std::int32_t* cellPoint = w_->image.cellPoint.data();
   const std::size_t cells = std::size_t(rings) * std::size_t(columns);
   for (std::size_t cell = 0; cell < cells; ++cell) {
     const std::int32_t p = cellPoint[cell];
@@ -222,7 +223,7 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
     }
   }
   // The "next pair" of a point along a walked direction is the segment of the point its own segment ends at.
-  std::uint8_t* flat = flat_.data();
+  std::uint8_t* flat = w_->flat.data();
   // Ours, foot-level-slope: ground at the foot of a wall, a car or a curb. The ring above hits the object, so
   // the walk up reads steep, and [A]'s maximum over the directions calls the point steep: a ring lying along
   // a wall's foot was missed whole (no ground ring neighbour for stage 3 either). The walk up does not count
@@ -232,7 +233,7 @@ void RangeGroundSegmenter::computeGradients(const PointCloud& cloud) {
   // of it at a slant, or, 30 m away, 0.15-0.3 m above it over several metres.
   const bool testOccluders = params_.occluderMargin > 0;
   const float occluderMargin = float(params_.occluderMargin);
-  const float* horizontal = horizontal_.data();
+  const float* horizontal = w_->horizontal.data();
   const bool testFeet = params_.footLevelSlopeDeg > 0;
   const float footLevel = float(std::tan(params_.footLevelSlopeDeg * kPi / 180.0));
   const float footLevel2 = footLevel * footLevel, footMaxStep = float(params_.footMaxStep);

@@ -224,6 +224,23 @@ ParameterList rangeGroundParameters(RangeGroundParams& p) {
   return list;
 }
 
+ParameterList rangeSegmentParameters(RangeGroundParams& p) {
+  ParameterList list;
+  list.add("segment-angle", p.segmentAngleDeg, "deg: depth_clustering angle for joining neighbours", 0.1,
+           89.0);
+  list.add("segment-collinear-tolerance", p.segmentCollinearTolerance,
+           "m: ring neighbours that fail the angle test join when they and the returns beside "
+           "them lie on one evenly spaced line within this (0: off)",
+           0.0, 10.0);
+  list.add("segment-spacing-ratio", p.segmentSpacingRatio, "Most uneven spacing of such a line", 1.0, 100.0);
+  list.add("segment-setback", p.segmentSetback,
+           "m: range-image neighbours across the rings join when the upper one lies at most this much "
+           "farther on a ring run no wider than the lower one's (0: off)",
+           0.0, 100.0);
+  list.add("min-segment-points", p.minSegmentPoints, "Smaller components stay unsegmented", 1, 1000000);
+  return list;
+}
+
 ParameterList scanSegmentationParameters(ScanSegmentationParams& p) {
   ParameterList list;
   list.addChoice("ground-method", p.groundMethod,

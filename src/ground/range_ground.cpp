@@ -1,6 +1,7 @@
-// The stage order of docs/ground.md "Stages": organise, graph, gradient field, region growing, adaptive break points,
-// mean height evaluation; then (ours) steep banks, labels and range-image segments.
+// The stage order of docs/ground.md "Stages": organise, graph, gradient field, region growing, adaptive break
+// points, mean height evaluation; then (ours) steep banks, labels and range-image segments.
 #include "range_ground.h"
+#include "range_ground_workspace.h"
 
 #include <limits>
 
@@ -125,6 +126,19 @@ ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor
   return o;
 }
 
+RangeGroundSegmenter::RangeGroundSegmenter(RangeGroundParams params)
+    : params_(std::move(params)), w_(std::make_unique<Workspace>()) {}
+RangeGroundSegmenter::~RangeGroundSegmenter() = default;
+RangeGroundSegmenter::RangeGroundSegmenter(RangeGroundSegmenter&&) noexcept = default;
+RangeGroundSegmenter& RangeGroundSegmenter::operator=(RangeGroundSegmenter&&) noexcept = default;
+
+const RangeImage& RangeGroundSegmenter::image() const {
+  return w_->image;
+}
+const std::vector<std::uint8_t>& RangeGroundSegmenter::flat() const {
+  return w_->flat;
+}
+
 void RangeGroundSegmenter::segment(const PointCloud& cloud, const ScanOrganisation& organisation,
                                    const SensorModel& sensor, std::vector<std::uint8_t>& classification,
                                    std::vector<std::uint32_t>& segment) {
@@ -136,11 +150,11 @@ void RangeGroundSegmenter::classify(const PointCloud& cloud, const ScanOrganisat
                                     const SensorModel& sensor, std::vector<std::uint8_t>& classification) {
   const std::size_t n = cloud.size();
   stats_ = {};
-  markUsablePoints(cloud, sensor, usable_, &horizontal_);
-  buildRangeImage(cloud, organisation, usable_, sensor, params_.image, image_);
-  stats_.rings = image_.rings;
-  stats_.columns = image_.columns;
-  stats_.collisions = image_.collisions;
+  markUsablePoints(cloud, sensor, w_->usable, &w_->horizontal);
+  buildRangeImage(cloud, organisation, w_->usable, sensor, params_.image, w_->image);
+  stats_.rings = w_->image.rings;
+  stats_.columns = w_->image.columns;
+  stats_.collisions = w_->image.collisions;
   computeGradients(cloud);
   growRegion(cloud);
   if (params_.adaptiveBreakPoints)
@@ -149,21 +163,21 @@ void RangeGroundSegmenter::classify(const PointCloud& cloud, const ScanOrganisat
   if (params_.bankMaxSlopeDeg > 0) joinSteepBanks(cloud);
   // Points that lost their cell follow the cell's point when they are at its height.
   for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t cell = image_.pointCell[i];
-    if (cell < 0 || image_.holds(std::int32_t(i))) continue;
-    const std::int32_t owner = image_.cellPoint[std::size_t(cell)];
-    if (owner >= 0 && ground_[std::size_t(owner)] &&
+    const std::int32_t cell = w_->image.pointCell[i];
+    if (cell < 0 || w_->image.holds(std::int32_t(i))) continue;
+    const std::int32_t owner = w_->image.cellPoint[std::size_t(cell)];
+    if (owner >= 0 && w_->ground[std::size_t(owner)] &&
         std::abs(cloud.points[i].z - cloud.points[std::size_t(owner)].z) < 0.1f)
-      ground_[i] = 1;
+      w_->ground[i] = 1;
   }
   classification.assign(n, code(PointClass::Noise));
   for (std::size_t i = 0; i < n; ++i) {
-    if (!usable_[i]) {
+    if (!w_->usable[i]) {
       ++stats_.noise;
       continue;
     }
-    classification[i] = ground_[i] ? code(PointClass::Ground) : code(PointClass::Unclassified);
-    stats_.ground += ground_[i];
+    classification[i] = w_->ground[i] ? code(PointClass::Ground) : code(PointClass::Unclassified);
+    stats_.ground += w_->ground[i];
   }
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -96,6 +97,9 @@ struct RangeGroundParams {
 // The range-image ground's parameters ([A] stages 1-4 and its graph; core/parameters.h), without its
 // segments' segment-angle and min-segment-points. A preset's [ground] values reach `segment` and `map` too.
 ParameterList rangeGroundParameters(RangeGroundParams& params);
+// The range-image segments' parameters (`sieve ground`): depth_clustering's angle, the collinear and set-back
+// joins, and the smallest segment.
+ParameterList rangeSegmentParameters(RangeGroundParams& params);
 
 // [A]'s naive baseline from the given parameters: gradient threshold and region growing from the seed ring
 // only (no break points, no mean height evaluation, no plane seeds).
@@ -125,7 +129,10 @@ void organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std:
 
 class RangeGroundSegmenter {
  public:
-  explicit RangeGroundSegmenter(RangeGroundParams params) : params_(std::move(params)) {}
+  explicit RangeGroundSegmenter(RangeGroundParams params);
+  ~RangeGroundSegmenter();
+  RangeGroundSegmenter(RangeGroundSegmenter&&) noexcept;
+  RangeGroundSegmenter& operator=(RangeGroundSegmenter&&) noexcept;
   // classification per point: 2 ground, 1 non-ground, 7 noise (self-hits, closer than min-range, and invalid
   // points); segment per point: range-image component id (0 = none).
   void segment(const PointCloud& cloud, const ScanOrganisation& organisation, const SensorModel& sensor,
@@ -134,62 +141,34 @@ class RangeGroundSegmenter {
   void classify(const PointCloud& cloud, const ScanOrganisation& organisation, const SensorModel& sensor,
                 std::vector<std::uint8_t>& classification);
   const RangeGroundStats& stats() const { return stats_; }
-  const RangeImage& image() const { return image_; }
+  const RangeImage& image() const;
   // Per point, 1 when its gradient is below gradient-threshold (stage 1).
-  const std::vector<std::uint8_t>& flat() const { return flat_; }
+  const std::vector<std::uint8_t>& flat() const;
 
  private:
   void computeGradients(const PointCloud& cloud);
   void growRegion(const PointCloud& cloud);
   void seedUnreachedRuns(const PointCloud& cloud, int seedRing);
   void joinSteepBanks(const PointCloud& cloud);  // after stage 4 (ours, bank-max-slope)
-  // Grows the ground from the points on stack_ over edges to points below the gradient threshold; the points
-  // it adds are appended to `grown` when given.
+  // Grows the ground from the points on the workspace's stack over edges to points below the gradient
+  // threshold; the points it adds are appended to `grown` when given.
   std::size_t growFromStack(std::vector<std::int32_t>* grown = nullptr);
   void applyBreakPoints(const PointCloud& cloud, double sigma);
   void evaluateMeanHeight(const PointCloud& cloud);
-  // Builds the window sums from ground_ unless they are up to date.
+  // Builds the window sums from the ground flags unless they are up to date.
   void buildGroundSums(const PointCloud& cloud);
   // Mean z of the ground points in the window-columns x window-rings window around a cell; false when none.
   bool groundMeanAround(int ring, int column, double& mean) const;
   void labelSegments(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint32_t>& segment);
 
+  // Syncs the window sums' Fenwick trees with ground (the workspace's) after `point` changed.
+  void syncGroundSums(const PointCloud& cloud, std::int32_t point);
+
   RangeGroundParams params_;
   RangeGroundStats stats_;
-  RangeImage image_;
-  std::vector<std::uint8_t> usable_, ground_;
-  std::vector<float> horizontal_;
-  std::vector<std::uint8_t> flat_, segmentBits_;  // stage 1: flat per point, and its segments' bits
-  std::vector<std::int32_t> segmentEnd_, candidates_;
-  std::vector<std::int32_t> chain_, chainIndex_;  // stage 1's ring chains
-  std::vector<float> chainX_, chainY_, chainZ_;
-  std::vector<std::uint8_t> chainLinkedToNext_, chainSteep_;
-  std::vector<std::int32_t> chainEnd_;
-  std::vector<std::uint8_t> runVisited_;
-  std::vector<std::int32_t> stack_;
-  std::vector<std::pair<int, int>> seedRuns_;  // stage 2: flat runs of the seed ring (start, length)
-  std::vector<PlaneSums> sectorSums_;          // stage 2's plane seeds, per sector
-  std::vector<double> sectorPlanes_;           // per sector a, b, c of z = a + b x + c y, and 1 when fitted
-  std::vector<std::uint8_t> onPlane_;          // per column of the ring being seeded: flat and on a plane
-  // Stage 3's worklists (kept across frames).
-  std::vector<std::int32_t> joined_, removed_, nearMisses_, changed_;
-  std::vector<std::uint32_t> candidateStamp_;
-  // Other per-frame buffers, kept so a stream of frames allocates nothing once they are large enough.
-  std::vector<double> breakFactor_;
-  NeighbourAngles angles_;  // the segments' beam angles
-  std::vector<std::int32_t> run_;
-  std::vector<std::int32_t> bankChain_;  // a column's returns between two ground returns
-  std::vector<std::uint32_t> segmentSizes_, segmentIdOfRoot_, segmentRenumber_, segmentParent_;
-  RingRuns segmentRuns_;  // the points' runs along their rings, for the set-back test
-  std::vector<std::uint8_t> segmentObject_;
-  // Window sums of ground heights: per ring a Fenwick tree over the columns (z sum and count), built from
-  // ground_ when first needed after region growing; wherever ground_ changes afterwards,
-  // syncGroundSums brings the trees up to date (inSums_: what the trees hold per point).
-  void syncGroundSums(const PointCloud& cloud, std::int32_t point);
-  bool groundSumsBuilt_ = false;
-  std::vector<double> fenwickSum_, ringSum_;
-  std::vector<std::int32_t> fenwickCount_, ringCount_;
-  std::vector<std::uint8_t> inSums_;
+  // Every per-frame buffer, reused from frame to frame (range_ground_workspace.h, internal).
+  struct Workspace;
+  std::unique_ptr<Workspace> w_;
 };
 
 }  // namespace sieve

@@ -12,6 +12,7 @@
 #include "../core/union_find.h"
 #include "line_runs.h"
 #include "range_ground.h"
+#include "range_ground_workspace.h"
 
 namespace sieve {
 
@@ -20,7 +21,7 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   const std::size_t n = cloud.size();
   segment.assign(n, 0);
   const double tanTheta = std::tan(params_.segmentAngleDeg * kPi / 180.0);
-  angles_.compute(image_, sensor, params_.image.maxColumnGap);
+  w_->angles.compute(w_->image, sensor, params_.image.maxColumnGap);
   // Components over the graph's edges, not the image's adjacent cells: a ring edge skips up to
   // max-column-gap empty cells, and the measured column step leaves a column empty every few hundred (2005
   // columns for the HDL-64E sample's 2000 firings: adjacent cells cut every wall there). Edges are not all
@@ -32,28 +33,28 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   tests.spacingRatio = float(params_.segmentSpacingRatio);
   tests.eitherSide = false;  // see above
   tests.setback = float(params_.segmentSetback);
-  if (tests.setback > 0) segmentRuns_.reset(image_, angles_, tanTheta);
-  std::vector<std::uint32_t>& parent = segmentParent_;
+  if (tests.setback > 0) w_->segmentRuns.reset(w_->image, w_->angles, tanTheta);
+  std::vector<std::uint32_t>& parent = w_->segmentParent;
   resetUnionFind(parent, n);
   // Per point: it holds its cell and is not ground (edges only join points that hold their cells).
-  std::vector<std::uint8_t>& isObject = segmentObject_;
+  std::vector<std::uint8_t>& isObject = w_->segmentObject;
   isObject.resize(n);
-  for (std::size_t i = 0; i < n; ++i) isObject[i] = image_.holds(std::int32_t(i)) && !ground_[i];
+  for (std::size_t i = 0; i < n; ++i) isObject[i] = w_->image.holds(std::int32_t(i)) && !w_->ground[i];
   auto object = [&](std::int32_t p) { return p >= 0 && isObject[std::size_t(p)]; };
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t p = std::int32_t(i);
     if (!object(p)) continue;
     // Left edges are the right edges reversed (buildRangeImage sets the two together): right, down, up.
     for (int d = kRight; d < 4; ++d) {
-      const std::int32_t q = image_.neighbourOf(p, Direction(d));
+      const std::int32_t q = w_->image.neighbourOf(p, Direction(d));
       if (!object(q)) continue;
-      if (onOneSurface(cloud, image_, angles_, segmentRuns_, p, q, Direction(d), tests))
+      if (onOneSurface(cloud, w_->image, w_->angles, w_->segmentRuns, p, q, Direction(d), tests))
         unite(parent, std::uint32_t(p), std::uint32_t(q));  // the root is the component's first point
     }
   }
   std::vector<std::uint32_t>& label = segment;
-  std::vector<std::uint32_t>& sizes = segmentSizes_;
-  std::vector<std::uint32_t>& idOfRoot = segmentIdOfRoot_;
+  std::vector<std::uint32_t>& sizes = w_->segmentSizes;
+  std::vector<std::uint32_t>& idOfRoot = w_->segmentIdOfRoot;
   idOfRoot.assign(n, 0);
   sizes.assign(1, 0);
   std::uint32_t next = 0;
@@ -69,16 +70,16 @@ void RangeGroundSegmenter::labelSegments(const PointCloud& cloud, const SensorMo
   }
   // Points that lost their cell to a nearer return take that return's segment when they are near it.
   for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t cell = image_.pointCell[i];
-    if (cell < 0 || image_.holds(std::int32_t(i)) || ground_[i]) continue;
-    const std::int32_t owner = image_.cellPoint[std::size_t(cell)];
-    if (owner >= 0 && std::abs(image_.range[i] - image_.range[std::size_t(owner)]) < 0.5f) {
+    const std::int32_t cell = w_->image.pointCell[i];
+    if (cell < 0 || w_->image.holds(std::int32_t(i)) || w_->ground[i]) continue;
+    const std::int32_t owner = w_->image.cellPoint[std::size_t(cell)];
+    if (owner >= 0 && std::abs(w_->image.range[i] - w_->image.range[std::size_t(owner)]) < 0.5f) {
       label[i] = label[std::size_t(owner)];
       if (label[i]) ++sizes[label[i]];
     }
   }
   // Drop small components and number the rest 1, 2, ... (already in order of their first points).
-  std::vector<std::uint32_t>& renumber = segmentRenumber_;
+  std::vector<std::uint32_t>& renumber = w_->segmentRenumber;
   renumber.assign(sizes.size(), 0);
   std::uint32_t kept = 0;
   for (std::uint32_t id = 1; id < sizes.size(); ++id)

@@ -10,48 +10,49 @@
 
 #include "../core/plane_fit.h"
 #include "range_ground.h"
+#include "range_ground_workspace.h"
 
 namespace sieve {
 
 void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
   const std::size_t n = cloud.size();
-  ground_.assign(n, 0);
-  groundSumsBuilt_ = false;
-  const int columns = image_.columns;
+  w_->ground.assign(n, 0);
+  w_->groundSumsBuilt = false;
+  const int columns = w_->image.columns;
   // The lowest ring where at least a tenth of the columns hold a flat point (ring 0 may be mostly self-hits).
   int seedRing = -1;
-  for (int ring = 0; ring < image_.rings && seedRing < 0; ++ring) {
+  for (int ring = 0; ring < w_->image.rings && seedRing < 0; ++ring) {
     int flat = 0;
     for (int c = 0; c < columns; ++c) {
-      const std::int32_t p = image_.cellPoint[std::size_t(ring) * columns + c];
-      flat += p >= 0 && flat_[std::size_t(p)];
+      const std::int32_t p = w_->image.cellPoint[std::size_t(ring) * columns + c];
+      flat += p >= 0 && w_->flat[std::size_t(p)];
     }
     if (flat * 10 >= columns) seedRing = ring;
   }
   stats_.seeds = 0;
   if (seedRing < 0) return;
-  const std::int32_t* row = &image_.cellPoint[std::size_t(seedRing) * columns];
+  const std::int32_t* row = &w_->image.cellPoint[std::size_t(seedRing) * columns];
   auto flatAt = [&](int c) {
     const std::int32_t p = row[((c % columns) + columns) % columns];
-    return p >= 0 && flat_[std::size_t(p)];
+    return p >= 0 && w_->flat[std::size_t(p)];
   };
   // The ring's cyclic runs of flat points (start column, length), one pass; the longest is [A]'s seed run.
-  seedRuns_.clear();
+  w_->seedRuns.clear();
   for (int c = 0; c < columns; ++c) {
     if (!flatAt(c) || flatAt(c - 1)) continue;  // runs start after a non-flat column
     int length = 0;
     while (length < columns && flatAt(c + length)) ++length;
-    seedRuns_.emplace_back(c, length);
+    w_->seedRuns.emplace_back(c, length);
   }
-  if (seedRuns_.empty() && flatAt(0)) seedRuns_.emplace_back(0, columns);  // the whole ring is flat
-  stack_.clear();
-  if (seedRuns_.empty()) return;
+  if (w_->seedRuns.empty() && flatAt(0)) w_->seedRuns.emplace_back(0, columns);  // the whole ring is flat
+  w_->stack.clear();
+  if (w_->seedRuns.empty()) return;
   auto seedRun = [&](int start, int length) {
     for (int k = 0; k < length; ++k) {
       const std::int32_t p = row[(start + k) % columns];
-      if (ground_[std::size_t(p)]) continue;
-      ground_[std::size_t(p)] = 1;
-      stack_.push_back(p);
+      if (w_->ground[std::size_t(p)]) continue;
+      w_->ground[std::size_t(p)] = 1;
+      w_->stack.push_back(p);
     }
   };
   auto meanHeight = [&](int start, int length) {
@@ -60,20 +61,20 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
     return sum / length;
   };
   std::size_t longest = 0;  // the first of equally long runs
-  for (std::size_t k = 1; k < seedRuns_.size(); ++k)
-    if (seedRuns_[k].second > seedRuns_[longest].second) longest = k;
-  seedRun(seedRuns_[longest].first, seedRuns_[longest].second);
+  for (std::size_t k = 1; k < w_->seedRuns.size(); ++k)
+    if (w_->seedRuns[k].second > w_->seedRuns[longest].second) longest = k;
+  seedRun(w_->seedRuns[longest].first, w_->seedRuns[longest].second);
   if (params_.seedHeightTolerance > 0) {
-    const double longestHeight = meanHeight(seedRuns_[longest].first, seedRuns_[longest].second);
-    for (std::size_t k = 0; k < seedRuns_.size(); ++k) {
-      const auto [start, length] = seedRuns_[k];
+    const double longestHeight = meanHeight(w_->seedRuns[longest].first, w_->seedRuns[longest].second);
+    for (std::size_t k = 0; k < w_->seedRuns.size(); ++k) {
+      const auto [start, length] = w_->seedRuns[k];
       if (k != longest && length >= params_.seedMinRun &&
           std::abs(meanHeight(start, length) - longestHeight) <= params_.seedHeightTolerance)
         seedRun(start, length);
     }
   }
-  stats_.seeds = stack_.size();
-  stats_.grown = stack_.size() + growFromStack();
+  stats_.seeds = w_->stack.size();
+  stats_.grown = w_->stack.size() + growFromStack();
   if (params_.planeSeedTolerance > 0 || params_.farSeedSlope > 0) seedUnreachedRuns(cloud, seedRing);
 }
 
@@ -101,7 +102,7 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
 // rail 9 m away above ground hit 19 m away, which the slope alone let in).
 void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRing) {
   const std::size_t n = cloud.size();
-  const int columns = image_.columns;
+  const int columns = w_->image.columns;
   const Point3f* points = cloud.points.data();
   const double tolerance = params_.planeSeedTolerance;
   const float farSlope2 = float(params_.farSeedSlope * params_.farSeedSlope);
@@ -110,13 +111,13 @@ void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRi
   // of columns its own (fitted: 1, or none: 0), from one pass over the points.
   const int sectors = std::max(0, params_.planeSeedSectors);
   PlaneSums sums;
-  sectorSums_.assign(std::size_t(sectors), PlaneSums{});
+  w_->sectorSums.assign(std::size_t(sectors), PlaneSums{});
   double originX = 0, originY = 0, originZ = 0;
   double plane[3] = {0, 0, 0};
   bool planeSeeds = false;
   if (tolerance > 0) {
     for (std::size_t i = 0; i < n; ++i) {
-      if (!ground_[i]) continue;
+      if (!w_->ground[i]) continue;
       const Point3f& p = cloud.points[i];
       if (sums.count == 0) {
         originX = p.x;
@@ -125,16 +126,16 @@ void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRi
       }
       const double x = p.x - originX, y = p.y - originY, z = p.z - originZ;
       sums.add(x, y, z);
-      if (sectors > 0 && image_.pointCell[i] >= 0)
-        sectorSums_[std::size_t(int(image_.pointColumn[i]) * sectors / columns)].add(x, y, z);
+      if (sectors > 0 && w_->image.pointCell[i] >= 0)
+        w_->sectorSums[std::size_t(int(w_->image.pointColumn[i]) * sectors / columns)].add(x, y, z);
     }
     constexpr double kMinPlanePoints = 100;  // fewer grown points fit no plane worth trusting
     planeSeeds = sums.count >= kMinPlanePoints && sums.solve(plane[0], plane[1], plane[2]);
-    sectorPlanes_.resize(std::size_t(sectors) * 4);
+    w_->sectorPlanes.resize(std::size_t(sectors) * 4);
     for (int k = 0; k < sectors; ++k) {
-      double* sector = &sectorPlanes_[std::size_t(k) * 4];
-      sector[3] = sectorSums_[std::size_t(k)].count >= kMinPlanePoints &&
-                  sectorSums_[std::size_t(k)].solve(sector[0], sector[1], sector[2]);
+      double* sector = &w_->sectorPlanes[std::size_t(k) * 4];
+      sector[3] = w_->sectorSums[std::size_t(k)].count >= kMinPlanePoints &&
+                  w_->sectorSums[std::size_t(k)].solve(sector[0], sector[1], sector[2]);
     }
   }
   if (!planeSeeds && !farSeeds) return;
@@ -143,24 +144,25 @@ void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRi
         originZ + coefficients[0] + coefficients[1] * (q.x - originX) + coefficients[2] * (q.y - originY);
     return std::abs(q.z - z) <= tolerance;
   };
-  for (int ring = seedRing + 1; ring < image_.rings; ++ring) {
-    const std::int32_t* row = &image_.cellPoint[std::size_t(ring) * std::size_t(columns)];
-    const std::int32_t* below = &image_.cellPoint[std::size_t(ring - 1) * std::size_t(columns)];
+  for (int ring = seedRing + 1; ring < w_->image.rings; ++ring) {
+    const std::int32_t* row = &w_->image.cellPoint[std::size_t(ring) * std::size_t(columns)];
+    const std::int32_t* below = &w_->image.cellPoint[std::size_t(ring - 1) * std::size_t(columns)];
     // What cannot change while this ring is seeded (a flat point, not yet ground, on a plane: ground stays
     // ground), once per column; what growth changes (ground here and below) at each look.
-    onPlane_.assign(std::size_t(columns), 0);
+    w_->onPlane.assign(std::size_t(columns), 0);
     for (int c = 0; c < columns && planeSeeds; ++c) {
       const std::int32_t p = row[c];
-      const double* sector = sectors > 0 ? &sectorPlanes_[std::size_t(c * sectors / columns) * 4] : nullptr;
-      onPlane_[std::size_t(c)] =
-          p >= 0 && flat_[std::size_t(p)] && !ground_[std::size_t(p)] &&
+      const double* sector =
+          sectors > 0 ? &w_->sectorPlanes[std::size_t(c * sectors / columns) * 4] : nullptr;
+      w_->onPlane[std::size_t(c)] =
+          p >= 0 && w_->flat[std::size_t(p)] && !w_->ground[std::size_t(p)] &&
           (nearPlane(points[p], plane) || (sector && sector[3] > 0 && nearPlane(points[p], sector)));
     }
     auto risesFromGroundBelow = [&](int c, std::int32_t p) {
       for (int r = ring - 1; r >= 0; --r) {
-        const std::int32_t q = image_.cellPoint[std::size_t(r) * std::size_t(columns) + std::size_t(c)];
+        const std::int32_t q = w_->image.cellPoint[std::size_t(r) * std::size_t(columns) + std::size_t(c)];
         if (q < 0) continue;
-        if (!ground_[std::size_t(q)] || horizontal_[std::size_t(p)] <= horizontal_[std::size_t(q)])
+        if (!w_->ground[std::size_t(q)] || w_->horizontal[std::size_t(p)] <= w_->horizontal[std::size_t(q)])
           return false;
         const float dx = points[p].x - points[q].x, dy = points[p].y - points[q].y,
                     dz = points[p].z - points[q].z;
@@ -169,12 +171,12 @@ void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRi
       return false;
     };
     auto candidate = [&](int c) {
-      c = image_.wrapColumn(c);
+      c = w_->image.wrapColumn(c);
       const std::int32_t p = row[c];
-      if (p < 0 || ground_[std::size_t(p)] || !flat_[std::size_t(p)]) return false;
-      if (onPlane_[std::size_t(c)]) {
+      if (p < 0 || w_->ground[std::size_t(p)] || !w_->flat[std::size_t(p)]) return false;
+      if (w_->onPlane[std::size_t(c)]) {
         const std::int32_t under = below[c];
-        if (!(under >= 0 && ground_[std::size_t(under)] && points[p].z - points[under].z > tolerance))
+        if (!(under >= 0 && w_->ground[std::size_t(under)] && points[p].z - points[under].z > tolerance))
           return true;
       }
       return farSeeds && risesFromGroundBelow(c, p);
@@ -185,9 +187,9 @@ void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRi
       while (length < columns && candidate(c + length)) ++length;
       if (length < params_.seedMinRun) continue;
       for (int k = 0; k < length; ++k) {
-        const std::int32_t p = row[image_.wrapColumn(c + k)];
-        ground_[std::size_t(p)] = 1;
-        stack_.push_back(p);
+        const std::int32_t p = row[w_->image.wrapColumn(c + k)];
+        w_->ground[std::size_t(p)] = 1;
+        w_->stack.push_back(p);
       }
       stats_.seeds += std::size_t(length);
       stats_.grown += std::size_t(length) + growFromStack();
@@ -197,14 +199,14 @@ void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRi
 
 std::size_t RangeGroundSegmenter::growFromStack(std::vector<std::int32_t>* grownPoints) {
   std::size_t grown = 0;
-  while (!stack_.empty()) {
-    const std::int32_t p = stack_.back();
-    stack_.pop_back();
+  while (!w_->stack.empty()) {
+    const std::int32_t p = w_->stack.back();
+    w_->stack.pop_back();
     for (int d = 0; d < 4; ++d) {
-      const std::int32_t q = image_.neighbourOf(p, Direction(d));
-      if (q < 0 || ground_[std::size_t(q)] || !flat_[std::size_t(q)]) continue;
-      ground_[std::size_t(q)] = 1;
-      stack_.push_back(q);
+      const std::int32_t q = w_->image.neighbourOf(p, Direction(d));
+      if (q < 0 || w_->ground[std::size_t(q)] || !w_->flat[std::size_t(q)]) continue;
+      w_->ground[std::size_t(q)] = 1;
+      w_->stack.push_back(q);
       if (grownPoints) grownPoints->push_back(q);
       ++grown;
     }

@@ -7,8 +7,22 @@
 
 namespace sieve {
 
+// The buffers one stream of frames reuses: the organisation into rings, the range ground (built at the first
+// scan that needs it), the ring links and their scratch, the range ground's classes.
+struct ScanSegmenter::Workspace {
+  std::optional<RangeGroundSegmenter> rangeGround;
+  ScanOrganisation organisation;
+  RingLinkScratch ringScratch;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+  std::vector<std::uint8_t> rangeClasses;
+};
+
+ScanSegmenter::~ScanSegmenter() = default;
+ScanSegmenter::ScanSegmenter(ScanSegmenter&&) noexcept = default;
+ScanSegmenter& ScanSegmenter::operator=(ScanSegmenter&&) noexcept = default;
+
 ScanSegmenter::ScanSegmenter(ScanSegmentationParams params, std::optional<SensorModel> sensor)
-    : params_(std::move(params)), sensor_(std::move(sensor)) {
+    : params_(std::move(params)), sensor_(std::move(sensor)), w_(std::make_unique<Workspace>()) {
   if (params_.columns.noGround && params_.groundMethod == "range")
     throw UsageError("--no-ground clusters every point; it takes no --ground-method range");
   if (params_.groundMethod != "auto" && params_.groundMethod != "range" && params_.groundMethod != "column")
@@ -26,7 +40,7 @@ const SensorModel* ScanSegmenter::organise(const PointCloud& cloud, const std::s
     return nullptr;
   }
   try {
-    organiseScan(cloud, *sensor_, file, organisation_);
+    organiseScan(cloud, *sensor_, file, w_->organisation);
   } catch (const UsageError&) {
     logDebug(file + ": no ring structure");
     return nullptr;
@@ -42,7 +56,7 @@ void reserveForSegmentation(const PointCloud& cloud, const std::string& file) {
 
 void ScanSegmenter::segment(const PointCloud& cloud, const std::string& file, ColumnGroundResult& result) {
   reserveForSegmentation(cloud, file);
-  links_.clear();
+  w_->links.clear();
   usedRangeGround_ = false;
   const RingLinkParams& ring = params_.ringLinks;
   const bool wantsLinks = ring.distance > 0 || ring.shadowDistance > 0;
@@ -56,16 +70,16 @@ void ScanSegmenter::segment(const PointCloud& cloud, const std::string& file, Co
   // --no-ground clusters every point: no ground method runs.
   const bool byRange = sensor && params_.groundMethod != "column" && !params_.columns.noGround;
   if (byRange) {
-    if (!rangeGround_) rangeGround_.emplace(params_.rangeGround);
-    rangeGround_->classify(cloud, organisation_, *sensor, rangeClasses_);
+    if (!w_->rangeGround) w_->rangeGround.emplace(params_.rangeGround);
+    w_->rangeGround->classify(cloud, w_->organisation, *sensor, w_->rangeClasses);
     // The ground's own range image serves the ring links.
-    findRingLinks(cloud, rangeGround_->image(), *sensor, ring, ringScratch_, links_);
-    segmentByColumns(cloud, params_.columns, result, &links_, &rangeClasses_);
+    findRingLinks(cloud, w_->rangeGround->image(), *sensor, ring, w_->ringScratch, w_->links);
+    segmentByColumns(cloud, params_.columns, result, &w_->links, &w_->rangeClasses);
     usedRangeGround_ = true;
     return;
   }
-  if (sensor && wantsLinks) findRingLinks(cloud, organisation_, *sensor, ring, ringScratch_, links_);
-  segmentByColumns(cloud, params_.columns, result, &links_);
+  if (sensor && wantsLinks) findRingLinks(cloud, w_->organisation, *sensor, ring, w_->ringScratch, w_->links);
+  segmentByColumns(cloud, params_.columns, result, &w_->links);
 }
 
 }  // namespace sieve

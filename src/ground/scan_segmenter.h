@@ -3,6 +3,7 @@
 // of the rest, joined across a spinning sensor's range-image neighbours (ring links, ring_links.h).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -46,6 +47,9 @@ class ScanSegmenter {
   // `sensor`: the preset that applies (named or detected), or none. Throws UsageError for contradictory
   // parameters (--no-ground with ground-method range).
   ScanSegmenter(ScanSegmentationParams params, std::optional<SensorModel> sensor);
+  ~ScanSegmenter();
+  ScanSegmenter(ScanSegmenter&&) noexcept;
+  ScanSegmenter& operator=(ScanSegmenter&&) noexcept;
 
   // Ground, noise and segments of one scan into `result` (classification 2 ground, 1 object, 7 noise or
   // invalid; segment ids 1..n with their summaries). Throws UsageError when ground-method range is asked of a
@@ -62,11 +66,8 @@ class ScanSegmenter {
 
   ScanSegmentationParams params_;
   std::optional<SensorModel> sensor_;
-  std::optional<RangeGroundSegmenter> rangeGround_;  // built at the first scan that needs it
-  ScanOrganisation organisation_;
-  RingLinkScratch ringScratch_;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> links_;
-  std::vector<std::uint8_t> rangeClasses_;
+  struct Workspace;  // the per-frame buffers, reused from frame to frame (scan_segmenter.cpp)
+  std::unique_ptr<Workspace> w_;
   bool usedRangeGround_ = false;
 };
 

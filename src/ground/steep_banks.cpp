@@ -12,25 +12,26 @@
 
 #include "../core/angles.h"
 #include "range_ground.h"
+#include "range_ground_workspace.h"
 
 namespace sieve {
 
 void RangeGroundSegmenter::joinSteepBanks(const PointCloud& cloud) {
-  const int rings = image_.rings, columns = image_.columns;
+  const int rings = w_->image.rings, columns = w_->image.columns;
   const float slope = float(std::tan(params_.bankMaxSlopeDeg * kPi / 180.0));
   const float slope2 = slope * slope;
   constexpr float kMinRecession = 0.02f;  // m: farther than the return below by this, beyond range noise
   constexpr float kLevel = 0.03f;         // m: steps within this count as neither rising nor falling
   const std::size_t maxMiddle = std::size_t(params_.bankMaxRings);
   const Point3f* points = cloud.points.data();
-  std::vector<std::int32_t>& middle = bankChain_;
+  std::vector<std::int32_t>& middle = w_->bankChain;
   for (int c = 0; c < columns; ++c) {
     std::int32_t lower = -1;  // the last ground return below, -1 when none within reach
     middle.clear();
     for (int r = 0; r < rings; ++r) {
-      const std::int32_t p = image_.cellPoint[std::size_t(r) * std::size_t(columns) + std::size_t(c)];
+      const std::int32_t p = w_->image.cellPoint[std::size_t(r) * std::size_t(columns) + std::size_t(c)];
       if (p < 0) continue;
-      if (!ground_[std::size_t(p)]) {
+      if (!w_->ground[std::size_t(p)]) {
         if (lower < 0) continue;
         middle.push_back(p);
         if (middle.size() > maxMiddle) {
@@ -48,13 +49,13 @@ void RangeGroundSegmenter::joinSteepBanks(const PointCloud& cloud) {
           const float dx = points[b].x - points[a].x, dy = points[b].y - points[a].y,
                       dz = points[b].z - points[a].z;
           const int step = dz > kLevel ? 1 : dz < -kLevel ? -1 : 0;
-          valleySide = horizontal_[std::size_t(b)] > horizontal_[std::size_t(a)] + kMinRecession &&
+          valleySide = w_->horizontal[std::size_t(b)] > w_->horizontal[std::size_t(a)] + kMinRecession &&
                        dz * dz <= slope2 * (dx * dx + dy * dy) && !(step < 0 && trend > 0);
           if (step != 0) trend = step;
           a = b;
         }
         if (valleySide)
-          for (const std::int32_t m : middle) ground_[std::size_t(m)] = 1;
+          for (const std::int32_t m : middle) w_->ground[std::size_t(m)] = 1;
         stats_.joinedByBanks += valleySide ? middle.size() : 0;
       }
       lower = p;
