@@ -10,7 +10,8 @@ install(TARGETS sieve_lib EXPORT sieveTargets
 install(TARGETS sieve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The public headers: what apps/ (the library's own user) reaches, and angles.h. The helpers behind them stay
 # out: the bounds-checked byte reader, LZF, text parsing, the packet layout, the picture and page writers,
-# the OctoMap bridge, the voxel grid, union-find and the station registration's stages
+# the OctoMap bridge, the voxel grid, union-find, the station registration's stages and the range ground's
+# workspace
 # (tests/consumer compiles every installed header on its own and checks these are absent).
 set(SIEVE_INTERNAL_HEADERS
   core/csv.h core/format.h core/union_find.h export/octomap_tree.h io/binary.h io/lzf.h io/text.h

@@ -91,72 +91,63 @@ std::array<double, 3> toTriple(const ConfigValue& v, const std::string& file, co
   return {values[0], values[1], values[2]};
 }
 
-SensorModel parseSensor(const ConfigFile& config) {
-  const std::string& file = config.path;
-  auto it = config.tables.find("sensor");
-  if (it == config.tables.end()) throw InputError(file, "a sensor preset needs a [sensor] table");
-  if (!config.topLevel.empty())
-    throw InputError(file, "unknown key '" + config.topLevel.begin()->first + "' outside the [sensor] table");
-  SensorModel model;
-  model.sourcePath = file;
-  model.name = fs::path(file).stem().string();
-  bool hasMinBox = false, hasMaxBox = false;
-  for (const auto& entry : it->second) {
-    // Named references, not a structured binding: clang before 16 cannot capture one in a lambda.
-    const std::string& key = entry.first;
-    const ConfigValue& value = entry.second;
-    auto text = [&] {
-      if (value.isArray || value.items.size() != 1)
-        throw InputError(file, "key '" + key + "' must be a string");
-      return value.items[0];
-    };
-    if (key == "name")
-      model.name = text();
-    else if (key == "description")
-      model.description = text();
-    else if (key == "kind")
-      model.kind = text();
-    else if (key == "point-order")
-      model.pointOrder = text();
-    else if (key == "rings") {
-      if (value.isArray || value.items.size() != 1) throw InputError(file, "key 'rings' must be a number");
-      model.rings = toInt(value.items[0], file, key, 0, 1024);
-    } else if (key == "elevation-deg")
-      model.elevationDeg = toDoubles(value, file, key);
-    else if (key == "azimuth-direction") {
-      std::string d = text();
-      if (d != "clockwise" && d != "counter-clockwise")
-        throw InputError(file, "azimuth-direction must be 'clockwise' or 'counter-clockwise'");
-      model.azimuthClockwise = d == "clockwise";
-    } else if (key == "min-range")
-      model.minRange = toDouble(value, file, key);
-    else if (key == "max-range")
-      model.maxRange = toDouble(value, file, key);
-    else if (key == "range-noise-sigma")
-      model.rangeNoiseSigma = toDouble(value, file, key);
-    else if (key == "mounting-height")
-      model.mountingHeight = toDouble(value, file, key);
-    else if (key == "extrinsic-translation")
-      model.extrinsicTranslation = toTriple(value, file, key);
-    else if (key == "extrinsic-rpy-deg")
-      model.extrinsicRpyDeg = toTriple(value, file, key);
-    else if (key == "self-hit-box-min") {
-      model.selfHitMin = toTriple(value, file, key);
-      hasMinBox = true;
-    } else if (key == "self-hit-box-max") {
-      model.selfHitMax = toTriple(value, file, key);
-      hasMaxBox = true;
-    } else if (key == "simulation-rates-hz")
-      model.simulationRatesHz = toDoubles(value, file, key);
-    else if (key == "simulation-columns") {
-      for (const auto& item : value.items)
-        model.simulationColumns.push_back(toInt(item, file, key, 16, 100000));
-    } else if (key == "firing-offsets-us")
-      model.firingOffsetsUs = toDoubles(value, file, key);
-    else
-      throw InputError(file, "unknown key '" + key + "' in [sensor]");
-  }
-  model.hasSelfHitBox = hasMinBox && hasMaxBox;
+// Sets one [sensor] key of the model; the self-hit box's two corners are noted as they come.
+void setSensorKey(SensorModel& model, const std::string& key, const ConfigValue& value,
+                  const std::string& file, bool& hasMinBox, bool& hasMaxBox) {
+  auto text = [&] {
+    if (value.isArray || value.items.size() != 1)
+      throw InputError(file, "key '" + key + "' must be a string");
+    return value.items[0];
+  };
+  if (key == "name")
+    model.name = text();
+  else if (key == "description")
+    model.description = text();
+  else if (key == "kind")
+    model.kind = text();
+  else if (key == "point-order")
+    model.pointOrder = text();
+  else if (key == "rings") {
+    if (value.isArray || value.items.size() != 1) throw InputError(file, "key 'rings' must be a number");
+    model.rings = toInt(value.items[0], file, key, 0, 1024);
+  } else if (key == "elevation-deg")
+    model.elevationDeg = toDoubles(value, file, key);
+  else if (key == "azimuth-direction") {
+    std::string d = text();
+    if (d != "clockwise" && d != "counter-clockwise")
+      throw InputError(file, "azimuth-direction must be 'clockwise' or 'counter-clockwise'");
+    model.azimuthClockwise = d == "clockwise";
+  } else if (key == "min-range")
+    model.minRange = toDouble(value, file, key);
+  else if (key == "max-range")
+    model.maxRange = toDouble(value, file, key);
+  else if (key == "range-noise-sigma")
+    model.rangeNoiseSigma = toDouble(value, file, key);
+  else if (key == "mounting-height")
+    model.mountingHeight = toDouble(value, file, key);
+  else if (key == "extrinsic-translation")
+    model.extrinsicTranslation = toTriple(value, file, key);
+  else if (key == "extrinsic-rpy-deg")
+    model.extrinsicRpyDeg = toTriple(value, file, key);
+  else if (key == "self-hit-box-min") {
+    model.selfHitMin = toTriple(value, file, key);
+    hasMinBox = true;
+  } else if (key == "self-hit-box-max") {
+    model.selfHitMax = toTriple(value, file, key);
+    hasMaxBox = true;
+  } else if (key == "simulation-rates-hz")
+    model.simulationRatesHz = toDoubles(value, file, key);
+  else if (key == "simulation-columns") {
+    for (const auto& item : value.items)
+      model.simulationColumns.push_back(toInt(item, file, key, 16, 100000));
+  } else if (key == "firing-offsets-us")
+    model.firingOffsetsUs = toDoubles(value, file, key);
+  else
+    throw InputError(file, "unknown key '" + key + "' in [sensor]");
+}
+
+// The model's values against each other and their ranges, once every key is read.
+void checkSensor(const SensorModel& model, const std::string& file, bool hasMinBox, bool hasMaxBox) {
   if (hasMinBox != hasMaxBox) throw InputError(file, "self-hit-box-min and self-hit-box-max go together");
   if (model.kind != "spinning" && model.kind != "terrestrial" && model.kind != "airborne")
     throw InputError(file, "kind must be spinning, terrestrial or airborne");
@@ -181,6 +172,21 @@ SensorModel parseSensor(const ConfigFile& config) {
     throw InputError(file, "firing-offsets-us needs one offset per ring");
   for (double offset : model.firingOffsetsUs)
     if (!(offset >= 0 && offset < 1000)) throw InputError(file, "firing-offsets-us must be in [0, 1000) us");
+}
+
+SensorModel parseSensor(const ConfigFile& config) {
+  const std::string& file = config.path;
+  auto it = config.tables.find("sensor");
+  if (it == config.tables.end()) throw InputError(file, "a sensor preset needs a [sensor] table");
+  if (!config.topLevel.empty())
+    throw InputError(file, "unknown key '" + config.topLevel.begin()->first + "' outside the [sensor] table");
+  SensorModel model;
+  model.sourcePath = file;
+  model.name = fs::path(file).stem().string();
+  bool hasMinBox = false, hasMaxBox = false;
+  for (const auto& [key, value] : it->second) setSensorKey(model, key, value, file, hasMinBox, hasMaxBox);
+  model.hasSelfHitBox = hasMinBox && hasMaxBox;
+  checkSensor(model, file, hasMinBox, hasMaxBox);
   for (const auto& [table, values] : config.tables)
     if (table != "sensor") model.methodTables[table] = values;
   return model;

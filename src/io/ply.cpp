@@ -322,18 +322,19 @@ PointCloud readPly(const std::string& path) {
   return cloud;
 }
 
-void writePly(const PointCloud& cloud, const std::string& path, const std::string& encodingName) {
-  PlyEncoding encoding;
-  if (encodingName == "binary" || encodingName == "binary-little-endian")
-    encoding = PlyEncoding::Little;
-  else if (encodingName == "binary-big-endian")
-    encoding = PlyEncoding::Big;
-  else if (encodingName == "ascii")
-    encoding = PlyEncoding::Ascii;
-  else
-    throw UsageError("ply-encoding must be binary, binary-big-endian or ascii, not '" + encodingName + "'");
+namespace {
 
-  const auto fields = listAttributes(cloud);
+// The body goes out in chunks of about 8 MB: the file is never held whole in memory.
+constexpr std::size_t kPlyChunkBytes = std::size_t(8) << 20;
+
+PlyEncoding plyEncodingFromName(const std::string& name) {
+  if (name == "binary" || name == "binary-little-endian") return PlyEncoding::Little;
+  if (name == "binary-big-endian") return PlyEncoding::Big;
+  if (name == "ascii") return PlyEncoding::Ascii;
+  throw UsageError("ply-encoding must be binary, binary-big-endian or ascii, not '" + name + "'");
+}
+
+std::string plyHeader(const PointCloud& cloud, const std::vector<FieldView>& fields, PlyEncoding encoding) {
   std::string out = "ply\nformat ";
   out += encoding == PlyEncoding::Ascii    ? "ascii"
          : encoding == PlyEncoding::Little ? "binary_little_endian"
@@ -351,35 +352,36 @@ void writePly(const PointCloud& cloud, const std::string& path, const std::strin
   out += "property float x\nproperty float y\nproperty float z\n";
   for (const auto& f : fields) out += std::string("property ") + plyTypeName(f.type) + " " + f.name + "\n";
   out += "end_header\n";
+  return out;
+}
 
-  // The body goes out in chunks of about 8 MB: the file is never held whole in memory.
-  constexpr std::size_t kChunkBytes = std::size_t(8) << 20;
-  AtomicFile file(path);
-  if (encoding == PlyEncoding::Ascii) {
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const auto& p = cloud.points[i];
-      appendFloat(out, p.x);
+// `out` holds the header; the rows follow it, one line per point.
+void writePlyAsciiBody(const PointCloud& cloud, const std::vector<FieldView>& fields, std::string& out,
+                       AtomicFile& file) {
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.points[i];
+    appendFloat(out, p.x);
+    out += ' ';
+    appendFloat(out, p.y);
+    out += ' ';
+    appendFloat(out, p.z);
+    for (const auto& f : fields) {
       out += ' ';
-      appendFloat(out, p.y);
-      out += ' ';
-      appendFloat(out, p.z);
-      for (const auto& f : fields) {
-        out += ' ';
-        appendValue(out, f.get(i), f.type);
-      }
-      out += '\n';
-      if (out.size() >= kChunkBytes) {
-        file.write(out);
-        out.clear();
-      }
+      appendValue(out, f.get(i), f.type);
     }
-    file.write(out);
-    file.commit();
-    return;
+    out += '\n';
+    if (out.size() >= kPlyChunkBytes) {
+      file.write(out);
+      out.clear();
+    }
   }
-  // Binary records: the points' and the core attributes' own bytes (each of these types is stored as it is
-  // held), byte-swapped for big-endian files; extras, held as doubles, are converted to their declared type.
-  const bool swap = encoding == PlyEncoding::Big;
+  file.write(out);
+}
+
+// Binary records: the points' and the core attributes' own bytes (each of these types is stored as it is
+// held), byte-swapped for big-endian files; extras, held as doubles, are converted to their declared type.
+void writePlyBinaryBody(const PointCloud& cloud, const std::vector<FieldView>& fields, bool swap,
+                        AtomicFile& file) {
   struct RecordField {
     const unsigned char* raw;  // native values, or nullptr for one converted value by value
     std::size_t size;
@@ -392,10 +394,8 @@ void writePly(const PointCloud& cloud, const std::string& path, const std::strin
     recordFields.push_back({storedAsHeld ? static_cast<const unsigned char*>(f.data) : nullptr, size});
     record += size;
   }
-  file.write(out);
-  out.clear();
   std::string converted;  // one extra value
-  std::vector<unsigned char> chunk(std::max<std::size_t>(record, kChunkBytes / record * record));
+  std::vector<unsigned char> chunk(std::max<std::size_t>(record, kPlyChunkBytes / record * record));
   unsigned char* at = chunk.data();
   auto put = [&](const unsigned char* bytes, std::size_t size) {
     if (swap)
@@ -424,6 +424,21 @@ void writePly(const PointCloud& cloud, const std::string& path, const std::strin
     }
   }
   file.write(chunk.data(), std::size_t(at - chunk.data()));
+}
+
+}  // namespace
+
+void writePly(const PointCloud& cloud, const std::string& path, const std::string& encodingName) {
+  const PlyEncoding encoding = plyEncodingFromName(encodingName);
+  const auto fields = listAttributes(cloud);
+  std::string out = plyHeader(cloud, fields, encoding);
+  AtomicFile file(path);
+  if (encoding == PlyEncoding::Ascii) {
+    writePlyAsciiBody(cloud, fields, out, file);
+  } else {
+    file.write(out);
+    writePlyBinaryBody(cloud, fields, encoding == PlyEncoding::Big, file);
+  }
   file.commit();
 }
 

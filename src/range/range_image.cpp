@@ -156,16 +156,15 @@ std::vector<std::uint32_t> repairReversedLines(const PointCloud& cloud,
   return order;
 }
 
-void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisation,
-                     const std::vector<std::uint8_t>& usable, const SensorModel& sensor,
-                     const RangeImageParams& params, RangeImage& image) {
+namespace {
+
+// The image's columns and azimuth step (rad): organised clouds keep their own; otherwise the step is measured
+// from the data as the median step between consecutive points of a ring (docs/ground.md "Stages": the column
+// count is not a model constant), the points' sensor-frame azimuths kept in image.azimuth.
+void measureColumns(const PointCloud& cloud, const ScanOrganisation& organisation,
+                    const std::vector<std::uint8_t>& usable, const SensorModel& sensor, RangeImage& image,
+                    int& columns, double& step) {
   const std::size_t n = cloud.size();
-  const int rings = organisation.rings;
-  // Columns: organised clouds keep their own; otherwise the azimuth step is measured from the data as the
-  // median step between consecutive points of a ring (docs/ground.md "Stages": the column count is not a model
-  // constant).
-  int columns;
-  double step;
   if (organisation.organised) {
     columns = int(organisation.width);
     step = 2.0 * kPiF / columns;
@@ -180,16 +179,14 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     columns = std::max(16, int(std::lround(2.0 * kPiF / step)));
     step = 2.0 * kPiF / columns;
   }
-  image.rings = rings;
-  image.columns = columns;
-  image.azimuthStep = step;
-  image.cellPoint.assign(std::size_t(rings) * columns, -1);
-  image.pointCell.assign(n, -1);
-  image.pointRing.resize(n);
-  image.pointColumn.resize(n);
-  image.neighbour.assign(n * 4, -1);
-  image.range.assign(n, 0.0f);
-  image.collisions = 0;
+}
+
+// Each usable point into its cell (its ring, its column), the nearest return keeping a cell shared.
+void binPoints(const PointCloud& cloud, const ScanOrganisation& organisation,
+               const std::vector<std::uint8_t>& usable, const SensorModel& sensor, RangeImage& image) {
+  const std::size_t n = cloud.size();
+  const int columns = image.columns;
+  const double step = image.azimuthStep;
   // Azimuths in the sensor frame: undo the extrinsic translation (rotation about z is irrelevant to binning).
   const float ox = float(sensor.extrinsicTranslation[0]), oy = float(sensor.extrinsicTranslation[1]),
               oz = float(sensor.extrinsicTranslation[2]);
@@ -221,15 +218,18 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     }
     slot = std::int32_t(i);
   }
-  // Edges, each only when shorter than the range-adaptive limit max-edge-length + max-edge-growth * range of
-  // the nearer end. The limit grows with range, so an edge's limit is the smaller of its ends' own limits:
-  // those are computed once per cell, beside the cell's coordinates (the loops below read cells in order).
+}
+
+// The cells' coordinates and edge limits, read in order by the linking below. Edges are kept only when
+// shorter than the range-adaptive limit max-edge-length + max-edge-growth * range of the nearer end; the
+// limit grows with range, so an edge's limit is the smaller of its ends' own limits, computed once per cell.
+void fillCells(const PointCloud& cloud, const RangeImageParams& params, RangeImage& image) {
+  const int rings = image.rings, columns = image.columns;
   const std::size_t cells = std::size_t(rings) * std::size_t(columns);
   image.cellX.resize(cells);
   image.cellY.resize(cells);
   image.cellZ.resize(cells);
   image.cellLimit.resize(cells);
-  const bool limitGrows = params.maxEdgeGrowth >= 0;
   for (std::size_t cell = 0; cell < cells; ++cell) {
     const std::int32_t p = image.cellPoint[cell];
     if (p < 0) continue;
@@ -239,6 +239,12 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
     image.cellZ[cell] = q.z;
     image.cellLimit[cell] = float(params.maxEdgeLength + params.maxEdgeGrowth * image.range[std::size_t(p)]);
   }
+}
+
+// The four neighbours of every cell's point: along its ring and across the rings, within the edge limits.
+void linkNeighbours(const SensorModel& sensor, const RangeImageParams& params, RangeImage& image) {
+  const int rings = image.rings, columns = image.columns;
+  const bool limitGrows = params.maxEdgeGrowth >= 0;
   const float* cx = image.cellX.data();
   const float* cy = image.cellY.data();
   const float* cz = image.cellZ.data();
@@ -307,6 +313,31 @@ void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisati
       }
     }
   }
+}
+
+}  // namespace
+
+void buildRangeImage(const PointCloud& cloud, const ScanOrganisation& organisation,
+                     const std::vector<std::uint8_t>& usable, const SensorModel& sensor,
+                     const RangeImageParams& params, RangeImage& image) {
+  const std::size_t n = cloud.size();
+  const int rings = organisation.rings;
+  int columns;
+  double step;
+  measureColumns(cloud, organisation, usable, sensor, image, columns, step);
+  image.rings = rings;
+  image.columns = columns;
+  image.azimuthStep = step;
+  image.cellPoint.assign(std::size_t(rings) * columns, -1);
+  image.pointCell.assign(n, -1);
+  image.pointRing.resize(n);
+  image.pointColumn.resize(n);
+  image.neighbour.assign(n * 4, -1);
+  image.range.assign(n, 0.0f);
+  image.collisions = 0;
+  binPoints(cloud, organisation, usable, sensor, image);
+  fillCells(cloud, params, image);
+  linkNeighbours(sensor, params, image);
 }
 
 }  // namespace sieve

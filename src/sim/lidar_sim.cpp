@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "../core/angles.h"
@@ -45,77 +46,55 @@ int columnsForRate(const SensorModel& sensor, double rateHz) {
   return std::max(16, int(std::lround(3600.0 / rateHz)));
 }
 
-SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
-                                   const SpinningOptions& options, int frame, std::uint64_t seed) {
-  const SensorModel& sensor = options.sensor;
-  const int rings = sensor.rings, columns = options.columns;
-  const double period = 1.0 / options.rateHz;
-  const double start = frame * period;
-  const double step = 2 * kPi / columns;
-  // KITTI stores each ring counter-clockwise from azimuth ~0; the firing presets turn as the preset says.
-  const bool clockwise = options.order == "kitti" ? false : sensor.azimuthClockwise;
-  std::vector<Return> grid(std::size_t(rings) * columns);
-  // The robot's body, slightly inside the preset's self-hit box so that its returns fall in that box.
-  const bool body = options.selfHits && sensor.hasSelfHitBox;
-  Primitive robot;
-  if (body) {
-    Eigen::Vector3d lo(sensor.selfHitMin[0], sensor.selfHitMin[1], sensor.selfHitMin[2]);
-    Eigen::Vector3d hi(sensor.selfHitMax[0], sensor.selfHitMax[1], sensor.selfHitMax[2]);
-    robot.shape = Shape::Box;
-    robot.center = 0.5 * (lo + hi);
-    robot.halfSize = (0.5 * (hi - lo)).array() - 0.05;
-  }
-  std::vector<Eigen::Vector3d> beam(rings);
-  for (int c = 0; c < columns; ++c) {
-    const double time = start + period * c / columns;
-    const double azimuth = clockwise ? -c * step : c * step;
-    const Eigen::Matrix4d pose = scene.sensorPose(time);
-    const Eigen::Matrix3d rotation = pose.topLeftCorner<3, 3>();
-    const Eigen::Vector3d origin = pose.topRightCorner<3, 1>();
-    for (int k = 0; k < rings; ++k) {
-      const double e = sensor.elevationDeg[std::size_t(k)] * kDegToRad;
-      // Beams of one firing fire one after another (the preset's firing table): the head turns meanwhile.
-      const double delay =
-          sensor.firingOffsetsUs.empty() ? 0.0 : sensor.firingOffsetsUs[std::size_t(k)] * 1e-6;
-      const double beamAzimuth = azimuth + (clockwise ? -1.0 : 1.0) * 2 * kPi * options.rateHz * delay;
-      const Eigen::Vector3d dir(std::cos(e) * std::cos(beamAzimuth), std::cos(e) * std::sin(beamAzimuth),
-                                std::sin(e));
-      const std::uint64_t key = mixBits(
-          seed ^ mixBits(std::uint64_t(frame) * 1000003ULL + std::uint64_t(c) * 4099ULL + std::uint64_t(k)));
-      Return& r = grid[std::size_t(k) * columns + c];
-      r.time = time + delay;
-      if (uniform01(key ^ 0xD1B54A32D192ED03ULL) < options.dropout) continue;
-      RayHit hit;
-      double t;
-      Eigen::Vector3d n;
-      if (body && intersectPrimitive(robot, Eigen::Vector3d::Zero(), dir, t, n)) {
-        hit.hit = true;
-        hit.range = t;
-        hit.normal = n;
-        hit.semanticId = 1;  // outlier: the robot itself
-        hit.reflectivity = 0.5f;
-      } else {
-        hit = caster.cast(origin, rotation * dir, sensor.maxRange + 1.0, key, time + delay);
-        if (hit.hit) hit.normal = rotation.transpose() * hit.normal;
-      }
-      if (!hit.hit) continue;
-      const double range = hit.range + sensor.rangeNoiseSigma * gaussian(key ^ 0x9E3779B97F4A7C15ULL);
-      // The hardware returns from 0.3 m on; the preset's min-range is a processing cut, so self-hits do
-      // appear.
-      constexpr double kHardwareMinRange = 0.3;  // m
-      if (range < kHardwareMinRange || range > sensor.maxRange) continue;
-      const Eigen::Vector3d p = range * dir;
-      r.valid = true;
-      r.point = {float(p.x()), float(p.y()), float(p.z())};
-      r.intensity = intensityOf(hit, dir, key ^ 0x632BE59BD9B4E019ULL);
-      r.label = label(hit.semanticId, hit.instanceId);
-      r.asprs = hit.semanticId == 1 ? std::uint8_t(7) : hit.asprsClass;
-    }
-  }
+namespace {
 
-  SimulatedScan scan;
-  scan.referenceTime = start;
-  scan.referencePose = scene.sensorPose(start);
+// The robot's body, slightly inside the preset's self-hit box so that its returns fall in that box.
+Primitive robotBody(const SensorModel& sensor) {
+  Primitive robot;
+  Eigen::Vector3d lo(sensor.selfHitMin[0], sensor.selfHitMin[1], sensor.selfHitMin[2]);
+  Eigen::Vector3d hi(sensor.selfHitMax[0], sensor.selfHitMax[1], sensor.selfHitMax[2]);
+  robot.shape = Shape::Box;
+  robot.center = 0.5 * (lo + hi);
+  robot.halfSize = (0.5 * (hi - lo)).array() - 0.05;
+  return robot;
+}
+
+// One beam (direction `dir` in the sensor frame, fired at `time`) into r: the robot's body first, else the
+// scene; left invalid for a miss or a range the hardware does not return.
+[[gnu::always_inline]] inline void fireBeam(const RayCaster& caster, const SensorModel& sensor,
+                                            const Primitive* body, const Eigen::Matrix3d& rotation,
+                                            const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                            double time, std::uint64_t key, Return& r) {
+  RayHit hit;
+  double t;
+  Eigen::Vector3d n;
+  if (body && intersectPrimitive(*body, Eigen::Vector3d::Zero(), dir, t, n)) {
+    hit.hit = true;
+    hit.range = t;
+    hit.normal = n;
+    hit.semanticId = 1;  // outlier: the robot itself
+    hit.reflectivity = 0.5f;
+  } else {
+    hit = caster.cast(origin, rotation * dir, sensor.maxRange + 1.0, key, time);
+    if (hit.hit) hit.normal = rotation.transpose() * hit.normal;
+  }
+  if (!hit.hit) return;
+  const double range = hit.range + sensor.rangeNoiseSigma * gaussian(key ^ 0x9E3779B97F4A7C15ULL);
+  // The hardware returns from 0.3 m on; the preset's min-range is a processing cut, so self-hits do appear.
+  constexpr double kHardwareMinRange = 0.3;  // m
+  if (range < kHardwareMinRange || range > sensor.maxRange) return;
+  const Eigen::Vector3d p = range * dir;
+  r.valid = true;
+  r.point = {float(p.x()), float(p.y()), float(p.z())};
+  r.intensity = intensityOf(hit, dir, key ^ 0x632BE59BD9B4E019ULL);
+  r.label = label(hit.semanticId, hit.instanceId);
+  r.asprs = hit.semanticId == 1 ? std::uint8_t(7) : hit.asprsClass;
+}
+
+// The grid's returns (ring-major) in the storage order: firing, ring (odd rings reversed when asked),
+// organised (invalid returns kept as zero padding) or kitti (top ring first).
+void storeReturns(const std::vector<Return>& grid, int rings, int columns, const SpinningOptions& options,
+                  double start, SimulatedScan& scan) {
   PointCloud& cloud = scan.cloud;
   const bool organised = options.order == "organised";
   auto emit = [&](const Return& r, int ring) {
@@ -146,6 +125,48 @@ SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
   } else {
     throw std::invalid_argument("point order must be firing, ring, kitti or organised");
   }
+}
+
+}  // namespace
+
+SimulatedScan simulateSpinningScan(const Scene& scene, const RayCaster& caster,
+                                   const SpinningOptions& options, int frame, std::uint64_t seed) {
+  const SensorModel& sensor = options.sensor;
+  const int rings = sensor.rings, columns = options.columns;
+  const double period = 1.0 / options.rateHz;
+  const double start = frame * period;
+  const double step = 2 * kPi / columns;
+  // KITTI stores each ring counter-clockwise from azimuth ~0; the firing presets turn as the preset says.
+  const bool clockwise = options.order == "kitti" ? false : sensor.azimuthClockwise;
+  std::vector<Return> grid(std::size_t(rings) * columns);
+  std::optional<Primitive> robot;
+  if (options.selfHits && sensor.hasSelfHitBox) robot = robotBody(sensor);
+  for (int c = 0; c < columns; ++c) {
+    const double time = start + period * c / columns;
+    const double azimuth = clockwise ? -c * step : c * step;
+    const Eigen::Matrix4d pose = scene.sensorPose(time);
+    const Eigen::Matrix3d rotation = pose.topLeftCorner<3, 3>();
+    const Eigen::Vector3d origin = pose.topRightCorner<3, 1>();
+    for (int k = 0; k < rings; ++k) {
+      const double e = sensor.elevationDeg[std::size_t(k)] * kDegToRad;
+      // Beams of one firing fire one after another (the preset's firing table): the head turns meanwhile.
+      const double delay =
+          sensor.firingOffsetsUs.empty() ? 0.0 : sensor.firingOffsetsUs[std::size_t(k)] * 1e-6;
+      const double beamAzimuth = azimuth + (clockwise ? -1.0 : 1.0) * 2 * kPi * options.rateHz * delay;
+      const Eigen::Vector3d dir(std::cos(e) * std::cos(beamAzimuth), std::cos(e) * std::sin(beamAzimuth),
+                                std::sin(e));
+      const std::uint64_t key = mixBits(
+          seed ^ mixBits(std::uint64_t(frame) * 1000003ULL + std::uint64_t(c) * 4099ULL + std::uint64_t(k)));
+      Return& r = grid[std::size_t(k) * columns + c];
+      r.time = time + delay;
+      if (uniform01(key ^ 0xD1B54A32D192ED03ULL) < options.dropout) continue;
+      fireBeam(caster, sensor, robot ? &*robot : nullptr, rotation, origin, dir, time + delay, key, r);
+    }
+  }
+  SimulatedScan scan;
+  scan.referenceTime = start;
+  scan.referencePose = scene.sensorPose(start);
+  storeReturns(grid, rings, columns, options, start, scan);
   return scan;
 }
 

@@ -632,28 +632,11 @@ Eigen::Matrix4d Scene::sensorPose(double t) const {
   return m;
 }
 
-Scene generateScene(const SceneOptions& options) {
-  Scene scene;
-  scene.options = options;
-  Random rnd(options.seed);
-  const double phases[4] = {rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi),
-                            rnd.uniform(0, 2 * kPi)};
-  const PlanarPath planar = makePath(options);
-  const double margin = options.extent;
-  const double leadIn = 40.0, leadOut = 40.0;  // m of scene before and after the drive
-  const auto path = samplePath(planar, leadIn, leadOut);
-  const double startArc = -leadIn, endArc = path.back().arc, driveEndArc = endArc - leadOut;
+namespace {
 
-  // Terrain grid over the drive's bounding box plus the margin.
-  Eigen::Vector2d lo = path.front().position, hi = lo;
-  for (const auto& s : path) {
-    lo = lo.cwiseMin(s.position);
-    hi = hi.cwiseMax(s.position);
-  }
-  lo.array() -= margin;
-  hi.array() += margin;
-  HeightField& t = scene.terrain;
-  t.cell = options.terrainCell;
+// The terrain grid over the drive's bounding box [lo, hi] (the margin included).
+void sizeTerrainGrid(HeightField& t, double cell, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  t.cell = cell;
   t.originX = lo.x();
   t.originY = lo.y();
   t.nx = int(std::ceil((hi.x() - lo.x()) / t.cell)) + 1;
@@ -662,9 +645,12 @@ Scene generateScene(const SceneOptions& options) {
     throw std::invalid_argument("scene too large for the terrain grid; use a coarser terrain cell");
   t.heights.assign(std::size_t(t.nx) * t.ny, 0.0f);
   t.groundClass.assign(t.heights.size(), kTerrain);
-  // Path coordinates (arc, signed offset) of nodes within 40 m of the drive; far nodes take the nearest
-  // end's.
-  std::vector<float> along(t.heights.size(), 0.0f), across(t.heights.size(), 1e4f);
+}
+
+// Path coordinates (arc, signed offset) of the grid nodes within 40 m of the drive; the others keep an offset
+// of 1e4 (far).
+void pathCoordinatesNearTheDrive(const HeightField& t, const std::vector<PathSample>& path,
+                                 std::vector<float>& along, std::vector<float>& across) {
   const double band = 40.0;
   for (const auto& s : path) {
     const int i0 = std::max(0, int((s.position.x() - band - t.originX) / t.cell)),
@@ -683,8 +669,12 @@ Scene generateScene(const SceneOptions& options) {
         }
       }
   }
-  // Nodes beyond the band take their path coordinates from a coarser search (every 5 m of the path), so the
-  // terrain stays continuous where the band ends.
+}
+
+// Each node's height and ground class from its path coordinates; nodes beyond the band take theirs from a
+// coarser search (every 5 m of the path), so the terrain stays continuous where the band ends.
+void terrainHeights(HeightField& t, const SceneOptions& options, const std::vector<PathSample>& path,
+                    const double phases[4], std::vector<float>& along, std::vector<float>& across) {
   std::vector<const PathSample*> coarse;
   for (std::size_t k = 0; k < path.size(); k += 10) coarse.push_back(&path[k]);
   for (int j = 0; j < t.ny; ++j)
@@ -712,10 +702,13 @@ Scene generateScene(const SceneOptions& options) {
       else if (options.kind == "park")
         t.groundClass[k] = offset < 1.5 ? kSidewalk : kTerrain;
     }
+}
+
+// The height range and the slope bound of the bilinear surface: within a cell |dz/dx| is at most the larger
+// x-difference of its rows.
+void terrainBounds(HeightField& t) {
   t.minZ = *std::min_element(t.heights.begin(), t.heights.end());
   t.maxZ = *std::max_element(t.heights.begin(), t.heights.end());
-  // Slope bound of the bilinear surface: within a cell |dz/dx| is at most the larger x-difference of its
-  // rows.
   double maxSlope = 0;
   for (int j = 0; j + 1 < t.ny; ++j)
     for (int i = 0; i + 1 < t.nx; ++i) {
@@ -729,61 +722,60 @@ Scene generateScene(const SceneOptions& options) {
       maxSlope = std::max(maxSlope, std::hypot(sx, sy));
     }
   t.maxSlope = maxSlope;
+}
 
-  SceneBuilder b(scene, rnd);
-  const Eigen::Vector2d areaLo = lo.array() + 10.0, areaHi = hi.array() - 10.0;
-  const double areaScale = (areaHi - areaLo).prod() / 1e4;  // hectares
-  if (options.kind == "urban") {
-    layoutUrban(b, rnd, path, startArc, endArc);
-  } else if (options.kind == "park") {
-    scatter(rnd, path, areaLo, areaHi, int(18 * areaScale), 2.8,
-            [&](const Eigen::Vector2d& p) { b.tree(p); });
-    scatter(rnd, path, areaLo, areaHi, int(25 * areaScale), 1.8,
-            [&](const Eigen::Vector2d& p) { b.bush(p); });
-    scatter(rnd, path, areaLo, areaHi, int(3 * areaScale), 2.0,
-            [&](const Eigen::Vector2d& p) { b.pedestrian(p); });
-    scatter(rnd, path, areaLo, areaHi, int(2 * areaScale), 2.5,
-            [&](const Eigen::Vector2d& p) { b.bench(p, rnd.uniform(0, kPi)); });
-    // Trees right beside the path, their canopies over it; a rope across the path above the robot; a wall.
-    for (double arc = startArc + 5; arc < endArc; arc += rnd.uniform(9, 15)) {
-      const auto& s =
-          *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
-      b.tree(s.position + (rnd.uniform() < 0.5 ? -1 : 1) * rnd.uniform(3.0, 4.0) * s.left);
-    }
-    // The rope hangs across the drive itself (6 m past its middle, so a one-frame scene sees it too), where
-    // a planner's overhang test matters.
-    const double ropeArc = 0.5 * driveEndArc + 6.0;
-    const auto& r =
-        *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= ropeArc; });
-    b.rope(r.position - 3.0 * r.left, r.position + 3.0 * r.left, 2.4);
-    const auto& w =
-        *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= 0.3 * endArc; });
-    b.wall(w.position - 6.0 * w.left, std::atan2(w.tangent.y(), w.tangent.x()), 12.0, 2.0);
-  } else if (options.kind == "rural") {
-    scatter(rnd, path, areaLo, areaHi, int(2 * areaScale), 6.0,
-            [&](const Eigen::Vector2d& p) { b.tree(p, 1.3); });
-    for (double side : {-1.0, 1.0}) {
-      const auto& s0 = path.front();
-      const auto& s1 = path.back();
-      b.fence(s0.position + side * 8.0 * s0.left, s1.position + side * 8.0 * s1.left);
-    }
-    for (double arc = startArc + rnd.uniform(0, 20); arc < endArc; arc += rnd.uniform(25, 60)) {
-      const auto& s =
-          *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
-      b.car(s.position + 6.0 * s.left, std::atan2(s.tangent.y(), s.tangent.x()));
-    }
-  } else if (options.kind == "forest") {
-    layoutForest(b, rnd, path, areaLo, areaHi, areaScale);
-  } else if (options.kind == "forest-hills") {
-    scatter(rnd, path, areaLo, areaHi, int(160 * areaScale), 0.0,
-            [&](const Eigen::Vector2d& p) { b.tree(p, rnd.uniform(2.0, 4.0)); });
-    scatter(rnd, path, areaLo, areaHi, int(120 * areaScale), 0.0,
-            [&](const Eigen::Vector2d& p) { b.bush(p); });
+void layoutPark(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& path,
+                const Eigen::Vector2d& areaLo, const Eigen::Vector2d& areaHi, double areaScale,
+                double startArc, double endArc, double driveEndArc) {
+  scatter(rnd, path, areaLo, areaHi, int(18 * areaScale), 2.8, [&](const Eigen::Vector2d& p) { b.tree(p); });
+  scatter(rnd, path, areaLo, areaHi, int(25 * areaScale), 1.8, [&](const Eigen::Vector2d& p) { b.bush(p); });
+  scatter(rnd, path, areaLo, areaHi, int(3 * areaScale), 2.0,
+          [&](const Eigen::Vector2d& p) { b.pedestrian(p); });
+  scatter(rnd, path, areaLo, areaHi, int(2 * areaScale), 2.5,
+          [&](const Eigen::Vector2d& p) { b.bench(p, rnd.uniform(0, kPi)); });
+  // Trees right beside the path, their canopies over it; a rope across the path above the robot; a wall.
+  for (double arc = startArc + 5; arc < endArc; arc += rnd.uniform(9, 15)) {
+    const auto& s =
+        *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
+    b.tree(s.position + (rnd.uniform() < 0.5 ? -1 : 1) * rnd.uniform(3.0, 4.0) * s.left);
   }
+  // The rope hangs across the drive itself (6 m past its middle, so a one-frame scene sees it too), where
+  // a planner's overhang test matters.
+  const double ropeArc = 0.5 * driveEndArc + 6.0;
+  const auto& r =
+      *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= ropeArc; });
+  b.rope(r.position - 3.0 * r.left, r.position + 3.0 * r.left, 2.4);
+  const auto& w =
+      *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= 0.3 * endArc; });
+  b.wall(w.position - 6.0 * w.left, std::atan2(w.tangent.y(), w.tangent.x()), 12.0, 2.0);
+}
 
-  if (options.movingCars > 0 || options.movingPeople > 0) layoutMovers(b, options, path, startArc, endArc);
+void layoutRural(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& path,
+                 const Eigen::Vector2d& areaLo, const Eigen::Vector2d& areaHi, double areaScale,
+                 double startArc, double endArc) {
+  scatter(rnd, path, areaLo, areaHi, int(2 * areaScale), 6.0,
+          [&](const Eigen::Vector2d& p) { b.tree(p, 1.3); });
+  for (double side : {-1.0, 1.0}) {
+    const auto& s0 = path.front();
+    const auto& s1 = path.back();
+    b.fence(s0.position + side * 8.0 * s0.left, s1.position + side * 8.0 * s1.left);
+  }
+  for (double arc = startArc + rnd.uniform(0, 20); arc < endArc; arc += rnd.uniform(25, 60)) {
+    const auto& s =
+        *std::find_if(path.begin(), path.end(), [&](const PathSample& q) { return q.arc >= arc; });
+    b.car(s.position + 6.0 * s.left, std::atan2(s.tangent.y(), s.tangent.x()));
+  }
+}
 
-  // Sensor poses: on the ground under the robot plus the mounting height, tilted with the terrain.
+void layoutForestHills(SceneBuilder& b, Random& rnd, const std::vector<PathSample>& path,
+                       const Eigen::Vector2d& areaLo, const Eigen::Vector2d& areaHi, double areaScale) {
+  scatter(rnd, path, areaLo, areaHi, int(160 * areaScale), 0.0,
+          [&](const Eigen::Vector2d& p) { b.tree(p, rnd.uniform(2.0, 4.0)); });
+  scatter(rnd, path, areaLo, areaHi, int(120 * areaScale), 0.0, [&](const Eigen::Vector2d& p) { b.bush(p); });
+}
+
+// Sensor poses: on the ground under the robot plus the mounting height, tilted with the terrain.
+void sensorTrajectory(Scene& scene, SceneBuilder& b, const SceneOptions& options, const PlanarPath& planar) {
   const std::size_t n = planar.position.size();
   for (std::size_t i = 0; i < n; ++i) {
     ScenePose pose;
@@ -796,6 +788,53 @@ Scene generateScene(const SceneOptions& options) {
         Eigen::Vector3d(p.x(), p.y(), b.ground(p)) + r.col(2) * options.mountingHeight;
     scene.trajectory.push_back(pose);
   }
+}
+
+}  // namespace
+
+Scene generateScene(const SceneOptions& options) {
+  Scene scene;
+  scene.options = options;
+  Random rnd(options.seed);
+  const double phases[4] = {rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi), rnd.uniform(0, 2 * kPi),
+                            rnd.uniform(0, 2 * kPi)};
+  const PlanarPath planar = makePath(options);
+  const double margin = options.extent;
+  const double leadIn = 40.0, leadOut = 40.0;  // m of scene before and after the drive
+  const auto path = samplePath(planar, leadIn, leadOut);
+  const double startArc = -leadIn, endArc = path.back().arc, driveEndArc = endArc - leadOut;
+
+  // Terrain grid over the drive's bounding box plus the margin.
+  Eigen::Vector2d lo = path.front().position, hi = lo;
+  for (const auto& s : path) {
+    lo = lo.cwiseMin(s.position);
+    hi = hi.cwiseMax(s.position);
+  }
+  lo.array() -= margin;
+  hi.array() += margin;
+  HeightField& t = scene.terrain;
+  sizeTerrainGrid(t, options.terrainCell, lo, hi);
+  std::vector<float> along(t.heights.size(), 0.0f), across(t.heights.size(), 1e4f);
+  pathCoordinatesNearTheDrive(t, path, along, across);
+  terrainHeights(t, options, path, phases, along, across);
+  terrainBounds(t);
+
+  SceneBuilder b(scene, rnd);
+  const Eigen::Vector2d areaLo = lo.array() + 10.0, areaHi = hi.array() - 10.0;
+  const double areaScale = (areaHi - areaLo).prod() / 1e4;  // hectares
+  if (options.kind == "urban")
+    layoutUrban(b, rnd, path, startArc, endArc);
+  else if (options.kind == "park")
+    layoutPark(b, rnd, path, areaLo, areaHi, areaScale, startArc, endArc, driveEndArc);
+  else if (options.kind == "rural")
+    layoutRural(b, rnd, path, areaLo, areaHi, areaScale, startArc, endArc);
+  else if (options.kind == "forest")
+    layoutForest(b, rnd, path, areaLo, areaHi, areaScale);
+  else if (options.kind == "forest-hills")
+    layoutForestHills(b, rnd, path, areaLo, areaHi, areaScale);
+
+  if (options.movingCars > 0 || options.movingPeople > 0) layoutMovers(b, options, path, startArc, endArc);
+  sensorTrajectory(scene, b, options, planar);
   return scene;
 }
 
