@@ -23,12 +23,17 @@ Parameter& ParameterList::push(const std::string& name, Parameter::Field field, 
   return parameters_.back();
 }
 
-Parameter& ParameterList::add(const std::string& name, double& field, std::string description, double min,
-                              double max) {
-  Parameter& p = push(name, &field, std::move(description));
+Parameter& ParameterList::pushNumber(const std::string& name, Parameter::Field field, std::string description,
+                                     double min, double max) {
+  Parameter& p = push(name, field, std::move(description));
   p.min = min;
   p.max = max;
   return p;
+}
+
+Parameter& ParameterList::add(const std::string& name, double& field, std::string description, double min,
+                              double max) {
+  return pushNumber(name, &field, std::move(description), min, max);
 }
 
 Parameter& ParameterList::add(const std::string& name, double& field, std::string description) {
@@ -37,10 +42,7 @@ Parameter& ParameterList::add(const std::string& name, double& field, std::strin
 
 Parameter& ParameterList::add(const std::string& name, int& field, std::string description, int min,
                               int max) {
-  Parameter& p = push(name, &field, std::move(description));
-  p.min = min;
-  p.max = max;
-  return p;
+  return pushNumber(name, &field, std::move(description), min, max);
 }
 
 namespace {
@@ -51,18 +53,12 @@ constexpr double kLargestExactWhole = 9007199254740992.0;  // 2^53
 
 Parameter& ParameterList::add(const std::string& name, unsigned long& field, std::string description, int min,
                               int max) {
-  Parameter& p = push(name, &field, std::move(description));
-  p.min = min;
-  p.max = max;
-  return p;
+  return pushNumber(name, &field, std::move(description), min, max);
 }
 
 Parameter& ParameterList::add(const std::string& name, unsigned long long& field, std::string description,
                               int min, int max) {
-  Parameter& p = push(name, &field, std::move(description));
-  p.min = min;
-  p.max = max;
-  return p;
+  return pushNumber(name, &field, std::move(description), min, max);
 }
 
 Parameter& ParameterList::add(const std::string& name, unsigned long& field, std::string description) {
@@ -97,10 +93,7 @@ Parameter& ParameterList::addChoice(const std::string& name, ChoiceAccess access
 
 Parameter& ParameterList::add(const std::string& name, std::vector<double>& field, std::string description,
                               double min, double max) {
-  Parameter& p = push(name, &field, std::move(description));
-  p.min = min;
-  p.max = max;
-  return p;
+  return pushNumber(name, &field, std::move(description), min, max);
 }
 
 void ParameterList::inheritGroundTable() {

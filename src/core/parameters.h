@@ -80,6 +80,8 @@ class ParameterList {
 
  private:
   Parameter& push(const std::string& name, Parameter::Field field, std::string description);
+  Parameter& pushNumber(const std::string& name, Parameter::Field field, std::string description, double min,
+                        double max);
   static void setScalar(const Parameter& p, const std::string& text, const std::string& where);
 
   std::string prefix_, group_;
