@@ -100,44 +100,61 @@ void RangeGroundSegmenter::growRegion(const PointCloud& cloud) {
 // matters: a 2.5D terrain seen from above puts each higher beam of a column farther out than the one below
 // it, so a return nearer than the ground return below it stands in front of the line of sight (a fence
 // rail 9 m away above ground hit 19 m away, which the slope alone let in).
+namespace {
+
+// The planes of the grown ground, relative to its first point (conditioning): the scan's, and per sector of
+// columns its own (sectorPlanes: a, b, c and 1 when fitted, 0 when not), from one pass over the points.
+struct GroundPlanes {
+  double originX = 0, originY = 0, originZ = 0;
+  double plane[3] = {0, 0, 0};
+  bool fitted = false;  // the scan's plane
+};
+
+GroundPlanes fitGroundPlanes(const PointCloud& cloud, const std::vector<std::uint8_t>& ground,
+                             const RangeImage& image, int sectors, std::vector<PlaneSums>& sectorSums,
+                             std::vector<double>& sectorPlanes) {
+  GroundPlanes g;
+  PlaneSums sums;
+  sectorSums.assign(std::size_t(sectors), PlaneSums{});
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!ground[i]) continue;
+    const Point3f& p = cloud.points[i];
+    if (sums.count == 0) {
+      g.originX = p.x;
+      g.originY = p.y;
+      g.originZ = p.z;
+    }
+    const double x = p.x - g.originX, y = p.y - g.originY, z = p.z - g.originZ;
+    sums.add(x, y, z);
+    if (sectors > 0 && image.pointCell[i] >= 0)
+      sectorSums[std::size_t(int(image.pointColumn[i]) * sectors / image.columns)].add(x, y, z);
+  }
+  constexpr double kMinPlanePoints = 100;  // fewer grown points fit no plane worth trusting
+  g.fitted = sums.count >= kMinPlanePoints && sums.solve(g.plane[0], g.plane[1], g.plane[2]);
+  sectorPlanes.resize(std::size_t(sectors) * 4);
+  for (int k = 0; k < sectors; ++k) {
+    double* sector = &sectorPlanes[std::size_t(k) * 4];
+    sector[3] = sectorSums[std::size_t(k)].count >= kMinPlanePoints &&
+                sectorSums[std::size_t(k)].solve(sector[0], sector[1], sector[2]);
+  }
+  return g;
+}
+
+}  // namespace
+
 void RangeGroundSegmenter::seedUnreachedRuns(const PointCloud& cloud, int seedRing) {
-  const std::size_t n = cloud.size();
   const int columns = w_->image.columns;
   const Point3f* points = cloud.points.data();
   const double tolerance = params_.planeSeedTolerance;
   const float farSlope2 = float(params_.farSeedSlope * params_.farSeedSlope);
   const bool farSeeds = params_.farSeedSlope > 0;
-  // The planes of the ground, relative to the first ground point (conditioning): the scan's, and per sector
-  // of columns its own (fitted: 1, or none: 0), from one pass over the points.
   const int sectors = std::max(0, params_.planeSeedSectors);
-  PlaneSums sums;
-  w_->sectorSums.assign(std::size_t(sectors), PlaneSums{});
-  double originX = 0, originY = 0, originZ = 0;
-  double plane[3] = {0, 0, 0};
-  bool planeSeeds = false;
-  if (tolerance > 0) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!w_->ground[i]) continue;
-      const Point3f& p = cloud.points[i];
-      if (sums.count == 0) {
-        originX = p.x;
-        originY = p.y;
-        originZ = p.z;
-      }
-      const double x = p.x - originX, y = p.y - originY, z = p.z - originZ;
-      sums.add(x, y, z);
-      if (sectors > 0 && w_->image.pointCell[i] >= 0)
-        w_->sectorSums[std::size_t(int(w_->image.pointColumn[i]) * sectors / columns)].add(x, y, z);
-    }
-    constexpr double kMinPlanePoints = 100;  // fewer grown points fit no plane worth trusting
-    planeSeeds = sums.count >= kMinPlanePoints && sums.solve(plane[0], plane[1], plane[2]);
-    w_->sectorPlanes.resize(std::size_t(sectors) * 4);
-    for (int k = 0; k < sectors; ++k) {
-      double* sector = &w_->sectorPlanes[std::size_t(k) * 4];
-      sector[3] = w_->sectorSums[std::size_t(k)].count >= kMinPlanePoints &&
-                  w_->sectorSums[std::size_t(k)].solve(sector[0], sector[1], sector[2]);
-    }
-  }
+  GroundPlanes g;
+  if (tolerance > 0)
+    g = fitGroundPlanes(cloud, w_->ground, w_->image, sectors, w_->sectorSums, w_->sectorPlanes);
+  const bool planeSeeds = g.fitted;
+  const double originX = g.originX, originY = g.originY, originZ = g.originZ;
+  const double* plane = g.plane;
   if (!planeSeeds && !farSeeds) return;
   auto nearPlane = [&](const Point3f& q, const double* coefficients) {
     const double z =

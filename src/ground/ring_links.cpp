@@ -12,6 +12,32 @@ namespace sieve {
 
 namespace {
 
+// Horizontal distance of c from the line through a and b (a != b).
+float offLine(const Point3f* points, std::int32_t a, std::int32_t b, std::int32_t c) {
+  const float ux = points[b].x - points[a].x, uy = points[b].y - points[a].y;
+  const float vx = points[c].x - points[a].x, vy = points[c].y - points[a].y;
+  return std::abs(ux * vy - uy * vx) / std::sqrt(ux * ux + uy * uy);
+}
+
+// Whether the two sides are the faces of a corner behind the object in front: their lines (before -> p and
+// after
+// -> q, horizontally) meet at X on from both ends, and neither leg p-X, q-X is longer than the gap p-q (plus
+// 0.1 m of noise), as at a corner of 90 deg or more (the law of cosines). On the HDL-32E sample a tree trunk
+// in front of a building's corner cut its two facades apart in every frame.
+bool meetAtHiddenCorner(const Point3f* points, std::int32_t before, std::int32_t p, std::int32_t after,
+                        std::int32_t q) {
+  const float ux = points[p].x - points[before].x, uy = points[p].y - points[before].y;
+  const float vx = points[q].x - points[after].x, vy = points[q].y - points[after].y;
+  const float cross = ux * vy - uy * vx;
+  const float lengthU = std::sqrt(ux * ux + uy * uy), lengthV = std::sqrt(vx * vx + vy * vy);
+  if (std::abs(cross) < 0.5f * lengthU * lengthV) return false;  // within 30 deg of parallel: no corner
+  // X = p + s u = q + t v.
+  const float wx = points[q].x - points[p].x, wy = points[q].y - points[p].y;
+  const float s = (wx * vy - wy * vx) / cross, t = (wx * uy - wy * ux) / cross;
+  const float longestLeg = std::sqrt(wx * wx + wy * wy) + 0.1f;
+  return s > 0 && t > 0 && s * lengthU <= longestLeg && t * lengthV <= longestLeg;
+}
+
 // Shadow links along each ring (ours): from a return p rightwards over empty cells and returns in front of p
 // (nearer the sensor by kOccluderMargin: the object in front), to a return q such that everything between
 // lies in front of both p and q by that margin. When the two lie within shadowDistance and depth_clustering's
@@ -50,28 +76,6 @@ void findShadowLinks(const PointCloud& cloud, const RangeImage& image, const Rin
       }
       return -1;
     };
-    // Horizontal distance of c from the line through a and b (a != b).
-    auto offLine = [&](std::int32_t a, std::int32_t b, std::int32_t c) {
-      const float ux = points[b].x - points[a].x, uy = points[b].y - points[a].y;
-      const float vx = points[c].x - points[a].x, vy = points[c].y - points[a].y;
-      return std::abs(ux * vy - uy * vx) / std::sqrt(ux * ux + uy * uy);
-    };
-    // Or the two sides are the faces of a corner behind the object in front: their lines (before -> p and
-    // after -> q, horizontally) meet at X on from both ends, and neither leg p-X, q-X is longer than the gap
-    // p-q (plus 0.1 m of noise), as at a corner of 90 deg or more (the law of cosines). On the HDL-32E sample
-    // a tree trunk in front of a building's corner cut its two facades apart in every frame.
-    auto meetAtHiddenCorner = [&](std::int32_t before, std::int32_t p, std::int32_t after, std::int32_t q) {
-      const float ux = points[p].x - points[before].x, uy = points[p].y - points[before].y;
-      const float vx = points[q].x - points[after].x, vy = points[q].y - points[after].y;
-      const float cross = ux * vy - uy * vx;
-      const float lengthU = std::sqrt(ux * ux + uy * uy), lengthV = std::sqrt(vx * vx + vy * vy);
-      if (std::abs(cross) < 0.5f * lengthU * lengthV) return false;  // within 30 deg of parallel: no corner
-      // X = p + s u = q + t v.
-      const float wx = points[q].x - points[p].x, wy = points[q].y - points[p].y;
-      const float s = (wx * vy - wy * vx) / cross, t = (wx * uy - wy * ux) / cross;
-      const float longestLeg = std::sqrt(wx * wx + wy * wy) + 0.1f;
-      return s > 0 && t > 0 && s * lengthU <= longestLeg && t * lengthV <= longestLeg;
-    };
     for (int c = 0; c < columns; ++c) {
       const std::int32_t p = row[c];
       if (p < 0) continue;
@@ -97,8 +101,8 @@ void findShadowLinks(const PointCloud& cloud, const RangeImage& image, const Rin
                                after = surfaceBeyond(image.wrapColumn(c + k), 1);
             const float tolerance = 0.1f + 0.3f * std::sqrt(dx * dx + dy * dy);
             if (before >= 0 && after >= 0 &&
-                ((offLine(before, p, q) <= tolerance && offLine(after, q, p) <= tolerance) ||
-                 meetAtHiddenCorner(before, p, after, q)))
+                ((offLine(points, before, p, q) <= tolerance && offLine(points, after, q, p) <= tolerance) ||
+                 meetAtHiddenCorner(points, before, p, after, q)))
               links.emplace_back(std::uint32_t(p), std::uint32_t(q));
             break;
           }
