@@ -24,87 +24,108 @@ bool firstRoot(double a, double b, double c, double& t) {
 }
 }  // namespace
 
+namespace {
+
+// Each shape in its own frame: lo, ld the ray's origin and direction there; the normal comes out in the
+// world frame. Inlined into intersectPrimitive, the ray caster's innermost call.
+[[gnu::always_inline]] inline bool intersectBox(const Primitive& p, const Eigen::Vector3d& lo,
+                                                const Eigen::Vector3d& ld, double& t,
+                                                Eigen::Vector3d& normal) {
+  double tNear = -std::numeric_limits<double>::infinity(), tFar = std::numeric_limits<double>::infinity();
+  int axisNear = 0, axisFar = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(ld[k]) < 1e-15) {
+      if (std::abs(lo[k]) > p.halfSize[k]) return false;
+      continue;
+    }
+    double a = (-p.halfSize[k] - lo[k]) / ld[k], b = (p.halfSize[k] - lo[k]) / ld[k];
+    if (a > b) std::swap(a, b);
+    if (a > tNear) {
+      tNear = a;
+      axisNear = k;
+    }
+    if (b < tFar) {
+      tFar = b;
+      axisFar = k;
+    }
+    if (tNear > tFar) return false;
+  }
+  int axis;
+  if (tNear > kEpsilon) {
+    t = tNear;
+    axis = axisNear;
+  } else if (tFar > kEpsilon) {
+    t = tFar;
+    axis = axisFar;
+  } else
+    return false;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  n[axis] = (lo[axis] + t * ld[axis]) > 0 ? 1.0 : -1.0;
+  normal = p.rotation * n;
+  return true;
+}
+
+[[gnu::always_inline]] inline bool intersectEllipsoid(const Primitive& p, const Eigen::Vector3d& lo,
+                                                      const Eigen::Vector3d& ld, double& t,
+                                                      Eigen::Vector3d& normal) {
+  const Eigen::Vector3d so = lo.cwiseQuotient(p.halfSize), sd = ld.cwiseQuotient(p.halfSize);
+  if (!firstRoot(sd.squaredNorm(), 2 * so.dot(sd), so.squaredNorm() - 1, t)) return false;
+  const Eigen::Vector3d hitLocal = lo + t * ld;
+  normal = (p.rotation * hitLocal.cwiseQuotient(p.halfSize.cwiseProduct(p.halfSize))).normalized();
+  return true;
+}
+
+[[gnu::always_inline]] inline bool intersectCylinder(const Primitive& p, const Eigen::Vector3d& lo,
+                                                     const Eigen::Vector3d& ld, double& t,
+                                                     Eigen::Vector3d& normal) {
+  const double r = p.halfSize.x(), length = p.halfSize.z();
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d bestNormal = Eigen::Vector3d::UnitZ();
+  double tc;
+  if (firstRoot(ld.x() * ld.x() + ld.y() * ld.y(), 2 * (lo.x() * ld.x() + lo.y() * ld.y()),
+                lo.x() * lo.x() + lo.y() * lo.y() - r * r, tc)) {
+    // The first root may be outside the length while the second is inside: try both.
+    const double a = ld.x() * ld.x() + ld.y() * ld.y(), b = 2 * (lo.x() * ld.x() + lo.y() * ld.y()),
+                 c = lo.x() * lo.x() + lo.y() * lo.y() - r * r;
+    const double s = std::sqrt(std::max(0.0, b * b - 4 * a * c));
+    for (double root : {(-b - s) / (2 * a), (-b + s) / (2 * a)}) {
+      if (root <= kEpsilon || root >= best) continue;
+      const double z = lo.z() + root * ld.z();
+      if (z < 0 || z > length) continue;
+      best = root;
+      const Eigen::Vector3d h = lo + root * ld;
+      bestNormal = Eigen::Vector3d(h.x(), h.y(), 0).normalized();
+    }
+  }
+  if (std::abs(ld.z()) > 1e-15) {
+    for (double capZ : {0.0, length}) {
+      const double root = (capZ - lo.z()) / ld.z();
+      if (root <= kEpsilon || root >= best) continue;
+      const Eigen::Vector3d h = lo + root * ld;
+      if (h.x() * h.x() + h.y() * h.y() > r * r) continue;
+      best = root;
+      bestNormal = Eigen::Vector3d(0, 0, capZ == 0.0 ? -1.0 : 1.0);
+    }
+  }
+  if (!std::isfinite(best)) return false;
+  t = best;
+  normal = p.rotation * bestNormal;
+  return true;
+}
+
+}  // namespace
+
 bool intersectPrimitive(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& t,
                         Eigen::Vector3d& normal) {
   const Eigen::Vector3d lo = p.rotation.transpose() * (o - p.center);
   const Eigen::Vector3d ld = p.rotation.transpose() * d;
   switch (p.shape) {
-    case Shape::Box: {
-      double tNear = -std::numeric_limits<double>::infinity(), tFar = std::numeric_limits<double>::infinity();
-      int axisNear = 0, axisFar = 0;
-      for (int k = 0; k < 3; ++k) {
-        if (std::abs(ld[k]) < 1e-15) {
-          if (std::abs(lo[k]) > p.halfSize[k]) return false;
-          continue;
-        }
-        double a = (-p.halfSize[k] - lo[k]) / ld[k], b = (p.halfSize[k] - lo[k]) / ld[k];
-        if (a > b) std::swap(a, b);
-        if (a > tNear) {
-          tNear = a;
-          axisNear = k;
-        }
-        if (b < tFar) {
-          tFar = b;
-          axisFar = k;
-        }
-        if (tNear > tFar) return false;
-      }
-      int axis;
-      if (tNear > kEpsilon) {
-        t = tNear;
-        axis = axisNear;
-      } else if (tFar > kEpsilon) {
-        t = tFar;
-        axis = axisFar;
-      } else
-        return false;
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      n[axis] = (lo[axis] + t * ld[axis]) > 0 ? 1.0 : -1.0;
-      normal = p.rotation * n;
-      return true;
-    }
-    case Shape::Ellipsoid: {
-      const Eigen::Vector3d so = lo.cwiseQuotient(p.halfSize), sd = ld.cwiseQuotient(p.halfSize);
-      if (!firstRoot(sd.squaredNorm(), 2 * so.dot(sd), so.squaredNorm() - 1, t)) return false;
-      const Eigen::Vector3d hitLocal = lo + t * ld;
-      normal = (p.rotation * hitLocal.cwiseQuotient(p.halfSize.cwiseProduct(p.halfSize))).normalized();
-      return true;
-    }
-    case Shape::Cylinder: {
-      const double r = p.halfSize.x(), length = p.halfSize.z();
-      double best = std::numeric_limits<double>::infinity();
-      Eigen::Vector3d bestNormal = Eigen::Vector3d::UnitZ();
-      double tc;
-      if (firstRoot(ld.x() * ld.x() + ld.y() * ld.y(), 2 * (lo.x() * ld.x() + lo.y() * ld.y()),
-                    lo.x() * lo.x() + lo.y() * lo.y() - r * r, tc)) {
-        // The first root may be outside the length while the second is inside: try both.
-        const double a = ld.x() * ld.x() + ld.y() * ld.y(), b = 2 * (lo.x() * ld.x() + lo.y() * ld.y()),
-                     c = lo.x() * lo.x() + lo.y() * lo.y() - r * r;
-        const double s = std::sqrt(std::max(0.0, b * b - 4 * a * c));
-        for (double root : {(-b - s) / (2 * a), (-b + s) / (2 * a)}) {
-          if (root <= kEpsilon || root >= best) continue;
-          const double z = lo.z() + root * ld.z();
-          if (z < 0 || z > length) continue;
-          best = root;
-          const Eigen::Vector3d h = lo + root * ld;
-          bestNormal = Eigen::Vector3d(h.x(), h.y(), 0).normalized();
-        }
-      }
-      if (std::abs(ld.z()) > 1e-15) {
-        for (double capZ : {0.0, length}) {
-          const double root = (capZ - lo.z()) / ld.z();
-          if (root <= kEpsilon || root >= best) continue;
-          const Eigen::Vector3d h = lo + root * ld;
-          if (h.x() * h.x() + h.y() * h.y() > r * r) continue;
-          best = root;
-          bestNormal = Eigen::Vector3d(0, 0, capZ == 0.0 ? -1.0 : 1.0);
-        }
-      }
-      if (!std::isfinite(best)) return false;
-      t = best;
-      normal = p.rotation * bestNormal;
-      return true;
-    }
+    case Shape::Box:
+      return intersectBox(p, lo, ld, t, normal);
+    case Shape::Ellipsoid:
+      return intersectEllipsoid(p, lo, ld, t, normal);
+    case Shape::Cylinder:
+      return intersectCylinder(p, lo, ld, t, normal);
   }
   return false;
 }
@@ -178,6 +199,35 @@ bool RayCaster::terrainHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
 
 // The moving objects where they are at `time`: the ray moved back by each object's displacement against its
 // parts as they were at time 0, after a test against the sphere that holds them.
+namespace {
+
+// The part [t0, t1] of the ray within the scene's height band [zLow, zHigh]; false when it has none.
+[[gnu::always_inline]] inline bool clipToHeightBand(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                                    double zLow, double zHigh, double& t0, double& t1) {
+  if (std::abs(d.z()) > 1e-12) {
+    double a = (zLow - o.z()) / d.z(), b = (zHigh - o.z()) / d.z();
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  } else if (o.z() < zLow || o.z() > zHigh) {
+    return false;
+  }
+  return t0 <= t1;
+}
+
+[[gnu::always_inline]] inline void recordHit(RayHit& result, const Primitive& p, double t,
+                                             const Eigen::Vector3d& n) {
+  result.hit = true;
+  result.range = t;
+  result.normal = n;
+  result.semanticId = p.semanticId;
+  result.instanceId = p.instanceId;
+  result.asprsClass = p.asprsClass;
+  result.reflectivity = p.reflectivity;
+}
+
+}  // namespace
+
 void RayCaster::castMovers(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double time, double& best,
                            RayHit& result) const {
   for (const Mover& m : scene_.movers) {
@@ -190,13 +240,7 @@ void RayCaster::castMovers(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
       Eigen::Vector3d n;
       if (intersectPrimitive(p, shifted, d, t, n) && t < best) {
         best = t;
-        result.hit = true;
-        result.range = t;
-        result.normal = n;
-        result.semanticId = p.semanticId;
-        result.instanceId = p.instanceId;
-        result.asprsClass = p.asprsClass;
-        result.reflectivity = p.reflectivity;
+        recordHit(result, p, t, n);
       }
     }
   }
@@ -207,17 +251,8 @@ RayHit RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
   RayHit result;
   double best = maxRange;
   if (!scene_.movers.empty()) castMovers(o, d, time, best, result);
-  // The part of the ray within the scene's height band.
   double t0 = 0, t1 = maxRange;
-  if (std::abs(d.z()) > 1e-12) {
-    double a = (zLow_ - o.z()) / d.z(), b = (zHigh_ - o.z()) / d.z();
-    if (a > b) std::swap(a, b);
-    t0 = std::max(t0, a);
-    t1 = std::min(t1, b);
-  } else if (o.z() < zLow_ || o.z() > zHigh_) {
-    return result;
-  }
-  if (t0 > t1) return result;
+  if (!clipToHeightBand(o, d, zLow_, zHigh_, t0, t1)) return result;
   const auto& prims = scene_.primitives;
   if (!prims.empty()) {
     // 2D DDA over the primitive grid from t0 to t1, stopping once a cell starts beyond the best hit.
@@ -249,13 +284,7 @@ RayHit RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
           Eigen::Vector3d n;
           if (intersectPrimitive(p, o, d, t, n) && t < best) {
             best = t;
-            result.hit = true;
-            result.range = t;
-            result.normal = n;
-            result.semanticId = p.semanticId;
-            result.instanceId = p.instanceId;
-            result.asprsClass = p.asprsClass;
-            result.reflectivity = p.reflectivity;
+            recordHit(result, p, t, n);
           }
         }
       } else if ((i < 0 && stepI < 0) || (j < 0 && stepJ < 0) || (i >= gridNx_ && stepI > 0) ||
