@@ -148,10 +148,6 @@ bool flagValue(const std::string& text, const std::string& where) {
   throw UsageError(where + "'" + text + "' is not true or false");
 }
 
-}  // namespace
-
-namespace {
-
 void checkChoice(const Parameter& p, const std::string& text, const std::string& where) {
   if (!p.choices.empty() && std::find(p.choices.begin(), p.choices.end(), text) == p.choices.end())
     throw UsageError(where + "'" + text + "' is not one of its choices");
