@@ -237,9 +237,9 @@ void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& co
   if (preset) applyPresetTable(command, commandPath, *preset);
 }
 
-std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std::string& file,
-                                              CLI::App& command, const std::string& commandPath) {
-  std::optional<SensorModel> preset = sieve::detectSensorPreset(cloud, file);
+std::optional<SensorModel> detectAndApplyPreset(const PointCloud& cloud, const std::string& file,
+                                                CLI::App& command, const std::string& commandPath) {
+  std::optional<SensorModel> preset = detectSensorPreset(cloud, file);
   if (preset) applyPresetTable(command, commandPath, *preset);
   return preset;
 }

@@ -81,11 +81,11 @@ void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& co
 // after the command line was read.
 void applyPresetTable(CLI::App& command, const std::string& commandPath, const SensorModel& preset);
 
-// The preset a scan fits (its organisation or its elevations against each preset's beams), with its
+// The preset a scan fits (the library's detectSensorPreset, range/scan_structure.h), with its
 // [commandPath] values applied as if it had been named (the command line and a config file still win); none
 // when no preset fits.
-std::optional<SensorModel> detectSensorPreset(const PointCloud& cloud, const std::string& file,
-                                              CLI::App& command, const std::string& commandPath);
+std::optional<SensorModel> detectAndApplyPreset(const PointCloud& cloud, const std::string& file,
+                                                CLI::App& command, const std::string& commandPath);
 
 // Every long option of every subcommand of `root` (except those in `skip`) with its default value and help
 // text, as TOML tables named like config tables ("ground", "evaluate.ground"); options without a default

@@ -142,7 +142,7 @@ int runGround(GroundOptions& o, CLI::App& command, Context& context) {
     // airborne or terrestrial one, whose [ground] table takes the voxel columns (unless --method says
     // otherwise).
     if (!context.sensor && !run.detected && !cloud.empty() && (o.method == "range" || o.method == "naive")) {
-      run.detected = detectSensorPreset(cloud, item.source, command, "ground");
+      run.detected = detectAndApplyPreset(cloud, item.source, command, "ground");
       if (run.detected) {
         o.column.minSegmentPoints = o.params.minSegmentPoints;
         run.segmenter = RangeGroundSegmenter(o.params);

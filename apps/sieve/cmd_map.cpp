@@ -97,23 +97,6 @@ std::optional<PosePrior> loadPosePrior(const MapOptions& o) {
   return prior;
 }
 
-// Without --sensor, the preset the first scan fits brings its [map] and [segment] values, as --sensor would
-// (the first scan that can be read: an unreadable one is skipped later, as the run would).
-std::optional<SensorModel> sensorOfRun(const MapOptions& o, const std::vector<std::string>& files,
-                                       CLI::App& command, const Context& context) {
-  if (context.sensor) return context.sensor;
-  for (const auto& file : files) {
-    try {
-      io::ScanSource first({file}, o.read);
-      io::ScanItem item;
-      if (first.next(item) && !item.cloud.empty())
-        return detectSensorPreset(item.cloud, item.source, command, "map");
-    } catch (const InputError&) {
-    }
-  }
-  return std::nullopt;
-}
-
 void logMapSummary(const std::string& output, const MapResult& result, const std::string& classes) {
   std::size_t bad = 0;
   for (const auto& f : result.frames) bad += f.registration.status != FrameStatus::Ok;
@@ -136,7 +119,13 @@ int runMap(MapOptions& o, CLI::App& command, Context& context) {
   const auto files = expandInputs(o.inputs, &info.skippedFiles);
   const std::optional<PosePrior> prior = loadPosePrior(o);
   const std::optional<MapTruth> truth = loadTruth(o.truth);
-  const std::optional<SensorModel> sensor = sensorOfRun(o, files, command, context);
+  // Without --sensor, the preset the first scan fits brings its [map] and [segment] values, as --sensor would
+  // (the command line and a config file still win).
+  std::optional<SensorModel> sensor = context.sensor;
+  if (!sensor) {
+    sensor = detectSensorOfScans(files, o.read);
+    if (sensor) applyPresetTable(command, "map", *sensor);
+  }
   o.params.threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   io::ScanSource source(files, o.read);
   const MapCheckpointOptions checkpoint = mapCheckpointFor(o.output, o.resume, runKey(command, files));

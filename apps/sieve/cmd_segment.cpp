@@ -31,8 +31,6 @@ struct SegmentOptions {
   ScanSegmentationParams segmentation;
 };
 
-}  // namespace
-
 // A cloud full of object points that gives no segment is a sign of parameters that do not suit it (a
 // resolution far too fine for an airborne tile): said, not left silent.
 void warnWhenNoSegment(const std::string& file, const PointCloud& cloud, const ColumnGroundResult& result) {
@@ -46,6 +44,8 @@ void warnWhenNoSegment(const std::string& file, const PointCloud& cloud, const C
                " object points: the resolution or min-segment-points may not suit this cloud (try --sensor "
                "als or tls, or --res)");
 }
+
+}  // namespace
 
 void applySensorToColumns(const Context& context, ColumnGroundParams& params) {
   if (context.sensor) params.scanLinks.origin = context.sensor->extrinsicTranslation;
@@ -131,7 +131,7 @@ int runSegment(SegmentOptions& o, CLI::App& command, Context& context) {
       ScopedStage stage(context.timing, "segment");
       if (!segmenter) {
         std::optional<SensorModel> sensor = context.sensor;
-        if (!sensor) sensor = detectSensorPreset(cloud, item.source, command, "segment");
+        if (!sensor) sensor = detectAndApplyPreset(cloud, item.source, command, "segment");
         segmenter.emplace(o.segmentation, sensor);
       }
       segmenter->segment(cloud, item.source, result);

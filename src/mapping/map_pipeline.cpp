@@ -14,6 +14,7 @@
 #include "../core/log.h"
 #include "../core/memory_limit.h"
 #include "../io/segment_set.h"
+#include "../range/scan_structure.h"
 #include "../registration/station_registration.h"
 #include "map_folder.h"
 #include "map_quality.h"
@@ -719,6 +720,19 @@ MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::o
     if (!resumed) checkpoint.discard();
     throw;
   }
+}
+
+std::optional<SensorModel> detectSensorOfScans(const std::vector<std::string>& files,
+                                               const io::ReadOptions& read) {
+  for (const auto& file : files) {
+    try {
+      io::ScanSource first({file}, read);
+      io::ScanItem item;
+      if (first.next(item) && !item.cloud.empty()) return detectSensorPreset(item.cloud, item.source);
+    } catch (const InputError&) {
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace sieve

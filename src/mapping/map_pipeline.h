@@ -127,6 +127,12 @@ using MapProgress = std::function<void(std::size_t framesDone)>;
 // counted.
 // checkpoint: where each scan's record goes as it is registered, and whether to replay the records of a run
 // that was killed (map_checkpoint.h); the result is byte-identical either way.
+// The preset a sequence or a survey fits, as `sieve map` finds it without --sensor: the one the first scan
+// that can be read and holds points fits (range/scan_structure.h detectSensorPreset); an unreadable scan is
+// passed over, as the map build skips it. None when that scan fits no preset. Apply it with mapParamsFor.
+std::optional<SensorModel> detectSensorOfScans(const std::vector<std::string>& files,
+                                               const io::ReadOptions& read);
+
 MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::optional<SensorModel>& sensor,
                    const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth,
                    const MapProgress& progress = {}, const MapCheckpointOptions& checkpoint = {});

@@ -258,6 +258,23 @@ TEST(MapPipeline, GeoreferencedStationsKeepTheirCoordinateReference) {
   EXPECT_NEAR(map.origin[1] + map.points[0].y, cloud.origin[1] + p.y, 0.002);
 }
 
+// Without a named sensor, a sequence takes the preset its first usable scan fits: an unreadable scan before
+// it is passed over, as the build skips it; a terrestrial station fits the tls preset.
+TEST(MapPipeline, DetectsThePresetOfTheFirstUsableScan) {
+  test::ScratchDir dir;
+  const std::string broken = dir.path("000000.bin");
+  test::writeBytes(broken, std::string(17, 'x'));  // not a whole number of KITTI points
+  const std::string samples = std::string(SIEVE_SOURCE_DIR) + "/sample_scans";
+  const io::ReadOptions read;
+  const auto kitti = detectSensorOfScans({broken, samples + "/hdl64e_urban/scans/000000.bin"}, read);
+  ASSERT_TRUE(kitti.has_value());
+  EXPECT_EQ(kitti->name, "hdl64e");
+  const auto station = detectSensorOfScans({samples + "/tls_park/scans/000000.bin"}, read);
+  ASSERT_TRUE(station.has_value());
+  EXPECT_EQ(station->name, "tls");
+  EXPECT_FALSE(detectSensorOfScans({broken}, read).has_value());
+}
+
 TEST(MapPipeline, EmptyAndDuplicatedScansAreSkippedAndKeepTheirLines) {
   test::ScratchDir dir;
   Sequence s;
