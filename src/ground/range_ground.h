@@ -144,6 +144,9 @@ class RangeGroundSegmenter {
   const RangeImage& image() const;
   // Per point, 1 when its gradient is below gradient-threshold (stage 1).
   const std::vector<std::uint8_t>& flat() const;
+  // Every per-frame buffer, reused from frame to frame; defined in an internal header (not installed), named
+  // here so that the stages' helper functions can take it.
+  struct Workspace;
 
  private:
   void computeGradients(const PointCloud& cloud);
@@ -166,8 +169,6 @@ class RangeGroundSegmenter {
 
   RangeGroundParams params_;
   RangeGroundStats stats_;
-  // Every per-frame buffer, reused from frame to frame (range_ground_workspace.h, internal).
-  struct Workspace;
   std::unique_ptr<Workspace> w_;
 };
 
