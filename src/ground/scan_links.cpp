@@ -69,6 +69,285 @@ struct Entry {
   }
 };
 
+// The station's angular grid: rows one elevation step apart (-90 .. 90 deg), columns one azimuth step apart
+// round the turn; per row its returns in column order.
+struct ScanGrid {
+  std::uint32_t columns = 1;
+  int rows = 0;
+  std::vector<std::uint32_t> rowStart;  // per row its first entry; rows + 1 values
+  std::vector<Entry> entries;
+};
+
+constexpr std::uint16_t kNoRow = 0xFFFF;
+
+// Per point its grid row (kNoRow: the grid cannot hold it) and column, counting the returns of each row into
+// grid.rowStart[row + 1]: the angles a block at a time in a loop without branches (it vectorises), then
+// the cells.
+void cellsOfPoints(const PointCloud& cloud, const float o[3], double azimuthStep, double elevationStep,
+                   ScanGrid& grid, std::vector<std::uint16_t>& rowOf, std::vector<std::uint32_t>& columnOf) {
+  const std::size_t n = cloud.size();
+  constexpr std::size_t kBlock = 4096;
+  float xs[kBlock], ys[kBlock], zs[kBlock], azimuth[kBlock], elevation[kBlock];
+  const float inverseAzimuthStep = float(1 / azimuthStep), inverseElevationStep = float(1 / elevationStep);
+  for (std::size_t start = 0; start < n; start += kBlock) {
+    const std::size_t m = std::min(kBlock, n - start);
+    const Point3f* block = cloud.points.data() + start;
+    for (std::size_t j = 0; j < m; ++j) {
+      xs[j] = block[j].x - o[0];
+      ys[j] = block[j].y - o[1];
+      zs[j] = block[j].z - o[2];
+    }
+    for (std::size_t j = 0; j < m; ++j) anglesOfOffset(xs[j], ys[j], zs[j], azimuth[j], elevation[j]);
+    for (std::size_t j = 0; j < m; ++j) {
+      if (!placeable(block[j], o, azimuth[j], elevation[j])) continue;
+      // Both scaled angles are >= 0: rounding is a truncation of x + 0.5 (no libm call, no division).
+      const int row = int((elevation[j] + float(kPi / 2)) * inverseElevationStep + 0.5f);
+      const std::uint16_t clamped = std::uint16_t(std::clamp(row, 0, grid.rows - 1));
+      std::uint32_t column = std::uint32_t(azimuth[j] * inverseAzimuthStep + 0.5f);
+      while (column >= grid.columns) column -= grid.columns;  // 2 pi rounds up to the first column
+      rowOf[start + j] = clamped;
+      columnOf[start + j] = column;
+      ++grid.rowStart[std::size_t(clamped) + 1];
+    }
+  }
+}
+
+// The grid of the cloud's returns; false when it would be finer than 0.003 deg in elevation (no such
+// scanner, and the rows would not fit).
+bool buildScanGrid(const PointCloud& cloud, const float o[3], double azimuthStep, double elevationStep,
+                   ScanGrid& grid) {
+  const std::size_t n = cloud.size();
+  grid.columns = std::max<std::uint32_t>(1, std::uint32_t(std::lround(2 * kPi / azimuthStep)));
+  grid.rows = int(std::lround(kPi / elevationStep)) + 1;  // elevations -90 .. 90 deg
+  if (grid.rows >= int(kNoRow)) return false;
+  std::vector<std::uint16_t> rowOf(n, kNoRow);
+  std::vector<std::uint32_t> columnOf(n, 0);
+  grid.rowStart.assign(std::size_t(grid.rows) + 1, 0);
+  cellsOfPoints(cloud, o, azimuthStep, elevationStep, grid, rowOf, columnOf);
+  for (int r = 0; r < grid.rows; ++r) grid.rowStart[std::size_t(r) + 1] += grid.rowStart[std::size_t(r)];
+  // Returns bucketed by row (a counting sort), each row's entries in column order.
+  grid.entries.resize(grid.rowStart.back());
+  std::vector<std::uint32_t> fill(grid.rowStart.begin(), grid.rowStart.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (rowOf[i] != kNoRow) grid.entries[fill[rowOf[i]]++] = {columnOf[i], std::uint32_t(i)};
+  for (int r = 0; r < grid.rows; ++r) {  // a raster scan stored line by line is in column order already
+    const auto first = grid.entries.begin() + long(grid.rowStart[std::size_t(r)]),
+               last = grid.entries.begin() + long(grid.rowStart[std::size_t(r) + 1]);
+    if (!std::is_sorted(first, last)) std::sort(first, last);
+  }
+  return true;
+}
+
+// The links of the grid, a row at a time from the bottom: to the next return along the row, and up the
+// elevation to the nearest return in the same column within reach rows.
+class ScanLinker {
+ public:
+  ScanLinker(const PointCloud& cloud, const std::vector<std::int32_t>& group, const ScanLinkParams& params,
+             double azimuthStep, double elevationStep, const ScanGrid& grid,
+             std::vector<std::pair<std::int32_t, std::int32_t>>& links, ScanLinkStats& stats)
+      : grid_(grid),
+        points_(cloud.points.data()),
+        group_(group),
+        links_(links),
+        stats_(stats),
+        o_{float(params.origin[0]), float(params.origin[1]), float(params.origin[2])},
+        // The angle test reaches scan-link-distance, the line test scan-link-line-distance (its spacing
+        // condition is what keeps it from joining separate objects, so it may reach farther: the strips of a
+        // car 30 m away).
+        angleDistance2_(float(params.distance * params.distance)),
+        lineDistance2_(float(params.lineDistance * params.lineDistance)),
+        maxDistance2_(std::max(angleDistance2_, lineDistance2_)),
+        tanTheta_(std::tan(params.angleDeg * kPi / 180)),
+        tolerance2_(float(params.collinearTolerance * params.collinearTolerance)),
+        ratio_(float(params.spacingRatio)),
+        reach_(std::uint32_t(std::max(0, params.maxCellGap)) + 1),  // cells to the neighbour
+        setBacks_(params.setback > 0),
+        setback_(float(params.setback)),
+        setback2_(float(params.setback * params.setback)),
+        window_(std::size_t(reach_) + 1),
+        runsOfRow_(setBacks_ ? window_ : 0),
+        cursor_(reach_, 0) {
+    tabulateBeamAngles(azimuthStep, elevationStep);
+  }
+
+  void linkRow(int r) {
+    if (setBacks_) resetRunsFrom(r);
+    row_ = {grid_.rowStart[std::size_t(r)], grid_.rowStart[std::size_t(r) + 1]};
+    if (row_.begin == row_.end) return;
+    for (std::uint32_t k = 1; k <= reach_; ++k)
+      if (r + int(k) < grid_.rows) cursor_[k - 1] = grid_.rowStart[std::size_t(r) + k];
+    for (std::size_t e = row_.begin; e < row_.end; ++e) {
+      // Links start from candidates only (the cursors above catch up when one comes).
+      if (!candidate(grid_.entries[e].point)) continue;
+      linkAlongRow(e);
+      linkUpColumn(r, e);
+    }
+  }
+
+ private:
+  struct Row {
+    std::size_t begin = 0, end = 0;
+  };
+
+  // depth_clustering's criterion for beams `cells` grid steps apart along the azimuth (axis 0) or the
+  // elevation (axis 1), with the sines and cosines of those angles computed once.
+  void tabulateBeamAngles(double azimuthStep, double elevationStep) {
+    sines_.resize(2 * (reach_ + 1));
+    cosines_.resize(2 * (reach_ + 1));
+    for (std::uint32_t cells = 0; cells <= reach_; ++cells)
+      for (int axis = 0; axis < 2; ++axis) {
+        const double alpha = cells * (axis == 0 ? azimuthStep : elevationStep);
+        sines_[2 * cells + std::size_t(axis)] = std::sin(alpha);
+        cosines_[2 * cells + std::size_t(axis)] = std::cos(alpha);
+      }
+  }
+  bool angleJoins(std::uint32_t a, std::uint32_t b, std::uint32_t cells, int axis) const {
+    const std::size_t k = 2 * cells + std::size_t(axis);
+    return depthClusteringJoins(range(a), range(b), sines_[k], cosines_[k], tanTheta_);
+  }
+  bool candidate(std::uint32_t p) const { return group_[p] >= 0; }
+  float distance2(std::uint32_t a, std::uint32_t b) const {
+    const Point3f &p = points_[a], &q = points_[b];
+    return (p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) + (p.z - q.z) * (p.z - q.z);
+  }
+  double range(std::uint32_t a) const {
+    const Point3f& p = points_[a];
+    return std::sqrt(double(p.x - o_[0]) * (p.x - o_[0]) + double(p.y - o_[1]) * (p.y - o_[1]) +
+                     double(p.z - o_[2]) * (p.z - o_[2]));
+  }
+  bool onLine(std::uint32_t a, std::uint32_t b, std::uint32_t c) const {
+    return continuesLine(points_[a], points_[b], points_[c], tolerance2_, ratio_);
+  }
+  void emit(std::uint32_t a, std::uint32_t b, std::size_t& counter) {
+    const std::pair<std::int32_t, std::int32_t> link(group_[a], group_[b]);
+    if (!links_.empty() && links_.back() == link) return;  // neighbours along a line repeat their groups
+    links_.push_back(link);
+    ++counter;
+  }
+  // Column distance from a to b going up in azimuth (wrapping round).
+  std::uint32_t ahead(std::uint32_t from, std::uint32_t to) const {
+    return to >= from ? to - from : to + grid_.columns - from;
+  }
+  std::uint32_t pointOf(std::size_t entry) const { return grid_.entries[entry].point; }
+
+  // The next return along the row from entry e, up in azimuth (forward) or down, wrapping round the turn
+  // and stepping over second returns in e's own cell; -1 when it lies more than reach cells away.
+  long along(std::size_t e, bool forward, std::uint32_t& cells) const {
+    const std::vector<Entry>& entries = grid_.entries;
+    const std::size_t count = row_.end - row_.begin;
+    std::size_t at = e;
+    for (std::size_t step = 1; step < std::min<std::size_t>(count, kMaxSameCell); ++step) {
+      at = forward ? (at + 1 == row_.end ? row_.begin : at + 1) : (at == row_.begin ? row_.end - 1 : at - 1);
+      if (entries[at].column == entries[e].column) continue;
+      cells = forward ? ahead(entries[e].column, entries[at].column) : ahead(entries[at].column, entries[e].column);
+      return cells <= reach_ ? long(at) : -1;
+    }
+    return -1;
+  }
+
+  // Along the azimuth: the next return in the row, by the angle test, else by the line test with the return
+  // before p or the one beyond q.
+  void linkAlongRow(std::size_t e) {
+    const std::uint32_t p = pointOf(e);
+    std::uint32_t cells = 0;
+    const long next = along(e, true, cells);
+    if (next < 0) return;
+    const std::uint32_t q = pointOf(std::size_t(next));
+    const float pq = distance2(p, q);
+    if (!candidate(q) || group_[p] == group_[q] || pq >= maxDistance2_) return;
+    if (pq < angleDistance2_ && angleJoins(p, q, cells, 0)) {
+      emit(p, q, stats_.angleLinks);
+      return;
+    }
+    if (pq >= lineDistance2_) return;
+    std::uint32_t before = 0, after = 0;
+    const long previous = along(e, false, before), beyond = along(std::size_t(next), true, after);
+    const bool fromBefore = previous >= 0 && candidate(pointOf(std::size_t(previous))) &&
+                            distance2(pointOf(std::size_t(previous)), p) < lineDistance2_ &&
+                            onLine(pointOf(std::size_t(previous)), p, q);
+    const bool toBeyond = !fromBefore && beyond >= 0 && candidate(pointOf(std::size_t(beyond))) &&
+                          distance2(q, pointOf(std::size_t(beyond))) < lineDistance2_ &&
+                          onLine(p, q, pointOf(std::size_t(beyond)));
+    if (fromBefore || toBeyond) emit(p, q, stats_.lineLinks);
+  }
+
+  // Up the elevation: the nearest return in the same column within reach rows, by the angle test, else set
+  // back above p. The nearest return decides, candidate or not.
+  void linkUpColumn(int r, std::size_t e) {
+    const std::uint32_t p = pointOf(e), column = grid_.entries[e].column;
+    for (std::uint32_t k = 1; k <= reach_ && r + int(k) < grid_.rows; ++k) {
+      std::size_t& c = cursor_[k - 1];
+      const std::size_t rowEnd = grid_.rowStart[std::size_t(r) + k + 1];
+      while (c < rowEnd && grid_.entries[c].column < column) ++c;
+      if (c >= rowEnd || grid_.entries[c].column != column) continue;  // empty cell: look one row further
+      const std::uint32_t q = pointOf(c);
+      if (candidate(q) && group_[p] != group_[q]) {
+        const float pq = distance2(p, q);
+        if (pq < angleDistance2_ && angleJoins(p, q, k, 1))
+          emit(p, q, stats_.angleLinks);
+        else if (setBacks_ && pq < setback2_ &&
+                 setBackAbove(runOf(r, e), float(range(p)), runOf(r + int(k), c), float(range(q)), setback_,
+                              int(grid_.columns)))
+          emit(p, q, stats_.setBackLinks);
+      }
+      return;
+    }
+  }
+
+  // Each entry's run along its row, for the set-back test (walkLineRun): returns at most reach cells apart
+  // that pass the angle test pairwise (a second return in the same cell as one step). Found when first asked
+  // for (finding every row's took the 1.7 M-point station 35 ms), and kept only for the rows r .. r + reach
+  // that the walk of row r reads.
+  void resetRunsFrom(int r) {  // the window's rows not found yet
+    for (int k = r == 0 ? 0 : int(reach_); k <= int(reach_) && r + k < grid_.rows; ++k)
+      runsOfRow_[std::size_t(r + k) % window_].assign(
+          grid_.rowStart[std::size_t(r + k) + 1] - grid_.rowStart[std::size_t(r + k)], LineRun{});
+  }
+  const LineRun& runOf(int r, std::size_t entry) {
+    const std::vector<Entry>& entries = grid_.entries;
+    std::vector<LineRun>& runs = runsOfRow_[std::size_t(r) % window_];
+    const std::size_t begin = grid_.rowStart[std::size_t(r)], end = grid_.rowStart[std::size_t(r) + 1];
+    LineRun& found = runs[entry - begin];
+    if (found.width > 0) return found;
+    auto next = [&](int at, int step, int& gap) -> int {
+      const std::size_t e = std::size_t(at);
+      const std::size_t q = step > 0 ? (e + 1 == end ? begin : e + 1) : (e == begin ? end - 1 : e - 1);
+      if (q == e) return -1;
+      const std::uint32_t cells =
+          step > 0 ? ahead(entries[e].column, entries[q].column) : ahead(entries[q].column, entries[e].column);
+      gap = int(std::max<std::uint32_t>(cells, 1));
+      return cells <= reach_ ? int(q) : -1;
+    };
+    auto joins = [&](int a, int b, int gap) {
+      return angleJoins(entries[std::size_t(a)].point, entries[std::size_t(b)].point, std::uint32_t(gap), 0);
+    };
+    auto rangeOf = [&](int at) { return range(entries[std::size_t(at)].point); };
+    const LineRun run =
+        walkLineRun(int(entry), int(entries[entry].column), int(grid_.columns), next, joins, rangeOf, members_);
+    for (const int member : members_) runs[std::size_t(member) - begin] = run;
+    return found;
+  }
+
+  const ScanGrid& grid_;
+  const Point3f* points_;
+  const std::vector<std::int32_t>& group_;
+  std::vector<std::pair<std::int32_t, std::int32_t>>& links_;
+  ScanLinkStats& stats_;
+  float o_[3];
+  float angleDistance2_, lineDistance2_, maxDistance2_;
+  double tanTheta_;
+  float tolerance2_, ratio_;
+  std::uint32_t reach_;
+  bool setBacks_;
+  float setback_, setback2_;
+  std::size_t window_;
+  std::vector<double> sines_, cosines_;
+  std::vector<std::vector<LineRun>> runsOfRow_;
+  std::vector<int> members_;
+  std::vector<std::size_t> cursor_;  // per row above: the first entry not left of the column
+  Row row_;                          // the row being linked
+};
+
 }  // namespace
 
 bool measureScanSteps(const PointCloud& cloud, const std::array<double, 3>& origin, double& azimuthStep,
@@ -108,212 +387,11 @@ void findScanLinks(const PointCloud& cloud, const std::vector<std::int32_t>& gro
     return;
   stats.azimuthStepDeg = azimuthStep * 180 / kPi;
   stats.elevationStepDeg = elevationStep * 180 / kPi;
-  const std::size_t n = cloud.size();
   const float o[3] = {float(params.origin[0]), float(params.origin[1]), float(params.origin[2])};
-  const std::uint32_t columns = std::max<std::uint32_t>(1, std::uint32_t(std::lround(2 * kPi / azimuthStep)));
-  const int rows = int(std::lround(kPi / elevationStep)) + 1;  // elevations -90 .. 90 deg
-  // Per point its grid row and column: the angles a block at a time in a loop without branches (it
-  // vectorises), then the cells.
-  constexpr std::uint16_t kNoRow = 0xFFFF;
-  if (rows >= int(kNoRow))
-    return;  // a grid finer than 0.003 deg in elevation: no such scanner, and the rows would not fit
-  std::vector<std::uint16_t> rowOf(n, kNoRow);
-  std::vector<std::uint32_t> columnOf(n, 0);
-  std::vector<std::uint32_t> rowStart(std::size_t(rows) + 1, 0);
-  {
-    constexpr std::size_t kBlock = 4096;
-    float xs[kBlock], ys[kBlock], zs[kBlock], azimuth[kBlock], elevation[kBlock];
-    const float inverseAzimuthStep = float(1 / azimuthStep), inverseElevationStep = float(1 / elevationStep);
-    for (std::size_t start = 0; start < n; start += kBlock) {
-      const std::size_t m = std::min(kBlock, n - start);
-      const Point3f* block = cloud.points.data() + start;
-      for (std::size_t j = 0; j < m; ++j) {
-        xs[j] = block[j].x - o[0];
-        ys[j] = block[j].y - o[1];
-        zs[j] = block[j].z - o[2];
-      }
-      for (std::size_t j = 0; j < m; ++j) anglesOfOffset(xs[j], ys[j], zs[j], azimuth[j], elevation[j]);
-      for (std::size_t j = 0; j < m; ++j) {
-        if (!placeable(block[j], o, azimuth[j], elevation[j])) continue;
-        // Both scaled angles are >= 0: rounding is a truncation of x + 0.5 (no libm call, no division).
-        const int row = int((elevation[j] + float(kPi / 2)) * inverseElevationStep + 0.5f);
-        const std::uint16_t clamped = std::uint16_t(std::clamp(row, 0, rows - 1));
-        std::uint32_t column = std::uint32_t(azimuth[j] * inverseAzimuthStep + 0.5f);
-        while (column >= columns) column -= columns;  // 2 pi rounds up to the first column
-        rowOf[start + j] = clamped;
-        columnOf[start + j] = column;
-        ++rowStart[std::size_t(clamped) + 1];
-      }
-    }
-  }
-  for (int r = 0; r < rows; ++r) rowStart[std::size_t(r) + 1] += rowStart[std::size_t(r)];
-  // Returns bucketed by row (a counting sort), each row's entries in column order.
-  std::vector<Entry> entries(rowStart.back());
-  {
-    std::vector<std::uint32_t> fill(rowStart.begin(), rowStart.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      if (rowOf[i] != kNoRow) entries[fill[rowOf[i]]++] = {columnOf[i], std::uint32_t(i)};
-  }
-  rowOf = {};
-  columnOf = {};
-  for (int r = 0; r < rows; ++r) {  // a raster scan stored line by line is in column order already
-    const auto first = entries.begin() + long(rowStart[std::size_t(r)]),
-               last = entries.begin() + long(rowStart[std::size_t(r) + 1]);
-    if (!std::is_sorted(first, last)) std::sort(first, last);
-  }
-
-  // The angle test reaches scan-link-distance, the line test scan-link-line-distance (its spacing condition
-  // is what keeps it from joining separate objects, so it may reach farther: the strips of a car 30 m away).
-  const float angleDistance2 = float(params.distance * params.distance);
-  const float lineDistance2 = float(params.lineDistance * params.lineDistance);
-  const float maxDistance2 = std::max(angleDistance2, lineDistance2);
-  const double tanTheta = std::tan(params.angleDeg * kPi / 180);
-  const float tolerance2 = float(params.collinearTolerance * params.collinearTolerance);
-  const float ratio = float(params.spacingRatio);
-  const std::uint32_t reach = std::uint32_t(std::max(0, params.maxCellGap)) + 1;  // cells to the neighbour
-  const Point3f* points = cloud.points.data();
-  auto candidate = [&](std::uint32_t p) { return group[p] >= 0; };
-  auto distance2 = [&](std::uint32_t a, std::uint32_t b) {
-    const Point3f &p = points[a], &q = points[b];
-    return (p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) + (p.z - q.z) * (p.z - q.z);
-  };
-  auto range = [&](std::uint32_t a) {
-    const Point3f& p = points[a];
-    return std::sqrt(double(p.x - o[0]) * (p.x - o[0]) + double(p.y - o[1]) * (p.y - o[1]) +
-                     double(p.z - o[2]) * (p.z - o[2]));
-  };
-  // depth_clustering's criterion for beams `cells` grid steps apart along the azimuth (axis 0) or the
-  // elevation (axis 1), with the sines and cosines of those angles computed once.
-  std::vector<double> sines(2 * (reach + 1)), cosines(2 * (reach + 1));
-  for (std::uint32_t cells = 0; cells <= reach; ++cells)
-    for (int axis = 0; axis < 2; ++axis) {
-      const double alpha = cells * (axis == 0 ? azimuthStep : elevationStep);
-      sines[2 * cells + std::size_t(axis)] = std::sin(alpha);
-      cosines[2 * cells + std::size_t(axis)] = std::cos(alpha);
-    }
-  auto angleJoins = [&](std::uint32_t a, std::uint32_t b, std::uint32_t cells, int axis) {
-    const std::size_t k = 2 * cells + std::size_t(axis);
-    return depthClusteringJoins(range(a), range(b), sines[k], cosines[k], tanTheta);
-  };
-  auto onLine = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-    return continuesLine(points[a], points[b], points[c], tolerance2, ratio);
-  };
-  auto emit = [&](std::uint32_t a, std::uint32_t b, std::size_t& counter) {
-    const std::pair<std::int32_t, std::int32_t> link(group[a], group[b]);
-    if (!links.empty() && links.back() == link) return;  // neighbours along a line repeat their groups
-    links.push_back(link);
-    ++counter;
-  };
-  // Column distance from a to b going up in azimuth (wrapping round).
-  auto ahead = [&](std::uint32_t from, std::uint32_t to) {
-    return to >= from ? to - from : to + columns - from;
-  };
-
-  // Each entry's run along its row, for the set-back test (walkLineRun): returns at most reach cells apart
-  // that pass the angle test pairwise (a second return in the same cell as one step). Found when first asked
-  // for (finding every row's took the 1.7 M-point station 35 ms), and kept only for the rows r .. r + reach
-  // that the walk of row r reads.
-  const bool setBacks = params.setback > 0;
-  const std::size_t window = std::size_t(reach) + 1;
-  std::vector<std::vector<LineRun>> runsOfRow(setBacks ? window : 0);
-  std::vector<int> members;
-  auto runOf = [&](int r, std::size_t entry) -> const LineRun& {
-    std::vector<LineRun>& runs = runsOfRow[std::size_t(r) % window];
-    const std::size_t begin = rowStart[std::size_t(r)], end = rowStart[std::size_t(r) + 1];
-    LineRun& found = runs[entry - begin];
-    if (found.width > 0) return found;
-    auto next = [&](int at, int step, int& gap) -> int {
-      const std::size_t e = std::size_t(at);
-      const std::size_t q = step > 0 ? (e + 1 == end ? begin : e + 1) : (e == begin ? end - 1 : e - 1);
-      if (q == e) return -1;
-      const std::uint32_t cells = step > 0 ? ahead(entries[e].column, entries[q].column)
-                                           : ahead(entries[q].column, entries[e].column);
-      gap = int(std::max<std::uint32_t>(cells, 1));
-      return cells <= reach ? int(q) : -1;
-    };
-    auto joins = [&](int a, int b, int gap) {
-      return angleJoins(entries[std::size_t(a)].point, entries[std::size_t(b)].point, std::uint32_t(gap), 0);
-    };
-    auto rangeOf = [&](int at) { return range(entries[std::size_t(at)].point); };
-    const LineRun run =
-        walkLineRun(int(entry), int(entries[entry].column), int(columns), next, joins, rangeOf, members);
-    for (const int member : members) runs[std::size_t(member) - begin] = run;
-    return found;
-  };
-  const float setback2 = float(params.setback * params.setback);
-
-  std::vector<std::size_t> cursor(reach, 0);  // per row above: the first entry not left of the column
-  for (int r = 0; r < rows; ++r) {
-    if (setBacks)  // the window's rows not found yet
-      for (int k = r == 0 ? 0 : int(reach); k <= int(reach) && r + k < rows; ++k)
-        runsOfRow[std::size_t(r + k) % window].assign(
-            rowStart[std::size_t(r + k) + 1] - rowStart[std::size_t(r + k)], LineRun{});
-    const std::size_t begin = rowStart[std::size_t(r)], end = rowStart[std::size_t(r) + 1];
-    const std::size_t count = end - begin;
-    if (count == 0) continue;
-    for (std::uint32_t k = 1; k <= reach; ++k)
-      if (r + int(k) < rows) cursor[k - 1] = rowStart[std::size_t(r) + k];
-    // The next return along the row after entry e (the first in a later column), wrapping round the turn.
-    // The next return along the row from entry e, up in azimuth (forward) or down, wrapping round the turn
-    // and stepping over second returns in e's own cell; -1 when it lies more than reach cells away.
-    auto along = [&](std::size_t e, bool forward, std::uint32_t& cells) -> long {
-      std::size_t at = e;
-      for (std::size_t step = 1; step < std::min<std::size_t>(count, kMaxSameCell); ++step) {
-        at = forward ? (at + 1 == end ? begin : at + 1) : (at == begin ? end - 1 : at - 1);
-        if (entries[at].column == entries[e].column) continue;
-        cells = forward ? ahead(entries[e].column, entries[at].column)
-                        : ahead(entries[at].column, entries[e].column);
-        return cells <= reach ? long(at) : -1;
-      }
-      return -1;
-    };
-    for (std::size_t e = begin; e < end; ++e) {
-      const std::uint32_t p = entries[e].point, column = entries[e].column;
-      // Links start from candidates only (the cursors above catch up when one comes).
-      if (!candidate(p)) continue;
-      // Along the azimuth: the next return in the row.
-      std::uint32_t cells = 0;
-      const long next = along(e, true, cells);
-      if (next >= 0) {
-        const std::uint32_t q = entries[std::size_t(next)].point;
-        const float pq = distance2(p, q);
-        if (candidate(q) && group[p] != group[q] && pq < maxDistance2) {
-          if (pq < angleDistance2 && angleJoins(p, q, cells, 0)) {
-            emit(p, q, stats.angleLinks);
-          } else if (pq < lineDistance2) {
-            std::uint32_t before = 0, after = 0;
-            const long previous = along(e, false, before), beyond = along(std::size_t(next), true, after);
-            const bool fromBefore = previous >= 0 && candidate(entries[std::size_t(previous)].point) &&
-                                    distance2(entries[std::size_t(previous)].point, p) < lineDistance2 &&
-                                    onLine(entries[std::size_t(previous)].point, p, q);
-            const bool toBeyond = !fromBefore && beyond >= 0 &&
-                                  candidate(entries[std::size_t(beyond)].point) &&
-                                  distance2(q, entries[std::size_t(beyond)].point) < lineDistance2 &&
-                                  onLine(p, q, entries[std::size_t(beyond)].point);
-            if (fromBefore || toBeyond) emit(p, q, stats.lineLinks);
-          }
-        }
-      }
-      // Up the elevation: the nearest return in the same column within reach rows.
-      for (std::uint32_t k = 1; k <= reach && r + int(k) < rows; ++k) {
-        std::size_t& c = cursor[k - 1];
-        const std::size_t rowEnd = rowStart[std::size_t(r) + k + 1];
-        while (c < rowEnd && entries[c].column < column) ++c;
-        if (c >= rowEnd || entries[c].column != column) continue;  // empty cell: look one row further
-        const std::uint32_t q = entries[c].point;
-        if (candidate(q) && group[p] != group[q]) {
-          const float pq = distance2(p, q);
-          if (pq < angleDistance2 && angleJoins(p, q, k, 1))
-            emit(p, q, stats.angleLinks);
-          else if (setBacks && pq < setback2 &&
-                   setBackAbove(runOf(r, e), float(range(p)), runOf(r + int(k), c), float(range(q)),
-                                float(params.setback), int(columns)))
-            emit(p, q, stats.setBackLinks);
-        }
-        break;  // the nearest return decides, candidate or not
-      }
-    }
-  }
+  ScanGrid grid;
+  if (!buildScanGrid(cloud, o, azimuthStep, elevationStep, grid)) return;
+  ScanLinker linker(cloud, group, params, azimuthStep, elevationStep, grid, links, stats);
+  for (int r = 0; r < grid.rows; ++r) linker.linkRow(r);
 }
 
 }  // namespace sieve
