@@ -102,78 +102,158 @@ struct GroundBlocks {
 // with slopeReach > 0, of the plane through the ground around it: see joins below), and then all its cells
 // become sources themselves. Linear in the cells, where repeated rounds of a distance transform were
 // quadratic in the partitions. Partitions farther than maxGapCells from the ground never join; that also
-// bounds each re-relaxation. Returns the partitions joined.
+// bounds each re-relaxation.
 //
-// Its own function over plain arrays: inside segmentByColumns the loop's state lived on the stack. It needs
-// no column index: columnCell (each column's cell, ascending) is searched for the few cells it reaches that
-// hold undecided columns.
-std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
-                                       const std::vector<std::uint32_t>& columnCell, std::size_t cells,
-                                       std::int64_t width, std::int64_t height, std::int64_t border,
-                                       const std::array<std::ptrdiff_t, 8>& around, std::size_t partitions,
-                                       double heightThreshold, std::int32_t maxGapCells,
-                                       std::int32_t slopeReach, const std::vector<float>& offsetX,
-                                       const std::vector<float>& offsetY,
-                                       std::vector<std::uint8_t>& groundPartition) {
-  // Each partition's columns, in column order.
-  std::vector<std::uint32_t> memberStart(partitions + 1, 0), members;
-  std::vector<std::int32_t> partitionOf(columns.size());
-  std::vector<float> elevation(columns.size());
-  for (std::size_t k = 0; k < columns.size(); ++k) {
-    partitionOf[k] = columns[k].partition;
-    elevation[k] = columns[k].elevation;
-    if (columns[k].partition >= 0) ++memberStart[std::size_t(columns[k].partition) + 1];
+// It needs no column index: columnCell (each column's cell, ascending: columns and cells both in x-major
+// order, `height` cells per x) is searched for the few cells it reaches that hold undecided columns.
+class NearestFirstJoin {
+ public:
+  NearestFirstJoin(const std::vector<Column>& columns, const std::vector<std::uint32_t>& columnCell,
+                   std::size_t cells, std::int64_t width, std::int64_t height, std::size_t partitions,
+                   double heightThreshold, std::int32_t maxGapCells, std::int32_t slopeReach,
+                   const std::vector<float>& offsetX, const std::vector<float>& offsetY,
+                   std::vector<std::uint8_t>& groundPartition)
+      : columnCell_(columnCell),
+        offsetX_(offsetX),
+        offsetY_(offsetY),
+        groundPartition_(groundPartition),
+        width_(width),
+        height_(height),
+        partitions_(partitions),
+        heightThreshold_(heightThreshold),
+        // The 2-byte distances cap join-max-gap at 65,534 cells (13 km at 0.2 m; the CLI allows 10 km).
+        maxGapCells_(std::min<std::int32_t>(maxGapCells, kUnreached - 1)),
+        slopeReach_(slopeReach),
+        slopeTest_(slopeReach > 0),
+        blocksX_((width + kBlock - 1) / kBlock),
+        blocksY_((height + kBlock - 1) / kBlock),
+        blocks_(std::size_t(blocksX_ * blocksY_)),
+        distance_(cells, kUnreached),
+        undecided_(cells, 0) {
+    indexPartitions(columns);
+    if (slopeTest_) groundSumsOfBlock_.assign(blocks_, PlaneSums{});
   }
-  for (std::size_t p = 0; p < partitions; ++p) memberStart[p + 1] += memberStart[p];
-  members.resize(memberStart[partitions]);
-  {
-    std::vector<std::uint32_t> fill(memberStart.begin(), memberStart.end() - 1);
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      if (columns[k].partition >= 0) members[fill[std::size_t(columns[k].partition)]++] = std::uint32_t(k);
+
+  // Per cell the step the sweep may first enter it at (0 in the border, which is never entered: distance 0
+  // is never beaten).
+  void boundStartSteps(std::int64_t border) {
+    const std::vector<std::int32_t> bound = latestUsefulSteps();
+    for (std::int64_t x = 0; x < width_; ++x)
+      for (std::int64_t y = 0; y < height_; ++y) {
+        const std::int64_t start = std::int64_t(bound[std::size_t((y / kBlock) * blocksX_ + x / kBlock)]) + kBlock;
+        const bool inBorder = x < border || y < border || x >= width_ - border || y >= height_ - border;
+        distance_[std::size_t(x * height_ + y)] =
+            inBorder || start <= 0 ? 0 : std::uint16_t(std::min<std::int64_t>(kUnreached, start));
+      }
   }
-  // Per cell the breadth-first steps to its nearest source column, 2 bytes: the check made for every
-  // neighbour reads only these (the distances of a KITTI frame's 400,000 cells fit in the L2 cache), and the
-  // source column travels with the FIFO entries. A partition that joins later becomes a source at
-  // distance 0, and the cells it is nearer to are relaxed again, so its neighbours are tried against it, as
-  // repeated rounds would.
-  // The 2-byte distances cap join-max-gap at 65,534 cells (13 km at 0.2 m; the CLI allows 10 km).
-  constexpr std::uint16_t kUnreached = 0xFFFF;
-  maxGapCells = std::min<std::int32_t>(maxGapCells, kUnreached - 1);
-  std::vector<std::uint16_t> distance(cells, kUnreached);
-  // Cells holding a column of a partition not (yet) ground: a byte each, read before columnCell is searched.
-  std::vector<std::uint8_t> undecided(cells, 0);
-  for (std::size_t k = 0; k < columns.size(); ++k)
-    if (partitionOf[k] >= 0 && !groundPartition[std::size_t(partitionOf[k])]) undecided[columnCell[k]] = 1;
-  // The sweep only matters where it can still bring an undecided column nearer to the ground than it will be
-  // anyway. Every undecided column u has an upper bound reach(u) on its distance to the ground: maxGapCells,
-  // or less where the first ground lies near (below). A relaxation of cell c at step t can only improve u
-  // when t + cheb(c, u) < reach(u), so c is not worth entering at step start(c) = max over u of
-  // (reach(u) - cheb(c, u)) + 1 or later, and neither is anything the sweep would reach through it then
-  // (start falls by at most one a step); its distance starts at that step instead of "unreached" (the
-  // check that skips nearer cells skips it too). Both are bounded over blocks of kBlock x kBlock cells
-  // (block distance b: at least (b - 1) * kBlock + 1 and at most (b + 1) * kBlock - 1 cells), by chessboard
-  // transforms over the blocks. The border is never entered (distance 0 is never beaten). On a KITTI frame
-  // the bounds leave out the box's corners beyond the scan and the lee of the buildings.
-  constexpr std::int64_t kBlock = 8;
-  const std::int64_t blocksX = (width + kBlock - 1) / kBlock, blocksY = (height + kBlock - 1) / kBlock;
-  const std::size_t blocks = std::size_t(blocksX * blocksY);
-  auto blockOfCell = [&](std::uint32_t at) {
-    const std::int64_t y = std::int64_t(at) % height, x = std::int64_t(at) / height;
-    return std::size_t((y / kBlock) * blocksX + x / kBlock);
+
+  // The sweep from the ground partitions; the partitions joined. A FIFO holding [head, tail); room for the
+  // pushes ahead is made before they happen. The queue's state is held in locals of this one function: as
+  // members, the queue's stores could alias them and the loop reloaded them for every neighbour (the
+  // columns took 7-20 % longer).
+  std::size_t sweep(const std::array<std::ptrdiff_t, 8>& around) {
+    std::vector<Entry> frontier(1 << 14);
+    std::size_t head = 0, tail = 0;
+    auto makeRoom = [&](std::size_t pushes) {
+      if (tail + pushes <= frontier.size()) return;
+      // Drop the consumed front when it is most of the buffer: the FIFO holds only the live wavefront (a few
+      // rows of cells), not every cell ever queued.
+      if (2 * head >= tail) {
+        std::copy(frontier.begin() + std::ptrdiff_t(head), frontier.begin() + std::ptrdiff_t(tail),
+                  frontier.begin());
+        tail -= head;
+        head = 0;
+      }
+      if (tail + pushes > frontier.size()) frontier.resize(std::max(2 * frontier.size(), tail + pushes));
+    };
+    // A partition that joins becomes a source at distance 0, and the cells it is nearer to are relaxed
+    // again, so its neighbours are tried against it, as repeated rounds would. Kept out of line: inlined into
+    // the loop below, its registers pushed the loop's own onto the stack (the columns took 14 % longer).
+    auto addSources = [&](std::size_t partition) __attribute__((noinline)) {
+      makeRoom(memberStart_[partition + 1] - memberStart_[partition]);
+      for (std::uint32_t m = memberStart_[partition]; m < memberStart_[partition + 1]; ++m)
+        frontier[tail++] = becomeSource(members_[m]);
+    };
+    for (std::size_t p = 0; p < partitions_; ++p)
+      if (groundPartition_[p]) addSources(p);
+    std::size_t joined = 0;
+    while (head < tail) {
+      makeRoom(around.size());
+      const Entry entry = frontier[head++];
+      const std::uint32_t at = entry.cell;
+      if (entry.steps != distance_[at]) continue;  // stale
+      const std::int32_t step = entry.steps + 1;
+      if (step > maxGapCells_) continue;
+      const std::uint32_t source = entry.sourceColumn;
+      std::uint16_t* const steps = distance_.data();
+      Entry* queue = frontier.data();
+      for (const std::ptrdiff_t offset : around) {
+        const std::uint32_t to = std::uint32_t(std::ptrdiff_t(at) + offset);
+        if (steps[to] <= step) continue;
+        steps[to] = std::uint16_t(step);
+        queue[tail++] = {to, std::uint16_t(step), source};
+        if (!undecided_[to] || !joinsPartitionAt(source, to)) continue;
+        ++joined;
+        addSources(std::size_t(partitionOf_[columnAt(to)]));
+        makeRoom(around.size());
+        queue = frontier.data();
+      }
+    }
+    return joined;
+  }
+
+ private:
+  static constexpr std::uint16_t kUnreached = 0xFFFF;
+  static constexpr std::int64_t kBlock = 8;
+  static constexpr std::int32_t kFar = std::numeric_limits<std::int32_t>::max() / 4;
+
+  // A FIFO entry: the steps and the source column it reached its cell with, so no cell stores its source. A
+  // cell is queued again when a nearer source reaches it; the older entry is then stale (its steps are no
+  // longer the cell's) and is skipped.
+  struct Entry {
+    std::uint32_t cell;
+    std::uint16_t steps;
+    std::uint32_t sourceColumn;
   };
+
+  // Each partition's columns, in column order; each column's partition and elevation; the cells holding a
+  // column of a partition not (yet) ground (a byte each, read before columnCell is searched).
+  void indexPartitions(const std::vector<Column>& columns) {
+    memberStart_.assign(partitions_ + 1, 0);
+    partitionOf_.resize(columns.size());
+    elevation_.resize(columns.size());
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      partitionOf_[k] = columns[k].partition;
+      elevation_[k] = columns[k].elevation;
+      if (columns[k].partition >= 0) ++memberStart_[std::size_t(columns[k].partition) + 1];
+    }
+    for (std::size_t p = 0; p < partitions_; ++p) memberStart_[p + 1] += memberStart_[p];
+    members_.resize(memberStart_[partitions_]);
+    std::vector<std::uint32_t> fill(memberStart_.begin(), memberStart_.end() - 1);
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (columns[k].partition >= 0) members_[fill[std::size_t(columns[k].partition)]++] = std::uint32_t(k);
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (partitionOf_[k] >= 0 && !groundPartition_[std::size_t(partitionOf_[k])]) undecided_[columnCell_[k]] = 1;
+  }
+
+  std::size_t blockOfCell(std::uint32_t at) const {
+    const std::int64_t y = std::int64_t(at) % height_, x = std::int64_t(at) / height_;
+    return std::size_t((y / kBlock) * blocksX_ + x / kBlock);
+  }
+
   // A two-pass chamfer over the blocks: value = best of (value of a neighbour + change) (change +1 for a
   // distance, -kBlock for a bound that falls with distance).
-  auto chamfer = [&](std::vector<std::int32_t>& value, std::int32_t change) {
+  void chamfer(std::vector<std::int32_t>& value, std::int32_t change) const {
     const bool rising = change > 0;
     for (int pass = 0; pass < 2; ++pass)
-      for (std::int64_t j = 0; j < blocksY; ++j) {
-        const std::int64_t by = pass == 0 ? j : blocksY - 1 - j, dy = pass == 0 ? -1 : 1;
-        for (std::int64_t i = 0; i < blocksX; ++i) {
-          const std::int64_t bx = pass == 0 ? i : blocksX - 1 - i, dx = pass == 0 ? -1 : 1;
-          std::int32_t& v = value[std::size_t(by * blocksX + bx)];
+      for (std::int64_t j = 0; j < blocksY_; ++j) {
+        const std::int64_t by = pass == 0 ? j : blocksY_ - 1 - j, dy = pass == 0 ? -1 : 1;
+        for (std::int64_t i = 0; i < blocksX_; ++i) {
+          const std::int64_t bx = pass == 0 ? i : blocksX_ - 1 - i, dx = pass == 0 ? -1 : 1;
+          std::int32_t& v = value[std::size_t(by * blocksX_ + bx)];
           auto from = [&](std::int64_t x, std::int64_t y) {
-            if (x < 0 || y < 0 || x >= blocksX || y >= blocksY) return;
-            const std::int32_t candidate = value[std::size_t(y * blocksX + x)] + change;
+            if (x < 0 || y < 0 || x >= blocksX_ || y >= blocksY_) return;
+            const std::int32_t candidate = value[std::size_t(y * blocksX_ + x)] + change;
             v = rising ? std::min(v, candidate) : std::max(v, candidate);
           };
           from(bx + dx, by);
@@ -182,34 +262,40 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
           from(bx + 1, by + dy);
         }
       }
-  };
-  constexpr std::int32_t kFar = std::numeric_limits<std::int32_t>::max() / 4;
-  // Blocks to the nearest block holding ground: an undecided column b blocks away lies at most
-  // (b + 1) * kBlock - 1 cells from the ground.
-  std::vector<std::int32_t> blocksToGround(blocks, kFar);
-  for (std::size_t k = 0; k < columns.size(); ++k)
-    if (partitionOf[k] >= 0 && groundPartition[std::size_t(partitionOf[k])])
-      blocksToGround[blockOfCell(columnCell[k])] = 0;
-  chamfer(blocksToGround, 1);
-  // Per block the largest reach of its undecided columns, then the largest reach(u) - kBlock * b over the
-  // blocks b away: start is at most that + kBlock (b >= 1 blocks away lie at least (b - 1) * kBlock + 1
-  // cells away; the block itself is bounded by reach + 1 <= reach + kBlock).
-  std::vector<std::int32_t> bound(blocks, -kFar);
-  for (std::size_t k = 0; k < columns.size(); ++k)
-    if (undecided[columnCell[k]]) {
-      const std::size_t block = blockOfCell(columnCell[k]);
-      bound[block] = std::int32_t(
-          std::min<std::int64_t>(maxGapCells, (std::int64_t(blocksToGround[block]) + 1) * kBlock - 1));
-    }
-  chamfer(bound, -std::int32_t(kBlock));
-  for (std::int64_t x = 0; x < width; ++x)
-    for (std::int64_t y = 0; y < height; ++y) {
-      const std::int64_t start =
-          std::int64_t(bound[std::size_t((y / kBlock) * blocksX + x / kBlock)]) + kBlock;
-      const bool inBorder = x < border || y < border || x >= width - border || y >= height - border;
-      distance[std::size_t(x * height + y)] =
-          inBorder || start <= 0 ? 0 : std::uint16_t(std::min<std::int64_t>(kUnreached, start));
-    }
+  }
+
+  // The sweep only matters where it can still bring an undecided column nearer to the ground than it will be
+  // anyway. Every undecided column u has an upper bound reach(u) on its distance to the ground: maxGapCells,
+  // or less where the first ground lies near. A relaxation of cell c at step t can only improve u when
+  // t + cheb(c, u) < reach(u), so c is not worth entering at step start(c) = max over u of
+  // (reach(u) - cheb(c, u)) + 1 or later, and neither is anything the sweep would reach through it then
+  // (start falls by at most one a step); its distance starts at that step instead of "unreached" (the check
+  // that skips nearer cells skips it too). Both are bounded over blocks of kBlock x kBlock cells (block
+  // distance b: at least (b - 1) * kBlock + 1 and at most (b + 1) * kBlock - 1 cells), by chessboard
+  // transforms over the blocks. On a KITTI frame the bounds leave out the box's corners beyond the scan and
+  // the lee of the buildings. Per block: start is at most the value returned + kBlock.
+  std::vector<std::int32_t> latestUsefulSteps() const {
+    // Blocks to the nearest block holding ground: an undecided column b blocks away lies at most
+    // (b + 1) * kBlock - 1 cells from the ground.
+    std::vector<std::int32_t> blocksToGround(blocks_, kFar);
+    for (std::size_t k = 0; k < partitionOf_.size(); ++k)
+      if (partitionOf_[k] >= 0 && groundPartition_[std::size_t(partitionOf_[k])])
+        blocksToGround[blockOfCell(columnCell_[k])] = 0;
+    chamfer(blocksToGround, 1);
+    // Per block the largest reach of its undecided columns, then the largest reach(u) - kBlock * b over the
+    // blocks b away (b >= 1 blocks away lie at least (b - 1) * kBlock + 1 cells away; the block itself is
+    // bounded by reach + 1 <= reach + kBlock).
+    std::vector<std::int32_t> bound(blocks_, -kFar);
+    for (std::size_t k = 0; k < partitionOf_.size(); ++k)
+      if (undecided_[columnCell_[k]]) {
+        const std::size_t block = blockOfCell(columnCell_[k]);
+        bound[block] = std::int32_t(
+            std::min<std::int64_t>(maxGapCells_, (std::int64_t(blocksToGround[block]) + 1) * kBlock - 1));
+      }
+    chamfer(bound, -std::int32_t(kBlock));
+    return bound;
+  }
+
   // An undecided cell joins when its elevation is within height-threshold of its nearest ground column's
   // ([B]). With join-slope-radius (ours) it also joins when within height-threshold of the ground around it:
   // the plane through the ground columns of the blocks within slopeReach cells of it (least squares, at
@@ -219,98 +305,87 @@ std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
   // the plane of the nearest column's own partition instead let each wrong join decide the next ones:
   // docs/ground.md). Each block keeps the plane sums of its ground columns (in cells from its corner), so a
   // test adds up at most nine blocks' sums instead of reading every cell of its window.
-  std::vector<PlaneSums> groundSumsOfBlock;
-  const bool slopeTest = slopeReach > 0;
-  if (slopeTest) groundSumsOfBlock.assign(blocks, PlaneSums{});
-  auto joins = [&](std::uint32_t source, std::uint32_t at, std::size_t column) {
-    if (std::abs(elevation[column] - elevation[source]) < heightThreshold) return true;
-    if (!slopeTest) return false;
-    const std::int64_t x = std::int64_t(at) / height, y = std::int64_t(at) % height;
-    const std::int64_t lowX = std::max<std::int64_t>(0, x - slopeReach) / kBlock,
-                       highX = std::min<std::int64_t>(width - 1, x + slopeReach) / kBlock,
-                       lowY = std::max<std::int64_t>(0, y - slopeReach) / kBlock,
-                       highY = std::min<std::int64_t>(height - 1, y + slopeReach) / kBlock;
+  bool joins(std::uint32_t source, std::uint32_t at, std::size_t column) const {
+    if (std::abs(elevation_[column] - elevation_[source]) < heightThreshold_) return true;
+    if (!slopeTest_) return false;
+    const std::int64_t x = std::int64_t(at) / height_, y = std::int64_t(at) % height_;
+    const std::int64_t lowX = std::max<std::int64_t>(0, x - slopeReach_) / kBlock,
+                       highX = std::min<std::int64_t>(width_ - 1, x + slopeReach_) / kBlock,
+                       lowY = std::max<std::int64_t>(0, y - slopeReach_) / kBlock,
+                       highY = std::min<std::int64_t>(height_ - 1, y + slopeReach_) / kBlock;
     PlaneSums sums;
     for (std::int64_t by = lowY; by <= highY; ++by)
       for (std::int64_t bx = lowX; bx <= highX; ++bx)
-        sums.addShifted(groundSumsOfBlock[std::size_t(by * blocksX + bx)],
-                        double(bx * kBlock - x) - offsetX[column], double(by * kBlock - y) - offsetY[column]);
+        sums.addShifted(groundSumsOfBlock_[std::size_t(by * blocksX_ + bx)],
+                        double(bx * kBlock - x) - offsetX_[column], double(by * kBlock - y) - offsetY_[column]);
     constexpr double kMinPlaneColumns = 6;
     double plane[3];
     return sums.count >= kMinPlaneColumns && sums.solve(plane[0], plane[1], plane[2]) &&
-           std::abs(double(elevation[column]) - plane[0]) < heightThreshold;
-  };
-  // A FIFO holding [head, tail). Each entry carries the steps and the source column it reached its cell
-  // with, so no cell stores its source. A cell is queued again when a nearer source reaches it; the older
-  // entry is then stale (its steps are no longer the cell's) and is skipped. Room for the pushes ahead is
-  // made before they happen.
-  struct Entry {
-    std::uint32_t cell;
-    std::uint16_t steps;
-    std::uint32_t sourceColumn;
-  };
-  std::vector<Entry> frontier(1 << 14);
-  std::size_t head = 0, tail = 0;
-  auto makeRoom = [&](std::size_t pushes) {
-    if (tail + pushes <= frontier.size()) return;
-    // Drop the consumed front when it is most of the buffer: the FIFO holds only the live wavefront (a few
-    // rows of cells), not every cell ever queued.
-    if (2 * head >= tail) {
-      std::copy(frontier.begin() + std::ptrdiff_t(head), frontier.begin() + std::ptrdiff_t(tail),
-                frontier.begin());
-      tail -= head;
-      head = 0;
-    }
-    if (tail + pushes > frontier.size()) frontier.resize(std::max(2 * frontier.size(), tail + pushes));
-  };
-  auto addSources = [&](std::size_t partition) {
-    makeRoom(memberStart[partition + 1] - memberStart[partition]);
-    for (std::uint32_t m = memberStart[partition]; m < memberStart[partition + 1]; ++m) {
-      const std::uint32_t k = members[m], at = columnCell[k];
-      distance[at] = 0;
-      undecided[at] = 0;
-      frontier[tail++] = {at, 0, k};
-      if (slopeTest) {
-        const std::int64_t x = std::int64_t(at) / height, y = std::int64_t(at) % height;
-        groundSumsOfBlock[blockOfCell(at)].add(double(x % kBlock) + offsetX[k],
-                                               double(y % kBlock) + offsetY[k], elevation[k]);
-      }
-    }
-  };
-  for (std::size_t p = 0; p < partitions; ++p)
-    if (groundPartition[p]) addSources(p);
-  std::size_t joined = 0;
-  while (head < tail) {
-    makeRoom(around.size());
-    const Entry entry = frontier[head++];
-    const std::uint32_t at = entry.cell;
-    if (entry.steps != distance[at]) continue;  // stale
-    const std::int32_t step = entry.steps + 1;
-    if (step > maxGapCells) continue;
-    const std::uint32_t source = entry.sourceColumn;
-    std::uint16_t* const steps = distance.data();
-    Entry* queue = frontier.data();
-    for (const std::ptrdiff_t offset : around) {
-      const std::uint32_t to = std::uint32_t(std::ptrdiff_t(at) + offset);
-      if (steps[to] <= step) continue;
-      steps[to] = std::uint16_t(step);
-      queue[tail++] = {to, std::uint16_t(step), source};
-      if (!undecided[to]) continue;
-      // columnCell is ascending (columns and cells both in x-major order).
-      const std::size_t k =
-          std::size_t(std::lower_bound(columnCell.begin(), columnCell.end(), to) - columnCell.begin());
-      const std::int32_t partition = partitionOf[k];
-      if (groundPartition[std::size_t(partition)]) continue;
-      if (joins(source, to, k)) {
-        groundPartition[std::size_t(partition)] = 1;
-        ++joined;
-        addSources(std::size_t(partition));
-        makeRoom(around.size());
-        queue = frontier.data();
-      }
-    }
+           std::abs(double(elevation_[column]) - plane[0]) < heightThreshold_;
   }
-  return joined;
+
+  // The column in cell `at` (columnCell is ascending: columns and cells both in x-major order).
+  std::size_t columnAt(std::uint32_t at) const {
+    return std::size_t(std::lower_bound(columnCell_.begin(), columnCell_.end(), at) - columnCell_.begin());
+  }
+
+  // The undecided partition of the column in cell `at`, first reached from `source`, joins the ground:
+  // marked so, true. False when it is ground already or fails the test. Out of line, as addSources.
+  [[gnu::noinline]] bool joinsPartitionAt(std::uint32_t source, std::uint32_t at) {
+    const std::size_t k = columnAt(at);
+    const std::size_t partition = std::size_t(partitionOf_[k]);
+    if (groundPartition_[partition] || !joins(source, at, k)) return false;
+    groundPartition_[partition] = 1;
+    return true;
+  }
+
+  // Column k becomes a source: its cell at distance 0, decided, its plane sums in its block; its entry.
+  Entry becomeSource(std::uint32_t k) {
+    const std::uint32_t at = columnCell_[k];
+    distance_[at] = 0;
+    undecided_[at] = 0;
+    if (slopeTest_) {
+      const std::int64_t x = std::int64_t(at) / height_, y = std::int64_t(at) % height_;
+      groundSumsOfBlock_[blockOfCell(at)].add(double(x % kBlock) + offsetX_[k], double(y % kBlock) + offsetY_[k],
+                                              elevation_[k]);
+    }
+    return {at, 0, k};
+  }
+
+  const std::vector<std::uint32_t>& columnCell_;
+  const std::vector<float>&offsetX_, &offsetY_;
+  std::vector<std::uint8_t>& groundPartition_;
+  std::int64_t width_, height_;
+  std::size_t partitions_;
+  double heightThreshold_;
+  std::int32_t maxGapCells_, slopeReach_;
+  bool slopeTest_;
+  std::int64_t blocksX_, blocksY_;
+  std::size_t blocks_;
+  std::vector<std::uint32_t> memberStart_, members_;
+  std::vector<std::int32_t> partitionOf_;
+  std::vector<float> elevation_;
+  // Per cell the breadth-first steps to its nearest source column, 2 bytes: the check made for every
+  // neighbour reads only these (the distances of a KITTI frame's 400,000 cells fit in the L2 cache), and the
+  // source column travels with the FIFO entries.
+  std::vector<std::uint16_t> distance_;
+  std::vector<std::uint8_t> undecided_;
+  std::vector<PlaneSums> groundSumsOfBlock_;
+};
+
+// The join of [B] Algorithm 1 over the column index; returns the partitions joined.
+std::size_t joinPartitionsNearestFirst(const std::vector<Column>& columns,
+                                       const std::vector<std::uint32_t>& columnCell, std::size_t cells,
+                                       std::int64_t width, std::int64_t height, std::int64_t border,
+                                       const std::array<std::ptrdiff_t, 8>& around, std::size_t partitions,
+                                       double heightThreshold, std::int32_t maxGapCells,
+                                       std::int32_t slopeReach, const std::vector<float>& offsetX,
+                                       const std::vector<float>& offsetY,
+                                       std::vector<std::uint8_t>& groundPartition) {
+  NearestFirstJoin join(columns, columnCell, cells, width, height, partitions, heightThreshold, maxGapCells,
+                        slopeReach, offsetX, offsetY, groundPartition);
+  join.boundStartSteps(border);
+  return join.sweep(around);
 }
 
 // [B] Algorithm 2's adjacency: unites the object voxels (objectPoints > 0) within link voxels of each other
