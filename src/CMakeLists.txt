@@ -105,3 +105,7 @@ sieve_warnings(sieve_lib)
 # The scan links' angle loop vectorises only when sqrt need not set errno and a float comparison may be
 # evaluated speculatively (it never reads floating-point exception flags); results are unchanged.
 set_source_files_properties(ground/scan_links.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+# The columns' join sweep is a tight loop whose speed moved by 6 % with its placement alone (the same
+# instructions 32 bytes apart after an unrelated change elsewhere): its loops start on a cache line, so
+# the benchmarks measure the code rather than where the linker put it; results are unchanged.
+set_source_files_properties(ground/column_ground.cpp PROPERTIES COMPILE_OPTIONS "-falign-loops=64")
