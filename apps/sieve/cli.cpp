@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <set>
 #include <type_traits>
 #include <variant>
 
@@ -125,7 +126,26 @@ CLI::Option* addParameterOption(CLI::App& app, const Parameter& p) {
 
 }  // namespace
 
+namespace {
+
+// The parameter lists behind each command's options (addParameters). A config file's or a preset's value for
+// one of them is set by the library's parser (ParameterList::set), the one a library caller's configuration
+// goes through too (core/parameters.h: configureParameters); CLI11 parses the command line. One command line
+// per process, so one registry.
+struct ListedParameters {
+  std::vector<ParameterList> lists;
+  std::set<std::string> setFromFiles;  // keys a config file or a preset has set through a list
+};
+
+std::map<const CLI::App*, ListedParameters>& listedParameters() {
+  static std::map<const CLI::App*, ListedParameters> registry;
+  return registry;
+}
+
+}  // namespace
+
 void addParameters(CLI::App& app, const ParameterList& parameters) {
+  listedParameters()[&app].lists.push_back(parameters);
   for (const Parameter& p : parameters.parameters()) {
     CLI::Option* option = addParameterOption(app, p);
     if (!p.group.empty()) option->group(p.group);
@@ -192,10 +212,18 @@ CLI::App* commandByPath(CLI::App& root, const std::string& dotted) {
   return app;
 }
 
-// Sets an option that the command line (or a higher layer) left unset.
-void setIfUnset(CLI::Option& option, const ConfigValue& value, const std::string& origin,
+// Sets an option of `owner` that the command line (or a higher layer) left unset: through its parameter list
+// when a stage lists it, else through CLI11.
+void setIfUnset(CLI::App& owner, CLI::Option& option, const ConfigValue& value, const std::string& origin,
                 const std::string& key) {
   if (option.count() > 0) return;
+  auto listed = listedParameters().find(&owner);
+  if (listed != listedParameters().end())
+    for (const ParameterList& list : listed->second.lists) {
+      if (!list.find(key)) continue;
+      if (listed->second.setFromFiles.insert(key).second) list.set(key, value, origin);
+      return;
+    }
   try {
     option.clear();
     for (const auto& item : value.items) option.add_result(item);
@@ -230,9 +258,10 @@ void applyConfiguration(CLI::App& root, CLI::App& command, const std::string& co
     for (const auto& [key, value] : config->topLevel) fromConfig.emplace_back(key, &value);
   }
   for (const auto& [key, value] : fromConfig) {
+    CLI::App* owner = &command;
     CLI::Option* option = findLongOption(command, key);
-    if (!option) option = findLongOption(root, key);
-    if (option) setIfUnset(*option, *value, config->path, key);
+    if (!option) option = findLongOption(*(owner = &root), key);
+    if (option) setIfUnset(*owner, *option, *value, config->path, key);
   }
   if (preset) applyPresetTable(command, commandPath, *preset);
 }
@@ -252,7 +281,7 @@ void applyPresetTable(CLI::App& command, const std::string& commandPath, const S
     CLI::Option* option = findLongOption(command, setting.key);
     if (!option && setting.ownTable)
       throw UsageError(preset.sourcePath + ": unknown key '" + setting.key + "' in [" + commandPath + "]");
-    if (option) setIfUnset(*option, *setting.value, preset.sourcePath, setting.key);
+    if (option) setIfUnset(command, *option, *setting.value, preset.sourcePath, setting.key);
   }
 }
 

@@ -124,11 +124,13 @@ bool parseNumber(const std::string& text, double& out) {
   return end && *end == '\0' && errno == 0 && std::isfinite(out);
 }
 
+// The bounds as written (1, 0.001, 100000000), not rounded to six digits or in exponent form.
 std::string rangeText(const Parameter& p) {
   auto number = [](double v) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%g", v);
-    return std::string(text);
+    if (!std::isfinite(v)) return std::string(v < 0 ? "-inf" : "inf");
+    char text[400];  // the longest fixed form of a double
+    const auto end = std::to_chars(text, text + sizeof text, v, std::chars_format::fixed).ptr;
+    return std::string(text, end);
   };
   return "[" + number(p.min) + ", " + number(p.max) + "]";
 }

@@ -202,15 +202,17 @@ bool isSmallObstacle(const PointCloud& cloud, const RangeGroundParams& params, d
     return false;
   if (int(run.size()) > params.maxObstacleRunPoints) return false;
   const double margin = 3.0 * sigma + 0.1;
-  const bool inFront = w.horizontal[std::size_t(run.front())] + margin < w.horizontal[std::size_t(outerLeft)] &&
-                       w.horizontal[std::size_t(run.back())] + margin < w.horizontal[std::size_t(outerRight)];
+  const bool inFront =
+      w.horizontal[std::size_t(run.front())] + margin < w.horizontal[std::size_t(outerLeft)] &&
+      w.horizontal[std::size_t(run.back())] + margin < w.horizontal[std::size_t(outerRight)];
   if (!inFront) return false;
   // An obstacle stands up (ours, obstacle-min-rise): a run at the height of the ground beside it is ground
   // seen past something, like the sidewalk by a pedestrian's feet (on the HDL-32E sample 44 of 263 ground
   // returns within 0.8 m of a pedestrian left, and joined the pedestrian's segment).
   float top = -std::numeric_limits<float>::infinity();
   for (std::int32_t p : run) top = std::max(top, cloud.points[std::size_t(p)].z);
-  const float beside = std::max(cloud.points[std::size_t(outerLeft)].z, cloud.points[std::size_t(outerRight)].z);
+  const float beside =
+      std::max(cloud.points[std::size_t(outerLeft)].z, cloud.points[std::size_t(outerRight)].z);
   return top - beside >= float(params.obstacleMinRise);
 }
 }  // namespace

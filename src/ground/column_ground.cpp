@@ -140,7 +140,8 @@ class NearestFirstJoin {
     const std::vector<std::int32_t> bound = latestUsefulSteps();
     for (std::int64_t x = 0; x < width_; ++x)
       for (std::int64_t y = 0; y < height_; ++y) {
-        const std::int64_t start = std::int64_t(bound[std::size_t((y / kBlock) * blocksX_ + x / kBlock)]) + kBlock;
+        const std::int64_t start =
+            std::int64_t(bound[std::size_t((y / kBlock) * blocksX_ + x / kBlock)]) + kBlock;
         const bool inBorder = x < border || y < border || x >= width_ - border || y >= height_ - border;
         distance_[std::size_t(x * height_ + y)] =
             inBorder || start <= 0 ? 0 : std::uint16_t(std::min<std::int64_t>(kUnreached, start));
@@ -233,7 +234,8 @@ class NearestFirstJoin {
     for (std::size_t k = 0; k < columns.size(); ++k)
       if (columns[k].partition >= 0) members_[fill[std::size_t(columns[k].partition)]++] = std::uint32_t(k);
     for (std::size_t k = 0; k < columns.size(); ++k)
-      if (partitionOf_[k] >= 0 && !groundPartition_[std::size_t(partitionOf_[k])]) undecided_[columnCell_[k]] = 1;
+      if (partitionOf_[k] >= 0 && !groundPartition_[std::size_t(partitionOf_[k])])
+        undecided_[columnCell_[k]] = 1;
   }
 
   std::size_t blockOfCell(std::uint32_t at) const {
@@ -317,7 +319,8 @@ class NearestFirstJoin {
     for (std::int64_t by = lowY; by <= highY; ++by)
       for (std::int64_t bx = lowX; bx <= highX; ++bx)
         sums.addShifted(groundSumsOfBlock_[std::size_t(by * blocksX_ + bx)],
-                        double(bx * kBlock - x) - offsetX_[column], double(by * kBlock - y) - offsetY_[column]);
+                        double(bx * kBlock - x) - offsetX_[column],
+                        double(by * kBlock - y) - offsetY_[column]);
     constexpr double kMinPlaneColumns = 6;
     double plane[3];
     return sums.count >= kMinPlaneColumns && sums.solve(plane[0], plane[1], plane[2]) &&
@@ -346,8 +349,8 @@ class NearestFirstJoin {
     undecided_[at] = 0;
     if (slopeTest_) {
       const std::int64_t x = std::int64_t(at) / height_, y = std::int64_t(at) % height_;
-      groundSumsOfBlock_[blockOfCell(at)].add(double(x % kBlock) + offsetX_[k], double(y % kBlock) + offsetY_[k],
-                                              elevation_[k]);
+      groundSumsOfBlock_[blockOfCell(at)].add(double(x % kBlock) + offsetX_[k],
+                                              double(y % kBlock) + offsetY_[k], elevation_[k]);
     }
     return {at, 0, k};
   }

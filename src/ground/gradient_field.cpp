@@ -113,8 +113,10 @@ bool linkRingPositions(Workspace& w, int m, int& firstBreak) {
   bool symmetric = true;
   firstBreak = -1;
   for (int k = 0; k < m; ++k) {
-    const std::int32_t p = ring[k], next = ring[k + 1 == m ? 0 : k + 1], previous = ring[k == 0 ? m - 1 : k - 1];
-    const std::int32_t right = neighbour[std::size_t(p) * 4 + kRight], left = neighbour[std::size_t(p) * 4 + kLeft];
+    const std::int32_t p = ring[k], next = ring[k + 1 == m ? 0 : k + 1],
+                       previous = ring[k == 0 ? m - 1 : k - 1];
+    const std::int32_t right = neighbour[std::size_t(p) * 4 + kRight],
+                       left = neighbour[std::size_t(p) * 4 + kLeft];
     const bool linked = right >= 0 && right == next;
     if ((right >= 0 && right != next) || (left >= 0 && left != previous) ||
         (linked && neighbour[std::size_t(next) * 4 + kLeft] != p))
@@ -167,8 +169,9 @@ void walkChain(const RingLayout& ring, int chainStart, int chainEnd, float basel
       endOut[out] = -1;          // for the face test
       if (limit <= 0) continue;  // no edge that way
       // The first of the next `limit` points at least the baseline away, else the farthest of them.
-      unsigned far = sign > 0 ? farMask(x + i + 1, y + i + 1, x[i], y[i], baseline2)
-                              : reverse8(farMask(x + i - kMaxSteps, y + i - kMaxSteps, x[i], y[i], baseline2));
+      unsigned far = sign > 0
+                         ? farMask(x + i + 1, y + i + 1, x[i], y[i], baseline2)
+                         : reverse8(farMask(x + i - kMaxSteps, y + i - kMaxSteps, x[i], y[i], baseline2));
       far &= (1u << limit) - 1u;
       const int e = i + sign * (far ? __builtin_ctz(far) + 1 : limit);
       end[slot] = ring.wrap(e);
@@ -336,7 +339,8 @@ class FlatnessTests {
     const std::int32_t across = up >= 0 ? up : endOut_[std::size_t(p) * 4 + kDown];
     if (along < 0 || across < 0) return false;
     const Point3f &o = points_[p], &u = points_[along], &v = points_[across];
-    const float ux = u.x - o.x, uy = u.y - o.y, uz = u.z - o.z, vx = v.x - o.x, vy = v.y - o.y, vz = v.z - o.z;
+    const float ux = u.x - o.x, uy = u.y - o.y, uz = u.z - o.z, vx = v.x - o.x, vy = v.y - o.y,
+                vz = v.z - o.z;
     const float crossHorizontal = ux * vy - uy * vx;
     if (crossHorizontal * crossHorizontal >= kSinParallel2 * (ux * ux + uy * uy) * (vx * vx + vy * vy))
       return false;
@@ -347,7 +351,8 @@ class FlatnessTests {
 
  private:
   static constexpr unsigned kSteepButUp = (kRingSteep | 0xF0u) & ~unsigned(steepBit(kUp));
-  static constexpr float kSinParallel2 = 0.25f;  // sin^2 30 deg: walks within 30 deg of each other horizontally
+  static constexpr float kSinParallel2 =
+      0.25f;  // sin^2 30 deg: walks within 30 deg of each other horizontally
   static float square(float v) { return v * v; }
 
   // Ours, foot-level-slope: ground at the foot of a wall, a car or a curb. The ring above hits the object, so

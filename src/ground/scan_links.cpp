@@ -239,7 +239,8 @@ class ScanLinker {
     for (std::size_t step = 1; step < std::min<std::size_t>(count, kMaxSameCell); ++step) {
       at = forward ? (at + 1 == row_.end ? row_.begin : at + 1) : (at == row_.begin ? row_.end - 1 : at - 1);
       if (entries[at].column == entries[e].column) continue;
-      cells = forward ? ahead(entries[e].column, entries[at].column) : ahead(entries[at].column, entries[e].column);
+      cells = forward ? ahead(entries[e].column, entries[at].column)
+                      : ahead(entries[at].column, entries[e].column);
       return cells <= reach_ ? long(at) : -1;
     }
     return -1;
@@ -313,8 +314,8 @@ class ScanLinker {
       const std::size_t e = std::size_t(at);
       const std::size_t q = step > 0 ? (e + 1 == end ? begin : e + 1) : (e == begin ? end - 1 : e - 1);
       if (q == e) return -1;
-      const std::uint32_t cells =
-          step > 0 ? ahead(entries[e].column, entries[q].column) : ahead(entries[q].column, entries[e].column);
+      const std::uint32_t cells = step > 0 ? ahead(entries[e].column, entries[q].column)
+                                           : ahead(entries[q].column, entries[e].column);
       gap = int(std::max<std::uint32_t>(cells, 1));
       return cells <= reach_ ? int(q) : -1;
     };
@@ -322,8 +323,8 @@ class ScanLinker {
       return angleJoins(entries[std::size_t(a)].point, entries[std::size_t(b)].point, std::uint32_t(gap), 0);
     };
     auto rangeOf = [&](int at) { return range(entries[std::size_t(at)].point); };
-    const LineRun run =
-        walkLineRun(int(entry), int(entries[entry].column), int(grid_.columns), next, joins, rangeOf, members_);
+    const LineRun run = walkLineRun(int(entry), int(entries[entry].column), int(grid_.columns), next, joins,
+                                    rangeOf, members_);
     for (const int member : members_) runs[std::size_t(member) - begin] = run;
     return found;
   }

@@ -92,9 +92,10 @@ struct KeyExtent {
 // The runs of the cloud in the order they start, and per point its run (-1 for points left out), appended
 // a chunk at a time, not filled first: 7 MB of stores fewer on a station. Each key is checked against the
 // key range before anything depends on it.
-[[gnu::always_inline]] inline void collectRuns(const PointCloud& cloud, const std::vector<std::uint8_t>& usable,
-                                               double resolution, std::vector<Run>& runs,
-                                               std::vector<std::int32_t>& runOfPoints, KeyExtent& extent) {
+[[gnu::always_inline]] inline void collectRuns(const PointCloud& cloud,
+                                               const std::vector<std::uint8_t>& usable, double resolution,
+                                               std::vector<Run>& runs, std::vector<std::int32_t>& runOfPoints,
+                                               KeyExtent& extent) {
   const std::size_t n = cloud.size();
   const double inverse = 1.0 / resolution;
   runs.reserve(n / 4 + 16);
@@ -165,10 +166,12 @@ template <class Entries, class KeyOf, class RunOf>
 [[gnu::always_inline]] inline void makeVoxels(const Entries& sorted, KeyOf keyOf, RunOf runOf,
                                               const KeyExtent& extent,
                                               const std::vector<std::uint32_t>& countOfRun,
-                                              std::vector<Voxel>& voxels, std::vector<std::uint32_t>& voxelOfRun) {
+                                              std::vector<Voxel>& voxels,
+                                              std::vector<std::uint32_t>& voxelOfRun) {
   const int* bits = extent.bits;
   std::size_t voxelCount = 0;
-  for (std::size_t s = 0; s < sorted.size(); ++s) voxelCount += s == 0 || keyOf(sorted[s]) != keyOf(sorted[s - 1]);
+  for (std::size_t s = 0; s < sorted.size(); ++s)
+    voxelCount += s == 0 || keyOf(sorted[s]) != keyOf(sorted[s - 1]);
   voxels.assign(voxelCount, Voxel{});
   std::uint32_t voxel = 0;
   for (std::size_t s = 0; s < sorted.size(); ++s) {

@@ -175,6 +175,44 @@ TEST(Cli, ConfigPrecedenceAndUnknownKeys) {
   EXPECT_EQ(runSieve("--sensor nosuchsensor info " + file).status, 2);
 }
 
+// A config file's values for a stage's parameters go through the library's parser (ParameterList::set):
+// the value in the file segments as the same flag does, and a bad value is the library's one-line error.
+TEST(Cli, AConfigFileSetsStageParametersAsTheLibraryDoes) {
+  test::ScratchDir dir;
+  const std::string scan = std::string(SIEVE_SOURCE_DIR) + "/sample_scans/vlp16_park/scans/000000.bin";
+  const std::string base = "-q --sensor vlp16 segment " + scan + " --ground-method column ";
+  const auto byFlag = runSieve(base + "--min-segment-points 60 -o " + dir.path("flag.ply"));
+  ASSERT_EQ(byFlag.status, 0) << byFlag.err;
+  test::writeBytes(dir.path("good.toml"), "[segment]\nmin-segment-points = 60\n");
+  const auto byFile =
+      runSieve("--config " + dir.path("good.toml") + " " + base + "-o " + dir.path("file.ply"));
+  ASSERT_EQ(byFile.status, 0) << byFile.err;
+  const auto byDefault = runSieve(base + "-o " + dir.path("default.ply"));
+  ASSERT_EQ(byDefault.status, 0) << byDefault.err;
+  EXPECT_EQ(test::readBytes(dir.path("file.ply")), test::readBytes(dir.path("flag.ply")));
+  EXPECT_NE(test::readBytes(dir.path("file.ply")),
+            test::readBytes(dir.path("default.ply")));  // the value took effect
+  // The command line still wins over the file.
+  const auto both = runSieve("--config " + dir.path("good.toml") + " " + base +
+                             "--min-segment-points 10 -o " + dir.path("both.ply"));
+  ASSERT_EQ(both.status, 0) << both.err;
+  EXPECT_EQ(test::readBytes(dir.path("both.ply")), test::readBytes(dir.path("default.ply")));
+  const std::pair<const char*, const char*> bad[] = {
+      {"min-segment-points = 0", "key 'min-segment-points': 0 is outside [1, 100000000]"},
+      {"min-segment-points = 2.5", "key 'min-segment-points': '2.5' is not a whole number"},
+      {"res = \"fine\"", "key 'res': 'fine' is not a number"},
+      {"res = [0.1, 0.2]", "key 'res': takes one value, not a list"},
+      {"fast = 3", "key 'fast': '3' is not true or false"},
+  };
+  for (const auto& [line, message] : bad) {
+    test::writeBytes(dir.path("bad.toml"), std::string("[segment]\n") + line + "\n");
+    const auto r = runSieve("--config " + dir.path("bad.toml") + " " + base + "-o " + dir.path("bad.ply"));
+    EXPECT_EQ(r.status, 2) << line;
+    EXPECT_EQ(r.err, "sieve: " + dir.path("bad.toml") + ": " + message + "\n") << line;
+    EXPECT_FALSE(std::filesystem::exists(dir.path("bad.ply"))) << line;
+  }
+}
+
 TEST(Cli, TimingIsTheLastLineOfStderr) {
   test::ScratchDir dir;
   io::writeCloud(test::makeTestCloud(100, 9), dir.path("t.ply"));
