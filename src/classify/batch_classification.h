@@ -9,24 +9,26 @@
 
 namespace sieve {
 
+// One input of a batch (a segment set or a map folder) and its objects' classes.
 struct ClassifiedInput {
-  std::string input;  // as given
-  std::string name;   // its sub-folder of the output (the input's name, made unique)
-  std::string dir;    // the segment set read (a map folder's segments/)
-  bool mapFolder = false;
+  std::string input;                    // as given
+  std::string name;                     // its sub-folder of the output (the input's name, made unique)
+  std::string dir;                      // the segment set read (a map folder's segments/)
+  bool mapFolder = false;               // a map folder (its classes can be written back), else a segment set
   std::vector<ClassObject> objects;     // with the set's labels when it has them (scored in the report)
   std::vector<std::uint32_t> segments;  // each object's segment id (labels.csv's segment column)
-  std::vector<Prediction> predictions;
-  double seconds = 0;
+  std::vector<Prediction> predictions;  // one per object
+  double seconds = 0;                   // s, reading and classifying it
 };
 
+// A batch classification (`sieve classify`): the library it ran against and every input's result.
 struct ClassifyBatch {
   ClassifyMethod method = ClassifyMethod::TemplateIcp;
   ClassifyParams params;
-  std::string templatesDir;
-  std::vector<ClassObject> templates;
-  std::vector<ClassifiedInput> inputs;
-  double templateSeconds = 0;  // reading and preparing the library
+  std::string templatesDir;             // the library's folder (the default library's when none was given)
+  std::vector<ClassObject> templates;   // the library, prepared
+  std::vector<ClassifiedInput> inputs;  // in the order given
+  double templateSeconds = 0;           // reading and preparing the library
 };
 
 // Every input (segment set or map folder) against the library in templatesDir (empty: the default library).

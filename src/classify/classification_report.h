@@ -13,35 +13,40 @@
 
 namespace sieve {
 
+// One method's part of a report section.
 struct ReportMethod {
   Evaluation evaluation;  // predictions, and when the input is labelled its scores (scored = true)
-  bool scored = false;
+  bool scored = false;    // the input carried labels
 };
 
+// One input of the report (an input of a batch, or the set of a leave-one-out run).
 struct ReportSection {
-  std::string name, input;
+  std::string name, input;                               // its name in the report; the path given
   const std::vector<ClassObject>* objects = nullptr;     // the tests
   std::vector<std::uint32_t> segments;                   // their segment ids
   const std::vector<ClassObject>* references = nullptr;  // what they were matched to (templates, or the set)
   std::vector<ReportMethod> methods;                     // the first with alignments (icp) is pictured
-  double seconds = 0;
+  double seconds = 0;                                    // s, classifying it
 };
 
+// The batch classification report (report.json, report.csv, report.html; docs/report.md).
 struct ClassificationReport {
-  std::string kind;       // classify | leave-one-out
-  std::string templates;  // the library's folder (classify), or the set's (leave-one-out)
-  std::vector<ReportSection> sections;
+  std::string kind;                     // classify | leave-one-out
+  std::string templates;                // the library's folder (classify), or the set's (leave-one-out)
+  std::vector<ReportSection> sections;  // one per input
   std::vector<std::pair<std::string, double>> timings;  // stage -> s
   int pictureSize = 120;                                // px: each of the two views of a segment
 };
 
+// The report of a batch, or of a leave-one-out run (which scores every method it ran).
 ClassificationReport reportOf(const ClassifyBatch& batch);
 ClassificationReport reportOf(const LeaveOneOutReport& loo);
 
-std::string reportJson(const ClassificationReport& report);
-std::string reportCsv(const ClassificationReport& report);
-std::string reportHtml(const ClassificationReport& report);
-std::string timingsJson(const ClassificationReport& report);
+// The report's files' texts (their formats: docs/report.md).
+std::string reportJson(const ClassificationReport& report);   // every prediction and score
+std::string reportCsv(const ClassificationReport& report);    // one row per object and method
+std::string reportHtml(const ClassificationReport& report);   // one page, pictures inline
+std::string timingsJson(const ClassificationReport& report);  // s per stage
 // report.json, report.csv, report.html, timings.json into `dir` (which exists).
 void writeReportFiles(const ClassificationReport& report, const std::string& dir);
 

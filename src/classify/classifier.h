@@ -14,15 +14,17 @@
 
 namespace sieve {
 
+// Paper [A]'s template ICP (2D, ground-constrained), or KNN over spin images or PCA shape features.
 enum class ClassifyMethod { TemplateIcp, SpinImages, Pca };
 ClassifyMethod classifyMethodFromName(const std::string& name);  // icp | spin | pca
-const char* classifyMethodName(ClassifyMethod method);
+const char* classifyMethodName(ClassifyMethod method);           // the name classifyMethodFromName takes
 
+// Every classification parameter (classifyParameters lists them for configuration).
 struct ClassifyParams {
-  ObjectCloudParams object;
-  TemplateIcpParams icp;
-  SpinImageParams spin;
-  int k = 1;  // knn-k: neighbours of the KNN methods (capped at the number of references)
+  ObjectCloudParams object;  // how a segment's points are prepared (object_cloud.h)
+  TemplateIcpParams icp;     // template ICP (template_icp.h)
+  SpinImageParams spin;      // spin images (spin_image.h)
+  int k = 1;                 // knn-k: neighbours of the KNN methods (capped at the number of references)
   // height-tolerance (m) and height-ratio: a template is matched only when its height differs from the
   // test's by at most the larger of the tolerance and the ratio of the taller (a pole is not tried against a
   // wall's worth of templates; a far, partly seen object keeps its chance)
@@ -36,7 +38,7 @@ struct ClassifyParams {
   // min-object-points: a segment with fewer valid points is unknown by every method (an empty or one-point
   // segment has no shape), and a smaller reference is never matched
   int minObjectPoints = 3;
-  int threads = 2;
+  int threads = 2;  // threads: tests classified at once (results do not depend on it)
 };
 
 // Classification's parameters (core/parameters.h): template ICP's, the choice of templates, the spin images'
@@ -55,9 +57,10 @@ struct ClassObject {
 ClassObject makeClassObject(const std::string& name, const std::string& label, const PointCloud& cloud,
                             double groundZ, const ClassifyParams& params, bool withSpin);
 
+// The class given to one test object, and the match behind it.
 struct Prediction {
-  std::string predicted = "unknown";
-  int reference = -1;  // the template (or nearest neighbour) it was matched to, -1 none
+  std::string predicted = "unknown";  // a reference's label, or unknown (no match accepted)
+  int reference = -1;                 // the template (or nearest neighbour) it was matched to, -1 none
   double score = 0;  // icp: eq. 1's mean error (m); spin: the mean descriptor distance; pca: feature distance
   double errorSum = 0;                                    // icp: eq. 1's sum (m)
   double overlap = 0;                                     // icp: the accepted overlap fraction
@@ -70,22 +73,26 @@ std::vector<Prediction> classifyObjects(const std::vector<ClassObject>& tests,
                                         const std::vector<ClassObject>& references, ClassifyMethod method,
                                         const ClassifyParams& params);
 
+// One class's counts in an evaluation.
 struct ClassScores {
   std::string label;
-  std::size_t truth = 0, predicted = 0, correct = 0;
-  double precision() const { return predicted ? double(correct) / double(predicted) : 0; }
-  double recall() const { return truth ? double(correct) / double(truth) : 0; }
+  std::size_t truth = 0, predicted = 0, correct = 0;  // objects of the class; called it; both
+  double precision() const {
+    return predicted ? double(correct) / double(predicted) : 0;
+  }                                                                              // correct/predicted
+  double recall() const { return truth ? double(correct) / double(truth) : 0; }  // correct / truth
 };
 
+// A leave-one-out run of one method: its predictions, confusion matrix and scores.
 struct Evaluation {
-  std::string method;  // icp, spin (K), pca (K)
-  int k = 0;
+  std::string method;                   // icp, spin (K), pca (K)
+  int k = 0;                            // KNN's K (0 for icp)
   std::vector<Prediction> predictions;  // one per object of the set
   std::vector<std::string> labels;  // the confusion matrix's rows and columns (true classes, then unknown)
   std::vector<std::vector<std::size_t>> confusion;  // [true][predicted]
-  std::vector<ClassScores> classes;
-  double accuracy = 0;
-  double seconds = 0;
+  std::vector<ClassScores> classes;                 // per true class, in the order of labels
+  double accuracy = 0;                              // correct / objects
+  double seconds = 0;                               // s, wall clock of the run
 };
 
 // Leave-one-out over a labelled set: each object classified against all the others.

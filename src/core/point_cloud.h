@@ -13,6 +13,7 @@
 
 namespace sieve {
 
+// The storage type of an extra per-point field (as PCD, PLY and LAS extra bytes declare it).
 enum class ScalarType : std::uint8_t {
   Int8,
   UInt8,
@@ -26,14 +27,16 @@ enum class ScalarType : std::uint8_t {
   Float64
 };
 
-std::size_t scalarSize(ScalarType type);
+std::size_t scalarSize(ScalarType type);      // bytes per value
 const char* scalarTypeName(ScalarType type);  // "uint16", "float32", ...
-bool isIntegerType(ScalarType type);
+bool isIntegerType(ScalarType type);          // true for Int8 .. UInt64
 
+// A point's coordinates, m, relative to its cloud's origin.
 struct Point3f {
   float x = 0, y = 0, z = 0;
 };
 
+// No coordinate is NaN or infinite.
 inline bool isFinitePoint(const Point3f& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
@@ -74,23 +77,25 @@ struct CloudMetadata {
 };
 
 struct PointCloud {
-  std::array<double, 3> origin{0, 0, 0};
-  std::vector<Point3f> points;
-  std::vector<float> intensity;              // raw sensor units
-  std::vector<std::uint16_t> ring;           // elevation-sorted beam index, 0 = lowest
-  std::vector<double> time;                  // seconds relative to the scan's reference time
+  std::array<double, 3> origin{0, 0, 0};  // m: added to every point for its coordinates in the source's frame
+  std::vector<Point3f> points;            // one per return, input order
+  std::vector<float> intensity;           // raw sensor units
+  std::vector<std::uint16_t> ring;        // elevation-sorted beam index, 0 = lowest
+  std::vector<double> time;               // seconds relative to the scan's reference time
   std::vector<std::uint8_t> returnNumber;    // "return": 1 = first/strongest
   std::vector<std::uint8_t> classification;  // ASPRS-style class codes (core/classes.h)
   std::vector<std::uint32_t> segment;        // object id, 0 = none
-  std::vector<ExtraField> extras;
+  std::vector<ExtraField> extras;            // further fields by name (frame, point, reflectance, ...)
   // Organised clouds: width x height == size() and height > 1; 0 when unorganised.
   std::uint32_t width = 0, height = 0;
-  CloudMetadata metadata;
+  CloudMetadata metadata;  // what the source file said of itself (format, LAS header, CRS records)
 
   std::size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
+  // width x height rows of a range image or an organised PCD.
   bool isOrganised() const { return height > 1 && std::size_t(width) * height == points.size(); }
 
+  // The extra field of that name, or null.
   const ExtraField* findExtra(const std::string& name) const;
   ExtraField* findExtra(const std::string& name);
   // Throws std::logic_error when an attribute's length differs from the point count.

@@ -14,9 +14,10 @@ namespace sieve::eval {
 
 // ---- Ground ----
 
+// Which SemanticKITTI classes count as ground, and which are not scored (groundTruthFromLabels).
 enum class GroundProtocol { Exact, PatchworkPlusPlus, Patchwork };
 GroundProtocol groundProtocolFromName(const std::string& name);  // exact | patchworkpp | patchwork
-const char* groundProtocolName(GroundProtocol protocol);
+const char* groundProtocolName(GroundProtocol protocol);         // the name groundProtocolFromName takes
 
 // Truth per point: ground, non-ground, or not scored.
 enum class GroundTruth : std::uint8_t { NotScored, Ground, NonGround };
@@ -31,15 +32,17 @@ std::vector<GroundTruth> groundTruthFromLabels(const std::vector<std::uint32_t>&
 // From ASPRS classification: 2 ground, 0 not scored, the rest not ground.
 std::vector<GroundTruth> groundTruthFromClasses(const std::vector<std::uint8_t>& classes);
 
+// Points counted by prediction (positive: called ground, or the class scored) against truth. The ratios
+// are 0 where their denominator is.
 struct BinaryConfusion {
   std::uint64_t truePositive = 0, falsePositive = 0, falseNegative = 0, trueNegative = 0, notScored = 0;
-  BinaryConfusion& operator+=(const BinaryConfusion& o);
+  BinaryConfusion& operator+=(const BinaryConfusion& o);  // adds the counts (scans into a sequence)
   std::uint64_t scored() const { return truePositive + falsePositive + falseNegative + trueNegative; }
-  double precision() const;
-  double recall() const;
-  double f1() const;
-  double iou() const;
-  double accuracy() const;
+  double precision() const;   // TP / (TP + FP)
+  double recall() const;      // TP / (TP + FN)
+  double f1() const;          // 2 TP / (2 TP + FP + FN)
+  double iou() const;         // TP / (TP + FP + FN)
+  double accuracy() const;    // (TP + TN) / scored
   double totalError() const;  // (FP + FN) / scored, as in ISPRS filter tests
   double kappa() const;       // Cohen's kappa
 };
@@ -49,19 +52,21 @@ BinaryConfusion scoreGround(const std::vector<bool>& predictedGround, const std:
 
 // ---- Poses ----
 
+// The relative pose error over path segments of one length (KITTI odometry's protocol).
 struct RelativeError {
-  double segmentLength = 0;  // m
-  std::size_t pairs = 0;
-  double translationPercent = 0;  // mean |translation error| / length * 100
-  double rotationDegPerMeter = 0;
+  double segmentLength = 0;        // m
+  std::size_t pairs = 0;           // frame pairs that far apart along the path
+  double translationPercent = 0;   // mean |translation error| / length * 100
+  double rotationDegPerMeter = 0;  // mean rotation error, deg per m of path
 };
 
+// A registered trajectory against the true one.
 struct PoseErrors {
-  std::size_t frames = 0;
-  double pathLength = 0;  // m, of the truth
-  double ateRmse = 0;     // m, after the best rigid alignment of the positions
-  double ateMax = 0;
-  std::vector<RelativeError> relative;
+  std::size_t frames = 0;               // poses compared
+  double pathLength = 0;                // m, of the truth
+  double ateRmse = 0;                   // m, after the best rigid alignment of the positions
+  double ateMax = 0;                    // m, the largest position error after that alignment
+  std::vector<RelativeError> relative;  // per segment length: 1, 5, 10 m, and 100 .. 800 m on paths of 100 m+
 };
 
 // Throws std::invalid_argument when the sequences differ in length or are empty.
@@ -69,18 +74,20 @@ PoseErrors evaluatePoses(const io::PoseSequence& predicted, const io::PoseSequen
 
 // ---- Segments ----
 
+// One truth object and how well one segment covers it.
 struct InstanceScore {
-  std::uint32_t instance = 0;
+  std::uint32_t instance = 0;    // its SemanticKITTI instance id
   std::uint16_t semanticId = 0;  // the instance's majority class
-  std::size_t points = 0;
-  double iou = 0;  // with the predicted segment overlapping it most
+  std::size_t points = 0;        // its truth points
+  double iou = 0;                // with the predicted segment overlapping it most
 };
 
+// A segmentation scored against truth instances (evaluateSegments).
 struct SegmentScores {
   std::vector<InstanceScore> instances;  // the instances scored (at least minInstancePoints points)
   double adjustedRandIndex = 0;          // over all truth object points (instance > 0)
-  double meanIou = 0;
-  std::size_t predictedSegments = 0, truthInstances = 0;
+  double meanIou = 0;                    // of the instances scored
+  std::size_t predictedSegments = 0, truthInstances = 0;  // segments predicted; truth instances seen
   std::size_t ignoredInstances = 0;  // instances with fewer truth points than minInstancePoints
 };
 

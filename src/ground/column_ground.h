@@ -16,6 +16,7 @@
 
 namespace sieve {
 
+// Paper [B]'s ground by voxel columns and its 3D segments, with ours (docs/ground.md, voxel columns).
 struct ColumnGroundParams {
   double resolution = 0.2;   // m, res: voxel edge (0.2 for Velodyne and terrestrial, ~1 for airborne data)
   double sdThreshold = 0.1;  // m, sd-threshold: max vertical std dev of a flat column's lowest run
@@ -66,21 +67,25 @@ struct ColumnGroundParams {
 ParameterList columnGroundParameters(ColumnGroundParams& params, bool withSegmentPoints,
                                      const std::string& prefix = "");
 
+// What one cloud's segmentation did.
 struct ColumnGroundStats {
+  // voxels and columns of the grid, flat columns, their partitions, ground columns, partitions joined by
+  // Algorithm 1's nearest-first sweep, columns the surface test took out of the ground
   std::size_t voxels = 0, columns = 0, flatColumns = 0, partitions = 0, groundColumns = 0,
               joinedPartitions = 0, surfaceRemovedColumns = 0;
   double surfaceTolerance = 0;  // m, the surface test's tolerance (surface-noise-factor's when it is on)
   std::size_t groundPoints = 0, segments = 0;
-  ScanLinkStats scanLinks;
-  TreeSeparationStats trees;
-  DensificationStats densify;
+  ScanLinkStats scanLinks;     // a station's scan-grid links (scan_links.h)
+  TreeSeparationStats trees;   // tree separation (tree_separation.h)
+  DensificationStats densify;  // ground densification (surface_densification.h)
 };
 
+// Per point its class and segment, and per segment its summary.
 struct ColumnGroundResult {
   std::vector<std::uint8_t> classification;  // 2 ground, 1 non-ground, 7 invalid
   std::vector<std::uint32_t> segment;        // 0 none
   std::vector<SegmentSummary> segments;      // by id, ids 1..n
-  ColumnGroundStats stats;
+  ColumnGroundStats stats;                   // what the run did
 };
 
 // Throws UsageError for a resolution out of range or a cloud wider than the voxel keys reach.

@@ -17,8 +17,9 @@
 
 namespace sieve {
 
+// Paper [A]'s ground by the range image: its four stages' parameters and ours (docs/ground.md).
 struct RangeGroundParams {
-  RangeImageParams image;
+  RangeImageParams image;  // how the scan becomes a range image and its neighbour graph (range_image.h)
   bool adaptiveBreakPoints = true;   // stage 3; off in the naive baseline
   bool meanHeightEvaluation = true;  // stage 4; off in the naive baseline
   double gradientThreshold = 0.4;    // gradient-threshold: |dz| / horizontal distance (0.4 ~ 22 deg)
@@ -112,10 +113,15 @@ inline RangeGroundParams naiveBaseline(RangeGroundParams params) {
   return params;
 }
 
+// What one frame's ground extraction did, stage by stage (points unless said).
 struct RangeGroundStats {
-  int rings = 0, columns = 0;
+  int rings = 0, columns = 0;  // the range image's size
+  // seeds of stage 2, grown from them, joined and removed by stage 3's break points, joined by stage 4's
+  // mean height, joined as steep banks
   std::size_t seeds = 0, grown = 0, joinedByBreakPoints = 0, removedByBreakPoints = 0, joinedByMeanHeight = 0,
               joinedByBanks = 0;
+  // noise (self-hits, too near, invalid), ground, range-image segments, returns that shared a cell with a
+  // nearer one
   std::size_t noise = 0, ground = 0, segments = 0, collisions = 0;
 };
 
@@ -127,6 +133,8 @@ ScanOrganisation organiseScan(const PointCloud& cloud, const SensorModel& sensor
 void organiseScan(const PointCloud& cloud, const SensorModel& sensor, const std::string& fileForMessages,
                   ScanOrganisation& out);
 
+// The range-image ground of paper [A] for a spinning sensor's scans, one frame after another (the buffers
+// are kept from frame to frame).
 class RangeGroundSegmenter {
  public:
   explicit RangeGroundSegmenter(RangeGroundParams params);

@@ -36,16 +36,17 @@ inline ColumnGroundParams defaultMapColumns() {
   return p;
 }
 
+// Everything `sieve map` runs with (mapParamsFor configures it from a preset and a config file).
 struct MapParams {
   ScanSegmentationParams segmentation;  // per scan, as `sieve segment`
-  RegistrationParams registration;
+  RegistrationParams registration;      // scan to map ICP on the scans' segments (registration/icp.h)
   // survey: sequence (scan after scan, constant velocity) | stations (each to all before, from its given
   // pose) | auto (stations for a terrestrial preset or PTX inputs)
   std::string survey = "auto";
   // deskew: auto (when the points carry times) | on (times from the azimuth where the points have none) | off
   std::string deskew = "auto";
   double scanRateHz = 10.0;  // Hz, scan-rate: scans per second where neither log times nor point times say
-  AccumulatedMapParams accumulation;
+  AccumulatedMapParams accumulation;                    // the merged voxel map (accumulated_map.h)
   ColumnGroundParams mapColumns = defaultMapColumns();  // the map's ground and segments (map-res, ...)
   // scan-ground-vote (ours; 0 = off): a map segment whose points their scans called ground, at least this
   // fraction of them, is ground, and so is an unsegmented map point its scan called ground
@@ -73,12 +74,14 @@ struct PosePrior {
   bool fixed = false;  // fixed-poses: merge with these poses, no registration
 };
 
+// One scan of the map as it was read and registered (a line of frames.csv).
 struct FrameRecord {
-  std::string source, name;
+  std::string source,
+      name;           // the file it came from; its name in the map's files (the file's stem, or NNNNNN)
   double time = NAN;  // s since the epoch of the scan's first point (logs), NaN when unknown
   std::size_t points = 0, mapPoints = 0;  // valid points read; of them offered to the map
-  FrameRegistration registration;
-  bool usedRangeGround = false;
+  FrameRegistration registration;         // its pose and how the registration went
+  bool usedRangeGround = false;           // its ground came from the range image (else the voxel columns)
 };
 
 // Optional truth for scoring the map where the scans come from the simulator: SemanticKITTI labels per scan
@@ -88,31 +91,34 @@ struct MapTruth {
   io::PoseSequence poses;  // empty: no pose scores
 };
 
+// The map scored against MapTruth (summary.json's "truth").
 struct MapTruthScores {
-  bool ground = false, poses = false;
-  std::size_t framesScored = 0;
+  bool ground = false, poses = false;  // which truths were given: labels, poses
+  std::size_t framesScored = 0;        // scans with a label file
   double meanFrameGroundF1 = 0;  // the per-scan segmentation's ground F1, mean over scans (exact protocol)
   eval::BinaryConfusion frameGround;  // summed over scans
   eval::BinaryConfusion mapGround;    // the map's re-extracted ground over its kept points' truth
   std::size_t movingPointsRead = 0,
               movingPointsKept = 0;  // returns of moving objects (SemanticKITTI 252-259)
-  eval::PoseErrors poseErrors;
+  eval::PoseErrors poseErrors;       // the registered poses against the true ones (ATE, RPE)
 };
 
+// A built map: what map_folder.h writes as the map folder.
 struct MapResult {
-  std::vector<FrameRecord> frames;
-  std::array<double, 3> origin{0, 0, 0};
-  PointCloud map;  // x y z intensity classification segment, extras frame, point
-  ColumnGroundResult mapSegments;
-  std::string survey;    // sequence | stations
-  std::string pointSet;  // what was registered on: segments | all
-  std::string sensor;    // preset name, empty when none
-  bool deskewed = false;
-  std::size_t pointsRead = 0, pointsOffered = 0;
-  std::size_t sharpnessCells = 0;  // occupied 10 cm cells of the map
-  std::vector<std::string> warnings;
-  std::vector<std::pair<std::string, double>> stageSeconds;
-  std::optional<MapTruthScores> truth;
+  std::vector<FrameRecord> frames;  // the scans used, in map order
+  std::array<double, 3> origin{0, 0,
+                               0};  // m: the first scan's origin, which the map's points are relative to
+  PointCloud map;                   // x y z intensity classification segment, extras frame, point
+  ColumnGroundResult mapSegments;   // the map's re-extracted ground and segments (per point and per segment)
+  std::string survey;               // sequence | stations
+  std::string pointSet;             // what was registered on: segments | all
+  std::string sensor;               // preset name, empty when none
+  bool deskewed = false;            // the scans' motion was undone within each scan
+  std::size_t pointsRead = 0, pointsOffered = 0;  // valid points of all scans; of them offered to the map
+  std::size_t sharpnessCells = 0;                 // occupied 10 cm cells of the map
+  std::vector<std::string> warnings;              // scans skipped and why, one line each
+  std::vector<std::pair<std::string, double>> stageSeconds;  // s per stage (timings.json)
+  std::optional<MapTruthScores> truth;                       // with MapTruth given
   // With truth labels: each map segment's majority true class (segment set names, empty for none), the
   // labelled segment set segments/truth.csv lists for leave-one-out and template building.
   std::vector<std::string> segmentTruthClasses;
@@ -120,19 +126,21 @@ struct MapResult {
   std::size_t framesReplayed = 0;         // scans taken from a checkpoint (resumed builds; in no file)
 };
 
+// Called after each scan is registered, with the scans done so far.
 using MapProgress = std::function<void(std::size_t framesDone)>;
 
-// Throws UsageError for contradictory parameters and InputError when no scan can be used. Per-scan problems
-// (an empty or duplicated scan, one out of time order, one that cannot be read) skip that scan, warned and
-// counted.
-// checkpoint: where each scan's record goes as it is registered, and whether to replay the records of a run
-// that was killed (map_checkpoint.h); the result is byte-identical either way.
 // The preset a sequence or a survey fits, as `sieve map` finds it without --sensor: the one the first scan
 // that can be read and holds points fits (range/scan_structure.h detectSensorPreset); an unreadable scan is
 // passed over, as the map build skips it. None when that scan fits no preset. Apply it with mapParamsFor.
 std::optional<SensorModel> detectSensorOfScans(const std::vector<std::string>& files,
                                                const io::ReadOptions& read);
 
+// Reads, segments and registers the source's scans, merges them into one voxel map and re-extracts its ground
+// and segments (docs/mapping.md). Throws UsageError for contradictory parameters and InputError when no scan
+// can be used. Per-scan problems (an empty or duplicated scan, one out of time order, one that cannot be
+// read) skip that scan, warned and counted. checkpoint: where each scan's record goes as it is registered,
+// and whether to replay the records of a run that was killed (map_checkpoint.h); the result is byte-identical
+// either way.
 MapResult buildMap(io::ScanSource& source, const MapParams& params, const std::optional<SensorModel>& sensor,
                    const std::optional<PosePrior>& prior, const std::optional<MapTruth>& truth,
                    const MapProgress& progress = {}, const MapCheckpointOptions& checkpoint = {});

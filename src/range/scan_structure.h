@@ -14,12 +14,15 @@
 
 namespace sieve {
 
+// Where a scan's rings come from: none found, the rows of an organised cloud, a ring field, KITTI's point
+// order, or the elevations against a preset's beams.
 enum class RingSource { None, Organised, RingField, KittiOrder, Elevation };
-const char* ringSourceName(RingSource source);
+const char* ringSourceName(RingSource source);  // none, organised, ring field, KITTI point order, ...
 
+// What analyseScanStructure found in a scan (`sieve info`).
 struct ScanStructure {
   RingSource source = RingSource::None;
-  int rings = 0;
+  int rings = 0;              // rings found (0: none)
   int columns = 0;            // typical points per ring (median over rings)
   double azimuthStepDeg = 0;  // median step between consecutive points of a ring, 0 when unknown
   std::string sensor;         // best-fitting preset name, empty when none fits
@@ -31,6 +34,7 @@ struct ScanStructure {
 // No preset is detected from fewer distinct points (centimetre cells) than this.
 inline constexpr std::size_t kMinDistinctPoints = 100;
 
+// How much of a preset's beam pattern a cloud fills (beamCoverage).
 struct BeamCoverage {
   int ringsCovered = 0;            // beams with at least a twentieth of an even share of the on-beam samples
   double fraction = 0;             // ringsCovered / the preset's beams
@@ -58,6 +62,7 @@ void elevationRings(const PointCloud& cloud, const SensorModel& sensor, std::vec
 // beams. About 1 for a scan of that sensor, about 0 for a cloud with no ring structure.
 double elevationFit(const PointCloud& cloud, const SensorModel& sensor);
 
+// The scan's rings and the preset among `presets` it fits best, if any (detectSensorPreset's test).
 ScanStructure analyseScanStructure(const PointCloud& cloud, const std::vector<SensorModel>& presets);
 
 // For a cloud that no spinning sensor's preset fits: the static preset it takes and why, in a sentence. "als"

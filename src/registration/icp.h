@@ -15,13 +15,17 @@
 
 namespace sieve {
 
+// The distance ICP minimises: to the corresponding point, to its surface's plane, or GICP's (both surfaces'
+// covariances).
 enum class IcpMetric { PointToPoint, PointToPlane, Gicp };
+// How residuals are down-weighted (iteratively reweighted least squares; docs/mapping.md).
 enum class RobustKernel { None, Huber, Cauchy, GemanMcClure };
-IcpMetric icpMetricFromName(const std::string& name);  // point-to-point | point-to-plane | gicp
-const char* icpMetricName(IcpMetric metric);
+IcpMetric icpMetricFromName(const std::string& name);        // point-to-point | point-to-plane | gicp
+const char* icpMetricName(IcpMetric metric);                 // the name icpMetricFromName takes
 RobustKernel robustKernelFromName(const std::string& name);  // none | huber | cauchy | geman-mcclure
-const char* robustKernelName(RobustKernel kernel);
+const char* robustKernelName(RobustKernel kernel);           // the name robustKernelFromName takes
 
+// One ICP run's parameters.
 struct IcpParams {
   IcpMetric metric = IcpMetric::PointToPlane;        // icp-metric
   RobustKernel kernel = RobustKernel::GemanMcClure;  // icp-kernel
@@ -38,10 +42,11 @@ struct IcpParams {
   int threads = 1;  // threads sharing each iteration's correspondences (the result does not depend on it)
 };
 
+// Where ICP ended.
 struct IcpResult {
-  RigidTransform transform;  // source (sensor) frame to map frame
-  int iterations = 0;
-  bool converged = false;
+  RigidTransform transform;         // source (sensor) frame to map frame
+  int iterations = 0;               // taken
+  bool converged = false;           // the last step was below convergence (else the iterations ran out)
   std::size_t correspondences = 0;  // of the last iteration, those with a non-zero information
   double rmse = 0;                  // m, of the last iteration's residuals (in the metric's distance)
 };

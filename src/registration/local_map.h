@@ -14,6 +14,7 @@
 
 namespace sieve {
 
+// The local map registration matches against.
 struct LocalMapParams {
   double voxel = 1.0;       // m, local-map-voxel: cell of the neighbour search (the farthest correspondence)
   int pointsPerVoxel = 20;  // local-map-points-per-voxel: a full voxel takes no more points
@@ -21,13 +22,14 @@ struct LocalMapParams {
   double radius = 100.0;  // m, local-map-radius: voxels farther than this from the latest sensor position go
 };
 
+// A voxel hash of map points with their surfaces (covariance, normal), around the latest sensor position.
 class LocalMap {
  public:
   explicit LocalMap(LocalMapParams params = {});
-  void clear();
-  bool empty() const { return stored_ == 0; }
-  std::size_t size() const { return stored_; }
-  const LocalMapParams& params() const { return params_; }
+  void clear();                                             // no points, the buffers kept
+  bool empty() const { return stored_ == 0; }               // holds no point
+  std::size_t size() const { return stored_; }              // points held
+  const LocalMapParams& params() const { return params_; }  // as constructed
 
   // Adds `points` (in the sensor frame) moved by `pose` into the map frame, their covariances and normals
   // turned with it. With `refit`, the surfaces of the points added are fitted anew among their neighbours in

@@ -65,16 +65,20 @@ void selectRegistrationPoints(const std::vector<Point3f>& points,
                               bool allPoints, double objectVoxel, double groundVoxel,
                               RegistrationIndices& out);
 
+// How a scan's pose was found: registered (on its large segments, or on all its points where that is the
+// point set), on all its points after the segments failed, the guess after both failed, or the scan was
+// skipped (unusable: the motion carries on through the gap).
 enum class FrameStatus { Ok, AllPoints, Prior, Skipped };
 const char* frameStatusName(FrameStatus status);  // ok | all-points | prior | skipped
 
+// One scan's registration (frames.csv's columns).
 struct FrameRegistration {
   RigidTransform pose;  // sensor to map at the scan's reference time
   FrameStatus status = FrameStatus::Ok;
   std::size_t points = 0;  // registration points of the attempt that was kept
-  int iterations = 0;
-  double residual = 0;  // m, RMS of the last iteration's residuals
-  std::string note;     // why a fallback was taken
+  int iterations = 0;      // ICP's, of that attempt
+  double residual = 0;     // m, RMS of the last iteration's residuals
+  std::string note;        // why a fallback was taken
   // The scan-to-scan motion its points were deskewed with (identity when not deskewed): the map merges the
   // scan's points deskewed the same way.
   RigidTransform deskewMotion;
@@ -92,6 +96,7 @@ struct RegistrationInput {
   double interval = 0.1;                      // s from this scan to the next (the motion's duration)
 };
 
+// The registration of a sequence, scan after scan (the file comment above; docs/mapping.md).
 class ScanRegistration {
  public:
   explicit ScanRegistration(RegistrationParams params);

@@ -10,18 +10,21 @@
 
 namespace sieve::sim {
 
+// What a ray hit first, with the truth of what it hit.
 struct RayHit {
-  bool hit = false;
+  bool hit = false;  // false: nothing within the range (the other fields unset)
   double range = 0;  // m along the unit direction
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  std::uint16_t semanticId = 0;
-  std::uint32_t instanceId = 0;
-  std::uint8_t asprsClass = 0;
-  float reflectivity = 0;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // the surface's, unit
+  std::uint16_t semanticId = 0;                       // SemanticKITTI class
+  std::uint32_t instanceId = 0;                       // the object (0: terrain)
+  std::uint8_t asprsClass = 0;                        // Sieve class (core/classes.h)
+  float reflectivity = 0;                             // 0..1
 };
 
+// Exact ray casting against a scene's terrain and solids, through a grid of the solids' boxes.
 class RayCaster {
  public:
+  // gridCell: m, the edge of the grid's cells (the scene is kept by reference and must outlive the caster)
   explicit RayCaster(const Scene& scene, double gridCell = 4.0);
   // `rayKey` decides, deterministically, whether the ray passes through porous primitives; `time` (s) is
   // where the scene's moving objects are.

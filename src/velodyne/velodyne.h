@@ -1,8 +1,8 @@
 // Velodyne logs: pcap captures of the sensor's UDP packets, decoded one revolution at a time (issue 6).
 // Models HDL-32E, VLP-16, VLP-32C, HDL-64E and VLS-128; strongest, last and dual return modes; per-laser
-// calibration from Velodyne's db.xml or a YAML laser table. Points come out in REP-103 axes (docs/velodyne.md):
-// x forward, y left, z up; `ring` = elevation-sorted beam index; `azimuth` (extra field, rad,
-// counter-clockwise = atan2(y, x) of the firing direction); `time` (s after the frame's first firing);
+// calibration from Velodyne's db.xml or a YAML laser table. Points come out in REP-103 axes
+// (docs/velodyne.md): x forward, y left, z up; `ring` = elevation-sorted beam index; `azimuth` (extra field,
+// rad, counter-clockwise = atan2(y, x) of the firing direction); `time` (s after the frame's first firing);
 // `return` (1 strongest or the only return, 2 the last return when it differs from the strongest).
 #pragma once
 
@@ -15,16 +15,18 @@
 
 namespace sieve::velodyne {
 
+// The Velodyne sensors whose packets the decoder reads.
 enum class Model { Unknown, Hdl32e, Vlp16, Vlp32c, Hdl64e, Vls128 };
 
-const char* modelName(Model model);  // "hdl32e", ... (the sensor preset names)
-Model modelFromName(const std::string& name);
+const char* modelName(Model model);            // "hdl32e", ... (the sensor preset names)
+Model modelFromName(const std::string& name);  // Unknown for another name
 // The product id byte (byte 1205 of a data packet); HDL-64E packets carry status bytes there instead.
 Model modelFromFactoryByte(std::uint8_t byte);
 std::uint8_t factoryByte(Model model);
 
+// A log's return mode: its packets' mode byte, dual where second returns show.
 enum class ReturnMode { Strongest, Last, Dual };
-const char* returnModeName(ReturnMode mode);
+const char* returnModeName(ReturnMode mode);  // strongest | last | dual
 
 // One laser's corrections, in the conventions of Velodyne's db.xml (converted to metres and degrees).
 struct LaserCalibration {
@@ -36,8 +38,9 @@ struct LaserCalibration {
   std::uint16_t ring = 0;         // elevation-sorted index (filled by finalise())
 };
 
+// The lasers' corrections of one sensor.
 struct Calibration {
-  Model model = Model::Unknown;
+  Model model = Model::Unknown;          // the sensor they belong to
   double distanceResolution = 0.002;     // m per distance unit in the packet
   std::vector<LaserCalibration> lasers;  // by laser id in the packet
   std::string source;                    // "built-in" or the file
@@ -53,6 +56,7 @@ Calibration defaultCalibration(Model model);
 // horiz_offset_correction (m)}, num_lasers, distance_resolution). Throws InputError.
 Calibration loadCalibration(const std::string& path, Model model);
 
+// How a log is decoded into frames.
 struct DecodeOptions {
   Model model = Model::Unknown;  // Unknown: from the factory byte of the first data packet
   std::string calibrationFile;   // calibration: db.xml or YAML; empty = the model's published table
@@ -87,11 +91,12 @@ struct LogStatistics {
   double firstTime = 0, lastTime = 0;  // s, capture timestamps of the first and last data packet
 };
 
+// One revolution of the sensor.
 struct Frame {
   std::size_t index = 0;  // 0-based revolution in the log
   double startTime = 0;   // s since the epoch (capture clock) of the frame's first firing
   bool complete = false;  // began and ended at the cut angle
-  PointCloud cloud;
+  PointCloud cloud;       // x y z intensity ring time (s from startTime), returns in firing order
 };
 
 // A pcap/pcapng capture read packet by packet; frames are assembled one revolution at a time, so memory
