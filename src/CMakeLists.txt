@@ -10,10 +10,12 @@ add_library(sieve_lib
   classify/template_icp.cpp
   classify/template_library.cpp
   export/geotiff.cpp
+  export/export_parameters.cpp
   export/map_export.cpp
   export/octomap_tree.cpp
   export/rasters.cpp
   planning/plan_files.cpp
+  planning/plan_parameters.cpp
   planning/wavefront_planner.cpp
   core/atomic_file.cpp
   core/csv.cpp
@@ -83,6 +85,7 @@ add_library(sieve_lib
   sim/ray_caster.cpp
   sim/scene.cpp
   sim/simulate.cpp
+  sim/simulation_parameters.cpp
   velodyne/calibration.cpp
   velodyne/log_reader.cpp
   velodyne/pcap_writer.cpp

@@ -105,16 +105,19 @@ CLI::Option* addParameterOption(CLI::App& app, const Parameter& p) {
               ->check(CLI::IsMember(p.choices))
               ->default_str(field.get());
         } else if constexpr (std::is_same_v<F, bool*>) {
+          if (p.negatable) return app.add_flag(flag + ",!--no-" + p.name, *field, p.description);
           return app.add_flag(flag, *field, p.description);
         } else {
           CLI::Option* o = app.add_option(flag, *field, p.description)->capture_default_str();
           using T = std::remove_pointer_t<F>;
           if constexpr (std::is_same_v<T, std::vector<double>>) o->delimiter(',');
-          if constexpr (std::is_same_v<T, std::string>) {
+          if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, std::vector<std::string>>) {
             if (!p.choices.empty()) o->check(CLI::IsMember(p.choices));
           } else if constexpr (std::is_integral_v<T>) {
             if (p.max <= double(std::numeric_limits<int>::max()))
               o->check(CLI::Range(int(p.min), int(p.max)));
+            else if (std::is_unsigned_v<T> && !p.wholeTomlRange)
+              o->check(CLI::Range(std::uint64_t(p.min), std::uint64_t(p.max)));
           } else if (std::isfinite(p.min) && std::isfinite(p.max)) {
             o->check(CLI::Range(p.min, p.max));
           }
@@ -140,6 +143,20 @@ struct ListedParameters {
 std::map<const CLI::App*, ListedParameters>& listedParameters() {
   static std::map<const CLI::App*, ListedParameters> registry;
   return registry;
+}
+
+// The list holding `app`'s option --NAME, or null when it is not a listed parameter.
+const ParameterList* listHolding(const CLI::App& app, const std::string& name) {
+  auto listed = listedParameters().find(&app);
+  if (listed == listedParameters().end()) return nullptr;
+  for (const ParameterList& list : listed->second.lists)
+    if (list.find(name)) return &list;
+  return nullptr;
+}
+
+const Parameter* listedParameter(const CLI::App& app, const std::string& name) {
+  const ParameterList* list = listHolding(app, name);
+  return list ? list->find(name) : nullptr;
 }
 
 }  // namespace
@@ -217,13 +234,10 @@ CLI::App* commandByPath(CLI::App& root, const std::string& dotted) {
 void setIfUnset(CLI::App& owner, CLI::Option& option, const ConfigValue& value, const std::string& origin,
                 const std::string& key) {
   if (option.count() > 0) return;
-  auto listed = listedParameters().find(&owner);
-  if (listed != listedParameters().end())
-    for (const ParameterList& list : listed->second.lists) {
-      if (!list.find(key)) continue;
-      if (listed->second.setFromFiles.insert(key).second) list.set(key, value, origin);
-      return;
-    }
+  if (const ParameterList* list = listHolding(owner, key)) {
+    if (listedParameters()[&owner].setFromFiles.insert(key).second) list->set(key, value, origin);
+    return;
+  }
   try {
     option.clear();
     for (const auto& item : value.items) option.add_result(item);
@@ -428,7 +442,10 @@ void collectDefaults(const CLI::App& app, const std::string& path, std::string& 
     const std::string name = option->get_lnames().front();
     if (name == "help") continue;
     const bool flag = option->get_expected_min() == 0;
-    const std::string value = option->get_default_str();
+    std::string value = option->get_default_str();
+    // A listed flag's default is its field's: CLI11's default text of a negatable flag (--self-hits, on by
+    // default) reads false.
+    if (const Parameter* p = listedParameter(app, name); p && flag) value = currentValue(*p);
     if (!flag && value.empty()) continue;  // a path or a list without a default: nothing to set
     table += name + " = " + tomlValue(value, flag) + "  # " + option->get_description() + "\n";
   }

@@ -51,30 +51,45 @@ constexpr double kLargestExactWhole = 9007199254740992.0;  // 2^53
 
 }  // namespace
 
-Parameter& ParameterList::add(const std::string& name, unsigned long& field, std::string description, int min,
-                              int max) {
-  return pushNumber(name, &field, std::move(description), min, max);
+Parameter& ParameterList::add(const std::string& name, unsigned long& field, std::string description,
+                              unsigned long long min, unsigned long long max) {
+  return pushNumber(name, &field, std::move(description), double(min), double(max));
 }
 
 Parameter& ParameterList::add(const std::string& name, unsigned long long& field, std::string description,
-                              int min, int max) {
-  return pushNumber(name, &field, std::move(description), min, max);
+                              unsigned long long min, unsigned long long max) {
+  return pushNumber(name, &field, std::move(description), double(min), double(max));
 }
 
 Parameter& ParameterList::add(const std::string& name, unsigned long& field, std::string description) {
   Parameter& p = add(name, field, std::move(description), 0, 0);
   p.max = kLargestExactWhole;
+  p.wholeTomlRange = true;
   return p;
 }
 
 Parameter& ParameterList::add(const std::string& name, unsigned long long& field, std::string description) {
   Parameter& p = add(name, field, std::move(description), 0, 0);
   p.max = kLargestExactWhole;
+  p.wholeTomlRange = true;
   return p;
 }
 
 Parameter& ParameterList::addFlag(const std::string& name, bool& field, std::string description) {
   return push(name, &field, std::move(description));
+}
+
+Parameter& ParameterList::addNegatableFlag(const std::string& name, bool& field, std::string description) {
+  Parameter& p = addFlag(name, field, std::move(description));
+  p.negatable = true;
+  return p;
+}
+
+Parameter& ParameterList::addChoices(const std::string& name, std::vector<std::string>& field,
+                                     std::string description, std::vector<std::string> choices) {
+  Parameter& p = push(name, &field, std::move(description));
+  p.choices = std::move(choices);
+  return p;
 }
 
 Parameter& ParameterList::addChoice(const std::string& name, std::string& field, std::string description,
@@ -166,6 +181,10 @@ void ParameterList::set(const std::string& name, const ConfigValue& value, const
     for (const std::string& item : value.items) values.push_back(numberValue(*p, item, false, where));
     if (values.empty()) throw UsageError(where + "takes at least one value");
     **list = std::move(values);
+  } else if (auto* texts = std::get_if<std::vector<std::string>*>(&p->field)) {
+    for (const std::string& item : value.items) checkChoice(*p, item, where);
+    if (value.items.empty()) throw UsageError(where + "takes at least one value");
+    **texts = value.items;
   } else {
     if (value.isArray || value.items.size() != 1) throw UsageError(where + "takes one value, not a list");
     setScalar(*p, value.items.front(), where);
@@ -180,7 +199,8 @@ void ParameterList::setScalar(const Parameter& p, const std::string& text, const
         if constexpr (std::is_same_v<F, ChoiceAccess>) {
           checkChoice(p, text, where);
           field.set(text);
-        } else if constexpr (!std::is_same_v<F, std::vector<double>*>) {
+        } else if constexpr (!std::is_same_v<F, std::vector<double>*> &&
+                             !std::is_same_v<F, std::vector<std::string>*>) {
           using T = std::remove_pointer_t<F>;
           if constexpr (std::is_same_v<T, bool>) {
             *field = flagValue(text, where);
@@ -219,6 +239,10 @@ std::string currentValue(const Parameter& parameter) {
         } else if constexpr (std::is_same_v<F, std::vector<double>*>) {
           std::string text;
           for (double v : *field) text += (text.empty() ? "" : ",") + shortestText(v);
+          return text;
+        } else if constexpr (std::is_same_v<F, std::vector<std::string>*>) {
+          std::string text;
+          for (const std::string& v : *field) text += (text.empty() ? "" : ",") + v;
           return text;
         } else {
           return shortestText(*field);

@@ -24,13 +24,15 @@ struct ChoiceAccess {
 struct Parameter {
   // size_t and uint64_t fields are one of the two unsigned types on every common platform.
   using Field = std::variant<double*, int*, unsigned long*, unsigned long long*, bool*, std::string*,
-                             std::vector<double>*, ChoiceAccess>;
+                             std::vector<double>*, std::vector<std::string>*, ChoiceAccess>;
   std::string name;         // config key, and the CLI flag --NAME
   std::string description;  // help text, its unit first ("m: ...")
   std::string group;        // --help heading; empty: the heading of whoever lists it
   Field field;              // where the value goes
   double min = 0, max = 0;  // numbers (each of a list): accepted values, inclusive (infinite: unbounded)
-  std::vector<std::string> choices;  // text: the accepted values
+  std::vector<std::string> choices;  // text (each of a list): the accepted values
+  bool negatable = false;            // a flag the command line also takes as --no-NAME
+  bool wholeTomlRange = false;       // a whole number anywhere in [0, 2^53] (a seed): no range in --help
   bool fromGroundTable = false;      // a preset's [ground] value reaches `segment` and `map` too
   std::function<void()> onSet;       // after a value is set: fields tied to this one follow it
 };
@@ -51,18 +53,24 @@ class ParameterList {
   // A number without bounds (a sign or a magnitude means something to the stage).
   Parameter& add(const std::string& name, double& field, std::string description);
   Parameter& add(const std::string& name, int& field, std::string description, int min, int max);
-  Parameter& add(const std::string& name, unsigned long& field, std::string description, int min, int max);
-  Parameter& add(const std::string& name, unsigned long long& field, std::string description, int min,
-                 int max);
+  Parameter& add(const std::string& name, unsigned long& field, std::string description,
+                 unsigned long long min, unsigned long long max);
+  Parameter& add(const std::string& name, unsigned long long& field, std::string description,
+                 unsigned long long min, unsigned long long max);
   // A whole number from 0 to 2^53 (a seed): every value a TOML file holds exactly as a double.
   Parameter& add(const std::string& name, unsigned long long& field, std::string description);
   Parameter& add(const std::string& name, unsigned long& field, std::string description);
   Parameter& addFlag(const std::string& name, bool& field, std::string description);
+  // A flag also offered as --no-NAME (one that is on by default).
+  Parameter& addNegatableFlag(const std::string& name, bool& field, std::string description);
   Parameter& addChoice(const std::string& name, std::string& field, std::string description,
                        std::vector<std::string> choices);
   // A choice held as an enum: `get` gives the current value's name, `set` takes one of `choices`.
   Parameter& addChoice(const std::string& name, ChoiceAccess access, std::string description,
                        std::vector<std::string> choices);
+  // Several of `choices` (given one after another on the command line, an array in TOML).
+  Parameter& addChoices(const std::string& name, std::vector<std::string>& field, std::string description,
+                        std::vector<std::string> choices);
   // A list of numbers, each in [min, max] (comma-separated on the command line, an array in TOML).
   Parameter& add(const std::string& name, std::vector<double>& field, std::string description, double min,
                  double max);

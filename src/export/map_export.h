@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/parameters.h"
 #include "rasters.h"
 
 namespace sieve {
@@ -20,9 +21,9 @@ struct OctomapParams {
 
 // What `sieve export` writes, and how.
 struct ExportParams {
-  std::vector<std::string> targets;  // las, ply, pcd, octomap, raster, picture (all: every one)
-  OctomapParams octomap;             // octomap target
-  RasterParams raster;               // raster target: elevation, slope, clearance, traversability (rasters.h)
+  std::vector<std::string> targets{"all"};  // to: las, ply, pcd, octomap, raster, picture (all: every one)
+  OctomapParams octomap;                    // octomap target
+  RasterParams raster;  // raster target: elevation, slope, clearance, traversability (rasters.h)
   double pictureScale =
       0;  // m per pixel, picture-scale: of the top-down pictures (0: 0.1 m or extent / 2000)
 };
@@ -42,6 +43,9 @@ struct ExportSummary {
   bool hasCrs = false;              // the map carried a coordinate reference system (from its LAS inputs)
   std::vector<ExportedFile> files;  // in the order written
 };
+
+// `sieve export`'s parameters (core/parameters.h), each under its --help heading.
+ParameterList exportParameters(ExportParams& params);
 
 // The export targets there are, in the order `all` writes them.
 const std::vector<std::string>& exportTargets();

@@ -5,9 +5,13 @@
 #include <string>
 #include <vector>
 
+#include "../core/parameters.h"
 #include "wavefront_planner.h"
 
 namespace sieve {
+
+// `sieve plan`'s parameters (core/parameters.h), under the --help heading "Planning".
+ParameterList planParameters(PlanParams& params);
 
 // goals.csv: one goal per line, "x,y" (or whitespace-separated) in the map's absolute coordinates; a first
 // line that is not numbers is a header. Throws InputError naming the file and line for anything else, or no

@@ -143,6 +143,10 @@ PlanTerrain planTerrainFromName(const std::string& name) {
   throw UsageError("unknown terrain '" + name + "' (expected overhang or mean-map)");
 }
 
+const char* planTerrainName(PlanTerrain terrain) {
+  return terrain == PlanTerrain::MeanMap ? "mean-map" : "overhang";
+}
+
 PlanGrid planGrid(const PointCloud& map, const std::vector<std::array<double, 2>>& trajectory,
                   const PlanParams& params, const std::string& mapName) {
   const MapRasters rasters = computeRasters(map, params.raster, mapName);

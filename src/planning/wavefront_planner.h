@@ -17,6 +17,7 @@ namespace sieve {
 
 enum class PlanTerrain { OverhangAware, MeanMap };
 PlanTerrain planTerrainFromName(const std::string& name);  // overhang | mean-map
+const char* planTerrainName(PlanTerrain terrain);          // the name planTerrainFromName takes
 
 struct PlanParams {
   RasterParams raster;  // cell-size, robot-height, max-slope, max-step (a mean-map cell whose mean stands

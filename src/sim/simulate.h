@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "../core/parameters.h"
 #include "lidar_sim.h"
 #include "scene.h"
 
@@ -42,6 +43,14 @@ struct SimulationSummary {
   std::size_t primitives = 0;  // shapes in the scene
   std::size_t bytes = 0;       // of the files written
 };
+
+// `sieve simulate`'s parameters (core/parameters.h), each under its --help heading: the scene, the spinning
+// sensor's timing and storage, terrestrial stations, airborne density, threads. Not the sensor (a preset)
+// nor the output folder.
+ParameterList simulationParameters(SimulationOptions& options);
+// scene.toml: every parameter's value in force, as a config file for
+// `sieve --sensor SENSOR --config scene.toml simulate -o DIR`.
+std::string describeSimulation(const ParameterList& parameters, const std::string& sensorName);
 
 // Throws UsageError for impossible options, InputError when the output folder cannot be written.
 SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir);

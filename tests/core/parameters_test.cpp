@@ -7,8 +7,11 @@
 
 #include "core/errors.h"
 #include "core/parameters.h"
+#include "export/map_export.h"
 #include "ground/scan_segmenter.h"
 #include "mapping/map_pipeline.h"
+#include "planning/plan_files.h"
+#include "sim/simulate.h"
 
 namespace sieve {
 namespace {
@@ -161,6 +164,52 @@ std::size_t expectPresetValues(const SensorModel& preset, const std::string& com
 }
 
 // The presets reach a library caller as they reach `sieve segment` and `sieve map`.
+// Several choices, a flag that is on by default, an enum through its names, a count past 2^31: set from a
+// config file's tables as `sieve export`, `plan` and `simulate` take them, and refused when out of range.
+TEST(ConfigureParameters, ExportPlanAndSimulateFromAConfigFile) {
+  ConfigFile config;
+  config.path = "mine.toml";
+  config.tables["export"]["to"] = ConfigValue{{"las", "octomap"}, true};
+  config.tables["export"]["max-raster-cells"] = value("4000000000");
+  config.tables["export"]["carve-free-space"] = value("true");
+  config.tables["plan"]["terrain"] = value("mean-map");
+  config.tables["plan"]["driven-radius"] = value("2.5");
+  config.tables["simulate"]["self-hits"] = value("false");
+  config.tables["simulate"]["seed"] = value("9007199254740992");
+  config.tables["simulate"]["point-order"] = value("ring");
+
+  ExportParams exportParams;
+  EXPECT_EQ(exportParams.targets, std::vector<std::string>{"all"});  // the CLI's default is the library's
+  configureParameters(exportParameters(exportParams), "export", nullptr, &config);
+  EXPECT_EQ(exportParams.targets, (std::vector<std::string>{"las", "octomap"}));
+  EXPECT_EQ(exportParams.raster.maxCells, 4000000000u);
+  EXPECT_TRUE(exportParams.octomap.carveFreeSpace);
+  PlanParams planParams;
+  configureParameters(planParameters(planParams), "plan", nullptr, &config);
+  EXPECT_EQ(planParams.terrain, PlanTerrain::MeanMap);
+  EXPECT_EQ(planParams.drivenRadius, 2.5);
+  EXPECT_EQ(currentValue(*planParameters(planParams).find("terrain")), "mean-map");
+  sim::SimulationOptions simulation;
+  EXPECT_TRUE(simulation.selfHits);
+  configureParameters(sim::simulationParameters(simulation), "simulate", nullptr, &config);
+  EXPECT_FALSE(simulation.selfHits);
+  EXPECT_EQ(simulation.scene.seed, 9007199254740992ull);
+  EXPECT_EQ(simulation.order, "ring");
+  // scene.toml records what is in force.
+  const std::string scene = sim::describeSimulation(sim::simulationParameters(simulation), "hdl32e");
+  EXPECT_NE(scene.find("\nself-hits = false\n"), std::string::npos) << scene;
+  EXPECT_NE(scene.find("\npoint-order = \"ring\"\n"), std::string::npos) << scene;
+  EXPECT_NE(scene.find("\nseed = 9007199254740992\n"), std::string::npos) << scene;
+
+  const ParameterList exportList = exportParameters(exportParams);
+  EXPECT_EQ(errorOf(exportList, "to", ConfigValue{{"las", "tiff"}, true}),
+            "my.toml: key 'to': 'tiff' is not one of its choices");
+  EXPECT_EQ(errorOf(exportList, "max-raster-cells", value("2000000000000")),
+            "my.toml: key 'max-raster-cells': 2000000000000 is outside [1, 1099511627776]");
+  EXPECT_EQ(errorOf(planParameters(planParams), "terrain", value("flat")),
+            "my.toml: key 'terrain': 'flat' is not one of its choices");
+}
+
 TEST(ConfigureParameters, EveryShippedPresetReachesTheLibrary) {
   std::size_t checked = 0;
   for (const SensorModel& preset : loadAllSensorPresets()) {

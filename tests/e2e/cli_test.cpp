@@ -420,6 +420,11 @@ TEST(Cli, DefaultsFileIsCurrentAndNeutral) {
     EXPECT_EQ(readBytes(dir.path(command + "1.ply")), readBytes(dir.path(command + "2.ply"))) << command;
   }
   EXPECT_EQ(runSieve("-q --config " + file + " info " + scan + " --bin-layout xyzir").status, 0);
+  // The simulator's flags too: self-hits is on by default, and the file says so (it had read false).
+  const std::string simulate = "-q --sensor hdl32e simulate --frames 1 --scene-extent 30 -o ";
+  ASSERT_EQ(runSieve(simulate + dir.path("sim1")).status, 0);
+  ASSERT_EQ(runSieve("--config " + file + " " + simulate + dir.path("sim2")).status, 0);
+  EXPECT_EQ(readBytes(dir.path("sim1/scans/000000.bin")), readBytes(dir.path("sim2/scans/000000.bin")));
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ TEST(Simulate, WritesScansLabelsPosesAndARegeneratingSceneFile) {
   auto again =
       runSieve("--sensor hdl32e --config " + dir.path("a/scene.toml") + " simulate -o " + dir.path("b"));
   ASSERT_EQ(again.status, 0) << again.err;
-  for (const char* f : {"scans/000002.bin", "labels/000000.label", "poses.txt"})
+  // The values a config file set (through the library's parser) are the ones scene.toml records.
+  for (const char* f : {"scans/000002.bin", "labels/000000.label", "poses.txt", "scene.toml"})
     EXPECT_EQ(test::readBytes(dir.path(std::string("a/") + f)),
               test::readBytes(dir.path(std::string("b/") + f)))
         << f;
