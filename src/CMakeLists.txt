@@ -55,6 +55,7 @@ add_library(sieve_lib
   ground/steep_banks.cpp
   io/binary.cpp
   io/cloud_io.cpp
+  io/io_parameters.cpp
   io/kitti_bin.cpp
   io/las.cpp
   io/lzf.cpp

@@ -19,6 +19,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "io/io_parameters.h"
 #include "io/poses.h"
 #include "range/scan_structure.h"
 
@@ -44,48 +45,7 @@ std::vector<CommandSpec> allCommands() {
 }
 
 void addReadOptions(CLI::App& app, io::ReadOptions& options) {
-  app.add_option(
-         "--bin-layout", options.binLayout,
-         "Layout of input .bin files: auto (by size, and by the data when both fit), xyzi (KITTI), xyzir "
-         "(5th float = ring, nuScenes), xyzie (5th = elongation, Waymo)")
-      ->check(CLI::IsMember({"auto", "xyzi", "xyzir", "xyzie"}))
-      ->capture_default_str();
-  app.add_option("--columns", options.xyzColumns,
-                 "Names of the columns of ASCII inputs in order, e.g. x,y,z,intensity,skip,classification")
-      ->delimiter(',');
-  // Velodyne logs (.pcap): streamed one revolution at a time.
-  app.add_option("--frames", options.frames,
-                 "Frames of .pcap logs to read: A:B (inclusive, from 0), A:, :B or A");
-  app.add_option("--calibration", options.velodyne.calibrationFile,
-                 "Velodyne laser table for .pcap logs: db.xml or YAML (default: the model's published table; "
-                 "the HDL-64E needs one)");
-  app.add_option("--data-port", options.velodyne.dataPort, "UDP port of Velodyne data packets")
-      ->check(CLI::Range(1, 65535))
-      ->capture_default_str();
-  app.add_option("--position-port", options.velodyne.positionPort, "UDP port of Velodyne position packets")
-      ->check(CLI::Range(1, 65535))
-      ->capture_default_str();
-  app.add_option("--decode-min-range", options.velodyne.minRange, "m: closer .pcap returns are dropped")
-      ->check(CLI::Range(0.0, 1000.0))
-      ->capture_default_str();
-  app.add_option("--decode-max-range", options.velodyne.maxRange, "m: farther .pcap returns are dropped")
-      ->check(CLI::Range(0.0, 1000.0))
-      ->capture_default_str();
-  app.add_option("--cut-angle", options.velodyne.cutAngleDeg,
-                 "deg: .pcap frames start where the firing azimuth (Velodyne's, clockwise) passes this angle")
-      ->check(CLI::Range(0.0, 360.0))
-      ->capture_default_str();
-  app.add_option("--azimuth-model", options.velodyne.azimuthModel,
-                 "How .pcap returns' azimuths are interpolated: manual (the manuals' firing times) or nebula "
-                 "(as Tier IV's ROS 2 driver: VLP-16, VLP-32C, VLS-128)")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, velodyne::DecodeOptions::AzimuthModel>{
-              {"manual", velodyne::DecodeOptions::AzimuthModel::Manual},
-              {"nebula", velodyne::DecodeOptions::AzimuthModel::Nebula}},
-          CLI::ignore_case))
-      ->default_str("manual");
-  app.add_flag("--keep-partial-frames", options.velodyne.keepPartialFrames,
-               "Also return the turns cut short at the start and end of a .pcap log");
+  addParameters(app, io::readParameters(options));
 }
 
 void addClassifyOptions(CLI::App& app, ClassifyParams& p) {
@@ -108,13 +68,25 @@ CLI::Option* addParameterOption(CLI::App& app, const Parameter& p) {
           if (p.negatable) return app.add_flag(flag + ",!--no-" + p.name, *field, p.description);
           return app.add_flag(flag, *field, p.description);
         } else {
-          CLI::Option* o = app.add_option(flag, *field, p.description)->capture_default_str();
+          CLI::Option* o = app.add_option(flag, *field, p.description);
           using T = std::remove_pointer_t<F>;
+          // An empty list has no default to show (nor to write into defaults.toml).
+          if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+            if (!field->empty()) o->capture_default_str();
+          } else {
+            o->capture_default_str();
+          }
           if constexpr (std::is_same_v<T, std::vector<double>>) o->delimiter(',');
+          if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+            if (p.choices.empty()) o->delimiter(',');  // names; choices are given one after another
+          }
           if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, std::vector<std::string>>) {
             if (!p.choices.empty()) o->check(CLI::IsMember(p.choices));
+          } else if constexpr (std::is_same_v<T, char>) {
           } else if constexpr (std::is_integral_v<T>) {
-            if (p.max <= double(std::numeric_limits<int>::max()))
+            if (!p.choices.empty())
+              o->check(CLI::IsMember(p.choices));
+            else if (p.max <= double(std::numeric_limits<int>::max()))
               o->check(CLI::Range(int(p.min), int(p.max)));
             else if (std::is_unsigned_v<T> && !p.wholeTomlRange)
               o->check(CLI::Range(std::uint64_t(p.min), std::uint64_t(p.max)));
@@ -175,24 +147,7 @@ void applySensorToRead(const Context& context, io::ReadOptions& options) {
 }
 
 void addWriteOptions(CLI::App& app, io::WriteOptions& options) {
-  app.add_option("--output-bin-layout", options.binLayout,
-                 "Layout of output .bin files: xyzi, xyzir or xyzie")
-      ->check(CLI::IsMember({"xyzi", "xyzir", "xyzie"}))
-      ->capture_default_str();
-  app.add_option("--pcd-encoding", options.pcdEncoding,
-                 "PCD output encoding: ascii, binary or binary_compressed")
-      ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
-      ->capture_default_str();
-  app.add_option("--ply-encoding", options.plyEncoding,
-                 "PLY output encoding: binary, binary-big-endian or ascii")
-      ->check(CLI::IsMember({"binary", "binary-big-endian", "ascii"}))
-      ->capture_default_str();
-  app.add_option("--las-point-format", options.lasPointFormat,
-                 "LAS output point format 0-3 or 6-8 (-1: 6, or 7 with RGB, 8 with NIR)")
-      ->check(CLI::IsMember({-1, 0, 1, 2, 3, 6, 7, 8}))
-      ->capture_default_str();
-  app.add_option("--xyz-delimiter", options.xyzDelimiter, "Column delimiter of ASCII outputs")
-      ->capture_default_str();
+  addParameters(app, io::writeParameters(options));
 }
 
 namespace {

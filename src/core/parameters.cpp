@@ -85,6 +85,28 @@ Parameter& ParameterList::addNegatableFlag(const std::string& name, bool& field,
   return p;
 }
 
+Parameter& ParameterList::addChoice(const std::string& name, int& field, std::string description,
+                                    std::vector<int> choices) {
+  Parameter& p = push(name, &field, std::move(description));
+  p.min = *std::min_element(choices.begin(), choices.end());
+  p.max = *std::max_element(choices.begin(), choices.end());
+  for (int c : choices) p.choices.push_back(std::to_string(c));
+  return p;
+}
+
+Parameter& ParameterList::addText(const std::string& name, std::string& field, std::string description) {
+  return push(name, &field, std::move(description));
+}
+
+Parameter& ParameterList::addCharacter(const std::string& name, char& field, std::string description) {
+  return push(name, &field, std::move(description));
+}
+
+Parameter& ParameterList::addNames(const std::string& name, std::vector<std::string>& field,
+                                   std::string description) {
+  return push(name, &field, std::move(description));
+}
+
 Parameter& ParameterList::addChoices(const std::string& name, std::vector<std::string>& field,
                                      std::string description, std::vector<std::string> choices) {
   Parameter& p = push(name, &field, std::move(description));
@@ -204,11 +226,15 @@ void ParameterList::setScalar(const Parameter& p, const std::string& text, const
           using T = std::remove_pointer_t<F>;
           if constexpr (std::is_same_v<T, bool>) {
             *field = flagValue(text, where);
+          } else if constexpr (std::is_same_v<T, char>) {
+            if (text.size() != 1) throw UsageError(where + "'" + text + "' is not one character");
+            *field = text[0];
           } else if constexpr (std::is_same_v<T, std::string>) {
             checkChoice(p, text, where);
             *field = text;
           } else {
             *field = T(numberValue(p, text, std::is_integral_v<T>, where));
+            checkChoice(p, text, where);
           }
         }
       },
@@ -236,6 +262,8 @@ std::string currentValue(const Parameter& parameter) {
           return *field ? "true" : "false";
         } else if constexpr (std::is_same_v<F, std::string*>) {
           return *field;
+        } else if constexpr (std::is_same_v<F, char*>) {
+          return std::string(1, *field);
         } else if constexpr (std::is_same_v<F, std::vector<double>*>) {
           std::string text;
           for (double v : *field) text += (text.empty() ? "" : ",") + shortestText(v);

@@ -23,7 +23,7 @@ struct ChoiceAccess {
 
 struct Parameter {
   // size_t and uint64_t fields are one of the two unsigned types on every common platform.
-  using Field = std::variant<double*, int*, unsigned long*, unsigned long long*, bool*, std::string*,
+  using Field = std::variant<double*, int*, unsigned long*, unsigned long long*, bool*, char*, std::string*,
                              std::vector<double>*, std::vector<std::string>*, ChoiceAccess>;
   std::string name;         // config key, and the CLI flag --NAME
   std::string description;  // help text, its unit first ("m: ...")
@@ -65,12 +65,21 @@ class ParameterList {
   Parameter& addNegatableFlag(const std::string& name, bool& field, std::string description);
   Parameter& addChoice(const std::string& name, std::string& field, std::string description,
                        std::vector<std::string> choices);
+  // A whole number that must be one of `choices`.
+  Parameter& addChoice(const std::string& name, int& field, std::string description,
+                       std::vector<int> choices);
+  // Free text: a path, a frame range, a name.
+  Parameter& addText(const std::string& name, std::string& field, std::string description);
+  // One character (a delimiter).
+  Parameter& addCharacter(const std::string& name, char& field, std::string description);
   // A choice held as an enum: `get` gives the current value's name, `set` takes one of `choices`.
   Parameter& addChoice(const std::string& name, ChoiceAccess access, std::string description,
                        std::vector<std::string> choices);
   // Several of `choices` (given one after another on the command line, an array in TOML).
   Parameter& addChoices(const std::string& name, std::vector<std::string>& field, std::string description,
                         std::vector<std::string> choices);
+  // A list of names (comma-separated on the command line, an array in TOML).
+  Parameter& addNames(const std::string& name, std::vector<std::string>& field, std::string description);
   // A list of numbers, each in [min, max] (comma-separated on the command line, an array in TOML).
   Parameter& add(const std::string& name, std::vector<double>& field, std::string description, double min,
                  double max);

@@ -9,6 +9,7 @@
 #include "core/parameters.h"
 #include "export/map_export.h"
 #include "ground/scan_segmenter.h"
+#include "io/io_parameters.h"
 #include "mapping/map_pipeline.h"
 #include "planning/plan_files.h"
 #include "sim/simulate.h"
@@ -208,6 +209,37 @@ TEST(ConfigureParameters, ExportPlanAndSimulateFromAConfigFile) {
             "my.toml: key 'max-raster-cells': 2000000000000 is outside [1, 1099511627776]");
   EXPECT_EQ(errorOf(planParameters(planParams), "terrain", value("flat")),
             "my.toml: key 'terrain': 'flat' is not one of its choices");
+}
+
+// Reading and writing options from a config file: names, free text, an enum, a whole number of a set, one
+// character.
+TEST(ConfigureParameters, ReadAndWriteOptionsFromAConfigFile) {
+  ConfigFile config;
+  config.path = "mine.toml";
+  config.tables["convert"]["columns"] = ConfigValue{{"x", "y", "z", "skip", "intensity"}, true};
+  config.tables["convert"]["frames"] = value("2:4");
+  config.tables["convert"]["azimuth-model"] = value("nebula");
+  config.tables["convert"]["las-point-format"] = value("7");
+  config.tables["convert"]["xyz-delimiter"] = value(",");
+  io::ReadOptions read;
+  io::WriteOptions write;
+  configureParameters(io::readParameters(read), "convert", nullptr, &config);
+  configureParameters(io::writeParameters(write), "convert", nullptr, &config);
+  EXPECT_EQ(read.xyzColumns, (std::vector<std::string>{"x", "y", "z", "skip", "intensity"}));
+  EXPECT_EQ(read.frames, "2:4");
+  EXPECT_EQ(read.velodyne.azimuthModel, velodyne::DecodeOptions::AzimuthModel::Nebula);
+  EXPECT_EQ(write.lasPointFormat, 7);
+  EXPECT_EQ(write.xyzDelimiter, ',');
+  const ParameterList writeList = io::writeParameters(write);
+  EXPECT_EQ(currentValue(*writeList.find("xyz-delimiter")), ",");
+  EXPECT_EQ(errorOf(writeList, "las-point-format", value("4")),
+            "my.toml: key 'las-point-format': '4' is not one of its choices");
+  EXPECT_EQ(errorOf(writeList, "las-point-format", value("9")),
+            "my.toml: key 'las-point-format': 9 is outside [-1, 8]");
+  EXPECT_EQ(errorOf(writeList, "xyz-delimiter", value("ab")),
+            "my.toml: key 'xyz-delimiter': 'ab' is not one character");
+  EXPECT_EQ(errorOf(io::readParameters(read), "azimuth-model", value("fast")),
+            "my.toml: key 'azimuth-model': 'fast' is not one of its choices");
 }
 
 TEST(ConfigureParameters, EveryShippedPresetReachesTheLibrary) {
