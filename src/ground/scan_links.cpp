@@ -172,14 +172,16 @@ class ScanLinker {
 
   void linkRow(int r) {
     if (setBacks_) resetRunsFrom(r);
-    row_ = {grid_.rowStart[std::size_t(r)], grid_.rowStart[std::size_t(r) + 1]};
-    if (row_.begin == row_.end) return;
+    // The row's bounds are a value passed down, not a member: the cursors' and the counters' stores could
+    // alias a member of their type, and the walks would reload it every step.
+    const Row row{grid_.rowStart[std::size_t(r)], grid_.rowStart[std::size_t(r) + 1]};
+    if (row.begin == row.end) return;
     for (std::uint32_t k = 1; k <= reach_; ++k)
       if (r + int(k) < grid_.rows) cursor_[k - 1] = grid_.rowStart[std::size_t(r) + k];
-    for (std::size_t e = row_.begin; e < row_.end; ++e) {
+    for (std::size_t e = row.begin; e < row.end; ++e) {
       // Links start from candidates only (the cursors above catch up when one comes).
       if (!candidate(grid_.entries[e].point)) continue;
-      linkAlongRow(e);
+      linkAlongRow(row, e);
       linkUpColumn(r, e);
     }
   }
@@ -232,12 +234,12 @@ class ScanLinker {
 
   // The next return along the row from entry e, up in azimuth (forward) or down, wrapping round the turn
   // and stepping over second returns in e's own cell; -1 when it lies more than reach cells away.
-  long along(std::size_t e, bool forward, std::uint32_t& cells) const {
+  long along(const Row row, std::size_t e, bool forward, std::uint32_t& cells) const {
     const std::vector<Entry>& entries = grid_.entries;
-    const std::size_t count = row_.end - row_.begin;
+    const std::size_t count = row.end - row.begin;
     std::size_t at = e;
     for (std::size_t step = 1; step < std::min<std::size_t>(count, kMaxSameCell); ++step) {
-      at = forward ? (at + 1 == row_.end ? row_.begin : at + 1) : (at == row_.begin ? row_.end - 1 : at - 1);
+      at = forward ? (at + 1 == row.end ? row.begin : at + 1) : (at == row.begin ? row.end - 1 : at - 1);
       if (entries[at].column == entries[e].column) continue;
       cells = forward ? ahead(entries[e].column, entries[at].column)
                       : ahead(entries[at].column, entries[e].column);
@@ -248,10 +250,10 @@ class ScanLinker {
 
   // Along the azimuth: the next return in the row, by the angle test, else by the line test with the return
   // before p or the one beyond q.
-  void linkAlongRow(std::size_t e) {
+  void linkAlongRow(const Row row, std::size_t e) {
     const std::uint32_t p = pointOf(e);
     std::uint32_t cells = 0;
-    const long next = along(e, true, cells);
+    const long next = along(row, e, true, cells);
     if (next < 0) return;
     const std::uint32_t q = pointOf(std::size_t(next));
     const float pq = distance2(p, q);
@@ -262,7 +264,7 @@ class ScanLinker {
     }
     if (pq >= lineDistance2_) return;
     std::uint32_t before = 0, after = 0;
-    const long previous = along(e, false, before), beyond = along(std::size_t(next), true, after);
+    const long previous = along(row, e, false, before), beyond = along(row, std::size_t(next), true, after);
     const bool fromBefore = previous >= 0 && candidate(pointOf(std::size_t(previous))) &&
                             distance2(pointOf(std::size_t(previous)), p) < lineDistance2_ &&
                             onLine(pointOf(std::size_t(previous)), p, q);
@@ -346,7 +348,6 @@ class ScanLinker {
   std::vector<std::vector<LineRun>> runsOfRow_;
   std::vector<int> members_;
   std::vector<std::size_t> cursor_;  // per row above: the first entry not left of the column
-  Row row_;                          // the row being linked
 };
 
 }  // namespace
