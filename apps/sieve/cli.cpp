@@ -83,6 +83,7 @@ CLI::Option* addParameterOption(CLI::App& app, const Parameter& p) {
           if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, std::vector<std::string>>) {
             if (!p.choices.empty()) o->check(CLI::IsMember(p.choices));
           } else if constexpr (std::is_same_v<T, char>) {
+            // One character: CLI11 takes any.
           } else if constexpr (std::is_integral_v<T>) {
             if (!p.choices.empty())
               o->check(CLI::IsMember(p.choices));

@@ -7,6 +7,8 @@
 
 namespace sieve {
 
+// A file written under a temporary name beside its target and renamed onto it on commit(): readers never
+// see it half written, and a failed run leaves nothing behind.
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);  // throws InputError when the folder cannot be written
@@ -14,7 +16,8 @@ class AtomicFile {
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
-  std::FILE* stream() { return file_; }
+  std::FILE* stream() { return file_; }  // the temporary file, for writers that take a FILE*
+  // Throws InputError naming the target when the disk refuses the bytes.
   void write(const void* data, std::size_t bytes);
   void write(const std::string& text) { write(text.data(), text.size()); }
   // Flushes, closes and renames onto the target path.

@@ -187,6 +187,19 @@ bool flagValue(const std::string& text, const std::string& where) {
   throw UsageError(where + "'" + text + "' is not true or false");
 }
 
+// A list's items: an array's, each also split at commas (a list given as "x,y,z", as on the command line).
+std::vector<std::string> listItems(const ConfigValue& value) {
+  std::vector<std::string> items;
+  for (const std::string& item : value.items)
+    for (std::size_t start = 0;;) {
+      const std::size_t comma = item.find(',', start);
+      items.push_back(item.substr(start, comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  return items;
+}
+
 void checkChoice(const Parameter& p, const std::string& text, const std::string& where) {
   if (!p.choices.empty() && std::find(p.choices.begin(), p.choices.end(), text) == p.choices.end())
     throw UsageError(where + "'" + text + "' is not one of its choices");
@@ -200,13 +213,14 @@ void ParameterList::set(const std::string& name, const ConfigValue& value, const
   const std::string where = origin + ": key '" + name + "': ";
   if (auto* list = std::get_if<std::vector<double>*>(&p->field)) {
     std::vector<double> values;
-    for (const std::string& item : value.items) values.push_back(numberValue(*p, item, false, where));
+    for (const std::string& item : listItems(value)) values.push_back(numberValue(*p, item, false, where));
     if (values.empty()) throw UsageError(where + "takes at least one value");
     **list = std::move(values);
   } else if (auto* texts = std::get_if<std::vector<std::string>*>(&p->field)) {
-    for (const std::string& item : value.items) checkChoice(*p, item, where);
-    if (value.items.empty()) throw UsageError(where + "takes at least one value");
-    **texts = value.items;
+    std::vector<std::string> items = listItems(value);
+    for (const std::string& item : items) checkChoice(*p, item, where);
+    if (items.empty()) throw UsageError(where + "takes at least one value");
+    **texts = std::move(items);
   } else {
     if (value.isArray || value.items.size() != 1) throw UsageError(where + "takes one value, not a list");
     setScalar(*p, value.items.front(), where);

@@ -14,11 +14,11 @@ struct RigidTransform {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 
-  static RigidTransform fromMatrix(const Eigen::Matrix4d& m);
-  Eigen::Matrix4d matrix() const;
+  static RigidTransform fromMatrix(const Eigen::Matrix4d& m);  // from a homogeneous 4 x 4 (its top rows)
+  Eigen::Matrix4d matrix() const;                              // as a homogeneous 4 x 4
 
   Eigen::Vector3d operator*(const Eigen::Vector3d& p) const { return rotation * p + translation; }
-  RigidTransform operator*(const RigidTransform& o) const;
+  RigidTransform operator*(const RigidTransform& o) const;  // this after o
   RigidTransform inverse() const;
 
   // The twist (v, w): translation part v (m), rotation vector w (rad), of the screw motion that this
@@ -32,8 +32,8 @@ struct RigidTransform {
   // inverse taken as a transpose, would otherwise let rounding grow without bound.
   RigidTransform orthonormalized() const;
 
-  double angleRad() const;  // rotation angle, 0..pi
-  double distance() const { return translation.norm(); }
+  double angleRad() const;                                // rotation angle, 0..pi
+  double distance() const { return translation.norm(); }  // m, the translation's length
 };
 
 // A cloud's points in absolute coordinates of their frame are origin + p. Moved by `transform` and written

@@ -9,15 +9,16 @@
 
 namespace sieve {
 
+// What a command spent its time on (timings.json, and --timing's last line of stderr).
 struct RunTiming {
-  std::string command;
+  std::string command;                                 // the subcommand's path (map, evaluate ground, ...)
   std::vector<std::pair<std::string, double>> stages;  // seconds, in the order first seen
-  std::size_t points = 0;
-  std::vector<double> frameMilliseconds;  // per-frame work; empty otherwise
-  double totalSeconds = 0;
+  std::size_t points = 0;                              // points processed
+  std::vector<double> frameMilliseconds;               // per-frame work; empty otherwise
+  double totalSeconds = 0;                             // wall clock of the whole run
 
   void addStage(const std::string& stage, double seconds);  // accumulates repeated stages
-  std::string toJson() const;
+  std::string toJson() const;                               // one line of JSON
 };
 
 // Adds the time between construction and destruction to one stage.
@@ -36,6 +37,7 @@ class ScopedStage {
   std::chrono::steady_clock::time_point start_;
 };
 
+// text as a JSON string's contents: quotes, backslashes and control characters escaped.
 std::string jsonEscape(const std::string& text);
 
 }  // namespace sieve

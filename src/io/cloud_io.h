@@ -13,12 +13,14 @@
 
 namespace sieve::io {
 
+// The scan file formats Sieve reads (README.md "Formats").
 enum class CloudFormat { KittiBin, Pcd, Ply, Las, Xyz, Ptx, Pcap, Unknown };
 
 // By extension (case-insensitive): .bin .pcd .ply .las/.laz .xyz/.txt/.csv/.asc/.pts .ptx .pcap/.pcapng.
 CloudFormat formatFromPath(const std::string& path);
 const char* formatName(CloudFormat format);
 
+// How scans are read (readParameters lists them for configuration).
 struct ReadOptions {
   velodyne::DecodeOptions velodyne;  // .pcap logs: model (from --sensor), calibration, ports, range, cut
   std::string frames;                // frames: A:B (inclusive, 0-based), A:, :B or A; empty = all
@@ -28,8 +30,9 @@ struct ReadOptions {
   std::vector<std::string> xyzColumns;  // columns: names of the ASCII columns in order ("skip" ignores one)
 };
 
+// How clouds are written (writeParameters lists them for configuration).
 struct WriteOptions {
-  std::string binLayout = "xyzi";
+  std::string binLayout = "xyzi";      // output-bin-layout: xyzi | xyzir | xyzie
   std::string pcdEncoding = "binary";  // pcd-encoding: ascii | binary | binary_compressed
   std::string plyEncoding = "binary";  // ply-encoding: binary (little endian) | binary-big-endian | ascii
   int lasPointFormat = -1;             // las-point-format: 0-3, 6-8; -1 = 6 (7 with RGB, 8 with NIR)
@@ -43,7 +46,7 @@ void writeCloud(const PointCloud& cloud, const std::string& path, const WriteOpt
 
 // Format-level entry points (readCloud/writeCloud dispatch to these).
 PointCloud readKittiBin(const std::string& path, const std::string& layout);  // layout may be "auto"
-// The layout of a .bin's bytes (docs/formats.md): throws InputError naming `path` when it cannot tell.
+// The layout of a .bin's bytes (README.md "Formats"): throws InputError naming `path` when it cannot tell.
 std::string detectBinLayout(const std::string& data, const std::string& path);
 void writeKittiBin(const PointCloud& cloud, const std::string& path, const std::string& layout);
 PointCloud readPcd(const std::string& path);
@@ -69,8 +72,8 @@ void applySemanticKittiLabels(PointCloud& cloud, const std::vector<std::uint32_t
                               bool keepSourceIds = false);
 inline constexpr const char* kSourceLabelField = "semantickitti_label";
 
-// The labelled-cloud output contract (README "Formats"): one vertex per input point in input order with x y z,
-// intensity (0 when the input has none), classification and segment, and the input's origin.
+// The labelled-cloud output contract (README "Formats"): one vertex per input point in input order with x y
+// z, intensity (0 when the input has none), classification and segment, and the input's origin.
 PointCloud labelledOutput(const PointCloud& input, const std::vector<std::uint8_t>& classification,
                           const std::vector<std::uint32_t>& segment);
 

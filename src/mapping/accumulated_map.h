@@ -13,12 +13,15 @@
 
 namespace sieve {
 
+// How the scans' points are merged into the map.
 struct AccumulatedMapParams {
   // m, map-point-spacing: one point kept per cell of this edge (0: every point). A divisor of 0.1 m keeps
   // [B]'s sharpness (occupied 10 cm cells) exactly that of all the points.
   double pointSpacing = 0.05;
 };
 
+// The merged map: the registered scans' points in the map frame, thinned to one per cell of
+// map-point-spacing, each with the scan and the point it came from (docs/mapping.md, merge).
 class AccumulatedMap {
  public:
   // origin: the map frame's origin (the map's coordinates are float32 relative to it).
@@ -30,12 +33,12 @@ class AccumulatedMap {
            const std::vector<std::uint8_t>& keep, const std::vector<std::uint8_t>& scanClass,
            std::uint32_t frame);
 
-  std::size_t size() const { return points_.size(); }
-  std::size_t offered() const { return offered_; }  // points given to add() and kept by `keep`
-  const std::array<double, 3>& origin() const { return origin_; }
-  const std::vector<Point3f>& points() const { return points_; }
-  const std::vector<std::uint32_t>& frames() const { return frames_; }
-  const std::vector<std::uint32_t>& pointIndices() const { return pointIndices_; }
+  std::size_t size() const { return points_.size(); }              // points kept
+  std::size_t offered() const { return offered_; }                 // points given to add() and kept by `keep`
+  const std::array<double, 3>& origin() const { return origin_; }  // m, as constructed
+  const std::vector<Point3f>& points() const { return points_; }   // m, relative to origin
+  const std::vector<std::uint32_t>& frames() const { return frames_; }              // per point, its scan
+  const std::vector<std::uint32_t>& pointIndices() const { return pointIndices_; }  // per point, in its scan
 
   // The class each kept point had in its own scan.
   const std::vector<std::uint8_t>& scanClasses() const { return scanClasses_; }

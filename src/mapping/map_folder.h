@@ -45,12 +45,13 @@ void checkMapFolderTarget(const std::string& dir);
 void writeMapFolder(const std::string& dir, const MapResult& result, const MapParams& params,
                     const MapRunInfo& info, const std::function<void(const std::string&)>& beforeCommit = {});
 
+// A map folder as read back (readMapFolder): what export, plan and classify take.
 struct MapFolder {
-  std::string path;
-  io::PoseSequence poses;
+  std::string path;                     // the folder
+  io::PoseSequence poses;               // poses.txt, one per frame
   std::vector<std::string> frameNames;  // frames.csv's name column, by frame
   PointCloud map;                       // map.ply
-  std::string summaryJson;
+  std::string summaryJson;              // summary.json's text
 };
 // Reads poses.txt, frames.csv, map.ply and summary.json; throws InputError naming the folder and what is
 // missing or malformed.

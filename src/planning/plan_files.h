@@ -18,10 +18,11 @@ ParameterList planParameters(PlanParams& params);
 // goal.
 std::vector<std::array<double, 2>> readGoals(const std::string& path);
 
+// A plan over a map folder, with what it was planned on.
 struct PlanRun {
-  Plan plan;
-  PlanGrid grid;
-  std::array<double, 3> origin{0, 0, 0};
+  Plan plan;                              // the path
+  PlanGrid grid;                          // the traversability grid it crosses
+  std::array<double, 3> origin{0, 0, 0};  // m, the map's origin (the plan's coordinates are relative to it)
 };
 
 // start: absolute x y, or empty for the first scan's sensor position. Writes outDir (a partial folder renamed
@@ -30,6 +31,7 @@ struct PlanRun {
 PlanRun planMapFolder(const std::string& mapDir, const std::string& goalsFile,
                       const std::vector<double>& start, const PlanParams& params, const std::string& outDir);
 
+// The summary `sieve plan` prints: legs reached, lengths, the files written.
 std::string toText(const PlanRun& run, const std::string& outDir);
 
 }  // namespace sieve

@@ -15,10 +15,12 @@
 
 namespace sieve {
 
+// What blocks a cell: the clearance under overhangs ([B] §2.3.3), or a mean elevation map's step.
 enum class PlanTerrain { OverhangAware, MeanMap };
 PlanTerrain planTerrainFromName(const std::string& name);  // overhang | mean-map
 const char* planTerrainName(PlanTerrain terrain);          // the name planTerrainFromName takes
 
+// `sieve plan`'s parameters (planParameters lists them).
 struct PlanParams {
   RasterParams raster;  // cell-size, robot-height, max-slope, max-step (a mean-map cell whose mean stands
                         // this much above its ground is blocked)
@@ -40,17 +42,19 @@ struct PlanGrid {
 PlanGrid planGrid(const PointCloud& map, const std::vector<std::array<double, 2>>& trajectory,
                   const PlanParams& params, const std::string& mapName);
 
+// The path to one goal.
 struct PlanLeg {
   std::array<double, 2> goal{0, 0};  // m, relative to the map's origin
-  bool reached = false;
-  double length = 0;  // m, along the cells' centres
+  bool reached = false;              // a path to it was found (else the next leg starts where this one did)
+  double length = 0;                 // m, along the cells' centres
 };
 
+// The wave-front path through the goals in order.
 struct Plan {
   std::vector<std::array<double, 2>> path;  // cell centres, relative to the map's origin
   std::vector<int> legOfPoint;              // the leg each path point belongs to (0 = the start)
-  std::vector<PlanLeg> legs;
-  double length = 0;  // m, of the reached legs
+  std::vector<PlanLeg> legs;                // one per goal, in order
+  double length = 0;                        // m, of the reached legs
 };
 
 // From `start`, each goal in order; an unreachable goal is marked and skipped (the next leg starts where the

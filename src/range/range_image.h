@@ -1,6 +1,6 @@
-// The scan as a rings x columns image graph ([A] §"Graph representation"; docs/ground.md "Stages"): one cell per beam
-// and azimuth step, each point linked to up to 4 neighbours (left/right on its ring, down/up on the rings
-// below and above) by edges shorter than a range-adaptive limit.
+// The scan as a rings x columns image graph ([A] §"Graph representation"; docs/ground.md "Stages"): one cell
+// per beam and azimuth step, each point linked to up to 4 neighbours (left/right on its ring, down/up on the
+// rings below and above) by edges shorter than a range-adaptive limit.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +11,7 @@
 
 namespace sieve {
 
+// How a scan becomes a range image and which neighbours its graph joins ([A] §II-A; docs/ground.md).
 struct RangeImageParams {
   double maxEdgeLength = 0.5;  // m: max-edge-length, the edge limit at zero range
   double maxEdgeGrowth =
@@ -19,10 +20,12 @@ struct RangeImageParams {
   double ringSpacingFactor = 0;  // ring-spacing-factor: up edges may reach this times the flat-ground spacing
 };
 
+// A neighbour's side in the image: along the ring (left, right) or across the rings (down, up).
 enum Direction : int { kLeft = 0, kRight = 1, kDown = 2, kUp = 3 };
 
+// A scan's returns in rings x columns cells, with the graph of their neighbours.
 struct RangeImage {
-  int rings = 0, columns = 0;
+  int rings = 0, columns = 0;           // the image's size
   double azimuthStep = 0;               // rad per column
   std::vector<std::int32_t> cellPoint;  // rings * columns, point index or -1
   std::vector<std::int32_t> pointCell;  // per point, its cell, or -1 when it is not usable (invalid, noise)
@@ -64,9 +67,9 @@ struct ScanOrganisation {
   std::uint32_t width = 0;
 };
 
-// The points that take part: valid, beyond the sensor's min-range and outside its self-hit box (docs/ground.md "Parameters",
-// repair 3; the others are noise). horizontal, when given, gets every valid point's horizontal distance from
-// the sensor origin (0 for the others). Buffers are reused.
+// The points that take part: valid, beyond the sensor's min-range and outside its self-hit box
+// (docs/ground.md "Parameters", repair 3; the others are noise). horizontal, when given, gets every valid
+// point's horizontal distance from the sensor origin (0 for the others). Buffers are reused.
 void markUsablePoints(const PointCloud& cloud, const SensorModel& sensor, std::vector<std::uint8_t>& usable,
                       std::vector<float>* horizontal = nullptr);
 
@@ -105,8 +108,8 @@ double medianAzimuthStep(const std::vector<float>& azimuth, const std::vector<st
                          const std::vector<std::uint8_t>& usable, std::vector<float>& lastScratch,
                          std::vector<float>& stepScratch);
 
-// atan2 to about 2e-4 rad, several times cheaper than libm's (docs/ground.md "Measured": libm atan2 alone costs 1.3 ms per
-// KITTI frame).
+// atan2 to about 2e-4 rad, several times cheaper than libm's (docs/ground.md "Measured": libm atan2 alone
+// costs 1.3 ms per KITTI frame).
 float fastAtan2(float y, float x);
 
 }  // namespace sieve

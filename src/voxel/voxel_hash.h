@@ -18,24 +18,27 @@ inline std::uint64_t packVoxelKey(std::int64_t x, std::int64_t y, std::int64_t z
          ((std::uint64_t(z + kOffset) & kMask) << 42);
 }
 
+// The voxel index along one axis of coordinate v (m), with inverseSize = 1 / voxel edge.
 inline std::int64_t voxelCoordinate(double v, double inverseSize) {
   return std::int64_t(std::floor(v * inverseSize));
 }
 
+// An open-addressing hash from packed voxel keys (packVoxelKey) to 32-bit values (a voxel's index), linear
+// probing; cleared without freeing, so a stream of frames allocates once.
 class VoxelHash {
  public:
-  static constexpr std::uint32_t kAbsent = 0xFFFFFFFFu;
+  static constexpr std::uint32_t kAbsent = 0xFFFFFFFFu;  // find's answer for a key not stored
 
-  std::size_t size() const { return size_; }
-  void clear() {
+  std::size_t size() const { return size_; }  // keys stored
+  void clear() {                              // no key, the table kept
     keys_.assign(keys_.size(), kEmpty);
     size_ = 0;
   }
-  void reserve(std::size_t n) {
+  void reserve(std::size_t n) {  // room for n keys without rehashing
     if (n * 2 > keys_.size()) rehash(capacityFor(n));
   }
 
-  std::uint32_t find(std::uint64_t key) const {
+  std::uint32_t find(std::uint64_t key) const {  // the key's value, or kAbsent
     if (keys_.empty()) return kAbsent;
     for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
       if (keys_[i] == key) return values_[i];

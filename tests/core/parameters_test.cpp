@@ -226,6 +226,8 @@ TEST(ConfigureParameters, ReadAndWriteOptionsFromAConfigFile) {
   configureParameters(io::readParameters(read), "convert", nullptr, &config);
   configureParameters(io::writeParameters(write), "convert", nullptr, &config);
   EXPECT_EQ(read.xyzColumns, (std::vector<std::string>{"x", "y", "z", "skip", "intensity"}));
+  io::readParameters(read).set("columns", value("x,y,z,classification"), "x");  // as on the command line
+  EXPECT_EQ(read.xyzColumns, (std::vector<std::string>{"x", "y", "z", "classification"}));
   EXPECT_EQ(read.frames, "2:4");
   EXPECT_EQ(read.velodyne.azimuthModel, velodyne::DecodeOptions::AzimuthModel::Nebula);
   EXPECT_EQ(write.lasPointFormat, 7);
