@@ -380,17 +380,6 @@ std::size_t knownScanCount(const std::vector<std::string>& files) {
 
 namespace {
 
-// A default as a TOML value: numbers and booleans as they are, everything else quoted.
-std::string tomlValue(const std::string& text, bool flag) {
-  if (flag) return text.empty() || text == "false" || text == "0" ? "false" : "true";
-  char* end = nullptr;
-  std::strtod(text.c_str(), &end);
-  if (!text.empty() && end && *end == '\0' && text.find_first_of("xXnN") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) quoted += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
-  return quoted + "\"";
-}
-
 void collectDefaults(const CLI::App& app, const std::string& path, std::string& out) {
   std::string table;
   for (const CLI::Option* option : app.get_options()) {
@@ -403,7 +392,7 @@ void collectDefaults(const CLI::App& app, const std::string& path, std::string& 
     // default) reads false.
     if (const Parameter* p = listedParameter(app, name); p && flag) value = currentValue(*p);
     if (!flag && value.empty()) continue;  // a path or a list without a default: nothing to set
-    table += name + " = " + tomlValue(value, flag) + "  # " + option->get_description() + "\n";
+    table += name + " = " + tomlValueText(value, flag) + "  # " + option->get_description() + "\n";
   }
   if (!table.empty()) out += "\n[" + path + "]\n" + table;
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))

@@ -19,11 +19,7 @@ struct SimulateCommandOptions {
 int runSimulate(SimulateCommandOptions& o, Context& context) {
   if (!context.sensor)
     throw UsageError("simulate needs --sensor (hdl32e, vlp16, hdl64e, ouster128, tls, als or a preset file)");
-  o.sim.sensor = *context.sensor;
-  o.sim.terrestrial.rangeNoiseSigma = context.sensor->rangeNoiseSigma;
-  o.sim.terrestrial.maxRange = context.sensor->maxRange;
-  o.sim.airborne.rangeNoiseSigma = context.sensor->rangeNoiseSigma;
-  o.sim.airborne.altitude = context.sensor->mountingHeight;
+  sim::useSensor(o.sim, *context.sensor);
   o.sim.sceneDescription = sim::describeSimulation(sim::simulationParameters(o.sim), context.global.sensor);
   const auto start = std::chrono::steady_clock::now();
   sim::SimulationSummary summary;

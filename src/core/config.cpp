@@ -308,4 +308,14 @@ std::string describePreset(const SensorModel& preset) {
   return line.str();
 }
 
+std::string tomlValueText(const std::string& text, bool flag) {
+  if (flag) return text.empty() || text == "false" || text == "0" ? "false" : "true";
+  char* end = nullptr;
+  std::strtod(text.c_str(), &end);
+  if (!text.empty() && end && *end == '\0' && text.find_first_of("xXnN") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
+  return quoted + "\"";
+}
+
 }  // namespace sieve

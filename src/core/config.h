@@ -29,6 +29,10 @@ struct ConfigFile {
 // Throws InputError naming the file (and line) when it is missing or not valid TOML.
 ConfigFile loadConfigFile(const std::string& path);
 
+// A value as a config file writes it (defaults.toml, scene.toml): a flag as true or false (empty, false and 0
+// are false), a number as it is, anything else quoted.
+std::string tomlValueText(const std::string& text, bool flag);
+
 // The sensor model (README "Sensor presets").
 struct SensorModel {
   std::string name;                  // preset name, e.g. "hdl32e"

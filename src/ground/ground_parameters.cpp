@@ -9,6 +9,21 @@
 
 namespace sieve {
 
+namespace {
+
+// The line test of ring neighbours (depth_clustering.h continuesLine), which the ring links and the range
+// image's segments both offer: PREFIX collinear-tolerance and spacing-ratio.
+void listRingLineTest(ParameterList& list, const std::string& prefix, double& collinearTolerance,
+                      double& spacingRatio) {
+  list.add(prefix + "collinear-tolerance", collinearTolerance,
+           "m: ring neighbours that fail the angle test join when they and the returns beside "
+           "them lie on one evenly spaced line within this (0: off)",
+           0.0, 10.0);
+  list.add(prefix + "spacing-ratio", spacingRatio, "Most uneven spacing of such a line", 1.0, 100.0);
+}
+
+}  // namespace
+
 void listTreeSeparationParameters(ParameterList& list, TreeSeparationParams& p) {
   list.addFlag("separate-trees", p.separate,
                "Split a segment holding several tree stems: each voxel goes to the stem nearest along the "
@@ -146,11 +161,7 @@ ParameterList ringLinkParameters(RingLinkParams& p) {
            "pass the angle test join (0: off)",
            0.0, 100.0);
   list.add("ring-link-angle", p.angleDeg, "deg: depth_clustering's theta for ring links", 0.1, 89.0);
-  list.add("ring-link-collinear-tolerance", p.collinearTolerance,
-           "m: ring neighbours that fail the angle test join when they and the returns beside "
-           "them lie on one evenly spaced line within this (0: off)",
-           0.0, 10.0);
-  list.add("ring-link-spacing-ratio", p.spacingRatio, "Most uneven spacing of such a line", 1.0, 100.0);
+  listRingLineTest(list, "ring-link-", p.collinearTolerance, p.spacingRatio);
   return list;
 }
 
@@ -228,11 +239,7 @@ ParameterList rangeSegmentParameters(RangeGroundParams& p) {
   ParameterList list;
   list.add("segment-angle", p.segmentAngleDeg, "deg: depth_clustering angle for joining neighbours", 0.1,
            89.0);
-  list.add("segment-collinear-tolerance", p.segmentCollinearTolerance,
-           "m: ring neighbours that fail the angle test join when they and the returns beside "
-           "them lie on one evenly spaced line within this (0: off)",
-           0.0, 10.0);
-  list.add("segment-spacing-ratio", p.segmentSpacingRatio, "Most uneven spacing of such a line", 1.0, 100.0);
+  listRingLineTest(list, "segment-", p.segmentCollinearTolerance, p.segmentSpacingRatio);
   list.add("segment-setback", p.segmentSetback,
            "m: range-image neighbours across the rings join when the upper one lies at most this much "
            "farther on a ring run no wider than the lower one's (0: off)",

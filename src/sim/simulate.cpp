@@ -270,6 +270,14 @@ Scene simulationScene(const SimulationOptions& options, int frames, bool survey)
 
 }  // namespace
 
+void useSensor(SimulationOptions& options, const SensorModel& sensor) {
+  options.sensor = sensor;
+  options.terrestrial.rangeNoiseSigma = sensor.rangeNoiseSigma;
+  options.terrestrial.maxRange = sensor.maxRange;
+  options.airborne.rangeNoiseSigma = sensor.rangeNoiseSigma;
+  options.airborne.altitude = sensor.mountingHeight;
+}
+
 SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir) {
   checkSimulationOptions(options);
   const bool pcap = options.format == "pcap";

@@ -52,6 +52,10 @@ ParameterList simulationParameters(SimulationOptions& options);
 // `sieve --sensor SENSOR --config scene.toml simulate -o DIR`.
 std::string describeSimulation(const ParameterList& parameters, const std::string& sensorName);
 
+// Simulates `sensor`: sets options.sensor, and the terrestrial and airborne scans' range noise, maximum range
+// and altitude from the preset (what `sieve simulate --sensor NAME` runs).
+void useSensor(SimulationOptions& options, const SensorModel& sensor);
+
 // Throws UsageError for impossible options, InputError when the output folder cannot be written.
 SimulationSummary runSimulation(const SimulationOptions& options, const std::string& outputDir);
 

@@ -82,12 +82,8 @@ ParameterList simulationParameters(SimulationOptions& options) {
 std::string describeSimulation(const ParameterList& parameters, const std::string& sensorName) {
   std::string text = "# Written by sieve simulate: regenerate with\n#   sieve --sensor " + sensorName +
                      " --config scene.toml simulate -o OUT\n[simulate]\n";
-  for (const Parameter& p : parameters.parameters()) {
-    const std::string value = currentValue(p);
-    const bool bare = std::holds_alternative<bool*>(p.field) ||
-                      (!value.empty() && value.find_first_not_of("0123456789.-+e") == std::string::npos);
-    text += p.name + " = " + (bare ? value : "\"" + value + "\"") + "\n";
-  }
+  for (const Parameter& p : parameters.parameters())
+    text += p.name + " = " + tomlValueText(currentValue(p), std::holds_alternative<bool*>(p.field)) + "\n";
   return text;
 }
 

@@ -59,14 +59,12 @@ std::string simulate(const test::ScratchDir& dir, const Sequence& s, const std::
 std::string simulateSurvey(const test::ScratchDir& dir, std::uint64_t seed, int stations,
                            double azimuthStepDeg, double elevationStepDeg) {
   sim::SimulationOptions o;
-  o.sensor = loadSensorPreset("tls");
+  sim::useSensor(o, loadSensorPreset("tls"));
   o.scene.kind = "park";
   o.scene.seed = seed;
   o.stations = stations;
   o.terrestrial.azimuthStepDeg = azimuthStepDeg;
   o.terrestrial.elevationStepDeg = elevationStepDeg;
-  o.terrestrial.maxRange = o.sensor.maxRange;
-  o.terrestrial.rangeNoiseSigma = o.sensor.rangeNoiseSigma;
   o.format = "ply";
   const std::string out = dir.path("survey");
   sim::runSimulation(o, out);
